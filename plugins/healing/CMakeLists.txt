@@ -1,0 +1,1 @@
+# plugins/healing: see the issue that builds it.

@@ -1,0 +1,1 @@
+# plugins/io: see the issue that builds it.

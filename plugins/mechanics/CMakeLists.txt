@@ -1,0 +1,1 @@
+# plugins/mechanics: see the issue that builds it.

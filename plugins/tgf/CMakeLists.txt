@@ -1,0 +1,1 @@
+# plugins/tgf: see the issue that builds it.
