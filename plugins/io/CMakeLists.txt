@@ -1,1 +1,18 @@
-# plugins/io: see the issue that builds it.
+# plugins/io: the run record library (HDF5 + SWMR + XDMF sidecar) and the two
+# tools built on it, bct-plot (cairo PNG figures) and bct-info (summary).
+add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
+target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bctrecord PUBLIC bctplugin bctnum ${HDF5_C_LIBRARIES})
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_info.c)
+  add_executable(bct-info bct_info.c)
+  target_link_libraries(bct-info PRIVATE bctrecord)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
+  add_executable(bct-plot bct_plot.c plot_axes.c)
+  target_link_libraries(bct-plot PRIVATE bctrecord PkgConfig::CAIRO m)
+endif()
+
+# bct-logger: the recorder process (bus side), written with the framework.
+add_executable(bct-logger logger.c)
+target_link_libraries(bct-logger PRIVATE bctrecord bctbus)

@@ -1,0 +1,335 @@
+/* logger.c - bct-logger, the HDF5 recorder process every run starts.
+ *
+ * It listens to the whole coupling; for each step the scheduler begins it
+ * waits for that step's DONE of every computing role, the cavity and the
+ * fields computed in that step, writes them to the record (bct_record_*),
+ * flushes, and only then reports its own DONE: so every step the scheduler
+ * counts as finished is on disk. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "msgconv.h"
+#include "proc.h"
+#include "record.h"
+
+enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
+static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
+
+typedef struct logger {
+    bct_config *cfg;
+    const char *run_id, *out;
+    int force;
+    bct_bus *bus;
+    bct_record *rec;
+    char *plugin_version[BCT_NROLES];
+    int has_pending;
+    int32_t step, roles;
+    double t_days;
+    bct_bus_msg *in[NIN];        /* inputs of the pending step */
+    bct_step_done_t done[BCT_NROLES];
+    int have_done[BCT_NROLES];
+    int64_t wait_since_us, last_request_us, last_sched_us;
+    int started;
+    int failed;
+} logger;
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: bct-logger --config FILE --run-id ID --out RECORD.h5 [--force]\n"
+               "\n"
+               "Records a running coupling to one HDF5 file (SWMR, flushed every step):\n"
+               "the config, seed, plugins, the per-step series, cavities and fields.\n"
+               "Normally started by 'bct run'. Refuses to overwrite RECORD.h5 without --force.\n"
+               "\n"
+               "example: bct-logger --config run.ini --run-id demo-1 --out demo-1.h5\n");
+}
+
+static int create_record(logger *l, bct_error *err)
+{
+    bct_record_meta m;
+    memset(&m, 0, sizeof m);
+    const bct_domain *d = &l->cfg->domain;
+    m.run_id = l->run_id;
+    m.config_text = l->cfg->text;
+    m.seed = d->seed;
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (l->cfg->role[r].present) {
+            m.plugins[r] = l->cfg->role[r].plugin;
+            m.plugin_versions[r] = l->plugin_version[r] ? l->plugin_version[r] : "";
+        }
+    m.dims[0] = d->nx, m.dims[1] = d->ny, m.dims[2] = d->nz;
+    m.site_radius_mm = d->site_radius_mm;
+    for (int a = 0; a < 3; a++) {
+        m.origin_mm[a] = d->origin_mm[a];
+        m.wound_center_mm[a] = d->wound_center_mm[a];
+    }
+    m.wound_radius_mm = d->wound_radius_mm;
+    m.dt_days = d->dt_days;
+    l->rec = bct_record_create(l->out, &m, l->force, err);
+    return l->rec ? 0 : -1;
+}
+
+static void clear_pending(logger *l)
+{
+    for (int ch = 0; ch < NIN; ch++) {
+        bct_bus_msg_destroy(l->in[ch]);
+        l->in[ch] = NULL;
+    }
+    for (int r = 0; r < BCT_NROLES; r++) {
+        if (l->have_done[r])
+            bct_step_done_t_decode_cleanup(&l->done[r]);
+        l->have_done[r] = 0;
+    }
+    l->has_pending = 0;
+}
+
+/* Which inputs step n must bring: the cavity always, fields of active roles. */
+static int needs(const logger *l, int ch)
+{
+    if (ch == IN_CAVITY)
+        return 1;
+    int role = ch == IN_STRAIN ? BCT_ROLE_MECHANICS : BCT_ROLE_TGF;
+    return (l->roles >> role) & 1;
+}
+
+static int write_step(logger *l, bct_error *err)
+{
+    bct_cavity cav;
+    bct_grid g;
+    bct_record_row row;
+    memset(&row, 0, sizeof row);
+    bct_cavity_view(l->in[IN_CAVITY]->msg, &cav);
+    if (bct_record_cavity(l->rec, l->step, &cav, err))
+        return -1;
+    for (int ch = IN_STRAIN; ch <= IN_TGF; ch++) {
+        if (!l->in[ch])
+            continue;
+        bct_grid_view(l->in[ch]->msg, &g);
+        if (bct_record_field(l->rec, ch == IN_STRAIN ? "strain_energy" : "tgf", l->step, &g, err))
+            return -1;
+        if (ch == IN_STRAIN)
+            row.strain_max = g.max_value;
+    }
+    row.step = l->step;
+    row.t_days = l->t_days;
+    row.volume_mm3 = cav.volume_mm3;
+    for (int a = 0; a < 3; a++) {
+        row.centroid_mm[a] = cav.centroid_mm[a];
+        row.diameters_mm[a] = cav.diameters_mm[a];
+    }
+    row.cells = cav.cells;
+    row.closed = cav.closed;
+    for (int r = 0; r < BCT_NROLES; r++)
+        row.wall_s[r] = l->have_done[r] ? l->done[r].wall_s : 0;
+    return bct_record_step(l->rec, &row, err);
+}
+
+static void report(logger *l, int status, const char *message)
+{
+    bct_step_done_t d = {
+        .step = l->step, .name = "logger", .role = "logger", .status = (int8_t)status,
+        .message = (char *)message,
+    };
+    bct_bus_publish_done(l->bus, &d);
+}
+
+static void try_write(logger *l)
+{
+    int64_t now = bct_now_us();
+    for (int ch = 0; ch < NIN; ch++)
+        if (needs(l, ch) && !l->in[ch]) {
+            if (now - l->wait_since_us > 300000 && now - l->last_request_us > 300000) {
+                bct_bus_request(l->bus, in_channel[ch], l->step);
+                l->last_request_us = now;
+            }
+            return;
+        }
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (((l->roles >> r) & 1) && !l->have_done[r])
+            return;
+    bct_error err = {0};
+    if (!l->rec && create_record(l, &err)) {
+        fprintf(stderr, "bct-logger: %s\n", err.msg);
+        l->failed = 1;
+        report(l, BCT_STEP_DONE_T_ERROR, err.msg);
+        clear_pending(l);
+        return;
+    }
+    if (write_step(l, &err)) {
+        fprintf(stderr, "bct-logger: step %d: %s\n", l->step, err.msg);
+        l->failed = 1;
+        report(l, BCT_STEP_DONE_T_ERROR, err.msg);
+    } else {
+        report(l, BCT_STEP_DONE_T_OK, "");
+        bct_bus_set_progress(l->bus, l->step, 0);
+    }
+    clear_pending(l);
+}
+
+static int32_t msg_step(const bct_bus_msg *m)
+{
+    return ((const bct_grid3d_t *)m->msg)->step; /* same place in every type */
+}
+
+static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
+{
+    if (s->phase != BCT_STEP_T_BEGIN)
+        return 1;
+    l->started = 1;
+    if (!(s->roles & BCT_STEP_T_ROLE_LOGGER))
+        return 0;
+    if (s->step == *done_step && !l->has_pending) {
+        report(l, BCT_STEP_DONE_T_OK, "");       /* our DONE was lost */
+        return 0;
+    }
+    if (s->step > *done_step && (!l->has_pending || s->step > l->step)) {
+        clear_pending(l);
+        l->has_pending = 1;
+        l->step = s->step;
+        l->roles = s->roles;
+        l->t_days = s->t_days;
+        l->wait_since_us = bct_now_us();
+        l->last_request_us = 0;
+        *done_step = s->step - 1;
+    }
+    return 0;
+}
+
+/* Returns 1 when the run is over. */
+static int handle(logger *l, bct_bus_msg *m, int32_t *done_step)
+{
+    int over = 0;
+    if (m->type == BCT_MSG_STEP) {
+        over = on_step(l, m->msg, done_step);
+    } else if (m->type == BCT_MSG_HEARTBEAT) {
+        if (strcmp(((bct_heartbeat_t *)m->msg)->role, "scheduler") == 0)
+            l->last_sched_us = bct_now_us();
+    } else if (m->type == BCT_MSG_HELLO) {
+        bct_hello_t *h = m->msg;
+        int r = bct_role_index(h->role);
+        if (r >= 0 && !l->plugin_version[r])
+            l->plugin_version[r] = strdup(h->plugin_version);
+    } else if (m->type == BCT_MSG_DONE) {
+        bct_step_done_t *d = m->msg;
+        int r = bct_role_index(d->role);
+        if (l->has_pending && r >= 0 && d->step == l->step && !l->have_done[r]) {
+            l->done[r] = *d;      /* take the strings over */
+            l->have_done[r] = 1;
+            free(m->msg);
+            m->msg = NULL;
+            free(m);
+            return 0;
+        }
+    } else if (l->has_pending && msg_step(m) == l->step) {
+        int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
+        bct_error err = {0};
+        int bad = ch == IN_CAVITY ? bct_cavity_msg_check(m->msg, &l->cfg->domain, &err)
+                                  : bct_grid_msg_check(m->msg, &l->cfg->domain, &err);
+        if (bad)
+            fprintf(stderr, "bct-logger: rejected %s message: %s\n", m->channel, err.msg);
+        if (!bad && !l->in[ch]) {
+            l->in[ch] = m;
+            return 0;
+        }
+    }
+    bct_bus_msg_destroy(m);
+    return over;
+}
+
+static int run(logger *l)
+{
+    int32_t done_step = -1;
+    int64_t last_hello = 0;
+    l->last_sched_us = bct_now_us();
+    while (!bct_proc_stop) {
+        bct_bus_msg *m = bct_bus_next(l->bus, 20);
+        if (m && handle(l, m, &done_step))
+            return l->failed ? 1 : 0;
+        if (l->has_pending) {
+            int32_t s = l->step;
+            try_write(l);
+            if (!l->has_pending)
+                done_step = s;
+        }
+        int64_t now = bct_now_us();
+        if (!l->started && now - last_hello > 500000) {
+            bct_proc_hello(l->bus, "logger", "hdf5", "1", -1);
+            last_hello = now;
+        }
+        double silent = (double)(now - l->last_sched_us) / 1e6;
+        double limit = l->started ? l->cfg->heartbeat_timeout_s : l->cfg->startup_timeout_s;
+        if (silent > limit) {
+            fprintf(stderr, "bct-logger: no heartbeat from the scheduler for %.1f s; closing the record "
+                    "after step %d\n", silent, done_step);
+            return 3;
+        }
+    }
+    return 130;
+}
+
+int main(int argc, char **argv)
+{
+    logger l;
+    bct_error err = {0};
+    const char *config = NULL;
+    memset(&l, 0, sizeof l);
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
+            config = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
+            l.run_id = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--out")) {
+            l.out = argv[++i];
+        } else if (!strcmp(argv[i], "--force")) {
+            l.force = 1;
+        } else {
+            fprintf(stderr, "bct-logger: unknown argument '%s'\n", argv[i]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!config || !l.run_id || !l.out) {
+        usage(stderr);
+        return 2;
+    }
+    l.cfg = bct_config_load(config, NULL, NULL, 0, &err);
+    if (!l.cfg) {
+        fprintf(stderr, "bct-logger: %s\n", err.msg);
+        return 2;
+    }
+    if (!l.force && access(l.out, F_OK) == 0) {
+        fprintf(stderr, "bct-logger: %s exists; not overwriting it (use --force)\n", l.out);
+        return 2;
+    }
+    bct_bus_options o;
+    bct_proc_bus_options(l.cfg, l.run_id, "logger", "logger", &o);
+    l.bus = bct_bus_create(&o, &err);
+    if (!l.bus) {
+        fprintf(stderr, "bct-logger: %s\n", err.msg);
+        return 2;
+    }
+    bct_proc_signals();
+    bct_bus_subscribe(l.bus, BCT_CH_STEP, BCT_MSG_STEP);
+    bct_bus_subscribe(l.bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    bct_bus_subscribe(l.bus, BCT_CH_HELLO, BCT_MSG_HELLO);
+    bct_bus_subscribe(l.bus, BCT_CH_DONE, BCT_MSG_DONE);
+    bct_bus_subscribe(l.bus, BCT_CH_CAVITY, BCT_MSG_CAVITY);
+    bct_bus_subscribe(l.bus, BCT_CH_STRAIN, BCT_MSG_GRID);
+    bct_bus_subscribe(l.bus, BCT_CH_TGF, BCT_MSG_GRID);
+    int rc = run(&l);
+    clear_pending(&l);
+    if (l.rec && bct_record_close(l.rec, &err)) {
+        fprintf(stderr, "bct-logger: %s\n", err.msg);
+        rc = rc ? rc : 1;
+    }
+    bct_bus_destroy(l.bus);
+    for (int r = 0; r < BCT_NROLES; r++)
+        free(l.plugin_version[r]);
+    bct_config_destroy(l.cfg);
+    return rc;
+}

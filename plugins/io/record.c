@@ -1,0 +1,516 @@
+/* record.c - writes the run record (layout in record.h): creates every
+ * dataset up front, starts SWMR writing, then appends cavities, fields and
+ * one row of series per step, flushing after each step. */
+#include "record.h"
+#include "record_h5.h"
+#include "hcp.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+const char *const bct_record_role_names[BCT_ROLES] = { "mechanics", "tgf", "healing", "spare" };
+const char *const bct_record_field_names[BCT_FIELDS] = { "strain_energy", "tgf" };
+
+/* A growing list of int32 steps (and, for rows, their times) kept in memory
+ * for the XDMF sidecar, which is rewritten whole. */
+typedef struct steplist {
+    int32_t *step;
+    double  *t;
+    size_t   n, cap;
+} steplist;
+
+struct bct_record {
+    char   *path, *xdmf;
+    hid_t   file;
+    hid_t   series[RH5_NSERIES];
+    hid_t   field[BCT_FIELDS], field_step[BCT_FIELDS], field_max[BCT_FIELDS];
+    hid_t   cav_ijk, cav_off, cav_cnt, cav_steps;
+    hsize_t nrows, ncav, ncav_sites;
+    int     dims[3];
+    size_t  nsites;
+    float  *expand;                 /* one whole-lattice field, reused */
+    steplist fsteps[BCT_FIELDS], rows;
+    double  dt_days;
+    int     xdmf_dirty;
+};
+
+static const char *UNITS =
+    "t_days: d; volume_mm3: mm^3; centroid_mm, diameters_mm, site_radius_mm, origin_mm, "
+    "wound_center_mm, wound_radius_mm: mm; cells: occupied lattice sites; strain_max: strain "
+    "energy density before normalisation (unit of the mechanics plugin); wall_s_*: s of wall "
+    "time per step and role; dt_days: d; fields: see each dataset's unit attribute; "
+    "cavity/ijk: HCP lattice indices (i, j, k) of eq. 3.1";
+
+static int steplist_push(steplist *l, int32_t step, double t)
+{
+    if (l->n == l->cap) {
+        size_t cap = l->cap ? 2 * l->cap : 64;
+        int32_t *s = realloc(l->step, cap * sizeof *s);
+        if (!s)
+            return -1;
+        l->step = s;
+        double *tt = realloc(l->t, cap * sizeof *tt);
+        if (!tt)
+            return -1;
+        l->t = tt;
+        l->cap = cap;
+    }
+    l->step[l->n] = step;
+    l->t[l->n] = t;
+    l->n++;
+    return 0;
+}
+
+static void steplist_free(steplist *l)
+{
+    free(l->step);
+    free(l->t);
+}
+
+/* "run.h5" -> "run.xdmf"; any other name gets ".xdmf" appended. Caller frees. */
+static char *xdmf_name(const char *path)
+{
+    size_t n = strlen(path);
+    char *out = malloc(n + 6);
+    if (!out)
+        return NULL;
+    memcpy(out, path, n + 1);
+    const char *dot = strrchr(path, '.');
+    if (dot && (strcmp(dot, ".h5") == 0 || strcmp(dot, ".hdf5") == 0))
+        out[dot - path] = 0;
+    strcat(out, ".xdmf");
+    return out;
+}
+
+static int check_meta(const char *path, const bct_record_meta *m, bct_error *err)
+{
+    if (!m || !m->run_id || !m->config_text)
+        return bct_error_set(err, "%s: record meta needs run_id and config_text", path);
+    for (int d = 0; d < 3; d++)
+        if (m->dims[d] < 1)
+            return bct_error_set(err, "%s: lattice dimension %d is %d (must be >= 1)",
+                                 path, d, m->dims[d]);
+    if (!(m->site_radius_mm > 0))
+        return bct_error_set(err, "%s: site_radius_mm %g must be > 0", path, m->site_radius_mm);
+    return 0;
+}
+
+static int write_root_attrs(hid_t f, const bct_record_meta *m)
+{
+    int fv = BCT_RECORD_FORMAT_VERSION, rc = 0;
+    rc |= rh5_attr_string(f, "run_id", m->run_id);
+    rc |= rh5_attr_string(f, "config", m->config_text);
+    rc |= rh5_attr_u64(f, "seed", m->seed);
+    rc |= rh5_attr_ints(f, "format_version", &fv, 1);
+    rc |= rh5_attr_string(f, "creator", "bct record library (plugins/io/record.c)");
+    for (int r = 0; r < BCT_ROLES; r++) {
+        char key[64];
+        if (!m->plugins[r])
+            continue;
+        snprintf(key, sizeof key, "plugin_%s", bct_record_role_names[r]);
+        rc |= rh5_attr_string(f, key, m->plugins[r]);
+        snprintf(key, sizeof key, "plugin_version_%s", bct_record_role_names[r]);
+        rc |= rh5_attr_string(f, key, m->plugin_versions[r] ? m->plugin_versions[r] : "");
+    }
+    rc |= rh5_attr_ints(f, "lattice_dims", m->dims, 3);
+    rc |= rh5_attr_doubles(f, "site_radius_mm", &m->site_radius_mm, 1);
+    rc |= rh5_attr_doubles(f, "origin_mm", m->origin_mm, 3);
+    rc |= rh5_attr_doubles(f, "wound_center_mm", m->wound_center_mm, 3);
+    rc |= rh5_attr_doubles(f, "wound_radius_mm", &m->wound_radius_mm, 1);
+    rc |= rh5_attr_doubles(f, "dt_days", &m->dt_days, 1);
+    rc |= rh5_attr_string(f, "units", UNITS);
+    return rc ? -1 : 0;
+}
+
+static int create_series(bct_record *r)
+{
+    hid_t g = H5Gcreate2(r->file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0)
+        return -1;
+    for (int s = 0; s < RH5_NSERIES; s++) {
+        const rh5_series *d = &rh5_series_table[s];
+        hsize_t tail = (hsize_t)d->cols;
+        r->series[s] = rh5_create_ext(g, d->name, rh5_native(d->kind), d->cols > 1 ? 1 : 0,
+                                      &tail, 256, 0);
+        if (r->series[s] < 0 || rh5_attr_string(r->series[s], "unit", d->unit) < 0) {
+            H5Gclose(g);
+            return -1;
+        }
+    }
+    H5Gclose(g);
+    return 0;
+}
+
+static int create_fields(bct_record *r, const bct_record_meta *m)
+{
+    hid_t g = H5Gcreate2(r->file, "fields", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0)
+        return -1;
+    hsize_t tail[3] = { (hsize_t)m->dims[2], (hsize_t)m->dims[1], (hsize_t)m->dims[0] };
+    int rc = 0;
+    for (int f = 0; f < BCT_FIELDS && rc == 0; f++) {
+        char name[64];
+        const char *unit = m->field_units[f] ? m->field_units[f] : "1 (normalised to [0, 1])";
+        r->field[f] = rh5_create_ext(g, bct_record_field_names[f], H5T_NATIVE_FLOAT, 3, tail, 1, 4);
+        snprintf(name, sizeof name, "%s_step", bct_record_field_names[f]);
+        r->field_step[f] = rh5_create_ext(g, name, H5T_NATIVE_INT32, 0, NULL, 256, 0);
+        snprintf(name, sizeof name, "%s_max", bct_record_field_names[f]);
+        r->field_max[f] = rh5_create_ext(g, name, H5T_NATIVE_DOUBLE, 0, NULL, 256, 0);
+        if (r->field[f] < 0 || r->field_step[f] < 0 || r->field_max[f] < 0)
+            rc = -1;
+        else
+            rc = rh5_attr_string(r->field[f], "unit", unit) |
+                 rh5_attr_string(r->field_max[f], "unit",
+                                 "value before normalisation, unit of the producing plugin");
+    }
+    H5Gclose(g);
+    return rc;
+}
+
+static int create_cavity(bct_record *r)
+{
+    hid_t g = H5Gcreate2(r->file, "cavity", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0)
+        return -1;
+    hsize_t three = 3;
+    r->cav_ijk = rh5_create_ext(g, "ijk", H5T_NATIVE_INT32, 1, &three, 4096, 4);
+    r->cav_off = rh5_create_ext(g, "offsets", H5T_NATIVE_INT64, 0, NULL, 256, 0);
+    r->cav_cnt = rh5_create_ext(g, "counts", H5T_NATIVE_INT32, 0, NULL, 256, 0);
+    r->cav_steps = rh5_create_ext(g, "steps", H5T_NATIVE_INT32, 0, NULL, 256, 0);
+    int rc = (r->cav_ijk < 0 || r->cav_off < 0 || r->cav_cnt < 0 || r->cav_steps < 0) ? -1 : 0;
+    if (rc == 0)
+        rc = rh5_attr_string(r->cav_ijk, "unit", "HCP lattice indices i, j, k (eq. 3.1)") |
+             rh5_attr_string(r->cav_off, "unit", "first row in ijk of each entry");
+    H5Gclose(g);
+    return rc;
+}
+
+/* /lattice/xyz: site positions of eq. 3.1, so XDMF readers need no formula. */
+static int write_lattice(bct_record *r, const bct_record_meta *m)
+{
+    bct_hcp h;
+    if (bct_hcp_init(&h, m->dims[0], m->dims[1], m->dims[2], m->site_radius_mm, m->origin_mm) < 0)
+        return -1;
+    float *xyz = malloc(h.n * 3 * sizeof *xyz);
+    if (!xyz)
+        return -1;
+    for (size_t s = 0; s < h.n; s++) {
+        int i, j, k;
+        double x[3];
+        bct_hcp_ijk(&h, s, &i, &j, &k);
+        bct_hcp_position(&h, i, j, k, x);
+        for (int d = 0; d < 3; d++)
+            xyz[3 * s + d] = (float)x[d];
+    }
+    hid_t g = H5Gcreate2(r->file, "lattice", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    hsize_t dims[2] = { h.n, 3 };
+    hid_t sp = H5Screate_simple(2, dims, NULL);
+    hid_t ds = g < 0 ? -1 : H5Dcreate2(g, "xyz", H5T_NATIVE_FLOAT, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    int rc = ds < 0 ? -1 : (int)H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz);
+    if (ds >= 0)
+        rc |= rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
+    free(xyz);
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Sclose(sp);
+    if (g >= 0)
+        H5Gclose(g);
+    return rc < 0 ? -1 : 0;
+}
+
+static void close_handles(bct_record *r)
+{
+    hid_t *all[] = { r->series, r->field, r->field_step, r->field_max };
+    int counts[] = { RH5_NSERIES, BCT_FIELDS, BCT_FIELDS, BCT_FIELDS };
+    for (int a = 0; a < 4; a++)
+        for (int i = 0; i < counts[a]; i++)
+            if (all[a][i] > 0)
+                H5Dclose(all[a][i]);
+    hid_t cav[] = { r->cav_ijk, r->cav_off, r->cav_cnt, r->cav_steps };
+    for (int i = 0; i < 4; i++)
+        if (cav[i] > 0)
+            H5Dclose(cav[i]);
+}
+
+static void record_free(bct_record *r)
+{
+    close_handles(r);
+    if (r->file > 0)
+        H5Fclose(r->file);
+    for (int f = 0; f < BCT_FIELDS; f++)
+        steplist_free(&r->fsteps[f]);
+    steplist_free(&r->rows);
+    free(r->expand);
+    free(r->path);
+    free(r->xdmf);
+    free(r);
+}
+
+static int write_xdmf(bct_record *r, bct_error *err);
+
+/* Everything up to SWMR start; -1 with err set. */
+static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_error *err)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    r->file = H5Fcreate(r->path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
+    if (r->file < 0)
+        return rh5_fail(err, r->path, "cannot create the record file");
+    if (write_root_attrs(r->file, m) < 0)
+        return rh5_fail(err, r->path, "cannot write the root attributes");
+    if (create_series(r) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0)
+        return rh5_fail(err, r->path, "cannot create the record datasets");
+    if (write_lattice(r, m) < 0)
+        return rh5_fail(err, r->path, "cannot write /lattice/xyz");
+    if (H5Fstart_swmr_write(r->file) < 0)
+        return rh5_fail(err, r->path, "cannot start SWMR writing");
+    return write_xdmf(r, err);
+}
+
+bct_record *bct_record_create(const char *path, const bct_record_meta *m, int force,
+                              bct_error *err)
+{
+    rh5_quiet();
+    if (check_meta(path, m, err) < 0)
+        return NULL;
+    if (!force && access(path, F_OK) == 0) {
+        bct_error_set(err, "%s: file exists; refusing to overwrite it without --force", path);
+        return NULL;
+    }
+    bct_record *r = calloc(1, sizeof *r);
+    if (!r) {
+        bct_error_set(err, "%s: out of memory", path);
+        return NULL;
+    }
+    memcpy(r->dims, m->dims, sizeof r->dims);
+    r->nsites = (size_t)m->dims[0] * (size_t)m->dims[1] * (size_t)m->dims[2];
+    r->dt_days = m->dt_days;
+    r->path = strdup(path);
+    r->xdmf = xdmf_name(path);
+    r->expand = malloc(r->nsites * sizeof *r->expand);
+    if (!r->path || !r->xdmf || !r->expand) {
+        bct_error_set(err, "%s: out of memory", path);
+        record_free(r);
+        return NULL;
+    }
+    if (record_build(r, m, force, err) < 0) {
+        record_free(r);
+        return NULL;
+    }
+    return r;
+}
+
+const char *bct_record_xdmf_path(const bct_record *r)
+{
+    return r->xdmf;
+}
+
+static int check_cavity(const bct_record *r, const bct_cavity *c, bct_error *err)
+{
+    if (c->n < 0 || (c->n > 0 && (!c->i || !c->j || !c->k)))
+        return bct_error_set(err, "%s: cavity with n = %d and missing index arrays",
+                             r->path, (int)c->n);
+    for (int32_t s = 0; s < c->n; s++)
+        if (c->i[s] < 0 || c->i[s] >= r->dims[0] || c->j[s] < 0 || c->j[s] >= r->dims[1] ||
+            c->k[s] < 0 || c->k[s] >= r->dims[2])
+            return bct_error_set(err, "%s: cavity site %d (%d, %d, %d) lies outside the "
+                                 "%d x %d x %d lattice", r->path, (int)s, (int)c->i[s],
+                                 (int)c->j[s], (int)c->k[s], r->dims[0], r->dims[1], r->dims[2]);
+    return 0;
+}
+
+int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err)
+{
+    if (check_cavity(r, c, err) < 0)
+        return -1;
+    int32_t *ijk = malloc(((size_t)c->n + 1) * 3 * sizeof *ijk);
+    if (!ijk)
+        return bct_error_set(err, "%s: out of memory for a cavity of %d sites", r->path, (int)c->n);
+    for (int32_t s = 0; s < c->n; s++) {
+        ijk[3 * s] = c->i[s];
+        ijk[3 * s + 1] = c->j[s];
+        ijk[3 * s + 2] = c->k[s];
+    }
+    int64_t off = (int64_t)r->ncav_sites;
+    int32_t cnt = c->n;
+    /* ijk first, the index last: a reader that sees the step sees its sites. */
+    int rc = rh5_append(r->cav_ijk, H5T_NATIVE_INT32, r->ncav_sites, (hsize_t)c->n, ijk);
+    free(ijk);
+    if (rc == 0)
+        rc = rh5_append(r->cav_off, H5T_NATIVE_INT64, r->ncav, 1, &off);
+    if (rc == 0)
+        rc = rh5_append(r->cav_cnt, H5T_NATIVE_INT32, r->ncav, 1, &cnt);
+    if (rc == 0)
+        rc = rh5_append(r->cav_steps, H5T_NATIVE_INT32, r->ncav, 1, &step);
+    if (rc < 0)
+        return rh5_fail(err, r->path, "cannot append the cavity");
+    r->ncav_sites += (hsize_t)c->n;
+    r->ncav++;
+    return 0;
+}
+
+static int field_index(const char *name)
+{
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (name && strcmp(name, bct_record_field_names[f]) == 0)
+            return f;
+    return -1;
+}
+
+/* Copies the grid's sub-box into the whole-lattice buffer (0 outside it). */
+static int expand_grid(bct_record *r, const bct_grid *g, bct_error *err)
+{
+    const int n[3] = { g->nx, g->ny, g->nz };
+    for (int d = 0; d < 3; d++)
+        if (g->offset[d] < 0 || n[d] < 0 || g->offset[d] + n[d] > r->dims[d])
+            return bct_error_set(err, "%s: field box offset %d size %d on axis %d exceeds the "
+                                 "lattice (%d sites)", r->path, g->offset[d], n[d], d, r->dims[d]);
+    memset(r->expand, 0, r->nsites * sizeof *r->expand);
+    for (int k = 0; k < g->nz; k++)
+        for (int j = 0; j < g->ny; j++) {
+            size_t dst = (size_t)g->offset[0] +
+                         (size_t)r->dims[0] * ((size_t)(g->offset[1] + j) +
+                                               (size_t)r->dims[1] * (size_t)(g->offset[2] + k));
+            size_t src = (size_t)g->nx * ((size_t)j + (size_t)g->ny * (size_t)k);
+            memcpy(r->expand + dst, g->values + src, (size_t)g->nx * sizeof(float));
+        }
+    return 0;
+}
+
+int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
+                     bct_error *err)
+{
+    int f = field_index(name);
+    if (f < 0)
+        return bct_error_set(err, "%s: unknown field '%s' (strain_energy or tgf)", r->path,
+                             name ? name : "(null)");
+    if (g->layout != BCT_GRID_LATTICE)
+        return bct_error_set(err, "%s: field %s of step %d is not on the lattice layout; "
+                             "the record stores lattice fields only", r->path, name, (int)step);
+    if ((size_t)g->nx * (size_t)g->ny * (size_t)g->nz > 0 && !g->values)
+        return bct_error_set(err, "%s: field %s of step %d has no values", r->path, name, (int)step);
+    if (expand_grid(r, g, err) < 0)
+        return -1;
+    hsize_t at = r->fsteps[f].n;
+    double mx = g->max_value;
+    if (rh5_append(r->field[f], H5T_NATIVE_FLOAT, at, 1, r->expand) < 0 ||
+        rh5_append(r->field_max[f], H5T_NATIVE_DOUBLE, at, 1, &mx) < 0 ||
+        rh5_append(r->field_step[f], H5T_NATIVE_INT32, at, 1, &step) < 0)
+        return rh5_fail(err, r->path, "cannot append a field");
+    if (steplist_push(&r->fsteps[f], step, 0) < 0)
+        return bct_error_set(err, "%s: out of memory", r->path);
+    r->xdmf_dirty = 1;
+    return 0;
+}
+
+/* Packs column s of one row into buf (at most 3 doubles/int64). */
+static void row_column(const bct_record_row *row, const rh5_series *d, void *buf)
+{
+    size_t size = d->kind == RH5_I32 ? 4 : 8;
+    memcpy(buf, (const char *)row + d->offset, size * (size_t)d->cols);
+}
+
+int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err)
+{
+    for (int s = 0; s < RH5_NSERIES; s++) {
+        const rh5_series *d = &rh5_series_table[s];
+        double buf[3];
+        row_column(row, d, buf);
+        if (rh5_append(r->series[s], rh5_native(d->kind), r->nrows, 1, buf) < 0)
+            return rh5_fail(err, r->path, "cannot append a step row");
+    }
+    r->nrows++;
+    if (steplist_push(&r->rows, row->step, row->t_days) < 0)
+        return bct_error_set(err, "%s: out of memory", r->path);
+    if (H5Fflush(r->file, H5F_SCOPE_GLOBAL) < 0)
+        return rh5_fail(err, r->path, "cannot flush the record");
+    if (r->xdmf_dirty)
+        return write_xdmf(r, err);
+    return 0;
+}
+
+int bct_record_close(bct_record *r, bct_error *err)
+{
+    if (!r)
+        return 0;
+    int rc = 0;
+    if (r->xdmf_dirty)
+        rc = write_xdmf(r, err);
+    close_handles(r);
+    memset(r->series, 0, sizeof r->series);
+    memset(r->field, 0, sizeof r->field);
+    memset(r->field_step, 0, sizeof r->field_step);
+    memset(r->field_max, 0, sizeof r->field_max);
+    r->cav_ijk = r->cav_off = r->cav_cnt = r->cav_steps = 0;
+    if (H5Fclose(r->file) < 0 && rc == 0)
+        rc = rh5_fail(err, r->path, "cannot close the record");
+    r->file = 0;
+    record_free(r);
+    return rc;
+}
+
+/* ---- XDMF: the union of field steps, each with its time ------------------ */
+
+static double step_time(const bct_record *r, int32_t step)
+{
+    for (size_t i = r->rows.n; i-- > 0;)
+        if (r->rows.step[i] == step)
+            return r->rows.t[i];
+    return step * r->dt_days;
+}
+
+static int cmp_i32(const void *a, const void *b)
+{
+    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* Slot of step in field f (last written wins), or (size_t)-1. */
+static size_t field_slot(const steplist *l, int32_t step)
+{
+    for (size_t i = l->n; i-- > 0;)
+        if (l->step[i] == step)
+            return i;
+    return (size_t)-1;
+}
+
+static int write_xdmf(bct_record *r, bct_error *err)
+{
+    size_t total = r->fsteps[0].n + r->fsteps[1].n, n = 0;
+    int32_t *steps = malloc((total + 1) * sizeof *steps);
+    double *times = malloc((total + 1) * sizeof *times);
+    size_t *slot[BCT_FIELDS] = { malloc((total + 1) * sizeof(size_t)),
+                                 malloc((total + 1) * sizeof(size_t)) };
+    int rc = -1;
+    if (!steps || !times || !slot[0] || !slot[1]) {
+        bct_error_set(err, "%s: out of memory", r->xdmf);
+        goto done;
+    }
+    for (int f = 0; f < BCT_FIELDS; f++)
+        for (size_t i = 0; i < r->fsteps[f].n; i++)
+            steps[n++] = r->fsteps[f].step[i];
+    qsort(steps, n, sizeof *steps, cmp_i32);
+    size_t u = 0;
+    for (size_t i = 0; i < n; i++)
+        if (u == 0 || steps[u - 1] != steps[i])
+            steps[u++] = steps[i];
+    for (size_t i = 0; i < u; i++) {
+        times[i] = step_time(r, steps[i]);
+        for (int f = 0; f < BCT_FIELDS; f++)
+            slot[f][i] = field_slot(&r->fsteps[f], steps[i]);
+    }
+    const size_t *const cslot[BCT_FIELDS] = { slot[0], slot[1] };
+    rc = bct_record_write_xdmf(r->xdmf, r->path, r->dims, u, steps, times, cslot, err);
+    if (rc == 0)
+        r->xdmf_dirty = 0;
+done:
+    free(steps);
+    free(times);
+    free(slot[0]);
+    free(slot[1]);
+    return rc;
+}

@@ -1,0 +1,145 @@
+/* record.h - the run record: one HDF5 file per run holding the run's identity
+ * (config, seed, plugins, lattice), one row per step of summary series, the
+ * cavity point sets and the strain-energy/TGF fields, plus an XDMF sidecar so
+ * ParaView opens the fields. Written in SWMR mode and flushed after every step
+ * so a reader can follow a growing file and a SIGKILLed run keeps every step
+ * that finished. DESIGN section 8.
+ *
+ * Layout (format_version 1):
+ *   /                 attributes run_id, config, seed, format_version, creator,
+ *                     plugin_<role>, plugin_version_<role>, lattice_dims (nx,ny,nz),
+ *                     site_radius_mm, origin_mm, wound_center_mm, wound_radius_mm,
+ *                     dt_days, units
+ *   /series/<name>    extendible, one row per step, attribute "unit":
+ *                     step, t_days, volume_mm3, centroid_mm (n x 3),
+ *                     diameters_mm (n x 3), cells, strain_max, closed,
+ *                     wall_s_mechanics, wall_s_tgf, wall_s_healing
+ *   /fields/<f>       f = strain_energy | tgf: float32 (steps, nz, ny, nx) over the
+ *                     whole lattice, one deflated chunk per step; <f>_step (int32)
+ *                     and <f>_max (value before normalisation) index it
+ *   /cavity/ijk       int32 (n x 3), all steps' empty wound sites concatenated;
+ *                     /cavity/offsets (int64 start row), /cavity/counts, /cavity/steps
+ *   /lattice/xyz      float32 (nx*ny*nz x 3) site positions (eq. 3.1), for XDMF
+ *
+ * The library turns off HDF5's automatic error printing (H5Eset_auto) for the
+ * whole process; every failure comes back as a bct_error whose message names
+ * the file and quotes the HDF5 error stack. */
+#ifndef BCT_RECORD_H
+#define BCT_RECORD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bct_plugin.h"
+
+#define BCT_RECORD_FORMAT_VERSION 1
+
+/* Roles, in the order of bct_record_meta.plugins[] and of the wall_s series. */
+/* BCT_ROLE_MECHANICS/TGF/HEALING come from bct_plugin.h. */
+enum { BCT_ROLES = 4 };
+extern const char *const bct_record_role_names[BCT_ROLES];
+
+/* Fields a record can hold, in this order. */
+enum { BCT_FIELD_STRAIN_ENERGY = 0, BCT_FIELD_TGF = 1, BCT_FIELDS = 2 };
+extern const char *const bct_record_field_names[BCT_FIELDS];
+
+typedef struct bct_record bct_record;
+
+typedef struct bct_record_meta {
+    const char *run_id, *config_text;       /* full INI text */
+    uint64_t seed;
+    /* By role (mechanics, tgf, healing, unused); NULL = role absent. */
+    const char *plugins[BCT_ROLES], *plugin_versions[BCT_ROLES];
+    int dims[3];                            /* lattice nx, ny, nz */
+    double site_radius_mm;
+    double origin_mm[3];
+    double wound_center_mm[3], wound_radius_mm, dt_days;
+    /* Unit of each field's stored values; NULL = "1" (normalised to [0,1]). */
+    const char *field_units[BCT_FIELDS];
+} bct_record_meta;
+
+typedef struct bct_record_row {
+    int32_t step;
+    double t_days, volume_mm3, centroid_mm[3], diameters_mm[3];
+    int64_t cells;
+    double strain_max;
+    double wall_s[3];                       /* mechanics, tgf, healing */
+    int32_t closed;                         /* 1 once the cavity is closed */
+} bct_record_row;
+
+/* ---- writing ------------------------------------------------------------ */
+
+/* Creates path (and its XDMF sidecar); refuses to overwrite an existing file
+ * unless force. All datasets are created here, then SWMR writing starts.
+ * Caller owns the result; bct_record_close flushes and frees it. NULL on error. */
+bct_record *bct_record_create(const char *path, const bct_record_meta *m, int force,
+                              bct_error *err);
+/* Appends the cavity point set of a step. c->i/j/k must lie in the lattice. */
+int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err);
+/* Appends a field of a step. name is "strain_energy" or "tgf"; g must have the
+ * BCT_GRID_LATTICE layout; its sub-box is expanded to the whole lattice
+ * (sites outside the box are 0). */
+int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
+                     bct_error *err);
+/* Appends a row to every series, then flushes the file (H5Fflush) and, if a
+ * field was added since, rewrites the XDMF sidecar. */
+int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
+/* Flushes, closes and frees r (also on error). NULL is a no-op. */
+int bct_record_close(bct_record *r, bct_error *err);
+/* The sidecar's path, owned by r. */
+const char *bct_record_xdmf_path(const bct_record *r);
+
+/* Writes the XDMF sidecar for a record file: a temporal collection of
+ * curvilinear (3DSMesh) grids over the lattice site positions, one per field
+ * step. steps/times: the union of field steps in ascending order; has[f][s]
+ * tells which field exists at step s. Written to a temporary file and renamed. */
+int bct_record_write_xdmf(const char *xdmf_path, const char *h5_path, const int dims[3],
+                          size_t nsteps, const int32_t *steps, const double *times,
+                          const size_t *const slot[BCT_FIELDS], bct_error *err);
+
+/* ---- reading ------------------------------------------------------------ */
+
+typedef struct bct_record_reader bct_record_reader;
+
+/* Opens a record for reading (SWMR read when the writer has not closed it).
+ * Refuses a missing, non-HDF5, truncated, foreign (not a bct record) or
+ * newer-version file with a message naming the file and what is wrong.
+ * Caller owns the result; free with bct_record_reader_close. */
+bct_record_reader *bct_record_open(const char *path, bct_error *err);
+void bct_record_reader_close(bct_record_reader *rd);
+
+/* Re-reads the series and indexes of a file that is still growing (SWMR). */
+int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err);
+
+/* Strings inside point into rd; valid until bct_record_reader_close. */
+const bct_record_meta *bct_record_reader_meta(const bct_record_reader *rd);
+int bct_record_reader_format_version(const bct_record_reader *rd);
+/* 1 if the writer closed the file; 0 if it is still being written or the
+ * writer died (the file then opens in SWMR read mode only). */
+int bct_record_reader_complete(const bct_record_reader *rd);
+const char *bct_record_reader_units(const bct_record_reader *rd);
+
+/* Rows that every series holds (a kill between two series writes leaves the
+ * shorter length). Owned by rd. */
+const bct_record_row *bct_record_reader_rows(const bct_record_reader *rd, size_t *n);
+
+/* Steps that have a cavity point set / a field, ascending as written. Owned by rd. */
+const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n);
+const int32_t *bct_record_reader_field_steps(const bct_record_reader *rd, const char *name,
+                                             size_t *n);
+
+/* The cavity of a step: fills c (dims, radius, origin from the lattice; the
+ * summary from the row of that step if there is one) and allocates c->i/j/k,
+ * which the caller frees with bct_record_cavity_free. Returns 1 when found,
+ * 0 when the record has no cavity for that step, -1 on error. */
+int bct_record_reader_cavity(bct_record_reader *rd, int32_t step, bct_cavity *c,
+                             bct_error *err);
+void bct_record_cavity_free(bct_cavity *c);
+
+/* The field of a step over the whole lattice (nx*ny*nz floats, lattice index
+ * order), malloc'ed into *values (caller frees); *max_value gets the value
+ * before normalisation. Returns 1 when found, 0 when absent, -1 on error. */
+int bct_record_reader_field(bct_record_reader *rd, const char *name, int32_t step,
+                            float **values, double *max_value, bct_error *err);
+
+#endif

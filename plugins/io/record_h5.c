@@ -1,0 +1,234 @@
+/* record_h5.c - the HDF5 plumbing under the record writer and reader: error
+ * stack to message, attributes, extendible datasets appended row by row. */
+#include "record_h5.h"
+
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const rh5_series rh5_series_table[RH5_NSERIES] = {
+    { "step",             RH5_I32, 1, offsetof(bct_record_row, step),         "1 (coupled step number, 0 = initial state)" },
+    { "t_days",           RH5_F64, 1, offsetof(bct_record_row, t_days),       "d" },
+    { "volume_mm3",       RH5_F64, 1, offsetof(bct_record_row, volume_mm3),   "mm^3" },
+    { "centroid_mm",      RH5_F64, 3, offsetof(bct_record_row, centroid_mm),  "mm (x, y, z; lattice frame)" },
+    { "diameters_mm",     RH5_F64, 3, offsetof(bct_record_row, diameters_mm), "mm (extent along x, y, z through the centroid)" },
+    { "cells",            RH5_I64, 1, offsetof(bct_record_row, cells),        "1 (occupied lattice sites)" },
+    { "strain_max",       RH5_F64, 1, offsetof(bct_record_row, strain_max),   "strain energy density before normalisation, unit of the mechanics plugin" },
+    { "closed",           RH5_I32, 1, offsetof(bct_record_row, closed),       "1 (1 once the cavity is closed)" },
+    { "wall_s_mechanics", RH5_F64, 1, offsetof(bct_record_row, wall_s[0]),    "s (wall time of the mechanics step)" },
+    { "wall_s_tgf",       RH5_F64, 1, offsetof(bct_record_row, wall_s[1]),    "s (wall time of the tgf step)" },
+    { "wall_s_healing",   RH5_F64, 1, offsetof(bct_record_row, wall_s[2]),    "s (wall time of the healing step)" },
+};
+
+hid_t rh5_native(int kind)
+{
+    if (kind == RH5_I32)
+        return H5T_NATIVE_INT32;
+    if (kind == RH5_I64)
+        return H5T_NATIVE_INT64;
+    return H5T_NATIVE_DOUBLE;
+}
+
+void rh5_quiet(void)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+typedef struct stack_text {
+    char   buf[600];
+    size_t len;
+    int    count;
+} stack_text;
+
+/* Keeps the first few descriptions, innermost first (walk upward), because the
+ * innermost one says what really went wrong (errno text, "truncated file"). */
+static herr_t collect(unsigned n, const H5E_error2_t *e, void *data)
+{
+    stack_text *t = data;
+    if (t->count >= 3 || !e->desc || !e->desc[0])
+        return 0;
+    int w = snprintf(t->buf + t->len, sizeof t->buf - t->len, "%s%s",
+                     t->count ? "; " : "", e->desc);
+    if (w > 0 && (size_t)w < sizeof t->buf - t->len)
+        t->len += (size_t)w;
+    t->count++;
+    return 0;
+}
+
+int rh5_fail(bct_error *err, const char *path, const char *what)
+{
+    stack_text t = { .len = 0, .count = 0 };
+    t.buf[0] = 0;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect, &t);
+    H5Eclear2(H5E_DEFAULT);
+    if (t.count)
+        return bct_error_set(err, "%s: %s (HDF5: %s)", path, what, t.buf);
+    return bct_error_set(err, "%s: %s", path, what);
+}
+
+static int write_attr(hid_t obj, const char *name, hid_t type, hid_t space, const void *v)
+{
+    hid_t a = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    if (a < 0)
+        return -1;
+    herr_t rc = H5Awrite(a, type, v);
+    H5Aclose(a);
+    return rc < 0 ? -1 : 0;
+}
+
+int rh5_attr_string(hid_t obj, const char *name, const char *value)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(value) + 1);
+    H5Tset_strpad(t, H5T_STR_NULLTERM);
+    hid_t s = H5Screate(H5S_SCALAR);
+    int rc = write_attr(obj, name, t, s, value);
+    H5Sclose(s);
+    H5Tclose(t);
+    return rc;
+}
+
+static int attr_array(hid_t obj, const char *name, hid_t type, const void *v, hsize_t n)
+{
+    hid_t s = H5Screate_simple(1, &n, NULL);
+    int rc = write_attr(obj, name, type, s, v);
+    H5Sclose(s);
+    return rc;
+}
+
+int rh5_attr_doubles(hid_t obj, const char *name, const double *v, hsize_t n)
+{
+    return attr_array(obj, name, H5T_NATIVE_DOUBLE, v, n);
+}
+
+int rh5_attr_ints(hid_t obj, const char *name, const int *v, hsize_t n)
+{
+    return attr_array(obj, name, H5T_NATIVE_INT, v, n);
+}
+
+int rh5_attr_u64(hid_t obj, const char *name, uint64_t v)
+{
+    hid_t s = H5Screate(H5S_SCALAR);
+    int rc = write_attr(obj, name, H5T_NATIVE_UINT64, s, &v);
+    H5Sclose(s);
+    return rc;
+}
+
+char *rh5_read_attr_string(hid_t obj, const char *name)
+{
+    if (H5Aexists(obj, name) <= 0)
+        return NULL;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    hid_t t = H5Aget_type(a);
+    char *out = NULL;
+    if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t)) {
+        size_t n = H5Tget_size(t);
+        out = calloc(n + 1, 1);
+        if (out && H5Aread(a, t, out) < 0) {
+            free(out);
+            out = NULL;
+        }
+    }
+    H5Tclose(t);
+    H5Aclose(a);
+    return out;
+}
+
+int rh5_read_attr(hid_t obj, const char *name, hid_t mem, void *out, hsize_t n)
+{
+    if (H5Aexists(obj, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    hid_t s = H5Aget_space(a);
+    hssize_t have = H5Sget_simple_extent_npoints(s);
+    int rc = -1;
+    if (have == (hssize_t)n && H5Aread(a, mem, out) >= 0)
+        rc = 0;
+    H5Sclose(s);
+    H5Aclose(a);
+    return rc;
+}
+
+hid_t rh5_create_ext(hid_t loc, const char *name, hid_t type, int ntail,
+                     const hsize_t *tail, hsize_t chunk_rows, int deflate)
+{
+    hsize_t dims[4] = { 0 }, maxd[4] = { H5S_UNLIMITED }, chunk[4] = { chunk_rows };
+    for (int d = 0; d < ntail; d++)
+        dims[d + 1] = maxd[d + 1] = chunk[d + 1] = tail[d];
+    hid_t s = H5Screate_simple(1 + ntail, dims, maxd);
+    hid_t p = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(p, 1 + ntail, chunk);
+    if (deflate > 0) {
+        H5Pset_shuffle(p);
+        H5Pset_deflate(p, (unsigned)deflate);
+    }
+    hid_t ds = H5Dcreate2(loc, name, type, s, H5P_DEFAULT, p, H5P_DEFAULT);
+    H5Pclose(p);
+    H5Sclose(s);
+    return ds;
+}
+
+/* Selects rows [at, at+nrows) of ds's file space; returns the space or -1. */
+static hid_t select_rows(hid_t ds, hsize_t at, hsize_t nrows, hid_t *mspace)
+{
+    hid_t fs = H5Dget_space(ds);
+    if (fs < 0)
+        return -1;
+    int rank = H5Sget_simple_extent_ndims(fs);
+    hsize_t dims[4], start[4] = { at }, count[4] = { nrows };
+    H5Sget_simple_extent_dims(fs, dims, NULL);
+    for (int d = 1; d < rank; d++)
+        count[d] = dims[d];
+    if (H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0) {
+        H5Sclose(fs);
+        return -1;
+    }
+    *mspace = H5Screate_simple(rank, count, NULL);
+    return fs;
+}
+
+/* Writes (write = 1) or reads rows [at, at+nrows) of ds. */
+static int rows_io(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, void *buf, int write)
+{
+    if (nrows == 0)
+        return 0;
+    hid_t ms, fs = select_rows(ds, at, nrows, &ms);
+    if (fs < 0)
+        return -1;
+    herr_t rc = write ? H5Dwrite(ds, mem, ms, fs, H5P_DEFAULT, buf)
+                      : H5Dread(ds, mem, ms, fs, H5P_DEFAULT, buf);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc < 0 ? -1 : 0;
+}
+
+int rh5_append(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, const void *buf)
+{
+    hid_t fs0 = H5Dget_space(ds);
+    if (fs0 < 0)
+        return -1;
+    hsize_t dims[4];
+    H5Sget_simple_extent_dims(fs0, dims, NULL);
+    H5Sclose(fs0);
+    dims[0] = at + nrows;
+    if (H5Dset_extent(ds, dims) < 0)
+        return -1;
+    return rows_io(ds, mem, at, nrows, (void *)buf, 1);
+}
+
+int rh5_read_rows(hid_t ds, hid_t mem, hsize_t from, hsize_t nrows, void *buf)
+{
+    return rows_io(ds, mem, from, nrows, buf, 0);
+}
+
+long long rh5_rows(hid_t ds)
+{
+    hid_t fs = H5Dget_space(ds);
+    if (fs < 0)
+        return -1;
+    hsize_t dims[4];
+    int rank = H5Sget_simple_extent_dims(fs, dims, NULL);
+    H5Sclose(fs);
+    return rank < 1 ? -1 : (long long)dims[0];
+}

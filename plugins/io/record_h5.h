@@ -1,0 +1,57 @@
+/* record_h5.h - private HDF5 helpers shared by the record writer and reader:
+ * turning the HDF5 error stack into a bct_error, attributes, and extendible
+ * datasets that grow by whole rows. Not part of the public API. */
+#ifndef BCT_RECORD_H5_H
+#define BCT_RECORD_H5_H
+
+#include <hdf5.h>
+
+#include "record.h"
+
+/* The per-step series: name, element kind, columns, where in a row, unit.
+ * One table for writer and reader so the two cannot drift apart. */
+enum { RH5_I32, RH5_I64, RH5_F64 };
+typedef struct rh5_series {
+    const char *name;
+    int         kind;
+    int         cols;
+    size_t      offset;         /* offsetof(bct_record_row, ...) */
+    const char *unit;
+} rh5_series;
+#define RH5_NSERIES 11
+extern const rh5_series rh5_series_table[RH5_NSERIES];
+hid_t rh5_native(int kind);
+
+/* Disables HDF5's automatic error printing (process-wide). */
+void rh5_quiet(void);
+
+/* Formats "<path>: <what>: <innermost HDF5 messages>" into err; returns -1. */
+int rh5_fail(bct_error *err, const char *path, const char *what);
+
+/* Root/object attributes. Strings are fixed-length, NUL-terminated ASCII. */
+int rh5_attr_string(hid_t obj, const char *name, const char *value);
+int rh5_attr_doubles(hid_t obj, const char *name, const double *v, hsize_t n);
+int rh5_attr_ints(hid_t obj, const char *name, const int *v, hsize_t n);
+int rh5_attr_u64(hid_t obj, const char *name, uint64_t v);
+
+/* Reads a string attribute into a malloc'ed string (caller frees); NULL if
+ * absent or not a string. */
+char *rh5_read_attr_string(hid_t obj, const char *name);
+/* Reads exactly n numbers of an attribute as type mem (H5T_NATIVE_*); -1 if absent. */
+int rh5_read_attr(hid_t obj, const char *name, hid_t mem, void *out, hsize_t n);
+
+/* Creates an extendible dataset of shape (0, tail...) with chunks of
+ * chunk_rows rows, deflated when deflate > 0. rank = 1 + ntail. */
+hid_t rh5_create_ext(hid_t loc, const char *name, hid_t type, int ntail,
+                     const hsize_t *tail, hsize_t chunk_rows, int deflate);
+
+/* Appends nrows rows at row `at` (the dataset's current length). */
+int rh5_append(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, const void *buf);
+
+/* Reads rows [from, from+nrows) of a dataset into buf. */
+int rh5_read_rows(hid_t ds, hid_t mem, hsize_t from, hsize_t nrows, void *buf);
+
+/* Current number of rows (first dimension); -1 on error. */
+long long rh5_rows(hid_t ds);
+
+#endif

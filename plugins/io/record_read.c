@@ -1,0 +1,459 @@
+/* record_read.c - opens a run record for bct-info, bct-plot, replay and
+ * resume: checks that it is a bct record this program can read, loads the
+ * meta data, the series and the indexes, and reads cavities and fields of
+ * single steps on demand. Follows a growing file in SWMR read mode. */
+#include "record.h"
+#include "record_h5.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#define NSTR (4 + 2 * BCT_ROLES)
+
+struct bct_record_reader {
+    char   *path;
+    hid_t   file;
+    int     complete, version;
+    bct_record_meta meta;
+    char   *strs[NSTR];             /* owned strings behind meta and units */
+    size_t  nsites;
+    hid_t   series[RH5_NSERIES];
+    hid_t   field[BCT_FIELDS], fstep_ds[BCT_FIELDS], fmax_ds[BCT_FIELDS];
+    hid_t   cav_ijk, cav_off, cav_cnt, cav_steps;
+    bct_record_row *rows;
+    size_t  nrows;
+    int32_t *cav_step, *cav_count;
+    int64_t *cav_first;
+    size_t  ncav;
+    int32_t *fstep[BCT_FIELDS];
+    double  *fmax[BCT_FIELDS];
+    size_t  nf[BCT_FIELDS];
+};
+
+/* Opens read-only; a file whose writer has not closed it (running or killed)
+ * only opens in SWMR read mode, which also tells us it is not complete. */
+static int open_file(bct_record_reader *rd, bct_error *err)
+{
+    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (rd->file >= 0) {
+        rd->complete = 1;
+        return 0;
+    }
+    bct_error first;
+    rh5_fail(&first, rd->path, "cannot open the record");
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+    H5Pclose(fapl);
+    H5Eclear2(H5E_DEFAULT);
+    if (rd->file < 0) {
+        if (err)
+            *err = first;
+        return -1;
+    }
+    rd->complete = 0;
+    return 0;
+}
+
+static hid_t open_ds(hid_t f, const char *group, const char *name)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/%s/%s", group, name);
+    if (H5Lexists(f, path, H5P_DEFAULT) <= 0)
+        return -1;
+    return H5Dopen2(f, path, H5P_DEFAULT);
+}
+
+static int open_datasets(bct_record_reader *rd, bct_error *err)
+{
+    for (int s = 0; s < RH5_NSERIES; s++)
+        if ((rd->series[s] = open_ds(rd->file, "series", rh5_series_table[s].name)) < 0)
+            return bct_error_set(err, "%s: not a complete bct record: /series/%s is missing",
+                                 rd->path, rh5_series_table[s].name);
+    for (int f = 0; f < BCT_FIELDS; f++) {
+        char name[64];
+        rd->field[f] = open_ds(rd->file, "fields", bct_record_field_names[f]);
+        snprintf(name, sizeof name, "%s_step", bct_record_field_names[f]);
+        rd->fstep_ds[f] = open_ds(rd->file, "fields", name);
+        snprintf(name, sizeof name, "%s_max", bct_record_field_names[f]);
+        rd->fmax_ds[f] = open_ds(rd->file, "fields", name);
+        if (rd->field[f] < 0 || rd->fstep_ds[f] < 0 || rd->fmax_ds[f] < 0)
+            return bct_error_set(err, "%s: not a complete bct record: /fields/%s is missing",
+                                 rd->path, bct_record_field_names[f]);
+    }
+    rd->cav_ijk = open_ds(rd->file, "cavity", "ijk");
+    rd->cav_off = open_ds(rd->file, "cavity", "offsets");
+    rd->cav_cnt = open_ds(rd->file, "cavity", "counts");
+    rd->cav_steps = open_ds(rd->file, "cavity", "steps");
+    if (rd->cav_ijk < 0 || rd->cav_off < 0 || rd->cav_cnt < 0 || rd->cav_steps < 0)
+        return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
+    return 0;
+}
+
+/* Owned copy of a string attribute; "" when absent (optional attributes). */
+static const char *keep_string(bct_record_reader *rd, int slot, const char *name)
+{
+    rd->strs[slot] = rh5_read_attr_string(rd->file, name);
+    return rd->strs[slot];
+}
+
+static int read_meta(bct_record_reader *rd, bct_error *err)
+{
+    bct_record_meta *m = &rd->meta;
+    if (rh5_read_attr(rd->file, "format_version", H5T_NATIVE_INT, &rd->version, 1) < 0)
+        return bct_error_set(err, "%s: not a bct record (HDF5 file without a format_version "
+                             "attribute at /)", rd->path);
+    if (rd->version > BCT_RECORD_FORMAT_VERSION)
+        return bct_error_set(err, "%s: record format_version %d is newer than this program "
+                             "reads (%d); use a newer bct", rd->path, rd->version,
+                             BCT_RECORD_FORMAT_VERSION);
+    if (rd->version < 1)
+        return bct_error_set(err, "%s: invalid record format_version %d", rd->path, rd->version);
+    m->run_id = keep_string(rd, 0, "run_id");
+    m->config_text = keep_string(rd, 1, "config");
+    keep_string(rd, 2, "units");
+    for (int r = 0; r < BCT_ROLES; r++) {
+        char key[64];
+        snprintf(key, sizeof key, "plugin_%s", bct_record_role_names[r]);
+        m->plugins[r] = keep_string(rd, 4 + 2 * r, key);
+        snprintf(key, sizeof key, "plugin_version_%s", bct_record_role_names[r]);
+        m->plugin_versions[r] = keep_string(rd, 5 + 2 * r, key);
+    }
+    int rc = rh5_read_attr(rd->file, "seed", H5T_NATIVE_UINT64, &m->seed, 1) |
+             rh5_read_attr(rd->file, "lattice_dims", H5T_NATIVE_INT, m->dims, 3) |
+             rh5_read_attr(rd->file, "site_radius_mm", H5T_NATIVE_DOUBLE, &m->site_radius_mm, 1) |
+             rh5_read_attr(rd->file, "origin_mm", H5T_NATIVE_DOUBLE, m->origin_mm, 3) |
+             rh5_read_attr(rd->file, "wound_center_mm", H5T_NATIVE_DOUBLE, m->wound_center_mm, 3) |
+             rh5_read_attr(rd->file, "wound_radius_mm", H5T_NATIVE_DOUBLE, &m->wound_radius_mm, 1) |
+             rh5_read_attr(rd->file, "dt_days", H5T_NATIVE_DOUBLE, &m->dt_days, 1);
+    if (rc || !m->run_id || !m->config_text)
+        return bct_error_set(err, "%s: not a complete bct record: root attributes (run_id, "
+                             "config, seed, lattice) are missing", rd->path);
+    if (m->dims[0] < 1 || m->dims[1] < 1 || m->dims[2] < 1)
+        return bct_error_set(err, "%s: bad lattice_dims %d x %d x %d", rd->path,
+                             m->dims[0], m->dims[1], m->dims[2]);
+    rd->nsites = (size_t)m->dims[0] * (size_t)m->dims[1] * (size_t)m->dims[2];
+    return 0;
+}
+
+/* Reads a whole 1-D dataset of n rows into a fresh array (caller frees). */
+static void *read_column(hid_t ds, hid_t mem, size_t size, size_t n)
+{
+    void *buf = malloc((n ? n : 1) * size);
+    if (buf && rh5_read_rows(ds, mem, 0, n, buf) < 0) {
+        free(buf);
+        return NULL;
+    }
+    return buf;
+}
+
+static int load_rows(bct_record_reader *rd)
+{
+    long long n = -1;
+    for (int s = 0; s < RH5_NSERIES; s++) {
+        long long m = rh5_rows(rd->series[s]);
+        if (m < 0)
+            return -1;
+        if (n < 0 || m < n)
+            n = m;
+    }
+    bct_record_row *rows = calloc((size_t)n + 1, sizeof *rows);
+    double *buf = malloc(((size_t)n + 1) * 3 * sizeof *buf);
+    int rc = rows && buf ? 0 : -1;
+    for (int s = 0; s < RH5_NSERIES && rc == 0; s++) {
+        const rh5_series *d = &rh5_series_table[s];
+        size_t size = (d->kind == RH5_I32 ? 4 : 8) * (size_t)d->cols;
+        rc = rh5_read_rows(rd->series[s], rh5_native(d->kind), 0, (hsize_t)n, buf);
+        for (long long r = 0; rc == 0 && r < n; r++)
+            memcpy((char *)&rows[r] + d->offset, (char *)buf + (size_t)r * size, size);
+    }
+    free(buf);
+    if (rc < 0) {
+        free(rows);
+        return -1;
+    }
+    free(rd->rows);
+    rd->rows = rows;
+    rd->nrows = (size_t)n;
+    return 0;
+}
+
+/* The cavity index: the shortest of steps/offsets/counts wins (kill mid-append). */
+static int load_cavity_index(bct_record_reader *rd)
+{
+    long long a = rh5_rows(rd->cav_steps), b = rh5_rows(rd->cav_off), c = rh5_rows(rd->cav_cnt);
+    long long ijk = rh5_rows(rd->cav_ijk);
+    if (a < 0 || b < 0 || c < 0 || ijk < 0)
+        return -1;
+    size_t n = (size_t)(a < b ? (a < c ? a : c) : (b < c ? b : c));
+    free(rd->cav_step);
+    free(rd->cav_first);
+    free(rd->cav_count);
+    rd->cav_step = read_column(rd->cav_steps, H5T_NATIVE_INT32, 4, n);
+    rd->cav_first = read_column(rd->cav_off, H5T_NATIVE_INT64, 8, n);
+    rd->cav_count = read_column(rd->cav_cnt, H5T_NATIVE_INT32, 4, n);
+    if (!rd->cav_step || !rd->cav_first || !rd->cav_count)
+        return -1;
+    /* Entries whose sites did not all reach the file are dropped. */
+    while (n > 0 && rd->cav_first[n - 1] + rd->cav_count[n - 1] > ijk)
+        n--;
+    rd->ncav = n;
+    return 0;
+}
+
+static int load_field_index(bct_record_reader *rd, int f)
+{
+    long long a = rh5_rows(rd->fstep_ds[f]), b = rh5_rows(rd->fmax_ds[f]);
+    long long c = rh5_rows(rd->field[f]);
+    if (a < 0 || b < 0 || c < 0)
+        return -1;
+    size_t n = (size_t)(a < b ? (a < c ? a : c) : (b < c ? b : c));
+    free(rd->fstep[f]);
+    free(rd->fmax[f]);
+    rd->fstep[f] = read_column(rd->fstep_ds[f], H5T_NATIVE_INT32, 4, n);
+    rd->fmax[f] = read_column(rd->fmax_ds[f], H5T_NATIVE_DOUBLE, 8, n);
+    rd->nf[f] = n;
+    return rd->fstep[f] && rd->fmax[f] ? 0 : -1;
+}
+
+static int load_all(bct_record_reader *rd, bct_error *err)
+{
+    if (load_rows(rd) < 0)
+        return rh5_fail(err, rd->path, "cannot read /series");
+    if (load_cavity_index(rd) < 0)
+        return rh5_fail(err, rd->path, "cannot read /cavity");
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (load_field_index(rd, f) < 0)
+            return rh5_fail(err, rd->path, "cannot read /fields");
+    return 0;
+}
+
+/* Explains why path cannot be opened before HDF5 gets to say it less clearly. */
+static int check_path(const char *path, bct_error *err)
+{
+    if (access(path, R_OK) != 0)
+        return bct_error_set(err, "%s: cannot read the record: %s", path, strerror(errno));
+    htri_t h = H5Fis_hdf5(path);
+    if (h == 0)
+        return bct_error_set(err, "%s: not an HDF5 file (no HDF5 signature), so not a bct record",
+                             path);
+    return 0;
+}
+
+bct_record_reader *bct_record_open(const char *path, bct_error *err)
+{
+    rh5_quiet();
+    if (check_path(path, err) < 0)
+        return NULL;
+    bct_record_reader *rd = calloc(1, sizeof *rd);
+    if (!rd || !(rd->path = strdup(path))) {
+        free(rd);
+        bct_error_set(err, "%s: out of memory", path);
+        return NULL;
+    }
+    if (open_file(rd, err) < 0 || read_meta(rd, err) < 0 || open_datasets(rd, err) < 0 ||
+        load_all(rd, err) < 0) {
+        bct_record_reader_close(rd);
+        return NULL;
+    }
+    return rd;
+}
+
+static void close_all(hid_t *h, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (h[i] > 0)
+            H5Dclose(h[i]);
+}
+
+void bct_record_reader_close(bct_record_reader *rd)
+{
+    if (!rd)
+        return;
+    close_all(rd->series, RH5_NSERIES);
+    close_all(rd->field, BCT_FIELDS);
+    close_all(rd->fstep_ds, BCT_FIELDS);
+    close_all(rd->fmax_ds, BCT_FIELDS);
+    hid_t cav[4] = { rd->cav_ijk, rd->cav_off, rd->cav_cnt, rd->cav_steps };
+    close_all(cav, 4);
+    if (rd->file > 0)
+        H5Fclose(rd->file);
+    for (int s = 0; s < NSTR; s++)
+        free(rd->strs[s]);
+    for (int f = 0; f < BCT_FIELDS; f++) {
+        free(rd->fstep[f]);
+        free(rd->fmax[f]);
+    }
+    free(rd->rows);
+    free(rd->cav_step);
+    free(rd->cav_first);
+    free(rd->cav_count);
+    free(rd->path);
+    free(rd);
+}
+
+int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
+{
+    if (!rd->complete) {
+        hid_t all[RH5_NSERIES + 3 * BCT_FIELDS + 4];
+        int n = 0;
+        for (int s = 0; s < RH5_NSERIES; s++)
+            all[n++] = rd->series[s];
+        for (int f = 0; f < BCT_FIELDS; f++) {
+            all[n++] = rd->field[f];
+            all[n++] = rd->fstep_ds[f];
+            all[n++] = rd->fmax_ds[f];
+        }
+        all[n++] = rd->cav_ijk;
+        all[n++] = rd->cav_off;
+        all[n++] = rd->cav_cnt;
+        all[n++] = rd->cav_steps;
+        for (int i = 0; i < n; i++)
+            if (H5Drefresh(all[i]) < 0)
+                return rh5_fail(err, rd->path, "cannot refresh the growing record");
+    }
+    return load_all(rd, err);
+}
+
+const bct_record_meta *bct_record_reader_meta(const bct_record_reader *rd)
+{
+    return &rd->meta;
+}
+
+int bct_record_reader_format_version(const bct_record_reader *rd)
+{
+    return rd->version;
+}
+
+int bct_record_reader_complete(const bct_record_reader *rd)
+{
+    return rd->complete;
+}
+
+const char *bct_record_reader_units(const bct_record_reader *rd)
+{
+    return rd->strs[2] ? rd->strs[2] : "";
+}
+
+const bct_record_row *bct_record_reader_rows(const bct_record_reader *rd, size_t *n)
+{
+    *n = rd->nrows;
+    return rd->rows;
+}
+
+const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n)
+{
+    *n = rd->ncav;
+    return rd->cav_step;
+}
+
+static int field_index(const char *name)
+{
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (name && strcmp(name, bct_record_field_names[f]) == 0)
+            return f;
+    return -1;
+}
+
+const int32_t *bct_record_reader_field_steps(const bct_record_reader *rd, const char *name,
+                                             size_t *n)
+{
+    int f = field_index(name);
+    *n = f < 0 ? 0 : rd->nf[f];
+    return f < 0 ? NULL : rd->fstep[f];
+}
+
+/* Last entry of step in list (a step written twice: the later one wins). */
+static long find_step(const int32_t *list, size_t n, int32_t step)
+{
+    for (size_t i = n; i-- > 0;)
+        if (list[i] == step)
+            return (long)i;
+    return -1;
+}
+
+static void fill_summary(const bct_record_reader *rd, int32_t step, bct_cavity *c)
+{
+    memcpy(c->dims, rd->meta.dims, sizeof c->dims);
+    c->site_radius_mm = rd->meta.site_radius_mm;
+    memcpy(c->origin_mm, rd->meta.origin_mm, sizeof c->origin_mm);
+    for (size_t r = rd->nrows; r-- > 0;)
+        if (rd->rows[r].step == step) {
+            const bct_record_row *w = &rd->rows[r];
+            c->volume_mm3 = w->volume_mm3;
+            memcpy(c->centroid_mm, w->centroid_mm, sizeof c->centroid_mm);
+            memcpy(c->diameters_mm, w->diameters_mm, sizeof c->diameters_mm);
+            c->cells = w->cells;
+            c->closed = w->closed;
+            return;
+        }
+}
+
+int bct_record_reader_cavity(bct_record_reader *rd, int32_t step, bct_cavity *c,
+                             bct_error *err)
+{
+    memset(c, 0, sizeof *c);
+    long e = find_step(rd->cav_step, rd->ncav, step);
+    if (e < 0)
+        return 0;
+    fill_summary(rd, step, c);
+    int32_t n = rd->cav_count[e];
+    int32_t *ijk = malloc(((size_t)n + 1) * 3 * sizeof *ijk);
+    c->i = malloc(((size_t)n + 1) * sizeof *c->i);
+    c->j = malloc(((size_t)n + 1) * sizeof *c->j);
+    c->k = malloc(((size_t)n + 1) * sizeof *c->k);
+    if (!ijk || !c->i || !c->j || !c->k) {
+        free(ijk);
+        bct_record_cavity_free(c);
+        return bct_error_set(err, "%s: out of memory for a cavity of %d sites", rd->path, (int)n);
+    }
+    if (rh5_read_rows(rd->cav_ijk, H5T_NATIVE_INT32, (hsize_t)rd->cav_first[e], (hsize_t)n, ijk) < 0) {
+        free(ijk);
+        bct_record_cavity_free(c);
+        return rh5_fail(err, rd->path, "cannot read /cavity/ijk");
+    }
+    for (int32_t s = 0; s < n; s++) {
+        c->i[s] = ijk[3 * s];
+        c->j[s] = ijk[3 * s + 1];
+        c->k[s] = ijk[3 * s + 2];
+    }
+    c->n = n;
+    free(ijk);
+    return 1;
+}
+
+void bct_record_cavity_free(bct_cavity *c)
+{
+    free(c->i);
+    free(c->j);
+    free(c->k);
+    c->i = c->j = c->k = NULL;
+    c->n = 0;
+}
+
+int bct_record_reader_field(bct_record_reader *rd, const char *name, int32_t step,
+                            float **values, double *max_value, bct_error *err)
+{
+    *values = NULL;
+    int f = field_index(name);
+    if (f < 0)
+        return bct_error_set(err, "%s: unknown field '%s' (strain_energy or tgf)", rd->path,
+                             name ? name : "(null)");
+    long e = find_step(rd->fstep[f], rd->nf[f], step);
+    if (e < 0)
+        return 0;
+    float *v = malloc(rd->nsites * sizeof *v);
+    if (!v)
+        return bct_error_set(err, "%s: out of memory for a field", rd->path);
+    if (rh5_read_rows(rd->field[f], H5T_NATIVE_FLOAT, (hsize_t)e, 1, v) < 0) {
+        free(v);
+        return rh5_fail(err, rd->path, "cannot read a field");
+    }
+    if (max_value)
+        *max_value = rd->fmax[f][e];
+    *values = v;
+    return 1;
+}

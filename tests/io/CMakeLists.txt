@@ -1,0 +1,8 @@
+# tests/io: the run record library and the bct-plot / bct-info tools.
+add_library(iosynth STATIC synth.c)
+target_link_libraries(iosynth PUBLIC bctrecord)
+
+add_executable(test_record test_record.c)
+target_link_libraries(test_record PRIVATE iosynth PkgConfig::GLIB)
+add_test(NAME io_record COMMAND test_record ${CMAKE_CURRENT_BINARY_DIR}/work_record)
+set_tests_properties(io_record PROPERTIES LABELS "io")

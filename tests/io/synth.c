@@ -1,0 +1,170 @@
+/* synth.c - writes the synthetic record of synth.h. */
+#include "synth.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *CONFIG = "[run]\nname = synthetic\n[healing]\nplugin = ca-hcp\n";
+
+void syn_meta(bct_record_meta *m)
+{
+    memset(m, 0, sizeof *m);
+    m->run_id = "syn-0001";
+    m->config_text = CONFIG;
+    m->seed = 12345678901234ULL;
+    m->plugins[BCT_ROLE_MECHANICS] = "prescribed";
+    m->plugin_versions[BCT_ROLE_MECHANICS] = "0.1";
+    m->plugins[BCT_ROLE_HEALING] = "ca-hcp";
+    m->plugin_versions[BCT_ROLE_HEALING] = "1.2.3";
+    m->dims[0] = SYN_NX;
+    m->dims[1] = SYN_NY;
+    m->dims[2] = SYN_NZ;
+    m->site_radius_mm = SYN_R;
+    m->wound_center_mm[0] = 10.0;
+    m->wound_center_mm[1] = 9.5;
+    m->wound_center_mm[2] = 7.0;
+    m->wound_radius_mm = SYN_WOUND;
+    m->dt_days = SYN_DT;
+}
+
+void syn_lattice(bct_hcp *h)
+{
+    const double o[3] = { 0, 0, 0 };
+    bct_hcp_init(h, SYN_NX, SYN_NY, SYN_NZ, SYN_R, o);
+}
+
+double syn_radius(int step, int nsteps)
+{
+    return SYN_WOUND * (1.0 - (double)step / nsteps);
+}
+
+void syn_cavity(int step, int nsteps, bct_cavity *c)
+{
+    bct_hcp h;
+    bct_record_meta m;
+    syn_lattice(&h);
+    syn_meta(&m);
+    memset(c, 0, sizeof *c);
+    c->i = malloc(h.n * sizeof *c->i);
+    c->j = malloc(h.n * sizeof *c->j);
+    c->k = malloc(h.n * sizeof *c->k);
+    double R = syn_radius(step, nsteps), sum[3] = { 0 };
+    for (size_t s = 0; s < h.n; s++) {
+        int i, j, k;
+        double x[3], d2 = 0;
+        bct_hcp_ijk(&h, s, &i, &j, &k);
+        bct_hcp_position(&h, i, j, k, x);
+        for (int d = 0; d < 3; d++)
+            d2 += (x[d] - m.wound_center_mm[d]) * (x[d] - m.wound_center_mm[d]);
+        if (d2 > R * R)
+            continue;
+        c->i[c->n] = i;
+        c->j[c->n] = j;
+        c->k[c->n] = k;
+        c->n++;
+        for (int d = 0; d < 3; d++)
+            sum[d] += x[d];
+    }
+    for (int d = 0; d < 3; d++) {
+        c->centroid_mm[d] = c->n ? sum[d] / c->n : m.wound_center_mm[d];
+        c->diameters_mm[d] = 2 * R;
+    }
+    c->dims[0] = SYN_NX;
+    c->dims[1] = SYN_NY;
+    c->dims[2] = SYN_NZ;
+    c->site_radius_mm = SYN_R;
+    c->volume_mm3 = c->n * bct_hcp_site_volume(&h);
+    c->cells = (int64_t)h.n - c->n;
+    c->closed = c->n == 0;
+}
+
+void syn_row(int step, int nsteps, const bct_cavity *c, bct_record_row *row)
+{
+    memset(row, 0, sizeof *row);
+    row->step = step;
+    row->t_days = step * SYN_DT;
+    row->volume_mm3 = c->volume_mm3;
+    memcpy(row->centroid_mm, c->centroid_mm, sizeof row->centroid_mm);
+    memcpy(row->diameters_mm, c->diameters_mm, sizeof row->diameters_mm);
+    row->cells = c->cells;
+    row->strain_max = 100.0 + step;
+    row->wall_s[0] = 0.25;
+    row->wall_s[1] = 0.125 * (step + 1);
+    row->wall_s[2] = 0.5;
+    row->closed = c->closed;
+}
+
+float syn_strain(int step, int i, int j, int k)
+{
+    /* Maximal below the wound centre, zero above (thesis section 4.2 case). */
+    return k < SYN_NZ / 2 ? 1.0f - 0.0625f * (float)(step % 4) : 0.0f;
+}
+
+float syn_tgf(int step, int i, int j, int k)
+{
+    return (float)(i + 100 * j + 10000 * k) * 0.25f + (float)step;
+}
+
+int syn_tgf_in_box(int i, int j, int k)
+{
+    return i >= 2 && i < 12 && j >= 3 && j < 12 && k >= 4 && k < 12;
+}
+
+static int write_fields(bct_record *r, int step, bct_error *err)
+{
+    bct_hcp h;
+    syn_lattice(&h);
+    float *e = malloc(h.n * sizeof *e), *t = malloc(10 * 9 * 8 * sizeof *t);
+    for (size_t s = 0; s < h.n; s++) {
+        int i, j, k;
+        bct_hcp_ijk(&h, s, &i, &j, &k);
+        e[s] = syn_strain(step, i, j, k);
+    }
+    for (int k = 0; k < 8; k++)
+        for (int j = 0; j < 9; j++)
+            for (int i = 0; i < 10; i++)
+                t[i + 10 * (j + 9 * k)] = syn_tgf(step, i + 2, j + 3, k + 4);
+    bct_grid ge = { .layout = BCT_GRID_LATTICE, .nx = SYN_NX, .ny = SYN_NY, .nz = SYN_NZ,
+                    .quantity = "strain_energy", .unit = "1", .max_value = 100.0 + step,
+                    .values = e };
+    bct_grid gt = { .layout = BCT_GRID_LATTICE, .offset = { 2, 3, 4 }, .nx = 10, .ny = 9,
+                    .nz = 8, .quantity = "tgf", .unit = "1", .max_value = 2.0, .values = t };
+    int rc = bct_record_field(r, "strain_energy", step, &ge, err);
+    /* TGF only every other step, so the two field indexes differ. */
+    if (rc == 0 && step % 2 == 0)
+        rc = bct_record_field(r, "tgf", step, &gt, err);
+    free(e);
+    free(t);
+    return rc;
+}
+
+int syn_step(bct_record *r, int step, int nsteps, bct_error *err)
+{
+    bct_cavity c;
+    bct_record_row row;
+    syn_cavity(step, nsteps, &c);
+    syn_row(step, nsteps, &c, &row);
+    int rc = bct_record_cavity(r, step, &c, err);
+    if (rc == 0)
+        rc = write_fields(r, step, err);
+    if (rc == 0)
+        rc = bct_record_step(r, &row, err);
+    bct_record_cavity_free(&c);
+    return rc;
+}
+
+int syn_write(const char *path, int nsteps, bct_error *err)
+{
+    bct_record_meta m;
+    syn_meta(&m);
+    bct_record *r = bct_record_create(path, &m, 1, err);
+    if (!r)
+        return -1;
+    for (int s = 0; s < nsteps; s++)
+        if (syn_step(r, s, nsteps, err) < 0) {
+            bct_record_close(r, NULL);
+            return -1;
+        }
+    return bct_record_close(r, err);
+}

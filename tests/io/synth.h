@@ -1,0 +1,40 @@
+/* synth.h - a synthetic run record for the io tests: a spherical wound on a
+ * small HCP lattice that shrinks step by step, with strain-energy and TGF
+ * fields whose values are known in closed form, so every number read back
+ * can be checked exactly. */
+#ifndef BCT_TEST_SYNTH_H
+#define BCT_TEST_SYNTH_H
+
+#include "record.h"
+#include "hcp.h"
+
+#define SYN_NX 20
+#define SYN_NY 22
+#define SYN_NZ 18
+#define SYN_R  0.5          /* mm */
+#define SYN_WOUND 3.2       /* mm, initial wound radius */
+#define SYN_DT 0.5          /* days per step */
+
+/* The meta every synthetic record uses (static strings). */
+void syn_meta(bct_record_meta *m);
+void syn_lattice(bct_hcp *h);
+
+/* Cavity of step s: sites within radius syn_radius(s) of the wound centre.
+ * c->i/j/k are malloc'ed (free with bct_record_cavity_free). */
+double syn_radius(int step, int nsteps);
+void syn_cavity(int step, int nsteps, bct_cavity *c);
+void syn_row(int step, int nsteps, const bct_cavity *c, bct_record_row *row);
+
+/* Field values at lattice site (i,j,k) of step s: exact, float-representable. */
+float syn_strain(int step, int i, int j, int k);
+float syn_tgf(int step, int i, int j, int k);
+/* The TGF grid is sent as a sub-box (offset 2,3,4; size 10 x 9 x 8) to test
+ * expansion; outside it the record holds 0. */
+int syn_tgf_in_box(int i, int j, int k);
+
+/* Writes a whole record of nsteps steps (0..nsteps-1) to path (force). */
+int syn_write(const char *path, int nsteps, bct_error *err);
+/* Writes step s (cavity, fields, row) into an open record. */
+int syn_step(bct_record *r, int step, int nsteps, bct_error *err);
+
+#endif
