@@ -50,8 +50,13 @@ static herr_t collect(unsigned n, const H5E_error2_t *e, void *data)
         return 0;
     int w = snprintf(t->buf + t->len, sizeof t->buf - t->len, "%s%s",
                      t->count ? "; " : "", e->desc);
-    if (w > 0 && (size_t)w < sizeof t->buf - t->len)
+    if (w > 0 && (size_t)w < sizeof t->buf - t->len) {
+        /* HDF5 puts newlines inside some descriptions: keep one line. */
+        for (size_t i = t->len; i < t->len + (size_t)w; i++)
+            if (t->buf[i] == '\n')
+                t->buf[i] = ' ';
         t->len += (size_t)w;
+    }
     t->count++;
     return 0;
 }

@@ -6,3 +6,8 @@ add_executable(test_record test_record.c)
 target_link_libraries(test_record PRIVATE iosynth PkgConfig::GLIB)
 add_test(NAME io_record COMMAND test_record ${CMAKE_CURRENT_BINARY_DIR}/work_record)
 set_tests_properties(io_record PROPERTIES LABELS "io")
+
+add_executable(test_kill test_kill.c)
+target_link_libraries(test_kill PRIVATE iosynth)
+add_test(NAME io_kill COMMAND test_kill ${CMAKE_CURRENT_BINARY_DIR}/work_kill)
+set_tests_properties(io_kill PROPERTIES LABELS "io" TIMEOUT 120)

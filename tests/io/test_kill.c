@@ -1,0 +1,195 @@
+/* test_kill.c - the record survives its writer: a child writes steps and
+ * reports each finished one through a pipe; the parent follows the growing
+ * file in SWMR read mode, then SIGKILLs the child mid-run and checks that the
+ * file opens and holds every step reported before the kill. Then a writer
+ * that hits "disk full" (RLIMIT_FSIZE) gets a bct_error naming the file
+ * instead of crashing. Usage: test_kill WORKDIR */
+#include "check.h"
+#include "synth.h"
+#include "record.h"
+
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+int check_failures = 0;
+#define NSTEPS 100000         /* the child never finishes: it is killed */
+
+/* Child: writes steps forever (well, NSTEPS), acknowledging each one. */
+static void writer_child(const char *path, int fd)
+{
+    bct_error err = { 0 };
+    bct_record_meta m;
+    syn_meta(&m);
+    bct_record *r = bct_record_create(path, &m, 1, &err);
+    if (!r) {
+        fprintf(stderr, "child: %s\n", err.msg);
+        _exit(2);
+    }
+    for (int32_t s = 0; s < NSTEPS; s++) {
+        if (syn_step(r, s % 40, 40, &err) < 0) {
+            fprintf(stderr, "child: %s\n", err.msg);
+            _exit(3);
+        }
+        if (write(fd, &s, sizeof s) != sizeof s)
+            _exit(4);
+    }
+    _exit(0);
+}
+
+/* Reads acknowledgements until step `until` was reported; returns the last. */
+static int32_t wait_acks(int fd, int32_t until)
+{
+    int32_t s = -1;
+    while (s < until && read(fd, &s, sizeof s) == sizeof s)
+        ;
+    return s;
+}
+
+static void follow_growing(const char *path, int fd)
+{
+    bct_error err = { 0 };
+    int32_t acked = wait_acks(fd, 4);
+    bct_record_reader *rd = bct_record_open(path, &err);
+    CHECK(rd != NULL, "open while the writer runs: %s", err.msg);
+    if (!rd)
+        return;
+    size_t n1, n2;
+    bct_record_reader_rows(rd, &n1);
+    CHECK(bct_record_reader_complete(rd) == 0, "a record being written is not complete");
+    CHECK(n1 >= (size_t)acked + 1, "SWMR reader sees %zu rows, %d were acknowledged", n1, acked + 1);
+    acked = wait_acks(fd, 14);
+    CHECK(bct_record_reader_refresh(rd, &err) == 0, "refresh: %s", err.msg);
+    bct_record_reader_rows(rd, &n2);
+    CHECK(n2 >= (size_t)acked + 1 && n2 > n1, "after refresh %zu rows (before %zu, acked %d)",
+          n2, n1, acked + 1);
+    bct_record_reader_close(rd);
+}
+
+static void check_killed(const char *path, int32_t acked)
+{
+    bct_error err = { 0 };
+    bct_record_reader *rd = bct_record_open(path, &err);
+    CHECK(rd != NULL, "a SIGKILLed record must open: %s", err.msg);
+    if (!rd)
+        return;
+    size_t n;
+    const bct_record_row *rows = bct_record_reader_rows(rd, &n);
+    CHECK(n >= (size_t)acked + 1, "killed record holds %zu rows; %d were finished", n, acked + 1);
+    CHECK(bct_record_reader_complete(rd) == 0, "a killed record is reported as not closed");
+    size_t bad = 0;
+    for (size_t s = 0; s < n; s++) {
+        bct_cavity c;
+        bct_record_row want;
+        syn_cavity((int)(s % 40), 40, &c);
+        syn_row((int)(s % 40), 40, &c, &want);
+        bct_record_cavity_free(&c);
+        bad += rows[s].step != want.step || rows[s].volume_mm3 != want.volume_mm3 ||
+               rows[s].cells != want.cells || rows[s].wall_s[1] != want.wall_s[1];
+    }
+    CHECK(bad == 0, "%zu of %zu rows differ from what was written", bad, n);
+    size_t nc, nf;
+    bct_record_reader_cavity_steps(rd, &nc);
+    bct_record_reader_field_steps(rd, "strain_energy", &nf);
+    CHECK(nc >= (size_t)acked + 1 && nf >= (size_t)acked + 1, "cavities %zu, fields %zu", nc, nf);
+    bct_cavity c;
+    CHECK(bct_record_reader_cavity(rd, acked % 40, &c, &err) == 1 && c.n > 0,
+          "cavity of the last finished step reads back: %s", err.msg);
+    bct_record_cavity_free(&c);
+    float *v = NULL;
+    CHECK(bct_record_reader_field(rd, "strain_energy", acked % 40, &v, NULL, &err) == 1 &&
+          v[0] == syn_strain(acked % 40, 0, 0, 0), "field of the last step: %s", err.msg);
+    free(v);
+    bct_record_reader_close(rd);
+}
+
+/* One round: kill after step `until` was acknowledged plus delay_us, so the
+ * kill lands at different points inside a step. */
+static void test_sigkill(const char *dir, int32_t until, int delay_us)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/killed_%d.h5", dir, (int)until);
+    fflush(stdout);
+    int p[2];
+    CHECK(pipe(p) == 0, "pipe");
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(p[0]);
+        writer_child(path, p[1]);
+    }
+    close(p[1]);
+    follow_growing(path, p[0]);
+    int32_t acked = wait_acks(p[0], until);
+    usleep((useconds_t)delay_us);
+    kill(pid, SIGKILL);
+    /* Acknowledgements already in the pipe are steps that finished too. */
+    int32_t s;
+    while (read(p[0], &s, sizeof s) == sizeof s)
+        acked = s;
+    int status;
+    waitpid(pid, &status, 0);
+    close(p[0]);
+    CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL, "child died of SIGKILL");
+    printf("killed the writer after %d finished steps\n", acked + 1);
+    check_killed(path, acked);
+}
+
+/* Child: a file size limit a few hundred KB above the new record's size
+ * stands in for a full disk; writes fail with EFBIG. Exit 0 when a write
+ * failed with a message naming the file and nothing crashed. */
+static void full_child(const char *path)
+{
+    bct_error err = { 0 };
+    bct_record_meta m;
+    syn_meta(&m);
+    bct_record *r = bct_record_create(path, &m, 1, &err);
+    if (!r)
+        _exit(2);
+    struct stat st;
+    stat(path, &st);
+    struct rlimit lim = { (rlim_t)st.st_size + 300000, (rlim_t)st.st_size + 300000 };
+    signal(SIGXFSZ, SIG_IGN);
+    setrlimit(RLIMIT_FSIZE, &lim);
+    int failed = 0;
+    for (int s = 0; s < 2000 && !failed; s++)
+        failed = syn_step(r, s % 40, 40, &err) < 0;
+    bct_error cerr = { 0 };
+    bct_record_close(r, &cerr);
+    printf("disk full: %s\n", err.msg);
+    fflush(stdout);
+    _exit(failed && strstr(err.msg, path) ? 0 : 1);
+}
+
+static void test_disk_full(const char *dir)
+{
+    char path[600];
+    snprintf(path, sizeof path, "%s/full.h5", dir);
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0)
+        full_child(path);
+    int status;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0,
+          "a full disk must give an error naming the file, not a crash (status %d)", status);
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : ".";
+    mkdir(dir, 0755);
+    test_sigkill(dir, 20, 0);
+    test_sigkill(dir, 30, 700);
+    test_sigkill(dir, 45, 2300);
+    test_disk_full(dir);
+    if (check_failures)
+        fprintf(stderr, "test_kill: %d failures\n", check_failures);
+    else
+        printf("test_kill: ok\n");
+    return check_failures ? 1 : 0;
+}
