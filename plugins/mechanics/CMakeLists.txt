@@ -1,1 +1,8 @@
 # plugins/mechanics: see the issue that builds it.
+
+# ---- finite-element mechanics (neohookean, linear-elastic) ----
+# libbctfe: the FE code both plugins share; only the material law differs.
+add_library(bctfe STATIC fe_mesh.c fe_law.c fe_sparse.c fe_model.c)
+target_include_directories(bctfe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${SUITESPARSE_INCLUDE} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bctfe PUBLIC bctplugin bctnum PkgConfig::GSL ${HDF5_C_LIBRARIES}
+  ${CHOLMOD_LIB} ${UMFPACK_LIB} ${SSCONFIG_LIB} m)

@@ -1,0 +1,41 @@
+/* fe_law.h - the material laws of the mechanics plugins at the level of one
+ * linear tetrahedron (total Lagrangian): internal force, consistent tangent,
+ * stored energy, Cauchy stress and strain, and the strain energy measure of
+ * thesis eq. 3.3-3.5. The two laws share everything else in the FE code. */
+#ifndef FE_LAW_H
+#define FE_LAW_H
+
+enum {
+    FE_NEOHOOKEAN = 0, /* W = mu/2 (I1 - 3) - mu ln J + lambda/2 (ln J)^2 */
+    FE_LINEAR = 1      /* small strain: W = lambda/2 tr(eps)^2 + mu eps:eps */
+};
+
+/* Reference geometry of one tetrahedron: shape function gradients (1/m) and
+ * volume (m^3). Returns the volume (<= 0 for an inverted element). */
+double fe_tet_geometry(const double X[4][3], double dN[4][3]);
+
+/* Deformation gradient F = I + sum_a u_a (x) dN_a. */
+void fe_tet_defgrad(const double dN[4][3], const double u[12], double F[3][3]);
+
+/* Internal force f (12) and, when K is not NULL, the tangent K (12x12, row
+ * major, symmetric) of one element; adds V0 * W to *energy when not NULL.
+ * Returns 0, or -1 when J <= 0 (neo-Hookean only). */
+int fe_tet_force(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
+                 double f[12], double *K, double *energy);
+
+/* Stored energy V0 * W only (line search); -1 when J <= 0. */
+int fe_tet_energy(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
+                  double *energy);
+
+/* Cauchy stress (Pa) and strain (Green-Lagrange for the neo-Hookean law,
+ * the small-strain tensor for the linear one) of one element. */
+void fe_tet_stress_strain(int law, double mu, double lambda, const double dN[4][3], const double u[12],
+                          double sigma[3][3], double eps[3][3]);
+
+/* Eq. 3.3-3.5: E = s_eff * e_eff, von Mises forms of the principal values
+ * (every difference squared: the thesis' cube in (s2 - s3) is a typo).
+ * J/m^3 for stress in Pa. Principal values from gsl_eigen_symm. */
+double fe_strain_energy(const double sigma[3][3], const double eps[3][3]);
+double fe_effective(const double p[3], double factor);
+
+#endif

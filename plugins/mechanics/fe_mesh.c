@@ -1,0 +1,476 @@
+/* fe_mesh.c - label volumes (phantom, HDF5) and their Kuhn tetrahedral mesh. */
+#include "fe_mesh.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+fe_labels *fe_labels_create(const int n[3], const double h_mm[3], const double origin_mm[3])
+{
+    if (n[0] < 1 || n[1] < 1 || n[2] < 1 || !(h_mm[0] > 0 && h_mm[1] > 0 && h_mm[2] > 0))
+        return NULL;
+    fe_labels *L = calloc(1, sizeof *L);
+    if (!L)
+        return NULL;
+    for (int a = 0; a < 3; a++)
+        L->n[a] = n[a], L->h_mm[a] = h_mm[a], L->origin_mm[a] = origin_mm ? origin_mm[a] : 0;
+    L->v = calloc((size_t)n[0] * n[1] * n[2], 1);
+    if (!L->v) {
+        free(L);
+        return NULL;
+    }
+    return L;
+}
+
+void fe_labels_destroy(fe_labels *L)
+{
+    if (!L)
+        return;
+    free(L->v);
+    free(L);
+}
+
+static size_t vox(const int n[3], int i, int j, int k)
+{
+    return (size_t)i + (size_t)n[0] * ((size_t)j + (size_t)n[1] * (size_t)k);
+}
+
+static double ell2(const double x[3], const double s[3])
+{
+    return (x[0] / s[0]) * (x[0] / s[0]) + (x[1] / s[1]) * (x[1] / s[1]) + (x[2] / s[2]) * (x[2] / s[2]);
+}
+
+/* 1 when voxel (i,j,k) is tissue and one of its faces borders air (not the
+ * muscle behind the chest wall): the outermost tissue layer. */
+static int borders_air(const fe_labels *L, int i, int j, int k)
+{
+    static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (int f = 0; f < 6; f++) {
+        int a = i + d[f][0], b = j + d[f][1], c = k + d[f][2];
+        if (a < 0 || b < 0 || c < 0 || a >= L->n[0] || b >= L->n[1] || c >= L->n[2])
+            return 1;
+        if (L->v[vox(L->n, a, b, c)] == FE_AIR)
+            return 1;
+    }
+    return 0;
+}
+
+static void phantom_tissue(fe_labels *L, const fe_phantom *ph)
+{
+    const double *s = ph->semi_mm;
+    double inner[3], gl[3];
+    for (int a = 0; a < 3; a++) {
+        inner[a] = fmax(s[a] - ph->skin_mm, 1e-9);
+        gl[a] = s[a] * ph->gland_fraction;
+    }
+    for (int k = 0; k < L->n[2]; k++)
+        for (int j = 0; j < L->n[1]; j++)
+            for (int i = 0; i < L->n[0]; i++) {
+                double x[3] = {L->origin_mm[0] + (i + 0.5) * L->h_mm[0], L->origin_mm[1] + (j + 0.5) * L->h_mm[1],
+                               L->origin_mm[2] + (k + 0.5) * L->h_mm[2]};
+                uint8_t lab = FE_AIR;
+                if (x[1] < 0) {
+                    double foot[3] = {x[0], 0, x[2]};
+                    lab = ell2(foot, s) < 1 ? FE_MUSCLE : FE_AIR;
+                } else if (ell2(x, s) < 1) {
+                    lab = ell2(x, inner) >= 1 ? FE_SKIN : ell2(x, gl) < 1 ? FE_GLAND : FE_FAT;
+                }
+                L->v[vox(L->n, i, j, k)] = lab;
+            }
+}
+
+fe_labels *fe_labels_phantom(const fe_phantom *ph, double *skin_scale, bct_error *err)
+{
+    double h = ph->voxel_mm;
+    if (!(h > 0) || !(ph->semi_mm[0] > 2 * h && ph->semi_mm[1] > 2 * h && ph->semi_mm[2] > 2 * h))
+        return bct_error_set(err, "phantom: semi-axes (%g, %g, %g) mm must exceed two voxels of %g mm",
+                             ph->semi_mm[0], ph->semi_mm[1], ph->semi_mm[2], h), NULL;
+    int n[3] = {2 * (int)ceil(ph->semi_mm[0] / h), 1 + (int)ceil(ph->semi_mm[1] / h), 2 * (int)ceil(ph->semi_mm[2] / h)};
+    double hh[3] = {h, h, h}, org[3] = {-0.5 * n[0] * h, -h, -0.5 * n[2] * h};
+    fe_labels *L = fe_labels_create(n, hh, org);
+    if (!L)
+        return bct_error_set(err, "phantom: out of memory for %dx%dx%d voxels", n[0], n[1], n[2]), NULL;
+    phantom_tissue(L, ph);
+    /* The outermost tissue voxels are skin whatever their depth. */
+    for (int k = 0; k < n[2]; k++)
+        for (int j = 1; j < n[1]; j++)
+            for (int i = 0; i < n[0]; i++) {
+                uint8_t *v = &L->v[vox(n, i, j, k)];
+                if ((*v == FE_FAT || *v == FE_GLAND) && borders_air(L, i, j, k))
+                    *v = FE_SKIN;
+            }
+    *skin_scale = ph->skin_mm < h ? ph->skin_mm / h : 1.0;
+    return L;
+}
+
+/* ---- HDF5 ------------------------------------------------------------- */
+
+static int read_attr3(hid_t ds, const char *name, double out[3], int required, const char *path, bct_error *err)
+{
+    if (H5Aexists(ds, name) <= 0)
+        return required ? bct_error_set(err, "%s: dataset \"labels\" lacks attribute \"%s\" (3 doubles, mm)", path, name) : 1;
+    hid_t at = H5Aopen(ds, name, H5P_DEFAULT);
+    hid_t sp = H5Aget_space(at);
+    hssize_t np = H5Sget_simple_extent_npoints(sp);
+    herr_t rc = np == 3 ? H5Aread(at, H5T_NATIVE_DOUBLE, out) : -1;
+    H5Sclose(sp);
+    H5Aclose(at);
+    if (rc < 0)
+        return bct_error_set(err, "%s: attribute \"%s\" must hold 3 doubles (x y z, mm)", path, name);
+    return 0;
+}
+
+static fe_labels *read_labels(hid_t f, const char *path, bct_error *err)
+{
+    if (H5Lexists(f, "labels", H5P_DEFAULT) <= 0)
+        return bct_error_set(err, "%s: no dataset \"labels\" (uint8 [nz][ny][nx])", path), NULL;
+    hid_t ds = H5Dopen2(f, "labels", H5P_DEFAULT);
+    hid_t sp = H5Dget_space(ds);
+    hsize_t d[3] = {0, 0, 0};
+    int rank = H5Sget_simple_extent_ndims(sp);
+    fe_labels *L = NULL;
+    double h[3], org[3] = {0, 0, 0};
+    if (rank != 3)
+        bct_error_set(err, "%s: dataset \"labels\" has rank %d, want 3 ([nz][ny][nx])", path, rank);
+    else if (H5Sget_simple_extent_dims(sp, d, NULL) >= 0 && read_attr3(ds, "voxel_mm", h, 1, path, err) == 0 &&
+             read_attr3(ds, "origin_mm", org, 0, path, err) >= 0) {
+        int n[3] = {(int)d[2], (int)d[1], (int)d[0]};
+        L = fe_labels_create(n, h, org);
+        if (!L)
+            bct_error_set(err, "%s: bad label volume size or voxel_mm", path);
+        else if (H5Dread(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, L->v) < 0) {
+            bct_error_set(err, "%s: cannot read dataset \"labels\" as uint8", path);
+            fe_labels_destroy(L);
+            L = NULL;
+        }
+    }
+    H5Sclose(sp);
+    H5Dclose(ds);
+    return L;
+}
+
+fe_labels *fe_labels_read_h5(const char *path, bct_error *err)
+{
+    H5E_auto2_t fn;
+    void *data;
+    H5Eget_auto2(H5E_DEFAULT, &fn, &data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL); /* our messages, not HDF5's stack dump */
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    fe_labels *L = NULL;
+    if (f < 0)
+        bct_error_set(err, "%s: cannot open as HDF5 label volume", path);
+    else {
+        L = read_labels(f, path, err);
+        H5Fclose(f);
+    }
+    H5Eset_auto2(H5E_DEFAULT, fn, data);
+    return L;
+}
+
+static void write_attr3(hid_t ds, const char *name, const double v[3])
+{
+    hsize_t three = 3;
+    hid_t sp = H5Screate_simple(1, &three, NULL);
+    hid_t at = H5Acreate2(ds, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(at, H5T_NATIVE_DOUBLE, v);
+    H5Aclose(at);
+    H5Sclose(sp);
+}
+
+int fe_labels_write_h5(const fe_labels *L, const char *path, bct_error *err)
+{
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (f < 0)
+        return bct_error_set(err, "%s: cannot create HDF5 file", path);
+    hsize_t d[3] = {(hsize_t)L->n[2], (hsize_t)L->n[1], (hsize_t)L->n[0]};
+    hid_t sp = H5Screate_simple(3, d, NULL);
+    hid_t ds = H5Dcreate2(f, "labels", H5T_STD_U8LE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = H5Dwrite(ds, H5T_NATIVE_UINT8, H5S_ALL, H5S_ALL, H5P_DEFAULT, L->v);
+    write_attr3(ds, "voxel_mm", L->h_mm);
+    write_attr3(ds, "origin_mm", L->origin_mm);
+    H5Dclose(ds);
+    H5Sclose(sp);
+    H5Fclose(f);
+    return rc < 0 ? bct_error_set(err, "%s: cannot write dataset \"labels\"", path) : 0;
+}
+
+/* ---- tetrahedralisation ------------------------------------------------ */
+
+static int is_tissue(uint8_t v)
+{
+    return v == FE_FAT || v == FE_GLAND || v == FE_SKIN;
+}
+
+static int check_labels(const fe_labels *L, int anatomy, bct_error *err)
+{
+    size_t nv = (size_t)L->n[0] * L->n[1] * L->n[2], count[FE_NLABEL] = {0};
+    for (size_t v = 0; v < nv; v++) {
+        if (L->v[v] >= FE_NLABEL)
+            return bct_error_set(err, "label volume: voxel %zu has unknown label %u (0 air, 1 fat, 2 gland, 3 skin, 4 muscle)",
+                                 v, L->v[v]);
+        count[L->v[v]]++;
+    }
+    if (count[FE_FAT] + count[FE_GLAND] + (anatomy ? 0 : count[FE_SKIN]) == 0)
+        return bct_error_set(err, "label volume: missing labels: no fat (1) or gland (2) voxel");
+    if (!anatomy)
+        return 0;
+    if (count[FE_SKIN] == 0)
+        return bct_error_set(err, "label volume: missing labels: no skin (3) voxel");
+    if (count[FE_MUSCLE] == 0)
+        return bct_error_set(err, "label volume: missing labels: no muscle (4) voxel, so no chest wall to fix");
+    return 0;
+}
+
+/* Kuhn split: the 6 paths from corner 0 to corner 7 along the axes, one per
+ * permutation; corner c = dx + 2 dy + 4 dz. */
+static const int kuhn[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7}, {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+
+static double tet_volume6(const double *X, const int32_t *t)
+{
+    double a[3], b[3], c[3];
+    for (int d = 0; d < 3; d++) {
+        a[d] = X[3 * t[1] + d] - X[3 * t[0] + d];
+        b[d] = X[3 * t[2] + d] - X[3 * t[0] + d];
+        c[d] = X[3 * t[3] + d] - X[3 * t[0] + d];
+    }
+    return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+}
+
+/* Numbers the corners used by tissue voxels; corner_node[c] = node or -1. */
+static size_t number_nodes(const fe_labels *L, int32_t *corner_node)
+{
+    const int *n = L->n;
+    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
+    size_t nn = 0;
+    for (int k = 0; k < n[2]; k++)
+        for (int j = 0; j < n[1]; j++)
+            for (int i = 0; i < n[0]; i++) {
+                if (!is_tissue(L->v[vox(n, i, j, k)]))
+                    continue;
+                for (int c = 0; c < 8; c++) {
+                    int32_t *cp = &corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
+                    if (*cp < 0)
+                        *cp = (int32_t)nn++;
+                }
+            }
+    return nn;
+}
+
+static void mark_corners(const fe_labels *L, const int32_t *corner_node, int i, int j, int k, uint8_t *flag)
+{
+    int cn[3] = {L->n[0] + 1, L->n[1] + 1, L->n[2] + 1};
+    for (int c = 0; c < 8; c++) {
+        int32_t nd = corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
+        if (nd >= 0)
+            flag[nd] = 1;
+    }
+}
+
+/* Chest wall: corners of muscle voxels. Skin surface: the corners of the
+ * faces between tissue and air. */
+static void mark_boundaries(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
+{
+    const int *n = L->n;
+    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
+    static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    for (int k = 0; k < n[2]; k++)
+        for (int j = 0; j < n[1]; j++)
+            for (int i = 0; i < n[0]; i++) {
+                uint8_t v = L->v[vox(n, i, j, k)];
+                if (v == FE_MUSCLE)
+                    mark_corners(L, corner_node, i, j, k, m->chest);
+                if (!is_tissue(v))
+                    continue;
+                for (int f = 0; f < 6; f++) {
+                    int a = i + d[f][0], b = j + d[f][1], c = k + d[f][2];
+                    int out = a < 0 || b < 0 || c < 0 || a >= n[0] || b >= n[1] || c >= n[2];
+                    if (!out && L->v[vox(n, a, b, c)] != FE_AIR)
+                        continue;
+                    /* The 4 corners of face f: fixed coordinate on that side. */
+                    int ax = f / 2, side = d[f][ax] > 0;
+                    for (int q = 0; q < 4; q++) {
+                        int o[3], u = 0;
+                        for (int e = 0; e < 3; e++)
+                            o[e] = e == ax ? side : (q >> u++) & 1;
+                        int32_t nd = corner_node[vox(cn, i + o[0], j + o[1], k + o[2])];
+                        m->surface[nd] = 1;
+                    }
+                }
+            }
+}
+
+/* The nipple: the most anterior (max y) surface node; among ties the one
+ * nearest the tissue's mean x and z. */
+static void find_nipple(fe_mesh *m)
+{
+    double cx = 0, cz = 0, ymax = -1e300, best = 1e300;
+    for (size_t a = 0; a < m->nn; a++) {
+        cx += m->X[3 * a] / m->nn, cz += m->X[3 * a + 2] / m->nn;
+        if (m->surface[a] && m->X[3 * a + 1] > ymax)
+            ymax = m->X[3 * a + 1];
+    }
+    m->nipple = -1;
+    for (size_t a = 0; a < m->nn; a++) {
+        if (!m->surface[a] || m->X[3 * a + 1] < ymax - 1e-9)
+            continue;
+        double d = hypot(m->X[3 * a] - cx, m->X[3 * a + 2] - cz);
+        if (d < best)
+            best = d, m->nipple = (int32_t)a;
+    }
+}
+
+static fe_mesh *mesh_alloc(size_t nn, size_t ne, size_t nvox)
+{
+    fe_mesh *m = calloc(1, sizeof *m);
+    if (!m)
+        return NULL;
+    m->nn = nn, m->ne = ne;
+    m->X = malloc(3 * nn * sizeof *m->X);
+    m->tet = malloc(4 * ne * sizeof *m->tet);
+    m->label = malloc(ne);
+    m->chest = calloc(nn, 1);
+    m->surface = calloc(nn, 1);
+    m->vox_elem = malloc(nvox * sizeof *m->vox_elem);
+    if (!m->X || !m->tet || !m->label || !m->chest || !m->surface || !m->vox_elem) {
+        fe_mesh_destroy(m);
+        return NULL;
+    }
+    return m;
+}
+
+static void fill_nodes(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
+{
+    int cn[3] = {L->n[0] + 1, L->n[1] + 1, L->n[2] + 1};
+    for (int k = 0; k < cn[2]; k++)
+        for (int j = 0; j < cn[1]; j++)
+            for (int i = 0; i < cn[0]; i++) {
+                int32_t nd = corner_node[vox(cn, i, j, k)];
+                if (nd < 0)
+                    continue;
+                int ijk[3] = {i, j, k};
+                for (int d = 0; d < 3; d++)
+                    m->X[3 * nd + d] = 1e-3 * (L->origin_mm[d] + ijk[d] * L->h_mm[d]);
+            }
+}
+
+static void fill_elements(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
+{
+    const int *n = L->n;
+    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
+    size_t e = 0;
+    for (int k = 0; k < n[2]; k++)
+        for (int j = 0; j < n[1]; j++)
+            for (int i = 0; i < n[0]; i++) {
+                size_t v = vox(n, i, j, k);
+                m->vox_elem[v] = -1;
+                if (!is_tissue(L->v[v]))
+                    continue;
+                m->vox_elem[v] = (int32_t)e;
+                for (int t = 0; t < 6; t++, e++) {
+                    int32_t *tt = &m->tet[4 * e];
+                    for (int q = 0; q < 4; q++) {
+                        int c = kuhn[t][q];
+                        tt[q] = corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
+                    }
+                    if (tet_volume6(m->X, tt) < 0) { /* odd permutations: flip */
+                        int32_t s = tt[1];
+                        tt[1] = tt[2], tt[2] = s;
+                    }
+                    m->label[e] = L->v[v];
+                }
+            }
+}
+
+int fe_labels_check_anatomy(const fe_labels *L, bct_error *err)
+{
+    return check_labels(L, 1, err);
+}
+
+fe_mesh *fe_mesh_from_labels(const fe_labels *L, double skin_scale, bct_error *err)
+{
+    if (check_labels(L, 0, err))
+        return NULL;
+    const int *n = L->n;
+    size_t nvox = (size_t)n[0] * n[1] * n[2], ncorner = (size_t)(n[0] + 1) * (n[1] + 1) * (n[2] + 1), nt = 0;
+    for (size_t v = 0; v < nvox; v++)
+        nt += is_tissue(L->v[v]);
+    int32_t *corner_node = malloc(ncorner * sizeof *corner_node);
+    if (!corner_node)
+        return bct_error_set(err, "mesh: out of memory"), NULL;
+    for (size_t c = 0; c < ncorner; c++)
+        corner_node[c] = -1;
+    size_t nn = number_nodes(L, corner_node);
+    fe_mesh *m = mesh_alloc(nn, 6 * nt, nvox);
+    if (!m) {
+        free(corner_node);
+        return bct_error_set(err, "mesh: out of memory for %zu nodes", nn), NULL;
+    }
+    for (int d = 0; d < 3; d++)
+        m->g[d] = n[d], m->h_m[d] = 1e-3 * L->h_mm[d], m->origin_m[d] = 1e-3 * L->origin_mm[d];
+    m->skin_scale = skin_scale;
+    fill_nodes(L, corner_node, m);
+    fill_elements(L, corner_node, m);
+    mark_boundaries(L, corner_node, m);
+    free(corner_node);
+    find_nipple(m);
+    return m;
+}
+
+void fe_mesh_destroy(fe_mesh *m)
+{
+    if (!m)
+        return;
+    free(m->X);
+    free(m->tet);
+    free(m->label);
+    free(m->chest);
+    free(m->surface);
+    free(m->vox_elem);
+    free(m);
+}
+
+void fe_mesh_centroid(const fe_mesh *m, size_t e, double c[3])
+{
+    for (int d = 0; d < 3; d++) {
+        c[d] = 0;
+        for (int q = 0; q < 4; q++)
+            c[d] += 0.25 * m->X[3 * m->tet[4 * e + q] + d];
+    }
+}
+
+/* Barycentric test: x lies in tet e when all four sub-volumes are >= 0. */
+static int tet_contains(const fe_mesh *m, size_t e, const double x[3])
+{
+    const int32_t *t = &m->tet[4 * e];
+    double P[3 * 5];
+    for (int q = 0; q < 4; q++)
+        memcpy(P + 3 * q, m->X + 3 * t[q], 3 * sizeof(double));
+    memcpy(P + 12, x, 3 * sizeof(double));
+    double eps = -1e-12 * tet_volume6(m->X, t);
+    for (int q = 0; q < 4; q++) {
+        int32_t s[4] = {0, 1, 2, 3};
+        s[q] = 4;
+        if (tet_volume6(P, s) < eps)
+            return 0;
+    }
+    return 1;
+}
+
+long fe_mesh_locate(const fe_mesh *m, const double x[3])
+{
+    int ijk[3];
+    for (int d = 0; d < 3; d++) {
+        double f = (x[d] - m->origin_m[d]) / m->h_m[d];
+        if (!(f >= 0) || f >= m->g[d])
+            return -1;
+        ijk[d] = (int)f;
+    }
+    int32_t e0 = m->vox_elem[vox(m->g, ijk[0], ijk[1], ijk[2])];
+    if (e0 < 0)
+        return -1;
+    for (int t = 0; t < 6; t++)
+        if (tet_contains(m, (size_t)e0 + t, x))
+            return e0 + t;
+    return e0; /* on a shared face within rounding: any tet of the voxel */
+}

@@ -1,0 +1,377 @@
+/* fe_model.c - assembly, boundary conditions and the Newton solver with load
+ * steps and a line search (DESIGN 7.4, thesis 3.1). */
+#include "fe_model.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+void fe_model_material(const fe_model *M, size_t e, double *mu, double *lambda, double *rho)
+{
+    uint8_t lab = M->mesh->label[e];
+    double s = lab == FE_SKIN ? M->mesh->skin_scale : 1.0;
+    *mu = s * M->o.mat[lab].mu, *lambda = s * M->o.mat[lab].lambda, *rho = M->o.mat[lab].rho;
+}
+
+static void gather(const fe_model *M, const double *u, size_t e, double ue[12])
+{
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++)
+            ue[3 * a + d] = u[3 * M->mesh->tet[4 * e + a] + d];
+}
+
+static int geometry(fe_model *M, bct_error *err)
+{
+    const fe_mesh *m = M->mesh;
+    for (size_t e = 0; e < m->ne; e++) {
+        double X[4][3];
+        for (int a = 0; a < 4; a++)
+            for (int d = 0; d < 3; d++)
+                X[a][d] = m->X[3 * m->tet[4 * e + a] + d];
+        M->V0[e] = fe_tet_geometry(X, (double(*)[3])(M->dN + 12 * e));
+        if (!(M->V0[e] > 0))
+            return bct_error_set(err, "mesh: element %zu is inverted or flat (reference volume %g mm^3)", e,
+                                 M->V0[e] * 1e9);
+    }
+    return 0;
+}
+
+fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error *err)
+{
+    fe_model *M = calloc(1, sizeof *M);
+    if (!M)
+        return bct_error_set(err, "model: out of memory"), NULL;
+    size_t nn = mesh->nn, ne = mesh->ne;
+    M->mesh = mesh, M->o = *o;
+    M->dN = malloc(12 * ne * sizeof(double));
+    M->V0 = malloc(ne * sizeof(double));
+    M->active = malloc(ne);
+    M->bc = calloc(3 * nn, 1);
+    M->mask = calloc(3 * nn, 1);
+    M->node_on = calloc(nn, 1);
+    M->u_bc = calloc(3 * nn, sizeof(double));
+    M->u = calloc(3 * nn, sizeof(double));
+    M->fext = calloc(3 * nn, sizeof(double));
+    M->R = calloc(3 * nn, sizeof(double));
+    M->du = calloc(3 * nn, sizeof(double));
+    M->ut = calloc(3 * nn, sizeof(double));
+    if (!M->dN || !M->V0 || !M->active || !M->bc || !M->mask || !M->node_on || !M->u_bc || !M->u || !M->fext ||
+        !M->R || !M->du || !M->ut) {
+        fe_model_destroy(M);
+        return bct_error_set(err, "model: out of memory for %zu nodes", nn), NULL;
+    }
+    memset(M->active, 1, ne);
+    if (geometry(M, err)) {
+        fe_model_destroy(M);
+        return NULL;
+    }
+    M->K = fe_sparse_create(nn, ne, mesh->tet, err);
+    if (!M->K) {
+        fe_model_destroy(M);
+        return NULL;
+    }
+    return M;
+}
+
+void fe_model_destroy(fe_model *M)
+{
+    if (!M)
+        return;
+    fe_sparse_destroy(M->K);
+    free(M->dN), free(M->V0), free(M->active), free(M->bc), free(M->mask), free(M->node_on);
+    free(M->u_bc), free(M->u), free(M->fext), free(M->R), free(M->du), free(M->ut);
+    free(M);
+}
+
+void fe_model_fix(fe_model *M, size_t node, int comp, double value)
+{
+    M->bc[3 * node + comp] = 1;
+    M->u_bc[3 * node + comp] = value;
+}
+
+void fe_model_fix_anatomy(fe_model *M, double band_m)
+{
+    const fe_mesh *m = M->mesh;
+    double zmin = 1e300, zmax = -1e300;
+    for (size_t a = 0; a < m->nn; a++)
+        zmin = fmin(zmin, m->X[3 * a + 2]), zmax = fmax(zmax, m->X[3 * a + 2]);
+    for (size_t a = 0; a < m->nn; a++) {
+        double z = m->X[3 * a + 2];
+        int band = m->surface[a] && (z >= zmax - band_m || z <= zmin + band_m);
+        if (m->chest[a] || band)
+            for (int d = 0; d < 3; d++)
+                fe_model_fix(M, a, d, 0.0);
+    }
+}
+
+/* Lumped gravity: a linear tetrahedron gives each node a quarter of its
+ * weight (exact for a constant body force). */
+static void external_force(fe_model *M)
+{
+    const fe_mesh *m = M->mesh;
+    memset(M->fext, 0, 3 * m->nn * sizeof(double));
+    for (size_t e = 0; e < m->ne; e++) {
+        if (!M->active[e])
+            continue;
+        double mu, lam, rho;
+        fe_model_material(M, e, &mu, &lam, &rho);
+        for (int a = 0; a < 4; a++)
+            for (int d = 0; d < 3; d++)
+                M->fext[3 * m->tet[4 * e + a] + d] += 0.25 * rho * M->V0[e] * M->o.gravity[d];
+    }
+}
+
+/* A node that rejoins the active set (the cavity shrank) gets the mean
+ * displacement of its active neighbours, a few Jacobi sweeps deep, so that
+ * Newton starts from a shape without inverted elements. */
+static void extend_displacement(fe_model *M, const uint8_t *was_on)
+{
+    const fe_mesh *m = M->mesh;
+    double *sum = M->ut;
+    int *cnt = calloc(m->nn, sizeof *cnt);
+    uint8_t *known = malloc(m->nn);
+    if (!cnt || !known) {
+        free(cnt), free(known);
+        return;
+    }
+    memcpy(known, was_on, m->nn);
+    for (int sweep = 0; sweep < 64; sweep++) {
+        memset(sum, 0, 3 * m->nn * sizeof(double));
+        memset(cnt, 0, m->nn * sizeof *cnt);
+        for (size_t e = 0; e < m->ne; e++)
+            for (int a = 0; a < 4; a++)
+                for (int b = 0; b < 4; b++) {
+                    int32_t i = m->tet[4 * e + a], j = m->tet[4 * e + b];
+                    if (known[i] || !known[j] || !M->node_on[i])
+                        continue;
+                    for (int d = 0; d < 3; d++)
+                        sum[3 * i + d] += M->u[3 * j + d];
+                    cnt[i]++;
+                }
+        int added = 0;
+        for (size_t i = 0; i < m->nn; i++)
+            if (cnt[i]) {
+                for (int d = 0; d < 3; d++)
+                    M->u[3 * i + d] = M->bc[3 * i + d] ? M->u[3 * i + d] : sum[3 * i + d] / cnt[i];
+                known[i] = 1, added = 1;
+            }
+        if (!added)
+            break;
+    }
+    free(cnt), free(known);
+}
+
+/* node_on and mask from the active elements; extends u onto new nodes. */
+static void update_active_nodes(fe_model *M, int extend)
+{
+    const fe_mesh *m = M->mesh;
+    uint8_t *was = malloc(m->nn);
+    if (was)
+        memcpy(was, M->node_on, m->nn);
+    memset(M->node_on, 0, m->nn);
+    for (size_t e = 0; e < m->ne; e++)
+        if (M->active[e])
+            for (int a = 0; a < 4; a++)
+                M->node_on[m->tet[4 * e + a]] = 1;
+    if (was && extend)
+        extend_displacement(M, was);
+    free(was);
+    for (size_t i = 0; i < 3 * m->nn; i++)
+        M->mask[i] = M->bc[i] || !M->node_on[i / 3];
+}
+
+/* R = f_int(u) - t f_ext with masked dofs zeroed, and K when with_K. The
+ * masked dofs get a unit-scaled identity so the system stays regular.
+ * Returns -1 when an element is inverted. */
+static int assemble(fe_model *M, double t, int with_K)
+{
+    const fe_mesh *m = M->mesh;
+    double t0 = now(), Ke[144], fe[12], ue[12];
+    for (size_t i = 0; i < 3 * m->nn; i++)
+        M->R[i] = -t * M->fext[i];
+    if (with_K)
+        fe_sparse_zero(M->K);
+    for (size_t e = 0; e < m->ne; e++) {
+        if (!M->active[e])
+            continue;
+        double mu, lam, rho;
+        fe_model_material(M, e, &mu, &lam, &rho);
+        gather(M, M->u, e, ue);
+        if (fe_tet_force(M->o.law, mu, lam, (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe,
+                         with_K ? Ke : NULL, NULL))
+            return -1;
+        for (int a = 0; a < 4; a++)
+            for (int d = 0; d < 3; d++)
+                M->R[3 * m->tet[4 * e + a] + d] += fe[3 * a + d];
+        if (with_K)
+            fe_sparse_add_element(M->K, e, Ke, M->mask);
+    }
+    double dsum = 0;
+    size_t nfree = 0;
+    for (size_t i = 0; i < 3 * m->nn; i++)
+        if (M->mask[i])
+            M->R[i] = 0;
+        else if (with_K)
+            dsum += fe_sparse_diag(M->K, i), nfree++;
+    if (with_K)
+        for (size_t i = 0; i < 3 * m->nn; i++)
+            if (M->mask[i])
+                fe_sparse_add_diag(M->K, i, nfree ? dsum / nfree : 1.0);
+    M->log.t_assemble += now() - t0;
+    return 0;
+}
+
+/* Total potential energy at u: sum V0 W - t f_ext . u; +inf when inverted. */
+static double potential(const fe_model *M, const double *u, double t)
+{
+    const fe_mesh *m = M->mesh;
+    double E = 0, ue[12];
+    for (size_t e = 0; e < m->ne; e++) {
+        if (!M->active[e])
+            continue;
+        double mu, lam, rho;
+        fe_model_material(M, e, &mu, &lam, &rho);
+        gather(M, u, e, ue);
+        if (fe_tet_energy(M->o.law, mu, lam, (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, &E))
+            return INFINITY;
+    }
+    for (size_t i = 0; i < 3 * m->nn; i++)
+        if (!M->mask[i])
+            E -= t * M->fext[i] * u[i];
+    return E;
+}
+
+static double norm2(const double *x, size_t n)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += x[i] * x[i];
+    return sqrt(s);
+}
+
+/* Backtracking along du: Armijo on the potential; near convergence, where
+ * the energy change drowns in rounding, the full step is taken unless it
+ * inverts an element. Returns the step length, 0 if none works. */
+static double line_search(fe_model *M, double t, int near)
+{
+    size_t n = 3 * M->mesh->nn;
+    double slope = 0, alpha = 1.0;
+    for (size_t i = 0; i < n; i++)
+        slope += M->R[i] * M->du[i];
+    double E0 = potential(M, M->u, t);
+    for (int k = 0; k < 30; k++, alpha *= 0.5) {
+        for (size_t i = 0; i < n; i++)
+            M->ut[i] = M->u[i] + alpha * M->du[i];
+        double E = potential(M, M->ut, t);
+        if (isinf(E))
+            continue;
+        if (near || slope >= 0 || E <= E0 + 1e-4 * alpha * slope)
+            return alpha;
+    }
+    return 0;
+}
+
+/* Newton at load factor t from the current u. */
+static int newton(fe_model *M, double t, int step, bct_error *err)
+{
+    size_t n = 3 * M->mesh->nn;
+    double ref = t * norm2(M->fext, n), r0 = 0;
+    for (size_t i = 0; i < n; i++)
+        if (M->bc[i])
+            M->u[i] = t * M->u_bc[i];
+    M->log.n_res = 0;
+    for (int it = 0; it <= M->o.max_newton; it++) {
+        if (assemble(M, t, 1))
+            return bct_error_set(err, "mechanics: an element is inverted at the start of Newton iteration %d of load step %d",
+                                 it, step);
+        double r = norm2(M->R, n);
+        if (it == 0)
+            r0 = r;
+        if (M->log.n_res < FE_MAX_LOG)
+            M->log.res[M->log.n_res++] = r;
+        if (r <= M->o.tol * fmax(ref, r0) || r == 0) {
+            M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
+            return 0;
+        }
+        for (size_t i = 0; i < n; i++)
+            M->R[i] = -M->R[i];
+        int rc = fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
+        for (size_t i = 0; i < n; i++)
+            M->R[i] = -M->R[i];
+        if (rc)
+            return -1;
+        double alpha = line_search(M, t, r < 1e-4 * fmax(ref, r0));
+        if (alpha == 0)
+            return bct_error_set(err, "mechanics: line search found no admissible step (every trial inverts an element) "
+                                 "in load step %d, iteration %d", step, it);
+        for (size_t i = 0; i < n; i++)
+            M->u[i] += alpha * M->du[i];
+    }
+    return bct_error_set(err, "mechanics: Newton did not converge in %d iterations in load step %d (residual %g N)",
+                         M->o.max_newton, step, M->log.res[M->log.n_res - 1]);
+}
+
+static int ramp(fe_model *M, int load_steps, bct_error *err)
+{
+    memset(M->u, 0, 3 * M->mesh->nn * sizeof(double));
+    M->log.load_steps = load_steps;
+    for (int s = 1; s <= load_steps; s++)
+        if (newton(M, (double)s / load_steps, s - 1, err))
+            return -1;
+    return 0;
+}
+
+int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
+{
+    double t0 = now();
+    if (load_steps < 1)
+        load_steps = 1;
+    M->log.t_assemble = 0;
+    update_active_nodes(M, !from_zero);
+    external_force(M);
+    int rc;
+    if (from_zero)
+        rc = ramp(M, load_steps, err);
+    else {
+        M->log.load_steps = 1;
+        rc = newton(M, 1.0, 0, err);
+        if (rc) /* a large change: start over with the ramp */
+            rc = ramp(M, load_steps, err);
+    }
+    M->log.t_total = now() - t0;
+    return rc;
+}
+
+void fe_model_stress_strain(const fe_model *M, size_t e, double sigma[3][3], double eps[3][3])
+{
+    double mu, lam, rho, ue[12];
+    fe_model_material(M, e, &mu, &lam, &rho);
+    gather(M, M->u, e, ue);
+    fe_tet_stress_strain(M->o.law, mu, lam, (const double(*)[3])(M->dN + 12 * e), ue, sigma, eps);
+}
+
+double fe_model_element_energy(const fe_model *M, size_t e)
+{
+    if (!M->active[e])
+        return 0;
+    double s[3][3], eps[3][3];
+    fe_model_stress_strain(M, e, s, eps);
+    return fe_strain_energy(s, eps);
+}
+
+double fe_model_residual_norm(fe_model *M)
+{
+    update_active_nodes(M, 0);
+    external_force(M);
+    if (assemble(M, 1.0, 0))
+        return INFINITY;
+    return norm2(M->R, 3 * M->mesh->nn);
+}

@@ -1,0 +1,81 @@
+/* fe_model.h - the finite-element problem of the mechanics plugins: a mesh,
+ * one material law, Dirichlet conditions, gravity, the set of elements still
+ * present (the lumpectomy removes some), and the Newton solver that brings it
+ * to equilibrium in load steps. Units: SI (m, Pa, kg/m^3, m/s^2). */
+#ifndef FE_MODEL_H
+#define FE_MODEL_H
+
+#include "fe_law.h"
+#include "fe_mesh.h"
+#include "fe_sparse.h"
+
+#define FE_MAX_LOG 64
+
+typedef struct fe_material {
+    double mu, lambda;      /* Pa */
+    double rho;             /* kg/m^3 */
+} fe_material;
+
+typedef struct fe_model_opts {
+    int         law;                  /* FE_NEOHOOKEAN or FE_LINEAR */
+    fe_material mat[FE_NLABEL];       /* by label; skin scaled by mesh->skin_scale */
+    double      gravity[3];           /* m/s^2 */
+    int         max_newton;           /* per load step */
+    double      tol;                  /* ||R|| <= tol * reference force */
+    int         solver;               /* FE_SOLVER_CHOLMOD (falls back) or FE_SOLVER_UMFPACK */
+} fe_model_opts;
+
+/* What the last fe_model_solve did. */
+typedef struct fe_solve_log {
+    int    load_steps;
+    int    iters[FE_MAX_LOG];         /* Newton iterations per load step */
+    int    n_res;                     /* residual norms of the last load step */
+    double res[FE_MAX_LOG];
+    double t_assemble, t_total;       /* s */
+} fe_solve_log;
+
+typedef struct fe_model {
+    const fe_mesh *mesh;              /* borrowed: outlives the model */
+    fe_model_opts  o;
+    double  *dN, *V0;                 /* 12 and 1 per element */
+    uint8_t *active;                  /* ne: element present */
+    uint8_t *bc;                      /* 3 nn: dof prescribed */
+    double  *u_bc;                    /* 3 nn: prescribed value at full load */
+    double  *u;                       /* 3 nn: displacement, m */
+    uint8_t *node_on;                 /* nn: node of an active element (last solve) */
+    double  *fext, *R, *du, *ut;      /* 3 nn work */
+    uint8_t *mask;                    /* 3 nn: dof not solved for (bc or orphan) */
+    fe_sparse   *K;
+    fe_solve_log log;
+} fe_model;
+
+/* Reference geometry of every element; -1 naming the first inverted (or
+ * flat) element. All elements active, nothing fixed, u = 0. Caller owns. */
+fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error *err);
+void      fe_model_destroy(fe_model *M);
+
+/* Prescribes dof 3*node+comp to value (at full load). */
+void fe_model_fix(fe_model *M, size_t node, int comp, double value);
+/* Thesis 3.1 boundary conditions: chest wall nodes fixed, and the skin
+ * surface nodes within band_m of the top and the bottom of the tissue. */
+void fe_model_fix_anatomy(fe_model *M, double band_m);
+
+/* Newton with the consistent tangent and an energy backtracking line search.
+ * from_zero: start at u = 0 and apply the load in load_steps equal steps;
+ * otherwise start from the current u (the last equilibrium) at full load,
+ * and, should that fail, start over from zero in load_steps steps. Nodes
+ * that joined the active set get the average displacement of their
+ * neighbours first. Returns 0 or -1 (no convergence, inversion). */
+int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err);
+
+/* Cauchy stress, strain and strain energy (eq. 3.3) of element e. */
+void   fe_model_stress_strain(const fe_model *M, size_t e, double sigma[3][3], double eps[3][3]);
+double fe_model_element_energy(const fe_model *M, size_t e);
+
+/* Material of element e after the skin scale. */
+void fe_model_material(const fe_model *M, size_t e, double *mu, double *lambda, double *rho);
+
+/* Internal force minus load at full load, fixed dofs zeroed (tests). */
+double fe_model_residual_norm(fe_model *M);
+
+#endif

@@ -1,0 +1,46 @@
+/* fe_sparse.h - the global tangent of the mechanics plugins: a symmetric
+ * sparse matrix (upper triangle, compressed columns) whose pattern is built
+ * once from the mesh connectivity, refilled every Newton iteration, and
+ * factorised with CHOLMOD (supernodal Cholesky; the symbolic analysis is done
+ * once) or, when the tangent is not positive definite or UMFPACK is asked
+ * for, with UMFPACK on the full matrix (its symbolic analysis also once). */
+#ifndef FE_SPARSE_H
+#define FE_SPARSE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bct_plugin.h"
+
+enum { FE_SOLVER_CHOLMOD = 0, FE_SOLVER_UMFPACK = 1 };
+
+typedef struct fe_sparse fe_sparse;
+
+typedef struct fe_sparse_stats {
+    size_t n, nnz;          /* unknowns, stored upper entries */
+    int    factorisations, cholmod_fallbacks, umfpack_used;
+    double t_analyse, t_factor, t_solve;   /* seconds, accumulated */
+} fe_sparse_stats;
+
+/* Pattern of 3 unknowns per node for all ne tetrahedra (4 nodes each; the
+ * caller may later skip elements, never add new ones). Caller owns. */
+fe_sparse *fe_sparse_create(size_t nn, size_t ne, const int32_t *tet, bct_error *err);
+void       fe_sparse_destroy(fe_sparse *S);
+
+void fe_sparse_zero(fe_sparse *S);
+/* Adds the 12x12 element matrix Ke of element e, skipping rows and columns
+ * whose dof is fixed (fixed[dof] != 0; may be NULL). */
+void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed);
+void fe_sparse_add_diag(fe_sparse *S, size_t dof, double v);
+double fe_sparse_diag(const fe_sparse *S, size_t dof);
+/* y = A x for the stored symmetric matrix (tests). */
+void fe_sparse_multiply(const fe_sparse *S, const double *x, double *y);
+
+/* Factorises the current values and solves A x = b. With FE_SOLVER_CHOLMOD a
+ * matrix that is not positive definite goes to UMFPACK (counted in stats).
+ * Returns 0, or -1 with a message (singular matrix). */
+int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_error *err);
+
+const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
+
+#endif

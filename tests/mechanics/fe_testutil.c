@@ -1,0 +1,32 @@
+/* fe_testutil.c - small meshes and options for the mechanics tests. */
+#include "fe_testutil.h"
+
+#include <string.h>
+
+int fe_test_failures;
+
+fe_mesh *fe_test_box(const int n[3], double size_mm, int lab)
+{
+    double h[3] = {size_mm, size_mm, size_mm};
+    fe_labels *L = fe_labels_create(n, h, NULL);
+    memset(L->v, lab, (size_t)n[0] * n[1] * n[2]);
+    bct_error err = {0};
+    fe_mesh *m = fe_mesh_from_labels(L, 1.0, &err);
+    if (!m)
+        fprintf(stderr, "fe_test_box: %s\n", err.msg);
+    fe_labels_destroy(L);
+    return m;
+}
+
+fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho)
+{
+    fe_model_opts o;
+    memset(&o, 0, sizeof o);
+    o.law = law;
+    for (int l = 0; l < FE_NLABEL; l++)
+        o.mat[l].mu = mu, o.mat[l].lambda = lambda, o.mat[l].rho = rho;
+    o.max_newton = 40;
+    o.tol = 1e-10;
+    o.solver = FE_SOLVER_CHOLMOD;
+    return o;
+}

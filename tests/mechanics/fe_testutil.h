@@ -1,0 +1,30 @@
+/* fe_testutil.h - helpers shared by the mechanics tests: small meshes,
+ * default materials, and a check macro that counts failures. */
+#ifndef FE_TESTUTIL_H
+#define FE_TESTUTIL_H
+
+#include <stdio.h>
+
+#include "fe_model.h"
+
+extern int fe_test_failures;
+
+#define CHECK(cond, ...)                                                        \
+    do {                                                                        \
+        if (!(cond)) {                                                          \
+            fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);     \
+            fprintf(stderr, __VA_ARGS__);                                       \
+            fputc('\n', stderr);                                                \
+            fe_test_failures++;                                                 \
+        }                                                                       \
+    } while (0)
+
+/* A box of n[0] x n[1] x n[2] voxels of label lab, size_mm per voxel, corner
+ * at the origin. Caller owns. */
+fe_mesh *fe_test_box(const int n[3], double size_mm, int lab);
+
+/* Options: one law, all tissue labels with (mu, lambda, rho), no gravity,
+ * tolerance 1e-10, CHOLMOD. */
+fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho);
+
+#endif
