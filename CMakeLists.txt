@@ -34,7 +34,7 @@ find_library(UMFPACK_LIB umfpack REQUIRED)
 find_library(SSCONFIG_LIB suitesparseconfig REQUIRED)
 
 # Plugins land in one directory so the build tree runs without installing.
-set(BCT_PLUGIN_DIR ${CMAKE_BINARY_DIR}/plugins)
+set(BCT_PLUGIN_DIR ${CMAKE_BINARY_DIR}/lib/bct/plugins)
 set(BCT_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_PREFIX}/lib/bct/plugins)
 set(BCT_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${BCT_BIN_DIR})

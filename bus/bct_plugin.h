@@ -66,6 +66,11 @@ bct_params *bct_params_create(const char *file, const char *section,
 int  bct_params_set(bct_params *p, const char *key, const char *value, int line);
 void bct_params_destroy(bct_params *p);
 
+/* ---- roles ------------------------------------------------------------- */
+
+/* Role indices, shared by the host, the scheduler and the record. */
+enum { BCT_ROLE_MECHANICS = 0, BCT_ROLE_TGF = 1, BCT_ROLE_HEALING = 2, BCT_NROLES = 3 };
+
 /* ---- the shared context of a run -------------------------------------- */
 
 /* The healing lattice every role works on (DESIGN 7.1) and the run's basics.

@@ -1,0 +1,352 @@
+/* component.c - bct-component, the generic host of one model plugin.
+ *
+ * It loads the plugin of its role (libltdl), creates it from the config,
+ * then follows the scheduler: on BEGIN(n) it waits until the inputs the
+ * scheduler named have arrived (asking publishers to resend what went
+ * missing), calls the plugin's step(), publishes the output and DONE(n).
+ * It exits on END/ABORT, or when the scheduler falls silent. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "msgconv.h"
+#include "plugin_load.h"
+#include "proc.h"
+
+enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
+static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
+#define INBOX 6
+
+typedef struct component {
+    bct_config *cfg;
+    int role;
+    char name[64];
+    bct_loaded_plugin lp;
+    void *self;
+    bct_bus *bus;
+    bct_bus_msg *inbox[NIN][INBOX];
+    int has_pending;
+    bct_step_t pending;          /* strings not kept */
+    int64_t wait_since_us, last_request_us;
+    int32_t done_step;
+    bct_step_done_t last_done;
+    char last_message[1024];
+    int64_t last_sched_us;
+    int started;
+    int failed;
+} component;
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: bct-component --config FILE --role ROLE --run-id ID [--name NAME]\n"
+               "\n"
+               "Hosts the model plugin that [ROLE] plugin = NAME selects in FILE and runs it\n"
+               "step by step as the scheduler says, over LCM. Normally started by 'bct run';\n"
+               "start it by hand to place a model on another host of the same LAN.\n"
+               "Plugins are searched on BCT_PLUGIN_PATH, then %s.\n"
+               "\n"
+               "example: bct-component --config run.ini --role healing --run-id demo-1\n",
+            bct_plugin_search_path());
+}
+
+/* Which inputs the role reads in step m, as the input step per channel. */
+static int32_t needed_step(const component *c, const bct_step_t *m, int ch)
+{
+    if (c->role == BCT_ROLE_HEALING)
+        return ch == IN_STRAIN ? m->strain_step : ch == IN_TGF ? m->tgf_step : -1;
+    return ch == IN_CAVITY ? m->cavity_step : -1;
+}
+
+static bct_bus_msg *find_input(component *c, int ch, int32_t step)
+{
+    for (int s = 0; s < INBOX; s++) {
+        bct_bus_msg *m = c->inbox[ch][s];
+        if (m && ((bct_grid3d_t *)m->msg)->step == step) /* step sits at the same place in every type */
+            return m;
+    }
+    return NULL;
+}
+
+/* Keeps the message in the channel's inbox, replacing the oldest step. */
+static void store_input(component *c, int ch, bct_bus_msg *m, int32_t step)
+{
+    int slot = 0;
+    int32_t oldest = INT32_MAX;
+    for (int s = 0; s < INBOX; s++) {
+        bct_bus_msg *o = c->inbox[ch][s];
+        int32_t os = o ? ((bct_grid3d_t *)o->msg)->step : INT32_MIN;
+        if (o && os == step) {
+            bct_bus_msg_destroy(m); /* a duplicate (resend): keep the first */
+            return;
+        }
+        if (os < oldest)
+            oldest = os, slot = s;
+    }
+    bct_bus_msg_destroy(c->inbox[ch][slot]);
+    c->inbox[ch][slot] = m;
+}
+
+static void on_input(component *c, bct_bus_msg *m)
+{
+    bct_error err = {0};
+    int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
+    int bad = m->type == BCT_MSG_CAVITY ? bct_cavity_msg_check(m->msg, &c->cfg->domain, &err)
+                                        : bct_grid_msg_check(m->msg, &c->cfg->domain, &err);
+    if (bad) {
+        fprintf(stderr, "%s: rejected %s message: %s\n", c->name, m->channel, err.msg);
+        bct_bus_msg_destroy(m);
+        return;
+    }
+    store_input(c, ch, m, ((bct_grid3d_t *)m->msg)->step);
+}
+
+static void publish_done(component *c, int32_t step, int status, const char *message, double wall,
+                         uint64_t in_digest, uint64_t out_digest, const bct_outputs *out)
+{
+    snprintf(c->last_message, sizeof c->last_message, "%s", message);
+    c->last_done = (bct_step_done_t){
+        .step = step, .name = c->name, .role = (char *)bct_role_names[c->role],
+        .status = (int8_t)status, .message = c->last_message, .wall_s = wall,
+        .input_digest = (int64_t)in_digest, .output_digest = (int64_t)out_digest,
+        .closed = (int8_t)(out && c->role == BCT_ROLE_HEALING && out->cavity.closed),
+        .volume_mm3 = out && c->role == BCT_ROLE_HEALING ? out->cavity.volume_mm3 : 0,
+    };
+    bct_bus_publish_done(c->bus, &c->last_done);
+}
+
+static void publish_output(component *c, int32_t step, const bct_outputs *out)
+{
+    if (c->role == BCT_ROLE_HEALING) {
+        bct_cavity_t m;
+        bct_cavity_to_msg(&out->cavity, step, &m);
+        bct_bus_publish_cavity(c->bus, &m);
+    } else {
+        bct_grid3d_t m;
+        bct_grid_to_msg(&out->grid, step, &m);
+        bct_bus_publish_grid(c->bus, c->role == BCT_ROLE_TGF ? BCT_CH_TGF : BCT_CH_STRAIN, &m);
+    }
+}
+
+/* Runs the pending step if every input it needs has arrived. */
+static void try_compute(component *c)
+{
+    bct_grid views[NIN];
+    bct_cavity cav;
+    bct_inputs in = {.step = c->pending.step, .t_days = c->pending.t_days, .dt_days = c->pending.dt_days};
+    uint64_t in_digest = BCT_FNV_INIT;
+    for (int ch = 0; ch < NIN; ch++) {
+        int32_t need = needed_step(c, &c->pending, ch);
+        if (need < 0)
+            continue;
+        bct_bus_msg *m = find_input(c, ch, need);
+        if (!m) {
+            int64_t now = bct_now_us();
+            /* Lost on the way (or not sent yet): ask again, backing off. */
+            if (now - c->wait_since_us > 300000 && now - c->last_request_us > 300000) {
+                bct_bus_request(c->bus, in_channel[ch], need);
+                c->last_request_us = now;
+            }
+            return;
+        }
+        if (ch == IN_CAVITY) {
+            bct_cavity_view(m->msg, &cav);
+            in.cavity = &cav;
+            in_digest = bct_cavity_digest(in_digest, &cav);
+        } else {
+            bct_grid_view(m->msg, &views[ch]);
+            in_digest = bct_grid_digest(in_digest, &views[ch]);
+            if (ch == IN_STRAIN)
+                in.strain = &views[ch];
+            else
+                in.tgf = &views[ch];
+        }
+    }
+    bct_outputs out;
+    bct_error err = {0};
+    memset(&out, 0, sizeof out);
+    int64_t t0 = bct_now_us();
+    int rc = c->lp.ops->step(c->self, &in, &out, &err);
+    double wall = (double)(bct_now_us() - t0) / 1e6;
+    c->has_pending = 0;
+    c->done_step = in.step;
+    if (rc) {
+        fprintf(stderr, "%s: step %d failed: %s\n", c->name, in.step, err.msg);
+        c->failed = 1;
+        publish_done(c, in.step, BCT_STEP_DONE_T_ERROR, err.msg, wall, in_digest, 0, NULL);
+        return;
+    }
+    publish_output(c, in.step, &out);
+    uint64_t out_digest = c->role == BCT_ROLE_HEALING ? bct_cavity_digest(BCT_FNV_INIT, &out.cavity)
+                                                      : bct_grid_digest(BCT_FNV_INIT, &out.grid);
+    publish_done(c, in.step, BCT_STEP_DONE_T_OK, "", wall, in_digest, out_digest, &out);
+    bct_bus_set_progress(c->bus, in.step, wall);
+}
+
+/* Returns 1 when the run is over for this component. */
+static int on_step(component *c, const bct_step_t *m)
+{
+    if (m->phase == BCT_STEP_T_END)
+        return 1;
+    if (m->phase == BCT_STEP_T_ABORT) {
+        fprintf(stderr, "%s: run aborted: %s\n", c->name, m->reason);
+        return 1;
+    }
+    c->started = 1;
+    if (!(m->roles & (1 << c->role)))
+        return 0;
+    if (m->step == c->done_step) {
+        bct_bus_publish_done(c->bus, &c->last_done); /* our DONE was lost */
+        return 0;
+    }
+    if (m->step > c->done_step && (!c->has_pending || m->step > c->pending.step)) {
+        c->pending = *m;
+        c->pending.run_id = c->pending.reason = NULL;
+        c->has_pending = 1;
+        c->wait_since_us = bct_now_us();
+        c->last_request_us = 0;
+    }
+    return 0;
+}
+
+static int handle(component *c, bct_bus_msg *m)
+{
+    int over = 0;
+    switch (m->type) {
+    case BCT_MSG_STEP:
+        over = on_step(c, m->msg);
+        break;
+    case BCT_MSG_HEARTBEAT:
+        if (strcmp(((bct_heartbeat_t *)m->msg)->role, "scheduler") == 0)
+            c->last_sched_us = bct_now_us();
+        break;
+    case BCT_MSG_GRID:
+    case BCT_MSG_CAVITY:
+        on_input(c, m);
+        return 0; /* kept or freed by on_input */
+    default:
+        break;
+    }
+    bct_bus_msg_destroy(m);
+    return over;
+}
+
+static int run(component *c)
+{
+    int64_t last_hello = 0, t_start = bct_now_us();
+    c->last_sched_us = bct_now_us();
+    while (!bct_proc_stop) {
+        bct_bus_msg *m = bct_bus_next(c->bus, 20);
+        if (m && handle(c, m))
+            return c->failed ? 1 : 0;
+        if (c->has_pending)
+            try_compute(c);
+        int64_t now = bct_now_us();
+        if (!c->started && now - last_hello > 500000) {
+            bct_proc_hello(c->bus, bct_role_names[c->role], c->lp.ops->name, c->lp.ops->version, c->done_step);
+            last_hello = now;
+        }
+        double silent = (double)(now - c->last_sched_us) / 1e6;
+        double limit = c->started ? c->cfg->heartbeat_timeout_s : c->cfg->startup_timeout_s;
+        if (silent > limit && (c->started || now - t_start > limit * 1e6)) {
+            fprintf(stderr, "%s: no heartbeat from the scheduler for %.1f s (timeout %.1f s); "
+                    "last finished step %d; exiting\n", c->name, silent, limit, c->done_step);
+            return 3;
+        }
+    }
+    fprintf(stderr, "%s: stopped by signal\n", c->name);
+    return 130;
+}
+
+static int parse_args(int argc, char **argv, const char **config, const char **role,
+                      const char **run_id, const char **name)
+{
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
+            *config = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--role")) {
+            *role = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
+            *run_id = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--name")) {
+            *name = argv[++i];
+        } else {
+            fprintf(stderr, "bct-component: unknown argument '%s'\n", argv[i]);
+            usage(stderr);
+            return -1;
+        }
+    }
+    if (!*config || !*role || !*run_id) {
+        usage(stderr);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *config = NULL, *role = NULL, *run_id = NULL, *name = NULL;
+    component c;
+    bct_error err = {0};
+    memset(&c, 0, sizeof c);
+    c.done_step = -1;
+    if (parse_args(argc, argv, &config, &role, &run_id, &name))
+        return 2;
+    c.role = bct_role_index(role);
+    if (c.role < 0) {
+        fprintf(stderr, "bct-component: --role '%s': expected mechanics, tgf or healing\n", role);
+        return 2;
+    }
+    snprintf(c.name, sizeof c.name, "%s", name ? name : role);
+    c.cfg = bct_config_load(config, NULL, NULL, 0, &err);
+    if (!c.cfg) {
+        fprintf(stderr, "bct-component: %s\n", err.msg);
+        return 2;
+    }
+    if (!c.cfg->role[c.role].present) {
+        fprintf(stderr, "bct-component: %s has no [%s] section\n", config, role);
+        return 2;
+    }
+    if (bct_plugin_open(c.cfg->role[c.role].plugin, role, &c.lp, &err)) {
+        fprintf(stderr, "bct-component: %s\n", err.msg);
+        return 2;
+    }
+    bct_params *p = bct_config_params(c.cfg, c.role);
+    c.cfg->domain.run_id = run_id;
+    if (c.lp.ops->create(&c.cfg->domain, p, &c.self, &err) || bct_params_check_unused(p, &err)) {
+        fprintf(stderr, "bct-component: %s (plugin %s)\n", err.msg, c.lp.path);
+        if (c.self)
+            c.lp.ops->destroy(c.self);
+        bct_params_destroy(p);
+        return 2;
+    }
+    bct_params_destroy(p);
+    bct_bus_options o;
+    bct_proc_bus_options(c.cfg, run_id, c.name, role, &o);
+    c.bus = bct_bus_create(&o, &err);
+    if (!c.bus) {
+        fprintf(stderr, "bct-component: %s\n", err.msg);
+        return 2;
+    }
+    bct_proc_signals();
+    bct_bus_subscribe(c.bus, BCT_CH_STEP, BCT_MSG_STEP);
+    bct_bus_subscribe(c.bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    if (c.role == BCT_ROLE_HEALING) {
+        bct_bus_subscribe(c.bus, BCT_CH_STRAIN, BCT_MSG_GRID);
+        bct_bus_subscribe(c.bus, BCT_CH_TGF, BCT_MSG_GRID);
+    } else {
+        bct_bus_subscribe(c.bus, BCT_CH_CAVITY, BCT_MSG_CAVITY);
+    }
+    int rc = run(&c);
+    bct_bus_destroy(c.bus);
+    for (int ch = 0; ch < NIN; ch++)
+        for (int s = 0; s < INBOX; s++)
+            bct_bus_msg_destroy(c.inbox[ch][s]);
+    c.lp.ops->destroy(c.self);
+    bct_plugin_close(&c.lp);
+    bct_config_destroy(c.cfg);
+    return rc;
+}

@@ -1,0 +1,319 @@
+/* config.c - reading and validating the run configuration (see config.h). */
+#include "config.h"
+
+#include <glib.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const bct_role_names[BCT_NROLES] = {"mechanics", "tgf", "healing"};
+
+static const char *const run_keys[] = {"name", "scheme", "max_steps", "max_days", "seed", "output",
+                                       "step_timeout_s", "heartbeat_timeout_s", "startup_timeout_s", NULL};
+static const char *const bus_keys[] = {"url", "chunk_bytes", "history", "queue_capacity",
+                                       "heartbeat_ms", "pace_us", NULL};
+static const char *const domain_keys[] = {"nx", "ny", "nz", "site_radius_mm", "wound_radius_mm",
+                                          "wound_center_mm_x", "wound_center_mm_y", "wound_center_mm_z",
+                                          "dt_days", NULL};
+static const char *const logger_keys[] = {"hdf5", "lcm_log", NULL};
+
+int bct_role_index(const char *name)
+{
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (strcmp(name, bct_role_names[r]) == 0)
+            return r;
+    return -1;
+}
+
+/* Line of "key =" inside [section] of text, 0 if not found (an override). */
+static int line_of(const char *text, const char *section, const char *key)
+{
+    int line = 0, in = 0;
+    size_t kl = strlen(key);
+    for (const char *p = text; *p;) {
+        const char *e = strchr(p, '\n');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        line++;
+        while (n && (*p == ' ' || *p == '\t'))
+            p++, n--;
+        if (n && *p == '[') {
+            in = n >= strlen(section) + 2 && strncmp(p + 1, section, strlen(section)) == 0 &&
+                 p[1 + strlen(section)] == ']';
+        } else if (in && n > kl && strncmp(p, key, kl) == 0) {
+            const char *q = p + kl;
+            while (*q == ' ' || *q == '\t')
+                q++;
+            if (*q == '=')
+                return line;
+        }
+        if (!e)
+            break;
+        p = e + 1;
+    }
+    return 0;
+}
+
+/* Line of "[section]" in text, 0 if absent. */
+static int line_of_section(const char *text, const char *section)
+{
+    char pat[128];
+    snprintf(pat, sizeof pat, "[%s]", section);
+    int line = 1;
+    for (const char *p = text; *p; p++) {
+        if (strncmp(p, pat, strlen(pat)) == 0)
+            return line;
+        if (*p == '\n')
+            line++;
+    }
+    return 0;
+}
+
+/* Params view of one section of the key file (all keys, with lines). */
+static bct_params *section_params(const bct_config *c, const char *section)
+{
+    GKeyFile *kf = c->kf;
+    bct_params *p = bct_params_create(c->file, section, NULL, 0);
+    gsize n = 0;
+    gchar **keys = g_key_file_get_keys(kf, section, &n, NULL);
+    for (gsize i = 0; keys && i < n; i++) {
+        gchar *v = g_key_file_get_value(kf, section, keys[i], NULL);
+        bct_params_set(p, keys[i], v ? v : "", line_of(c->text, section, keys[i]));
+        g_free(v);
+    }
+    g_strfreev(keys);
+    return p;
+}
+
+static int check_known(bct_params *p, const char *const *known, bct_error *err)
+{
+    for (size_t i = 0; i < p->n; i++) {
+        int ok = 0;
+        for (int k = 0; known[k]; k++)
+            ok |= strcmp(p->items[i].key, known[k]) == 0;
+        if (!ok) {
+            char list[512] = "";
+            for (int k = 0; known[k]; k++)
+                snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", known[k]);
+            if (p->items[i].line)
+                return bct_error_set(err, "%s:%d: [%s] %s: unknown key (known: %s)", p->file,
+                                     p->items[i].line, p->section, p->items[i].key, list);
+            return bct_error_set(err, "%s: [%s] %s (from --set): unknown key (known: %s)", p->file,
+                                 p->section, p->items[i].key, list);
+        }
+    }
+    return 0;
+}
+
+static int read_run(bct_config *c, bct_error *err)
+{
+    static const char *const schemes[] = {"sequential", "parallel", NULL};
+    bct_params *p = section_params(c, "run");
+    const char *s;
+    int rc = check_known(p, run_keys, err);
+    if (!rc) {
+        rc = bct_params_string(p, "name", "run", &s, err);
+        c->name = strdup(s);
+        rc = rc || bct_params_choice(p, "scheme", "sequential", schemes, &c->scheme, err);
+        rc = rc || bct_params_int(p, "max_steps", 200, 0, 10000000, &c->max_steps, err);
+        rc = rc || bct_params_double(p, "max_days", 0, 0, 1e6, &c->max_days, err);
+        rc = rc || bct_params_int(p, "seed", 1, 0, 0x7fffffff, &c->seed, err);
+        rc = rc || bct_params_string(p, "output", ".", &s, err);
+        if (!rc)
+            c->output = strdup(s);
+        rc = rc || bct_params_double(p, "step_timeout_s", 600, 0.1, 1e6, &c->step_timeout_s, err);
+        rc = rc || bct_params_double(p, "heartbeat_timeout_s", 3, 0.2, 3600, &c->heartbeat_timeout_s, err);
+        rc = rc || bct_params_double(p, "startup_timeout_s", 60, 0.5, 3600, &c->startup_timeout_s, err);
+    }
+    for (const char *q = c->name; !rc && q && *q; q++)
+        if (!g_ascii_isalnum(*q) && *q != '-' && *q != '_')
+            rc = bct_error_set(err, "%s: [run] name = '%s': use letters, digits, '-' and '_' only",
+                               c->file, c->name);
+    bct_params_destroy(p);
+    return rc;
+}
+
+static int read_bus(bct_config *c, bct_error *err)
+{
+    bct_params *p = section_params(c, "bus");
+    const char *s;
+    int rc = check_known(p, bus_keys, err);
+    rc = rc || bct_params_string(p, "url", "", &s, err);
+    if (!rc)
+        c->url = strdup(s);
+    rc = rc || bct_params_int(p, "chunk_bytes", 60000, 1024, 60000, &c->chunk_bytes, err);
+    rc = rc || bct_params_int(p, "history", 8, 1, 1000, &c->history, err);
+    rc = rc || bct_params_int(p, "queue_capacity", 10000, 1, 1000000, &c->queue_capacity, err);
+    rc = rc || bct_params_int(p, "heartbeat_ms", 200, 10, 60000, &c->heartbeat_ms, err);
+    rc = rc || bct_params_int(p, "pace_us", 0, 0, 1000000, &c->pace_us, err);
+    bct_params_destroy(p);
+    return rc;
+}
+
+static int read_logger(bct_config *c, bct_error *err)
+{
+    bct_params *p = section_params(c, "logger");
+    int rc = check_known(p, logger_keys, err);
+    rc = rc || bct_params_bool(p, "hdf5", 1, &c->hdf5, err);
+    rc = rc || bct_params_bool(p, "lcm_log", 0, &c->lcm_log, err);
+    bct_params_destroy(p);
+    return rc;
+}
+
+static int read_domain(bct_config *c, bct_error *err)
+{
+    bct_params *p = section_params(c, "domain");
+    bct_domain *d = &c->domain;
+    long nx, ny, nz;
+    int rc = check_known(p, domain_keys, err);
+    rc = rc || bct_params_int(p, "nx", 60, 4, 2048, &nx, err);
+    rc = rc || bct_params_int(p, "ny", 60, 4, 2048, &ny, err);
+    rc = rc || bct_params_int(p, "nz", 60, 4, 2048, &nz, err);
+    rc = rc || bct_params_double(p, "site_radius_mm", 0.5, 1e-3, 100, &d->site_radius_mm, err);
+    rc = rc || bct_params_double(p, "dt_days", 0.5, 1e-6, 1e4, &d->dt_days, err);
+    if (rc) {
+        bct_params_destroy(p);
+        return rc;
+    }
+    d->nx = (int)nx, d->ny = (int)ny, d->nz = (int)nz;
+    /* Box extent of eq. 3.1; the default wound sits at its centre. */
+    double r = d->site_radius_mm;
+    double ext[3] = {r * (2.0 * (nx - 1) + 1.0), r * 1.7320508075688772 * ((ny - 1) + 1.0 / 3.0),
+                     r * 2.0 * 2.449489742783178 / 3.0 * (nz - 1)};
+    double half = ext[0];
+    for (int a = 0; a < 3; a++)
+        half = ext[a] < half ? ext[a] : half;
+    rc = rc || bct_params_double(p, "wound_radius_mm", 20, 0, 1e4, &d->wound_radius_mm, err);
+    rc = rc || bct_params_double(p, "wound_center_mm_x", ext[0] / 2, -1e4, 1e4, &d->wound_center_mm[0], err);
+    rc = rc || bct_params_double(p, "wound_center_mm_y", ext[1] / 2, -1e4, 1e4, &d->wound_center_mm[1], err);
+    rc = rc || bct_params_double(p, "wound_center_mm_z", ext[2] / 2, -1e4, 1e4, &d->wound_center_mm[2], err);
+    if (!rc && d->wound_radius_mm > half / 2)
+        rc = bct_error_set(err, "%s: [domain] wound_radius_mm = %g does not fit the lattice box "
+                           "(%.1f x %.1f x %.1f mm): at most %.1f mm", c->file, d->wound_radius_mm,
+                           ext[0], ext[1], ext[2], half / 2);
+    d->seed = (uint64_t)c->seed;
+    bct_params_destroy(p);
+    return rc;
+}
+
+static int read_roles(bct_config *c, bct_error *err)
+{
+    int any = 0;
+    for (int r = 0; r < BCT_NROLES; r++) {
+        const char *sec = bct_role_names[r];
+        if (!g_key_file_has_group(c->kf, sec))
+            continue;
+        bct_params *p = section_params(c, sec);
+        const char *plugin;
+        int rc = bct_params_string(p, "plugin", NULL, &plugin, err);
+        if (!rc && (!plugin || !*plugin))
+            rc = bct_error_set(err, "%s: [%s] has no 'plugin = NAME' key", c->file, sec);
+        rc = rc || bct_params_int(p, "every", 1, 1, 1000000, &c->role[r].every, err);
+        if (!rc) {
+            c->role[r].present = 1;
+            c->role[r].plugin = strdup(plugin);
+            any++;
+        }
+        bct_params_destroy(p);
+        if (rc)
+            return rc;
+    }
+    if (!c->role[BCT_ROLE_HEALING].present)
+        return bct_error_set(err, "%s: a run needs a [healing] section with 'plugin = NAME'", c->file);
+    if (c->role[BCT_ROLE_HEALING].every != 1)
+        return bct_error_set(err, "%s: [healing] every: the healing role computes every step", c->file);
+    return any ? 0 : -1;
+}
+
+static int check_sections(bct_config *c, bct_error *err)
+{
+    static const char *const known[] = {"run", "bus", "domain", "logger", "mechanics", "tgf", "healing", NULL};
+    gsize n;
+    gchar **groups = g_key_file_get_groups(c->kf, &n);
+    int rc = 0;
+    for (gsize i = 0; i < n && !rc; i++) {
+        int ok = 0;
+        for (int k = 0; known[k]; k++)
+            ok |= strcmp(groups[i], known[k]) == 0;
+        if (!ok)
+            rc = bct_error_set(err, "%s:%d: unknown section [%s] (known: run, bus, domain, logger, "
+                               "mechanics, tgf, healing)", c->file, line_of_section(c->text, groups[i]), groups[i]);
+    }
+    g_strfreev(groups);
+    return rc;
+}
+
+static int apply_override(bct_config *c, const char *ov, bct_error *err)
+{
+    const char *dot = strchr(ov, '.'), *eq = strchr(ov, '=');
+    if (!dot || !eq || dot > eq || dot == ov || eq == dot + 1)
+        return bct_error_set(err, "--set '%s': expected section.key=value", ov);
+    char *sec = g_strndup(ov, (gsize)(dot - ov));
+    char *key = g_strndup(dot + 1, (gsize)(eq - dot - 1));
+    g_key_file_set_value(c->kf, sec, key, eq + 1);
+    g_free(sec);
+    g_free(key);
+    return 0;
+}
+
+bct_config *bct_config_load(const char *path, const char *text,
+                            const char *const *overrides, int noverrides, bct_error *err)
+{
+    bct_config *c = calloc(1, sizeof *c);
+    GError *ge = NULL;
+    gchar *contents = NULL;
+    c->file = strdup(path ? path : "(built-in)");
+    c->kf = g_key_file_new();
+    if (path && !g_file_get_contents(path, &contents, NULL, &ge)) {
+        bct_error_set(err, "%s: %s", path, ge->message);
+        goto fail;
+    }
+    if (!g_key_file_load_from_data(c->kf, path ? contents : text, (gsize)-1, G_KEY_FILE_NONE, &ge)) {
+        bct_error_set(err, "%s: %s", c->file, ge->message);
+        goto fail;
+    }
+    /* Line numbers refer to the file as written; overrides have none. */
+    c->text = strdup(path ? contents : text);
+    for (int i = 0; i < noverrides; i++)
+        if (apply_override(c, overrides[i], err))
+            goto fail;
+    if (check_sections(c, err) || read_run(c, err) || read_bus(c, err) || read_logger(c, err) ||
+        read_domain(c, err) || read_roles(c, err))
+        goto fail;
+    g_free(contents);
+    return c;
+fail:
+    if (ge)
+        g_error_free(ge);
+    g_free(contents);
+    bct_config_destroy(c);
+    return NULL;
+}
+
+bct_params *bct_config_params(const bct_config *c, int role)
+{
+    bct_params *all = section_params(c, bct_role_names[role]);
+    bct_params *p = bct_params_create(c->file, bct_role_names[role], NULL, 0);
+    for (size_t i = 0; i < all->n; i++)
+        if (strcmp(all->items[i].key, "plugin") && strcmp(all->items[i].key, "every"))
+            bct_params_set(p, all->items[i].key, all->items[i].value, all->items[i].line);
+    bct_params_destroy(all);
+    return p;
+}
+
+/* The effective config (file + overrides) as INI text. Caller frees. */
+char *bct_config_to_text(const bct_config *c)
+{
+    return g_key_file_to_data(c->kf, NULL, NULL);
+}
+
+void bct_config_destroy(bct_config *c)
+{
+    if (!c)
+        return;
+    if (c->kf)
+        g_key_file_free(c->kf);
+    for (int r = 0; r < BCT_NROLES; r++)
+        free(c->role[r].plugin);
+    free(c->file); free(c->text); free(c->name); free(c->output); free(c->url);
+    free(c);
+}

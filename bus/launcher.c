@@ -1,0 +1,475 @@
+/* launcher.c - `bct`, the command a researcher types.
+ *
+ *   bct run CONFIG [--set section.key=value ...]   run a coupled simulation
+ *   bct plot | info | ...                           tools on a record
+ *
+ * `bct run` validates the whole config, creates a private network namespace
+ * (DESIGN section 10: LCM multicast never leaves this machine's loopback),
+ * starts the logger, one bct-component per role and the scheduler as child
+ * processes, forwards Ctrl-C/SIGTERM to the scheduler as an orderly ABORT,
+ * and never leaves a child behind: children die with the launcher
+ * (PR_SET_PDEATHSIG) and are killed after a grace period otherwise. */
+#include <errno.h>
+#include <fcntl.h>
+#include <sched.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "config.h"
+#include "plugin_load.h"
+
+#define MAX_CHILD 8
+
+typedef struct child {
+    const char *what;           /* "scheduler", "healing", "logger" */
+    pid_t pid;
+    int status;
+    int exited;
+} child;
+
+static volatile sig_atomic_t got_signal;
+static char bindir[1024];
+
+static void on_signal(int sig)
+{
+    got_signal = sig;
+}
+
+static void usage_main(FILE *f)
+{
+    fprintf(f,
+        "bct - breast conservative therapy healing, as a co-simulation over LCM\n"
+        "\n"
+        "usage: bct COMMAND [ARGS]\n"
+        "\n"
+        "commands:\n"
+        "  run CONFIG     run a coupled simulation (see 'bct run --help')\n"
+        "  info RECORD    summary of a recorded run\n"
+        "  plot RECORD    PNG figures of a recorded run\n"
+        "  check CONFIG   validate a config and its plugins without running\n"
+        "  help           this text\n"
+        "\n"
+        "example:\n"
+        "  bct run examples/default.ini --set run.seed=7\n"
+        "  bct info default-*.h5\n");
+}
+
+static void usage_run(FILE *f)
+{
+    fprintf(f,
+        "usage: bct run CONFIG [options]\n"
+        "\n"
+        "Runs the coupled simulation CONFIG describes: the scheduler, one process per\n"
+        "[mechanics]/[tgf]/[healing] section and the HDF5 logger, talking LCM inside\n"
+        "a private network namespace. Prints a progress line; Ctrl-C aborts cleanly.\n"
+        "The record goes to [run] output (default: .) as NAME-RUNID.h5, with the\n"
+        "effective config beside it as NAME-RUNID.ini.\n"
+        "\n"
+        "options:\n"
+        "  --set section.key=value   override a config key (repeatable)\n"
+        "  --run-id ID               run id (default: NAME-<time>-<pid>)\n"
+        "  --output DIR              where the record goes (overrides [run] output)\n"
+        "  --host-network            use the host network (multi-host runs) instead of\n"
+        "                            a private namespace; honours LCM_DEFAULT_URL\n"
+        "  --force                   overwrite an existing record\n"
+        "\n"
+        "exit codes: 0 run ended (closed, max_steps, max_days), 1 aborted (a component\n"
+        "failed or fell silent), 2 bad config or plugin, 130 interrupted.\n"
+        "\n"
+        "example:\n"
+        "  bct run examples/ca-nostress.ini --set run.seed=3 --set domain.nx=40\n");
+}
+
+static int find_bindir(void)
+{
+    ssize_t n = readlink("/proc/self/exe", bindir, sizeof bindir - 1);
+    if (n <= 0)
+        return -1;
+    bindir[n] = 0;
+    char *slash = strrchr(bindir, '/');
+    if (slash)
+        *slash = 0;
+    return 0;
+}
+
+/* Runs a short command and waits for it; returns its exit status. */
+static int run_cmd(char *const argv[])
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open("/dev/null", O_WRONLY);
+        if (fd >= 0)
+            dup2(fd, 2);
+        execvp(argv[0], argv);
+        _exit(127);
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int write_map(const char *path, const char *text)
+{
+    int fd = open(path, O_WRONLY);
+    if (fd < 0)
+        return -1;
+    ssize_t n = write(fd, text, strlen(text));
+    close(fd);
+    return n == (ssize_t)strlen(text) ? 0 : -1;
+}
+
+/* A network namespace of our own with multicast on loopback (DESIGN 10). */
+static int private_network(void)
+{
+    if (geteuid() == 0) {
+        if (unshare(CLONE_NEWNET) != 0) {
+            fprintf(stderr, "bct: unshare(CLONE_NEWNET): %s\n", strerror(errno));
+            return -1;
+        }
+    } else {
+        uid_t uid = geteuid();
+        gid_t gid = getegid();
+        char map[64];
+        if (unshare(CLONE_NEWUSER | CLONE_NEWNET) != 0) {
+            fprintf(stderr, "bct: cannot create a private network namespace (%s); "
+                    "run as root, enable user namespaces, or use --host-network\n", strerror(errno));
+            return -1;
+        }
+        snprintf(map, sizeof map, "0 %u 1", (unsigned)uid);
+        write_map("/proc/self/uid_map", map);
+        write_map("/proc/self/setgroups", "deny");
+        snprintf(map, sizeof map, "0 %u 1", (unsigned)gid);
+        write_map("/proc/self/gid_map", map);
+    }
+    char *up[] = {"ip", "link", "set", "lo", "up", NULL};
+    char *mc[] = {"ip", "link", "set", "lo", "multicast", "on", NULL};
+    char *rt[] = {"ip", "route", "add", "224.0.0.0/4", "dev", "lo", NULL};
+    if (run_cmd(up) || run_cmd(mc) || run_cmd(rt)) {
+        fprintf(stderr, "bct: could not set up loopback multicast in the namespace "
+                "(is iproute2's 'ip' installed?)\n");
+        return -1;
+    }
+    return 0;
+}
+
+static pid_t spawn(const char *prog, char *const args[])
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s", bindir, prog);
+    pid_t parent = getpid();
+    pid_t pid = fork();
+    if (pid == 0) {
+        /* Own process group: the terminal's Ctrl-C reaches the launcher only,
+         * which turns it into an orderly abort. Die with the launcher. */
+        setpgid(0, 0);
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != parent)
+            _exit(1);
+        signal(SIGINT, SIG_DFL);
+        signal(SIGTERM, SIG_DFL);
+        execv(path, args);
+        fprintf(stderr, "bct: cannot start %s: %s\n", path, strerror(errno));
+        _exit(127);
+    }
+    return pid;
+}
+
+static int all_exited(child *c, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (!c[i].exited)
+            return 0;
+    return 1;
+}
+
+static void reap(child *c, int n, int block)
+{
+    int st;
+    pid_t pid;
+    while ((pid = waitpid(-1, &st, block ? 0 : WNOHANG)) > 0) {
+        for (int i = 0; i < n; i++)
+            if (c[i].pid == pid) {
+                c[i].exited = 1;
+                c[i].status = st;
+            }
+        block = 0;
+    }
+}
+
+static void kill_all(child *c, int n, int sig)
+{
+    for (int i = 0; i < n; i++)
+        if (!c[i].exited)
+            kill(c[i].pid, sig);
+}
+
+/* Waits for all children up to grace_s, then SIGTERM, then SIGKILL. */
+static void wind_down(child *c, int n, double grace_s)
+{
+    for (int pass = 0; pass < 3 && !all_exited(c, n); pass++) {
+        struct timespec t0, t;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        do {
+            reap(c, n, 0);
+            usleep(10000);
+            clock_gettime(CLOCK_MONOTONIC, &t);
+        } while (!all_exited(c, n) && (t.tv_sec - t0.tv_sec) + (t.tv_nsec - t0.tv_nsec) / 1e9 < grace_s);
+        if (!all_exited(c, n))
+            kill_all(c, n, pass == 0 ? SIGTERM : SIGKILL);
+    }
+    while (!all_exited(c, n))
+        reap(c, n, 1);
+}
+
+static int exit_code(const child *c)
+{
+    if (WIFEXITED(c->status))
+        return WEXITSTATUS(c->status);
+    return 128 + (WIFSIGNALED(c->status) ? WTERMSIG(c->status) : 0);
+}
+
+typedef struct run_opts {
+    const char *config, *run_id, *output;
+    const char *sets[64];
+    int nsets, host_network, force;
+} run_opts;
+
+static int parse_run(int argc, char **argv, run_opts *o)
+{
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage_run(stdout);
+            exit(0);
+        } else if (!strcmp(argv[i], "--set") && i + 1 < argc && o->nsets < 64) {
+            o->sets[o->nsets++] = argv[++i];
+        } else if (!strncmp(argv[i], "--set=", 6) && o->nsets < 64) {
+            o->sets[o->nsets++] = argv[i] + 6;
+        } else if (!strcmp(argv[i], "--run-id") && i + 1 < argc) {
+            o->run_id = argv[++i];
+        } else if (!strcmp(argv[i], "--output") && i + 1 < argc) {
+            o->output = argv[++i];
+        } else if (!strcmp(argv[i], "--host-network")) {
+            o->host_network = 1;
+        } else if (!strcmp(argv[i], "--force")) {
+            o->force = 1;
+        } else if (argv[i][0] != '-' && !o->config) {
+            o->config = argv[i];
+        } else {
+            fprintf(stderr, "bct run: unknown argument '%s' (see bct run --help)\n", argv[i]);
+            return -1;
+        }
+    }
+    if (!o->config) {
+        usage_run(stderr);
+        return -1;
+    }
+    return 0;
+}
+
+/* Every plugin must load with the right role and ABI before anything starts. */
+static int check_plugins(const bct_config *c)
+{
+    for (int r = 0; r < BCT_NROLES; r++) {
+        if (!c->role[r].present)
+            continue;
+        bct_loaded_plugin lp;
+        bct_error err = {0};
+        if (bct_plugin_open(c->role[r].plugin, bct_role_names[r], &lp, &err)) {
+            fprintf(stderr, "bct: %s: [%s] plugin = %s: %s\n", c->file, bct_role_names[r],
+                    c->role[r].plugin, err.msg);
+            return -1;
+        }
+        bct_plugin_close(&lp);
+    }
+    return 0;
+}
+
+static int write_file(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    int ok = fputs(text, f) >= 0;
+    return fclose(f) == 0 && ok ? 0 : -1;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    run_opts o;
+    bct_error err = {0};
+    memset(&o, 0, sizeof o);
+    if (parse_run(argc, argv, &o))
+        return 2;
+    bct_config *cfg = bct_config_load(o.config, NULL, o.sets, o.nsets, &err);
+    if (!cfg) {
+        fprintf(stderr, "bct: %s\n", err.msg);
+        return 2;
+    }
+    if (check_plugins(cfg)) {
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    char run_id[160], base[1200], ini[1300], rec[1300];
+    if (o.run_id)
+        snprintf(run_id, sizeof run_id, "%s", o.run_id);
+    else {
+        time_t now = time(NULL);
+        struct tm tm;
+        char stamp[32];
+        gmtime_r(&now, &tm);
+        strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+        snprintf(run_id, sizeof run_id, "%s-%s-%d", cfg->name, stamp, (int)getpid());
+    }
+    const char *outdir = o.output ? o.output : cfg->output;
+    if (mkdir(outdir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "bct: [run] output = %s: %s\n", outdir, strerror(errno));
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    snprintf(base, sizeof base, "%s/%s", outdir, run_id);
+    snprintf(ini, sizeof ini, "%s.ini", base);
+    snprintf(rec, sizeof rec, "%s.h5", base);
+    if (!o.force && access(rec, F_OK) == 0) {
+        fprintf(stderr, "bct: %s exists; not overwriting it (use --force or another --run-id)\n", rec);
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    char *text = bct_config_to_text(cfg);
+    if (write_file(ini, text)) {
+        fprintf(stderr, "bct: cannot write %s: %s\n", ini, strerror(errno));
+        free(text);
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    free(text);
+    if (!o.host_network && private_network()) {
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    fprintf(stderr, "bct: run %s%s\n", run_id, o.host_network ? " (host network)" : "");
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    child ch[MAX_CHILD];
+    int n = 0;
+    memset(ch, 0, sizeof ch);
+    if (cfg->hdf5) {
+        char *args[] = {"bct-logger", "--config", ini, "--run-id", run_id, "--out", rec,
+                        o.force ? "--force" : NULL, NULL};
+        ch[n].what = "logger";
+        ch[n++].pid = spawn("bct-logger", args);
+    }
+    for (int r = 0; r < BCT_NROLES; r++) {
+        if (!cfg->role[r].present)
+            continue;
+        char *args[] = {"bct-component", "--config", ini, "--role", (char *)bct_role_names[r],
+                        "--run-id", run_id, NULL};
+        ch[n].what = bct_role_names[r];
+        ch[n++].pid = spawn("bct-component", args);
+    }
+    char *sargs[] = {"bct-scheduler", "--config", ini, "--run-id", run_id, NULL};
+    int isched = n;
+    ch[n].what = "scheduler";
+    ch[n++].pid = spawn("bct-scheduler", sargs);
+
+    int forwarded = 0, rc = 0;
+    while (!ch[isched].exited) {
+        reap(ch, n, 0);
+        if (got_signal && !forwarded) {
+            fprintf(stderr, "\nbct: %s: aborting the run\n", strsignal(got_signal));
+            kill(ch[isched].pid, SIGTERM);
+            forwarded = 1;
+        }
+        /* A component that dies before the run starts (bad parameters) ends it. */
+        for (int i = 0; i < n; i++)
+            if (i != isched && ch[i].exited && exit_code(&ch[i]) == 2 && !forwarded) {
+                fprintf(stderr, "bct: %s could not start (see above); stopping the run\n", ch[i].what);
+                kill(ch[isched].pid, SIGTERM);
+                forwarded = 1;
+                rc = 2;
+            }
+        usleep(20000);
+    }
+    wind_down(ch, n, 5.0);
+    if (!rc)
+        rc = exit_code(&ch[isched]);
+    for (int i = 0; i < n; i++)
+        if (i != isched && exit_code(&ch[i]) != 0 && rc == 0) {
+            fprintf(stderr, "bct: %s exited with code %d\n", ch[i].what, exit_code(&ch[i]));
+            rc = 1;
+        }
+    if (cfg->hdf5 && access(rec, F_OK) == 0)
+        fprintf(stderr, "bct: record %s\n", rec);
+    bct_config_destroy(cfg);
+    return rc;
+}
+
+/* bct TOOL ARGS -> exec bct-TOOL ARGS from the same directory. */
+static int cmd_tool(const char *tool, int argc, char **argv)
+{
+    char path[1200], prog[64];
+    snprintf(prog, sizeof prog, "bct-%s", tool);
+    snprintf(path, sizeof path, "%s/%s", bindir, prog);
+    char **args = calloc((size_t)argc + 2, sizeof *args);
+    args[0] = prog;
+    for (int i = 0; i < argc; i++)
+        args[i + 1] = argv[i];
+    execv(path, args);
+    fprintf(stderr, "bct: '%s' is not a bct command (no %s): see bct --help\n", tool, path);
+    free(args);
+    return 2;
+}
+
+static int cmd_check(int argc, char **argv)
+{
+    if (argc < 1 || !strcmp(argv[0], "--help")) {
+        printf("usage: bct check CONFIG [--set section.key=value ...]\n"
+               "Validates CONFIG and loads its plugins; starts nothing.\n"
+               "example: bct check examples/default.ini\n");
+        return argc < 1 ? 2 : 0;
+    }
+    run_opts o;
+    bct_error err = {0};
+    memset(&o, 0, sizeof o);
+    if (parse_run(argc, argv, &o))
+        return 2;
+    bct_config *cfg = bct_config_load(o.config, NULL, o.sets, o.nsets, &err);
+    if (!cfg) {
+        fprintf(stderr, "bct: %s\n", err.msg);
+        return 2;
+    }
+    int rc = check_plugins(cfg) ? 2 : 0;
+    if (!rc)
+        printf("%s: config and plugins OK\n", o.config);
+    bct_config_destroy(cfg);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (find_bindir()) {
+        fprintf(stderr, "bct: cannot find my own directory\n");
+        return 2;
+    }
+    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+        usage_main(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    if (!strcmp(argv[1], "run"))
+        return cmd_run(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "check"))
+        return cmd_check(argc - 2, argv + 2);
+    return cmd_tool(argv[1], argc - 2, argv + 2);
+}
+

@@ -1,0 +1,126 @@
+/* msgconv.c - conversions and sanity checks between ABI and message structs. */
+#include "msgconv.h"
+
+#include <math.h>
+#include <string.h>
+
+void bct_grid_view(const bct_grid3d_t *m, bct_grid *g)
+{
+    memset(g, 0, sizeof *g);
+    g->layout = m->layout;
+    for (int a = 0; a < 3; a++) {
+        g->offset[a] = m->offset[a];
+        g->origin_mm[a] = m->origin_mm[a];
+        g->spacing_mm[a] = m->spacing_mm[a];
+    }
+    g->nx = m->nx, g->ny = m->ny, g->nz = m->nz;
+    g->quantity = m->quantity;
+    g->unit = m->unit;
+    g->max_value = m->max_value;
+    g->unit_raw = m->unit_raw;
+    g->values = m->values;
+}
+
+void bct_grid_to_msg(const bct_grid *g, int32_t step, bct_grid3d_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->step = step;
+    m->quantity = (char *)(g->quantity ? g->quantity : "");
+    m->unit = (char *)(g->unit ? g->unit : "");
+    m->unit_raw = (char *)(g->unit_raw ? g->unit_raw : "");
+    m->layout = (int8_t)g->layout;
+    for (int a = 0; a < 3; a++) {
+        m->offset[a] = g->offset[a];
+        m->origin_mm[a] = g->origin_mm[a];
+        m->spacing_mm[a] = g->spacing_mm[a];
+    }
+    m->nx = g->nx, m->ny = g->ny, m->nz = g->nz;
+    m->max_value = g->max_value;
+    m->n = g->nx * g->ny * g->nz;
+    m->values = g->values;
+}
+
+void bct_cavity_view(const bct_cavity_t *m, bct_cavity *c)
+{
+    memset(c, 0, sizeof *c);
+    for (int a = 0; a < 3; a++) {
+        c->dims[a] = m->dims[a];
+        c->origin_mm[a] = m->origin_mm[a];
+        c->centroid_mm[a] = m->centroid_mm[a];
+        c->diameters_mm[a] = m->diameters_mm[a];
+    }
+    c->site_radius_mm = m->site_radius_mm;
+    c->volume_mm3 = m->volume_mm3;
+    c->cells = m->cells;
+    c->closed = m->closed;
+    c->n = m->n;
+    c->i = m->i, c->j = m->j, c->k = m->k;
+}
+
+void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->step = step;
+    for (int a = 0; a < 3; a++) {
+        m->dims[a] = c->dims[a];
+        m->origin_mm[a] = c->origin_mm[a];
+        m->centroid_mm[a] = c->centroid_mm[a];
+        m->diameters_mm[a] = c->diameters_mm[a];
+    }
+    m->site_radius_mm = c->site_radius_mm;
+    m->volume_mm3 = c->volume_mm3;
+    m->cells = c->cells;
+    m->closed = (int8_t)c->closed;
+    m->n = c->n;
+    m->i = c->i, m->j = c->j, m->k = c->k;
+}
+
+uint64_t bct_grid_digest(uint64_t h, const bct_grid *g)
+{
+    size_t n = (size_t)g->nx * g->ny * g->nz;
+    return g->values ? bct_fnv1a(h, g->values, n * sizeof(float)) : h;
+}
+
+uint64_t bct_cavity_digest(uint64_t h, const bct_cavity *c)
+{
+    if (c->n <= 0)
+        return bct_fnv1a(h, "closed", 6);
+    h = bct_fnv1a(h, c->i, (size_t)c->n * sizeof(int32_t));
+    h = bct_fnv1a(h, c->j, (size_t)c->n * sizeof(int32_t));
+    return bct_fnv1a(h, c->k, (size_t)c->n * sizeof(int32_t));
+}
+
+int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
+{
+    if (m->nx < 1 || m->ny < 1 || m->nz < 1 || (int64_t)m->nx * m->ny * m->nz != m->n)
+        return bct_error_set(err, "grid step %d: dims %dx%dx%d do not match %d values", m->step,
+                             m->nx, m->ny, m->nz, m->n);
+    if (m->layout == BCT_GRID3D_T_LATTICE) {
+        if (m->offset[0] < 0 || m->offset[1] < 0 || m->offset[2] < 0 ||
+            m->offset[0] + m->nx > d->nx || m->offset[1] + m->ny > d->ny || m->offset[2] + m->nz > d->nz)
+            return bct_error_set(err, "grid step %d: sub-box %d+%d, %d+%d, %d+%d outside the %dx%dx%d lattice",
+                                 m->step, m->offset[0], m->nx, m->offset[1], m->ny, m->offset[2], m->nz,
+                                 d->nx, d->ny, d->nz);
+    } else if (m->layout != BCT_GRID3D_T_REGULAR) {
+        return bct_error_set(err, "grid step %d: unknown layout %d", m->step, m->layout);
+    }
+    for (int32_t i = 0; i < m->n; i++)
+        if (!isfinite(m->values[i]))
+            return bct_error_set(err, "grid step %d: value %d is not finite", m->step, i);
+    return 0;
+}
+
+int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *err)
+{
+    if (m->n < 0)
+        return bct_error_set(err, "cavity step %d: negative count %d", m->step, m->n);
+    if (m->dims[0] != d->nx || m->dims[1] != d->ny || m->dims[2] != d->nz)
+        return bct_error_set(err, "cavity step %d: lattice %dx%dx%d, this run has %dx%dx%d", m->step,
+                             m->dims[0], m->dims[1], m->dims[2], d->nx, d->ny, d->nz);
+    for (int32_t s = 0; s < m->n; s++)
+        if (m->i[s] < 0 || m->j[s] < 0 || m->k[s] < 0 || m->i[s] >= d->nx || m->j[s] >= d->ny ||
+            m->k[s] >= d->nz)
+            return bct_error_set(err, "cavity step %d: site %d (%d,%d,%d) outside the lattice", m->step,
+                                 s, m->i[s], m->j[s], m->k[s]);
+    return 0;
+}

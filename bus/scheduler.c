@@ -1,0 +1,339 @@
+/* scheduler.c - bct-scheduler: owns simulated time (DESIGN section 4).
+ *
+ * For each step n it publishes BEGIN(n) naming the roles that compute and
+ * the input step each must consume, then waits for DONE(n) from each of
+ * them and from the logger. It ends the run when healing reports the cavity
+ * closed or at max_steps/max_days, and aborts it with a message naming the
+ * component and the step when one fails, falls silent or exceeds the step
+ * timeout. Schemes: sequential (Gauss-Seidel), parallel (Jacobi), and
+ * multirate through [role] every = k. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "proc.h"
+
+#define MAX_PEERS 8
+#define LOGGER BCT_NROLES       /* peer index of the logger */
+
+typedef struct peer {
+    const char *name;           /* "mechanics", "tgf", "healing", "logger" */
+    int required;
+    int hello;
+    int32_t pid;
+    int64_t last_seen_us;
+    int done;                   /* DONE received for the current step */
+} peer;
+
+typedef struct scheduler {
+    bct_config *cfg;
+    bct_bus *bus;
+    peer peers[BCT_NROLES + 1];
+    int32_t last_run[BCT_NROLES]; /* last step each role computed */
+    int closed;
+    double volume_mm3, volume0_mm3;
+    int tty;
+    int64_t t0_us;
+    char abort_reason[1024];
+} scheduler;
+
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: bct-scheduler --config FILE --run-id ID\n"
+               "\n"
+               "Runs the coupled time stepping of the run described by FILE over LCM: waits\n"
+               "for every component and the logger to say hello, then steps them until the\n"
+               "cavity closes or [run] max_steps / max_days. Normally started by 'bct run'.\n"
+               "Exit code 0 when the run ended, 1 when it aborted, 130 when interrupted.\n"
+               "\n"
+               "example: bct-scheduler --config run.ini --run-id demo-1\n");
+}
+
+static int role_active(const scheduler *s, int r, int32_t n)
+{
+    return s->cfg->role[r].present && (n == 0 || n % s->cfg->role[r].every == 0);
+}
+
+/* The last step <= upto at which role r computed, -1 if it is absent. */
+static int32_t last_step_of(const scheduler *s, int r, int32_t upto)
+{
+    if (!s->cfg->role[r].present)
+        return -1;
+    return upto - upto % (int32_t)s->cfg->role[r].every;
+}
+
+static void fill_begin(const scheduler *s, int32_t n, bct_step_t *m)
+{
+    memset(m, 0, sizeof *m);
+    m->step = n;
+    m->phase = BCT_STEP_T_BEGIN;
+    m->dt_days = s->cfg->domain.dt_days;
+    m->t_days = n * m->dt_days;
+    m->reason = "";
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (role_active(s, r, n))
+            m->roles |= 1 << r;
+    if (s->peers[LOGGER].required)
+        m->roles |= BCT_STEP_T_ROLE_LOGGER;
+    if (n == 0) {
+        /* Initial state: healing lays out the wound, the others respond to it. */
+        m->cavity_step = 0;
+        m->strain_step = m->tgf_step = -1;
+        return;
+    }
+    m->cavity_step = n - 1;
+    int32_t upto = s->cfg->scheme == BCT_SCHEME_SEQUENTIAL ? n : n - 1;
+    m->strain_step = last_step_of(s, BCT_ROLE_MECHANICS, upto);
+    m->tgf_step = last_step_of(s, BCT_ROLE_TGF, upto);
+}
+
+static void publish_phase(scheduler *s, int32_t n, int8_t phase, const char *reason)
+{
+    bct_step_t m;
+    fill_begin(s, n, &m);
+    m.phase = phase;
+    m.reason = (char *)reason;
+    /* END/ABORT are sent three times: a lost one must not leave a component
+     * waiting for its heartbeat timeout. */
+    for (int i = 0; i < 3; i++) {
+        bct_bus_publish_step(s->bus, &m);
+        usleep(20000);
+    }
+}
+
+static peer *peer_named(scheduler *s, const char *name)
+{
+    for (int p = 0; p <= BCT_NROLES; p++)
+        if (s->peers[p].required && strcmp(s->peers[p].name, name) == 0)
+            return &s->peers[p];
+    return NULL;
+}
+
+/* Bookkeeping of one message; returns -1 when a component reports an error. */
+static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
+{
+    peer *p;
+    if (m->type == BCT_MSG_HELLO && (p = peer_named(s, ((bct_hello_t *)m->msg)->name))) {
+        p->hello = 1;
+        p->pid = ((bct_hello_t *)m->msg)->pid;
+        p->last_seen_us = bct_now_us();
+    } else if (m->type == BCT_MSG_HEARTBEAT && (p = peer_named(s, ((bct_heartbeat_t *)m->msg)->name))) {
+        p->last_seen_us = bct_now_us();
+        p->pid = ((bct_heartbeat_t *)m->msg)->pid;
+    } else if (m->type == BCT_MSG_DONE) {
+        bct_step_done_t *d = m->msg;
+        p = peer_named(s, d->name);
+        if (!p || d->step != n)
+            return 0;
+        p->last_seen_us = bct_now_us();
+        if (d->status != BCT_STEP_DONE_T_OK) {
+            snprintf(s->abort_reason, sizeof s->abort_reason, "component '%s' (pid %d) failed at step %d: %s",
+                     d->name, p->pid, n, d->message);
+            return -1;
+        }
+        p->done = 1;
+        if (strcmp(d->role, "healing") == 0) {
+            s->closed = d->closed;
+            s->volume_mm3 = d->volume_mm3;
+            if (n == 0)
+                s->volume0_mm3 = d->volume_mm3;
+        }
+    }
+    return 0;
+}
+
+/* -1 (with abort_reason) when a required process has been silent too long. */
+static int check_alive(scheduler *s, int32_t n)
+{
+    int64_t now = bct_now_us();
+    for (int p = 0; p <= BCT_NROLES; p++) {
+        peer *q = &s->peers[p];
+        double silent = (double)(now - q->last_seen_us) / 1e6;
+        if (q->required && silent > s->cfg->heartbeat_timeout_s) {
+            snprintf(s->abort_reason, sizeof s->abort_reason,
+                     "component '%s' (pid %d) silent for %.1f s during step %d (heartbeat timeout %.1f s)",
+                     q->name, q->pid, silent, n, s->cfg->heartbeat_timeout_s);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static int wait_hellos(scheduler *s)
+{
+    int64_t t0 = bct_now_us();
+    for (;;) {
+        int missing = 0;
+        for (int p = 0; p <= BCT_NROLES; p++)
+            missing += s->peers[p].required && !s->peers[p].hello;
+        if (!missing)
+            return 0;
+        if (bct_proc_stop)
+            return -1;
+        if ((double)(bct_now_us() - t0) / 1e6 > s->cfg->startup_timeout_s) {
+            char list[256] = "";
+            for (int p = 0; p <= BCT_NROLES; p++)
+                if (s->peers[p].required && !s->peers[p].hello)
+                    snprintf(list + strlen(list), sizeof list - strlen(list), " %s", s->peers[p].name);
+            snprintf(s->abort_reason, sizeof s->abort_reason,
+                     "no hello within %.0f s from:%s", s->cfg->startup_timeout_s, list);
+            return -1;
+        }
+        bct_bus_msg *m = bct_bus_next(s->bus, 50);
+        if (m) {
+            on_message(s, m, -1);
+            bct_bus_msg_destroy(m);
+        }
+    }
+}
+
+static void progress(scheduler *s, int32_t n, int final)
+{
+    double t = n * s->cfg->domain.dt_days;
+    double el = (double)(bct_now_us() - s->t0_us) / 1e6;
+    double frac = s->volume0_mm3 > 0 ? s->volume_mm3 / s->volume0_mm3 : 0;
+    double eta = n > 0 && s->cfg->max_steps > 0 ? el / (n + 1) * (double)(s->cfg->max_steps - n) : 0;
+    if (s->tty) {
+        fprintf(stderr, "\rstep %4d/%ld  t = %6.1f d  cavity %9.1f mm^3 (%5.1f%%)  %5.1f s  ETA <= %4.0f s %s",
+                n, s->cfg->max_steps, t, s->volume_mm3, 100 * frac, el, eta, final ? "\n" : "");
+    } else if (final || n % 10 == 0) {
+        fprintf(stderr, "step %d/%ld  t = %.1f d  cavity %.1f mm^3 (%.1f%%)  %.1f s\n", n,
+                s->cfg->max_steps, t, s->volume_mm3, 100 * frac, el);
+    }
+}
+
+/* Runs step n to completion: 0 ok, -1 abort (reason set). */
+static int run_step(scheduler *s, int32_t n)
+{
+    bct_step_t begin;
+    fill_begin(s, n, &begin);
+    for (int p = 0; p <= BCT_NROLES; p++)
+        s->peers[p].done = !(s->peers[p].required && (begin.roles & (1 << p)));
+    int64_t start = bct_now_us(), last_begin = 0;
+    for (;;) {
+        int64_t now = bct_now_us();
+        if (now - last_begin > 500000) { /* repeated: a lost BEGIN costs 0.5 s */
+            bct_bus_publish_step(s->bus, &begin);
+            last_begin = now;
+        }
+        bct_bus_msg *m = bct_bus_next(s->bus, 20);
+        if (m) {
+            int rc = on_message(s, m, n);
+            bct_bus_msg_destroy(m);
+            if (rc)
+                return -1;
+        }
+        int all = 1;
+        for (int p = 0; p <= BCT_NROLES; p++)
+            all &= s->peers[p].done;
+        if (all)
+            break;
+        if (bct_proc_stop) {
+            snprintf(s->abort_reason, sizeof s->abort_reason, "interrupted by signal during step %d", n);
+            return -1;
+        }
+        if (check_alive(s, n))
+            return -1;
+        if ((double)(now - start) / 1e6 > s->cfg->step_timeout_s) {
+            char list[256] = "";
+            for (int p = 0; p <= BCT_NROLES; p++)
+                if (!s->peers[p].done)
+                    snprintf(list + strlen(list), sizeof list - strlen(list), " %s", s->peers[p].name);
+            snprintf(s->abort_reason, sizeof s->abort_reason, "step %d exceeded the step timeout of %.1f s; waiting for:%s",
+                     n, s->cfg->step_timeout_s, list);
+            return -1;
+        }
+    }
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (begin.roles & (1 << r))
+            s->last_run[r] = n;
+    bct_bus_set_progress(s->bus, n, (double)(bct_now_us() - start) / 1e6);
+    return 0;
+}
+
+static int run(scheduler *s)
+{
+    char reason[256];
+    s->t0_us = bct_now_us();
+    if (wait_hellos(s)) {
+        fprintf(stderr, "bct-scheduler: aborting: %s\n", s->abort_reason);
+        publish_phase(s, 0, BCT_STEP_T_ABORT, s->abort_reason);
+        return 1;
+    }
+    for (int32_t n = 0;; n++) {
+        if (run_step(s, n)) {
+            if (s->tty)
+                fprintf(stderr, "\n");
+            fprintf(stderr, "bct-scheduler: aborting: %s\n", s->abort_reason);
+            publish_phase(s, n, BCT_STEP_T_ABORT, s->abort_reason);
+            return bct_proc_stop ? 130 : 1;
+        }
+        double t = n * s->cfg->domain.dt_days;
+        reason[0] = 0;
+        if (s->closed)
+            snprintf(reason, sizeof reason, "cavity closed at step %d (%.1f days)", n, t);
+        else if (s->cfg->max_steps > 0 && n >= s->cfg->max_steps)
+            snprintf(reason, sizeof reason, "max_steps = %ld reached (%.1f days)", s->cfg->max_steps, t);
+        else if (s->cfg->max_days > 0 && t >= s->cfg->max_days)
+            snprintf(reason, sizeof reason, "max_days = %g reached at step %d", s->cfg->max_days, n);
+        progress(s, n, reason[0] != 0);
+        if (reason[0]) {
+            publish_phase(s, n, BCT_STEP_T_END, reason);
+            fprintf(stderr, "bct-scheduler: run ended: %s; %.2f s wall\n", reason,
+                    (double)(bct_now_us() - s->t0_us) / 1e6);
+            return 0;
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *config = NULL, *run_id = NULL;
+    bct_error err = {0};
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
+            config = argv[++i];
+        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
+            run_id = argv[++i];
+        } else {
+            fprintf(stderr, "bct-scheduler: unknown argument '%s'\n", argv[i]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!config || !run_id) {
+        usage(stderr);
+        return 2;
+    }
+    scheduler s;
+    memset(&s, 0, sizeof s);
+    s.cfg = bct_config_load(config, NULL, NULL, 0, &err);
+    if (!s.cfg) {
+        fprintf(stderr, "bct-scheduler: %s\n", err.msg);
+        return 2;
+    }
+    s.tty = isatty(2);
+    for (int r = 0; r < BCT_NROLES; r++)
+        s.peers[r] = (peer){.name = bct_role_names[r], .required = s.cfg->role[r].present};
+    s.peers[LOGGER] = (peer){.name = "logger", .required = s.cfg->hdf5};
+    bct_bus_options o;
+    bct_proc_bus_options(s.cfg, run_id, "scheduler", "scheduler", &o);
+    s.bus = bct_bus_create(&o, &err);
+    if (!s.bus) {
+        fprintf(stderr, "bct-scheduler: %s\n", err.msg);
+        bct_config_destroy(s.cfg);
+        return 2;
+    }
+    bct_proc_signals();
+    bct_bus_subscribe(s.bus, BCT_CH_HELLO, BCT_MSG_HELLO);
+    bct_bus_subscribe(s.bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    bct_bus_subscribe(s.bus, BCT_CH_DONE, BCT_MSG_DONE);
+    int rc = run(&s);
+    bct_bus_destroy(s.bus);
+    bct_config_destroy(s.cfg);
+    return rc;
+}

@@ -1,0 +1,145 @@
+/* test_plugins.c - tiny deterministic plugins that exist to test the
+ * framework (not models): which inputs each step saw, failures on demand.
+ * Built three times, once per role (BCT_TEST_ROLE = 0 mechanics, 1 tgf,
+ * 2 healing), plus once with a wrong ABI number (BCT_TEST_BAD_ABI).
+ *
+ * Parameters (all roles): trace = FILE (append "step S in a=b ..." lines),
+ * fail_at_step = N (step() returns an error), sleep_ms = N (per step),
+ * crash_at_step = N (abort() inside step: a dying process).
+ * healing: shrink = sites removed per step (default 10). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bct_plugin.h"
+
+typedef struct tp {
+    bct_domain dom;
+    char trace[512];
+    long fail_at, crash_at, sleep_ms, shrink;
+    int32_t n, cap;              /* healing: current empty sites */
+    int32_t *i, *j, *k;
+    float *values;               /* mechanics/tgf: 4x4x4 sub-box */
+    double sum_in;
+} tp;
+
+static int create(const bct_domain *d, bct_params *p, void **self, bct_error *err)
+{
+    tp *t = calloc(1, sizeof *t);
+    const char *trace;
+    t->dom = *d;
+    if (bct_params_string(p, "trace", "", &trace, err) ||
+        bct_params_int(p, "fail_at_step", -1, -1, 1 << 30, &t->fail_at, err) ||
+        bct_params_int(p, "crash_at_step", -1, -1, 1 << 30, &t->crash_at, err) ||
+        bct_params_int(p, "sleep_ms", 0, 0, 100000, &t->sleep_ms, err) ||
+        bct_params_int(p, "shrink", 10, 1, 1 << 30, &t->shrink, err)) {
+        free(t);
+        return -1;
+    }
+    snprintf(t->trace, sizeof t->trace, "%s", trace);
+    t->cap = 100;
+    t->n = t->cap;
+    t->i = malloc(sizeof(int32_t) * (size_t)t->cap);
+    t->j = malloc(sizeof(int32_t) * (size_t)t->cap);
+    t->k = malloc(sizeof(int32_t) * (size_t)t->cap);
+    for (int32_t s = 0; s < t->cap; s++) {
+        t->i[s] = s % 10, t->j[s] = (s / 10) % 10, t->k[s] = 1;
+    }
+    t->values = calloc(64, sizeof(float));
+    *self = t;
+    return 0;
+}
+
+static void trace_line(tp *t, const bct_inputs *in, const char *role)
+{
+    if (!t->trace[0])
+        return;
+    FILE *f = fopen(t->trace, "a");
+    if (!f)
+        return;
+    fprintf(f, "%s %d", role, in->step);
+    if (in->strain)
+        fprintf(f, " strain=%d", (int)in->strain->values[0]);
+    if (in->tgf)
+        fprintf(f, " tgf=%d", (int)in->tgf->values[0]);
+    if (in->cavity)
+        fprintf(f, " cavity=%d", in->cavity->n);
+    fprintf(f, "\n");
+    fclose(f);
+}
+
+static int common_step(tp *t, const bct_inputs *in, const char *role, bct_error *err)
+{
+    trace_line(t, in, role);
+    if (t->sleep_ms)
+        usleep((useconds_t)t->sleep_ms * 1000);
+    if (in->step == t->crash_at)
+        abort();
+    if (in->step == t->fail_at)
+        return bct_error_set(err, "test plugin %s: failing at step %d as asked", role, in->step);
+    return 0;
+}
+
+/* Mechanics and TGF: a 4x4x4 lattice sub-box whose first value is the step
+ * (so the trace of the consumer shows which step it got). */
+static int step_field(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
+{
+    tp *t = self;
+    if (common_step(t, in, BCT_TEST_ROLE == 0 ? "mechanics" : "tgf", err))
+        return -1;
+    for (int s = 0; s < 64; s++)
+        t->values[s] = s ? (float)((in->cavity ? in->cavity->n : 0) % 7) : (float)in->step;
+    out->grid = (bct_grid){.layout = BCT_GRID_LATTICE, .offset = {1, 1, 1}, .nx = 4, .ny = 4, .nz = 4,
+                           .quantity = "test", .unit = "1", .max_value = in->step, .unit_raw = "1",
+                           .values = t->values};
+    out->metric = in->step;
+    return 0;
+}
+
+/* Healing: a cavity of 100 sites that loses `shrink` sites per step. */
+static int step_heal(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
+{
+    tp *t = self;
+    if (common_step(t, in, "healing", err))
+        return -1;
+    if (in->step > 0)
+        t->n = t->n > t->shrink ? t->n - (int32_t)t->shrink : 0;
+    double v = 4.0 * 1.4142135623730951 * t->dom.site_radius_mm * t->dom.site_radius_mm * t->dom.site_radius_mm;
+    out->cavity = (bct_cavity){
+        .dims = {t->dom.nx, t->dom.ny, t->dom.nz}, .site_radius_mm = t->dom.site_radius_mm,
+        .volume_mm3 = v * t->n, .centroid_mm = {1, 2, 3}, .diameters_mm = {4, 5, 6},
+        .cells = (int64_t)t->dom.nx * t->dom.ny * t->dom.nz - t->n, .closed = t->n == 0,
+        .n = t->n, .i = t->i, .j = t->j, .k = t->k,
+    };
+    return 0;
+}
+
+static void destroy(void *self)
+{
+    tp *t = self;
+    free(t->i);
+    free(t->j);
+    free(t->k);
+    free(t->values);
+    free(t);
+}
+
+static const bct_plugin plugin = {
+#ifdef BCT_TEST_BAD_ABI
+    .abi = 99,
+#else
+    .abi = BCT_PLUGIN_ABI,
+#endif
+    .name = BCT_TEST_NAME,
+    .role = BCT_TEST_ROLE == 0 ? "mechanics" : BCT_TEST_ROLE == 1 ? "tgf" : "healing",
+    .version = "test-1",
+    .create = create,
+    .step = BCT_TEST_ROLE == 2 ? step_heal : step_field,
+    .destroy = destroy,
+};
+
+const bct_plugin *bct_plugin_entry(void)
+{
+    return &plugin;
+}
