@@ -1,5 +1,5 @@
 # libbctnum: numeric pieces several plugins share (HCP lattice, cavity
 # geometry, grid sampling). Pure C + libm, no bus.
-add_library(bctnum STATIC hcp.c)
+add_library(bctnum STATIC hcp.c cavity.c sample.c)
 target_include_directories(bctnum PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bctnum PUBLIC m)
+target_link_libraries(bctnum PUBLIC m bctplugin)

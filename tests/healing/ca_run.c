@@ -1,0 +1,102 @@
+/* ca_run.c - helpers shared by the healing tests (see ca_run.h). */
+#include "ca_run.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+int ca_failures = 0;
+
+int ca_run_sanitized(void)
+{
+    const char *s = getenv("BCT_SANITIZE");
+    return s && strcmp(s, "1") == 0;
+}
+
+bct_domain ca_run_domain(int n, double radius_mm, uint64_t seed)
+{
+    bct_domain d = {0};
+    d.nx = d.ny = d.nz = n;
+    d.site_radius_mm = 0.5;
+    bct_hcp h;
+    bct_hcp_init(&h, n, n, n, d.site_radius_mm, NULL);
+    double ext[3];
+    bct_hcp_extent(&h, ext);
+    for (int a = 0; a < 3; a++)
+        d.wound_center_mm[a] = ext[a] / 2;
+    d.wound_radius_mm = radius_mm;
+    d.dt_days = 0.5;
+    d.seed = seed;
+    d.run_id = "test";
+    return d;
+}
+
+ca *ca_run_make(const bct_domain *d, const char *const *kv, size_t nkv)
+{
+    bct_params *p = bct_params_create("test.ini", "healing", kv, nkv);
+    bct_error err = {0};
+    ca *c = NULL;
+    if (ca_create(d, p, &c, &err) || bct_params_check_unused(p, &err)) {
+        fprintf(stderr, "ca_create: %s\n", err.msg);
+        exit(2);
+    }
+    bct_params_destroy(p);
+    return c;
+}
+
+static void record(ca *c, ca_trace *t, int s, double v0)
+{
+    bct_cavity_geom g;
+    bct_cavity_geometry(&c->h, c->cav, c->n_cav, &g);
+    t->frac[s] = v0 > 0 ? g.volume_mm3 / v0 : 0;
+    memcpy(t->centroid[s], g.centroid_mm, sizeof g.centroid_mm);
+    memcpy(t->diam[s], g.diameters_mm, sizeof g.diameters_mm);
+}
+
+void ca_run_trace(ca *c, const bct_grid *strain, int max_steps, ca_trace *t)
+{
+    struct timespec a, b;
+    bct_cavity_geom g0;
+    bct_cavity_geometry(&c->h, c->cav, c->n_cav, &g0);
+    memset(t, 0, sizeof *t);
+    t->closed_at = -1;
+    record(c, t, 0, g0.volume_mm3);
+    if (max_steps > CA_RUN_MAX)
+        max_steps = CA_RUN_MAX;
+    clock_gettime(CLOCK_MONOTONIC, &a);
+    int s;
+    for (s = 1; s <= max_steps && c->n_cav > 0; s++) {
+        bct_error err = {0};
+        if (ca_step(c, strain, NULL, &err)) {
+            fprintf(stderr, "ca_step: %s\n", err.msg);
+            exit(2);
+        }
+        record(c, t, s, g0.volume_mm3);
+        if (c->n_cav == 0 && t->closed_at < 0)
+            t->closed_at = s;
+    }
+    clock_gettime(CLOCK_MONOTONIC, &b);
+    t->steps = s - 1;
+    t->seconds = (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+}
+
+void ca_run_halfspace(const bct_hcp *h, bct_grid *g)
+{
+    memset(g, 0, sizeof *g);
+    g->layout = BCT_GRID_LATTICE;
+    g->nx = h->nx, g->ny = h->ny, g->nz = h->nz;
+    g->values = malloc(h->n * sizeof(float));
+    g->quantity = "strain_energy_normalised";
+    g->unit = "1";
+    g->max_value = 1;
+    double ext[3];
+    bct_hcp_extent(h, ext);
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                double x[3];
+                bct_hcp_position(h, i, j, k, x);
+                g->values[bct_hcp_index(h, i, j, k)] = x[2] - h->origin[2] < ext[2] / 2 ? 1.0f : 0.0f;
+            }
+}

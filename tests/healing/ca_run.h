@@ -1,0 +1,51 @@
+/* ca_run.h - test helpers: a thesis-default domain, a CA instance made from
+ * "key=value" parameters, and a run to closure that records the summary
+ * (volume fraction, centroid, diameters) of every step. */
+#ifndef CA_RUN_H
+#define CA_RUN_H
+
+#include "ca.h"
+#include "cavity.h"
+
+#define CA_RUN_MAX 1000
+
+typedef struct ca_trace {
+    int    steps;                      /* steps run (closure or cap) */
+    int    closed_at;                  /* first step with an empty cavity, -1 */
+    double frac[CA_RUN_MAX + 1];       /* volume / initial volume, per step */
+    double centroid[CA_RUN_MAX + 1][3];
+    double diam[CA_RUN_MAX + 1][3];
+    double seconds;
+} ca_trace;
+
+/* Box n^3, r = 0.5 mm, wound of radius_mm at the centre of the box extent. */
+bct_domain ca_run_domain(int n, double radius_mm, uint64_t seed);
+
+/* ca_create with kv parameters; aborts the test with a message on error.
+ * Caller owns the result (ca_destroy). */
+ca *ca_run_make(const bct_domain *d, const char *const *kv, size_t nkv);
+
+/* Runs c up to max_steps (<= CA_RUN_MAX) or closure, with the strain grid
+ * (NULL = no stress), filling t. */
+void ca_run_trace(ca *c, const bct_grid *strain, int max_steps, ca_trace *t);
+
+/* Half-space pattern of chapter 4.1 as a lattice grid: 1 for z < Dz/2.
+ * values is malloc'd (free g->values). */
+void ca_run_halfspace(const bct_hcp *h, bct_grid *g);
+
+/* Test assertions that print where they failed and count failures. */
+extern int ca_failures;
+#define CHECK(cond, ...)                                                              \
+    do {                                                                              \
+        if (!(cond)) {                                                                \
+            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond);         \
+            fprintf(stderr, __VA_ARGS__);                                             \
+            fprintf(stderr, "\n");                                                    \
+            ca_failures++;                                                            \
+        }                                                                             \
+    } while (0)
+
+/* 1 when the env var BCT_SANITIZE=1 is set (tests then use smaller sizes). */
+int ca_run_sanitized(void);
+
+#endif
