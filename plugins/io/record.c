@@ -353,7 +353,7 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
     return 0;
 }
 
-static int field_index(const char *name)
+int bct_record_field_index(const char *name)
 {
     for (int f = 0; f < BCT_FIELDS; f++)
         if (name && strcmp(name, bct_record_field_names[f]) == 0)
@@ -384,7 +384,7 @@ static int expand_grid(bct_record *r, const bct_grid *g, bct_error *err)
 int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
                      bct_error *err)
 {
-    int f = field_index(name);
+    int f = bct_record_field_index(name);
     if (f < 0)
         return bct_error_set(err, "%s: unknown field '%s' (strain_energy or tgf)", r->path,
                              name ? name : "(null)");

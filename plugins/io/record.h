@@ -42,6 +42,8 @@ extern const char *const bct_record_role_names[BCT_ROLES];
 /* Fields a record can hold, in this order. */
 enum { BCT_FIELD_STRAIN_ENERGY = 0, BCT_FIELD_TGF = 1, BCT_FIELDS = 2 };
 extern const char *const bct_record_field_names[BCT_FIELDS];
+/* Index of a field name in bct_record_field_names, or -1. */
+int bct_record_field_index(const char *name);
 
 typedef struct bct_record bct_record;
 
@@ -118,6 +120,8 @@ int bct_record_reader_format_version(const bct_record_reader *rd);
  * writer died (the file then opens in SWMR read mode only). */
 int bct_record_reader_complete(const bct_record_reader *rd);
 const char *bct_record_reader_units(const bct_record_reader *rd);
+/* The "unit" attribute of /fields/<name>, "" if unknown. Owned by rd. */
+const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char *name);
 
 /* Rows that every series holds (a kill between two series writes leaves the
  * shorter length). Owned by rd. */

@@ -11,7 +11,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#define NSTR (4 + 2 * BCT_ROLES)
+#define NSTR (4 + 2 * BCT_ROLES + BCT_FIELDS)
+#define STR_FIELD_UNIT (4 + 2 * BCT_ROLES)
 
 struct bct_record_reader {
     char   *path;
@@ -83,6 +84,7 @@ static int open_datasets(bct_record_reader *rd, bct_error *err)
         if (rd->field[f] < 0 || rd->fstep_ds[f] < 0 || rd->fmax_ds[f] < 0)
             return bct_error_set(err, "%s: not a complete bct record: /fields/%s is missing",
                                  rd->path, bct_record_field_names[f]);
+        rd->strs[STR_FIELD_UNIT + f] = rh5_read_attr_string(rd->field[f], "unit");
     }
     rd->cav_ijk = open_ds(rd->file, "cavity", "ijk");
     rd->cav_off = open_ds(rd->file, "cavity", "offsets");
@@ -333,6 +335,13 @@ int bct_record_reader_complete(const bct_record_reader *rd)
     return rd->complete;
 }
 
+const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char *name)
+{
+    int f = bct_record_field_index(name);
+    const char *u = f < 0 ? NULL : rd->strs[STR_FIELD_UNIT + f];
+    return u ? u : "";
+}
+
 const char *bct_record_reader_units(const bct_record_reader *rd)
 {
     return rd->strs[2] ? rd->strs[2] : "";
@@ -350,18 +359,10 @@ const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_
     return rd->cav_step;
 }
 
-static int field_index(const char *name)
-{
-    for (int f = 0; f < BCT_FIELDS; f++)
-        if (name && strcmp(name, bct_record_field_names[f]) == 0)
-            return f;
-    return -1;
-}
-
 const int32_t *bct_record_reader_field_steps(const bct_record_reader *rd, const char *name,
                                              size_t *n)
 {
-    int f = field_index(name);
+    int f = bct_record_field_index(name);
     *n = f < 0 ? 0 : rd->nf[f];
     return f < 0 ? NULL : rd->fstep[f];
 }
@@ -438,7 +439,7 @@ int bct_record_reader_field(bct_record_reader *rd, const char *name, int32_t ste
                             float **values, double *max_value, bct_error *err)
 {
     *values = NULL;
-    int f = field_index(name);
+    int f = bct_record_field_index(name);
     if (f < 0)
         return bct_error_set(err, "%s: unknown field '%s' (strain_energy or tgf)", rd->path,
                              name ? name : "(null)");

@@ -11,3 +11,9 @@ add_executable(test_kill test_kill.c)
 target_link_libraries(test_kill PRIVATE iosynth)
 add_test(NAME io_kill COMMAND test_kill ${CMAKE_CURRENT_BINARY_DIR}/work_kill)
 set_tests_properties(io_kill PROPERTIES LABELS "io" TIMEOUT 120)
+
+add_executable(test_tools test_tools.c)
+target_link_libraries(test_tools PRIVATE iosynth PkgConfig::CAIRO)
+add_test(NAME io_tools COMMAND test_tools $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
+         ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
+set_tests_properties(io_tools PROPERTIES LABELS "io" TIMEOUT 120)

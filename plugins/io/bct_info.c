@@ -1,0 +1,121 @@
+/* bct_info.c - `bct-info RECORD` (called by `bct info`): a summary of a run
+ * record: run id, plugins per role, steps, days, closure, initial and final
+ * cavity volume, and where the wall time went per role. Exit 0 on success,
+ * 1 when the record cannot be read (the message names it), 2 on bad usage. */
+#include "record.h"
+
+#include <stdio.h>
+#include <string.h>
+
+static void usage(FILE *f)
+{
+    fputs("usage: bct-info RECORD\n"
+          "Summarises a bct run record (HDF5): run id, seed, lattice, plugins per role,\n"
+          "steps and simulated days, whether and when the cavity closed, initial and\n"
+          "final cavity volume, and the wall time per role (sum and mean per step).\n"
+          "A record whose writer has not closed it (running, or killed) is read in\n"
+          "SWMR mode and reported as not closed by the writer.\n"
+          "\n"
+          "example:\n"
+          "  bct-info runs/default-1a2b3c.h5\n", f);
+}
+
+static void print_plugins(const bct_record_meta *m)
+{
+    printf("plugins    :");
+    for (int r = 0; r < 3; r++) {
+        if (m->plugins[r])
+            printf(" %s=%s %s", bct_record_role_names[r], m->plugins[r],
+                   m->plugin_versions[r] && m->plugin_versions[r][0] ? m->plugin_versions[r] : "");
+        else
+            printf(" %s=(none)", bct_record_role_names[r]);
+        printf("%s", r < 2 ? ";" : "\n");
+    }
+}
+
+static void print_closure(const bct_record_row *rows, size_t n)
+{
+    for (size_t s = 0; s < n; s++)
+        if (rows[s].closed) {
+            printf("closure    : closed at step %d, day %.6g\n", (int)rows[s].step, rows[s].t_days);
+            return;
+        }
+    printf("closure    : not closed by step %d, day %.6g\n", n ? (int)rows[n - 1].step : 0,
+           n ? rows[n - 1].t_days : 0.0);
+}
+
+static void print_volumes(const bct_record_row *rows, size_t n)
+{
+    if (n == 0) {
+        printf("volume     : no steps recorded\n");
+        return;
+    }
+    double v0 = rows[0].volume_mm3, v1 = rows[n - 1].volume_mm3;
+    printf("volume     : initial %.6g mm^3 (%.4g cm^3), final %.6g mm^3 (%.4g cm^3), "
+           "final/initial %.4g\n", v0, v0 / 1000, v1, v1 / 1000, v0 > 0 ? v1 / v0 : 0.0);
+    printf("diameters  : final %.4g x %.4g x %.4g mm (x, y, z)\n", rows[n - 1].diameters_mm[0],
+           rows[n - 1].diameters_mm[1], rows[n - 1].diameters_mm[2]);
+}
+
+static void print_wall(const bct_record_row *rows, size_t n)
+{
+    double sum[3] = { 0 }, total = 0;
+    for (size_t s = 0; s < n; s++)
+        for (int r = 0; r < 3; r++)
+            sum[r] += rows[s].wall_s[r];
+    total = sum[0] + sum[1] + sum[2];
+    printf("wall time  : %-10s %12s %12s %7s\n", "role", "sum s", "mean s/step", "share");
+    for (int r = 0; r < 3; r++)
+        printf("             %-10s %12.6g %12.6g %6.1f%%\n", bct_record_role_names[r], sum[r],
+               n ? sum[r] / n : 0.0, total > 0 ? 100 * sum[r] / total : 0.0);
+}
+
+static void print_record(const char *path, const bct_record_reader *rd)
+{
+    const bct_record_meta *m = bct_record_reader_meta(rd);
+    size_t n, nc, ne, nt;
+    const bct_record_row *rows = bct_record_reader_rows(rd, &n);
+    bct_record_reader_cavity_steps(rd, &nc);
+    bct_record_reader_field_steps(rd, "strain_energy", &ne);
+    bct_record_reader_field_steps(rd, "tgf", &nt);
+    printf("record     : %s (format %d, %s)\n", path, bct_record_reader_format_version(rd),
+           bct_record_reader_complete(rd) ? "closed by the writer"
+                                          : "NOT closed by the writer: still running or killed");
+    printf("run id     : %s\n", m->run_id);
+    printf("seed       : %llu\n", (unsigned long long)m->seed);
+    printf("lattice    : %d x %d x %d sites, r = %g mm, dt = %g d\n", m->dims[0], m->dims[1],
+           m->dims[2], m->site_radius_mm, m->dt_days);
+    printf("wound      : centre (%g, %g, %g) mm, radius %g mm\n", m->wound_center_mm[0],
+           m->wound_center_mm[1], m->wound_center_mm[2], m->wound_radius_mm);
+    print_plugins(m);
+    if (n)
+        printf("steps      : %zu (step %d to %d)\ndays       : %.6g to %.6g d\n", n,
+               (int)rows[0].step, (int)rows[n - 1].step, rows[0].t_days, rows[n - 1].t_days);
+    else
+        printf("steps      : 0\n");
+    print_closure(rows, n);
+    print_volumes(rows, n);
+    printf("stored     : %zu cavities, strain_energy at %zu steps, tgf at %zu steps\n", nc, ne, nt);
+    print_wall(rows, n);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
+        usage(stdout);
+        return 0;
+    }
+    if (argc != 2 || argv[1][0] == '-') {
+        usage(stderr);
+        return 2;
+    }
+    bct_error err = { 0 };
+    bct_record_reader *rd = bct_record_open(argv[1], &err);
+    if (!rd) {
+        fprintf(stderr, "bct-info: %s\n", err.msg);
+        return 1;
+    }
+    print_record(argv[1], rd);
+    bct_record_reader_close(rd);
+    return 0;
+}

@@ -1,0 +1,63 @@
+/* plot_axes.h - just enough of a plotting library on cairo for bct-plot:
+ * a rectangular axes with "nice" ticks, labels and a title, data lines and
+ * markers in data coordinates, a legend, a colour map with a colour bar. */
+#ifndef BCT_PLOT_AXES_H
+#define BCT_PLOT_AXES_H
+
+#include <cairo.h>
+#include <stddef.h>
+
+typedef struct plot_rgb { double r, g, b; } plot_rgb;
+
+typedef struct plot_axes {
+    cairo_t *cr;
+    double x0, y0, w, h;            /* plot area on the surface, px, top-left */
+    double xmin, xmax, ymin, ymax;  /* data range shown */
+    int grid;                       /* light grid lines at the ticks (plots, not images) */
+} plot_axes;
+
+/* A colour-blind-safe palette (Okabe-Ito) for series. */
+extern const plot_rgb plot_palette[6];
+
+/* Picks a tick step of 1, 2 or 5 x 10^k giving at most about n ticks. */
+double plot_nice_step(double lo, double hi, int n);
+/* Widens [*lo, *hi] to whole tick steps (and a degenerate range to a unit one). */
+void plot_nice_range(double *lo, double *hi, int n);
+
+/* Fills the surface white. */
+void plot_background(cairo_t *cr, int width, int height);
+/* Black text at (x, y); align 0/0.5/1 = left/centre/right (top/middle/bottom) of its ink. */
+void plot_text(cairo_t *cr, double x, double y, double size, double align_x, double align_y,
+               double angle, const char *text);
+
+/* Frame, grid, ticks with numbers, axis labels and title for a. */
+void plot_frame(const plot_axes *a, const char *title, const char *xlabel, const char *ylabel);
+
+double plot_px(const plot_axes *a, double x);
+double plot_py(const plot_axes *a, double y);
+
+/* Polyline through the points (NaN breaks it), clipped to the axes. */
+void plot_line(const plot_axes *a, const double *x, const double *y, size_t n, plot_rgb c,
+               double width, int dashed);
+/* Markers: 0 circle, 1 square, 2 triangle, 3 diamond; filled with c, dark edge. */
+void plot_markers(const plot_axes *a, const double *x, const double *y, size_t n, plot_rgb c,
+                  int shape, double size);
+
+/* Legend box in the top-right corner (or top-left when left) of a. Each entry
+ * has a line (dashed or not, width 0 = none) and/or a marker (shape < 0 = none). */
+typedef struct plot_legend_entry {
+    const char *label;
+    plot_rgb    color;
+    double      line_width;
+    int         dashed;
+    int         marker;
+} plot_legend_entry;
+void plot_legend(const plot_axes *a, const plot_legend_entry *e, size_t n, int left);
+
+/* Perceptually uniform map of t in [0, 1] (viridis, piecewise linear). */
+plot_rgb plot_colormap(double t);
+/* Vertical colour bar at (x, y) of size w x h for [vmin, vmax] with ticks and label. */
+void plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double vmin,
+                   double vmax, const char *label);
+
+#endif

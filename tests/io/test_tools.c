@@ -1,0 +1,202 @@
+/* test_tools.c - bct-info and bct-plot as a user runs them: on a synthetic
+ * record, bct-info prints the right numbers, bct-plot writes PNGs of the
+ * expected sizes whose pixels show the measured points and a cavity that
+ * shrinks; bad input gives the documented exit codes and messages naming
+ * the file. Usage: test_tools BCT_INFO BCT_PLOT WORKDIR */
+#include "check.h"
+#include "synth.h"
+
+#include <cairo.h>
+#include <hdf5.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+int check_failures = 0;
+static const char *info, *plot, *dir;
+#define NSTEPS 9
+
+/* Runs cmd, captures stdout+stderr into out; returns the exit status. */
+static int run(const char *cmd, char *out, size_t n)
+{
+    char full[4096];
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    FILE *p = popen(full, "r");
+    size_t got = p ? fread(out, 1, n - 1, p) : 0;
+    out[got] = 0;
+    int st = p ? pclose(p) : -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+static void expect_line(const char *out, const char *want)
+{
+    CHECK(strstr(out, want) != NULL, "output lacks \"%s\":\n%s", want, out);
+}
+
+static void test_info(const char *rec)
+{
+    char cmd[2048], out[16384], want[256];
+    snprintf(cmd, sizeof cmd, "'%s' '%s'", info, rec);
+    CHECK(run(cmd, out, sizeof out) == 0, "bct-info exit status:\n%s", out);
+    expect_line(out, "run id     : syn-0001");
+    expect_line(out, "closed by the writer");
+    expect_line(out, "healing=ca-hcp 1.2.3");
+    expect_line(out, "tgf=(none)");
+    expect_line(out, "steps      : 9 (step 0 to 8)");
+    expect_line(out, "days       : 0 to 4 d");
+    bct_cavity c0, c8;
+    syn_cavity(0, NSTEPS, &c0);
+    syn_cavity(NSTEPS - 1, NSTEPS, &c8);
+    snprintf(want, sizeof want, "initial %.6g mm^3", c0.volume_mm3);
+    expect_line(out, want);
+    snprintf(want, sizeof want, "final %.6g mm^3", c8.volume_mm3);
+    expect_line(out, want);
+    CHECK(c0.volume_mm3 > 100 && c8.volume_mm3 < c0.volume_mm3, "synthetic volumes");
+    /* The cavity first closes at the first step with no site left. */
+    int closed_at = -1;
+    for (int s = 0; s < NSTEPS && closed_at < 0; s++) {
+        bct_cavity c;
+        syn_cavity(s, NSTEPS, &c);
+        if (c.n == 0)
+            closed_at = s;
+        bct_record_cavity_free(&c);
+    }
+    if (closed_at >= 0)
+        snprintf(want, sizeof want, "closed at step %d, day %g", closed_at, closed_at * SYN_DT);
+    else
+        snprintf(want, sizeof want, "not closed by step 8");
+    expect_line(out, want);
+    /* tgf wall time 0.125 * (s + 1): sum over 9 steps 5.625 s, mean 0.625 s. */
+    expect_line(out, "tgf               5.625        0.625");
+    expect_line(out, "mechanics          2.25         0.25");
+    bct_record_cavity_free(&c0);
+    bct_record_cavity_free(&c8);
+}
+
+static void test_info_errors(void)
+{
+    char cmd[2048], out[8192], path[1024];
+    snprintf(path, sizeof path, "%s/nope.h5", dir);
+    snprintf(cmd, sizeof cmd, "'%s' '%s'", info, path);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "No such file"),
+          "missing file: %s", out);
+    snprintf(path, sizeof path, "%s/foreign.h5", dir);
+    hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(H5Gcreate2(f, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Fclose(f);
+    snprintf(cmd, sizeof cmd, "'%s' '%s'", info, path);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "not a bct record"),
+          "foreign file: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' --help", info);
+    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s'", info);
+    CHECK(run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "no argument: %s", out);
+}
+
+/* Pixels of a PNG that are close to colour (r, g, b) in 0..255; -1 if unreadable. */
+static long count_color(const char *png, int *w, int *h, int r, int g, int b)
+{
+    cairo_surface_t *s = cairo_image_surface_create_from_png(png);
+    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
+        cairo_surface_destroy(s);
+        return -1;
+    }
+    *w = cairo_image_surface_get_width(s);
+    *h = cairo_image_surface_get_height(s);
+    int stride = cairo_image_surface_get_stride(s);
+    const unsigned char *d = cairo_image_surface_get_data(s);
+    long n = 0;
+    for (int y = 0; y < *h; y++)
+        for (int x = 0; x < *w; x++) {
+            uint32_t px = *(const uint32_t *)(d + (size_t)y * (size_t)stride + 4 * (size_t)x);
+            int pr = (px >> 16) & 255, pg = (px >> 8) & 255, pb = px & 255;
+            n += abs(pr - r) < 6 && abs(pg - g) < 6 && abs(pb - b) < 6;
+        }
+    cairo_surface_destroy(s);
+    return n;
+}
+
+static long check_png(const char *name, int want_w, int want_h, int r, int g, int b)
+{
+    char path[1024];
+    int w = 0, h = 0;
+    snprintf(path, sizeof path, "%s/fig/%s", dir, name);
+    FILE *f = fopen(path, "rb");
+    unsigned char sig[8] = { 0 };
+    CHECK(f && fread(sig, 1, 8, f) == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0,
+          "%s is a PNG file", path);
+    if (f)
+        fclose(f);
+    long n = count_color(path, &w, &h, r, g, b);
+    CHECK(n >= 0 && w == want_w && h == want_h, "%s: %d x %d, want %d x %d", path, w, h, want_w,
+          want_h);
+    long white = count_color(path, &w, &h, 255, 255, 255);
+    CHECK(white < (long)w * h * 97 / 100, "%s is not blank (%ld white pixels)", path, white);
+    return n;
+}
+
+static void test_plot(const char *rec)
+{
+    char cmd[4096], out[16384], csv[1024];
+    snprintf(csv, sizeof csv, "%s/measured.csv", dir);
+    FILE *f = fopen(csv, "w");
+    fputs("# synthetic measurements\nday,volume_cm3,radius_cm\n0,0.14,0.32\n2,0.07,0.25\n", f);
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --data '%s' --steps 0,4", plot, rec, dir, csv);
+    CHECK(run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
+    /* Measured points are drawn in vermillion (213, 94, 0). */
+    CHECK(check_png("volume.png", 900, 600, 213, 94, 0) > 50, "measured points on volume.png");
+    check_png("diameters.png", 900, 600, 0, 114, 178);
+    check_png("centroid.png", 900, 600, 0, 114, 178);
+    /* Cavity sites are drawn in (31, 64, 115): fewer at step 4 than at step 0. */
+    long c0 = check_png("sections_step0000.png", 1500, 580, 31, 64, 115);
+    long c4 = check_png("sections_step0004.png", 1500, 580, 31, 64, 115);
+    CHECK(c0 > 1000 && c4 < c0 * 0.7, "cavity pixels shrink: step 0 %ld, step 4 %ld", c0, c4);
+    check_png("strain_energy_step0000.png", 1500, 580, 253, 231, 37);
+    check_png("tgf_step0004.png", 1500, 580, 68, 1, 84);
+    expect_line(out, "/fig/tgf_step0004.png");
+}
+
+static void test_plot_errors(const char *rec)
+{
+    char cmd[4096], out[8192];
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --steps 99", plot, rec, dir);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "step 99 is not in the record") &&
+          strstr(out, rec), "missing step: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' '%s/nope.h5' --out '%s/fig2'", plot, dir, dir);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "missing record: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --data '%s/none.csv'", plot, rec, dir, dir);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "none.csv"), "missing csv: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --bogus 1", plot, rec);
+    CHECK(run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "bad option: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' --help", plot);
+    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 4) {
+        fprintf(stderr, "usage: test_tools BCT_INFO BCT_PLOT WORKDIR\n");
+        return 2;
+    }
+    info = argv[1];
+    plot = argv[2];
+    dir = argv[3];
+    mkdir(dir, 0755);
+    char rec[1024];
+    bct_error err = { 0 };
+    snprintf(rec, sizeof rec, "%s/tools.h5", dir);
+    CHECK(syn_write(rec, NSTEPS, &err) == 0, "%s", err.msg);
+    test_info(rec);
+    test_info_errors();
+    test_plot(rec);
+    test_plot_errors(rec);
+    if (check_failures)
+        fprintf(stderr, "test_tools: %d failures\n", check_failures);
+    else
+        printf("test_tools: ok\n");
+    return check_failures ? 1 : 0;
+}
