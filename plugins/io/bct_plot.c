@@ -210,9 +210,14 @@ static int save_png(plot_ctx *p, cairo_surface_t *s, const char *name)
 
 /* ---- series figures ----------------------------------------------------- */
 
-static void series_axes(plot_axes *a, cairo_t *cr, double xmax, double ymin, double ymax)
+/* A white series figure with its framed axes; a->cr draws on the returned
+ * surface (destroy a->cr, then save_png the surface). */
+static cairo_surface_t *series_begin(plot_axes *a, double xmax, double ymin, double ymax,
+                                     const char *title, const char *ylabel)
 {
-    a->cr = cr;
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SERIES_W, SERIES_H);
+    a->cr = cairo_create(s);
+    plot_background(a->cr, SERIES_W, SERIES_H);
     a->x0 = 95;
     a->y0 = 50;
     a->w = SERIES_W - 95 - 30;
@@ -224,6 +229,8 @@ static void series_axes(plot_axes *a, cairo_t *cr, double xmax, double ymin, dou
     a->grid = 1;
     plot_nice_range(&a->xmin, &a->xmax, 8);
     plot_nice_range(&a->ymin, &a->ymax, 7);
+    plot_frame(a, title, "time after surgery (days)", ylabel);
+    return s;
 }
 
 static double last_day(const plot_ctx *p)
@@ -247,18 +254,15 @@ static int plot_volume(plot_ctx *p)
     for (size_t i = 0; i < p->data.n; i++)
         if (!isnan(p->data.volume_cm3[i]))
             vmax = fmax(vmax, p->data.volume_cm3[i]);
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SERIES_W, SERIES_H);
-    cairo_t *cr = cairo_create(s);
-    plot_background(cr, SERIES_W, SERIES_H);
     plot_axes a;
-    series_axes(&a, cr, last_day(p), 0, vmax * 1.05);
-    plot_frame(&a, "Cavity volume", "time after surgery (days)", "cavity volume (cm\xc2\xb3)");
+    cairo_surface_t *s = series_begin(&a, last_day(p), 0, vmax * 1.05, "Cavity volume",
+                                      "cavity volume (cm\xc2\xb3)");
     plot_line(&a, t, v, n, plot_palette[0], 2.2, 0);
     plot_legend_entry e[2] = { { "simulation", plot_palette[0], 2.2, 0, -1 },
                                { "measured", plot_palette[1], 0, 0, 0 } };
     plot_markers(&a, p->data.day, p->data.volume_cm3, p->data.n, plot_palette[1], 0, 6);
     plot_legend(&a, e, p->data.n ? 2 : 1, 0);
-    cairo_destroy(cr);
+    cairo_destroy(a.cr);
     free(t);
     free(v);
     return save_png(p, s, "volume.png");
@@ -287,12 +291,9 @@ static int plot_diameters(plot_ctx *p)
         for (int a = 0; a < 3; a++)
             if (!isnan(p->data.diam_mm[a][i]))
                 dmax = fmax(dmax, p->data.diam_mm[a][i]);
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SERIES_W, SERIES_H);
-    cairo_t *cr = cairo_create(s);
-    plot_background(cr, SERIES_W, SERIES_H);
     plot_axes ax;
-    series_axes(&ax, cr, last_day(p), 0, dmax * 1.05);
-    plot_frame(&ax, "Cavity diameters", "time after surgery (days)", "diameter (mm)");
+    cairo_surface_t *s = series_begin(&ax, last_day(p), 0, dmax * 1.05, "Cavity diameters",
+                                      "diameter (mm)");
     static const char *const names[3] = { "x diameter", "y diameter", "z diameter" };
     static const char *const mnames[3] = { "measured x", "measured y", "measured z" };
     plot_legend_entry e[6];
@@ -312,7 +313,7 @@ static int plot_diameters(plot_ctx *p)
         e[ne++] = (plot_legend_entry){ same ? "measured (2 x radius)" : mnames[a], c, 0, 0, 1 + a };
     }
     plot_legend(&ax, e, ne, 0);
-    cairo_destroy(cr);
+    cairo_destroy(ax.cr);
     free(t);
     for (int a = 0; a < 3; a++)
         free(d[a]);
@@ -337,13 +338,10 @@ static int plot_centroid(plot_ctx *p)
         }
     }
     double pad = fmax(0.05 * (hi - lo), 0.1);
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SERIES_W, SERIES_H);
-    cairo_t *cr = cairo_create(s);
-    plot_background(cr, SERIES_W, SERIES_H);
     plot_axes ax;
-    series_axes(&ax, cr, n ? p->rows[n - 1].t_days : 1, lo - pad, hi + pad);
-    plot_frame(&ax, "Cavity centroid displacement from day 0", "time after surgery (days)",
-               "displacement (mm)");
+    cairo_surface_t *s = series_begin(&ax, n ? p->rows[n - 1].t_days : 1, lo - pad, hi + pad,
+                                      "Cavity centroid displacement from day 0",
+                                      "displacement (mm)");
     static const char *const names[3] = { "x", "y", "z" };
     plot_legend_entry e[3];
     for (int a = 0; a < 3; a++) {
@@ -351,7 +349,7 @@ static int plot_centroid(plot_ctx *p)
         e[a] = (plot_legend_entry){ names[a], plot_palette[a], 2.2, a == 2, -1 };
     }
     plot_legend(&ax, e, 3, 1);
-    cairo_destroy(cr);
+    cairo_destroy(ax.cr);
     free(t);
     for (int a = 0; a < 3; a++)
         free(d[a]);
@@ -412,6 +410,18 @@ static void lattice_bounds(const bct_hcp *h, double lo[3], double hi[3])
     }
 }
 
+/* Frame of plane q's panel: "x-y plane, z = 7.0 mm", axes in mm. */
+static void panel_frame(const panel *pn, int q, const double c[3])
+{
+    int u = PLANE_U[q], v = PLANE_V[q];
+    char title[128], xl[32], yl[32];
+    snprintf(title, sizeof title, "%s-%s plane, %s = %.1f mm", AXIS[u], AXIS[v],
+             AXIS[PLANE_N[q]], c[PLANE_N[q]]);
+    snprintf(xl, sizeof xl, "%s (mm)", AXIS[u]);
+    snprintf(yl, sizeof yl, "%s (mm)", AXIS[v]);
+    plot_frame(&pn->a, title, xl, yl);
+}
+
 static void disc(cairo_t *cr, const panel *p, double u, double v, double rad)
 {
     cairo_new_sub_path(cr);
@@ -420,13 +430,16 @@ static void disc(cairo_t *cr, const panel *p, double u, double v, double rad)
 
 /* ---- cross-sections ------------------------------------------------------ */
 
-static unsigned char *cavity_mask(plot_ctx *p, int32_t step, bct_cavity *c)
+/* 1 at the cavity sites of step (c gets the cavity; free it with
+ * bct_record_cavity_free); NULL with a message when there is none. Caller
+ * frees the mask. */
+static unsigned char *cavity_mask(plot_ctx *p, int32_t step, bct_cavity *c, int quiet)
 {
     bct_error err = { 0 };
     int rc = bct_record_reader_cavity(p->rd, step, c, &err);
     if (rc <= 0) {
-        fprintf(stderr, "bct-plot: %s: %s\n", p->opt.record,
-                rc < 0 ? err.msg : "no cavity stored for that step");
+        if (!quiet)
+            fprintf(stderr, "bct-plot: %s\n", rc < 0 ? err.msg : "no cavity stored for that step");
         return NULL;
     }
     unsigned char *mask = calloc(p->h.n, 1);
@@ -471,12 +484,7 @@ static void section_panel(plot_ctx *p, cairo_t *cr, int q, const unsigned char *
     disc(cr, &pn, c[u], c[v], R);
     cairo_stroke(cr);
     cairo_restore(cr);
-    char title[128], xl[32], yl[32];
-    snprintf(title, sizeof title, "%s-%s plane, %s = %.1f mm", AXIS[u], AXIS[v],
-             AXIS[PLANE_N[q]], c[PLANE_N[q]]);
-    snprintf(xl, sizeof xl, "%s (mm)", AXIS[u]);
-    snprintf(yl, sizeof yl, "%s (mm)", AXIS[v]);
-    plot_frame(&pn.a, title, xl, yl);
+    panel_frame(&pn, q, c);
 }
 
 /* One row of swatches under the panels. */
@@ -516,7 +524,7 @@ static const bct_record_row *row_of(const plot_ctx *p, int32_t step)
 static int plot_sections(plot_ctx *p, int32_t step)
 {
     bct_cavity cav;
-    unsigned char *mask = cavity_mask(p, step, &cav);
+    unsigned char *mask = cavity_mask(p, step, &cav, 0);
     if (!mask) {
         fprintf(stderr, "bct-plot: %s: step %d has no cavity to draw\n", p->opt.record, (int)step);
         return -1;
@@ -610,12 +618,7 @@ static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const u
         }
     }
     cairo_restore(cr);
-    char title[128], xl[32], yl[32];
-    snprintf(title, sizeof title, "%s-%s plane, %s = %.1f mm", AXIS[u], AXIS[w],
-             AXIS[PLANE_N[q]], c[PLANE_N[q]]);
-    snprintf(xl, sizeof xl, "%s (mm)", AXIS[u]);
-    snprintf(yl, sizeof yl, "%s (mm)", AXIS[w]);
-    plot_frame(&pn.a, title, xl, yl);
+    panel_frame(&pn, q, c);
 }
 
 static const char *field_title(const char *name)
@@ -647,12 +650,7 @@ static int plot_field(plot_ctx *p, const char *name, int32_t step)
         return -1;
     }
     bct_cavity cav = { 0 };
-    unsigned char *mask = NULL;
-    if (bct_record_reader_cavity(p->rd, step, &cav, NULL) == 1) {
-        mask = calloc(p->h.n, 1);
-        for (int32_t s = 0; mask && s < cav.n; s++)
-            mask[bct_hcp_index(&p->h, cav.i[s], cav.j[s], cav.k[s])] = 1;
-    }
+    unsigned char *mask = cavity_mask(p, step, &cav, 1);
     slice_centre(p, step, c);
     value_range(p, v, c, &lo, &hi);
     cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PANELS_W, PANELS_H);

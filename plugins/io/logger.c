@@ -10,6 +10,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <glib.h>
+
 #include "msgconv.h"
 #include "proc.h"
 #include "record.h"
@@ -37,7 +39,7 @@ typedef struct logger {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct-logger --config FILE --run-id ID --out RECORD.h5 [--force]\n"
+    fprintf(f, "usage: bct-logger --config FILE [--set section.key=value]... --run-id ID --out RECORD.h5 [--force]\n"
                "\n"
                "Records a running coupling to one HDF5 file (SWMR, flushed every step):\n"
                "the config, seed, plugins, the per-step series, cavities and fields.\n"
@@ -52,7 +54,8 @@ static int create_record(logger *l, bct_error *err)
     memset(&m, 0, sizeof m);
     const bct_domain *d = &l->cfg->domain;
     m.run_id = l->run_id;
-    m.config_text = l->cfg->text;
+    char *text = bct_config_to_text(l->cfg); /* effective: file + overrides */
+    m.config_text = text;
     m.seed = d->seed;
     for (int r = 0; r < BCT_NROLES; r++)
         if (l->cfg->role[r].present) {
@@ -68,6 +71,7 @@ static int create_record(logger *l, bct_error *err)
     m.wound_radius_mm = d->wound_radius_mm;
     m.dt_days = d->dt_days;
     l->rec = bct_record_create(l->out, &m, l->force, err);
+    g_free(text);
     return l->rec ? 0 : -1;
 }
 
@@ -273,35 +277,20 @@ int main(int argc, char **argv)
 {
     logger l;
     bct_error err = {0};
-    const char *config = NULL;
+    bct_proc_args a;
     memset(&l, 0, sizeof l);
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
-            config = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
-            l.run_id = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--out")) {
-            l.out = argv[++i];
-        } else if (!strcmp(argv[i], "--force")) {
-            l.force = 1;
-        } else {
-            fprintf(stderr, "bct-logger: unknown argument '%s'\n", argv[i]);
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (!config || !l.run_id || !l.out) {
+    if (bct_proc_parse(argc, argv, &a, usage))
+        return 2;
+    if (!a.out) {
         usage(stderr);
         return 2;
     }
-    l.cfg = bct_config_load(config, NULL, NULL, 0, &err);
-    if (!l.cfg) {
-        fprintf(stderr, "bct-logger: %s\n", err.msg);
+    l.run_id = a.run_id;
+    l.out = a.out;
+    l.force = a.force;
+    l.cfg = bct_proc_config("bct-logger", &a);
+    if (!l.cfg)
         return 2;
-    }
     if (!l.force && access(l.out, F_OK) == 0) {
         fprintf(stderr, "bct-logger: %s exists; not overwriting it (use --force)\n", l.out);
         return 2;

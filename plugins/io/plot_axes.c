@@ -81,47 +81,37 @@ static void tick_label(double v, double step, char *buf, size_t n)
     snprintf(buf, n, "%.*f", digits, v);
 }
 
-static void frame_ticks_x(const plot_axes *a)
+/* Grid line, tick mark and number for every tick of one axis (0 = x, 1 = y). */
+static void frame_ticks(const plot_axes *a, int yaxis)
 {
     cairo_t *cr = a->cr;
-    double s = plot_nice_step(a->xmin, a->xmax, 8);
-    for (double v = ceil(a->xmin / s - 1e-9) * s; v <= a->xmax + s * 1e-9; v += s) {
-        double x = plot_px(a, v);
+    double lo = yaxis ? a->ymin : a->xmin, hi = yaxis ? a->ymax : a->xmax;
+    double s = plot_nice_step(lo, hi, yaxis ? 7 : 8);
+    for (double v = ceil(lo / s - 1e-9) * s; v <= hi + s * 1e-9; v += s) {
+        double p = yaxis ? plot_py(a, v) : plot_px(a, v);
+        /* Segments as (x0, y0, x1, y1): the grid line, then the tick. */
+        double g[4] = { p, a->y0, p, a->y0 + a->h }, t[4] = { p, a->y0 + a->h, p, a->y0 + a->h + 6 };
+        if (yaxis) {
+            double gy[4] = { a->x0, p, a->x0 + a->w, p }, ty[4] = { a->x0 - 6, p, a->x0, p };
+            memcpy(g, gy, sizeof g);
+            memcpy(t, ty, sizeof t);
+        }
         char buf[32];
         if (a->grid) {
             cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-            cairo_move_to(cr, x, a->y0);
-            cairo_line_to(cr, x, a->y0 + a->h);
+            cairo_move_to(cr, g[0], g[1]);
+            cairo_line_to(cr, g[2], g[3]);
             cairo_stroke(cr);
         }
         cairo_set_source_rgb(cr, 0, 0, 0);
-        cairo_move_to(cr, x, a->y0 + a->h);
-        cairo_line_to(cr, x, a->y0 + a->h + 6);
+        cairo_move_to(cr, t[0], t[1]);
+        cairo_line_to(cr, t[2], t[3]);
         cairo_stroke(cr);
         tick_label(v, s, buf, sizeof buf);
-        plot_text(cr, x, a->y0 + a->h + 10, 13, 0.5, 0, 0, buf);
-    }
-}
-
-static void frame_ticks_y(const plot_axes *a)
-{
-    cairo_t *cr = a->cr;
-    double s = plot_nice_step(a->ymin, a->ymax, 7);
-    for (double v = ceil(a->ymin / s - 1e-9) * s; v <= a->ymax + s * 1e-9; v += s) {
-        double y = plot_py(a, v);
-        char buf[32];
-        if (a->grid) {
-            cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-            cairo_move_to(cr, a->x0, y);
-            cairo_line_to(cr, a->x0 + a->w, y);
-            cairo_stroke(cr);
-        }
-        cairo_set_source_rgb(cr, 0, 0, 0);
-        cairo_move_to(cr, a->x0 - 6, y);
-        cairo_line_to(cr, a->x0, y);
-        cairo_stroke(cr);
-        tick_label(v, s, buf, sizeof buf);
-        plot_text(cr, a->x0 - 10, y, 13, 1, 0.5, 0, buf);
+        if (yaxis)
+            plot_text(cr, a->x0 - 10, p, 13, 1, 0.5, 0, buf);
+        else
+            plot_text(cr, p, a->y0 + a->h + 10, 13, 0.5, 0, 0, buf);
     }
 }
 
@@ -130,8 +120,8 @@ void plot_frame(const plot_axes *a, const char *title, const char *xlabel, const
     cairo_t *cr = a->cr;
     cairo_save(cr);
     cairo_set_line_width(cr, 1);
-    frame_ticks_x(a);
-    frame_ticks_y(a);
+    frame_ticks(a, 0);
+    frame_ticks(a, 1);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_set_line_width(cr, 1.2);
     cairo_rectangle(cr, a->x0, a->y0, a->w, a->h);
