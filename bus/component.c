@@ -39,7 +39,7 @@ typedef struct component {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct-component --config FILE --role ROLE --run-id ID [--name NAME]\n"
+    fprintf(f, "usage: bct-component --config FILE [--set section.key=value]... --role ROLE --run-id ID [--name NAME]\n"
                "\n"
                "Hosts the model plugin that [ROLE] plugin = NAME selects in FILE and runs it\n"
                "step by step as the scheduler says, over LCM. Normally started by 'bct run';\n"
@@ -258,56 +258,27 @@ static int run(component *c)
     return 130;
 }
 
-static int parse_args(int argc, char **argv, const char **config, const char **role,
-                      const char **run_id, const char **name)
-{
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            exit(0);
-        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
-            *config = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--role")) {
-            *role = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
-            *run_id = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--name")) {
-            *name = argv[++i];
-        } else {
-            fprintf(stderr, "bct-component: unknown argument '%s'\n", argv[i]);
-            usage(stderr);
-            return -1;
-        }
-    }
-    if (!*config || !*role || !*run_id) {
-        usage(stderr);
-        return -1;
-    }
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
-    const char *config = NULL, *role = NULL, *run_id = NULL, *name = NULL;
+    bct_proc_args a;
     component c;
     bct_error err = {0};
     memset(&c, 0, sizeof c);
     c.done_step = -1;
-    if (parse_args(argc, argv, &config, &role, &run_id, &name))
+    if (bct_proc_parse(argc, argv, &a, usage))
         return 2;
+    const char *role = a.role ? a.role : "", *run_id = a.run_id;
     c.role = bct_role_index(role);
     if (c.role < 0) {
         fprintf(stderr, "bct-component: --role '%s': expected mechanics, tgf or healing\n", role);
         return 2;
     }
-    snprintf(c.name, sizeof c.name, "%s", name ? name : role);
-    c.cfg = bct_config_load(config, NULL, NULL, 0, &err);
-    if (!c.cfg) {
-        fprintf(stderr, "bct-component: %s\n", err.msg);
+    snprintf(c.name, sizeof c.name, "%s", a.name ? a.name : role);
+    c.cfg = bct_proc_config("bct-component", &a);
+    if (!c.cfg)
         return 2;
-    }
     if (!c.cfg->role[c.role].present) {
-        fprintf(stderr, "bct-component: %s has no [%s] section\n", config, role);
+        fprintf(stderr, "bct-component: %s has no [%s] section\n", a.config, role);
         return 2;
     }
     if (bct_plugin_open(c.cfg->role[c.role].plugin, role, &c.lp, &err)) {

@@ -300,6 +300,32 @@ static int write_file(const char *path, const char *text)
     return fclose(f) == 0 && ok ? 0 : -1;
 }
 
+/* Starts prog with --config, the --set overrides, --run-id, [--role role]
+ * and nextra extra arguments. */
+static pid_t spawn_proc(const char *prog, const run_opts *o, const char *run_id, const char *role,
+                        char *const *extra, int nextra)
+{
+    char *args[2 * 64 + 16];
+    int a = 0;
+    args[a++] = (char *)prog;
+    args[a++] = "--config";
+    args[a++] = (char *)o->config;
+    for (int i = 0; i < o->nsets; i++) {
+        args[a++] = "--set";
+        args[a++] = (char *)o->sets[i];
+    }
+    args[a++] = "--run-id";
+    args[a++] = (char *)run_id;
+    if (role) {
+        args[a++] = "--role";
+        args[a++] = (char *)role;
+    }
+    for (int i = 0; i < nextra; i++)
+        args[a++] = extra[i];
+    args[a] = NULL;
+    return spawn(prog, args);
+}
+
 static int cmd_run(int argc, char **argv)
 {
     run_opts o;
@@ -364,24 +390,23 @@ static int cmd_run(int argc, char **argv)
     child ch[MAX_CHILD];
     int n = 0;
     memset(ch, 0, sizeof ch);
+    /* Children read the user's file and the same overrides, so that their
+     * messages name the user's lines; the .ini beside the record is the
+     * effective config for whoever re-runs it. */
     if (cfg->hdf5) {
-        char *args[] = {"bct-logger", "--config", ini, "--run-id", run_id, "--out", rec,
-                        o.force ? "--force" : NULL, NULL};
+        char *extra[] = {"--out", rec, o.force ? "--force" : NULL};
         ch[n].what = "logger";
-        ch[n++].pid = spawn("bct-logger", args);
+        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, o.force ? 3 : 2);
     }
     for (int r = 0; r < BCT_NROLES; r++) {
         if (!cfg->role[r].present)
             continue;
-        char *args[] = {"bct-component", "--config", ini, "--role", (char *)bct_role_names[r],
-                        "--run-id", run_id, NULL};
         ch[n].what = bct_role_names[r];
-        ch[n++].pid = spawn("bct-component", args);
+        ch[n++].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[r], NULL, 0);
     }
-    char *sargs[] = {"bct-scheduler", "--config", ini, "--run-id", run_id, NULL};
     int isched = n;
     ch[n].what = "scheduler";
-    ch[n++].pid = spawn("bct-scheduler", sargs);
+    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, NULL, 0);
 
     int forwarded = 0, rc = 0;
     while (!ch[isched].exited) {

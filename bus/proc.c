@@ -2,6 +2,8 @@
 #include "proc.h"
 
 #include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -49,4 +51,48 @@ void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const ch
         .pid = (int32_t)getpid(), .host = host,
     };
     bct_bus_publish_hello(bus, &h);
+}
+
+int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *))
+{
+    memset(a, 0, sizeof *a);
+    for (int i = 1; i < argc; i++) {
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage(stdout);
+            exit(0);
+        } else if (!strcmp(argv[i], "--force")) {
+            a->force = 1;
+        } else if (v && !strcmp(argv[i], "--config")) {
+            a->config = argv[++i];
+        } else if (v && !strcmp(argv[i], "--run-id")) {
+            a->run_id = argv[++i];
+        } else if (v && !strcmp(argv[i], "--role")) {
+            a->role = argv[++i];
+        } else if (v && !strcmp(argv[i], "--name")) {
+            a->name = argv[++i];
+        } else if (v && !strcmp(argv[i], "--out")) {
+            a->out = argv[++i];
+        } else if (v && !strcmp(argv[i], "--set") && a->nsets < 64) {
+            a->sets[a->nsets++] = argv[++i];
+        } else {
+            fprintf(stderr, "%s: unknown argument '%s'\n", argv[0], argv[i]);
+            usage(stderr);
+            return -1;
+        }
+    }
+    if (!a->config || !a->run_id) {
+        usage(stderr);
+        return -1;
+    }
+    return 0;
+}
+
+bct_config *bct_proc_config(const char *prog, const bct_proc_args *a)
+{
+    bct_error err = {0};
+    bct_config *c = bct_config_load(a->config, NULL, a->sets, a->nsets, &err);
+    if (!c)
+        fprintf(stderr, "%s: %s\n", prog, err.msg);
+    return c;
 }

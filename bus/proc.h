@@ -3,12 +3,29 @@
 #ifndef BCT_PROC_H
 #define BCT_PROC_H
 
+#include <stdio.h>
+
 #include "bus.h"
 #include "config.h"
 
 /* Bus options of a process named name with role, from the config's [bus]. */
 void bct_proc_bus_options(const bct_config *c, const char *run_id, const char *name,
                           const char *role, bct_bus_options *o);
+
+/* The command line every bct process accepts:
+ *   --config FILE [--set section.key=value]... --run-id ID
+ *   [--role ROLE] [--name NAME] [--out FILE] [--force] [--help] */
+typedef struct bct_proc_args {
+    const char *config, *run_id, *role, *name, *out;
+    const char *sets[64];
+    int nsets, force;
+} bct_proc_args;
+
+/* Parses argv; --help calls usage(stdout) and exits 0. Returns -1 (after
+ * usage(stderr)) on an unknown argument or when --config/--run-id lack. */
+int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *));
+/* Loads a->config with a->sets; NULL after printing the error as prog. */
+bct_config *bct_proc_config(const char *prog, const bct_proc_args *a);
 
 /* Set by SIGINT/SIGTERM handlers installed with bct_proc_signals. */
 extern volatile int bct_proc_stop;

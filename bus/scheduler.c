@@ -40,7 +40,7 @@ typedef struct scheduler {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct-scheduler --config FILE --run-id ID\n"
+    fprintf(f, "usage: bct-scheduler --config FILE [--set section.key=value]... --run-id ID\n"
                "\n"
                "Runs the coupled time stepping of the run described by FILE over LCM: waits\n"
                "for every component and the logger to say hello, then steps them until the\n"
@@ -169,8 +169,10 @@ static int wait_hellos(scheduler *s)
             missing += s->peers[p].required && !s->peers[p].hello;
         if (!missing)
             return 0;
-        if (bct_proc_stop)
+        if (bct_proc_stop) {
+            snprintf(s->abort_reason, sizeof s->abort_reason, "interrupted before the run started");
             return -1;
+        }
         if ((double)(bct_now_us() - t0) / 1e6 > s->cfg->startup_timeout_s) {
             char list[256] = "";
             for (int p = 0; p <= BCT_NROLES; p++)
@@ -289,33 +291,16 @@ static int run(scheduler *s)
 
 int main(int argc, char **argv)
 {
-    const char *config = NULL, *run_id = NULL;
+    bct_proc_args a;
     bct_error err = {0};
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (i + 1 < argc && !strcmp(argv[i], "--config")) {
-            config = argv[++i];
-        } else if (i + 1 < argc && !strcmp(argv[i], "--run-id")) {
-            run_id = argv[++i];
-        } else {
-            fprintf(stderr, "bct-scheduler: unknown argument '%s'\n", argv[i]);
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (!config || !run_id) {
-        usage(stderr);
+    if (bct_proc_parse(argc, argv, &a, usage))
         return 2;
-    }
+    const char *run_id = a.run_id;
     scheduler s;
     memset(&s, 0, sizeof s);
-    s.cfg = bct_config_load(config, NULL, NULL, 0, &err);
-    if (!s.cfg) {
-        fprintf(stderr, "bct-scheduler: %s\n", err.msg);
+    s.cfg = bct_proc_config("bct-scheduler", &a);
+    if (!s.cfg)
         return 2;
-    }
     s.tty = isatty(2);
     for (int r = 0; r < BCT_NROLES; r++)
         s.peers[r] = (peer){.name = bct_role_names[r], .required = s.cfg->role[r].present};

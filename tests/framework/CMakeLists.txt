@@ -1,0 +1,21 @@
+# Framework tests: config, plugin loading, the bus over LCM (in a private
+# network namespace), and end-to-end runs of bct with the test plugins.
+set(NETNS ${CMAKE_CURRENT_SOURCE_DIR}/netns-run)
+
+add_executable(test_config test_config.c)
+target_link_libraries(test_config PRIVATE bctbus)
+add_test(NAME framework.config COMMAND test_config)
+
+add_executable(test_plugin_load test_plugin_load.c)
+target_link_libraries(test_plugin_load PRIVATE bctbus)
+add_test(NAME framework.plugin_load COMMAND test_plugin_load)
+
+add_executable(test_bus test_bus.c)
+target_link_libraries(test_bus PRIVATE bctbus)
+add_test(NAME framework.bus COMMAND ${NETNS} $<TARGET_FILE:test_bus>)
+
+foreach(case sequential parallel multirate ends fails killed interrupted orphans badconfig multihost)
+  add_test(NAME framework.e2e.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh ${case} ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${case})
+endforeach()
+set_tests_properties(framework.config framework.plugin_load framework.bus PROPERTIES LABELS framework)

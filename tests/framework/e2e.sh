@@ -1,0 +1,187 @@
+#!/usr/bin/env bash
+# e2e.sh CASE BINDIR WORKDIR - end-to-end tests of `bct run` with the test
+# plugins (tests/plugins): step order per scheme, multirate, how a run ends,
+# failures, SIGKILLed components, Ctrl-C, orphans, bad configs, multi-host.
+# `bct run` makes its own private network namespace; the multi-host case
+# builds two namespaces joined by a veth pair. Nothing touches the host's
+# interfaces.
+set -uo pipefail
+case_=$1 bin=$2 work=$3
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+fails=0
+fail() { echo "FAIL [$case_]: $*" >&2; fails=$((fails + 1)); }
+expect() { # expect DESCRIPTION COMMAND...
+  local what=$1; shift
+  "$@" || fail "$what"
+}
+
+cat > base.ini <<'INI'
+[run]
+name = e2e
+max_steps = 40
+heartbeat_timeout_s = 1.5
+output = .
+[domain]
+nx = 12
+ny = 12
+nz = 12
+wound_radius_mm = 2
+[mechanics]
+plugin = test-mech
+trace = trace
+[tgf]
+plugin = test-tgf
+trace = trace
+[healing]
+plugin = test-heal
+trace = trace
+INI
+
+run() { # run ARGS... -> sets rc, output in out.txt
+  "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --force "$@" > out.txt 2>&1
+  rc=$?
+}
+
+alive() { pgrep -f "e2e-$case_-$$" > /dev/null; }
+
+no_orphans() {
+  sleep 0.3
+  if alive; then fail "processes of the run are still alive: $(pgrep -af "e2e-$case_-$$")"; pkill -9 -f "e2e-$case_-$$"; fi
+}
+
+case $case_ in
+sequential)
+  run
+  expect "exit 0 (rc=$rc)" test $rc = 0
+  # Gauss-Seidel: healing(n) uses strain(n), tgf(n); mechanics(n) cavity(n-1).
+  expect "healing 3 uses strain 3 and tgf 3" grep -qx "healing 3 strain=3 tgf=3" trace
+  expect "mechanics 3 sees cavity of step 2 (80 sites)" grep -qx "mechanics 3 cavity=80" trace
+  expect "step 0: mechanics sees the initial cavity" grep -qx "mechanics 0 cavity=100" trace
+  expect "healing 0 has no inputs" grep -qx "healing 0" trace
+  n=$(grep -c '^healing' trace)
+  expect "11 healing steps (0..10), got $n" test "$n" = 11
+  ;;
+parallel)
+  run --set run.scheme=parallel
+  expect "exit 0 (rc=$rc)" test $rc = 0
+  # Jacobi: everyone uses step n-1.
+  expect "healing 3 uses strain 2 and tgf 2" grep -qx "healing 3 strain=2 tgf=2" trace
+  expect "mechanics 3 sees cavity of step 2" grep -qx "mechanics 3 cavity=80" trace
+  ;;
+multirate)
+  run --set mechanics.every=3
+  expect "exit 0 (rc=$rc)" test $rc = 0
+  steps=$(grep '^mechanics' trace | awk '{print $2}' | tr '\n' ' ')
+  expect "mechanics computes at 0 3 6 9 only (got: $steps)" test "$steps" = "0 3 6 9 "
+  expect "healing 5 reuses the strain of step 3" grep -qx "healing 5 strain=3 tgf=5" trace
+  expect "healing 6 uses the new strain" grep -qx "healing 6 strain=6 tgf=6" trace
+  ;;
+ends)
+  run
+  expect "closure ends the run (rc=$rc)" test $rc = 0
+  expect "closure reported" grep -q "cavity closed at step 10" out.txt
+  run --set healing.shrink=1 --set run.max_steps=5
+  expect "max_steps ends the run (rc=$rc)" test $rc = 0
+  expect "max_steps reported" grep -q "max_steps = 5 reached" out.txt
+  run --set healing.shrink=1 --set run.max_days=2 --set domain.dt_days=0.5
+  expect "max_days ends the run (rc=$rc)" test $rc = 0
+  expect "max_days reported at step 4" grep -q "max_days = 2 reached at step 4" out.txt
+  rec=$(ls e2e-ends-*.h5 | head -1)
+  expect "the record holds 5 rows" sh -c "h5dump -d /series/step '$rec' | grep -q '( 5 )'"
+  no_orphans
+  ;;
+fails)
+  run --set healing.fail_at_step=3
+  expect "a failing component aborts the run with exit 1 (rc=$rc)" test $rc = 1
+  expect "the message names the component and step" grep -q "component 'healing' (pid [0-9]*) failed at step 3: test plugin healing: failing at step 3" out.txt
+  no_orphans
+  ;;
+killed)
+  "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=200 --set healing.shrink=1 > out.txt 2>&1 &
+  lpid=$!
+  sleep 2
+  hpid=$(pgrep -f "run-id e2e-$case_-$$ --role healing")
+  t0=$(date +%s.%N)
+  kill -9 $hpid
+  wait $lpid; rc=$?
+  dt=$(echo "$(date +%s.%N) - $t0" | bc)
+  expect "a SIGKILLed component aborts the run with exit 1 (rc=$rc)" test $rc = 1
+  expect "detected within heartbeat timeout + 2 s (took $dt s)" test "$(echo "$dt < 3.5" | bc)" = 1
+  expect "the message names the component" grep -q "component 'healing' (pid $hpid) silent for" out.txt
+  no_orphans
+  ;;
+interrupted)
+  "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=100 --set healing.shrink=1 > out.txt 2>&1 &
+  lpid=$!
+  sleep 1.5
+  kill -INT $lpid
+  wait $lpid; rc=$?
+  expect "Ctrl-C ends the run with exit 130 (rc=$rc)" test $rc = 130
+  expect "orderly abort announced" grep -q "interrupted by signal during step" out.txt
+  no_orphans
+  ;;
+orphans)
+  run
+  no_orphans
+  "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=100 --set healing.shrink=1 > out.txt 2>&1 &
+  lpid=$!
+  sleep 1.5
+  kill -9 $lpid
+  wait $lpid 2>/dev/null
+  no_orphans
+  ;;
+badconfig)
+  printf '[run]\nmax_stepz = 3\n[healing]\nplugin = test-heal\n' > bad.ini
+  "$bin/bct" run bad.ini > out.txt 2>&1; rc=$?
+  expect "unknown key: exit 2 (rc=$rc)" test $rc = 2
+  expect "unknown key named with file and line" grep -q "bad.ini:2: \[run\] max_stepz: unknown key" out.txt
+  run --set healing.plugin=no-such-model
+  expect "missing plugin: exit 2 (rc=$rc)" test $rc = 2
+  expect "missing plugin named" grep -q "plugin = no-such-model" out.txt
+  run --set healing.plugin=test-mech
+  expect "wrong role: exit 2 (rc=$rc)" test $rc = 2
+  expect "wrong role named" grep -q "has role 'mechanics', expected 'healing'" out.txt
+  run --set healing.shrink=lots
+  expect "bad plugin parameter: exit 2 (rc=$rc)" test $rc = 2
+  expect "bad plugin parameter named" grep -q "\[healing\] shrink (from --set): 'lots' is not an integer" out.txt
+  run --set healing.colour=blue
+  expect "unknown plugin key: exit 2 (rc=$rc)" test $rc = 2
+  expect "unknown plugin key named" grep -q "\[healing\] colour (from --set): unknown key" out.txt
+  expect "no record for a run that never started" sh -c '! ls e2e-badconfig-*.h5 2>/dev/null | grep -q .'
+  no_orphans
+  ;;
+multihost)
+  # Reference: everything on one host.
+  run --set run.seed=5
+  expect "one-host run (rc=$rc)" test $rc = 0
+  ref=$(h5dump -d /series/volume_mm3 e2e-multihost-*.h5 | grep -A3 DATA | tr -d ' \n')
+  # Two hosts: namespaces a and b joined by a veth pair, multicast routed.
+  a=bcta$$ b=bctb$$
+  cleanup() { ip netns del $a 2>/dev/null; ip netns del $b 2>/dev/null; }
+  trap cleanup EXIT
+  ip netns add $a && ip netns add $b || { fail "cannot create namespaces"; exit 1; }
+  ip link add va$$ netns $a type veth peer name vb$$ netns $b
+  for ns in $a $b; do ip -n $ns link set lo up; done
+  ip -n $a addr add 10.77.0.1/24 dev va$$; ip -n $a link set va$$ up multicast on
+  ip -n $b addr add 10.77.0.2/24 dev vb$$; ip -n $b link set vb$$ up multicast on
+  ip -n $a route add 224.0.0.0/4 dev va$$
+  ip -n $b route add 224.0.0.0/4 dev vb$$
+  id=e2e-$case_-$$-mh
+  cp base.ini mh.ini
+  printf '[bus]\nurl = udpm://239.255.76.67:7667?ttl=1\n' >> mh.ini
+  sed -i 's/^\[run\]/[run]\nseed = 5/' mh.ini
+  ip netns exec $b "$bin/bct-component" --config mh.ini --role mechanics --run-id $id 2> b1.txt &
+  ip netns exec $b "$bin/bct-component" --config mh.ini --role tgf --run-id $id 2> b2.txt &
+  ip netns exec $b "$bin/bct-component" --config mh.ini --role healing --run-id $id 2> b3.txt &
+  ip netns exec $a "$bin/bct-logger" --config mh.ini --run-id $id --out mh.h5 2> a1.txt &
+  timeout 60 ip netns exec $a "$bin/bct-scheduler" --config mh.ini --run-id $id 2> a2.txt; rc=$?
+  wait
+  expect "two-host run ends (rc=$rc): $(tail -2 a2.txt)" test $rc = 0
+  got=$(h5dump -d /series/volume_mm3 mh.h5 | grep -A3 DATA | tr -d ' \n')
+  expect "two hosts give the same volumes as one ($got vs $ref)" test "$got" = "$ref"
+  ;;
+*)
+  echo "unknown case $case_" >&2; exit 2 ;;
+esac
+if [ $fails = 0 ]; then echo "e2e $case_: passed"; else echo "e2e $case_: $fails failed"; cat out.txt >&2; fi
+exit $((fails > 0))

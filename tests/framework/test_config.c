@@ -1,0 +1,77 @@
+/* test_config.c - the config reader refuses bad input with a message that
+ * names the file, the line, the section and the key; good input parses. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config.h"
+
+static int failures;
+
+#define CHECK(cond, ...) do { if (!(cond)) { failures++; fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__); \
+    fprintf(stderr, __VA_ARGS__); fprintf(stderr, "\n"); } } while (0)
+
+static const char *good =
+    "[run]\nname = t1\nmax_steps = 12\nscheme = parallel\n"
+    "[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n"
+    "[mechanics]\nplugin = test-mech\nevery = 3\nfoo = 1\n"
+    "[healing]\nplugin = test-heal\n";
+
+/* Loads text with overrides; expects failure with every needle in the message. */
+static void expect_error(const char *text, const char *ov, const char *n1, const char *n2)
+{
+    bct_error err = {0};
+    const char *ovs[1] = {ov};
+    bct_config *c = bct_config_load(NULL, text, ovs, ov ? 1 : 0, &err);
+    CHECK(c == NULL, "expected an error for override '%s'", ov ? ov : "");
+    CHECK(strstr(err.msg, n1) != NULL, "message '%s' lacks '%s'", err.msg, n1);
+    if (n2)
+        CHECK(strstr(err.msg, n2) != NULL, "message '%s' lacks '%s'", err.msg, n2);
+    bct_config_destroy(c);
+}
+
+static void test_good(void)
+{
+    bct_error err = {0};
+    const char *ov[] = {"run.seed=42", "domain.dt_days=0.25"};
+    bct_config *c = bct_config_load(NULL, good, ov, 2, &err);
+    CHECK(c != NULL, "good config refused: %s", err.msg);
+    if (!c)
+        return;
+    CHECK(c->max_steps == 12 && c->scheme == BCT_SCHEME_PARALLEL, "run keys");
+    CHECK(c->seed == 42 && c->domain.seed == 42, "override run.seed");
+    CHECK(c->domain.dt_days == 0.25, "override dt_days");
+    CHECK(c->domain.nx == 30 && c->domain.wound_radius_mm == 8, "domain");
+    CHECK(c->role[BCT_ROLE_MECHANICS].present && c->role[BCT_ROLE_MECHANICS].every == 3, "every");
+    CHECK(!c->role[BCT_ROLE_TGF].present, "no tgf section means no tgf");
+    bct_params *p = bct_config_params(c, BCT_ROLE_MECHANICS);
+    CHECK(p->n == 1 && strcmp(p->items[0].key, "foo") == 0 && p->items[0].line == 13,
+          "plugin params carry their line (got n=%zu line=%d)", p->n, p->n ? p->items[0].line : -1);
+    CHECK(bct_params_check_unused(p, &err) == -1 && strstr(err.msg, "(built-in):13: [mechanics] foo"),
+          "unused plugin key named with its line: %s", err.msg);
+    bct_params_destroy(p);
+    bct_config_destroy(c);
+}
+
+int main(void)
+{
+    test_good();
+    expect_error("[run]\nmax_stepz = 3\n[healing]\nplugin = x\n", NULL, ":2: [run] max_stepz", "unknown key");
+    expect_error("[run]\nmax_steps = many\n[healing]\nplugin = x\n", NULL, ":2: [run] max_steps", "not an integer");
+    expect_error("[run]\nmax_steps = -4\n[healing]\nplugin = x\n", NULL, "max_steps = -4", "out of range");
+    expect_error("[run]\nscheme = chaotic\n[healing]\nplugin = x\n", NULL, "[run] scheme", "sequential, parallel");
+    expect_error("[healing]\nplugin = x\n[bogus]\na = 1\n", NULL, ":3: unknown section [bogus]", NULL);
+    expect_error("[mechanics]\nplugin = x\n", NULL, "needs a [healing] section", NULL);
+    expect_error("[healing]\nevery = 2\n", NULL, "no 'plugin = NAME'", NULL);
+    expect_error("[healing]\nplugin = x\n", "domain.nx=two", "[domain] nx (from --set)", "not an integer");
+    expect_error("[healing]\nplugin = x\n", "domain.wound_radius_mm=40", "wound_radius_mm = 40", "does not fit");
+    expect_error("[healing]\nplugin = x\n", "nodot=3", "expected section.key=value", NULL);
+    expect_error("[healing]\nplugin = x\n", "domain.site_radius_mm=0", "site_radius_mm (from --set) = 0", "out of range");
+    expect_error("[healing\nplugin = x\n", NULL, "(built-in)", NULL);
+    /* A file that does not exist is named. */
+    bct_error err = {0};
+    bct_config *c = bct_config_load("/nonexistent/x.ini", NULL, NULL, 0, &err);
+    CHECK(!c && strstr(err.msg, "/nonexistent/x.ini"), "missing file named: %s", err.msg);
+    printf("%s\n", failures ? "test_config: FAILED" : "test_config: all checks passed");
+    return failures ? 1 : 0;
+}
