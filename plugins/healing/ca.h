@@ -39,6 +39,7 @@ typedef struct ca_params {
  * A superset of a site set, cheap to dilate (fast stages only). */
 typedef struct ca_spans {
     int *lo, *hi;
+    int *tlo, *thi;             /* scratch of ca_spans_dilate */
     int j0, j1, k0, k1;         /* bounding rows; j0 > j1 when empty */
 } ca_spans;
 
@@ -132,9 +133,10 @@ size_t ca_spans_count(const ca_spans *s, const bct_hcp *h);
 /* Sets buf over the spans to u (as 0/1) or to 0. */
 void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u);
 void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf);
-/* One diffusion iteration (eq. 3.6) on the sites of s: dst = D(src). Interior
- * rows use index deltas; boundary sites use the generic rule. Returns the
- * number of sites updated. */
-size_t ca_diffuse_spans(const ca_spans *s, const bct_hcp *h, const float *src, float *dst, float lam);
+/* One diffusion iteration (eq. 3.6) on the sites of s (intersected with the
+ * index box clip = {i0, i1, j0, j1, k0, k1} unless NULL): dst = D(src). Interior rows use index deltas; boundary sites
+ * the same sum over the neighbours that exist. Returns the sites updated. */
+size_t ca_diffuse_spans(const ca_spans *s, const int *clip, const bct_hcp *h, const float *src,
+                        float *dst, float lam);
 
 #endif

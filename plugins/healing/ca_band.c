@@ -116,7 +116,9 @@ int ca_spans_alloc(ca_spans *s, const bct_hcp *h)
     size_t rows = (size_t)h->ny * h->nz;
     s->lo = malloc(rows * sizeof *s->lo);
     s->hi = malloc(rows * sizeof *s->hi);
-    if (!s->lo || !s->hi)
+    s->tlo = malloc(rows * sizeof *s->tlo);
+    s->thi = malloc(rows * sizeof *s->thi);
+    if (!s->lo || !s->hi || !s->tlo || !s->thi)
         return -1;
     for (size_t r = 0; r < rows; r++)
         s->lo[r] = INT_MAX, s->hi[r] = -1;
@@ -128,7 +130,9 @@ void ca_spans_free(ca_spans *s)
 {
     free(s->lo);
     free(s->hi);
-    s->lo = s->hi = NULL;
+    free(s->tlo);
+    free(s->thi);
+    s->lo = s->hi = s->tlo = s->thi = NULL;
 }
 
 /* Empties the rows of s's bounding box: rows outside it are always empty. */
@@ -174,23 +178,46 @@ void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h)
     spans_clear(dst, h);
     if (src->j1 < src->j0)
         return;
-    int j0 = src->j0 > 0 ? src->j0 - 1 : 0, j1 = src->j1 < h->ny - 1 ? src->j1 + 1 : h->ny - 1;
+    int ny = h->ny;
+    int j0 = src->j0 > 0 ? src->j0 - 1 : 0, j1 = src->j1 < ny - 1 ? src->j1 + 1 : ny - 1;
     int k0 = src->k0 > 0 ? src->k0 - 1 : 0, k1 = src->k1 < h->nz - 1 ? src->k1 + 1 : h->nz - 1;
+    /* separable: first across j (within src's planes), then across k */
+    for (int k = src->k0; k <= src->k1; k++)
+        for (int j = j0; j <= j1; j++) {
+            int lo = INT_MAX, hi = -1;
+            for (int a = j - 1; a <= j + 1; a++) {
+                if (a < src->j0 || a > src->j1)
+                    continue;
+                size_t r = (size_t)a + (size_t)ny * k;
+                if (src->lo[r] < lo) lo = src->lo[r];
+                if (src->hi[r] > hi) hi = src->hi[r];
+            }
+            size_t r = (size_t)j + (size_t)ny * k;
+            dst->tlo[r] = lo, dst->thi[r] = hi;
+        }
     for (int k = k0; k <= k1; k++)
         for (int j = j0; j <= j1; j++) {
             int lo = INT_MAX, hi = -1;
-            for (int b = k - 1; b <= k + 1; b++)
-                for (int a = j - 1; a <= j + 1; a++) {
-                    if (a < src->j0 || a > src->j1 || b < src->k0 || b > src->k1)
-                        continue;
-                    size_t r = (size_t)a + (size_t)h->ny * b;
-                    if (src->lo[r] < lo) lo = src->lo[r];
-                    if (src->hi[r] > hi) hi = src->hi[r];
-                }
+            for (int b = k - 1; b <= k + 1; b++) {
+                if (b < src->k0 || b > src->k1)
+                    continue;
+                size_t r = (size_t)j + (size_t)ny * b;
+                if (dst->tlo[r] < lo) lo = dst->tlo[r];
+                if (dst->thi[r] > hi) hi = dst->thi[r];
+            }
             if (lo > hi)
                 continue;
-            spans_add(dst, h, lo > 0 ? lo - 1 : 0, j, k);
-            spans_add(dst, h, hi < h->nx - 1 ? hi + 1 : h->nx - 1, j, k);
+            size_t r = (size_t)j + (size_t)ny * k;
+            dst->lo[r] = lo > 0 ? lo - 1 : 0;
+            dst->hi[r] = hi < h->nx - 1 ? hi + 1 : h->nx - 1;
+            if (dst->j1 < dst->j0) {
+                dst->j0 = dst->j1 = j, dst->k0 = dst->k1 = k;
+                continue;
+            }
+            if (j < dst->j0) dst->j0 = j;
+            if (j > dst->j1) dst->j1 = j;
+            if (k < dst->k0) dst->k0 = k;
+            if (k > dst->k1) dst->k1 = k;
         }
 }
 
@@ -224,6 +251,7 @@ void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf)
 /* Eq. 3.6 along one interior row: the 12 neighbours are fixed index deltas,
  * so the loop vectorises; the sum runs in the same order as the generic
  * rule, which keeps fast and reference bit-identical. */
+__attribute__((target_clones("avx2", "default")))
 static void row_interior(const float *restrict src, float *restrict dst, size_t base,
                          int lo, int hi, const long d[BCT_HCP_NB], float lam)
 {
@@ -241,39 +269,61 @@ static void row_interior(const float *restrict src, float *restrict dst, size_t 
 }
 
 /* Eq. 3.6 along a row on a face of the box: the same sum, in the same order,
- * over the neighbours that exist (the boundary rule of the generic update). */
+ * over the neighbours that exist (the boundary rule of the generic update).
+ * Which neighbour rows exist is fixed along the row; only the row's two end
+ * sites also lose in-row neighbours. */
 static void row_boundary(const bct_hcp *h, const float *src, float *dst, int j, int k,
                          int lo, int hi, float lam)
 {
-    int c = bct_hcp_class(j, k), rowok[BCT_HCP_NB];
-    long rowd[BCT_HCP_NB];
+    int c = bct_hcp_class(j, k), nv = 0, di[BCT_HCP_NB];
+    long rd[BCT_HCP_NB];
     for (int m = 0; m < BCT_HCP_NB; m++) {
         int b = j + h->off[c][m][1], d = k + h->off[c][m][2];
-        rowok[m] = b >= 0 && d >= 0 && b < h->ny && d < h->nz;
-        rowd[m] = (long)h->nx * (h->off[c][m][1] + (long)h->ny * h->off[c][m][2]);
+        if (b < 0 || d < 0 || b >= h->ny || d >= h->nz)
+            continue;
+        di[nv] = h->off[c][m][0];
+        rd[nv++] = (long)h->nx * (h->off[c][m][1] + (long)h->ny * h->off[c][m][2]) + h->off[c][m][0];
     }
     size_t base = ((size_t)j + (size_t)h->ny * k) * (size_t)h->nx;
     for (int i = lo; i <= hi; i++) {
         float s = 0.0f, p = src[base + i];
         int n = 0;
-        for (int m = 0; m < BCT_HCP_NB; m++) {
-            int a = i + h->off[c][m][0];
-            if (!rowok[m] || a < 0 || a >= h->nx)
-                continue;
-            s += src[(size_t)((long)base + rowd[m] + a)];
-            n++;
-        }
+        if (i > 0 && i < h->nx - 1) {
+            const float *q = src + base + i;
+            for (int v = 0; v < nv; v++)
+                s += q[rd[v]];
+            n = nv;
+        } else
+            for (int v = 0; v < nv; v++) {
+                int a = i + di[v];
+                if (a < 0 || a >= h->nx)
+                    continue;
+                s += src[(size_t)((long)(base + i) + rd[v])];
+                n++;
+            }
         dst[base + i] = p + lam * (mean_of(s, n) - p);
     }
 }
 
-size_t ca_diffuse_spans(const ca_spans *s, const bct_hcp *h, const float *src, float *dst, float lam)
+size_t ca_diffuse_spans(const ca_spans *s, const int *clip, const bct_hcp *h, const float *src,
+                        float *dst, float lam)
 {
     size_t n = 0;
-    for (int k = s->k0; k <= s->k1; k++)
-        for (int j = s->j0; j <= s->j1; j++) {
+    int j0 = s->j0, j1 = s->j1, k0 = s->k0, k1 = s->k1;
+    if (clip) { /* box {i0, i1, j0, j1, k0, k1} */
+        if (clip[2] > j0) j0 = clip[2];
+        if (clip[3] < j1) j1 = clip[3];
+        if (clip[4] > k0) k0 = clip[4];
+        if (clip[5] < k1) k1 = clip[5];
+    }
+    for (int k = k0; k <= k1; k++)
+        for (int j = j0; j <= j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
             int lo = s->lo[r], hi = s->hi[r];
+            if (clip) {
+                if (clip[0] > lo) lo = clip[0];
+                if (clip[1] < hi) hi = clip[1];
+            }
             if (lo > hi)
                 continue;
             n += (size_t)(hi - lo + 1);

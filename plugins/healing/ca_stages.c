@@ -5,6 +5,7 @@
  * versions in ca_reference.c do the same mathematics over the whole box. */
 #include "ca.h"
 
+#include <limits.h>
 #include <string.h>
 
 #include "sample.h"
@@ -115,10 +116,14 @@ static void init_new(ca *c, const ca_spans *next, const ca_spans *cur, const uns
  * C_n = C_1 dilated n-1 times (growth stops after `cap` iterations when cap
  * > 0: the truncated band), a superset of every site whose value can have
  * changed; the ring around C_n that it reads still holds the initial field,
- * so the result equals the full-box computation. Returns the buffer with the
- * result; *region = the spans last updated (values outside it = initial). */
+ * so the result equals the full-box computation. With back (the index box
+ * of the target sites), iteration n is also confined to that box grown by
+ * N-n: sites farther than N-n steps from the targets cannot influence the
+ * targets' final values (the backward cone), so the result stays exact on
+ * the targets. Returns the buffer with the result; *region =
+ * the spans last updated (values outside it = initial). */
 static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const size_t *src,
-                           size_t n_src, const ca_spans **region)
+                           size_t n_src, const int *back, const ca_spans **region)
 {
     int comp = 0, ring = 1, spare = 2, a = 0;
     float lam = (float)c->par.lambda;
@@ -128,7 +133,10 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
         for (size_t x = 0; x < n_src; x++)
             c->buf[0][src[x]] = 1.0f;
     for (int n = 1; n <= N; n++) {
-        c->site_updates += ca_diffuse_spans(&c->sp[comp], &c->h, c->buf[a], c->buf[a ^ 1], lam);
+        int clip[6];
+        for (int q = 0; back && q < 6; q++)
+            clip[q] = back[q] + (q % 2 ? N - n : n - N);
+        c->site_updates += ca_diffuse_spans(&c->sp[comp], back ? clip : NULL, &c->h, c->buf[a], c->buf[a ^ 1], lam);
         a ^= 1;
         if (n == N || (cap > 0 && n >= cap))
             continue;
@@ -139,6 +147,21 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
     }
     *region = &c->sp[comp];
     return c->buf[a];
+}
+
+/* Index bounding box {i0, i1, j0, j1, k0, k1} of sites (n > 0). */
+static void bounding_box(const bct_hcp *h, const size_t *sites, size_t n, int box[6])
+{
+    box[0] = box[2] = box[4] = INT_MAX;
+    box[1] = box[3] = box[5] = -1;
+    for (size_t x = 0; x < n; x++) {
+        int v[3];
+        bct_hcp_ijk(h, sites[x], &v[0], &v[1], &v[2]);
+        for (int a = 0; a < 3; a++) {
+            if (v[a] < box[2 * a]) box[2 * a] = v[a];
+            if (v[a] > box[2 * a + 1]) box[2 * a + 1] = v[a];
+        }
+    }
 }
 
 /* Eq. 3.6 N_d times on u, then alg. 3.2 done exactly: the wound keeps its
@@ -155,7 +178,7 @@ void ca_cell_mobility(ca *c)
     const ca_spans *reg;
     ca_spans_from_list(&c->sp[2], h, c->cav, c->n_cav);
     ca_spans_dilate(&c->sp[0], &c->sp[2], h);   /* C_1 covers every site with a differing neighbour */
-    float *p = diffuse_band(c, N, 0, c->u, NULL, 0, &reg);
+    float *p = diffuse_band(c, N, 0, c->u, NULL, 0, NULL, &reg);
     uint32_t salt = ca_salt(c, 1);
     size_t n = 0, K = 0;
     for (int k = reg->k0; k <= reg->k1; k++)
@@ -300,8 +323,11 @@ size_t ca_cell_redistribution(ca *c, const size_t *div, size_t n_div)
     if (c->par.redistribution_steps > 0) {
         ca_spans_from_list(&c->sp[2], &c->h, div, n_div);
         ca_spans_dilate(&c->sp[0], &c->sp[2], &c->h); /* support after one iteration */
+        /* only the cavity's final values matter: confine to its backward cone */
+        int back[6];
+        bounding_box(&c->h, c->cav, c->n_cav, back);
         p = diffuse_band(c, c->par.redistribution_steps, c->par.redistribution_band, NULL, div,
-                         n_div, &reg);
+                         n_div, back, &reg);
     }
     return ca_fill_cavity(c, p, reg, K);
 }
