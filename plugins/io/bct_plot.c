@@ -581,6 +581,7 @@ static void value_range(const plot_ctx *p, const float *v, const double c[3], do
         *lo = isfinite(*lo) ? *lo : 0;
         *hi = *lo + 1;
     }
+    plot_nice_range(lo, hi, 6);     /* the colour bar ends on ticks */
 }
 
 static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const unsigned char *mask,
@@ -595,7 +596,7 @@ static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const u
     }
     int u = PLANE_U[q], w = PLANE_V[q];
     panel pn;
-    panel_layout(&pn, cr, q, blo[u], bhi[u], blo[w], bhi[w], 110);
+    panel_layout(&pn, cr, q, blo[u], bhi[u], blo[w], bhi[w], 150);
     cairo_save(cr);
     cairo_rectangle(cr, pn.a.x0, pn.a.y0, pn.a.w, pn.a.h);
     cairo_clip(cr);
@@ -606,16 +607,13 @@ static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const u
         bct_hcp_position(&p->h, i, j, k, x);
         if (!in_plane(&p->h, x, q, c))
             continue;
-        plot_rgb col = plot_colormap((v[s] - lo) / (hi - lo));
-        disc(cr, &pn, x[u], x[w], 1.15 * p->h.r);
+        /* Cavity sites hold no tissue: grey, so the field is read on tissue. */
+        plot_rgb col = mask && mask[s] ? (plot_rgb){ 0.82, 0.82, 0.82 }
+                                       : plot_colormap((v[s] - lo) / (hi - lo));
+        /* 1.35 r closes the gaps between discs in every plane of the lattice. */
+        disc(cr, &pn, x[u], x[w], 1.35 * p->h.r);
         cairo_set_source_rgb(cr, col.r, col.g, col.b);
         cairo_fill(cr);
-        if (mask && mask[s]) {      /* cavity sites: a white ring */
-            disc(cr, &pn, x[u], x[w], 0.6 * p->h.r);
-            cairo_set_source_rgb(cr, 1, 1, 1);
-            cairo_set_line_width(cr, fmax(1, 0.2 * p->h.r * pn.scale));
-            cairo_stroke(cr);
-        }
     }
     cairo_restore(cr);
     panel_frame(&pn, q, c);
@@ -661,8 +659,8 @@ static int plot_field(plot_ctx *p, const char *name, int32_t step)
     snprintf(title, sizeof title, "%s through the cavity centre: step %d, day %.4g", field_title(name),
              (int)fs, row ? row->t_days : fs * p->meta->dt_days);
     plot_text(cr, PANELS_W / 2.0, 14, 19, 0.5, 0, 0, title);
-    snprintf(label, sizeof label, "maximum before normalisation %.4g; white rings: cavity sites "
-             "of step %d", vmax_raw, (int)step);
+    snprintf(label, sizeof label, "maximum before normalisation %.4g; grey: cavity sites of "
+             "step %d", vmax_raw, (int)step);
     plot_text(cr, PANELS_W / 2.0, 42, 14, 0.5, 0, 0, label);
     for (int q = 0; q < 3; q++)
         field_panel(p, cr, q, v, mask, c, lo, hi);
