@@ -80,7 +80,8 @@ static void print_record(const char *path, const bct_record_reader *rd)
     bct_record_reader_field_steps(rd, "tgf", &nt);
     printf("record     : %s (format %d, %s)\n", path, bct_record_reader_format_version(rd),
            bct_record_reader_complete(rd) ? "closed by the writer"
-                                          : "NOT closed by the writer: still running or killed");
+                                          : "NOT closed by the writer: still running or killed; "
+                                            "h5dump needs `h5clear -s` on a killed one");
     printf("run id     : %s\n", m->run_id);
     printf("seed       : %llu\n", (unsigned long long)m->seed);
     printf("lattice    : %d x %d x %d sites, r = %g mm, dt = %g d\n", m->dims[0], m->dims[1],

@@ -63,7 +63,8 @@ static void follow_growing(const char *path, int fd)
     bct_record_reader_rows(rd, &n1);
     CHECK(bct_record_reader_complete(rd) == 0, "a record being written is not complete");
     CHECK(n1 >= (size_t)acked + 1, "SWMR reader sees %zu rows, %d were acknowledged", n1, acked + 1);
-    acked = wait_acks(fd, 14);
+    /* Wait for steps the first look cannot have seen. */
+    acked = wait_acks(fd, (int32_t)n1 + 5);
     CHECK(bct_record_reader_refresh(rd, &err) == 0, "refresh: %s", err.msg);
     bct_record_reader_rows(rd, &n2);
     CHECK(n2 >= (size_t)acked + 1 && n2 > n1, "after refresh %zu rows (before %zu, acked %d)",
@@ -108,6 +109,17 @@ static void check_killed(const char *path, int32_t acked)
     bct_record_reader_close(rd);
 }
 
+/* Standard tools open a killed SWMR file once h5clear resets its status flags. */
+static void check_h5clear(const char *path, const char *dir)
+{
+    if (system("command -v h5clear >/dev/null 2>&1 && command -v h5dump >/dev/null 2>&1") != 0)
+        return;
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s/cleared.h5' && h5clear -s '%s/cleared.h5' && "
+             "h5dump -d /series/step '%s/cleared.h5' >/dev/null", path, dir, dir, dir);
+    CHECK(system(cmd) == 0, "h5clear -s then h5dump on a killed record: %s", cmd);
+}
+
 /* One round: kill after step `until` was acknowledged plus delay_us, so the
  * kill lands at different points inside a step. */
 static void test_sigkill(const char *dir, int32_t until, int delay_us)
@@ -137,6 +149,7 @@ static void test_sigkill(const char *dir, int32_t until, int delay_us)
     CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL, "child died of SIGKILL");
     printf("killed the writer after %d finished steps\n", acked + 1);
     check_killed(path, acked);
+    check_h5clear(path, dir);
 }
 
 /* Child: a file size limit a few hundred KB above the new record's size
