@@ -4,6 +4,7 @@
 
 #include <glib.h>
 #include <lcm/lcm.h>
+#include <malloc.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -436,7 +437,6 @@ static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uin
     copy_str(out->channel, sizeof out->channel, channel);
     out->recv_utime = bct_wall_us();
     out->msg = m;
-    out->digest = bct_fnv1a(BCT_FNV_INIT, buf, (size_t)len);
     g_async_queue_push(bus->queue, out);
 }
 
@@ -590,6 +590,11 @@ bct_bus *bct_bus_create(const bct_bus_options *opt, bct_error *err)
         bct_error_set(err, "out of memory");
         return NULL;
     }
+    /* Grids of several MB are encoded, chunked and reassembled every step.
+     * Fresh mmap'ed buffers cost a page fault per 4 kB each time; keeping
+     * freed memory in the heap makes the next buffer free of faults. */
+    mallopt(M_MMAP_THRESHOLD, 256 * 1024 * 1024);
+    mallopt(M_TRIM_THRESHOLD, 512 * 1024 * 1024);
     bus->opt = *opt;
     if (bus->opt.history <= 0) bus->opt.history = 8;
     if (bus->opt.chunk_bytes <= 0 || bus->opt.chunk_bytes > SMALL_BYTES) bus->opt.chunk_bytes = SMALL_BYTES;

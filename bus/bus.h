@@ -52,7 +52,6 @@ typedef struct bct_bus_msg {
     char         channel[64];
     int64_t      recv_utime;
     void        *msg;
-    uint64_t     digest;        /* FNV-1a of the encoded bytes */
 } bct_bus_msg;
 
 typedef struct bct_bus_stats {
