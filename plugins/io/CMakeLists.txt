@@ -9,8 +9,10 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_info.c)
   target_link_libraries(bct-info PRIVATE bctrecord)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
+  # fontconfig (a dependency of cairo) only to free its caches at exit.
+  pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
   add_executable(bct-plot bct_plot.c plot_axes.c)
-  target_link_libraries(bct-plot PRIVATE bctrecord PkgConfig::CAIRO m)
+  target_link_libraries(bct-plot PRIVATE bctrecord PkgConfig::CAIRO PkgConfig::FONTCONFIG m)
 endif()
 
 # bct-logger: the recorder process (bus side), written with the framework.

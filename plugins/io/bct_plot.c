@@ -10,6 +10,7 @@
 #include "hcp.h"
 
 #include <errno.h>
+#include <fontconfig/fontconfig.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -764,5 +765,8 @@ int main(int argc, char **argv)
     }
     int rc = open_all(&p) < 0 ? 1 : (run(&p) < 0 ? 1 : 0);
     bct_record_reader_close(p.rd);
+    /* Free cairo's and fontconfig's caches so leak checkers see only our leaks. */
+    cairo_debug_reset_static_data();
+    FcFini();
     return rc;
 }
