@@ -1,0 +1,25 @@
+# tests/healing: the HCP lattice, cavity geometry and sampling, the CA's
+# rules, its chapter-4 checks, fast vs reference, and the prescribed plugin.
+add_library(healing_testutil STATIC ca_run.c)
+target_link_libraries(healing_testutil PUBLIC cahcp)
+
+function(healing_test name)
+  add_executable(${name} ${name}.c)
+  target_link_libraries(${name} PRIVATE healing_testutil ${CMAKE_DL_LIBS})
+endfunction()
+
+healing_test(test_lattice)
+healing_test(test_ca_rules)
+healing_test(test_ca_chapter4)
+healing_test(test_ca_reference)
+
+add_test(NAME healing_lattice COMMAND test_lattice)
+add_test(NAME healing_rules COMMAND test_ca_rules $<TARGET_FILE:ca-hcp>)
+add_test(NAME healing_nostress COMMAND test_ca_chapter4 nostress)
+add_test(NAME healing_halfspace COMMAND test_ca_chapter4 halfspace)
+add_test(NAME healing_calibration COMMAND test_ca_chapter4 calibration)
+add_test(NAME healing_reference COMMAND test_ca_reference)
+set_tests_properties(healing_lattice healing_rules healing_nostress healing_halfspace
+  healing_calibration healing_reference PROPERTIES LABELS "healing")
+set_tests_properties(healing_reference healing_halfspace PROPERTIES LABELS "healing;slow")
+add_dependencies(test_ca_rules ca-hcp)
