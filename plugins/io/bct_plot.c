@@ -389,6 +389,7 @@ static void panel_layout(panel *p, cairo_t *cr, int q, double u0, double u1, dou
 {
     double slot_w = (PANELS_W - right_pad) / 3.0, avail_w = slot_w - 110, avail_h = PANELS_H - 150;
     double sc = fmin(avail_w / (u1 - u0), avail_h / (v1 - v0));
+    memset(p, 0, sizeof *p);        /* grid off: images, not plots */
     p->scale = sc;
     p->a.cr = cr;
     p->a.w = (u1 - u0) * sc;

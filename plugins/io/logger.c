@@ -207,9 +207,6 @@ static int handle(logger *l, bct_bus_msg *m, int32_t *done_step)
     int over = 0;
     if (m->type == BCT_MSG_STEP) {
         over = on_step(l, m->msg, done_step);
-    } else if (m->type == BCT_MSG_HEARTBEAT) {
-        if (strcmp(((bct_heartbeat_t *)m->msg)->role, "scheduler") == 0)
-            l->last_sched_us = bct_now_us();
     } else if (m->type == BCT_MSG_HELLO) {
         bct_hello_t *h = m->msg;
         int r = bct_role_index(h->role);
@@ -257,7 +254,9 @@ static int run(logger *l)
             if (!l->has_pending)
                 done_step = s;
         }
-        int64_t now = bct_now_us();
+        int64_t now = bct_now_us(), seen = bct_bus_last_seen(l->bus, "scheduler");
+        if (seen > l->last_sched_us)
+            l->last_sched_us = seen;
         if (!l->started && now - last_hello > 500000) {
             bct_proc_hello(l->bus, "logger", "hdf5", "1", -1);
             last_hello = now;
