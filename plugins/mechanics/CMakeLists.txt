@@ -6,3 +6,8 @@ add_library(bctfe STATIC fe_mesh.c fe_law.c fe_sparse.c fe_model.c)
 target_include_directories(bctfe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${SUITESPARSE_INCLUDE} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctfe PUBLIC bctplugin bctnum PkgConfig::GSL ${HDF5_C_LIBRARIES}
   ${CHOLMOD_LIB} ${UMFPACK_LIB} ${SSCONFIG_LIB} m)
+
+# ---- prescribed strain-energy patterns (owned by the healing issue) ----
+bct_plugin(prescribed prescribed.c)
+target_include_directories(prescribed PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(prescribed PRIVATE bctnum ${HDF5_C_LIBRARIES})

@@ -23,3 +23,13 @@ set_tests_properties(healing_lattice healing_rules healing_nostress healing_half
   healing_calibration healing_reference PROPERTIES LABELS "healing")
 set_tests_properties(healing_reference healing_halfspace PROPERTIES LABELS "healing;slow")
 add_dependencies(test_ca_rules ca-hcp)
+
+# prescribed lives in plugins/mechanics; skip its test if that tree lacks it
+if(TARGET prescribed)
+  healing_test(test_prescribed)
+  target_include_directories(test_prescribed PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(test_prescribed PRIVATE ${HDF5_C_LIBRARIES})
+  add_dependencies(test_prescribed prescribed ca-hcp)
+  add_test(NAME healing_prescribed COMMAND test_prescribed $<TARGET_FILE:prescribed> $<TARGET_FILE:ca-hcp>)
+  set_tests_properties(healing_prescribed PROPERTIES LABELS "healing")
+endif()
