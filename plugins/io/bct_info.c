@@ -9,15 +9,17 @@
 
 static void usage(FILE *f)
 {
-    fputs("usage: bct-info RECORD\n"
+    fputs("usage: bct-info [--config] RECORD\n"
           "Summarises a bct run record (HDF5): run id, seed, lattice, plugins per role,\n"
           "steps and simulated days, whether and when the cavity closed, initial and\n"
           "final cavity volume, and the wall time per role (sum and mean per step).\n"
           "A record whose writer has not closed it (running, or killed) is read in\n"
           "SWMR mode and reported as not closed by the writer.\n"
+          "--config prints only the run's configuration (the INI text it ran with).\n"
           "\n"
           "example:\n"
-          "  bct-info runs/default-1a2b3c.h5\n", f);
+          "  bct-info runs/default-1a2b3c.h5\n"
+          "  bct-info --config runs/default-1a2b3c.h5 > rerun.ini\n", f);
 }
 
 static void print_plugins(const bct_record_meta *m)
@@ -102,21 +104,26 @@ static void print_record(const char *path, const bct_record_reader *rd)
 
 int main(int argc, char **argv)
 {
+    int config = argc == 3 && strcmp(argv[1], "--config") == 0;
+    const char *path = argv[argc - 1];
     if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
         usage(stdout);
         return 0;
     }
-    if (argc != 2 || argv[1][0] == '-') {
+    if ((argc != 2 && !config) || path[0] == '-') {
         usage(stderr);
         return 2;
     }
     bct_error err = { 0 };
-    bct_record_reader *rd = bct_record_open(argv[1], &err);
+    bct_record_reader *rd = bct_record_open(path, &err);
     if (!rd) {
         fprintf(stderr, "bct-info: %s\n", err.msg);
         return 1;
     }
-    print_record(argv[1], rd);
+    if (config)
+        fputs(bct_record_reader_meta(rd)->config_text, stdout);
+    else
+        print_record(path, rd);
     bct_record_reader_close(rd);
     return 0;
 }

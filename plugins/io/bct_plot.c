@@ -27,6 +27,7 @@ typedef struct options {
     int32_t steps[64];
     int nsteps;                  /* 0 = first, middle and last */
     int series, sections, fields;
+    int force;                   /* overwrite existing PNGs */
 } options;
 
 /* Measured points from the CSV; NaN where a column is absent. */
@@ -49,7 +50,7 @@ typedef struct plot_ctx {
 static void usage(FILE *f)
 {
     fputs("usage: bct-plot RECORD --out DIR [--data MEASURED.csv] [--steps S1,S2,...]\n"
-          "                [--what series,sections,fields]\n"
+          "                [--what series,sections,fields] [--force]\n"
           "Draws the pictures of a bct run record as PNG files in DIR:\n"
           "  series:   volume.png (cavity volume vs days), diameters.png (x, y, z diameters\n"
           "            vs days), centroid.png (centroid displacement vs days); measured\n"
@@ -61,6 +62,7 @@ static void usage(FILE *f)
           "  fields:   strain_energy_stepN.png, tgf_stepN.png, slices through the cavity\n"
           "            centre with a colour bar (the latest stored field at or before N)\n"
           "--steps picks the steps for sections and fields (default: first, middle, last).\n"
+          "Existing PNG files are not overwritten unless --force is given.\n"
           "\n"
           "example:\n"
           "  bct-plot runs/default-1a2b3c.h5 --out figures --data shared/data/thesis_table_4_1.csv \\\n"
@@ -101,6 +103,10 @@ static int parse_args(options *o, int argc, char **argv)
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
             return 1;
+        if (strcmp(a, "--force") == 0) {
+            o->force = 1;
+            continue;
+        }
         if (a[0] != '-' && !o->record) {
             o->record = a;
             continue;
@@ -198,6 +204,12 @@ static int save_png(plot_ctx *p, cairo_surface_t *s, const char *name)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/%s", p->opt.out, name);
+    struct stat st_old;
+    if (!p->opt.force && stat(path, &st_old) == 0) {
+        fprintf(stderr, "bct-plot: %s: exists; refusing to overwrite it without --force\n", path);
+        cairo_surface_destroy(s);
+        return -1;
+    }
     cairo_status_t st = cairo_surface_write_to_png(s, path);
     cairo_surface_destroy(s);
     if (st != CAIRO_STATUS_SUCCESS) {
@@ -712,14 +724,12 @@ static int check_steps(const plot_ctx *p)
 static int run(plot_ctx *p)
 {
     int rc = 0;
-    if (p->opt.series) {
-        rc |= plot_volume(p);
-        rc |= plot_diameters(p);
-        rc |= plot_centroid(p);
-    }
+    /* Bad steps are refused before anything is written. */
     if (p->opt.nsteps == 0)
         default_steps(p);
     if ((p->opt.sections || p->opt.fields) && check_steps(p) < 0)
+        return -1;
+    if (p->opt.series && (plot_volume(p) < 0 || plot_diameters(p) < 0 || plot_centroid(p) < 0))
         return -1;
     for (int i = 0; i < p->opt.nsteps && rc == 0; i++) {
         if (p->opt.sections)

@@ -90,6 +90,9 @@ static void test_info_errors(void)
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, path);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "not a bct record"),
           "foreign file: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' --config '%s/tools.h5'", info, dir);
+    CHECK(run(cmd, out, sizeof out) == 0 && strncmp(out, "[run]\nname = synthetic\n", 23) == 0,
+          "--config prints the INI text: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' --help", info);
     CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
     snprintf(cmd, sizeof cmd, "'%s'", info);
@@ -145,7 +148,8 @@ static void test_plot(const char *rec)
     FILE *f = fopen(csv, "w");
     fputs("# synthetic measurements\nday,volume_cm3,radius_cm\n0,0.14,0.32\n2,0.07,0.25\n", f);
     fclose(f);
-    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --data '%s' --steps 0,4", plot, rec, dir, csv);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --data '%s' --steps 0,4 --force", plot, rec, dir,
+             csv);
     CHECK(run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
     /* Measured points are drawn in vermillion (213, 94, 0). */
     CHECK(check_png("volume.png", 900, 600, 213, 94, 0) > 50, "measured points on volume.png");
@@ -166,10 +170,20 @@ static void test_plot_errors(const char *rec)
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --steps 99", plot, rec, dir);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "step 99 is not in the record") &&
           strstr(out, rec), "missing step: %s", out);
+    char png[1100];
+    snprintf(png, sizeof png, "%s/fig2/volume.png", dir);
+    CHECK(access(png, F_OK) != 0, "a refused step must leave nothing written (%s)", png);
     snprintf(cmd, sizeof cmd, "'%s' '%s/nope.h5' --out '%s/fig2'", plot, dir, dir);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "missing record: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --data '%s/none.csv'", plot, rec, dir, dir);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "none.csv"), "missing csv: %s", out);
+    /* The figures of test_plot exist: refused without --force, redone with it. */
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --steps 0 --what series", plot, rec, dir);
+    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "fig/volume.png: exists") &&
+          strstr(out, "--force"), "existing PNG refused: %s", out);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --steps 0 --what series --force", plot,
+             rec, dir);
+    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "fig/centroid.png"), "--force: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --bogus 1", plot, rec);
     CHECK(run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "bad option: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' --help", plot);
