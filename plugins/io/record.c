@@ -416,6 +416,12 @@ static void row_column(const bct_record_row *row, const rh5_series *d, void *buf
 
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err)
 {
+    /* One row per step, in order: a repeated step is a logger bug (a resent
+     * message recorded twice) that would make the series ambiguous. */
+    if (r->rows.n > 0 && row->step <= r->rows.step[r->rows.n - 1])
+        return bct_error_set(err, "%s: step %d recorded after step %d; rows must have "
+                             "increasing steps", r->path, (int)row->step,
+                             (int)r->rows.step[r->rows.n - 1]);
     for (int s = 0; s < RH5_NSERIES; s++) {
         const rh5_series *d = &rh5_series_table[s];
         double buf[3];

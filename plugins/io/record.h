@@ -84,7 +84,8 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
 int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
                      bct_error *err);
 /* Appends a row to every series, then flushes the file (H5Fflush) and, if a
- * field was added since, rewrites the XDMF sidecar. */
+ * field was added since, rewrites the XDMF sidecar. Steps must increase from
+ * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
 /* Flushes, closes and frees r (also on error). NULL is a no-op. */
 int bct_record_close(bct_record *r, bct_error *err);

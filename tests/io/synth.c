@@ -36,7 +36,8 @@ void syn_lattice(bct_hcp *h)
 
 double syn_radius(int step, int nsteps)
 {
-    return SYN_WOUND * (1.0 - (double)step / nsteps);
+    /* Steps past nsteps repeat the shapes (long-running writers in test_kill). */
+    return SYN_WOUND * (1.0 - (double)(step % nsteps) / nsteps);
 }
 
 void syn_cavity(int step, int nsteps, bct_cavity *c)

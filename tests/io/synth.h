@@ -19,7 +19,8 @@
 void syn_meta(bct_record_meta *m);
 void syn_lattice(bct_hcp *h);
 
-/* Cavity of step s: sites within radius syn_radius(s) of the wound centre.
+/* Cavity of step s: sites within radius syn_radius(s) of the wound centre
+ * (the shape of step s % nsteps).
  * c->i/j/k are malloc'ed (free with bct_record_cavity_free). */
 double syn_radius(int step, int nsteps);
 void syn_cavity(int step, int nsteps, bct_cavity *c);

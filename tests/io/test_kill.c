@@ -32,7 +32,7 @@ static void writer_child(const char *path, int fd)
         _exit(2);
     }
     for (int32_t s = 0; s < NSTEPS; s++) {
-        if (syn_step(r, s % 40, 40, &err) < 0) {
+        if (syn_step(r, s, 40, &err) < 0) {
             fprintf(stderr, "child: %s\n", err.msg);
             _exit(3);
         }
@@ -87,8 +87,8 @@ static void check_killed(const char *path, int32_t acked)
     for (size_t s = 0; s < n; s++) {
         bct_cavity c;
         bct_record_row want;
-        syn_cavity((int)(s % 40), 40, &c);
-        syn_row((int)(s % 40), 40, &c, &want);
+        syn_cavity((int)s, 40, &c);
+        syn_row((int)s, 40, &c, &want);
         bct_record_cavity_free(&c);
         bad += rows[s].step != want.step || rows[s].volume_mm3 != want.volume_mm3 ||
                rows[s].cells != want.cells || rows[s].wall_s[1] != want.wall_s[1];
@@ -99,12 +99,12 @@ static void check_killed(const char *path, int32_t acked)
     bct_record_reader_field_steps(rd, "strain_energy", &nf);
     CHECK(nc >= (size_t)acked + 1 && nf >= (size_t)acked + 1, "cavities %zu, fields %zu", nc, nf);
     bct_cavity c;
-    CHECK(bct_record_reader_cavity(rd, acked % 40, &c, &err) == 1 && c.n > 0,
+    CHECK(bct_record_reader_cavity(rd, acked, &c, &err) == 1 && c.n > 0,
           "cavity of the last finished step reads back: %s", err.msg);
     bct_record_cavity_free(&c);
     float *v = NULL;
-    CHECK(bct_record_reader_field(rd, "strain_energy", acked % 40, &v, NULL, &err) == 1 &&
-          v[0] == syn_strain(acked % 40, 0, 0, 0), "field of the last step: %s", err.msg);
+    CHECK(bct_record_reader_field(rd, "strain_energy", acked, &v, NULL, &err) == 1 &&
+          v[0] == syn_strain(acked, 0, 0, 0), "field of the last step: %s", err.msg);
     free(v);
     bct_record_reader_close(rd);
 }
@@ -170,7 +170,7 @@ static void full_child(const char *path)
     setrlimit(RLIMIT_FSIZE, &lim);
     int failed = 0;
     for (int s = 0; s < 2000 && !failed; s++)
-        failed = syn_step(r, s % 40, 40, &err) < 0;
+        failed = syn_step(r, s, 40, &err) < 0;
     bct_error cerr = { 0 };
     bct_record_close(r, &cerr);
     printf("disk full: %s\n", err.msg);

@@ -180,6 +180,34 @@ static void test_overwrite(void)
     bct_record_reader_close(rd);
 }
 
+static void test_step_order(void)
+{
+    bct_error err = { 0 };
+    bct_record_meta m;
+    syn_meta(&m);
+    const char *path = in_dir("order.h5");
+    bct_record *r = bct_record_create(path, &m, 1, &err);
+    CHECK(r != NULL, "%s", err.msg);
+    if (!r)
+        return;
+    bct_record_row row = { .step = 3, .t_days = 1.5 };
+    CHECK(bct_record_step(r, &row, &err) == 0, "%s", err.msg);
+    row.step = 3;
+    CHECK(bct_record_step(r, &row, &err) == -1 && strstr(err.msg, "step 3 recorded after step 3") &&
+          strstr(err.msg, path), "a repeated step must be refused: %s", err.msg);
+    row.step = 4;
+    CHECK(bct_record_step(r, &row, &err) == 0, "%s", err.msg);
+    CHECK(bct_record_close(r, &err) == 0, "%s", err.msg);
+    bct_record_reader *rd = bct_record_open(path, &err);
+    size_t n = 0;
+    const bct_record_row *rows = rd ? bct_record_reader_rows(rd, &n) : NULL;
+    CHECK(n == 2 && rows[0].step == 3 && rows[1].step == 4, "rows after a refused step: %zu", n);
+    size_t nf;
+    bct_record_reader_field_steps(rd, "tgf", &nf);
+    CHECK(nf == 0, "no fields were written");
+    bct_record_reader_close(rd);
+}
+
 /* Opens path expecting refusal; the message must name it and contain what. */
 static void expect_refused(const char *path, const char *what)
 {
@@ -381,6 +409,7 @@ int main(int argc, char **argv)
     mkdir(dir, 0755);
     test_roundtrip();
     test_overwrite();
+    test_step_order();
     test_bad_files();
     test_xdmf();
     test_h5dump();

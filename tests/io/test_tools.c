@@ -166,12 +166,12 @@ static void test_plot(const char *rec)
 
 static void test_plot_errors(const char *rec)
 {
-    char cmd[4096], out[8192];
+    char cmd[4096], out[8192], png[1100];
+    snprintf(png, sizeof png, "%s/fig2/volume.png", dir);
+    remove(png);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --steps 99", plot, rec, dir);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "step 99 is not in the record") &&
           strstr(out, rec), "missing step: %s", out);
-    char png[1100];
-    snprintf(png, sizeof png, "%s/fig2/volume.png", dir);
     CHECK(access(png, F_OK) != 0, "a refused step must leave nothing written (%s)", png);
     snprintf(cmd, sizeof cmd, "'%s' '%s/nope.h5' --out '%s/fig2'", plot, dir, dir);
     CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "missing record: %s", out);
