@@ -6,7 +6,7 @@
 #include "bct_plugin.h"
 #include "hcp.h"
 #include "tgf_layer.h"
-#include "tgf_solver.h"
+#include "tgf.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -253,6 +253,11 @@ static int tgf_load(void *self, bct_state_reader *r)
                 t->c[q] = 0.0;
     }
     return 0;
+}
+
+const tgf_times *tgf_plugin_times(void *self)
+{
+    return tgf_solver_times(((tgf *)self)->lin);
 }
 
 static const bct_plugin tgf_plugin = {

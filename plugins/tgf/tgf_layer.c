@@ -2,53 +2,55 @@
  * the HCP lattice of eq. 3.1. */
 #include "tgf_layer.h"
 
+#include "cavity.h"
+
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
-/* The initial wound: every site whose centre lies within the sphere. */
-static long sphere_mask(const bct_hcp *h, const bct_domain *dom, unsigned char *empty)
+/* Prefixes the shared library's message with the plugin's name. */
+static long named(bct_error *err)
 {
-    double R2 = dom->wound_radius_mm * dom->wound_radius_mm;
+    if (err) {
+        char msg[sizeof err->msg];
+        memcpy(msg, err->msg, sizeof msg);
+        bct_error_set(err, "tgf-implicit: %.1000s", msg);
+    }
+    return -1;
+}
+
+static long count(const bct_hcp *h, const unsigned char *empty)
+{
     long n = 0;
-    for (int k = 0; k < h->nz; k++)
-        for (int j = 0; j < h->ny; j++)
-            for (int i = 0; i < h->nx; i++) {
-                double x[3], d2 = 0;
-                bct_hcp_position(h, i, j, k, x);
-                for (int a = 0; a < 3; a++)
-                    d2 += (x[a] - dom->wound_center_mm[a]) * (x[a] - dom->wound_center_mm[a]);
-                empty[bct_hcp_index(h, i, j, k)] = d2 <= R2;
-                n += d2 <= R2;
-            }
+    for (size_t q = 0; q < h->n; q++)
+        n += empty[q];
     return n;
 }
 
+/* Cavity sites come from the shared definitions in plugins/common/cavity.h
+ * (the same initial sphere and site lists as the healing CA). */
 long tgf_cavity_mask(const bct_hcp *h, const bct_domain *dom, const bct_cavity *cav,
                      unsigned char *empty, bct_error *err)
 {
     memset(empty, 0, h->n);
-    if (!cav)
-        return sphere_mask(h, dom, empty);
-    if (cav->dims[0] != h->nx || cav->dims[1] != h->ny || cav->dims[2] != h->nz)
-        return bct_error_set(err, "tgf-implicit: cavity.dims = %dx%dx%d does not match the domain lattice %dx%dx%d",
-                             cav->dims[0], cav->dims[1], cav->dims[2], h->nx, h->ny, h->nz);
+    if (!cav) {
+        size_t *sites = NULL, n = 0;
+        if (bct_cavity_wound(h, dom->wound_center_mm, dom->wound_radius_mm, &sites, &n, err))
+            return named(err);
+        for (size_t m = 0; m < n; m++)
+            empty[sites[m]] = 1;
+        free(sites);
+        return (long)n;
+    }
     /* 0 means "not filled in" by a producer that only sends sites. */
     if (cav->site_radius_mm != 0 && fabs(cav->site_radius_mm - h->r) > 1e-9 * h->r)
         return bct_error_set(err, "tgf-implicit: cavity.site_radius_mm = %g does not match the domain's site_radius_mm = %g",
                              cav->site_radius_mm, h->r);
     if (cav->n < 0 || (cav->n > 0 && (!cav->i || !cav->j || !cav->k)))
         return bct_error_set(err, "tgf-implicit: cavity.n = %d with missing i/j/k arrays", (int)cav->n);
-    long n = 0;
-    for (int32_t m = 0; m < cav->n; m++) {
-        int i = cav->i[m], j = cav->j[m], k = cav->k[m];
-        if (i < 0 || j < 0 || k < 0 || i >= h->nx || j >= h->ny || k >= h->nz)
-            return bct_error_set(err, "tgf-implicit: cavity site %d = (%d,%d,%d) lies outside the %dx%dx%d lattice",
-                                 (int)m, i, j, k, h->nx, h->ny, h->nz);
-        size_t s = bct_hcp_index(h, i, j, k);
-        n += !empty[s];
-        empty[s] = 1;
-    }
-    return n;
+    if (bct_cavity_mask(cav, h, empty, err) < 0)
+        return named(err);
+    return count(h, empty);
 }
 
 /* An empty site can be nearest to some tissue site only if it touches

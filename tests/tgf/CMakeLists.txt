@@ -3,7 +3,7 @@ add_executable(test_tgf test_tgf.c tgf_harness.c $<TARGET_OBJECTS:tgfcore>)
 target_include_directories(test_tgf PRIVATE ${CMAKE_SOURCE_DIR}/plugins/tgf ${SUITESPARSE_INCLUDE})
 target_link_libraries(test_tgf PRIVATE ${BCT_TGF_LIBS} PkgConfig::GSL)
 
-foreach(t analytic decay mass)
+foreach(t analytic decay mass symmetry restart pattern modes badinput)
   add_test(NAME tgf_${t} COMMAND test_tgf ${t})
   set_tests_properties(tgf_${t} PROPERTIES LABELS "tgf")
 endforeach()

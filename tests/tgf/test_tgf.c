@@ -3,6 +3,7 @@
  * mass, symmetry, restart, the two CHOLMOD pattern strategies, and the
  * error messages of bad input. One executable, one subcommand per ctest. */
 #include "tgf_harness.h"
+#include "tgf.h"
 #include "tgf_layer.h"
 
 #include <gsl/gsl_rng.h>
@@ -295,10 +296,307 @@ static void test_mass(void)
     CHECK(f < 0.99 * f0, "outer = fixed did not drain mass: %g -> %g", f0, f);
 }
 
+/* ---- symmetry -------------------------------------------------------------
+ * c(rho) along the six half-axes through the wound centre, from the sites
+ * within 1.2 r of each axis (the lattice has no site row along y or z, so
+ * the profile is a linear interpolation in rho). Returns the largest
+ * difference between any two half-axis profiles, relative to max c. */
+typedef struct sample {
+    double rho, c;
+} sample;
+
+static int by_rho(const void *a, const void *b)
+{
+    double x = ((const sample *)a)->rho, y = ((const sample *)b)->rho;
+    return (x > y) - (x < y);
+}
+
+static double interp(const sample *s, int n, double rho)
+{
+    for (int q = 1; q < n; q++)
+        if (s[q].rho >= rho) {
+            double t = (rho - s[q - 1].rho) / (s[q].rho - s[q - 1].rho);
+            return s[q - 1].c + t * (s[q].c - s[q - 1].c);
+        }
+    return NAN;
+}
+
+/* Where the profile s (sorted by rho) first falls below level, beyond rho0. */
+static double crossing(const sample *s, int n, double rho0, double level)
+{
+    for (double rho = rho0; rho < s[n - 1].rho; rho += 0.002) {
+        double c = interp(s, n, rho);
+        if (c < level)
+            return rho;
+    }
+    return NAN;
+}
+
+/* Spread (max - min, mm) over the six half-axes of the radius where c falls
+ * to a quarter of its maximum: the TGF analogue of the thesis' three
+ * diameters. */
+static double axis_spread(const bct_domain *d, const bct_grid *g, double peak)
+{
+    bct_hcp h;
+    harness_hcp(&h, d);
+    sample *s[6];
+    int n[6] = {0};
+    for (int a = 0; a < 6; a++)
+        s[a] = malloc(h.n * sizeof **s);
+    for (size_t q = 0; q < h.n; q++) {
+        int i, j, k;
+        double x[3], rho2 = 0;
+        bct_hcp_ijk(&h, q, &i, &j, &k);
+        bct_hcp_position(&h, i, j, k, x);
+        for (int b = 0; b < 3; b++)
+            x[b] -= d->wound_center_mm[b], rho2 += x[b] * x[b];
+        for (int a = 0; a < 3; a++) {
+            if (rho2 - x[a] * x[a] > 1.44 * h.r * h.r || x[a] == 0)
+                continue;
+            int half = 2 * a + (x[a] < 0);
+            s[half][n[half]++] = (sample){sqrt(rho2), g->values[q]};
+        }
+    }
+    double lo = INFINITY, hi = -INFINITY;
+    printf("   quarter-max radius on +x -x +y -y +z -z:");
+    for (int a = 0; a < 6; a++) {
+        qsort(s[a], n[a], sizeof *s[a], by_rho);
+        double x = crossing(s[a], n[a], d->wound_radius_mm + 0.45, 0.25 * peak);
+        printf(" %.3f", x);
+        lo = fmin(lo, x), hi = fmax(hi, x);
+        free(s[a]);
+    }
+    printf(" mm\n");
+    return hi - lo;
+}
+
+static double symmetric_run(bct_domain *d, const char *outer, double *peak)
+{
+    char ko[32];
+    snprintf(ko, sizeof ko, "outer=%s", outer);
+    const char *kv[] = {"nu_mm2_per_day=1", "lambda_per_day=4", "layer_mm=0.45", "mode=steady",
+                        "solver=cg", ko, NULL};
+    bct_error err = {0};
+    void *t = harness_create(d, kv, &err);
+    CHECK(t != NULL, "%s", err.msg);
+    if (!t)
+        return NAN;
+    bct_outputs out;
+    CHECK(harness_step(t, 0, 0.0, NULL, &out, &err) == 0, "%s", err.msg);
+    *peak = out.metric;
+    double sp = axis_spread(d, &out.grid, out.metric);
+    bct_plugin_entry()->destroy(t);
+    return sp;
+}
+
+static void test_symmetry(void)
+{
+    /* R = 1.23 mm is no multiple of a lattice distance: no site sits on the
+     * sphere, where rounding would decide between the two sides. */
+    double rs[2] = {0.15, 0.1}, sp[2], peak;
+    bct_domain d;
+    for (int q = 0; q < 2; q++) {
+        harness_domain(&d, rs[q], 4.2, 1.23);
+        sp[q] = symmetric_run(&d, "noflux", &peak);
+        printf("centred spherical wound, r = %.2f: max c %.5f, spread of the six radii %.3f mm "
+               "(lattice spacing 2r = %.2f)\n", rs[q], peak, sp[q], 2 * rs[q]);
+        CHECK(sp[q] < rs[q], "half-axis radii spread %.3f mm over half a lattice spacing", sp[q]);
+    }
+    CHECK(sp[1] < sp[0], "the anisotropy did not shrink under refinement: %g -> %g", sp[0], sp[1]);
+    /* Control: the wound 2.4 mm towards +z with c = 0 held outside the box:
+     * the +z radius must now fall short of the others. */
+    d.wound_center_mm[2] += 2.4;
+    double sc = symmetric_run(&d, "fixed", &peak);
+    printf("  control (wound off-centre towards a fixed-value face): spread %.3f mm\n", sc);
+    CHECK(sc > 3 * sp[1], "the control did not break the symmetry: %g", sc);
+}
+
+/* ---- restart, strategies, modes ---------------------------------------- */
+
+static const double radii[] = {1.2, 1.1, 1.0, 0.85, 0.7};
+
+/* Steps 0..last with the shrinking cavities of radii[]; returns the plugin. */
+static void *run_shrinking(const bct_domain *d, const char *const *kv, int first, int last, void *t)
+{
+    bct_error err = {0};
+    if (!t)
+        t = harness_create(d, kv, &err);
+    CHECK(t != NULL, "%s", err.msg);
+    for (int s = first; t && s <= last; s++) {
+        bct_cavity c;
+        harness_cavity_sphere(&c, d, radii[s]);
+        bct_outputs out;
+        CHECK(harness_step(t, s, s ? 0.5 : 0.0, s ? &c : NULL, &out, &err) == 0, "%s", err.msg);
+        harness_cavity_free(&c);
+    }
+    return t;
+}
+
+static double max_diff(const double *a, const double *b, size_t n)
+{
+    double m = 0;
+    for (size_t q = 0; q < n; q++)
+        m = fmax(m, fabs(a[q] - b[q]));
+    return m;
+}
+
+static void test_restart(void)
+{
+    bct_domain d;
+    harness_domain(&d, 0.2, 2.5, 1.2);
+    bct_hcp h;
+    harness_hcp(&h, &d);
+    const char *kv[] = {"nu_mm2_per_day=1", "lambda_per_day=1", "layer_mm=0.4", "substeps=2", NULL};
+    void *a = run_shrinking(&d, kv, 0, 4, NULL);
+    void *b = run_shrinking(&d, kv, 0, 2, NULL);
+    harness_store st;
+    CHECK(harness_save(b, &st) == 0, "save failed");
+    bct_plugin_entry()->destroy(b);
+    bct_error err = {0};
+    void *c = harness_create(&d, kv, &err);
+    CHECK(harness_load(c, &st) == 0, "load failed");
+    run_shrinking(&d, kv, 3, 4, c);
+    double *fa = malloc(h.n * sizeof *fa), *fc = malloc(h.n * sizeof *fc);
+    harness_get_field(a, fa, h.n), harness_get_field(c, fc, h.n);
+    printf("restart after step 2: max |c - c_restarted| at step 4 = %.3g, total c %.4f\n",
+           max_diff(fa, fc, h.n), sum(fa, h.n));
+    CHECK(memcmp(fa, fc, h.n * sizeof *fa) == 0, "restarted run differs from the straight one");
+    CHECK(sum(fa, h.n) > 0, "the field is zero: nothing was compared");
+    /* A checkpoint of another lattice is refused. */
+    bct_domain e;
+    harness_domain(&e, 0.15, 2.5, 1.2);
+    void *f = harness_create(&e, kv, &err);
+    CHECK(f != NULL, "%s", err.msg);
+    CHECK(f && harness_load(f, &st) == -1, "load accepted a checkpoint of another lattice");
+    harness_store_free(&st);
+    free(fa), free(fc);
+    bct_plugin_entry()->destroy(a), bct_plugin_entry()->destroy(c);
+    if (f)
+        bct_plugin_entry()->destroy(f);
+}
+
+static void test_pattern(void)
+{
+    bct_domain d;
+    harness_domain(&d, 0.2, 2.5, 1.2);
+    bct_hcp h;
+    harness_hcp(&h, &d);
+    const char *kf[] = {"layer_mm=0.4", "pattern=fixed", NULL};
+    const char *kr[] = {"layer_mm=0.4", "pattern=reanalyze", NULL};
+    const char *kc[] = {"layer_mm=0.4", "solver=cg", "cg_rtol=1e-13", NULL};
+    void *t[3] = {run_shrinking(&d, kf, 0, 4, NULL), run_shrinking(&d, kr, 0, 4, NULL),
+                  run_shrinking(&d, kc, 0, 4, NULL)};
+    double *f[3];
+    for (int q = 0; q < 3; q++) {
+        f[q] = malloc(h.n * sizeof *f[q]);
+        harness_get_field(t[q], f[q], h.n);
+    }
+    const tgf_times *tf = tgf_plugin_times(t[0]), *tr = tgf_plugin_times(t[1]);
+    double mx = 0;
+    for (size_t q = 0; q < h.n; q++)
+        mx = fmax(mx, f[0][q]);
+    printf("shrinking cavity, 4 steps: fixed pattern %ld analyses / %ld factorisations, "
+           "re-analysis %ld / %ld; max c %.5f\n", tf->analyses, tf->factorizations,
+           tr->analyses, tr->factorizations, mx);
+    printf("  max |fixed - reanalyze| = %.2e, max |fixed - cg| = %.2e\n",
+           max_diff(f[0], f[1], h.n), max_diff(f[0], f[2], h.n));
+    /* step 0 publishes the zero field; steps 1-4 each bring a new cavity */
+    CHECK(tf->analyses == 1 && tf->factorizations == 4, "fixed pattern: %ld analyses, %ld factorisations",
+          tf->analyses, tf->factorizations);
+    CHECK(tr->analyses == 4 && tr->factorizations == 4, "re-analysis: %ld analyses, %ld factorisations",
+          tr->analyses, tr->factorizations);
+    CHECK(mx > 0.1, "field too small to compare: %g", mx);
+    CHECK(max_diff(f[0], f[1], h.n) < 1e-12 * mx, "the two CHOLMOD strategies disagree");
+    CHECK(max_diff(f[0], f[2], h.n) < 1e-9 * mx, "CG disagrees with CHOLMOD");
+    for (int q = 0; q < 3; q++)
+        free(f[q]), bct_plugin_entry()->destroy(t[q]);
+}
+
+/* A long transient reaches the steady state; step 0 of a transient run
+ * publishes the initial (zero) field. */
+static void test_modes(void)
+{
+    bct_domain d;
+    harness_domain(&d, 0.2, 2.5, 1.2);
+    const char *kt[] = {"layer_mm=0.4", "substeps=40", NULL};
+    const char *ks[] = {"layer_mm=0.4", "mode=steady", NULL};
+    bct_error err = {0};
+    void *t = harness_create(&d, kt, &err), *s = harness_create(&d, ks, &err);
+    bct_outputs ot, os;
+    CHECK(harness_step(t, 0, 0.0, NULL, &ot, &err) == 0 && ot.metric == 0, "step 0 is not the zero field");
+    CHECK(harness_step(t, 1, 40.0, NULL, &ot, &err) == 0, "%s", err.msg);
+    CHECK(harness_step(s, 0, 0.0, NULL, &os, &err) == 0, "%s", err.msg);
+    double dm = 0;
+    size_t n = (size_t)d.nx * d.ny * d.nz;
+    for (size_t q = 0; q < n; q++)
+        dm = fmax(dm, fabs(ot.grid.values[q] - os.grid.values[q]));
+    printf("transient (40 days, lambda = 1/day) vs steady: max c %.6f vs %.6f, max |diff| %.2e\n",
+           ot.metric, os.metric, dm);
+    CHECK(os.metric > 0.1 && dm < 1e-6 * os.metric, "transient did not reach the steady state: %g", dm);
+    CHECK(strcmp(os.grid.quantity, "tgf") == 0 && os.grid.layout == BCT_GRID_LATTICE &&
+          os.grid.nx == d.nx && os.grid.ny == d.ny && os.grid.nz == d.nz,
+          "output grid is not the whole lattice with quantity tgf");
+    bct_plugin_entry()->destroy(t), bct_plugin_entry()->destroy(s);
+}
+
+/* ---- bad input ------------------------------------------------------------ */
+
+static void expect_create_error(const bct_domain *d, const char *const *kv, const char *needle)
+{
+    bct_error err = {0};
+    void *t = harness_create(d, kv, &err);
+    printf("  %-28s -> %s\n", kv[0], err.msg);
+    CHECK(t == NULL, "accepted %s", kv[0]);
+    CHECK(strstr(err.msg, needle) != NULL, "message for %s does not name '%s': %s", kv[0], needle, err.msg);
+    if (t)
+        bct_plugin_entry()->destroy(t);
+}
+
+static void expect_step_error(const bct_domain *d, double dt, const bct_cavity *c, const char *needle)
+{
+    const char *kv[] = {"layer_mm=0.5", NULL};
+    bct_error err = {0};
+    void *t = harness_create(d, kv, &err);
+    bct_outputs out;
+    int rc = t ? harness_step(t, 1, dt, c, &out, &err) : 0;
+    printf("  step (%s) -> %s\n", needle, err.msg);
+    CHECK(rc == -1 && strstr(err.msg, needle), "step error does not name '%s': %s", needle, err.msg);
+    if (t)
+        bct_plugin_entry()->destroy(t);
+}
+
+static void test_badinput(void)
+{
+    bct_domain d;
+    harness_domain(&d, 0.25, 2.0, 0.8);
+    printf("bad input:\n");
+    expect_create_error(&d, (const char *[]){"nu_mm2_per_day=-1", NULL}, "nu_mm2_per_day");
+    expect_create_error(&d, (const char *[]){"lambda_per_day=-0.5", NULL}, "lambda_per_day");
+    expect_create_error(&d, (const char *[]){"layer_mm=50", NULL}, "layer_mm");
+    expect_create_error(&d, (const char *[]){"layer_mm=0.1", NULL}, "layer_mm");
+    expect_create_error(&d, (const char *[]){"substeps=0", "layer_mm=0.5", NULL}, "substeps");
+    expect_create_error(&d, (const char *[]){"mode=explicit", "layer_mm=0.5", NULL}, "mode");
+    expect_create_error(&d, (const char *[]){"lambda_per_day=0", "mode=steady", "layer_mm=0.5", NULL},
+                        "lambda_per_day");
+    expect_create_error(&d, (const char *[]){"nu=1", "layer_mm=0.5", NULL}, "nu");
+    bct_cavity c;
+    harness_cavity_sphere(&c, &d, 0.8);
+    c.dims[2] += 1;
+    expect_step_error(&d, 0.5, &c, "dims");
+    c.dims[2] -= 1;
+    c.i[0] = d.nx + 3;
+    expect_step_error(&d, 0.5, &c, "outside");
+    c.i[0] = 0;
+    c.site_radius_mm *= 2;
+    expect_step_error(&d, 0.5, &c, "site_radius_mm");
+    expect_step_error(&d, -1.0, NULL, "dt_days");
+    harness_cavity_free(&c);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
-        fprintf(stderr, "usage: test_tgf analytic|decay|mass|symmetry|restart|pattern|badinput\n");
+        fprintf(stderr, "usage: test_tgf analytic|decay|mass|symmetry|restart|pattern|modes|badinput\n");
         return 2;
     }
     const char *w = argv[1];
@@ -308,6 +606,16 @@ int main(int argc, char **argv)
         test_decay();
     else if (strcmp(w, "mass") == 0)
         test_mass();
+    else if (strcmp(w, "symmetry") == 0)
+        test_symmetry();
+    else if (strcmp(w, "restart") == 0)
+        test_restart();
+    else if (strcmp(w, "pattern") == 0)
+        test_pattern();
+    else if (strcmp(w, "modes") == 0)
+        test_modes();
+    else if (strcmp(w, "badinput") == 0)
+        test_badinput();
     else {
         fprintf(stderr, "test_tgf: unknown test '%s'\n", w);
         return 2;

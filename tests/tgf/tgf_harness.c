@@ -1,6 +1,8 @@
 /* tgf_harness.c - see tgf_harness.h. */
 #include "tgf_harness.h"
 
+#include "cavity.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,22 +59,11 @@ void harness_cavity_sphere(bct_cavity *c, const bct_domain *d, double radius_mm)
 {
     bct_hcp h;
     harness_hcp(&h, d);
-    memset(c, 0, sizeof *c);
-    c->dims[0] = d->nx, c->dims[1] = d->ny, c->dims[2] = d->nz;
-    c->site_radius_mm = d->site_radius_mm;
-    c->i = malloc(h.n * sizeof *c->i);
-    c->j = malloc(h.n * sizeof *c->j);
-    c->k = malloc(h.n * sizeof *c->k);
-    for (int k = 0; k < h.nz; k++)
-        for (int j = 0; j < h.ny; j++)
-            for (int i = 0; i < h.nx; i++) {
-                double x[3], d2 = 0;
-                bct_hcp_position(&h, i, j, k, x);
-                for (int a = 0; a < 3; a++)
-                    d2 += (x[a] - d->wound_center_mm[a]) * (x[a] - d->wound_center_mm[a]);
-                if (d2 <= radius_mm * radius_mm)
-                    c->i[c->n] = i, c->j[c->n] = j, c->k[c->n] = k, c->n++;
-            }
+    size_t *sites = NULL, n = 0;
+    bct_cavity_wound(&h, d->wound_center_mm, radius_mm, &sites, &n, NULL);
+    int32_t *i = malloc((n + 1) * sizeof *i), *j = malloc((n + 1) * sizeof *j), *k = malloc((n + 1) * sizeof *k);
+    bct_cavity_fill(c, &h, sites, n, i, j, k);
+    free(sites);
 }
 
 void harness_cavity_free(bct_cavity *c)
