@@ -223,7 +223,8 @@ static int handle(logger *l, bct_bus_msg *m, int32_t *done_step)
             free(m);
             return 0;
         }
-    } else if (l->has_pending && msg_step(m) == l->step) {
+    } else if ((m->type == BCT_MSG_GRID || m->type == BCT_MSG_CAVITY) && l->has_pending &&
+               msg_step(m) == l->step) {
         int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
         bct_error err = {0};
         int bad = ch == IN_CAVITY ? bct_cavity_msg_check(m->msg, &l->cfg->domain, &err)

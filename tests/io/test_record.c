@@ -282,8 +282,48 @@ typedef struct xdmf_scan {
     double last_time;
     int times_increase;
     char text[256];
-    int in_dataitem;
+    int in_dataitem, in_xml;
+    /* Semantics, as an XDMF reader would resolve them: */
+    int step;                   /* from the grid name "step_N" */
+    char attr_name[32];         /* inside an Attribute, its name */
+    long slab_start;            /* first number of the HyperSlab start */
+    int values_checked, values_ok, times_ok;
+    bct_record_reader *rd;
 } xdmf_scan;
+
+/* Row `slot` of an HDF5 dataset of fields, read the way ParaView would. */
+static float *read_slab(const char *dset, long slot, size_t nsites)
+{
+    hid_t f = H5Fopen(in_dir("syn.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t d = H5Dopen2(f, dset, H5P_DEFAULT), fs = H5Dget_space(d);
+    hsize_t start[4] = { (hsize_t)slot, 0, 0, 0 }, count[4] = { 1, SYN_NZ, SYN_NY, SYN_NX };
+    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+    hid_t ms = H5Screate_simple(4, count, NULL);
+    float *v = malloc(nsites * sizeof *v);
+    herr_t rc = H5Dread(d, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, v);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Dclose(d);
+    H5Fclose(f);
+    if (rc < 0) {
+        free(v);
+        return NULL;
+    }
+    return v;
+}
+
+/* The slab an Attribute points to must be the reader's field of that step. */
+static void check_slab(xdmf_scan *x, const char *dset)
+{
+    size_t n = (size_t)SYN_NX * SYN_NY * SYN_NZ;
+    float *slab = read_slab(dset, x->slab_start, n), *want = NULL;
+    double mx;
+    int rc = bct_record_reader_field(x->rd, x->attr_name, x->step, &want, &mx, NULL);
+    x->values_checked++;
+    x->values_ok += slab && rc == 1 && memcmp(slab, want, n * sizeof *slab) == 0;
+    free(slab);
+    free(want);
+}
 
 static const char *attr(const char **names, const char **values, const char *key)
 {
@@ -304,8 +344,11 @@ static void on_start(GMarkupParseContext *ctx, const char *el, const char **name
             x->collection++;
         else
             x->grids++;
+        if ((t = attr(names, values, "Name")) && strncmp(t, "step_", 5) == 0)
+            x->step = atoi(t + 5);
     } else if (strcmp(el, "Time") == 0) {
         double v = atof(attr(names, values, "Value"));
+        x->times_ok += v == x->step * SYN_DT;
         x->times_increase &= x->times == 0 || v > x->last_time;
         x->last_time = v;
         x->times++;
@@ -316,8 +359,11 @@ static void on_start(GMarkupParseContext *ctx, const char *el, const char **name
                           strcmp(attr(names, values, "Dimensions"), want) == 0;
     } else if (strcmp(el, "Attribute") == 0) {
         x->attributes++;
+        snprintf(x->attr_name, sizeof x->attr_name, "%s", attr(names, values, "Name"));
     } else if (strcmp(el, "DataItem") == 0) {
-        x->in_dataitem = (t = attr(names, values, "Format")) && strcmp(t, "HDF") == 0;
+        t = attr(names, values, "Format");
+        x->in_dataitem = t && strcmp(t, "HDF") == 0;
+        x->in_xml = t && strcmp(t, "XML") == 0;
         x->text[0] = 0;
     }
 }
@@ -326,6 +372,8 @@ static void on_text(GMarkupParseContext *ctx, const char *text, gsize len, gpoin
                     GError **error)
 {
     xdmf_scan *x = data;
+    if (x->in_xml)
+        x->slab_start = strtol(text, NULL, 10);
     if (x->in_dataitem && len < sizeof x->text - 1) {
         memcpy(x->text, text, len);
         x->text[len] = 0;
@@ -347,8 +395,14 @@ static void on_end(GMarkupParseContext *ctx, const char *el, gpointer data, GErr
         hid_t f = H5Fopen(in_dir("syn.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
         CHECK(colon && H5Lexists(f, colon + 1, H5P_DEFAULT) > 0, "dataset %s missing", x->text);
         H5Fclose(f);
+        if (colon && strncmp(colon + 1, "/fields/", 8) == 0)
+            check_slab(x, colon + 1);
         x->in_dataitem = 0;
     }
+    if (strcmp(el, "DataItem") == 0)
+        x->in_xml = 0;
+    if (strcmp(el, "Attribute") == 0)
+        x->attr_name[0] = 0;
 }
 
 static void test_xdmf(void)
@@ -358,7 +412,8 @@ static void test_xdmf(void)
     CHECK(g_file_get_contents(in_dir("syn.xdmf"), &text, &len, NULL), "read syn.xdmf");
     if (!text)
         return;
-    xdmf_scan x = { .times_increase = 1 };
+    xdmf_scan x = { .times_increase = 1, .rd = bct_record_open(in_dir("syn.h5"), NULL) };
+    CHECK(x.rd != NULL, "open syn.h5 for the XDMF check");
     GMarkupParser p = { on_start, on_end, on_text, NULL, NULL };
     GMarkupParseContext *ctx = g_markup_parse_context_new(&p, 0, &x, NULL);
     GError *ge = NULL;
@@ -374,6 +429,11 @@ static void test_xdmf(void)
     CHECK(x.topology_ok == NSTEPS && x.geometry_ok == NSTEPS, "topology/geometry per grid");
     CHECK(x.attributes == NSTEPS + (NSTEPS + 1) / 2, "strain every step + tgf every other: %d",
           x.attributes);
+    CHECK(x.values_checked == x.attributes && x.values_ok == x.attributes,
+          "every attribute's hyperslab is that step's field: %d of %d", x.values_ok,
+          x.values_checked);
+    CHECK(x.times_ok == NSTEPS, "every grid's Time is its step's t_days: %d", x.times_ok);
+    bct_record_reader_close(x.rd);
     CHECK(strstr(text, "<DataItem Dimensions=\"3 4\" Format=\"XML\">4 0 0 0 1 1 1 1 1 18 22 20") &&
           strstr(text, "Dimensions=\"4 18 22 20\""),
           "tgf slot 2 of step 4 and the 4-row tgf dataset are referenced");
