@@ -303,7 +303,11 @@ static int newton(fe_model *M, double t, int step, bct_error *err)
         }
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
-        int rc = fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
+        /* Inexact Newton: the linear tolerance shrinks with the residual, so
+         * the convergence stays quadratic (Eisenstat-Walker style). */
+        double eta = fmin(1e-3, fmax(1e-12, r / fmax(ref, r0)));
+        int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, M->R, M->du, eta, err)
+                                   : fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         if (rc)

@@ -23,6 +23,7 @@ typedef struct fe_model_opts {
     int         max_newton;           /* per load step */
     double      tol;                  /* ||R|| <= tol * reference force */
     int         solver;               /* FE_SOLVER_CHOLMOD (falls back) or FE_SOLVER_UMFPACK */
+    int         reuse_factor;         /* CHOLMOD: solve by CG on an earlier factor when it works */
 } fe_model_opts;
 
 /* What the last fe_model_solve did. */

@@ -2,6 +2,7 @@
 #include "fe_sparse.h"
 
 #include <cholmod.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -21,6 +22,8 @@ struct fe_sparse {
     cholmod_common c;
     cholmod_sparse *A;
     cholmod_factor *L;
+    int      factor_valid;      /* L holds a Cholesky factor of some earlier values */
+    double  *w;                 /* 4 n: PCG work */
     /* UMFPACK: the full matrix, built on first use */
     int32_t *fp, *fi, *fmap;
     double  *fx;
@@ -172,7 +175,7 @@ void fe_sparse_destroy(fe_sparse *S)
         umfpack_di_free_numeric(&S->num);
     if (S->sym)
         umfpack_di_free_symbolic(&S->sym);
-    free(S->fp), free(S->fi), free(S->fmap), free(S->fx);
+    free(S->fp), free(S->fi), free(S->fmap), free(S->fx), free(S->w);
     free(S->nlow), free(S->cstart), free(S->low), free(S->lowptr), free(S->rank);
     free(S);
 }
@@ -235,6 +238,22 @@ void fe_sparse_multiply(const fe_sparse *S, const double *x, double *y)
 
 /* ---- CHOLMOD ----------------------------------------------------------- */
 
+/* x = L^-T L^-1 b with the current factor. */
+static int factor_solve(fe_sparse *S, const double *b, double *x)
+{
+    cholmod_dense *B = cholmod_allocate_dense(S->n, 1, S->n, CHOLMOD_REAL, &S->c);
+    if (!B)
+        return -1;
+    memcpy(B->x, b, S->n * sizeof(double));
+    cholmod_dense *X = cholmod_solve(CHOLMOD_A, S->L, B, &S->c);
+    int ok = X != NULL;
+    if (ok)
+        memcpy(x, X->x, S->n * sizeof(double));
+    cholmod_free_dense(&B, &S->c);
+    cholmod_free_dense(&X, &S->c);
+    return ok ? 0 : -1;
+}
+
 /* 0 solved, 1 not positive definite, -1 failure. */
 static int cholmod_path(fe_sparse *S, const double *b, double *x)
 {
@@ -244,26 +263,22 @@ static int cholmod_path(fe_sparse *S, const double *b, double *x)
         S->st.t_analyse += now() - t;
         if (!S->L)
             return -1;
+        S->st.lnz = S->c.lnz, S->st.flops = S->c.fl;
     }
     double t = now();
     cholmod_factorize(S->A, S->L, &S->c);
     S->st.t_factor += now() - t;
     S->st.factorisations++;
+    S->factor_valid = 0;
     if (S->c.status == CHOLMOD_NOT_POSDEF || S->L->minor < S->L->n)
         return 1;
     if (S->c.status < CHOLMOD_OK)
         return -1;
+    S->factor_valid = 1;
     t = now();
-    cholmod_dense *B = cholmod_allocate_dense(S->n, 1, S->n, CHOLMOD_REAL, &S->c);
-    memcpy(B->x, b, S->n * sizeof(double));
-    cholmod_dense *X = cholmod_solve(CHOLMOD_A, S->L, B, &S->c);
-    int ok = X != NULL;
-    if (ok)
-        memcpy(x, X->x, S->n * sizeof(double));
-    cholmod_free_dense(&B, &S->c);
-    cholmod_free_dense(&X, &S->c);
+    int rc = factor_solve(S, b, x);
     S->st.t_solve += now() - t;
-    return ok ? 0 : -1;
+    return rc;
 }
 
 /* ---- UMFPACK ----------------------------------------------------------- */
@@ -327,6 +342,69 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
     rc = umfpack_di_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, NULL, NULL);
     S->st.t_solve += now() - t;
     return rc == UMFPACK_OK ? 0 : -1;
+}
+
+static double dot(const double *a, const double *b, size_t n)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
+/* Conjugate gradients on the current values, preconditioned by the factor
+ * of earlier values (the tangent of an earlier Newton iteration or of the
+ * last equilibrium): when the tangent changed little, a few triangular
+ * solves replace a factorisation. Returns iterations, or -1 when
+ * ||A x - b|| <= tol ||b|| is not reached in maxit (or A is not SPD). */
+static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
+{
+    size_t n = S->n;
+    if (!S->w && !(S->w = malloc(4 * n * sizeof(double))))
+        return -1;
+    double *r = S->w, *z = r + n, *p = z + n, *q = p + n, bn = sqrt(dot(b, b, n));
+    memset(x, 0, n * sizeof *x);
+    if (bn == 0)
+        return 0;
+    memcpy(r, b, n * sizeof *r);
+    if (factor_solve(S, r, z))
+        return -1;
+    memcpy(p, z, n * sizeof *p);
+    double rz = dot(r, z, n);
+    for (int it = 1; it <= maxit; it++) {
+        fe_sparse_multiply(S, p, q);
+        double pq = dot(p, q, n);
+        if (!(pq > 0))
+            return -1;
+        double a = rz / pq;
+        for (size_t i = 0; i < n; i++)
+            x[i] += a * p[i], r[i] -= a * q[i];
+        if (sqrt(dot(r, r, n)) <= tol * bn)
+            return it;
+        if (factor_solve(S, r, z))
+            return -1;
+        double rz1 = dot(r, z, n);
+        for (size_t i = 0; i < n; i++)
+            p[i] = z[i] + rz1 / rz * p[i];
+        rz = rz1;
+    }
+    return -1;
+}
+
+int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err)
+{
+    if (solver == FE_SOLVER_CHOLMOD && S->factor_valid) {
+        double t = now();
+        int it = pcg(S, b, x, tol, 30);
+        S->st.t_solve += now() - t;
+        if (it >= 0) {
+            S->st.pcg_solves++, S->st.pcg_iters += it;
+            if (it > 15) /* the factor has aged: refresh it next time */
+                S->factor_valid = 0;
+            return 0;
+        }
+    }
+    return fe_sparse_solve(S, solver, b, x, err);
 }
 
 int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_error *err)

@@ -19,6 +19,8 @@ typedef struct fe_sparse fe_sparse;
 typedef struct fe_sparse_stats {
     size_t n, nnz;          /* unknowns, stored upper entries */
     int    factorisations, cholmod_fallbacks, umfpack_used;
+    double lnz, flops;
+    int    pcg_solves, pcg_iters; /* solves done by CG on an earlier factor */      /* CHOLMOD's analysis: entries of L, flops per factorisation */
     double t_analyse, t_factor, t_solve;   /* seconds, accumulated */
 } fe_sparse_stats;
 
@@ -40,6 +42,11 @@ void fe_sparse_multiply(const fe_sparse *S, const double *x, double *y);
  * matrix that is not positive definite goes to UMFPACK (counted in stats).
  * Returns 0, or -1 with a message (singular matrix). */
 int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_error *err);
+
+/* As fe_sparse_solve, but first tries conjugate gradients preconditioned by
+ * the last CHOLMOD factor (of earlier values) to ||A x - b|| <= tol ||b||;
+ * factorises only when that fails or the factor is missing or has aged. */
+int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err);
 
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
 

@@ -1,0 +1,145 @@
+/* fe_couple.c - lumpectomy, cavity mapping and strain-energy sampling. */
+#include "fe_couple.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int fe_map_init(fe_map *mp, const bct_domain *dom, const double tumour_mm[3], bct_error *err)
+{
+    if (bct_hcp_init(&mp->hcp, dom->nx, dom->ny, dom->nz, dom->site_radius_mm, dom->origin_mm))
+        return bct_error_set(err, "mechanics: invalid healing lattice %dx%dx%d, site radius %g mm", dom->nx, dom->ny,
+                             dom->nz, dom->site_radius_mm);
+    for (int d = 0; d < 3; d++)
+        mp->shift_m[d] = 1e-3 * (tumour_mm[d] - dom->wound_center_mm[d]);
+    return 0;
+}
+
+void fe_map_site(const fe_map *mp, int i, int j, int k, double x_m[3])
+{
+    bct_hcp_position(&mp->hcp, i, j, k, x_m);
+    for (int d = 0; d < 3; d++)
+        x_m[d] = 1e-3 * x_m[d] + mp->shift_m[d];
+}
+
+/* Inverts eq. 3.1 approximately, then takes the nearest of the 27 sites
+ * around the guess: that is the Voronoi cell. */
+long fe_map_nearest(const fe_map *mp, const double x_m[3])
+{
+    const bct_hcp *h = &mp->hcp;
+    double p[3];
+    for (int d = 0; d < 3; d++)
+        p[d] = (1e3 * (x_m[d] - mp->shift_m[d]) - h->origin[d]) / h->r;
+    int k0 = (int)lround(p[2] / (2.0 * sqrt(6.0) / 3.0));
+    int j0 = (int)lround(p[1] / sqrt(3.0) - (k0 & 1) / 3.0);
+    int i0 = (int)lround((p[0] - ((j0 + k0) & 1)) / 2.0);
+    long best = -1;
+    double bd = 1e300;
+    for (int dk = -1; dk <= 1; dk++)
+        for (int dj = -1; dj <= 1; dj++)
+            for (int di = -1; di <= 1; di++) {
+                int i = i0 + di, j = j0 + dj, k = k0 + dk;
+                if (i < 0 || j < 0 || k < 0 || i >= h->nx || j >= h->ny || k >= h->nz)
+                    continue;
+                double s[3];
+                fe_map_site(mp, i, j, k, s);
+                double d2 = (s[0] - x_m[0]) * (s[0] - x_m[0]) + (s[1] - x_m[1]) * (s[1] - x_m[1]) +
+                            (s[2] - x_m[2]) * (s[2] - x_m[2]);
+                if (d2 < bd)
+                    bd = d2, best = (long)bct_hcp_index(h, i, j, k);
+            }
+    /* A point beyond the box's last site by more than a cell is outside. */
+    return bd <= 4.0 * 1e-6 * h->r * h->r ? best : -1;
+}
+
+long fe_cavity_sphere(fe_model *M, const double c[3], double radius, bct_error *err)
+{
+    const fe_mesh *m = M->mesh;
+    memset(M->active, 1, m->ne);
+    if (fe_mesh_locate(m, c) < 0)
+        return bct_error_set(err, "mechanics: the cavity centre (%g, %g, %g) mm lies outside the breast tissue",
+                             1e3 * c[0], 1e3 * c[1], 1e3 * c[2]);
+    long removed = 0;
+    for (size_t e = 0; e < m->ne; e++) {
+        double x[3];
+        fe_mesh_centroid(m, e, x);
+        if (hypot(hypot(x[0] - c[0], x[1] - c[1]), x[2] - c[2]) >= radius)
+            continue;
+        if (m->label[e] == FE_SKIN)
+            return bct_error_set(err, "mechanics: the cavity sphere (centre %g, %g, %g mm, radius %g mm) reaches the skin",
+                                 1e3 * c[0], 1e3 * c[1], 1e3 * c[2], 1e3 * radius);
+        M->active[e] = 0;
+        removed++;
+    }
+    return removed;
+}
+
+static uint8_t *empty_mask(const fe_map *mp, const bct_cavity *cav, double centroid[3], bct_error *err)
+{
+    const bct_hcp *h = &mp->hcp;
+    uint8_t *empty = calloc(h->n, 1);
+    if (!empty)
+        return bct_error_set(err, "mechanics: out of memory for the cavity mask"), NULL;
+    memset(centroid, 0, 3 * sizeof(double));
+    for (int32_t q = 0; q < cav->n; q++) {
+        int i = cav->i[q], j = cav->j[q], k = cav->k[q];
+        if (i < 0 || j < 0 || k < 0 || i >= h->nx || j >= h->ny || k >= h->nz) {
+            free(empty);
+            return bct_error_set(err, "mechanics: cavity site %d (%d, %d, %d) lies outside the %dx%dx%d lattice", q, i,
+                                 j, k, h->nx, h->ny, h->nz), NULL;
+        }
+        empty[bct_hcp_index(h, i, j, k)] = 1;
+        double x[3];
+        fe_map_site(mp, i, j, k, x);
+        for (int d = 0; d < 3; d++)
+            centroid[d] += x[d] / cav->n;
+    }
+    return empty;
+}
+
+long fe_cavity_lattice(fe_model *M, const fe_map *mp, const bct_cavity *cav, uint8_t **empty_out, bct_error *err)
+{
+    const fe_mesh *m = M->mesh;
+    double cen[3];
+    uint8_t *empty = empty_mask(mp, cav, cen, err);
+    if (!empty)
+        return -1;
+    if (cav->n > 0 && fe_mesh_locate(m, cen) < 0) {
+        free(empty);
+        return bct_error_set(err, "mechanics: the cavity (%d sites, centroid %g, %g, %g mm in the mesh frame) lies "
+                             "outside the breast tissue", cav->n, 1e3 * cen[0], 1e3 * cen[1], 1e3 * cen[2]);
+    }
+    memset(M->active, 1, m->ne);
+    long removed = 0;
+    for (size_t e = 0; e < m->ne && cav->n > 0; e++) {
+        double x[3];
+        fe_mesh_centroid(m, e, x);
+        long s = fe_map_nearest(mp, x);
+        if (s >= 0 && empty[s])
+            M->active[e] = 0, removed++;
+    }
+    *empty_out = empty;
+    return removed;
+}
+
+void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *empty,
+                       float *values, double *max)
+{
+    const bct_hcp *h = &mp->hcp;
+    double mx = 0;
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                size_t s = bct_hcp_index(h, i, j, k);
+                double x[3], v = 0;
+                fe_map_site(mp, i, j, k, x);
+                long e = empty && empty[s] ? -1 : fe_mesh_locate(M->mesh, x);
+                if (e >= 0 && M->active[e])
+                    v = Eelem[e];
+                values[s] = (float)v;
+                mx = fmax(mx, v);
+            }
+    for (size_t s = 0; s < h->n && mx > 0; s++)
+        values[s] = (float)(values[s] / mx);
+    *max = mx;
+}

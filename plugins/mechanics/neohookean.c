@@ -1,0 +1,25 @@
+/* neohookean.c - the `neohookean` mechanics plugin: compressible neo-Hookean
+ * breast under gravity with the lumpectomy cavity (thesis 3.1, DESIGN 7.4). */
+#include "fe_plugin.h"
+
+static int create(const bct_domain *dom, bct_params *p, void **self, bct_error *err)
+{
+    return fe_plugin_create(FE_NEOHOOKEAN, dom, p, self, err);
+}
+
+static const bct_plugin plugin = {
+    .abi = BCT_PLUGIN_ABI,
+    .name = "neohookean",
+    .role = "mechanics",
+    .version = "1.0",
+    .create = create,
+    .step = fe_plugin_step,
+    .save = fe_plugin_save,
+    .load = fe_plugin_load,
+    .destroy = fe_plugin_destroy,
+};
+
+const bct_plugin *bct_plugin_entry(void)
+{
+    return &plugin;
+}
