@@ -60,6 +60,13 @@ typedef struct seq_key {
     int64_t last;
 } seq_key;
 
+/* When a process was last heard from, kept by the receive thread so that a
+ * long computation in the main thread does not make peers look silent. */
+typedef struct seen {
+    char name[64];
+    int64_t us;
+} seen;
+
 struct bct_bus {
     lcm_t *lcm;
     char *run_id, *name, *role;
@@ -74,6 +81,8 @@ struct bct_bus {
     partial part[MAX_PARTIAL];
     seq_key seqs[MAX_SEQ_KEYS];
     int nseqs;
+    seen seen[MAX_SEQ_KEYS];
+    int nseen;
     int64_t next_seq;
     int32_t progress_step;
     double progress_wall;
@@ -224,6 +233,32 @@ static void note_seq(bct_bus *bus, const char *channel, const char *publisher, i
         copy_str(bus->seqs[bus->nseqs].key, sizeof key, key);
         bus->seqs[bus->nseqs++].last = seq;
     }
+}
+
+static void note_seen(bct_bus *bus, const char *name)
+{
+    if (!name || !*name)
+        return;
+    for (int i = 0; i < bus->nseen; i++)
+        if (strcmp(bus->seen[i].name, name) == 0) {
+            bus->seen[i].us = bct_now_us();
+            return;
+        }
+    if (bus->nseen < MAX_SEQ_KEYS) {
+        copy_str(bus->seen[bus->nseen].name, sizeof bus->seen[0].name, name);
+        bus->seen[bus->nseen++].us = bct_now_us();
+    }
+}
+
+int64_t bct_bus_last_seen(bct_bus *bus, const char *name)
+{
+    int64_t us = 0;
+    pthread_mutex_lock(&bus->mu);
+    for (int i = 0; i < bus->nseen; i++)
+        if (strcmp(bus->seen[i].name, name) == 0)
+            us = bus->seen[i].us;
+    pthread_mutex_unlock(&bus->mu);
+    return us;
 }
 
 /* ---- sending ------------------------------------------------------------ */
@@ -425,6 +460,7 @@ static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uin
         return;
     }
     note_seq(bus, channel, publisher_of(t, m), h->seq);
+    note_seen(bus, publisher_of(t, m));
     bus->st.received++;
     if (t == BCT_MSG_RESEND) {
         serve_resend(bus, m);

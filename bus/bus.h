@@ -98,6 +98,10 @@ void         bct_bus_msg_destroy(bct_bus_msg *m);
  * chunks already received are named so only the missing ones come back. */
 int bct_bus_request(bct_bus *bus, const char *channel, int32_t step);
 
+/* Monotonic time (bct_now_us) at which a hello, heartbeat or done of the
+ * process `name` last arrived, 0 if never. Kept by the receive thread. */
+int64_t bct_bus_last_seen(bct_bus *bus, const char *name);
+
 /* The last finished step and last step wall time, sent in heartbeats. */
 void bct_bus_set_progress(bct_bus *bus, int32_t step, double wall_s);
 void bct_bus_stats_get(bct_bus *bus, bct_bus_stats *s);

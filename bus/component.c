@@ -216,10 +216,6 @@ static int handle(component *c, bct_bus_msg *m)
     case BCT_MSG_STEP:
         over = on_step(c, m->msg);
         break;
-    case BCT_MSG_HEARTBEAT:
-        if (strcmp(((bct_heartbeat_t *)m->msg)->role, "scheduler") == 0)
-            c->last_sched_us = bct_now_us();
-        break;
     case BCT_MSG_GRID:
     case BCT_MSG_CAVITY:
         on_input(c, m);
@@ -241,7 +237,9 @@ static int run(component *c)
             return c->failed ? 1 : 0;
         if (c->has_pending)
             try_compute(c);
-        int64_t now = bct_now_us();
+        int64_t now = bct_now_us(), seen = bct_bus_last_seen(c->bus, "scheduler");
+        if (seen > c->last_sched_us)
+            c->last_sched_us = seen;
         if (!c->started && now - last_hello > 500000) {
             bct_proc_hello(c->bus, bct_role_names[c->role], c->lp.ops->name, c->lp.ops->version, c->done_step);
             last_hello = now;

@@ -149,6 +149,9 @@ static int check_alive(scheduler *s, int32_t n)
     int64_t now = bct_now_us();
     for (int p = 0; p <= BCT_NROLES; p++) {
         peer *q = &s->peers[p];
+        int64_t seen = q->required ? bct_bus_last_seen(s->bus, q->name) : 0;
+        if (seen > q->last_seen_us)
+            q->last_seen_us = seen;
         double silent = (double)(now - q->last_seen_us) / 1e6;
         if (q->required && silent > s->cfg->heartbeat_timeout_s) {
             snprintf(s->abort_reason, sizeof s->abort_reason,

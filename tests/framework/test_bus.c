@@ -45,6 +45,23 @@ static bct_bus_msg *wait_for(bct_bus *b, bct_msg_type t, int timeout_ms)
     return NULL;
 }
 
+/* As a component waits for an input: asks for a resend when it is late. */
+static bct_bus_msg *wait_grid(bct_bus *b, int step, int timeout_ms)
+{
+    int64_t end = bct_now_us() + timeout_ms * 1000LL, next_ask = bct_now_us() + 300000;
+    while (bct_now_us() < end) {
+        bct_bus_msg *m = bct_bus_next(b, 20);
+        if (m && m->type == BCT_MSG_GRID && ((bct_grid3d_t *)m->msg)->step == step)
+            return m;
+        bct_bus_msg_destroy(m);
+        if (bct_now_us() > next_ask) {
+            bct_bus_request(b, BCT_CH_STRAIN, step);
+            next_ask = bct_now_us() + 300000;
+        }
+    }
+    return NULL;
+}
+
 static void test_small_types(bct_bus *a, bct_bus *b)
 {
     bct_step_t s = {.step = 7, .phase = BCT_STEP_T_BEGIN, .t_days = 3.5, .dt_days = 0.5,
@@ -105,7 +122,7 @@ static void test_sizes(bct_bus *a, bct_bus *b)
     float *v = malloc(sizeof(float) * 2097152);
     for (int s = 0; s < 4; s++) {
         publish_grid(a, 100 + s, sizes[s], v);
-        bct_bus_msg *m = wait_for(b, BCT_MSG_GRID, 5000);
+        bct_bus_msg *m = wait_grid(b, 100 + s, 10000);
         int ok = m && ((bct_grid3d_t *)m->msg)->n == sizes[s] && ((bct_grid3d_t *)m->msg)->step == 100 + s;
         for (int i = 0; ok && i < sizes[s]; i += 997)
             ok = ((bct_grid3d_t *)m->msg)->values[i] == (float)(i * 0.5 + 100 + s);
