@@ -6,6 +6,7 @@
  * is a realistic input for bct-plot and bct-info. Prints, never fails on time.
  * Usage: io_bench OUT.h5 [N] [STEPS] */
 #include "record.h"
+#include "cavity.h"
 #include "hcp.h"
 
 #include <math.h>
@@ -20,6 +21,7 @@ typedef struct demo {
     double center[3], R0, dt;
     float *e, *c;
     int32_t *i, *j, *k;
+    size_t *sites;
 } demo;
 
 static double now(void)
@@ -41,9 +43,12 @@ static void ellipsoid(const demo *d, double t, double ax[3], double c[3])
     c[2] = d->center[2] + d->R0 - ax[2];
 }
 
+/* Fields of day t and the cavity (sites inside the ellipsoid), summarised by
+ * the shared cavity geometry (plugins/common/cavity.h). */
 static void fill_step(demo *d, double t, bct_cavity *cav)
 {
-    double ax[3], c[3], sum[3] = { 0 };
+    double ax[3], c[3];
+    size_t n = 0;
     ellipsoid(d, t, ax, c);
     memset(cav, 0, sizeof *cav);
     for (size_t s = 0; s < d->h.n; s++) {
@@ -56,25 +61,10 @@ static void fill_step(demo *d, double t, bct_cavity *cav)
         double rho = sqrt(rho2), edge = (rho - 1) * ax[0];
         d->e[s] = (float)(0.5 * (1 - tanh((x[2] - d->center[2]) / 6)));
         d->c[s] = rho > 1 ? (float)exp(-edge * edge / 9) : 0.0f;
-        if (rho > 1)
-            continue;
-        d->i[cav->n] = i;
-        d->j[cav->n] = j;
-        d->k[cav->n] = k;
-        cav->n++;
-        for (int a = 0; a < 3; a++)
-            sum[a] += x[a];
+        if (rho <= 1)
+            d->sites[n++] = s;
     }
-    cav->i = d->i;
-    cav->j = d->j;
-    cav->k = d->k;
-    cav->volume_mm3 = cav->n * bct_hcp_site_volume(&d->h);
-    for (int a = 0; a < 3; a++) {
-        cav->centroid_mm[a] = cav->n ? sum[a] / cav->n : c[a];
-        cav->diameters_mm[a] = cav->n ? 2 * ax[a] : 0;
-    }
-    cav->cells = (int64_t)d->h.n - cav->n;
-    cav->closed = cav->n == 0;
+    bct_cavity_fill(cav, &d->h, d->sites, n, d->i, d->j, d->k);
 }
 
 static int write_step(bct_record *r, demo *d, int32_t s, double *t_write, bct_error *err)
@@ -148,6 +138,7 @@ int main(int argc, char **argv)
     d.i = malloc(d.h.n * sizeof *d.i);
     d.j = malloc(d.h.n * sizeof *d.j);
     d.k = malloc(d.h.n * sizeof *d.k);
+    d.sites = malloc(d.h.n * sizeof *d.sites);
     bct_record_meta m = { .run_id = "bench-io", .config_text = "[run]\nname = io bench\n",
                           .seed = 1, .plugins = { "synthetic", "synthetic", "synthetic" },
                           .plugin_versions = { "0", "0", "0" }, .dims = { n, n, n },
@@ -180,5 +171,6 @@ int main(int argc, char **argv)
     free(d.i);
     free(d.j);
     free(d.k);
+    free(d.sites);
     return 0;
 }

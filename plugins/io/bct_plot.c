@@ -7,6 +7,7 @@
  * bad usage. */
 #include "plot_axes.h"
 #include "record.h"
+#include "cavity.h"
 #include "hcp.h"
 
 #include <errno.h>
@@ -457,8 +458,12 @@ static unsigned char *cavity_mask(plot_ctx *p, int32_t step, bct_cavity *c, int 
         return NULL;
     }
     unsigned char *mask = calloc(p->h.n, 1);
-    for (int32_t s = 0; mask && s < c->n; s++)
-        mask[bct_hcp_index(&p->h, c->i[s], c->j[s], c->k[s])] = 1;
+    if (mask && bct_cavity_mask(c, &p->h, mask, &err) < 0) {
+        fprintf(stderr, "bct-plot: %s: step %d: %s\n", p->opt.record, (int)step, err.msg);
+        free(mask);
+        bct_record_cavity_free(c);
+        return NULL;
+    }
     return mask;
 }
 

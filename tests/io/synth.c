@@ -1,5 +1,6 @@
 /* synth.c - writes the synthetic record of synth.h. */
 #include "synth.h"
+#include "cavity.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -44,40 +45,16 @@ void syn_cavity(int step, int nsteps, bct_cavity *c)
 {
     bct_hcp h;
     bct_record_meta m;
+    size_t *sites = NULL, n = 0;
     syn_lattice(&h);
     syn_meta(&m);
     memset(c, 0, sizeof *c);
-    c->i = malloc(h.n * sizeof *c->i);
-    c->j = malloc(h.n * sizeof *c->j);
-    c->k = malloc(h.n * sizeof *c->k);
-    double R = syn_radius(step, nsteps), sum[3] = { 0 };
-    for (size_t s = 0; s < h.n; s++) {
-        int i, j, k;
-        double x[3], d2 = 0;
-        bct_hcp_ijk(&h, s, &i, &j, &k);
-        bct_hcp_position(&h, i, j, k, x);
-        for (int d = 0; d < 3; d++)
-            d2 += (x[d] - m.wound_center_mm[d]) * (x[d] - m.wound_center_mm[d]);
-        if (d2 > R * R)
-            continue;
-        c->i[c->n] = i;
-        c->j[c->n] = j;
-        c->k[c->n] = k;
-        c->n++;
-        for (int d = 0; d < 3; d++)
-            sum[d] += x[d];
-    }
-    for (int d = 0; d < 3; d++) {
-        c->centroid_mm[d] = c->n ? sum[d] / c->n : m.wound_center_mm[d];
-        c->diameters_mm[d] = 2 * R;
-    }
-    c->dims[0] = SYN_NX;
-    c->dims[1] = SYN_NY;
-    c->dims[2] = SYN_NZ;
-    c->site_radius_mm = SYN_R;
-    c->volume_mm3 = c->n * bct_hcp_site_volume(&h);
-    c->cells = (int64_t)h.n - c->n;
-    c->closed = c->n == 0;
+    /* The sphere and its summary come from the shared cavity geometry. */
+    bct_cavity_wound(&h, m.wound_center_mm, syn_radius(step, nsteps), &sites, &n, NULL);
+    int32_t *i = malloc((n + 1) * sizeof *i), *j = malloc((n + 1) * sizeof *j),
+            *k = malloc((n + 1) * sizeof *k);
+    bct_cavity_fill(c, &h, sites, n, i, j, k);
+    free(sites);
 }
 
 void syn_row(int step, int nsteps, const bct_cavity *c, bct_record_row *row)
