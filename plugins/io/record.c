@@ -85,6 +85,20 @@ static char *xdmf_name(const char *path)
     return out;
 }
 
+void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d)
+{
+    m->run_id = d->run_id;
+    m->seed = d->seed;
+    m->dims[0] = d->nx;
+    m->dims[1] = d->ny;
+    m->dims[2] = d->nz;
+    m->site_radius_mm = d->site_radius_mm;
+    memcpy(m->origin_mm, d->origin_mm, sizeof m->origin_mm);
+    memcpy(m->wound_center_mm, d->wound_center_mm, sizeof m->wound_center_mm);
+    m->wound_radius_mm = d->wound_radius_mm;
+    m->dt_days = d->dt_days;
+}
+
 static int check_meta(const char *path, const bct_record_meta *m, bct_error *err)
 {
     if (!m || !m->run_id || !m->config_text)

@@ -69,6 +69,10 @@ typedef struct bct_record_row {
     int32_t closed;                         /* 1 once the cavity is closed */
 } bct_record_row;
 
+/* Fills the lattice, wound, dt, seed and run id of m from the run's domain;
+ * run_id points into d. The caller sets config_text, plugins and units. */
+void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d);
+
 /* ---- writing ------------------------------------------------------------ */
 
 /* Creates path (and its XDMF sidecar); refuses to overwrite an existing file

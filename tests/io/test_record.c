@@ -180,6 +180,19 @@ static void test_overwrite(void)
     bct_record_reader_close(rd);
 }
 
+static void test_meta_from_domain(void)
+{
+    bct_domain d = { .nx = 5, .ny = 6, .nz = 7, .site_radius_mm = 0.75,
+                     .origin_mm = { 1, 2, 3 }, .wound_center_mm = { 4, 5, 6 },
+                     .wound_radius_mm = 2.5, .dt_days = 0.25, .seed = 99, .run_id = "dom" };
+    bct_record_meta m = { 0 };
+    bct_record_meta_from_domain(&m, &d);
+    CHECK(m.dims[0] == 5 && m.dims[1] == 6 && m.dims[2] == 7 && m.site_radius_mm == 0.75 &&
+          m.origin_mm[2] == 3 && m.wound_center_mm[1] == 5 && m.wound_radius_mm == 2.5 &&
+          m.dt_days == 0.25 && m.seed == 99 && strcmp(m.run_id, "dom") == 0,
+          "meta from domain");
+}
+
 static void test_step_order(void)
 {
     bct_error err = { 0 };
@@ -470,6 +483,7 @@ int main(int argc, char **argv)
     test_roundtrip();
     test_overwrite();
     test_step_order();
+    test_meta_from_domain();
     test_bad_files();
     test_xdmf();
     test_h5dump();
