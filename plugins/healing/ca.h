@@ -35,35 +35,13 @@ typedef struct ca_params {
     uint64_t seed;
 } ca_params;
 
-/* Row spans: for row r = j + ny*k, the sites lo[r]..hi[r] minus the hole
- * ha[r] < i < hb[r] (no hole when hb[r] <= ha[r] + 1); empty if lo > hi.
- * A superset of a site set, cheap to dilate (fast stages only). The hole
- * keeps a shell's rows from covering the cavity chord they cross. */
+/* Row spans: for row r = j + ny*k, sites lo[r]..hi[r] (empty if lo > hi).
+ * A superset of a site set, cheap to dilate (fast stages only). */
 typedef struct ca_spans {
-    int *lo, *hi, *ha, *hb;
-    int *tlo, *thi, *tha, *thb; /* scratch of ca_spans_dilate */
+    int *lo, *hi;
+    int *tlo, *thi;             /* scratch of ca_spans_dilate */
     int j0, j1, k0, k1;         /* bounding rows; j0 > j1 when empty */
 } ca_spans;
-
-/* The one or two intervals [seg[0], seg[1]] (, [seg[2], seg[3]]) of row r;
- * returns how many (0, 1 or 2). */
-static inline int ca_spans_segments(const ca_spans *s, size_t r, int seg[4])
-{
-    int lo = s->lo[r], hi = s->hi[r], a = s->ha[r], b = s->hb[r];
-    if (lo > hi)
-        return 0;
-    if (b <= a + 1 || a < lo || b > hi) {
-        seg[0] = lo, seg[1] = hi;
-        return 1;
-    }
-    seg[0] = lo, seg[1] = a, seg[2] = b, seg[3] = hi;
-    return 2;
-}
-
-static inline int ca_spans_has(const ca_spans *s, size_t r, int i)
-{
-    return i >= s->lo[r] && i <= s->hi[r] && !(i > s->ha[r] && i < s->hb[r]);
-}
 
 typedef struct ca {
     bct_hcp   h;
@@ -147,15 +125,14 @@ static inline double ca_uniform(ca *c) { return gsl_rng_uniform(c->rng); }
 /* spans */
 int  ca_spans_alloc(ca_spans *s, const bct_hcp *h);
 void ca_spans_free(ca_spans *s);
-/* Spans of sites[0..n-1] (increasing index order: each row's widest gap
- * becomes its hole; out-of-order rows get none). */
 void ca_spans_from_list(ca_spans *s, const bct_hcp *h, const size_t *sites, size_t n);
 /* Chebyshev dilation by one index step in i, j, k: a superset of the HCP
- * neighbour dilation (every offset has |di|,|dj|,|dk| <= 1). A site of the
- * new hole lies in the holes of all 9 source rows around it, so no source
- * site is within one step of it. dst != src. */
+ * neighbour dilation (every offset has |di|,|dj|,|dk| <= 1). dst != src. */
 void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h);
 size_t ca_spans_count(const ca_spans *s, const bct_hcp *h);
+/* Sets buf over the spans to u (as 0/1) or to 0. */
+void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u);
+void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf);
 /* One diffusion iteration (eq. 3.6) on the sites of s (intersected with the
  * index box clip = {i0, i1, j0, j1, k0, k1} unless NULL): dst = D(src). Interior rows use index deltas; boundary sites
  * the same sum over the neighbours that exist. Returns the sites updated. */

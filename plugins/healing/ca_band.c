@@ -111,30 +111,28 @@ uint64_t ca_kth_largest(uint64_t *a, size_t n, size_t k)
 
 /* ---- row spans ---- */
 
-enum { NO_HOLE_A = INT_MAX, NO_HOLE_B = INT_MIN };
-
 int ca_spans_alloc(ca_spans *s, const bct_hcp *h)
 {
     size_t rows = (size_t)h->ny * h->nz;
-    int **arr[8] = {&s->lo, &s->hi, &s->ha, &s->hb, &s->tlo, &s->thi, &s->tha, &s->thb};
-    int bad = 0;
-    for (int a = 0; a < 8; a++)
-        bad |= (*arr[a] = malloc(rows * sizeof(int))) == NULL;
-    if (bad)
+    s->lo = malloc(rows * sizeof *s->lo);
+    s->hi = malloc(rows * sizeof *s->hi);
+    s->tlo = malloc(rows * sizeof *s->tlo);
+    s->thi = malloc(rows * sizeof *s->thi);
+    if (!s->lo || !s->hi || !s->tlo || !s->thi)
         return -1;
     for (size_t r = 0; r < rows; r++)
-        s->lo[r] = INT_MAX, s->hi[r] = -1, s->ha[r] = NO_HOLE_A, s->hb[r] = NO_HOLE_B;
+        s->lo[r] = INT_MAX, s->hi[r] = -1;
     s->j0 = s->k0 = 0, s->j1 = s->k1 = -1;
     return 0;
 }
 
 void ca_spans_free(ca_spans *s)
 {
-    int **arr[8] = {&s->lo, &s->hi, &s->ha, &s->hb, &s->tlo, &s->thi, &s->tha, &s->thb};
-    for (int a = 0; a < 8; a++) {
-        free(*arr[a]);
-        *arr[a] = NULL;
-    }
+    free(s->lo);
+    free(s->hi);
+    free(s->tlo);
+    free(s->thi);
+    s->lo = s->hi = s->tlo = s->thi = NULL;
 }
 
 /* Empties the rows of s's bounding box: rows outside it are always empty. */
@@ -143,13 +141,18 @@ static void spans_clear(ca_spans *s, const bct_hcp *h)
     for (int k = s->k0; k <= s->k1; k++)
         for (int j = s->j0; j <= s->j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k;
-            s->lo[r] = INT_MAX, s->hi[r] = -1, s->ha[r] = NO_HOLE_A, s->hb[r] = NO_HOLE_B;
+            s->lo[r] = INT_MAX, s->hi[r] = -1;
         }
     s->j0 = s->k0 = 0, s->j1 = s->k1 = -1;
 }
 
-static void bbox_add(ca_spans *s, int j, int k)
+static void spans_add(ca_spans *s, const bct_hcp *h, int i, int j, int k)
 {
+    size_t r = (size_t)j + (size_t)h->ny * k;
+    if (i < s->lo[r])
+        s->lo[r] = i;
+    if (i > s->hi[r])
+        s->hi[r] = i;
     if (s->j1 < s->j0) {
         s->j0 = s->j1 = j, s->k0 = s->k1 = k;
         return;
@@ -163,64 +166,11 @@ static void bbox_add(ca_spans *s, int j, int k)
 void ca_spans_from_list(ca_spans *s, const bct_hcp *h, const size_t *sites, size_t n)
 {
     spans_clear(s, h);
-    size_t prev_r = SIZE_MAX;
-    int prev_i = 0, ordered = 1, gap = 0;
     for (size_t x = 0; x < n; x++) {
-        size_t r = sites[x] / (size_t)h->nx;
-        int i = (int)(sites[x] % (size_t)h->nx);
-        if (r != prev_r) {
-            if (s->lo[r] <= s->hi[r]) /* row seen before: out of order */
-                s->ha[r] = NO_HOLE_A, s->hb[r] = NO_HOLE_B, ordered = 0;
-            else
-                ordered = 1, gap = 0;
-            bbox_add(s, (int)(r % (size_t)h->ny), (int)(r / (size_t)h->ny));
-        } else if (ordered && i > prev_i && i - prev_i > gap && i - prev_i > 1)
-            gap = i - prev_i, s->ha[r] = prev_i, s->hb[r] = i;
-        else if (i <= prev_i)
-            ordered = 0, s->ha[r] = NO_HOLE_A, s->hb[r] = NO_HOLE_B;
-        if (i < s->lo[r]) s->lo[r] = i;
-        if (i > s->hi[r]) s->hi[r] = i;
-        prev_r = r, prev_i = i;
+        int i, j, k;
+        bct_hcp_ijk(h, sites[x], &i, &j, &k);
+        spans_add(s, h, i, j, k);
     }
-}
-
-/* Union of rows r - w, r, r + w (the outer ones only when have_lo/have_hi),
- * each one or two intervals, kept as at most two intervals: the largest
- * gap between the merged pieces becomes the hole, smaller gaps are filled
- * (a superset, as the spans must be). */
-static void merge3(const int *lo, const int *hi, const int *ha, const int *hb, size_t r, long w,
-                   int have_lo, int have_hi, int *olo, int *ohi, int *oha, int *ohb)
-{
-    int iv[6][2], n = 0;
-    for (int d = -1; d <= 1; d++) {
-        if ((d < 0 && !have_lo) || (d > 0 && !have_hi))
-            continue;
-        size_t q = (size_t)((long)r + d * w);
-        ca_spans one = {.lo = (int *)lo, .hi = (int *)hi, .ha = (int *)ha, .hb = (int *)hb};
-        int seg[4], m = ca_spans_segments(&one, q, seg);
-        for (int x = 0; x < m; x++) {
-            /* insertion by start */
-            int at = n++;
-            while (at > 0 && iv[at - 1][0] > seg[2 * x])
-                iv[at][0] = iv[at - 1][0], iv[at][1] = iv[at - 1][1], at--;
-            iv[at][0] = seg[2 * x], iv[at][1] = seg[2 * x + 1];
-        }
-    }
-    *oha = NO_HOLE_A, *ohb = NO_HOLE_B;
-    if (n == 0) {
-        *olo = INT_MAX, *ohi = -1;
-        return;
-    }
-    int end = iv[0][1], best = 1, ga = 0, gb = 0;
-    for (int x = 1; x < n; x++) {
-        if (iv[x][0] - end > best) /* a gap of >= 1 empty site */
-            best = iv[x][0] - end, ga = end, gb = iv[x][0];
-        if (iv[x][1] > end)
-            end = iv[x][1];
-    }
-    *olo = iv[0][0], *ohi = end;
-    if (best > 1)
-        *oha = ga, *ohb = gb;
 }
 
 void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h)
@@ -234,31 +184,40 @@ void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h)
     /* separable: first across j (within src's planes), then across k */
     for (int k = src->k0; k <= src->k1; k++)
         for (int j = j0; j <= j1; j++) {
+            int lo = INT_MAX, hi = -1;
+            for (int a = j - 1; a <= j + 1; a++) {
+                if (a < src->j0 || a > src->j1)
+                    continue;
+                size_t r = (size_t)a + (size_t)ny * k;
+                if (src->lo[r] < lo) lo = src->lo[r];
+                if (src->hi[r] > hi) hi = src->hi[r];
+            }
             size_t r = (size_t)j + (size_t)ny * k;
-            int in = j >= src->j0 && j <= src->j1;
-            if (in)
-                merge3(src->lo, src->hi, src->ha, src->hb, r, 1, j > src->j0, j < src->j1, &dst->tlo[r],
-                       &dst->thi[r], &dst->tha[r], &dst->thb[r]);
-            else /* j = j0-1 or j1+1: only the row next to it */
-                merge3(src->lo, src->hi, src->ha, src->hb, j < src->j0 ? r + 1 : r - 1, 1, 0, 0, &dst->tlo[r],
-                       &dst->thi[r], &dst->tha[r], &dst->thb[r]);
+            dst->tlo[r] = lo, dst->thi[r] = hi;
         }
     for (int k = k0; k <= k1; k++)
         for (int j = j0; j <= j1; j++) {
-            size_t r = (size_t)j + (size_t)ny * k;
-            int lo, hi, a, b;
-            if (k >= src->k0 && k <= src->k1)
-                merge3(dst->tlo, dst->thi, dst->tha, dst->thb, r, ny, k > src->k0, k < src->k1, &lo, &hi, &a, &b);
-            else
-                merge3(dst->tlo, dst->thi, dst->tha, dst->thb, k < src->k0 ? r + (size_t)ny : r - (size_t)ny, ny, 0,
-                       0, &lo, &hi, &a, &b);
+            int lo = INT_MAX, hi = -1;
+            for (int b = k - 1; b <= k + 1; b++) {
+                if (b < src->k0 || b > src->k1)
+                    continue;
+                size_t r = (size_t)j + (size_t)ny * b;
+                if (dst->tlo[r] < lo) lo = dst->tlo[r];
+                if (dst->thi[r] > hi) hi = dst->thi[r];
+            }
             if (lo > hi)
                 continue;
+            size_t r = (size_t)j + (size_t)ny * k;
             dst->lo[r] = lo > 0 ? lo - 1 : 0;
             dst->hi[r] = hi < h->nx - 1 ? hi + 1 : h->nx - 1;
-            if (b > a + 3) /* the hole shrinks by one at both ends */
-                dst->ha[r] = a + 1, dst->hb[r] = b - 1;
-            bbox_add(dst, j, k);
+            if (dst->j1 < dst->j0) {
+                dst->j0 = dst->j1 = j, dst->k0 = dst->k1 = k;
+                continue;
+            }
+            if (j < dst->j0) dst->j0 = j;
+            if (j > dst->j1) dst->j1 = j;
+            if (k < dst->k0) dst->k0 = k;
+            if (k > dst->k1) dst->k1 = k;
         }
 }
 
@@ -267,11 +226,26 @@ size_t ca_spans_count(const ca_spans *s, const bct_hcp *h)
     size_t n = 0;
     for (int k = s->k0; k <= s->k1; k++)
         for (int j = s->j0; j <= s->j1; j++) {
-            int seg[4], m = ca_spans_segments(s, (size_t)j + (size_t)h->ny * k, seg);
-            for (int q = 0; q < m; q++)
-                n += (size_t)(seg[2 * q + 1] - seg[2 * q] + 1);
+            size_t r = (size_t)j + (size_t)h->ny * k;
+            if (s->lo[r] <= s->hi[r])
+                n += (size_t)(s->hi[r] - s->lo[r] + 1);
         }
     return n;
+}
+
+void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u)
+{
+    for (int k = s->k0; k <= s->k1; k++)
+        for (int j = s->j0; j <= s->j1; j++) {
+            size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
+            for (int i = s->lo[r]; i <= s->hi[r]; i++)
+                buf[base + i] = u ? (float)u[base + i] : 0.0f;
+        }
+}
+
+void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf)
+{
+    ca_spans_set_u(s, h, buf, NULL);
 }
 
 /* Eq. 3.6 along one interior row: the 12 neighbours are fixed index deltas,
@@ -331,22 +305,6 @@ static void row_boundary(const bct_hcp *h, const float *src, float *dst, int j, 
     }
 }
 
-/* Eq. 3.6 over sites lo..hi of row (j, k). */
-static void row_segment(const bct_hcp *h, const float *src, float *dst, int j, int k, int lo, int hi, float lam)
-{
-    size_t base = ((size_t)j + (size_t)h->ny * k) * (size_t)h->nx;
-    if (!(j > 0 && k > 0 && j < h->ny - 1 && k < h->nz - 1)) {
-        row_boundary(h, src, dst, j, k, lo, hi, lam);
-        return;
-    }
-    if (lo == 0)
-        row_boundary(h, src, dst, j, k, 0, 0, lam), lo = 1;
-    if (hi == h->nx - 1 && hi >= lo)
-        row_boundary(h, src, dst, j, k, hi, hi, lam), hi--;
-    if (lo <= hi)
-        row_interior(src, dst, base, lo, hi, h->delta[bct_hcp_class(j, k)], lam);
-}
-
 size_t ca_diffuse_spans(const ca_spans *s, const int *clip, const bct_hcp *h, const float *src,
                         float *dst, float lam)
 {
@@ -360,18 +318,26 @@ size_t ca_diffuse_spans(const ca_spans *s, const int *clip, const bct_hcp *h, co
     }
     for (int k = k0; k <= k1; k++)
         for (int j = j0; j <= j1; j++) {
-            int seg[4], m = ca_spans_segments(s, (size_t)j + (size_t)h->ny * k, seg);
-            for (int q = 0; q < m; q++) {
-                int lo = seg[2 * q], hi = seg[2 * q + 1];
-                if (clip) {
-                    if (clip[0] > lo) lo = clip[0];
-                    if (clip[1] < hi) hi = clip[1];
-                }
-                if (lo > hi)
-                    continue;
-                n += (size_t)(hi - lo + 1);
-                row_segment(h, src, dst, j, k, lo, hi, lam);
+            size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
+            int lo = s->lo[r], hi = s->hi[r];
+            if (clip) {
+                if (clip[0] > lo) lo = clip[0];
+                if (clip[1] < hi) hi = clip[1];
             }
+            if (lo > hi)
+                continue;
+            n += (size_t)(hi - lo + 1);
+            if (!(j > 0 && k > 0 && j < h->ny - 1 && k < h->nz - 1)) {
+                row_boundary(h, src, dst, j, k, lo, hi, lam);
+                continue;
+            }
+            int a = lo, b = hi;
+            if (a == 0)
+                row_boundary(h, src, dst, j, k, 0, 0, lam), a = 1;
+            if (b == h->nx - 1 && b >= a)
+                row_boundary(h, src, dst, j, k, b, b, lam), b--;
+            if (a <= b)
+                row_interior(src, dst, base, a, b, h->delta[bct_hcp_class(j, k)], lam);
         }
     return n;
 }

@@ -99,19 +99,14 @@ static void init_new(ca *c, const ca_spans *next, const ca_spans *cur, const uns
     for (int k = next->k0; k <= next->k1; k++)
         for (int j = next->j0; j <= next->j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
-            int seg[4], m = ca_spans_segments(next, r, seg), old[4], mo = cur ? ca_spans_segments(cur, r, old) : 0;
-            for (int q = 0; q < m; q++) {
-                /* next's interval minus cur's (at most two, sorted) intervals */
-                int x = seg[2 * q], y = seg[2 * q + 1];
-                for (int o = 0; o < mo && x <= y; o++) {
-                    int a = old[2 * o], b = old[2 * o + 1];
-                    if (b < x || a > y)
-                        continue;
-                    init_segment(c, base, x, a - 1 < y ? a - 1 : y, u);
-                    x = b + 1;
-                }
-                init_segment(c, base, x, y, u);
+            int lo = next->lo[r], hi = next->hi[r];
+            if (!cur || cur->lo[r] > cur->hi[r]) {
+                init_segment(c, base, lo, hi, u);
+                continue;
             }
+            /* cur's row lies inside next's row (dilation only grows it) */
+            init_segment(c, base, lo, cur->lo[r] - 1, u);
+            init_segment(c, base, cur->hi[r] + 1, hi, u);
         }
 }
 
@@ -189,23 +184,19 @@ void ca_cell_mobility(ca *c)
     for (int k = reg->k0; k <= reg->k1; k++)
         for (int j = reg->j0; j <= reg->j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
-            int seg[4], m = ca_spans_segments(reg, r, seg);
-            for (int q = 0; q < m; q++)
-                for (int i = seg[2 * q]; i <= seg[2 * q + 1]; i++)
-                    if (c->wound[base + i]) {
-                        c->keys[n++] = ca_key(p[base + i], base + i, salt);
-                        K += c->u[base + i];
-                    }
+            for (int i = reg->lo[r]; i <= reg->hi[r]; i++)
+                if (c->wound[base + i]) {
+                    c->keys[n++] = ca_key(p[base + i], base + i, salt);
+                    K += c->u[base + i];
+                }
         }
     uint64_t kth = K ? ca_kth_largest(c->keys, n, K) : UINT64_MAX;
     for (int k = reg->k0; k <= reg->k1; k++)
         for (int j = reg->j0; j <= reg->j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
-            int seg[4], m = ca_spans_segments(reg, r, seg);
-            for (int q = 0; q < m; q++)
-                for (int i = seg[2 * q]; i <= seg[2 * q + 1]; i++)
-                    if (c->wound[base + i])
-                        c->u[base + i] = K && ca_key(p[base + i], base + i, salt) >= kth;
+            for (int i = reg->lo[r]; i <= reg->hi[r]; i++)
+                if (c->wound[base + i])
+                    c->u[base + i] = K && ca_key(p[base + i], base + i, salt) >= kth;
         }
 }
 
@@ -300,7 +291,7 @@ size_t ca_fill_cavity(ca *c, const float *p, const ca_spans *reg, size_t K)
         size_t s = c->cav[x], r = s / (size_t)h->nx;
         int i = (int)(s % (size_t)h->nx);
         float v = 0.0f;
-        if (p && (!reg || ca_spans_has(reg, r, i)))
+        if (p && (!reg || (i >= reg->lo[r] && i <= reg->hi[r])))
             v = p[s];
         v += noise * (float)ca_uniform(c);
         c->keys[x] = c->keys2[x] = ca_key(v, s, salt);
