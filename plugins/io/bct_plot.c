@@ -388,7 +388,9 @@ static double half_layer(const bct_hcp *h, int axis)
 static int in_plane(const bct_hcp *h, const double x[3], int q, const double c[3])
 {
     double d = x[PLANE_N[q]] - c[PLANE_N[q]], hl = half_layer(h, PLANE_N[q]);
-    return d >= -hl && d < hl;
+    /* A centre exactly between two layers (the default wound is) belongs to
+     * the lower one; the margin absorbs rounding so that one layer always does. */
+    return d >= -hl * (1 + 1e-9) && d < hl * (1 - 1e-9);
 }
 
 typedef struct panel {
