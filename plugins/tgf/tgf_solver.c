@@ -109,6 +109,7 @@ static int build_pattern(tgf_solver *s, SuiteSparse_long n, bct_error *err)
         Ai[nz++] = u;           /* diagonal last: the largest row index */
     }
     Ap[n] = nz;
+    s->t.unknowns = (long)n;
     return 0;
 }
 
@@ -152,6 +153,18 @@ static int analyze(tgf_solver *s, bct_error *err)
     s->t.flops = s->cm.fl;
 
     return 0;
+}
+
+int tgf_solver_analyze(tgf_solver *s, const unsigned char *empty, bct_error *err)
+{
+    SuiteSparse_long n = number_unknowns(s, empty);
+    if (n == 0)
+        return bct_error_set(err, "tgf-implicit: the cavity fills the whole lattice, no tissue to solve on");
+    if (build_pattern(s, n, err))
+        return -1;
+    fill_values(s, empty, 1.0, 1.0);
+    memcpy(s->empty, empty, s->h.n);
+    return analyze(s, err);
 }
 
 int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_changed,
@@ -239,11 +252,15 @@ static int cg_solve(tgf_solver *s, const double *b, double *x, bct_error *err)
         for (size_t m = 0; m < n; m++)
             z[m] = r[m] / Ax[Ap[m + 1] - 1];
         double rz1 = dot(r, z, n);
+        double beta = it ? rz1 / rz : 0.0;
         for (size_t m = 0; m < n; m++)
-            p[m] = z[m] + (it ? rz1 / rz : 0.0) * p[m];
+            p[m] = it ? z[m] + beta * p[m] : z[m];  /* p is uninitialised at it 0 */
         rz = rz1;
         matvec(s->A, p, q);
-        double alpha = rz / dot(p, q, n);
+        double pq = dot(p, q, n);
+        if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
+            return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, it);
+        double alpha = rz / pq;
         for (size_t m = 0; m < n; m++)
             u[m] += alpha * p[m], r[m] -= alpha * q[m];
     }

@@ -52,6 +52,11 @@ tgf_solver *tgf_solver_create(const bct_hcp *h, int kind, int pattern, int outer
 int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_changed,
                       double diag, double w, bct_error *err);
 
+/* Only the numbering, the pattern and CHOLMOD's symbolic analysis for the
+ * mask (all values 1): nnz(L) and the factor's flop count land in the
+ * times, for a lattice too large to factor in a benchmark. */
+int tgf_solver_analyze(tgf_solver *s, const unsigned char *empty, bct_error *err);
+
 /* Solves A x = b with the last factorisation; b and x span all h->n sites
  * (x is 0 on empty sites, b there is ignored). x must not alias b: on entry
  * it is CG's initial guess (ignored by CHOLMOD). */

@@ -256,7 +256,7 @@ static void test_decay(void)
         char ks[32];
         snprintf(ks, sizeof ks, "substeps=%d", N[q]);
         const char *kv[] = {"nu_mm2_per_day=1", "lambda_per_day=1", "layer_mm=0.5",
-                            "source_per_day=0", ks, NULL};
+                            "source_per_day=0", "solver=cholmod", ks, NULL};
         double m0, m = mass_after(&d, kv, T, 1, &m0);
         hs[q] = T / N[q];
         double euler = pow(1.0 + lambda * hs[q], -N[q]);
@@ -283,11 +283,17 @@ static void test_mass(void)
     bct_domain d;
     harness_domain(&d, 0.25, 2.0, 0.8);
     const char *kv[] = {"nu_mm2_per_day=2", "lambda_per_day=0", "layer_mm=0.5",
-                        "source_per_day=0", "substeps=3", NULL};
+                        "source_per_day=0", "substeps=3", "solver=cholmod", NULL};
     double m0, m = mass_after(&d, kv, 0.5, 5, &m0);
-    printf("no-flux, lambda = 0, no source: M0 = %.15g  M(2.5 days) = %.15g  rel. drift %.2e\n",
+    printf("no-flux, lambda = 0, no source, CHOLMOD: M0 = %.15g  M(2.5 days) = %.15g  rel. drift %.2e\n",
            m0, m, fabs(m - m0) / m0);
     CHECK(fabs(m - m0) < 1e-12 * m0, "mass not conserved: %.17g -> %.17g", m0, m);
+    /* CG conserves mass to its residual: 15 solves at cg_rtol = 1e-12. */
+    const char *kc[] = {"nu_mm2_per_day=2", "lambda_per_day=0", "layer_mm=0.5",
+                        "source_per_day=0", "substeps=3", "solver=cg", "cg_rtol=1e-12", NULL};
+    double c0, c = mass_after(&d, kc, 0.5, 5, &c0);
+    printf("  the same with CG (cg_rtol 1e-12): rel. drift %.2e\n", fabs(c - c0) / c0);
+    CHECK(fabs(c - c0) < 1e-9 * c0, "CG mass drift %.3g", fabs(c - c0) / c0);
     /* Control: with c = 0 held outside the box the same run must lose mass. */
     const char *kf[] = {"nu_mm2_per_day=2", "lambda_per_day=0", "layer_mm=0.5",
                         "source_per_day=0", "substeps=3", "outer=fixed", NULL};
@@ -481,8 +487,8 @@ static void test_pattern(void)
     harness_domain(&d, 0.2, 2.5, 1.2);
     bct_hcp h;
     harness_hcp(&h, &d);
-    const char *kf[] = {"layer_mm=0.4", "pattern=fixed", NULL};
-    const char *kr[] = {"layer_mm=0.4", "pattern=reanalyze", NULL};
+    const char *kf[] = {"layer_mm=0.4", "solver=cholmod", "pattern=fixed", NULL};
+    const char *kr[] = {"layer_mm=0.4", "solver=cholmod", "pattern=reanalyze", NULL};
     const char *kc[] = {"layer_mm=0.4", "solver=cg", "cg_rtol=1e-13", NULL};
     void *t[3] = {run_shrinking(&d, kf, 0, 4, NULL), run_shrinking(&d, kr, 0, 4, NULL),
                   run_shrinking(&d, kc, 0, 4, NULL)};
