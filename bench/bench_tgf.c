@@ -5,7 +5,10 @@
  * vs re-analysis of the tissue-only pattern on every cavity change), and the
  * same steps with the CG solver. The cavity shrinks every step, as it does
  * under healing. Prints figures, never fails on time.
- *   bench_tgf [--full]   (--full also factors at 120^3: many minutes) */
+ *   bench_tgf [--quick | --full]
+ *     --quick: CG lines only (seconds); default: also CHOLMOD at 60^3 (about
+ *     a minute) and its symbolic analysis at 120^3 (about two); --full also
+ *     factors at 120^3 (many minutes, ~20 GB). */
 #include "tgf.h"
 #include "tgf_layer.h"
 
@@ -23,6 +26,13 @@ static double now_s(void)
 {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static double cpu_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -75,17 +85,19 @@ static double run(const char *label, int n, double radius, const char *const *kv
         fprintf(stderr, "bench_tgf: %s\n", err.msg);
         exit(1);
     }
-    double first = now_s() - t0;
+    double first = now_s() - t0, cpu = 0;
     for (int s = 1; s <= steps; s++) {
         bct_cavity c;
         cavity(&c, &d, s, ci, cj, ck);
         in = (bct_inputs){.step = s, .t_days = s * d.dt_days, .dt_days = d.dt_days, .cavity = &c};
         t0 = now_s();
+        double c0 = cpu_s();
         if (pl->step(t, &in, &out, &err)) {
             fprintf(stderr, "bench_tgf: %s\n", err.msg);
             exit(1);
         }
         wall += now_s() - t0;
+        cpu += cpu_s() - c0;
     }
     const tgf_times *tm = tgf_plugin_times(t);
     double solver = tm->analyze_s + tm->factor_s + tm->solve_s + tm->assemble_s;
@@ -95,8 +107,11 @@ static double run(const char *label, int n, double radius, const char *const *kv
            1e3 * tm->factor_s / steps, 1e3 * tm->solve_s / steps, tm->solves,
            tm->cg_iterations ? "" : "", 1e3 * tm->assemble_s / steps,
            1e3 * (wall + first - solver) / (steps + 1), out.metric);
+    printf("%-30s        CPU time per step %.2f ms (wall above is inflated when the machine is shared)\n", "",
+           1e3 * cpu / steps);
     if (tm->cg_iterations)
-        printf("%-30s        CG iterations per solve: %.1f\n", "", (double)tm->cg_iterations / tm->solves);
+        printf("%-30s        CG iterations per solve: %.1f, %.3f ms wall per iteration\n", "",
+               (double)tm->cg_iterations / tm->solves, 1e3 * tm->solve_s / tm->cg_iterations);
     if (tm->lnz > 0)
         printf("%-30s        nnz(L) %.3g  factor flops %.3g  -> %.2f Gflop/s\n", "", tm->lnz, tm->flops,
                tm->factorizations ? tm->flops * 1e-9 / (tm->factor_s / tm->factorizations) : 0.0);
@@ -135,18 +150,24 @@ static void analysis_only(int n, double radius, int pattern, double gflops)
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "--full") == 0;
+    int quick = argc > 1 && strcmp(argv[1], "--quick") == 0;
     setvbuf(stdout, NULL, _IOLBF, 0);   /* figures appear as they are measured */
     const char *fixed[] = {"solver=cholmod", "pattern=fixed"};
     const char *rean[] = {"solver=cholmod", "pattern=reanalyze"};
     const char *cg[] = {"solver=cg"};
     const char *cgs[] = {"solver=cg", "mode=steady"};
+    double load[1] = {0};
+    if (getloadavg(load, 1) == 1)
+        printf("load average %.2f on this machine while benchmarking\n", load[0]);
     printf("tgf-implicit, defaults nu = 1 mm^2/day, lambda = 1/day, layer 2.5 mm, 4 substeps of a "
            "0.5-day step, r = 0.5 mm; cavity radius shrinks 0.25 mm per step\n");
     run("cg (transient)", 60, 20, cg, 1, 10);
     run("cg (steady)", 60, 20, cgs, 2, 10);
+    run("cg (transient)", 120, 40, cg, 1, 5);
+    if (quick)
+        return 0;
     double rate = run("cholmod fixed pattern", 60, 20, fixed, 2, 2);
     run("cholmod reanalyze", 60, 20, rean, 2, 2);
-    run("cg (transient)", 120, 40, cg, 1, 5);
     if (full) {
         run("cholmod fixed pattern", 120, 40, fixed, 2, 1);
         run("cholmod reanalyze", 120, 40, rean, 2, 1);

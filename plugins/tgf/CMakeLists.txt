@@ -2,7 +2,7 @@
 # 3.2/3.7) on the HCP lattice, implicit Euler + CHOLMOD. The sources form an
 # object library so that tests and the bench link the very same code
 # in-process.
-add_library(tgfcore OBJECT tgf.c tgf_layer.c tgf_solver.c)
+add_library(tgfcore OBJECT tgf.c tgf_layer.c tgf_solver.c tgf_cg.c)
 target_include_directories(tgfcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${SUITESPARSE_INCLUDE}
                            $<TARGET_PROPERTY:bctnum,INTERFACE_INCLUDE_DIRECTORIES>
                            $<TARGET_PROPERTY:bctplugin,INTERFACE_INCLUDE_DIRECTORIES>)

@@ -3,6 +3,8 @@
  * the 120^3 lattice fits). */
 #include "tgf_solver.h"
 
+#include "tgf_cg.h"
+
 #include <cholmod.h>
 #include <math.h>
 #include <stdlib.h>
@@ -13,8 +15,8 @@ struct tgf_solver {
     bct_hcp h;
     int kind, pattern, outer_fixed;
     double cg_rtol;
-    double *cg;                 /* CG work: 5 vectors of the unknowns' length */
-    size_t cg_n;
+    tgf_cg *cg;                 /* TGF_SOLVER_CG: no sparse matrix at all */
+    int factored;               /* CG: the operator is set */
     cholmod_common cm;
     cholmod_sparse *A;          /* upper triangle (stype = 1), sorted columns */
     cholmod_factor *L;
@@ -43,13 +45,15 @@ tgf_solver *tgf_solver_create(const bct_hcp *h, int kind, int pattern, int outer
     s->h = *h;
     s->kind = kind;
     s->cg_rtol = cg_rtol;
-    /* CG has no symbolic analysis to keep: it works on the tissue sites. */
-    s->pattern = kind == TGF_SOLVER_CG ? TGF_PATTERN_REANALYZE : pattern;
+    s->pattern = pattern;
     s->outer_fixed = outer_fixed;
     s->unk = malloc(h->n * sizeof *s->unk);
     s->site = malloc(h->n * sizeof *s->site);
     s->empty = calloc(h->n, 1);
-    if (!s->unk || !s->site || !s->empty) {
+    if (kind == TGF_SOLVER_CG)
+        s->cg = tgf_cg_create(h, outer_fixed);
+    if (!s->unk || !s->site || !s->empty || (kind == TGF_SOLVER_CG && !s->cg)) {
+        tgf_cg_destroy(s->cg);
         free(s->unk), free(s->site), free(s->empty), free(s);
         bct_error_set(err, "tgf-implicit: out of memory for a %zu-site lattice", h->n);
         return NULL;
@@ -171,6 +175,13 @@ int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_cha
                       double diag, double w, bct_error *err)
 {
     double t0 = now_s();
+    if (s->kind == TGF_SOLVER_CG) {
+        tgf_cg_set(s->cg, empty, diag, w);
+        s->t.assemble_s += now_s() - t0;
+        s->t.unknowns = (long)s->h.n;
+        s->factored = 1;
+        return 0;
+    }
     int fresh = !s->A || (s->pattern == TGF_PATTERN_REANALYZE && pattern_changed);
     if (fresh) {
         SuiteSparse_long n = number_unknowns(s, empty);
@@ -182,8 +193,6 @@ int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_cha
     fill_values(s, empty, diag, w);
     memcpy(s->empty, empty, s->h.n);
     s->t.assemble_s += now_s() - t0;
-    if (s->kind == TGF_SOLVER_CG)
-        return 0;
     if ((fresh || !s->L) && analyze(s, err))
         return -1;
     t0 = now_s();
@@ -196,91 +205,13 @@ int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_cha
     return 0;
 }
 
-/* y = A x with A stored as its upper triangle. */
-static void matvec(const cholmod_sparse *A, const double *x, double *y)
-{
-    const SuiteSparse_long *Ap = A->p, *Ai = A->i;
-    const double *Ax = A->x;
-    SuiteSparse_long n = (SuiteSparse_long)A->ncol;
-    for (SuiteSparse_long u = 0; u < n; u++)
-        y[u] = 0.0;
-    for (SuiteSparse_long u = 0; u < n; u++) {
-        double xu = x[u], acc = 0.0;
-        SuiteSparse_long end = Ap[u + 1] - 1;  /* the diagonal is last */
-        for (SuiteSparse_long p = Ap[u]; p < end; p++) {
-            y[Ai[p]] += Ax[p] * xu;
-            acc += Ax[p] * x[Ai[p]];
-        }
-        y[u] += acc + Ax[end] * xu;
-    }
-}
-
-static double dot(const double *a, const double *b, size_t n)
-{
-    double s = 0.0;
-    for (size_t q = 0; q < n; q++)
-        s += a[q] * b[q];
-    return s;
-}
-
-/* Jacobi-preconditioned conjugate gradients on the tissue unknowns, from
- * the initial guess in x (the previous field). */
-static int cg_solve(tgf_solver *s, const double *b, double *x, bct_error *err)
-{
-    size_t n = s->A->ncol;
-    if (s->cg_n != n) {
-        free(s->cg);
-        s->cg = malloc(5 * n * sizeof *s->cg);
-        s->cg_n = s->cg ? n : 0;
-        if (!s->cg)
-            return bct_error_set(err, "tgf-implicit: out of memory for CG vectors");
-    }
-    double *u = s->cg, *r = u + n, *z = r + n, *p = z + n, *q = p + n;
-    const SuiteSparse_long *Ap = s->A->p;
-    const double *Ax = s->A->x;
-    for (size_t m = 0; m < n; m++)
-        u[m] = x[s->site[m]];
-    matvec(s->A, u, q);
-    double bn = 0.0, rz = 0.0;
-    for (size_t m = 0; m < n; m++) {
-        r[m] = b[s->site[m]] - q[m];
-        bn += b[s->site[m]] * b[s->site[m]];
-    }
-    bn = sqrt(bn);
-    long it = 0, maxit = 10 * (long)n + 100;
-    for (; sqrt(dot(r, r, n)) > s->cg_rtol * bn && it < maxit; it++) {
-        for (size_t m = 0; m < n; m++)
-            z[m] = r[m] / Ax[Ap[m + 1] - 1];
-        double rz1 = dot(r, z, n);
-        double beta = it ? rz1 / rz : 0.0;
-        for (size_t m = 0; m < n; m++)
-            p[m] = it ? z[m] + beta * p[m] : z[m];  /* p is uninitialised at it 0 */
-        rz = rz1;
-        matvec(s->A, p, q);
-        double pq = dot(p, q, n);
-        if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
-            return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, it);
-        double alpha = rz / pq;
-        for (size_t m = 0; m < n; m++)
-            u[m] += alpha * p[m], r[m] -= alpha * q[m];
-    }
-    s->t.cg_iterations += it;
-    if (it == maxit)
-        return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", s->cg_rtol, it);
-    for (size_t m = 0; m < s->h.n; m++)
-        x[m] = 0.0;
-    for (size_t m = 0; m < n; m++)
-        x[s->site[m]] = u[m];
-    return 0;
-}
-
 int tgf_solver_solve(tgf_solver *s, const double *b, double *x, bct_error *err)
 {
     if (s->kind == TGF_SOLVER_CG) {
-        if (!s->A)
+        if (!s->factored)
             return bct_error_set(err, "tgf-implicit: solve before factor");
         double t0 = now_s();
-        int rc = cg_solve(s, b, x, err);
+        int rc = tgf_cg_solve(s->cg, b, x, s->cg_rtol, &s->t.cg_iterations, err);
         s->t.solve_s += now_s() - t0;
         s->t.solves++;
         return rc;
@@ -324,6 +255,7 @@ void tgf_solver_destroy(tgf_solver *s)
     cholmod_l_free_dense(&s->Y, &s->cm);
     cholmod_l_free_dense(&s->E, &s->cm);
     cholmod_l_finish(&s->cm);
-    free(s->unk), free(s->site), free(s->empty), free(s->cg);
+    tgf_cg_destroy(s->cg);
+    free(s->unk), free(s->site), free(s->empty);
     free(s);
 }

@@ -15,10 +15,10 @@
  *  TGF_PATTERN_REANALYZE: the matrix spans only the tissue sites, and is
  *    re-analysed whenever the cavity changes.
  *
- * TGF_SOLVER_CG replaces CHOLMOD by conjugate gradients with a Jacobi
- * preconditioner on the same (tissue-only) matrix, warm-started from the
- * previous field: the implicit-Euler matrix is I + O(h*nu/a^2), so well
- * conditioned that a few iterations suffice (README, "Speed"). */
+ * TGF_SOLVER_CG replaces CHOLMOD by matrix-free conjugate gradients with a
+ * Jacobi preconditioner (tgf_cg.h) on the same operator, warm-started from
+ * the previous field: the implicit-Euler matrix is I + O(h*nu/a^2), so well
+ * conditioned that a few iterations suffice (README, "Solvers and speed"). */
 #ifndef TGF_SOLVER_H
 #define TGF_SOLVER_H
 
