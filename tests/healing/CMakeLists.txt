@@ -33,3 +33,21 @@ if(TARGET prescribed)
   add_test(NAME healing_prescribed COMMAND test_prescribed $<TARGET_FILE:prescribed> $<TARGET_FILE:ca-hcp>)
   set_tests_properties(healing_prescribed PROPERTIES LABELS "healing")
 endif()
+
+# Sanitizer builds are ~3x slower: the chapter-4 and reference tests then
+# run fewer seeds / a smaller lattice (they read BCT_SANITIZE=1).
+if(BCT_SANITIZE)
+  set_tests_properties(healing_nostress healing_halfspace healing_calibration healing_reference
+    PROPERTIES ENVIRONMENT "BCT_SANITIZE=1")
+endif()
+
+# End to end on the bus (needs the framework's launcher and processes).
+if(TARGET bct AND TARGET prescribed)
+  healing_test(test_ca_bus)
+  target_include_directories(test_ca_bus PRIVATE ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(test_ca_bus PRIVATE ${HDF5_C_LIBRARIES})
+  add_dependencies(test_ca_bus bct ca-hcp prescribed)
+  add_test(NAME healing_bus COMMAND test_ca_bus $<TARGET_FILE:bct> ${CMAKE_SOURCE_DIR}/examples)
+  set_tests_properties(healing_bus PROPERTIES LABELS "healing"
+    ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>")
+endif()
