@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "bct_plugin.h"
+#include "digest.h"
 #include "bct_cavity_t.h"
 #include "bct_chunk_t.h"
 #include "bct_grid3d_t.h"
@@ -111,8 +112,5 @@ const char *bct_bus_run_id(const bct_bus *bus);
 /* Microseconds on a monotonic clock / since the epoch. */
 int64_t bct_now_us(void);
 int64_t bct_wall_us(void);
-/* FNV-1a 64-bit over bytes, continuing from h (start with BCT_FNV_INIT). */
-#define BCT_FNV_INIT 1469598103934665603ULL
-uint64_t bct_fnv1a(uint64_t h, const void *data, size_t n);
 
 #endif

@@ -24,6 +24,7 @@
 
 #include "config.h"
 #include "plugin_load.h"
+#include "solo.h"
 
 #define MAX_CHILD 8
 
@@ -79,6 +80,8 @@ static void usage_run(FILE *f)
         "  --host-network            use the host network (multi-host runs) instead of\n"
         "                            a private namespace; honours LCM_DEFAULT_URL\n"
         "  --force                   overwrite an existing record\n"
+        "  --in-process              run every plugin in this one process, no bus\n"
+        "                            (same schedule and record; for checks and debugging)\n"
         "\n"
         "exit codes: 0 run ended (closed, max_steps, max_days), 1 aborted (a component\n"
         "failed or fell silent), 2 bad config or plugin, 130 interrupted.\n"
@@ -238,7 +241,7 @@ static int exit_code(const child *c)
 typedef struct run_opts {
     const char *config, *run_id, *output;
     const char *sets[64];
-    int nsets, host_network, force;
+    int nsets, host_network, force, in_process;
 } run_opts;
 
 static int parse_run(int argc, char **argv, run_opts *o)
@@ -259,6 +262,8 @@ static int parse_run(int argc, char **argv, run_opts *o)
             o->host_network = 1;
         } else if (!strcmp(argv[i], "--force")) {
             o->force = 1;
+        } else if (!strcmp(argv[i], "--in-process")) {
+            o->in_process = 1;
         } else if (argv[i][0] != '-' && !o->config) {
             o->config = argv[i];
         } else {
@@ -375,6 +380,19 @@ static int cmd_run(int argc, char **argv)
         return 2;
     }
     free(text);
+    if (o.in_process) {
+        struct sigaction si;
+        memset(&si, 0, sizeof si);
+        si.sa_handler = on_signal;
+        sigaction(SIGINT, &si, NULL);
+        sigaction(SIGTERM, &si, NULL);
+        fprintf(stderr, "bct: run %s (in-process)\n", run_id);
+        int rc = bct_solo_run(cfg, run_id, rec, o.force, &got_signal);
+        if (cfg->hdf5 && access(rec, F_OK) == 0)
+            fprintf(stderr, "bct: record %s\n", rec);
+        bct_config_destroy(cfg);
+        return rc;
+    }
     if (!o.host_network && private_network()) {
         bct_config_destroy(cfg);
         return 2;

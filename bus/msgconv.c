@@ -75,21 +75,6 @@ void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m)
     m->i = c->i, m->j = c->j, m->k = c->k;
 }
 
-uint64_t bct_grid_digest(uint64_t h, const bct_grid *g)
-{
-    size_t n = (size_t)g->nx * g->ny * g->nz;
-    return g->values ? bct_fnv1a(h, g->values, n * sizeof(float)) : h;
-}
-
-uint64_t bct_cavity_digest(uint64_t h, const bct_cavity *c)
-{
-    if (c->n <= 0)
-        return bct_fnv1a(h, "closed", 6);
-    h = bct_fnv1a(h, c->i, (size_t)c->n * sizeof(int32_t));
-    h = bct_fnv1a(h, c->j, (size_t)c->n * sizeof(int32_t));
-    return bct_fnv1a(h, c->k, (size_t)c->n * sizeof(int32_t));
-}
-
 int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
 {
     if (m->nx < 1 || m->ny < 1 || m->nz < 1 || (int64_t)m->nx * m->ny * m->nz != m->n)

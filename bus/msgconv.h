@@ -11,9 +11,6 @@ void bct_grid_view(const bct_grid3d_t *m, bct_grid *g);
 void bct_grid_to_msg(const bct_grid *g, int32_t step, bct_grid3d_t *m);
 void bct_cavity_view(const bct_cavity_t *m, bct_cavity *c);
 void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m);
-/* FNV-1a digests of the payloads (what a bit-identity check compares). */
-uint64_t bct_grid_digest(uint64_t h, const bct_grid *g);
-uint64_t bct_cavity_digest(uint64_t h, const bct_cavity *c);
 /* Checks a received message for consistency; -1 with the reason. */
 int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err);
 int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *err);

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "proc.h"
+#include "schedule.h"
 
 #define MAX_PEERS 8
 #define LOGGER BCT_NROLES       /* peer index of the logger */
@@ -30,7 +31,6 @@ typedef struct scheduler {
     bct_config *cfg;
     bct_bus *bus;
     peer peers[BCT_NROLES + 1];
-    int32_t last_run[BCT_NROLES]; /* last step each role computed */
     int closed;
     double volume_mm3, volume0_mm3;
     int tty;
@@ -50,42 +50,22 @@ static void usage(FILE *f)
                "example: bct-scheduler --config run.ini --run-id demo-1\n");
 }
 
-static int role_active(const scheduler *s, int r, int32_t n)
-{
-    return s->cfg->role[r].present && (n == 0 || n % s->cfg->role[r].every == 0);
-}
-
-/* The last step <= upto at which role r computed, -1 if it is absent. */
-static int32_t last_step_of(const scheduler *s, int r, int32_t upto)
-{
-    if (!s->cfg->role[r].present)
-        return -1;
-    return upto - upto % (int32_t)s->cfg->role[r].every;
-}
-
 static void fill_begin(const scheduler *s, int32_t n, bct_step_t *m)
 {
+    bct_schedule sc;
+    bct_schedule_step(s->cfg, n, &sc);
     memset(m, 0, sizeof *m);
     m->step = n;
     m->phase = BCT_STEP_T_BEGIN;
     m->dt_days = s->cfg->domain.dt_days;
-    m->t_days = n * m->dt_days;
+    m->t_days = sc.t_days;
     m->reason = "";
-    for (int r = 0; r < BCT_NROLES; r++)
-        if (role_active(s, r, n))
-            m->roles |= 1 << r;
+    m->roles = sc.roles;
     if (s->peers[LOGGER].required)
         m->roles |= BCT_STEP_T_ROLE_LOGGER;
-    if (n == 0) {
-        /* Initial state: healing lays out the wound, the others respond to it. */
-        m->cavity_step = 0;
-        m->strain_step = m->tgf_step = -1;
-        return;
-    }
-    m->cavity_step = n - 1;
-    int32_t upto = s->cfg->scheme == BCT_SCHEME_SEQUENTIAL ? n : n - 1;
-    m->strain_step = last_step_of(s, BCT_ROLE_MECHANICS, upto);
-    m->tgf_step = last_step_of(s, BCT_ROLE_TGF, upto);
+    m->strain_step = sc.strain_step;
+    m->tgf_step = sc.tgf_step;
+    m->cavity_step = sc.cavity_step;
 }
 
 static void publish_phase(scheduler *s, int32_t n, int8_t phase, const char *reason)
@@ -250,9 +230,6 @@ static int run_step(scheduler *s, int32_t n)
             return -1;
         }
     }
-    for (int r = 0; r < BCT_NROLES; r++)
-        if (begin.roles & (1 << r))
-            s->last_run[r] = n;
     bct_bus_set_progress(s->bus, n, (double)(bct_now_us() - start) / 1e6);
     return 0;
 }
@@ -274,14 +251,7 @@ static int run(scheduler *s)
             publish_phase(s, n, BCT_STEP_T_ABORT, s->abort_reason);
             return bct_proc_stop ? 130 : 1;
         }
-        double t = n * s->cfg->domain.dt_days;
-        reason[0] = 0;
-        if (s->closed)
-            snprintf(reason, sizeof reason, "cavity closed at step %d (%.1f days)", n, t);
-        else if (s->cfg->max_steps > 0 && n >= s->cfg->max_steps)
-            snprintf(reason, sizeof reason, "max_steps = %ld reached (%.1f days)", s->cfg->max_steps, t);
-        else if (s->cfg->max_days > 0 && t >= s->cfg->max_days)
-            snprintf(reason, sizeof reason, "max_days = %g reached at step %d", s->cfg->max_days, n);
+        bct_schedule_ends(s->cfg, n, s->closed, reason, sizeof reason);
         progress(s, n, reason[0] != 0);
         if (reason[0]) {
             publish_phase(s, n, BCT_STEP_T_END, reason);

@@ -16,5 +16,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
 endif()
 
 # bct-logger: the recorder process (bus side), written with the framework.
+add_library(bctrunrecord STATIC run_record.c)
+target_link_libraries(bctrunrecord PUBLIC bctrecord bcthost)
 add_executable(bct-logger logger.c)
-target_link_libraries(bct-logger PRIVATE bctrecord bctbus)
+target_link_libraries(bct-logger PRIVATE bctrunrecord bctbus)

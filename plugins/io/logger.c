@@ -10,11 +10,10 @@
 #include <string.h>
 #include <unistd.h>
 
-#include <glib.h>
 
 #include "msgconv.h"
 #include "proc.h"
-#include "record.h"
+#include "run_record.h"
 
 enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
 static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
@@ -50,28 +49,8 @@ static void usage(FILE *f)
 
 static int create_record(logger *l, bct_error *err)
 {
-    bct_record_meta m;
-    memset(&m, 0, sizeof m);
-    const bct_domain *d = &l->cfg->domain;
-    m.run_id = l->run_id;
-    char *text = bct_config_to_text(l->cfg); /* effective: file + overrides */
-    m.config_text = text;
-    m.seed = d->seed;
-    for (int r = 0; r < BCT_NROLES; r++)
-        if (l->cfg->role[r].present) {
-            m.plugins[r] = l->cfg->role[r].plugin;
-            m.plugin_versions[r] = l->plugin_version[r] ? l->plugin_version[r] : "";
-        }
-    m.dims[0] = d->nx, m.dims[1] = d->ny, m.dims[2] = d->nz;
-    m.site_radius_mm = d->site_radius_mm;
-    for (int a = 0; a < 3; a++) {
-        m.origin_mm[a] = d->origin_mm[a];
-        m.wound_center_mm[a] = d->wound_center_mm[a];
-    }
-    m.wound_radius_mm = d->wound_radius_mm;
-    m.dt_days = d->dt_days;
-    l->rec = bct_record_create(l->out, &m, l->force, err);
-    g_free(text);
+    l->rec = bct_run_record_create(l->cfg, l->run_id, (const char *const *)l->plugin_version, l->out,
+                                   l->force, err);
     return l->rec ? 0 : -1;
 }
 
@@ -101,33 +80,16 @@ static int needs(const logger *l, int ch)
 static int write_step(logger *l, bct_error *err)
 {
     bct_cavity cav;
-    bct_grid g;
-    bct_record_row row;
-    memset(&row, 0, sizeof row);
+    bct_grid g[2];
+    double wall[BCT_NROLES];
     bct_cavity_view(l->in[IN_CAVITY]->msg, &cav);
-    if (bct_record_cavity(l->rec, l->step, &cav, err))
-        return -1;
-    for (int ch = IN_STRAIN; ch <= IN_TGF; ch++) {
-        if (!l->in[ch])
-            continue;
-        bct_grid_view(l->in[ch]->msg, &g);
-        if (bct_record_field(l->rec, ch == IN_STRAIN ? "strain_energy" : "tgf", l->step, &g, err))
-            return -1;
-        if (ch == IN_STRAIN)
-            row.strain_max = g.max_value;
-    }
-    row.step = l->step;
-    row.t_days = l->t_days;
-    row.volume_mm3 = cav.volume_mm3;
-    for (int a = 0; a < 3; a++) {
-        row.centroid_mm[a] = cav.centroid_mm[a];
-        row.diameters_mm[a] = cav.diameters_mm[a];
-    }
-    row.cells = cav.cells;
-    row.closed = cav.closed;
+    for (int ch = IN_STRAIN; ch <= IN_TGF; ch++)
+        if (l->in[ch])
+            bct_grid_view(l->in[ch]->msg, &g[ch]);
     for (int r = 0; r < BCT_NROLES; r++)
-        row.wall_s[r] = l->have_done[r] ? l->done[r].wall_s : 0;
-    return bct_record_step(l->rec, &row, err);
+        wall[r] = l->have_done[r] ? l->done[r].wall_s : 0;
+    return bct_record_append(l->rec, l->step, l->t_days, &cav, l->in[IN_STRAIN] ? &g[IN_STRAIN] : NULL,
+                             l->in[IN_TGF] ? &g[IN_TGF] : NULL, wall, err);
 }
 
 static void report(logger *l, int status, const char *message)

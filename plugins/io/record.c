@@ -453,6 +453,32 @@ int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err)
     return 0;
 }
 
+int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavity *c,
+                      const bct_grid *strain, const bct_grid *tgf, const double wall_s[3],
+                      bct_error *err)
+{
+    bct_record_row row;
+    memset(&row, 0, sizeof row);
+    if (bct_record_cavity(r, step, c, err))
+        return -1;
+    if (strain && bct_record_field(r, "strain_energy", step, strain, err))
+        return -1;
+    if (tgf && bct_record_field(r, "tgf", step, tgf, err))
+        return -1;
+    row.step = step;
+    row.t_days = t_days;
+    row.volume_mm3 = c->volume_mm3;
+    for (int a = 0; a < 3; a++) {
+        row.centroid_mm[a] = c->centroid_mm[a];
+        row.diameters_mm[a] = c->diameters_mm[a];
+        row.wall_s[a] = wall_s ? wall_s[a] : 0;
+    }
+    row.cells = c->cells;
+    row.closed = c->closed;
+    row.strain_max = strain ? strain->max_value : 0;
+    return bct_record_step(r, &row, err);
+}
+
 int bct_record_close(bct_record *r, bct_error *err)
 {
     if (!r)

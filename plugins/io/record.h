@@ -91,6 +91,12 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
  * field was added since, rewrites the XDMF sidecar. Steps must increase from
  * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
+/* One whole step as the coupling produced it: the cavity, the fields that
+ * were computed in this step (NULL when not), and the row built from them
+ * (strain_max from the strain grid's max_value). Then flushes. */
+int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavity *c,
+                      const bct_grid *strain, const bct_grid *tgf, const double wall_s[3],
+                      bct_error *err);
 /* Flushes, closes and frees r (also on error). NULL is a no-op. */
 int bct_record_close(bct_record *r, bct_error *err);
 /* The sidecar's path, owned by r. */

@@ -180,6 +180,18 @@ multihost)
   got=$(h5dump -d /series/volume_mm3 mh.h5 | grep -A3 DATA | tr -d ' \n')
   expect "two hosts give the same volumes as one ($got vs $ref)" test "$got" = "$ref"
   ;;
+inprocess)
+  # The thesis CA driven by the chapter-4 half-space pattern, on the bus and
+  # in one process: the same seed must give the same cavities bit for bit.
+  printf '[run]\nname = ip\nmax_steps = 60\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ip.ini
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/centroid_mm "$1" | tail -n +2 | md5sum; }
+  for seed in 1 2; do
+    "$bin/bct" run ip.ini --set run.seed=$seed --run-id bus$seed > out.txt 2>&1 || fail "bus run seed $seed: $(tail -3 out.txt)"
+    "$bin/bct" run ip.ini --set run.seed=$seed --run-id solo$seed --in-process > out.txt 2>&1 || fail "in-process run seed $seed: $(tail -3 out.txt)"
+    expect "seed $seed: bus and in-process cavities are identical" test "$(dump bus$seed.h5)" = "$(dump solo$seed.h5)"
+  done
+  expect "different seeds give different cavities" test "$(dump bus1.h5)" != "$(dump bus2.h5)"
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac

@@ -1,0 +1,15 @@
+/* run_record.h - the record of a run, created from its config: what the
+ * logger process and an in-process run both start with. */
+#ifndef BCT_RUN_RECORD_H
+#define BCT_RUN_RECORD_H
+
+#include "config.h"
+#include "record.h"
+
+/* Creates path for the run c with id run_id; versions[r] is the plugin
+ * version of role r (NULL = unknown). Caller owns the record. */
+bct_record *bct_run_record_create(const bct_config *c, const char *run_id,
+                                  const char *const versions[BCT_NROLES], const char *path,
+                                  int force, bct_error *err);
+
+#endif
