@@ -139,6 +139,97 @@ static void test_determinism(void)
     ca_destroy(a), ca_destroy(b), ca_destroy(c), ca_destroy(o);
 }
 
+/* The TGF-driven layer with a field that is 1 exactly on the geometric
+ * layer (cells within layer_sites steps of the cavity) and 0 elsewhere must
+ * reproduce the geometric run draw for draw; an all-zero field must leave
+ * only edge divisions; c_min above the field switches the layer off. */
+static void layer_field(const ca *c, float *f)
+{
+    const bct_hcp *h = &c->h;
+    int L = c->par.layer_sites;
+    unsigned char *dist = malloc(h->n);
+    for (size_t s = 0; s < h->n; s++)
+        dist[s] = c->u[s] ? 255 : 0;
+    for (int d = 1; d <= L; d++)
+        for (int k = 0; k < h->nz; k++)
+            for (int j = 0; j < h->ny; j++)
+                for (int i = 0; i < h->nx; i++) {
+                    size_t s = bct_hcp_index(h, i, j, k), nb[BCT_HCP_NB];
+                    if (dist[s] != 255)
+                        continue;
+                    int m = bct_hcp_neighbors(h, i, j, k, nb);
+                    for (int q = 0; q < m; q++)
+                        if (dist[nb[q]] == d - 1) {
+                            dist[s] = (unsigned char)d;
+                            break;
+                        }
+                }
+    for (size_t s = 0; s < h->n; s++)
+        f[s] = c->u[s] && dist[s] != 255 ? 1.0f : 0.0f;
+    free(dist);
+}
+
+static void test_tgf_layer(void)
+{
+    for (int seed = 1; seed <= 2; seed++) {
+        bct_domain d = ca_run_domain(24, 8, (uint64_t)seed);
+        const char *kt[] = {"active_layer=tgf", "c_min=0.5"};
+        ca *geo = ca_run_make(&d, NULL, 0), *tgf = ca_run_make(&d, kt, 2);
+        bct_grid g = {.layout = BCT_GRID_LATTICE, .nx = 24, .ny = 24, .nz = 24, .max_value = 1};
+        g.values = malloc(geo->h.n * sizeof(float));
+        bct_error err = {0};
+        int same = 1, steps = 0;
+        while (geo->n_cav > 0 && same && steps < 200) {
+            /* stage by stage, so the field sees the cavity after mobility */
+            ca *both[2] = {geo, tgf};
+            size_t ndiv[2];
+            for (int x = 0; x < 2; x++) {
+                ca *c = both[x];
+                ca_edge_mitosis(c);
+                ca_update_cavity(c);
+                ca_cell_mobility(c);
+                ca_update_cavity(c);
+                if (x == 1)
+                    layer_field(c, g.values);
+                c->tgf = x == 1 ? &g : NULL;
+                ndiv[x] = ca_active_layer_mitosis(c);
+                c->tgf = NULL;
+                ca_cell_redistribution(c, c->list2, ndiv[x]);
+                ca_update_cavity(c);
+                c->step++;
+            }
+            same = memcmp(geo->u, tgf->u, geo->h.n) == 0 && ndiv[0] == ndiv[1];
+            steps++;
+        }
+        CHECK(same, "seed %d: tgf layer = geometric layer differs at step %d", seed, steps);
+        /* a zero field: no layer divisions at all */
+        memset(g.values, 0, geo->h.n * sizeof(float));
+        ca *z = ca_run_make(&d, kt, 2);
+        size_t layer = 0;
+        for (int s = 0; s < 10; s++) {
+            ca_step(z, NULL, &g, &err);
+            layer += z->last_layer_divisions;
+        }
+        CHECK(layer == 0 && z->n_cav > 0, "zero TGF field: %zu layer divisions", layer);
+        /* field 1 everywhere but c_min above it: also none */
+        const char *kh[] = {"active_layer=tgf", "c_min=1.5"};
+        ca *hi = ca_run_make(&d, kh, 2);
+        for (size_t s = 0; s < geo->h.n; s++)
+            g.values[s] = 1.0f;
+        ca_step(hi, NULL, &g, &err);
+        CHECK(hi->last_layer_divisions == 0, "c_min above the field: %zu divisions", hi->last_layer_divisions);
+        /* and c_min below it: every cell of the box may divide */
+        const char *kl[] = {"active_layer=tgf", "c_min=0.5"};
+        ca *lo = ca_run_make(&d, kl, 2);
+        ca_step(lo, NULL, &g, &err);
+        double frac = (double)lo->last_layer_divisions / (double)(lo->h.n - lo->n_wound);
+        CHECK(frac > 0.04 && frac < 0.06, "field 1 everywhere: %.4f of the cells divide (alpha0 = 0.05)", frac);
+        printf("tgf layer seed %d: identical to geometric for %d steps\n", seed, steps);
+        free(g.values);
+        ca_destroy(geo), ca_destroy(tgf), ca_destroy(z), ca_destroy(hi), ca_destroy(lo);
+    }
+}
+
 /* ---- plugin-level: through the .so's operations table ---- */
 
 typedef struct blob {
@@ -318,6 +409,7 @@ int main(int argc, char **argv)
     test_stages();
     test_identity();
     test_determinism();
+    test_tgf_layer();
     test_params();
     if (argc > 1)
         test_plugin(argv[1]);
