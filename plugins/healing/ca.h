@@ -133,10 +133,17 @@ size_t ca_spans_count(const ca_spans *s, const bct_hcp *h);
 /* Sets buf over the spans to u (as 0/1) or to 0. */
 void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u);
 void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf);
-/* One diffusion iteration (eq. 3.6) on the sites of s (intersected with the
- * index box clip = {i0, i1, j0, j1, k0, k1} unless NULL): dst = D(src). Interior rows use index deltas; boundary sites
+/* Where an iteration may be confined: an index box {i0, i1, j0, j1, k0, k1}
+ * and a ball (lattice frame, mm; radius <= 0: no ball). */
+typedef struct ca_clip {
+    int    box[6];
+    double centre[3], radius;
+} ca_clip;
+
+/* One diffusion iteration (eq. 3.6) on the sites of s (intersected with
+ * clip unless NULL): dst = D(src). Interior rows use index deltas; boundary sites
  * the same sum over the neighbours that exist. Returns the sites updated. */
-size_t ca_diffuse_spans(const ca_spans *s, const int *clip, const bct_hcp *h, const float *src,
+size_t ca_diffuse_spans(const ca_spans *s, const ca_clip *clip, const bct_hcp *h, const float *src,
                         float *dst, float lam);
 
 #endif

@@ -6,6 +6,7 @@
 #include "ca.h"
 
 #include <limits.h>
+#include <math.h>
 #include <string.h>
 
 #include "sample.h"
@@ -117,13 +118,14 @@ static void init_new(ca *c, const ca_spans *next, const ca_spans *cur, const uns
  * > 0: the truncated band), a superset of every site whose value can have
  * changed; the ring around C_n that it reads still holds the initial field,
  * so the result equals the full-box computation. With back (the index box
- * of the target sites), iteration n is also confined to that box grown by
- * N-n: sites farther than N-n steps from the targets cannot influence the
+ * and a ball holding the target sites), iteration n is also confined to the
+ * box grown by N-n index steps and the ball grown by (N-n)*2r: sites
+ * farther than N-n lattice steps from every target cannot influence the
  * targets' final values (the backward cone), so the result stays exact on
  * the targets. Returns the buffer with the result; *region =
  * the spans last updated (values outside it = initial). */
 static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const size_t *src,
-                           size_t n_src, const int *back, const ca_spans **region)
+                           size_t n_src, const ca_clip *back, const ca_spans **region)
 {
     int comp = 0, ring = 1, spare = 2, a = 0;
     float lam = (float)c->par.lambda;
@@ -133,10 +135,14 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
         for (size_t x = 0; x < n_src; x++)
             c->buf[0][src[x]] = 1.0f;
     for (int n = 1; n <= N; n++) {
-        int clip[6];
-        for (int q = 0; back && q < 6; q++)
-            clip[q] = back[q] + (q % 2 ? N - n : n - N);
-        c->site_updates += ca_diffuse_spans(&c->sp[comp], back ? clip : NULL, &c->h, c->buf[a], c->buf[a ^ 1], lam);
+        ca_clip cl;
+        if (back) { /* the targets' cone, N - n steps of 2r still to go */
+            cl = *back;
+            for (int q = 0; q < 6; q++)
+                cl.box[q] += q % 2 ? N - n : n - N;
+            cl.radius = back->radius + (N - n) * 2.0 * c->h.r * (1 + 1e-9) + 1e-9;
+        }
+        c->site_updates += ca_diffuse_spans(&c->sp[comp], back ? &cl : NULL, &c->h, c->buf[a], c->buf[a ^ 1], lam);
         a ^= 1;
         if (n == N || (cap > 0 && n >= cap))
             continue;
@@ -149,9 +155,11 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
     return c->buf[a];
 }
 
-/* Index bounding box {i0, i1, j0, j1, k0, k1} of sites (n > 0). */
-static void bounding_box(const bct_hcp *h, const size_t *sites, size_t n, int box[6])
+/* The cone base of sites (n > 0): their index bounding box, and the ball
+ * around the box's centre (mm) that holds them all. */
+static void cone_base(const bct_hcp *h, const size_t *sites, size_t n, ca_clip *cl)
 {
+    int *box = cl->box;
     box[0] = box[2] = box[4] = INT_MAX;
     box[1] = box[3] = box[5] = -1;
     for (size_t x = 0; x < n; x++) {
@@ -162,6 +170,23 @@ static void bounding_box(const bct_hcp *h, const size_t *sites, size_t n, int bo
             if (v[a] > box[2 * a + 1]) box[2 * a + 1] = v[a];
         }
     }
+    double lo[3], hi[3];
+    bct_hcp_position(h, box[0], box[2], box[4], lo);
+    bct_hcp_position(h, box[1], box[3], box[5], hi);
+    for (int a = 0; a < 3; a++)
+        cl->centre[a] = 0.5 * (lo[a] + hi[a]);
+    double r2 = 0;
+    for (size_t x = 0; x < n; x++) {
+        int i, j, k;
+        double p[3];
+        bct_hcp_ijk(h, sites[x], &i, &j, &k);
+        bct_hcp_position(h, i, j, k, p);
+        double d2 = (p[0] - cl->centre[0]) * (p[0] - cl->centre[0]) + (p[1] - cl->centre[1]) * (p[1] - cl->centre[1]) +
+                    (p[2] - cl->centre[2]) * (p[2] - cl->centre[2]);
+        if (d2 > r2)
+            r2 = d2;
+    }
+    cl->radius = sqrt(r2);
 }
 
 /* Eq. 3.6 N_d times on u, then alg. 3.2 done exactly: the wound keeps its
@@ -324,10 +349,10 @@ size_t ca_cell_redistribution(ca *c, const size_t *div, size_t n_div)
         ca_spans_from_list(&c->sp[2], &c->h, div, n_div);
         ca_spans_dilate(&c->sp[0], &c->sp[2], &c->h); /* support after one iteration */
         /* only the cavity's final values matter: confine to its backward cone */
-        int back[6];
-        bounding_box(&c->h, c->cav, c->n_cav, back);
+        ca_clip back;
+        cone_base(&c->h, c->cav, c->n_cav, &back);
         p = diffuse_band(c, c->par.redistribution_steps, c->par.redistribution_band, NULL, div,
-                         n_div, back, &reg);
+                         n_div, &back, &reg);
     }
     return ca_fill_cavity(c, p, reg, K);
 }
