@@ -22,5 +22,5 @@ target_link_libraries(bct-component PRIVATE bctbus)
 add_executable(bct-scheduler scheduler.c)
 target_link_libraries(bct-scheduler PRIVATE bctbus)
 
-add_executable(bct launcher.c solo.c)
+add_executable(bct launcher.c solo.c replay.c)
 target_link_libraries(bct PRIVATE bctbus bctrunrecord)

@@ -24,6 +24,7 @@
 
 #include "config.h"
 #include "plugin_load.h"
+#include "replay.h"
 #include "solo.h"
 
 #define MAX_CHILD 8
@@ -33,6 +34,7 @@ typedef struct child {
     pid_t pid;
     int status;
     int exited;
+    int service;                /* runs until told to stop (lcm-logger) */
 } child;
 
 static volatile sig_atomic_t got_signal;
@@ -52,6 +54,8 @@ static void usage_main(FILE *f)
         "\n"
         "commands:\n"
         "  run CONFIG     run a coupled simulation (see 'bct run --help')\n"
+        "  replay RECORD  play a recorded run back, or re-run another healing model\n"
+        "                 against its recorded mechanics (see 'bct replay --help')\n"
         "  info RECORD    summary of a recorded run\n"
         "  plot RECORD    PNG figures of a recorded run\n"
         "  check CONFIG   validate a config and its plugins without running\n"
@@ -162,10 +166,15 @@ static int private_network(void)
     return 0;
 }
 
+/* Starts prog from our own directory, or from PATH when prog has a '-' prefix
+ * "lcm-" (LCM's own tools). */
 static pid_t spawn(const char *prog, char *const args[])
 {
     char path[1200];
-    snprintf(path, sizeof path, "%s/%s", bindir, prog);
+    if (strncmp(prog, "lcm-", 4) == 0)
+        snprintf(path, sizeof path, "/usr/bin/%s", prog);
+    else
+        snprintf(path, sizeof path, "%s/%s", bindir, prog);
     pid_t parent = getpid();
     pid_t pid = fork();
     if (pid == 0) {
@@ -422,6 +431,17 @@ static int cmd_run(int argc, char **argv)
         ch[n].what = bct_role_names[r];
         ch[n++].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[r], NULL, 0);
     }
+    char lcmlog[1300], urlopt[1100];
+    if (cfg->lcm_log) {
+        /* LCM's own logger, so lcm-logplayer and lcm-spy work on the traffic. */
+        snprintf(lcmlog, sizeof lcmlog, "%s.lcmlog", base);
+        snprintf(urlopt, sizeof urlopt, "--lcm-url=%s", cfg->url && *cfg->url ? cfg->url :
+                 getenv("LCM_DEFAULT_URL") ? getenv("LCM_DEFAULT_URL") : "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
+        char *args[] = {"lcm-logger", "--quiet", "-f", urlopt, lcmlog, NULL};
+        ch[n].what = "lcm-logger";
+        ch[n].service = 1;
+        ch[n++].pid = spawn("lcm-logger", args);
+    }
     int isched = n;
     ch[n].what = "scheduler";
     ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, NULL, 0);
@@ -444,17 +464,97 @@ static int cmd_run(int argc, char **argv)
             }
         usleep(20000);
     }
+    usleep(200000); /* the last END datagrams reach lcm-logger */
+    for (int i = 0; i < n; i++)
+        if (ch[i].service && !ch[i].exited)
+            kill(ch[i].pid, SIGINT);
     wind_down(ch, n, 5.0);
     if (!rc)
         rc = exit_code(&ch[isched]);
     for (int i = 0; i < n; i++)
-        if (i != isched && exit_code(&ch[i]) != 0 && rc == 0) {
+        if (i != isched && !ch[i].service && exit_code(&ch[i]) != 0 && rc == 0) {
             fprintf(stderr, "bct: %s exited with code %d\n", ch[i].what, exit_code(&ch[i]));
             rc = 1;
         }
     if (cfg->hdf5 && access(rec, F_OK) == 0)
         fprintf(stderr, "bct: record %s\n", rec);
+    if (cfg->lcm_log && access(lcmlog, F_OK) == 0)
+        fprintf(stderr, "bct: LCM event log %s (lcm-logplayer, lcm-spy)\n", lcmlog);
     bct_config_destroy(cfg);
+    return rc;
+}
+
+static void usage_replay(FILE *f)
+{
+    fprintf(f,
+        "usage: bct replay RECORD [--swap healing=PLUGIN] [--speed S] [run options]\n"
+        "\n"
+        "Plays a recorded run back on the bus: the recorded strain-energy and TGF\n"
+        "fields (and cavities) are published step by step by the playback plugins\n"
+        "recorded-mechanics, recorded-tgf and recorded-healing, into a new record.\n"
+        "With --swap healing=PLUGIN that healing model computes against the recorded\n"
+        "mechanics and TGF streams, without re-solving them; --set healing.key=value\n"
+        "sets its parameters. The same plugin and seed reproduce the recorded cavities\n"
+        "bit for bit. --speed 0 (default) runs as fast as the consumers keep up, 1 at\n"
+        "the recorded pace, 10 ten times faster. Other options as for 'bct run'.\n"
+        "\n"
+        "example:\n"
+        "  bct replay out/default-1.h5 --swap healing=ca-hcp --set healing.alpha1=0\n");
+}
+
+/* bct replay RECORD ...: writes the replay config beside the new record and
+ * runs it as bct run would. */
+static int cmd_replay(int argc, char **argv)
+{
+    const char *record = NULL, *swap = NULL;
+    double speed = 0;
+    char **rest = calloc((size_t)argc + 2, sizeof *rest);
+    int nrest = 0;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            usage_replay(stdout);
+            free(rest);
+            return 0;
+        } else if (!strcmp(argv[i], "--swap") && i + 1 < argc) {
+            swap = argv[++i];
+            if (strncmp(swap, "healing=", 8) != 0 || !swap[8]) {
+                fprintf(stderr, "bct replay: --swap %s: only healing=PLUGIN can be swapped\n", swap);
+                free(rest);
+                return 2;
+            }
+            swap += 8;
+        } else if (!strcmp(argv[i], "--speed") && i + 1 < argc) {
+            char *end;
+            speed = strtod(argv[++i], &end);
+            if (*end || speed < 0) {
+                fprintf(stderr, "bct replay: --speed %s: expected a factor >= 0\n", argv[i]);
+                free(rest);
+                return 2;
+            }
+        } else if (!record && argv[i][0] != '-') {
+            record = argv[i];
+        } else {
+            rest[nrest++] = argv[i];
+        }
+    }
+    if (!record) {
+        usage_replay(stderr);
+        free(rest);
+        return 2;
+    }
+    bct_error err = {0};
+    char ini[1200];
+    snprintf(ini, sizeof ini, "%s.replay-%d.ini", record, (int)getpid());
+    if (bct_replay_config(record, swap, speed, ini, &err)) {
+        fprintf(stderr, "bct replay: %s\n", err.msg);
+        free(rest);
+        return 2;
+    }
+    fprintf(stderr, "bct replay: config %s\n", ini);
+    memmove(rest + 1, rest, (size_t)nrest * sizeof *rest);
+    rest[0] = ini;
+    int rc = cmd_run(nrest + 1, rest);
+    free(rest);
     return rc;
 }
 
@@ -511,6 +611,8 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "run"))
         return cmd_run(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "replay"))
+        return cmd_replay(argc - 2, argv + 2);
     if (!strcmp(argv[1], "check"))
         return cmd_check(argc - 2, argv + 2);
     return cmd_tool(argv[1], argc - 2, argv + 2);

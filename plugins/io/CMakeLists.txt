@@ -20,3 +20,12 @@ add_library(bctrunrecord STATIC run_record.c)
 target_link_libraries(bctrunrecord PUBLIC bctrecord bcthost)
 add_executable(bct-logger logger.c)
 target_link_libraries(bct-logger PRIVATE bctrunrecord bctbus)
+
+# Playback plugins (bct replay): recorded-mechanics, recorded-tgf, recorded-healing.
+foreach(pair IN ITEMS "recorded-mechanics;0" "recorded-tgf;1" "recorded-healing;2")
+  list(GET pair 0 name)
+  list(GET pair 1 role)
+  bct_plugin(${name} recorded.c)
+  target_compile_definitions(${name} PRIVATE BCT_RECORDED_ROLE=${role} BCT_RECORDED_NAME="${name}")
+  target_link_libraries(${name} PRIVATE bctrecord)
+endforeach()

@@ -192,6 +192,23 @@ inprocess)
   done
   expect "different seeds give different cavities" test "$(dump bus1.h5)" != "$(dump bus2.h5)"
   ;;
+replay)
+  printf '[run]\nname = rp\nmax_steps = 60\nseed = 4\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > rp.ini
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  "$bin/bct" run rp.ini --run-id orig > out.txt 2>&1 || fail "recorded run: $(tail -3 out.txt)"
+  "$bin/bct" replay orig.h5 --swap healing=ca-hcp --run-id same > out.txt 2>&1 || fail "replay into ca-hcp: $(tail -3 out.txt)"
+  expect "replay into the same healing plugin and seed reproduces the cavities bit for bit" test "$(dump orig.h5)" = "$(dump same.h5)"
+  expect "the replay did not re-solve mechanics" sh -c "h5dump -a /plugin_mechanics same.h5 | grep -q recorded-mechanics"
+  "$bin/bct" replay orig.h5 --run-id played > out.txt 2>&1 || fail "playback: $(tail -3 out.txt)"
+  expect "a pure playback republishes the recorded cavities" test "$(dump orig.h5)" = "$(dump played.h5)"
+  "$bin/bct" replay orig.h5 --swap healing=ca-hcp --set healing.alpha1=0 --run-id other > out.txt 2>&1 || fail "replay with other parameters: $(tail -3 out.txt)"
+  expect "other healing parameters against the recorded mechanics give other cavities" test "$(dump orig.h5)" != "$(dump other.h5)"
+  "$bin/bct" replay orig.h5 --swap mechanics=neohookean > out.txt 2>&1; rc=$?
+  expect "only healing can be swapped (rc=$rc)" sh -c "test $rc = 2 && grep -q 'only healing=PLUGIN' out.txt"
+  echo "not a record" > fake.h5
+  "$bin/bct" replay fake.h5 > out.txt 2>&1; rc=$?
+  expect "a file that is not a record is refused and named (rc=$rc)" sh -c "test $rc = 2 && grep -q 'fake.h5' out.txt"
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac
