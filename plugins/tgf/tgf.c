@@ -135,7 +135,8 @@ static int update_geometry(tgf *t, const bct_cavity *cav, int *changed, bct_erro
     memcpy(t->empty, t->mask, t->h.n);
     t->have_mask = 1;
     *changed = 1;
-    tgf_active_layer(&t->h, t->empty, t->layer_mm, t->chi);
+    if (tgf_active_layer(&t->h, t->empty, t->layer_mm, t->chi) < 0)
+        return bct_error_set(err, "tgf-implicit: out of memory for the active layer");
     for (size_t q = 0; q < t->h.n; q++)
         if (t->empty[q])
             t->c[q] = 0.0;
@@ -247,7 +248,8 @@ static int tgf_load(void *self, bct_state_reader *r)
     t->factored = 0;
     t->have_mask = r->get(r->ctx, "tgf.empty", t->empty, t->h.n) == 0;
     if (t->have_mask) {
-        tgf_active_layer(&t->h, t->empty, t->layer_mm, t->chi);
+        if (tgf_active_layer(&t->h, t->empty, t->layer_mm, t->chi) < 0)
+            return -1;
         for (size_t q = 0; q < t->h.n; q++)
             if (t->empty[q])
                 t->c[q] = 0.0;

@@ -1,5 +1,10 @@
 /* tgf_cg.c - matrix-free Jacobi-preconditioned CG on the HCP lattice for
- * the implicit TGF step (thesis eq. 3.2/3.7, see tgf_solver.h). */
+ * the implicit TGF step (thesis eq. 3.2/3.7, see tgf_solver.h).
+ *
+ * The vectors live on the lattice padded with one layer of ghost sites that
+ * always hold 0, so every site has its 12 neighbours at fixed index deltas
+ * and the stencil loop has no boundary case. A ghost or cavity neighbour
+ * adds 0 to the sum; what the boundary rule changes is only the diagonal. */
 #include "tgf_cg.h"
 
 #include <math.h>
@@ -10,11 +15,18 @@ struct tgf_cg {
     bct_hcp h;
     int outer_fixed;
     double w;
-    unsigned char *empty;
-    double *d;                  /* diagonal, 0 on the cavity */
-    double *dinv;               /* Jacobi preconditioner 1/d, 0 on the cavity */
-    double *r, *z, *p, *q;      /* CG vectors, all sites */
+    long NX, NY;                /* padded dims (nx+2, ny+2) */
+    size_t N;                   /* padded site count */
+    long delta[4][BCT_HCP_NB];  /* neighbour index deltas in the padded layout */
+    unsigned char *tissue;      /* padded; 0 on ghosts and the cavity */
+    double *d, *dinv;           /* diagonal and its inverse, 0 off tissue */
+    double *x, *r, *z, *p, *q;  /* CG vectors, padded, 0 off tissue */
 };
+
+static size_t pad(const tgf_cg *g, int i, int j, int k)
+{
+    return (size_t)(i + 1) + (size_t)g->NX * ((size_t)(j + 1) + (size_t)g->NY * (size_t)(k + 1));
+}
 
 tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
 {
@@ -23,11 +35,17 @@ tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
         return NULL;
     g->h = *h;
     g->outer_fixed = outer_fixed;
-    g->empty = calloc(h->n, 1);
-    g->d = calloc(h->n, sizeof *g->d), g->dinv = calloc(h->n, sizeof *g->dinv);
-    g->r = calloc(h->n, sizeof *g->r), g->z = calloc(h->n, sizeof *g->z);
-    g->p = calloc(h->n, sizeof *g->p), g->q = calloc(h->n, sizeof *g->q);
-    if (!g->empty || !g->d || !g->dinv || !g->r || !g->z || !g->p || !g->q) {
+    g->NX = h->nx + 2, g->NY = h->ny + 2;
+    g->N = (size_t)g->NX * (size_t)g->NY * (size_t)(h->nz + 2);
+    for (int c = 0; c < 4; c++)
+        for (int m = 0; m < BCT_HCP_NB; m++)
+            g->delta[c][m] = h->off[c][m][0] + g->NX * (h->off[c][m][1] + g->NY * h->off[c][m][2]);
+    size_t N = g->N;
+    g->tissue = calloc(N, 1);
+    g->d = calloc(N, sizeof *g->d), g->dinv = calloc(N, sizeof *g->dinv);
+    g->x = calloc(N, sizeof *g->x), g->r = calloc(N, sizeof *g->r), g->z = calloc(N, sizeof *g->z);
+    g->p = calloc(N, sizeof *g->p), g->q = calloc(N, sizeof *g->q);
+    if (!g->tissue || !g->d || !g->dinv || !g->x || !g->r || !g->z || !g->p || !g->q) {
         tgf_cg_destroy(g);
         return NULL;
     }
@@ -37,100 +55,111 @@ tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
 void tgf_cg_set(tgf_cg *g, const unsigned char *empty, double diag, double w)
 {
     const bct_hcp *h = &g->h;
-    memcpy(g->empty, empty, h->n);
     g->w = w;
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++)
+                g->tissue[pad(g, i, j, k)] = !empty[bct_hcp_index(h, i, j, k)];
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
             for (int i = 0; i < h->nx; i++) {
-                size_t q = bct_hcp_index(h, i, j, k), nb[BCT_HCP_NB];
-                if (empty[q]) {
-                    g->d[q] = g->dinv[q] = 0.0;
+                size_t P = pad(g, i, j, k), nb[BCT_HCP_NB];
+                g->d[P] = g->dinv[P] = 0.0;
+                if (!g->tissue[P])
                     continue;
-                }
                 int m = bct_hcp_neighbors(h, i, j, k, nb), tissue = 0;
                 for (int a = 0; a < m; a++)
                     tissue += !empty[nb[a]];
                 /* missing neighbours: dropped (no-flux) or held at c = 0 */
-                g->d[q] = diag + w * (tissue + (g->outer_fixed ? BCT_HCP_NB - m : 0));
-                g->dinv[q] = g->d[q] > 0 ? 1.0 / g->d[q] : 0.0;
+                g->d[P] = diag + w * (tissue + (g->outer_fixed ? BCT_HCP_NB - m : 0));
+                g->dinv[P] = g->d[P] > 0 ? 1.0 / g->d[P] : 0.0;
             }
 }
 
-/* y = A x for x = 0 on the cavity, returning x.y: a cavity neighbour adds
- * nothing, so the sum runs over all in-box neighbours; interior rows use the
- * lattice's index deltas. */
+/* y = A x on the tissue sites (x = 0 elsewhere), returning x.y. */
 static double apply(const tgf_cg *g, const double *x, double *y)
 {
     const bct_hcp *h = &g->h;
-    double xy = 0.0;
+    double xy = 0.0, w = g->w;
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++) {
-            const long *dl = h->delta[bct_hcp_class(j, k)];
-            int inner = j > 0 && k > 0 && j < h->ny - 1 && k < h->nz - 1;
-            size_t q0 = bct_hcp_index(h, 0, j, k);
-            for (int i = 0; i < h->nx; i++) {
-                size_t q = q0 + (size_t)i;
-                if (g->empty[q]) {
+            const long *dl = g->delta[bct_hcp_class(j, k)];
+            size_t q0 = pad(g, 0, j, k);
+            for (size_t q = q0; q < q0 + (size_t)h->nx; q++) {
+                if (!g->tissue[q]) {
                     y[q] = 0.0;
                     continue;
                 }
-                double s = 0.0;
-                if (inner && i > 0 && i < h->nx - 1) {
-                    const double *xq = x + q;
-                    for (int m = 0; m < BCT_HCP_NB; m++)
-                        s += xq[dl[m]];
-                } else {
-                    size_t nb[BCT_HCP_NB];
-                    int n = bct_hcp_neighbors(h, i, j, k, nb);
-                    for (int m = 0; m < n; m++)
-                        s += x[nb[m]];
-                }
-                y[q] = g->d[q] * x[q] - g->w * s;
+                const double *xq = x + q;
+                double s = xq[dl[0]] + xq[dl[1]] + xq[dl[2]] + xq[dl[3]] + xq[dl[4]] + xq[dl[5]] +
+                           xq[dl[6]] + xq[dl[7]] + xq[dl[8]] + xq[dl[9]] + xq[dl[10]] + xq[dl[11]];
+                y[q] = g->d[q] * x[q] - w * s;
                 xy += x[q] * y[q];
             }
         }
     return xy;
 }
 
+/* Lattice layout <-> padded layout; off-tissue entries are 0. */
+static void gather(const tgf_cg *g, const double *v, double *V)
+{
+    const bct_hcp *h = &g->h;
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                size_t P = pad(g, i, j, k);
+                V[P] = g->tissue[P] ? v[bct_hcp_index(h, i, j, k)] : 0.0;
+            }
+}
+
+static void scatter(const tgf_cg *g, const double *V, double *v)
+{
+    const bct_hcp *h = &g->h;
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++)
+                v[bct_hcp_index(h, i, j, k)] = V[pad(g, i, j, k)];
+}
+
 /* Each pass over the vectors does all the work it can: 4 passes per
  * iteration (preconditioner + r.z, direction, operator + p.Ap, update + r.r). */
 int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters, bct_error *err)
 {
-    size_t n = g->h.n;
-    double *r = g->r, *z = g->z, *p = g->p, *q = g->q, bn = 0.0, rr = 0.0, rz = 0.0;
-    for (size_t m = 0; m < n; m++)
-        if (g->empty[m])
-            x[m] = 0.0;
-    apply(g, x, q);
-    for (size_t m = 0; m < n; m++) {
-        double bm = g->empty[m] ? 0.0 : b[m];
-        r[m] = bm - q[m];
-        bn += bm * bm, rr += r[m] * r[m];
+    size_t N = g->N;
+    double *X = g->x, *r = g->r, *z = g->z, *p = g->p, *q = g->q, bn = 0.0, rr = 0.0, rz = 0.0;
+    gather(g, x, X);
+    gather(g, b, r);            /* r = b for now */
+    apply(g, X, q);
+    for (size_t m = 0; m < N; m++) {
+        bn += r[m] * r[m];
+        r[m] -= q[m];
+        rr += r[m] * r[m];
     }
     double tol2 = rtol * rtol * bn;
-    long it = 0, maxit = 10 * (long)n + 100;
+    long it = 0, maxit = 10 * (long)g->h.n + 100;
     for (; rr > tol2; it++) {
         if (it == maxit || !isfinite(rr))
             return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
         double rz1 = 0.0;
-        for (size_t m = 0; m < n; m++) {
+        for (size_t m = 0; m < N; m++) {
             z[m] = r[m] * g->dinv[m];
             rz1 += r[m] * z[m];
         }
         double beta = it ? rz1 / rz : 0.0;
-        for (size_t m = 0; m < n; m++)
-            p[m] = it ? z[m] + beta * p[m] : z[m];  /* p is uninitialised at it 0 */
+        for (size_t m = 0; m < N; m++)
+            p[m] = it ? z[m] + beta * p[m] : z[m];  /* p holds stale data at it 0 */
         rz = rz1;
         double pq = apply(g, p, q);
         if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
             return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, it);
         double alpha = rz / pq;
         rr = 0.0;
-        for (size_t m = 0; m < n; m++) {
-            x[m] += alpha * p[m], r[m] -= alpha * q[m];
+        for (size_t m = 0; m < N; m++) {
+            X[m] += alpha * p[m], r[m] -= alpha * q[m];
             rr += r[m] * r[m];
         }
     }
+    scatter(g, X, x);
     *iters += it;
     return 0;
 }
@@ -139,7 +168,7 @@ void tgf_cg_destroy(tgf_cg *g)
 {
     if (!g)
         return;
-    free(g->empty), free(g->d), free(g->dinv);
-    free(g->r), free(g->z), free(g->p), free(g->q);
+    free(g->tissue), free(g->d), free(g->dinv);
+    free(g->x), free(g->r), free(g->z), free(g->p), free(g->q);
     free(g);
 }

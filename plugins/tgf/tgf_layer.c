@@ -69,50 +69,71 @@ static int is_edge(const bct_hcp *h, const unsigned char *empty, int i, int j, i
     return 0;
 }
 
-/* Marks the tissue sites within layer_mm of empty site (i,j,k). */
-static void mark_ball(const bct_hcp *h, const unsigned char *empty, double L, int i, int j, int k,
-                      unsigned char *chi)
+/* The offsets (di,dj,dk) of the sites within L of a site of parity class
+ * c = (j%2) + 2*(k%2): the displacement of eq. 3.1 depends only on them and
+ * on c. Returns how many, written to off (malloc'd, caller frees). */
+static int ball_offsets(const bct_hcp *h, double L, int c, int (**off)[3])
 {
     /* Index reach per axis from the spacings of eq. 3.1, +1 for the
      * parity shifts of x and y. */
     int ri = (int)ceil(L / (2.0 * h->r)) + 1;
     int rj = (int)ceil(L / (sqrt(3.0) * h->r)) + 1;
     int rk = (int)ceil(L / (2.0 * sqrt(6.0) / 3.0 * h->r)) + 1;
+    int n = 0, j0 = 2 * rj + (c & 1), k0 = 2 * rk + (c >> 1);
     double L2 = L * L * (1 + 1e-9), x0[3];
-    bct_hcp_position(h, i, j, k, x0);
-    for (int c = k - rk; c <= k + rk; c++) {
-        if (c < 0 || c >= h->nz)
-            continue;
-        for (int b = j - rj; b <= j + rj; b++) {
-            if (b < 0 || b >= h->ny)
-                continue;
-            for (int a = i - ri; a <= i + ri; a++) {
-                if (a < 0 || a >= h->nx)
-                    continue;
-                size_t s = bct_hcp_index(h, a, b, c);
-                if (empty[s] || chi[s])
-                    continue;
+    *off = malloc((size_t)(2 * ri + 1) * (2 * rj + 1) * (2 * rk + 1) * sizeof **off);
+    if (!*off)
+        return -1;
+    bct_hcp_position(h, ri, j0, k0, x0);
+    for (int dk = -rk; dk <= rk; dk++)
+        for (int dj = -rj; dj <= rj; dj++)
+            for (int di = -ri; di <= ri; di++) {
                 double x[3];
-                bct_hcp_position(h, a, b, c, x);
+                bct_hcp_position(h, ri + di, j0 + dj, k0 + dk, x);
                 double d2 = (x[0] - x0[0]) * (x[0] - x0[0]) + (x[1] - x0[1]) * (x[1] - x0[1]) +
                             (x[2] - x0[2]) * (x[2] - x0[2]);
-                chi[s] = d2 <= L2;
+                if (d2 <= L2 && (di || dj || dk))
+                    (*off)[n][0] = di, (*off)[n][1] = dj, (*off)[n][2] = dk, n++;
             }
-        }
+    return n;
+}
+
+/* Marks the tissue sites among the n offsets off around (i,j,k). */
+static void mark_ball(const bct_hcp *h, const unsigned char *empty, int (*off)[3], int n,
+                      int i, int j, int k, unsigned char *chi)
+{
+    for (int m = 0; m < n; m++) {
+        int a = i + off[m][0], b = j + off[m][1], c = k + off[m][2];
+        if (a < 0 || b < 0 || c < 0 || a >= h->nx || b >= h->ny || c >= h->nz)
+            continue;
+        size_t s = bct_hcp_index(h, a, b, c);
+        if (!empty[s])
+            chi[s] = 1;
     }
 }
 
 long tgf_active_layer(const bct_hcp *h, const unsigned char *empty, double layer_mm,
                       unsigned char *chi)
 {
+    int (*off[4])[3] = {NULL}, n[4];
     memset(chi, 0, h->n);
+    for (int c = 0; c < 4; c++)
+        if ((n[c] = ball_offsets(h, layer_mm, c, &off[c])) < 0) {
+            for (int q = 0; q < c; q++)
+                free(off[q]);
+            return -1;
+        }
     for (int k = 0; k < h->nz; k++)
-        for (int j = 0; j < h->ny; j++)
+        for (int j = 0; j < h->ny; j++) {
+            int c = bct_hcp_class(j, k);
             for (int i = 0; i < h->nx; i++)
                 if (empty[bct_hcp_index(h, i, j, k)] && is_edge(h, empty, i, j, k))
-                    mark_ball(h, empty, layer_mm, i, j, k, chi);
-    long n = 0;
+                    mark_ball(h, empty, off[c], n[c], i, j, k, chi);
+        }
+    for (int c = 0; c < 4; c++)
+        free(off[c]);
+    long m = 0;
     for (size_t s = 0; s < h->n; s++)
-        n += chi[s];
-    return n;
+        m += chi[s];
+    return m;
 }

@@ -18,7 +18,7 @@ long tgf_cavity_mask(const bct_hcp *h, const bct_domain *dom, const bct_cavity *
 
 /* Fills chi[h->n]: 1 on tissue sites whose distance to the nearest empty
  * site is <= layer_mm, 0 elsewhere (and on empty sites). Returns the number
- * of active-layer sites. */
+ * of active-layer sites, or -1 when out of memory. */
 long tgf_active_layer(const bct_hcp *h, const unsigned char *empty, double layer_mm,
                       unsigned char *chi);
 
