@@ -108,10 +108,9 @@ size_t ca_ref_active_layer_mitosis(ca *c);
 size_t ca_ref_cell_redistribution(ca *c, const size_t *div, size_t n_div);
 
 /* ---- shared pieces (ca_band.c) ---- */
-/* p_i + lambda*(mean of existing neighbours - p_i) for one site by the
- * generic (boundary-safe) neighbour search: eq. 3.6 with the boundary rule. */
-float ca_diffuse_site_generic(const bct_hcp *h, const float *src, int i, int j, int k, float lam);
-/* Same expression for the reference, from a neighbour table row. */
+/* p_i + lambda*(mean of the existing neighbours - p_i) for one site from a
+ * neighbour-table row (-1 = none): eq. 3.6 with the boundary rule, summed in
+ * the same order as the fast rows, so both give the same floats. */
 float ca_diffuse_site_table(const long nb[BCT_HCP_NB], const float *src, size_t s, float lam);
 /* Key ordering sites by value, ties broken by a seeded bijective hash of the
  * site index (deterministic, no direction preferred). */
@@ -129,10 +128,6 @@ void ca_spans_from_list(ca_spans *s, const bct_hcp *h, const size_t *sites, size
 /* Chebyshev dilation by one index step in i, j, k: a superset of the HCP
  * neighbour dilation (every offset has |di|,|dj|,|dk| <= 1). dst != src. */
 void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h);
-size_t ca_spans_count(const ca_spans *s, const bct_hcp *h);
-/* Sets buf over the spans to u (as 0/1) or to 0. */
-void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u);
-void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf);
 /* Where an iteration may be confined: an index box {i0, i1, j0, j1, k0, k1}
  * and a ball (lattice frame, mm; radius <= 0: no ball). */
 typedef struct ca_clip {

@@ -18,16 +18,6 @@ static inline float mean_of(float s, int n)
     return n == BCT_HCP_NB ? s * inv12 : s / (float)n;
 }
 
-float ca_diffuse_site_generic(const bct_hcp *h, const float *src, int i, int j, int k, float lam)
-{
-    size_t nb[BCT_HCP_NB];
-    int n = bct_hcp_neighbors(h, i, j, k, nb);
-    float s = 0.0f, p = src[bct_hcp_index(h, i, j, k)];
-    for (int m = 0; m < n; m++)
-        s += src[nb[m]];
-    return p + lam * (mean_of(s, n) - p);
-}
-
 float ca_diffuse_site_table(const long nb[BCT_HCP_NB], const float *src, size_t site, float lam)
 {
     float s = 0.0f, p = src[site];
@@ -222,36 +212,9 @@ void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h)
         }
 }
 
-size_t ca_spans_count(const ca_spans *s, const bct_hcp *h)
-{
-    size_t n = 0;
-    for (int k = s->k0; k <= s->k1; k++)
-        for (int j = s->j0; j <= s->j1; j++) {
-            size_t r = (size_t)j + (size_t)h->ny * k;
-            if (s->lo[r] <= s->hi[r])
-                n += (size_t)(s->hi[r] - s->lo[r] + 1);
-        }
-    return n;
-}
-
-void ca_spans_set_u(const ca_spans *s, const bct_hcp *h, float *buf, const unsigned char *u)
-{
-    for (int k = s->k0; k <= s->k1; k++)
-        for (int j = s->j0; j <= s->j1; j++) {
-            size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
-            for (int i = s->lo[r]; i <= s->hi[r]; i++)
-                buf[base + i] = u ? (float)u[base + i] : 0.0f;
-        }
-}
-
-void ca_spans_zero(const ca_spans *s, const bct_hcp *h, float *buf)
-{
-    ca_spans_set_u(s, h, buf, NULL);
-}
-
 /* Eq. 3.6 along one interior row: the 12 neighbours are fixed index deltas,
- * so the loop vectorises; the sum runs in the same order as the generic
- * rule, which keeps fast and reference bit-identical. */
+ * so the loop vectorises; the sum runs in neighbour order m = 0..11 like
+ * ca_diffuse_site_table, which keeps fast and reference bit-identical. */
 __attribute__((target_clones("avx2", "default")))
 static void row_interior(const float *restrict src, float *restrict dst, size_t base,
                          int lo, int hi, const long d[BCT_HCP_NB], float lam)
@@ -270,7 +233,7 @@ static void row_interior(const float *restrict src, float *restrict dst, size_t 
 }
 
 /* Eq. 3.6 along a row on a face of the box: the same sum, in the same order,
- * over the neighbours that exist (the boundary rule of the generic update).
+ * over the neighbours that exist (the boundary rule, as in the reference).
  * Which neighbour rows exist is fixed along the row; only the row's two end
  * sites also lose in-row neighbours. */
 static void row_boundary(const bct_hcp *h, const float *src, float *dst, int j, int k,
