@@ -137,13 +137,9 @@ static void spans_clear(ca_spans *s, const bct_hcp *h)
     s->j0 = s->k0 = 0, s->j1 = s->k1 = -1;
 }
 
-static void spans_add(ca_spans *s, const bct_hcp *h, int i, int j, int k)
+/* Grows the bounding rows of s to include row (j, k). */
+static void bbox_add(ca_spans *s, int j, int k)
 {
-    size_t r = (size_t)j + (size_t)h->ny * k;
-    if (i < s->lo[r])
-        s->lo[r] = i;
-    if (i > s->hi[r])
-        s->hi[r] = i;
     if (s->j1 < s->j0) {
         s->j0 = s->j1 = j, s->k0 = s->k1 = k;
         return;
@@ -152,6 +148,16 @@ static void spans_add(ca_spans *s, const bct_hcp *h, int i, int j, int k)
     if (j > s->j1) s->j1 = j;
     if (k < s->k0) s->k0 = k;
     if (k > s->k1) s->k1 = k;
+}
+
+static void spans_add(ca_spans *s, const bct_hcp *h, int i, int j, int k)
+{
+    size_t r = (size_t)j + (size_t)h->ny * k;
+    if (i < s->lo[r])
+        s->lo[r] = i;
+    if (i > s->hi[r])
+        s->hi[r] = i;
+    bbox_add(s, j, k);
 }
 
 void ca_spans_from_list(ca_spans *s, const bct_hcp *h, const size_t *sites, size_t n)
@@ -201,14 +207,7 @@ void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h)
             size_t r = (size_t)j + (size_t)ny * k;
             dst->lo[r] = lo > 0 ? lo - 1 : 0;
             dst->hi[r] = hi < h->nx - 1 ? hi + 1 : h->nx - 1;
-            if (dst->j1 < dst->j0) {
-                dst->j0 = dst->j1 = j, dst->k0 = dst->k1 = k;
-                continue;
-            }
-            if (j < dst->j0) dst->j0 = j;
-            if (j > dst->j1) dst->j1 = j;
-            if (k < dst->k0) dst->k0 = k;
-            if (k > dst->k1) dst->k1 = k;
+            bbox_add(dst, j, k);
         }
 }
 
