@@ -96,6 +96,8 @@ static void test_identity(void)
     for (int seed = 1; seed <= 4; seed++)
         for (int stress = 0; stress <= 1; stress++) {
             bct_domain d = ca_run_domain(26, 9, (uint64_t)seed * 7);
+            if (seed == 4) /* a wound cut by three faces of the box: the boundary rule */
+                d.wound_center_mm[0] = 1, d.wound_center_mm[1] = 2, d.wound_center_mm[2] = 20;
             const char *kf[] = {"impl=fast"}, *kr[] = {"impl=reference"};
             ca *f = ca_run_make(&d, kf, 1), *r = ca_run_make(&d, kr, 1);
             bct_grid g, *gp = NULL;
