@@ -24,3 +24,6 @@ target_link_libraries(bct-scheduler PRIVATE bctbus)
 
 add_executable(bct launcher.c solo.c replay.c)
 target_link_libraries(bct PRIVATE bctbus bctrunrecord)
+
+add_executable(bct-monitor monitor.c)
+target_link_libraries(bct-monitor PRIVATE bctbus bctrecord m)

@@ -16,6 +16,8 @@
 #define MAX_HIST_CH   8
 #define MAX_PARTIAL   16
 #define MAX_SEQ_KEYS  64
+/* A seq jump larger than this is not believed (forged): not counted as loss. */
+#define MAX_SEQ_GAP   (1LL << 30)
 /* Messages up to this size go out as one LCM message: one datagram. */
 #define SMALL_BYTES   60000
 
@@ -44,6 +46,13 @@ typedef struct hist_channel {
     int next;
     hist_entry *e;              /* history entries, ring */
 } hist_channel;
+
+/* This process' seq counter of one channel: consecutive numbers per
+ * (channel, publisher), so a receiver sees a gap only for a lost message. */
+typedef struct seq_counter {
+    char channel[80];
+    int64_t next;
+} seq_counter;
 
 /* A large message being reassembled from chunks. */
 typedef struct partial {
@@ -83,6 +92,8 @@ struct bct_bus {
     int nseqs;
     seen seen[MAX_SEQ_KEYS];
     int nseen;
+    seq_counter counters[MAX_SEQ_KEYS];
+    int ncounters;
     int64_t next_seq;
     int32_t progress_step;
     double progress_wall;
@@ -158,8 +169,67 @@ static int encode(bct_msg_type t, void *buf, int len, const void *m)
     }
 }
 
+/* The encoded field layout of each type, in the order of the msgtypes .lcm files:
+ * s string (int32 length with its NUL, then the bytes), 1/4/8 a scalar of
+ * that many bytes, n an int32 count that sizes the arrays after it, a an
+ * array of count 4-byte elements, b an array of count bytes. */
+static const char *wire_layout(bct_msg_type t)
+{
+    switch (t) {
+    case BCT_MSG_HELLO: return "s48ssss4s";
+    case BCT_MSG_HEARTBEAT: return "s48ss4s88888888";
+    case BCT_MSG_STEP: return "s481884444s";
+    case BCT_MSG_DONE: return "s48ss1s88818";
+    case BCT_MSG_GRID: return "s48ss14448888884448sna";
+    case BCT_MSG_CAVITY: return "s484448888888888881naaa";
+    case BCT_MSG_RESEND: return "s48sss8na";
+    case BCT_MSG_CHUNK: return "s48ss8444nb";
+    default: return NULL;
+    }
+}
+
+static int32_t wire_i32(const uint8_t *p)
+{
+    return (int32_t)((uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3]);
+}
+
+/* Walks an encoded message before lcm-gen's decoder sees it. LCM 1.3.1's
+ * decoders trust every length in the buffer: a negative string length or
+ * array count reaches memcpy as a huge size, a count of 2^30 overflows
+ * `4 * n` in an int and reads past the buffer, a huge one is malloc'ed
+ * before it is checked, a string need not end in NUL, and a failed decode
+ * leaks what it allocated (all found by bench/fuzz/fuzz_msg). Accepts only
+ * a buffer whose lengths fit the bytes it has, with NUL-terminated strings,
+ * consumed exactly. */
+static int wire_check(bct_msg_type t, const uint8_t *buf, int len)
+{
+    const char *f = wire_layout(t);
+    int64_t pos = 8, count = 0; /* after the 8-byte type fingerprint */
+    if (!f || len < 8)
+        return -1;
+    for (; *f; f++) {
+        int64_t need = *f == 's' || *f == 'n' ? 4 : *f == 'a' ? 4 * count : *f == 'b' ? count : *f - '0';
+        if (need > len - pos)
+            return -1;
+        if (*f == 's') {
+            int32_t n = wire_i32(buf + pos);
+            pos += 4;
+            if (n < 1 || n > len - pos || buf[pos + n - 1] != 0)
+                return -1;
+            pos += n;
+            continue;
+        }
+        if (*f == 'n' && (count = wire_i32(buf + pos)) < 0)
+            return -1;
+        pos += need;
+    }
+    return pos == len ? 0 : -1;
+}
+
 static int decode(bct_msg_type t, const void *buf, int len, void *m)
 {
+    if (wire_check(t, buf, len) < 0)
+        return -1;
     switch (t) {
     case BCT_MSG_HELLO: return bct_hello_t_decode(buf, 0, len, m);
     case BCT_MSG_HEARTBEAT: return bct_heartbeat_t_decode(buf, 0, len, m);
@@ -213,10 +283,12 @@ static void note_seq(bct_bus *bus, const char *channel, const char *publisher, i
     snprintf(key, sizeof key, "%s|%s", channel, publisher ? publisher : "");
     for (int i = 0; i < bus->nseqs; i++)
         if (strcmp(bus->seqs[i].key, key) == 0) {
-            if (seq > bus->seqs[i].last + 1)
-                bus->st.lost += seq - bus->seqs[i].last - 1;
-            if (seq > bus->seqs[i].last)
+            /* Unsigned: a forged seq near INT64_MAX or MIN must not overflow. */
+            uint64_t gap = (uint64_t)seq - (uint64_t)bus->seqs[i].last - 1;
+            if (seq > bus->seqs[i].last && gap <= MAX_SEQ_GAP) {
+                bus->st.lost += (int64_t)gap;
                 bus->seqs[i].last = seq;
+            }
             return;
         }
     if (bus->nseqs < MAX_SEQ_KEYS) {
@@ -249,6 +321,19 @@ int64_t bct_bus_last_seen(bct_bus *bus, const char *name)
             us = bus->seen[i].us;
     pthread_mutex_unlock(&bus->mu);
     return us;
+}
+
+/* Next seq of channel for this publisher. Called with mu held. */
+static int64_t next_seq(bct_bus *bus, const char *channel)
+{
+    for (int i = 0; i < bus->ncounters; i++)
+        if (strcmp(bus->counters[i].channel, channel) == 0)
+            return bus->counters[i].next++;
+    if (bus->ncounters == MAX_SEQ_KEYS)
+        return bus->next_seq++;
+    copy_str(bus->counters[bus->ncounters].channel, sizeof bus->counters[0].channel, channel);
+    bus->counters[bus->ncounters].next = 1;
+    return bus->counters[bus->ncounters++].next - 1;
 }
 
 /* ---- sending ------------------------------------------------------------ */
@@ -300,8 +385,9 @@ static void send_chunk(bct_bus *bus, const char *channel, int32_t step, int64_t 
     int off = index * cb;
     int size = len - off < cb ? len - off : cb;
     char chunk_channel[80];
+    snprintf(chunk_channel, sizeof chunk_channel, "%s.CHUNK", channel);
     bct_chunk_t c = {
-        .run_id = bus->run_id, .step = step, .seq = bus->next_seq++,
+        .run_id = bus->run_id, .step = step, .seq = next_seq(bus, chunk_channel),
         .publisher = bus->name, .channel = (char *)channel, .msg_seq = msg_seq,
         .total_size = len, .index = index, .count = count, .size = size,
         .data = (uint8_t *)buf + off,
@@ -310,7 +396,6 @@ static void send_chunk(bct_bus *bus, const char *channel, int32_t step, int64_t 
     uint8_t *enc = encode_alloc(BCT_MSG_CHUNK, &c, &n);
     if (!enc)
         return;
-    snprintf(chunk_channel, sizeof chunk_channel, "%s.CHUNK", channel);
     publish_raw(bus, chunk_channel, enc, n);
     bus->st.chunks_sent++;
     free(enc);
@@ -344,7 +429,7 @@ static int publish_typed(bct_bus *bus, const char *channel, bct_msg_type t, void
     msg_head *h = m;
     pthread_mutex_lock(&bus->mu);
     h->run_id = bus->run_id;
-    h->seq = bus->next_seq++;
+    h->seq = next_seq(bus, channel);
     int len;
     uint8_t *buf = encode_alloc(t, m, &len);
     if (!buf) {
@@ -431,6 +516,13 @@ static const char *publisher_of(bct_msg_type t, const void *m)
     }
 }
 
+/* Other runs' traffic is dropped; a listener opened with run_id "*" (the
+ * monitor) takes every run's. */
+static int run_matches(const bct_bus *bus, const char *run_id)
+{
+    return strcmp(bus->run_id, "*") == 0 || strcmp(run_id, bus->run_id) == 0;
+}
+
 /* Decodes a whole message and queues it, or drops it (foreign run, garbage). */
 static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uint8_t *buf, int len)
 {
@@ -443,7 +535,7 @@ static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uin
         return;
     }
     msg_head *h = m;
-    if (strcmp(h->run_id, bus->run_id) != 0) {
+    if (!run_matches(bus, h->run_id)) {
         decode_cleanup(t, m);
         free(m);
         bus->st.rejected++;
@@ -511,11 +603,11 @@ static void on_chunk(bct_bus *bus, const uint8_t *buf, int len)
 {
     bct_chunk_t c;
     bct_msg_type t;
-    if (bct_chunk_t_decode(buf, 0, len, &c) < 0) {
+    if (decode(BCT_MSG_CHUNK, buf, len, &c) < 0) {
         bus->st.rejected++;
         return;
     }
-    if (strcmp(c.run_id, bus->run_id) != 0 || !chunk_valid(bus, &c) ||
+    if (!run_matches(bus, c.run_id) || !chunk_valid(bus, &c) ||
         sub_type(bus, c.channel, &t) != 0) {
         bus->st.rejected++;
         bct_chunk_t_decode_cleanup(&c);

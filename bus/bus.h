@@ -62,7 +62,7 @@ typedef struct bct_bus_stats {
 
 typedef struct bct_bus_options {
     const char *url;            /* NULL: LCM_DEFAULT_URL, else LCM's default */
-    const char *run_id;         /* traffic of other runs is dropped */
+    const char *run_id;         /* traffic of other runs is dropped; "*" takes all */
     const char *name;           /* this process, unique in the run */
     const char *role;
     int   history;              /* messages kept per channel for resends (default 8) */

@@ -240,7 +240,8 @@ static int run(component *c)
         int64_t now = bct_now_us(), seen = bct_bus_last_seen(c->bus, "scheduler");
         if (seen > c->last_sched_us)
             c->last_sched_us = seen;
-        if (!c->started && now - last_hello > 500000) {
+        /* Hello until the run starts, then every 2 s for monitors that join late. */
+        if (now - last_hello > (c->started ? 2000000 : 500000)) {
             bct_proc_hello(c->bus, bct_role_names[c->role], c->lp.ops->name, c->lp.ops->version, c->done_step);
             last_hello = now;
         }

@@ -84,6 +84,7 @@ static void usage_run(FILE *f)
         "  --host-network            use the host network (multi-host runs) instead of\n"
         "                            a private namespace; honours LCM_DEFAULT_URL\n"
         "  --force                   overwrite an existing record\n"
+        "  --monitor                 show the live monitor in place of the progress line\n"
         "  --in-process              run every plugin in this one process, no bus\n"
         "                            (same schedule and record; for checks and debugging)\n"
         "\n"
@@ -193,6 +194,20 @@ static pid_t spawn(const char *prog, char *const args[])
     return pid;
 }
 
+/* The monitor shares the terminal: same process group, so q and Ctrl-C work. */
+static pid_t spawn_monitor(char *const args[])
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/bct-monitor", bindir);
+    pid_t pid = fork();
+    if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        execv(path, args);
+        _exit(127);
+    }
+    return pid;
+}
+
 static int all_exited(child *c, int n)
 {
     for (int i = 0; i < n; i++)
@@ -250,7 +265,7 @@ static int exit_code(const child *c)
 typedef struct run_opts {
     const char *config, *run_id, *output;
     const char *sets[64];
-    int nsets, host_network, force, in_process;
+    int nsets, host_network, force, in_process, monitor;
 } run_opts;
 
 static int parse_run(int argc, char **argv, run_opts *o)
@@ -271,6 +286,8 @@ static int parse_run(int argc, char **argv, run_opts *o)
             o->host_network = 1;
         } else if (!strcmp(argv[i], "--force")) {
             o->force = 1;
+        } else if (!strcmp(argv[i], "--monitor")) {
+            o->monitor = 1;
         } else if (!strcmp(argv[i], "--in-process")) {
             o->in_process = 1;
         } else if (argv[i][0] != '-' && !o->config) {
@@ -406,7 +423,9 @@ static int cmd_run(int argc, char **argv)
         bct_config_destroy(cfg);
         return 2;
     }
-    fprintf(stderr, "bct: run %s%s\n", run_id, o.host_network ? " (host network)" : "");
+    fprintf(stderr, "bct: run %s%s; watch it with: bct monitor%s%.0d\n", run_id,
+            o.host_network ? " (host network)" : "", o.host_network ? "" : " --netns ",
+            o.host_network ? 0 : (int)getpid());
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -444,7 +463,14 @@ static int cmd_run(int argc, char **argv)
     }
     int isched = n;
     ch[n].what = "scheduler";
-    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, NULL, 0);
+    char *quiet[] = {"--quiet"};
+    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, quiet, o.monitor ? 1 : 0);
+    if (o.monitor) {
+        char *margs[] = {"bct-monitor", "--run-id", run_id, "--exit-on-end", NULL};
+        ch[n].what = "monitor";
+        ch[n].service = 1;
+        ch[n++].pid = spawn_monitor(margs);
+    }
 
     int forwarded = 0, rc = 0;
     while (!ch[isched].exited) {
@@ -464,7 +490,7 @@ static int cmd_run(int argc, char **argv)
             }
         usleep(20000);
     }
-    usleep(200000); /* the last END datagrams reach lcm-logger */
+    usleep(o.monitor ? 1000000 : 200000); /* the last END reaches lcm-logger, the monitor shows it */
     for (int i = 0; i < n; i++)
         if (ch[i].service && !ch[i].exited)
             kill(ch[i].pid, SIGINT);

@@ -63,6 +63,8 @@ int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *
             exit(0);
         } else if (!strcmp(argv[i], "--force")) {
             a->force = 1;
+        } else if (!strcmp(argv[i], "--quiet")) {
+            a->quiet = 1;
         } else if (v && !strcmp(argv[i], "--config")) {
             a->config = argv[++i];
         } else if (v && !strcmp(argv[i], "--run-id")) {

@@ -33,7 +33,7 @@ typedef struct scheduler {
     peer peers[BCT_NROLES + 1];
     int closed;
     double volume_mm3, volume0_mm3;
-    int tty;
+    int tty, quiet;
     int64_t t0_us;
     char abort_reason[1024];
 } scheduler;
@@ -175,6 +175,8 @@ static int wait_hellos(scheduler *s)
 
 static void progress(scheduler *s, int32_t n, int final)
 {
+    if (s->quiet)
+        return;
     double t = n * s->cfg->domain.dt_days;
     double el = (double)(bct_now_us() - s->t0_us) / 1e6;
     double frac = s->volume0_mm3 > 0 ? s->volume_mm3 / s->volume0_mm3 : 0;
@@ -275,6 +277,7 @@ int main(int argc, char **argv)
     if (!s.cfg)
         return 2;
     s.tty = isatty(2);
+    s.quiet = a.quiet;
     for (int r = 0; r < BCT_NROLES; r++)
         s.peers[r] = (peer){.name = bct_role_names[r], .required = s.cfg->role[r].present};
     s.peers[LOGGER] = (peer){.name = "logger", .required = s.cfg->hdf5};

@@ -220,7 +220,8 @@ static int run(logger *l)
         int64_t now = bct_now_us(), seen = bct_bus_last_seen(l->bus, "scheduler");
         if (seen > l->last_sched_us)
             l->last_sched_us = seen;
-        if (!l->started && now - last_hello > 500000) {
+        /* Hello until the run starts, then every 2 s for monitors that join late. */
+        if (now - last_hello > (l->started ? 2000000 : 500000)) {
             bct_proc_hello(l->bus, "logger", "hdf5", "1", -1);
             last_hello = now;
         }

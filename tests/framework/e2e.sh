@@ -209,6 +209,34 @@ replay)
   "$bin/bct" replay fake.h5 > out.txt 2>&1; rc=$?
   expect "a file that is not a record is refused and named (rc=$rc)" sh -c "test $rc = 2 && grep -q 'fake.h5' out.txt"
   ;;
+monitor)
+  # bct run --monitor in a terminal (tmux), and bct monitor --netns joining a
+  # running coupling from outside: both must show what runs, with numbers.
+  command -v tmux > /dev/null || { echo "tmux missing"; exit 1; }
+  sess=bctmon$$
+  tmux new-session -d -s $sess -x 160 -y 40 "cd $PWD && '$bin/bct' run base.ini --run-id e2e-$case_-$$ --monitor --set healing.sleep_ms=150 --set healing.shrink=2; sleep 30"
+  sleep 4
+  screen=$(tmux capture-pane -p -t $sess)
+  echo "$screen" > screen1.txt
+  expect "the monitor shows the run id" grep -q "run e2e-$case_-$$" screen1.txt
+  for p in scheduler mechanics tgf healing logger; do
+    expect "the monitor lists process $p" grep -Eq "^$p +" screen1.txt
+  done
+  expect "the monitor shows the healing plugin and its version" grep -q "test-heal test-1" screen1.txt
+  expect "the monitor shows step, days and cavity volume" grep -Eq "^step [0-9]+ +t = [0-9.]+ days +cavity [0-9.]+ mm\^3" screen1.txt
+  expect "the monitor shows a closing trend" grep -Eq "trend -[0-9.]+ mm\^3/day" screen1.txt
+  # From outside: join the launcher's namespace.
+  lpid=$(pgrep -f "bct run base.ini --run-id e2e-$case_-$$" | head -1)
+  "$bin/bct" monitor --netns "$lpid" --once > screen2.txt 2>&1
+  expect "bct monitor --netns sees the healing process alive" grep -Eq "^healing +healing" screen2.txt
+  expect "and its pid" grep -q "$(pgrep -f "run-id e2e-$case_-$$ --role healing")" screen2.txt
+  sleep 8
+  tmux capture-pane -p -t $sess > screen3.txt
+  tmux kill-session -t $sess
+  expect "the monitor reports the end of the run" grep -q "run ended: " screen3.txt
+  expect "no loss counted on a clean loopback" sh -c "! grep -Eq ' [1-9][0-9]* +[0-9]+ +[0-9]+ *$' screen3.txt"
+  no_orphans
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac
