@@ -163,9 +163,9 @@ int main(int argc, char **argv)
            "0.5-day step, r = 0.5 mm; cavity radius shrinks 0.25 mm per step\n");
     run("cg (transient)", 60, 20, cg, 1, 10);
     run("cg (steady)", 60, 20, cgs, 2, 10);
-    const char *cg1[] = {"solver=cg", "substeps=1"}, *cg8[] = {"solver=cg", "cg_rtol=1e-8"};
+    const char *cg1[] = {"solver=cg", "substeps=1"}, *cg10[] = {"solver=cg", "cg_rtol=1e-10"};
     run("cg, substeps=1", 60, 20, cg1, 2, 10);
-    run("cg, cg_rtol=1e-8", 60, 20, cg8, 2, 10);
+    run("cg, cg_rtol=1e-10", 60, 20, cg10, 2, 10);
     run("cg (transient)", 120, 40, cg, 1, 5);
     if (quick)
         return 0;

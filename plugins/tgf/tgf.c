@@ -61,7 +61,7 @@ static int read_params(tgf *t, bct_params *p, bct_error *err)
         bct_params_choice(p, "outer", "noflux", outers, &t->outer, err) ||
         bct_params_choice(p, "pattern", "reanalyze", patterns, &t->pattern, err) ||
         bct_params_choice(p, "solver", "cg", solvers, &t->solver, err) ||
-        bct_params_double(p, "cg_rtol", 1e-10, 1e-15, 1e-2, &t->cg_rtol, err))
+        bct_params_double(p, "cg_rtol", 1e-8, 1e-15, 1e-2, &t->cg_rtol, err))
         return -1;
     return 0;
 }
