@@ -128,11 +128,11 @@ void ca_spans_from_list(ca_spans *s, const bct_hcp *h, const size_t *sites, size
 /* Chebyshev dilation by one index step in i, j, k: a superset of the HCP
  * neighbour dilation (every offset has |di|,|dj|,|dk| <= 1). dst != src. */
 void ca_spans_dilate(ca_spans *dst, const ca_spans *src, const bct_hcp *h);
-/* Where an iteration may be confined: an index box {i0, i1, j0, j1, k0, k1}
- * and a ball (lattice frame, mm; radius <= 0: no ball). */
+/* Where an iteration may be confined: an index box {i0, i1, j0, j1, k0, k1}.
+ * (A Euclidean ball around the cavity was tried as well: 17% fewer updates
+ * but slower, the per-row square roots cost more than they saved.) */
 typedef struct ca_clip {
-    int    box[6];
-    double centre[3], radius;
+    int box[6];
 } ca_clip;
 
 /* One diffusion iteration (eq. 3.6) on the sites of s (intersected with

@@ -5,7 +5,6 @@
 #include "ca.h"
 
 #include <limits.h>
-#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -268,25 +267,11 @@ static void row_boundary(const bct_hcp *h, const float *src, float *dst, int j, 
     }
 }
 
-/* The i-range of row (j, k) inside the clip's box and ball; 0 if none. */
-static int clip_row(const ca_clip *cl, const bct_hcp *h, int j, int k, int *lo, int *hi)
+/* The i-range of row (j, k) inside the clip's box; 0 if none. */
+static int clip_row(const ca_clip *cl, int *lo, int *hi)
 {
     if (cl->box[0] > *lo) *lo = cl->box[0];
     if (cl->box[1] < *hi) *hi = cl->box[1];
-    if (cl->radius > 0) {
-        double x0[3];
-        bct_hcp_position(h, 0, j, k, x0);
-        double dy = x0[1] - cl->centre[1], dz = x0[2] - cl->centre[2];
-        double w2 = cl->radius * cl->radius - dy * dy - dz * dz;
-        if (w2 < 0)
-            return 0;
-        double w = sqrt(w2), step = 2.0 * h->r;
-        /* x(i) = x0 + 2r*i: keep |x(i) - cx| <= w */
-        int a = (int)ceil((cl->centre[0] - w - x0[0]) / step - 1e-9);
-        int b = (int)floor((cl->centre[0] + w - x0[0]) / step + 1e-9);
-        if (a > *lo) *lo = a;
-        if (b < *hi) *hi = b;
-    }
     return *lo <= *hi;
 }
 
@@ -305,7 +290,7 @@ size_t ca_diffuse_spans(const ca_spans *s, const ca_clip *clip, const bct_hcp *h
         for (int j = j0; j <= j1; j++) {
             size_t r = (size_t)j + (size_t)h->ny * k, base = r * (size_t)h->nx;
             int lo = s->lo[r], hi = s->hi[r];
-            if (lo > hi || (clip && !clip_row(clip, h, j, k, &lo, &hi)))
+            if (lo > hi || (clip && !clip_row(clip, &lo, &hi)))
                 continue;
             n += (size_t)(hi - lo + 1);
             if (!(j > 0 && k > 0 && j < h->ny - 1 && k < h->nz - 1)) {

@@ -6,7 +6,6 @@
 #include "ca.h"
 
 #include <limits.h>
-#include <math.h>
 #include <string.h>
 
 #include "sample.h"
@@ -118,11 +117,10 @@ static void init_new(ca *c, const ca_spans *next, const ca_spans *cur, const uns
  * > 0: the truncated band), a superset of every site whose value can have
  * changed; the ring around C_n that it reads still holds the initial field,
  * so the result equals the full-box computation. With back (the index box
- * and a ball holding the target sites), iteration n is also confined to the
- * box grown by N-n index steps and the ball grown by (N-n)*2r: sites
- * farther than N-n lattice steps from every target cannot influence the
- * targets' final values (the backward cone), so the result stays exact on
- * the targets. Returns the buffer with the result; *region =
+ * of the target sites), iteration n is also confined to that box grown by
+ * N-n index steps: sites farther than N-n lattice steps from every target
+ * cannot influence the targets' final values (the backward cone), so the
+ * result stays exact on the targets. Returns the buffer with the result; *region =
  * the spans last updated (values outside it = initial). */
 static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const size_t *src,
                            size_t n_src, const ca_clip *back, const ca_spans **region)
@@ -140,7 +138,6 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
             cl = *back;
             for (int q = 0; q < 6; q++)
                 cl.box[q] += q % 2 ? N - n : n - N;
-            cl.radius = back->radius + (N - n) * 2.0 * c->h.r * (1 + 1e-9) + 1e-9;
         }
         c->site_updates += ca_diffuse_spans(&c->sp[comp], back ? &cl : NULL, &c->h, c->buf[a], c->buf[a ^ 1], lam);
         a ^= 1;
@@ -155,8 +152,7 @@ static float *diffuse_band(ca *c, int N, int cap, const unsigned char *u, const 
     return c->buf[a];
 }
 
-/* The cone base of sites (n > 0): their index bounding box, and the ball
- * around the box's centre (mm) that holds them all. */
+/* The cone base of sites (n > 0): their index bounding box. */
 static void cone_base(const bct_hcp *h, const size_t *sites, size_t n, ca_clip *cl)
 {
     int *box = cl->box;
@@ -170,23 +166,6 @@ static void cone_base(const bct_hcp *h, const size_t *sites, size_t n, ca_clip *
             if (v[a] > box[2 * a + 1]) box[2 * a + 1] = v[a];
         }
     }
-    double lo[3], hi[3];
-    bct_hcp_position(h, box[0], box[2], box[4], lo);
-    bct_hcp_position(h, box[1], box[3], box[5], hi);
-    for (int a = 0; a < 3; a++)
-        cl->centre[a] = 0.5 * (lo[a] + hi[a]);
-    double r2 = 0;
-    for (size_t x = 0; x < n; x++) {
-        int i, j, k;
-        double p[3];
-        bct_hcp_ijk(h, sites[x], &i, &j, &k);
-        bct_hcp_position(h, i, j, k, p);
-        double d2 = (p[0] - cl->centre[0]) * (p[0] - cl->centre[0]) + (p[1] - cl->centre[1]) * (p[1] - cl->centre[1]) +
-                    (p[2] - cl->centre[2]) * (p[2] - cl->centre[2]);
-        if (d2 > r2)
-            r2 = d2;
-    }
-    cl->radius = sqrt(r2);
 }
 
 /* Eq. 3.6 N_d times on u, then alg. 3.2 done exactly: the wound keeps its
