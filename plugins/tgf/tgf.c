@@ -31,6 +31,7 @@ typedef struct tgf {
     float *out;                 /* published copy of c */
     tgf_solver *lin;
     int factored;               /* the factor matches (diag, w, mask) */
+    int loaded;                 /* load() replaced the mask behind the solver's back */
     double f_diag, f_w;
 } tgf;
 
@@ -151,9 +152,10 @@ static int ensure_factor(tgf *t, int changed, double diag, double coef, bct_erro
     if (t->factored && !changed && diag == t->f_diag && w == t->f_w)
         return 0;
     t->factored = 0;
-    if (tgf_solver_factor(t->lin, t->empty, changed, diag, w, err))
+    /* after load() the solver's pattern may belong to another cavity */
+    if (tgf_solver_factor(t->lin, t->empty, changed || t->loaded, diag, w, err))
         return -1;
-    t->factored = 1, t->f_diag = diag, t->f_w = w;
+    t->factored = 1, t->loaded = 0, t->f_diag = diag, t->f_w = w;
     return 0;
 }
 
@@ -245,7 +247,7 @@ static int tgf_load(void *self, bct_state_reader *r)
         return -1;
     if (r->get(r->ctx, "tgf.c", t->c, t->h.n * sizeof *t->c))
         return -1;
-    t->factored = 0;
+    t->factored = 0, t->loaded = 1;
     t->have_mask = r->get(r->ctx, "tgf.empty", t->empty, t->h.n) == 0;
     if (t->have_mask) {
         if (tgf_active_layer(&t->h, t->empty, t->layer_mm, t->chi) < 0)

@@ -446,13 +446,24 @@ static double max_diff(const double *a, const double *b, size_t n)
     return m;
 }
 
-static void test_restart(void)
+/* One more step of dt 0.5 with the cavity of radius radii[ri]. */
+static void step_with(const bct_domain *d, void *t, int s, int ri)
+{
+    bct_cavity c;
+    bct_error err = {0};
+    bct_outputs out;
+    harness_cavity_sphere(&c, d, radii[ri]);
+    CHECK(harness_step(t, s, 0.5, &c, &out, &err) == 0, "%s", err.msg);
+    harness_cavity_free(&c);
+}
+
+static void restart_with(const char *solver)
 {
     bct_domain d;
     harness_domain(&d, 0.2, 2.5, 1.2);
     bct_hcp h;
     harness_hcp(&h, &d);
-    const char *kv[] = {"nu_mm2_per_day=1", "lambda_per_day=1", "layer_mm=0.4", "substeps=2", NULL};
+    const char *kv[] = {"nu_mm2_per_day=1", "lambda_per_day=1", "layer_mm=0.4", "substeps=2", solver, NULL};
     void *a = run_shrinking(&d, kv, 0, 4, NULL);
     void *b = run_shrinking(&d, kv, 0, 2, NULL);
     harness_store st;
@@ -464,21 +475,41 @@ static void test_restart(void)
     run_shrinking(&d, kv, 3, 4, c);
     double *fa = malloc(h.n * sizeof *fa), *fc = malloc(h.n * sizeof *fc);
     harness_get_field(a, fa, h.n), harness_get_field(c, fc, h.n);
-    printf("restart after step 2: max |c - c_restarted| at step 4 = %.3g, total c %.4f\n",
-           max_diff(fa, fc, h.n), sum(fa, h.n));
+    printf("%s: restart after step 2: max |c - c_restarted| at step 4 = %.3g, total c %.4f\n",
+           solver, max_diff(fa, fc, h.n), sum(fa, h.n));
     CHECK(memcmp(fa, fc, h.n * sizeof *fa) == 0, "restarted run differs from the straight one");
     CHECK(sum(fa, h.n) > 0, "the field is zero: nothing was compared");
+    /* Loading into an instance that already ran (a, at step 4), then a step
+     * whose cavity equals the checkpoint's: the solver must not reuse the
+     * pattern of a's own last cavity. Reference: the fresh instance c after
+     * loading the same checkpoint. */
+    harness_store s4;
+    CHECK(harness_save(c, &s4) == 0, "save failed");
+    void *e = harness_create(&d, kv, &err);
+    CHECK(harness_load(e, &s4) == 0 && harness_load(a, &st) == 0, "load failed");
+    step_with(&d, a, 3, 3);     /* a: step-2 state + radius 0.85 */
+    harness_load(a, &s4);       /* a: step-4 state, radius 0.7 mask, a's pattern radius 0.85 */
+    step_with(&d, a, 5, 4), step_with(&d, e, 5, 4);
+    harness_get_field(a, fa, h.n), harness_get_field(e, fc, h.n);
+    printf("%s: load into a used instance: max |diff| %.3g\n", solver, max_diff(fa, fc, h.n));
+    CHECK(memcmp(fa, fc, h.n * sizeof *fa) == 0, "load into a used instance differs from a fresh one");
     /* A checkpoint of another lattice is refused. */
-    bct_domain e;
-    harness_domain(&e, 0.15, 2.5, 1.2);
-    void *f = harness_create(&e, kv, &err);
+    bct_domain o;
+    harness_domain(&o, 0.15, 2.5, 1.2);
+    void *f = harness_create(&o, kv, &err);
     CHECK(f != NULL, "%s", err.msg);
     CHECK(f && harness_load(f, &st) == -1, "load accepted a checkpoint of another lattice");
-    harness_store_free(&st);
+    harness_store_free(&st), harness_store_free(&s4);
     free(fa), free(fc);
-    bct_plugin_entry()->destroy(a), bct_plugin_entry()->destroy(c);
+    bct_plugin_entry()->destroy(a), bct_plugin_entry()->destroy(c), bct_plugin_entry()->destroy(e);
     if (f)
         bct_plugin_entry()->destroy(f);
+}
+
+static void test_restart(void)
+{
+    restart_with("solver=cg");
+    restart_with("solver=cholmod");
 }
 
 static void test_pattern(void)
