@@ -26,7 +26,10 @@ int main(int argc, char **argv)
 {
     if (argc != 2)
         return fail("usage", "test_tgf_module path/to/tgf-implicit.so");
-    void *so = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    /* RTLD_NODELETE: a library the module pulls in (CHOLMOD's OpenMP/BLAS
+     * stack) mallocs 8 bytes in its constructor and keeps the pointer in its
+     * own data; unmapping it at dlclose makes LeakSanitizer call that a leak. */
+    void *so = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
     if (!so)
         return fail("dlopen", dlerror());
     bct_plugin_entry_fn entry = (bct_plugin_entry_fn)dlsym(so, BCT_PLUGIN_ENTRY);
