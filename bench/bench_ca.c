@@ -134,6 +134,8 @@ int main(int argc, char **argv)
         {240, 80, 3, NULL, "240^3 r80 exact (first 3 steps)"},
         {240, 80, 20, "redistribution_band_sites=12", "240^3 r80 band 12 (first 20 steps)"},
         {240, 20, 40, NULL, "240^3 r20 exact (first 40 steps)"},
+        /* the 60^3 case's N_d in a 64x bigger box: cost follows the cavity */
+        {240, 20, 40, "redistribution_steps=30", "240^3 r20 N_d=30 (first 40 steps)"},
     };
     for (size_t b = 0; b < sizeof big / sizeof big[0]; b++) {
         ca *c = make(big[b].n, big[b].r, 1, big[b].extra);
