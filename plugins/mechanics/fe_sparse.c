@@ -23,11 +23,14 @@ struct fe_sparse {
     cholmod_sparse *A;
     cholmod_factor *L;
     int      factor_valid;      /* L holds a Cholesky factor of some earlier values */
+    double   t_last_factor;     /* s, the last numeric factorisation */
+    double   t_cg_iter;         /* s, one CG iteration (running mean) */
     double  *w;                 /* 4 n: PCG work */
     /* UMFPACK: the full matrix, built on first use */
     int32_t *fp, *fi, *fmap;
     double  *fx;
     void    *sym, *num;
+    double   umf_control[UMFPACK_CONTROL];
     fe_sparse_stats st;
 };
 
@@ -267,7 +270,8 @@ static int cholmod_path(fe_sparse *S, const double *b, double *x)
     }
     double t = now();
     cholmod_factorize(S->A, S->L, &S->c);
-    S->st.t_factor += now() - t;
+    S->t_last_factor = now() - t;
+    S->st.t_factor += S->t_last_factor;
     S->st.factorisations++;
     S->factor_valid = 0;
     if (S->c.status == CHOLMOD_NOT_POSDEF || S->L->minor < S->L->n)
@@ -322,7 +326,12 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
     double t = now();
     if (!S->fp && build_full(S))
         return -1;
-    if (!S->sym && umfpack_di_symbolic((int)S->n, (int)S->n, S->fp, S->fi, NULL, &S->sym, NULL, NULL) != UMFPACK_OK)
+    /* The tangent is symmetric in pattern and nearly in value: the symmetric
+     * strategy orders A + A' as Cholesky would, instead of COLAMD's fill. */
+    umfpack_di_defaults(S->umf_control);
+    S->umf_control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+    if (!S->sym &&
+        umfpack_di_symbolic((int)S->n, (int)S->n, S->fp, S->fi, NULL, &S->sym, S->umf_control, NULL) != UMFPACK_OK)
         return -1;
     S->st.t_analyse += now() - t;
     t = now();
@@ -332,14 +341,14 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
         S->fx[k] = Ax[S->fmap[k]];
     if (S->num)
         umfpack_di_free_numeric(&S->num);
-    int rc = umfpack_di_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, NULL, NULL);
+    int rc = umfpack_di_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, S->umf_control, NULL);
     S->st.t_factor += now() - t;
     S->st.factorisations++;
     S->st.umfpack_used++;
     if (rc != UMFPACK_OK)
         return -1;
     t = now();
-    rc = umfpack_di_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, NULL, NULL);
+    rc = umfpack_di_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, S->umf_control, NULL);
     S->st.t_solve += now() - t;
     return rc == UMFPACK_OK ? 0 : -1;
 }
@@ -393,13 +402,20 @@ static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
 
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err)
 {
+    /* CG may cost up to one factorisation; when it cost more than half of
+     * one the factor has aged and is refreshed at the next solve. */
     if (solver == FE_SOLVER_CHOLMOD && S->factor_valid) {
+        int maxit = S->t_cg_iter > 0 ? (int)(S->t_last_factor / S->t_cg_iter) : 30;
+        maxit = maxit < 10 ? 10 : maxit > 200 ? 200 : maxit;
         double t = now();
-        int it = pcg(S, b, x, tol, 30);
-        S->st.t_solve += now() - t;
+        int it = pcg(S, b, x, tol, maxit);
+        double dt = now() - t;
+        S->st.t_solve += dt;
+        if (it > 0)
+            S->t_cg_iter = S->t_cg_iter > 0 ? 0.5 * (S->t_cg_iter + dt / it) : dt / it;
         if (it >= 0) {
             S->st.pcg_solves++, S->st.pcg_iters += it;
-            if (it > 15) /* the factor has aged: refresh it next time */
+            if (it * S->t_cg_iter > 0.5 * S->t_last_factor)
                 S->factor_valid = 0;
             return 0;
         }

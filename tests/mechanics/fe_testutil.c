@@ -30,3 +30,18 @@ fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho)
     o.solver = FE_SOLVER_CHOLMOD;
     return o;
 }
+
+int fe_test_main(int argc, char **argv, const fe_test_case *cases, size_t n)
+{
+    const char *c = argc > 1 ? argv[1] : "all";
+    int found = 0;
+    for (size_t q = 0; q < n; q++)
+        if (!strcmp(c, "all") || !strcmp(c, cases[q].name))
+            cases[q].fn(), found = 1;
+    if (!found) {
+        fprintf(stderr, "unknown case %s\n", c);
+        return 2;
+    }
+    printf("%s: %d failure(s)\n", c, fe_test_failures);
+    return fe_test_failures ? 1 : 0;
+}

@@ -27,4 +27,14 @@ fe_mesh *fe_test_box(const int n[3], double size_mm, int lab);
  * tolerance 1e-10, CHOLMOD. */
 fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho);
 
+/* One named case of a test program. */
+typedef struct fe_test_case {
+    const char *name;
+    int (*fn)(void);
+} fe_test_case;
+
+/* Runs the case named argv[1] ("all" or none: every case); prints the
+ * failure count. Returns the exit status: 0, 1 on failures, 2 unknown case. */
+int fe_test_main(int argc, char **argv, const fe_test_case *cases, size_t n);
+
 #endif

@@ -499,21 +499,8 @@ static int test_compare(void)
 
 int main(int argc, char **argv)
 {
-    static const struct {
-        const char *name;
-        int (*fn)(void);
-    } cases[] = {{"abi", test_abi},       {"cavity", test_cavity},       {"files", test_files},
+    static const fe_test_case cases[] = {{"abi", test_abi},       {"cavity", test_cavity},       {"files", test_files},
                  {"checkpoint", test_checkpoint}, {"h5", test_h5},       {"errors", test_errors},
                  {"direction", test_direction},   {"refine", test_refine}, {"compare", test_compare}};
-    const char *c = argc > 1 ? argv[1] : "all";
-    int found = 0;
-    for (size_t q = 0; q < sizeof cases / sizeof cases[0]; q++)
-        if (!strcmp(c, "all") || !strcmp(c, cases[q].name))
-            cases[q].fn(), found = 1;
-    if (!found) {
-        fprintf(stderr, "unknown case %s\n", c);
-        return 2;
-    }
-    printf("%s: %d failure(s)\n", c, fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

@@ -333,22 +333,8 @@ static int test_bad_input(void)
 
 int main(int argc, char **argv)
 {
-    const char *c = argc > 1 ? argv[1] : "all";
-    int all = strcmp(c, "all") == 0;
-    static const struct {
-        const char *name;
-        int (*fn)(void);
-    } cases[] = {{"uniaxial", test_uniaxial}, {"patch", test_patch},       {"column", test_column},
+    static const fe_test_case cases[] = {{"uniaxial", test_uniaxial}, {"patch", test_patch},       {"column", test_column},
                  {"newton", test_newton},     {"rotation", test_rotation}, {"energy", test_energy_formula},
                  {"bad_input", test_bad_input}};
-    int found = 0;
-    for (size_t q = 0; q < sizeof cases / sizeof cases[0]; q++)
-        if (all || !strcmp(c, cases[q].name))
-            cases[q].fn(), found = 1;
-    if (!found) {
-        fprintf(stderr, "unknown case %s\n", c);
-        return 2;
-    }
-    printf("%s: %d failure(s)\n", c, fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }

@@ -1,0 +1,194 @@
+/* bench_fe.c - figures for the FE mechanics plugins: DOFs, Newton iterations
+ * per load step, assembly / factorisation / solve times for the default
+ * phantom and a finer one, CHOLMOD against UMFPACK on the same tangent, the
+ * re-solve after one healing step, and what the nonlinearity changes
+ * (linear-elastic vs neohookean). Prints; never fails on time.
+ * Usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)] */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fe_plugin.h"
+
+/* The healing side's default domain: 60^3 sites of radius 0.5 mm, wound
+ * sphere of 20 mm at the box centre. */
+static bct_domain domain(void)
+{
+    bct_domain d;
+    memset(&d, 0, sizeof d);
+    d.nx = d.ny = d.nz = 60;
+    d.site_radius_mm = 0.5;
+    bct_hcp h;
+    bct_hcp_init(&h, 60, 60, 60, 0.5, NULL);
+    double ext[3];
+    bct_hcp_extent(&h, ext);
+    for (int a = 0; a < 3; a++)
+        d.wound_center_mm[a] = 0.5 * ext[a];
+    d.wound_radius_mm = 20;
+    d.run_id = "bench";
+    return d;
+}
+
+/* Empty sites within radius of the wound centre; caller frees c->i. */
+static void cavity(const bct_domain *d, double radius, bct_cavity *c)
+{
+    bct_hcp h;
+    bct_hcp_init(&h, d->nx, d->ny, d->nz, d->site_radius_mm, d->origin_mm);
+    memset(c, 0, sizeof *c);
+    c->i = malloc(3 * h.n * sizeof(int32_t));
+    c->j = c->i + h.n, c->k = c->i + 2 * h.n;
+    for (int k = 0; k < d->nz; k++)
+        for (int j = 0; j < d->ny; j++)
+            for (int i = 0; i < d->nx; i++) {
+                double x[3], r2 = 0;
+                bct_hcp_position(&h, i, j, k, x);
+                for (int a = 0; a < 3; a++)
+                    r2 += (x[a] - d->wound_center_mm[a]) * (x[a] - d->wound_center_mm[a]);
+                if (r2 < radius * radius)
+                    c->i[c->n] = i, c->j[c->n] = j, c->k[c->n] = k, c->n++;
+            }
+}
+
+static fe_plugin_state *make(int law, const char *voxel, const char *solver)
+{
+    char v[64], s[64];
+    snprintf(v, sizeof v, "voxel_mm=%s", voxel);
+    snprintf(s, sizeof s, "linear_solver=%s", solver);
+    const char *kv[] = {v, s};
+    bct_params *p = bct_params_create("bench", "mechanics", kv, 2);
+    bct_domain d = domain();
+    bct_error err = {0};
+    void *self = NULL;
+    if (fe_plugin_create(law, &d, p, &self, &err))
+        fprintf(stderr, "bench_fe: %s\n", err.msg);
+    bct_params_destroy(p);
+    return self;
+}
+
+static void report(const char *what, const fe_plugin_state *st, double wall)
+{
+    const fe_model *M = st->M;
+    const fe_sparse_stats *ss = fe_sparse_get_stats(M->K);
+    printf("  %-28s %7.2f s  Newton iterations per load step:", what, wall);
+    for (int s = 0; s < M->log.load_steps && s < FE_MAX_LOG; s++)
+        printf(" %d", M->log.iters[s]);
+    printf("\n  %-28s cumulative: assembly %.2f s, factorisations %d (%.2f s), solves %.2f s, CG solves %d (%d "
+           "iterations), CHOLMOD->UMFPACK fallbacks %d\n",
+           "", M->log.t_assemble, ss->factorisations, ss->t_factor, ss->t_solve, ss->pcg_solves, ss->pcg_iters,
+           ss->cholmod_fallbacks);
+}
+
+static int step(fe_plugin_state *st, int n, const bct_cavity *cav, bct_outputs *out)
+{
+    bct_inputs in;
+    memset(&in, 0, sizeof in);
+    memset(out, 0, sizeof *out);
+    in.step = n, in.cavity = cav;
+    bct_error err = {0};
+    if (fe_plugin_step(st, &in, out, &err)) {
+        fprintf(stderr, "bench_fe: step %d: %s\n", n, err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/* Gravity solve (65 cm^3 lumpectomy sphere), then the healing side's wound
+ * cavity (20 mm), then one healing step later (19 mm). */
+static void coupled(const char *voxel)
+{
+    fe_plugin_state *st = make(FE_NEOHOOKEAN, voxel, "cholmod");
+    if (!st)
+        return;
+    const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
+    printf("neohookean, voxel %s mm: %zu nodes, %zu tetrahedra, %zu DOFs, %zu stored tangent entries\n", voxel,
+           st->mesh->nn, st->mesh->ne, 3 * st->mesh->nn, ss->nnz);
+    bct_domain d = domain();
+    bct_cavity c20, c19;
+    cavity(&d, 20, &c20);
+    cavity(&d, 19, &c19);
+    bct_outputs out;
+    if (step(st, 0, NULL, &out) == 0) {
+        printf("  CHOLMOD analysis: L has %.3g entries, %.3g flops per factorisation\n", ss->lnz, ss->flops);
+        report("gravity solve (from zero)", st, st->t_last_solve);
+        double u[3];
+        fe_plugin_nipple(st, u);
+        printf("  nipple displacement (%.2f, %.2f, %.2f) mm, max E %.1f J/m^3\n", 1e3 * u[0], 1e3 * u[1], 1e3 * u[2],
+               out.metric);
+    }
+    if (step(st, 1, &c20, &out) == 0)
+        report("re-solve: wound cavity 20mm", st, st->t_last_solve);
+    if (step(st, 2, &c19, &out) == 0)
+        report("re-solve: one healing step", st, st->t_last_solve);
+    free(c20.i), free(c19.i);
+    fe_plugin_destroy(st);
+}
+
+/* One factorisation and solve of the same (linear, first) tangent. */
+static void solvers(const char *voxel)
+{
+    static const char *const names[] = {"cholmod", "umfpack"};
+    printf("one tangent, voxel %s mm:\n", voxel);
+    for (int q = 0; q < 2; q++) {
+        fe_plugin_state *st = make(FE_LINEAR, voxel, names[q]);
+        bct_outputs out;
+        if (!st || step(st, 0, NULL, &out))
+            continue;
+        const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
+        printf("  %-8s analyse %.2f s, factorise %.2f s, solve %.3f s (%zu DOFs)\n", names[q], ss->t_analyse,
+               ss->t_factor, ss->t_solve, 3 * st->mesh->nn);
+        fe_plugin_destroy(st);
+    }
+}
+
+/* What the nonlinearity changes: nipple displacement, and the normalised E
+ * within 6 mm of the wound cavity's wall. */
+static void laws(const char *voxel)
+{
+    bct_domain d = domain();
+    bct_cavity c20;
+    cavity(&d, 20, &c20);
+    fe_plugin_state *st[2] = {make(FE_NEOHOOKEAN, voxel, "cholmod"), make(FE_LINEAR, voxel, "cholmod")};
+    double u[2][3], num = 0, den = 0, emax[2];
+    float *v[2];
+    bct_outputs out[2];
+    for (int q = 0; q < 2; q++) {
+        if (!st[q] || step(st[q], 0, &c20, &out[q]))
+            return;
+        fe_plugin_nipple(st[q], u[q]);
+        v[q] = out[q].grid.values, emax[q] = out[q].grid.max_value;
+    }
+    const bct_hcp *h = &st[0]->map.hcp;
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                double x[3], r2 = 0;
+                bct_hcp_position(h, i, j, k, x);
+                for (int a = 0; a < 3; a++)
+                    r2 += (x[a] - d.wound_center_mm[a]) * (x[a] - d.wound_center_mm[a]);
+                if (r2 < 400 || r2 > 26 * 26)
+                    continue;
+                size_t s = bct_hcp_index(h, i, j, k);
+                double a = v[0][s] * emax[0], b = v[1][s] * emax[1];
+                num += (a - b) * (a - b), den += a * a;
+            }
+    printf("linear-elastic vs neohookean, voxel %s mm, wound cavity 20 mm:\n", voxel);
+    printf("  nipple displacement: neohookean (%.2f, %.2f, %.2f) mm, linear (%.2f, %.2f, %.2f) mm, difference %.2f mm\n",
+           1e3 * u[0][0], 1e3 * u[0][1], 1e3 * u[0][2], 1e3 * u[1][0], 1e3 * u[1][1], 1e3 * u[1][2],
+           1e3 * hypot(hypot(u[0][0] - u[1][0], u[0][1] - u[1][1]), u[0][2] - u[1][2]));
+    printf("  strain energy within 6 mm of the cavity wall: relative L2 difference %.3f; max E %.1f vs %.1f J/m^3\n",
+           sqrt(num / den), emax[0], emax[1]);
+    free(c20.i);
+    fe_plugin_destroy(st[0]), fe_plugin_destroy(st[1]);
+}
+
+int main(int argc, char **argv)
+{
+    const char *fine = argc > 1 ? argv[1] : "3.6", *def = argc > 2 ? argv[2] : "5";
+    coupled(def);
+    laws(def);
+    solvers(def);
+    coupled(fine);
+    solvers(fine);
+    return 0;
+}
