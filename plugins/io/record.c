@@ -271,9 +271,11 @@ static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
     r->file = H5Fcreate(r->path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, fapl);
+    /* Quote the error stack before H5Pclose clears it. */
+    int rc = r->file < 0 ? rh5_fail(err, r->path, "cannot create the record file") : 0;
     H5Pclose(fapl);
-    if (r->file < 0)
-        return rh5_fail(err, r->path, "cannot create the record file");
+    if (rc < 0)
+        return -1;
     if (write_root_attrs(r->file, m) < 0)
         return rh5_fail(err, r->path, "cannot write the root attributes");
     if (create_series(r) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0)
@@ -283,6 +285,30 @@ static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_
     if (H5Fstart_swmr_write(r->file) < 0)
         return rh5_fail(err, r->path, "cannot start SWMR writing");
     return write_xdmf(r, err);
+}
+
+/* A writer for path with nothing open yet; NULL (err set) when out of memory.
+ * Caller owns the result (record_free). */
+static bct_record *record_alloc(const char *path, const int dims[3], double dt_days,
+                                bct_error *err)
+{
+    bct_record *r = calloc(1, sizeof *r);
+    if (!r) {
+        bct_error_set(err, "%s: out of memory", path);
+        return NULL;
+    }
+    memcpy(r->dims, dims, sizeof r->dims);
+    r->nsites = (size_t)dims[0] * (size_t)dims[1] * (size_t)dims[2];
+    r->dt_days = dt_days;
+    r->path = strdup(path);
+    r->xdmf = xdmf_name(path);
+    r->expand = malloc(r->nsites * sizeof *r->expand);
+    if (!r->path || !r->xdmf || !r->expand) {
+        bct_error_set(err, "%s: out of memory", path);
+        record_free(r);
+        return NULL;
+    }
+    return r;
 }
 
 bct_record *bct_record_create(const char *path, const bct_record_meta *m, int force,
@@ -295,27 +321,152 @@ bct_record *bct_record_create(const char *path, const bct_record_meta *m, int fo
         bct_error_set(err, "%s: file exists; refusing to overwrite it without --force", path);
         return NULL;
     }
-    bct_record *r = calloc(1, sizeof *r);
-    if (!r) {
-        bct_error_set(err, "%s: out of memory", path);
-        return NULL;
-    }
-    memcpy(r->dims, m->dims, sizeof r->dims);
-    r->nsites = (size_t)m->dims[0] * (size_t)m->dims[1] * (size_t)m->dims[2];
-    r->dt_days = m->dt_days;
-    r->path = strdup(path);
-    r->xdmf = xdmf_name(path);
-    r->expand = malloc(r->nsites * sizeof *r->expand);
-    if (!r->path || !r->xdmf || !r->expand) {
-        bct_error_set(err, "%s: out of memory", path);
-        record_free(r);
-        return NULL;
-    }
-    if (record_build(r, m, force, err) < 0) {
+    bct_record *r = record_alloc(path, m->dims, m->dt_days, err);
+    if (r && record_build(r, m, force, err) < 0) {
         record_free(r);
         return NULL;
     }
     return r;
+}
+
+/* ---- reopening a record to resume its run ------------------------------ */
+
+/* Entries of an index, written in step order, whose step is <= cut. */
+static size_t prefix_through(const int32_t *steps, size_t n, int32_t cut)
+{
+    size_t k = 0;
+    while (k < n && steps[k] <= cut)
+        k++;
+    return k;
+}
+
+/* Copies the kept part of the reader's view (for a killed file: the shortest
+ * series, whole cavity entries only) into r's step lists and counters. A step
+ * without a row was unfinished, so cavities and fields are cut at the last
+ * kept row, not at keep_through. */
+static int plan_keep(bct_record *r, bct_record_reader *rd, int32_t keep_through)
+{
+    size_t n, nrows = 0;
+    const bct_record_row *rows = bct_record_reader_rows(rd, &n);
+    while (nrows < n && rows[nrows].step <= keep_through)
+        nrows++;
+    for (size_t i = 0; i < nrows; i++)
+        if (steplist_push(&r->rows, rows[i].step, rows[i].t_days) < 0)
+            return -1;
+    r->nrows = nrows;
+    int32_t cut = nrows ? rows[nrows - 1].step : 0;
+    const int32_t *cs = bct_record_reader_cavity_steps(rd, &n);
+    r->ncav = nrows ? prefix_through(cs, n, cut) : 0;
+    for (int f = 0; f < BCT_FIELDS; f++) {
+        const int32_t *fs = bct_record_reader_field_steps(rd, bct_record_field_names[f], &n);
+        size_t keep = nrows ? prefix_through(fs, n, cut) : 0;
+        for (size_t i = 0; i < keep; i++)
+            if (steplist_push(&r->fsteps[f], fs[i], 0) < 0)
+                return -1;
+    }
+    return 0;
+}
+
+/* Opens for writing. A killed writer leaves the superblock marked "open for
+ * (SWMR) writing", which makes H5Fopen refuse the file; HDF5 1.10 has no public
+ * call to reset that. h5clear -s sets the library's own file-access property
+ * "clear_status_flags" (registered in every fapl), which we set the same way. */
+static int open_rdwr(bct_record *r, bct_error *err)
+{
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    hbool_t clear = 1;
+    if (H5Pexist(fapl, "clear_status_flags") > 0)
+        H5Pset(fapl, "clear_status_flags", &clear);
+    r->file = H5Fopen(r->path, H5F_ACC_RDWR, fapl);
+    /* Before H5Pclose, which would clear the HDF5 error stack we quote. */
+    int rc = r->file < 0 ? rh5_fail(err, r->path, "cannot open the record for writing") : 0;
+    H5Pclose(fapl);
+    return rc;
+}
+
+static int open_handles(bct_record *r)
+{
+    for (int s = 0; s < RH5_NSERIES; s++)
+        if ((r->series[s] = rh5_open_ds(r->file, "series", rh5_series_table[s].name)) < 0)
+            return -1;
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (rh5_open_field(r->file, f, &r->field[f], &r->field_step[f], &r->field_max[f]) < 0)
+            return -1;
+    return rh5_open_cavity(r->file, &r->cav_ijk, &r->cav_off, &r->cav_cnt, &r->cav_steps);
+}
+
+/* Sites of the kept cavity entries: where the last one ends in /cavity/ijk. */
+static int kept_cavity_sites(bct_record *r)
+{
+    r->ncav_sites = 0;
+    if (r->ncav == 0)
+        return 0;
+    int64_t off;
+    int32_t cnt;
+    if (rh5_read_rows(r->cav_off, H5T_NATIVE_INT64, r->ncav - 1, 1, &off) < 0 ||
+        rh5_read_rows(r->cav_cnt, H5T_NATIVE_INT32, r->ncav - 1, 1, &cnt) < 0)
+        return -1;
+    r->ncav_sites = (hsize_t)(off + cnt);
+    return 0;
+}
+
+/* Shrinks every extendible dataset to what plan_keep kept. Also evens out
+ * the lengths a kill between two appends left unequal. */
+static int truncate_datasets(bct_record *r)
+{
+    int rc = 0;
+    for (int s = 0; s < RH5_NSERIES; s++)
+        rc |= rh5_set_rows(r->series[s], r->nrows);
+    for (int f = 0; f < BCT_FIELDS; f++) {
+        hsize_t n = r->fsteps[f].n;
+        rc |= rh5_set_rows(r->field[f], n) | rh5_set_rows(r->field_step[f], n) |
+              rh5_set_rows(r->field_max[f], n);
+    }
+    rc |= rh5_set_rows(r->cav_ijk, r->ncav_sites) | rh5_set_rows(r->cav_off, r->ncav) |
+          rh5_set_rows(r->cav_cnt, r->ncav) | rh5_set_rows(r->cav_steps, r->ncav);
+    return rc;
+}
+
+static int reopen_build(bct_record *r, bct_error *err)
+{
+    if (open_rdwr(r, err) < 0)
+        return -1;
+    if (open_handles(r) < 0)
+        return rh5_fail(err, r->path, "cannot open the record datasets");
+    if (kept_cavity_sites(r) < 0 || truncate_datasets(r) < 0)
+        return rh5_fail(err, r->path, "cannot truncate the record");
+    if (H5Fstart_swmr_write(r->file) < 0)
+        return rh5_fail(err, r->path, "cannot start SWMR writing");
+    return write_xdmf(r, err);
+}
+
+bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error *err)
+{
+    /* The reader does every check (missing, foreign, newer, truncated) and
+     * gives the consistent view of a killed file; it is closed before the
+     * file is opened again for writing. */
+    bct_record_reader *rd = bct_record_open(path, err);
+    if (!rd)
+        return NULL;
+    const bct_record_meta *m = bct_record_reader_meta(rd);
+    bct_record *r = record_alloc(path, m->dims, m->dt_days, err);
+    if (r && plan_keep(r, rd, keep_through) < 0) {
+        bct_error_set(err, "%s: out of memory", path);
+        record_free(r);
+        r = NULL;
+    }
+    bct_record_reader_close(rd);
+    if (r && reopen_build(r, err) < 0) {
+        record_free(r);
+        return NULL;
+    }
+    return r;
+}
+
+int32_t bct_record_last_step(const bct_record *r)
+{
+    return r->rows.n ? r->rows.step[r->rows.n - 1] : -1;
 }
 
 const char *bct_record_xdmf_path(const bct_record *r)

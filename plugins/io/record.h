@@ -80,6 +80,22 @@ void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d);
  * Caller owns the result; bct_record_close flushes and frees it. NULL on error. */
 bct_record *bct_record_create(const char *path, const bct_record_meta *m, int force,
                               bct_error *err);
+/* Opens an existing record to write more steps into it (resuming a stopped
+ * or killed run from the checkpoint of step keep_through): drops every row of
+ * a step > keep_through and every cavity and field of a step after the last
+ * kept row (those of an unfinished step too), shrinking the datasets, then
+ * continues in SWMR mode exactly like a record from bct_record_create; the
+ * XDMF sidecar is rewritten for the kept fields. keep_through = -1 keeps
+ * nothing. Works on a file whose writer was killed (clears the superblock's
+ * "open for writing" flags as h5clear -s does), so the writer must really be
+ * gone: HDF5 cannot tell (a SWMR writer holds no file lock). Refuses a
+ * missing, non-HDF5, truncated, foreign or newer-version file like
+ * bct_record_open, with a message naming the file. Steps written next must be
+ * greater than bct_record_last_step. Caller owns the result (close with
+ * bct_record_close). NULL on error. */
+bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error *err);
+/* The step of the last row written or kept, -1 if there is none. */
+int32_t bct_record_last_step(const bct_record *r);
 /* Appends the cavity point set of a step. c->i/j/k must lie in the lattice. */
 int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err);
 /* Appends a field of a step. name is "strain_energy" or "tgf"; g must have the
@@ -137,6 +153,9 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
 /* Rows that every series holds (a kill between two series writes leaves the
  * shorter length). Owned by rd. */
 const bct_record_row *bct_record_reader_rows(const bct_record_reader *rd, size_t *n);
+
+/* The step of the last row, -1 if the record has no row. */
+int32_t bct_record_reader_last_step(const bct_record_reader *rd);
 
 /* Steps that have a cavity point set / a field, ascending as written. Owned by rd. */
 const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n);

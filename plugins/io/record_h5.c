@@ -208,16 +208,21 @@ static int rows_io(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, void *buf, in
     return rc < 0 ? -1 : 0;
 }
 
-int rh5_append(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, const void *buf)
+int rh5_set_rows(hid_t ds, hsize_t nrows)
 {
-    hid_t fs0 = H5Dget_space(ds);
-    if (fs0 < 0)
+    hid_t fs = H5Dget_space(ds);
+    if (fs < 0)
         return -1;
     hsize_t dims[4];
-    H5Sget_simple_extent_dims(fs0, dims, NULL);
-    H5Sclose(fs0);
-    dims[0] = at + nrows;
-    if (H5Dset_extent(ds, dims) < 0)
+    H5Sget_simple_extent_dims(fs, dims, NULL);
+    H5Sclose(fs);
+    dims[0] = nrows;
+    return H5Dset_extent(ds, dims) < 0 ? -1 : 0;
+}
+
+int rh5_append(hid_t ds, hid_t mem, hsize_t at, hsize_t nrows, const void *buf)
+{
+    if (rh5_set_rows(ds, at + nrows) < 0)
         return -1;
     return rows_io(ds, mem, at, nrows, (void *)buf, 1);
 }
@@ -236,4 +241,33 @@ long long rh5_rows(hid_t ds)
     int rank = H5Sget_simple_extent_dims(fs, dims, NULL);
     H5Sclose(fs);
     return rank < 1 ? -1 : (long long)dims[0];
+}
+
+hid_t rh5_open_ds(hid_t file, const char *group, const char *name)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/%s/%s", group, name);
+    if (H5Lexists(file, path, H5P_DEFAULT) <= 0)
+        return -1;
+    return H5Dopen2(file, path, H5P_DEFAULT);
+}
+
+int rh5_open_field(hid_t file, int f, hid_t *values, hid_t *steps, hid_t *maxes)
+{
+    char name[64];
+    *values = rh5_open_ds(file, "fields", bct_record_field_names[f]);
+    snprintf(name, sizeof name, "%s_step", bct_record_field_names[f]);
+    *steps = rh5_open_ds(file, "fields", name);
+    snprintf(name, sizeof name, "%s_max", bct_record_field_names[f]);
+    *maxes = rh5_open_ds(file, "fields", name);
+    return *values < 0 || *steps < 0 || *maxes < 0 ? -1 : 0;
+}
+
+int rh5_open_cavity(hid_t file, hid_t *ijk, hid_t *offsets, hid_t *counts, hid_t *steps)
+{
+    *ijk = rh5_open_ds(file, "cavity", "ijk");
+    *offsets = rh5_open_ds(file, "cavity", "offsets");
+    *counts = rh5_open_ds(file, "cavity", "counts");
+    *steps = rh5_open_ds(file, "cavity", "steps");
+    return *ijk < 0 || *offsets < 0 || *counts < 0 || *steps < 0 ? -1 : 0;
 }

@@ -54,4 +54,14 @@ int rh5_read_rows(hid_t ds, hid_t mem, hsize_t from, hsize_t nrows, void *buf);
 /* Current number of rows (first dimension); -1 on error. */
 long long rh5_rows(hid_t ds);
 
+/* Shrinks (or grows) a dataset to nrows rows (H5Dset_extent on dimension 0). */
+int rh5_set_rows(hid_t ds, hsize_t nrows);
+
+/* Opens /group/name; -1 (and no HDF5 error) when it does not exist. */
+hid_t rh5_open_ds(hid_t file, const char *group, const char *name);
+/* Opens /fields/<f>, <f>_step and <f>_max of field f; -1 if one is missing. */
+int rh5_open_field(hid_t file, int f, hid_t *values, hid_t *steps, hid_t *maxes);
+/* Opens /cavity/ijk, offsets, counts, steps; -1 if one is missing. */
+int rh5_open_cavity(hid_t file, hid_t *ijk, hid_t *offsets, hid_t *counts, hid_t *steps);
+
 #endif

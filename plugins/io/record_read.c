@@ -59,38 +59,19 @@ static int open_file(bct_record_reader *rd, bct_error *err)
     return 0;
 }
 
-static hid_t open_ds(hid_t f, const char *group, const char *name)
-{
-    char path[128];
-    snprintf(path, sizeof path, "/%s/%s", group, name);
-    if (H5Lexists(f, path, H5P_DEFAULT) <= 0)
-        return -1;
-    return H5Dopen2(f, path, H5P_DEFAULT);
-}
-
 static int open_datasets(bct_record_reader *rd, bct_error *err)
 {
     for (int s = 0; s < RH5_NSERIES; s++)
-        if ((rd->series[s] = open_ds(rd->file, "series", rh5_series_table[s].name)) < 0)
+        if ((rd->series[s] = rh5_open_ds(rd->file, "series", rh5_series_table[s].name)) < 0)
             return bct_error_set(err, "%s: not a complete bct record: /series/%s is missing",
                                  rd->path, rh5_series_table[s].name);
     for (int f = 0; f < BCT_FIELDS; f++) {
-        char name[64];
-        rd->field[f] = open_ds(rd->file, "fields", bct_record_field_names[f]);
-        snprintf(name, sizeof name, "%s_step", bct_record_field_names[f]);
-        rd->fstep_ds[f] = open_ds(rd->file, "fields", name);
-        snprintf(name, sizeof name, "%s_max", bct_record_field_names[f]);
-        rd->fmax_ds[f] = open_ds(rd->file, "fields", name);
-        if (rd->field[f] < 0 || rd->fstep_ds[f] < 0 || rd->fmax_ds[f] < 0)
+        if (rh5_open_field(rd->file, f, &rd->field[f], &rd->fstep_ds[f], &rd->fmax_ds[f]) < 0)
             return bct_error_set(err, "%s: not a complete bct record: /fields/%s is missing",
                                  rd->path, bct_record_field_names[f]);
         rd->strs[STR_FIELD_UNIT + f] = rh5_read_attr_string(rd->field[f], "unit");
     }
-    rd->cav_ijk = open_ds(rd->file, "cavity", "ijk");
-    rd->cav_off = open_ds(rd->file, "cavity", "offsets");
-    rd->cav_cnt = open_ds(rd->file, "cavity", "counts");
-    rd->cav_steps = open_ds(rd->file, "cavity", "steps");
-    if (rd->cav_ijk < 0 || rd->cav_off < 0 || rd->cav_cnt < 0 || rd->cav_steps < 0)
+    if (rh5_open_cavity(rd->file, &rd->cav_ijk, &rd->cav_off, &rd->cav_cnt, &rd->cav_steps) < 0)
         return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
     return 0;
 }
@@ -351,6 +332,11 @@ const bct_record_row *bct_record_reader_rows(const bct_record_reader *rd, size_t
 {
     *n = rd->nrows;
     return rd->rows;
+}
+
+int32_t bct_record_reader_last_step(const bct_record_reader *rd)
+{
+    return rd->nrows ? rd->rows[rd->nrows - 1].step : -1;
 }
 
 const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n)

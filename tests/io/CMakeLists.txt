@@ -1,6 +1,6 @@
 # tests/io: the run record library and the bct-plot / bct-info tools.
-add_library(iosynth STATIC synth.c)
-target_link_libraries(iosynth PUBLIC bctrecord)
+add_library(iosynth STATIC synth.c xdmf_check.c)
+target_link_libraries(iosynth PUBLIC bctrecord PkgConfig::GLIB)
 
 add_executable(test_record test_record.c)
 target_link_libraries(test_record PRIVATE iosynth PkgConfig::GLIB)
@@ -17,3 +17,8 @@ target_link_libraries(test_tools PRIVATE iosynth PkgConfig::CAIRO)
 add_test(NAME io_tools COMMAND test_tools $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
          ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
 set_tests_properties(io_tools PROPERTIES LABELS "io" TIMEOUT 120)
+
+add_executable(test_resume test_resume.c)
+target_link_libraries(test_resume PRIVATE iosynth)
+add_test(NAME io_resume COMMAND test_resume ${CMAKE_CURRENT_BINARY_DIR}/work_resume)
+set_tests_properties(io_resume PROPERTIES LABELS "io" TIMEOUT 120)

@@ -3,8 +3,12 @@
 #include "cavity.h"
 
 #include <math.h>
+#include <signal.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 static const char *CONFIG = "[run]\nname = synthetic\n[healing]\nplugin = ca-hcp\n";
 
@@ -145,4 +149,62 @@ int syn_write(const char *path, int nsteps, bct_error *err)
             return -1;
         }
     return bct_record_close(r, err);
+}
+
+/* The child of syn_spawn_writer: never returns. */
+static void writer_child(const char *path, int fd)
+{
+    bct_error err = { 0 };
+    bct_record_meta m;
+    syn_meta(&m);
+    bct_record *r = bct_record_create(path, &m, 1, &err);
+    if (!r) {
+        fprintf(stderr, "child: %s\n", err.msg);
+        _exit(2);
+    }
+    for (int32_t s = 0; s < 100000; s++) {
+        if (syn_step(r, s, 40, &err) < 0) {
+            fprintf(stderr, "child: %s\n", err.msg);
+            _exit(3);
+        }
+        if (write(fd, &s, sizeof s) != sizeof s)
+            _exit(4);
+    }
+    _exit(0);
+}
+
+int syn_spawn_writer(const char *path, int *ack_fd)
+{
+    int p[2];
+    if (pipe(p) != 0)
+        return -1;
+    fflush(stdout);
+    fflush(stderr);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(p[0]);
+        writer_child(path, p[1]);
+    }
+    close(p[1]);
+    *ack_fd = p[0];
+    return (int)pid;
+}
+
+int32_t syn_wait_acks(int fd, int32_t until)
+{
+    int32_t s = -1;
+    while (s < until && read(fd, &s, sizeof s) == sizeof s)
+        ;
+    return s;
+}
+
+int32_t syn_kill_writer(int pid, int fd, int32_t acked, int *status)
+{
+    kill((pid_t)pid, SIGKILL);
+    int32_t s;
+    while (read(fd, &s, sizeof s) == sizeof s)
+        acked = s;
+    waitpid((pid_t)pid, status, 0);
+    close(fd);
+    return acked;
 }

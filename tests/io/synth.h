@@ -38,4 +38,15 @@ int syn_write(const char *path, int nsteps, bct_error *err);
 /* Writes step s (cavity, fields, row) into an open record. */
 int syn_step(bct_record *r, int step, int nsteps, bct_error *err);
 
+/* Forks a child that writes the synthetic record (shapes of 40 steps) to
+ * path step after step until it is killed, writing each finished step's
+ * number to a pipe whose read end goes to *ack_fd. Returns the child's pid. */
+int syn_spawn_writer(const char *path, int *ack_fd);
+/* Reads acknowledgements until step `until` was reported; returns the last. */
+int32_t syn_wait_acks(int fd, int32_t until);
+/* SIGKILLs the writer, reads the acknowledgements still in the pipe (steps
+ * that finished too), reaps the child and closes fd. Returns the last
+ * acknowledged step (at least acked); *status gets waitpid's status. */
+int32_t syn_kill_writer(int pid, int fd, int32_t acked, int *status);
+
 #endif

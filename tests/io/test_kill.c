@@ -18,43 +18,11 @@
 #include <unistd.h>
 
 int check_failures = 0;
-#define NSTEPS 100000         /* the child never finishes: it is killed */
-
-/* Child: writes steps forever (well, NSTEPS), acknowledging each one. */
-static void writer_child(const char *path, int fd)
-{
-    bct_error err = { 0 };
-    bct_record_meta m;
-    syn_meta(&m);
-    bct_record *r = bct_record_create(path, &m, 1, &err);
-    if (!r) {
-        fprintf(stderr, "child: %s\n", err.msg);
-        _exit(2);
-    }
-    for (int32_t s = 0; s < NSTEPS; s++) {
-        if (syn_step(r, s, 40, &err) < 0) {
-            fprintf(stderr, "child: %s\n", err.msg);
-            _exit(3);
-        }
-        if (write(fd, &s, sizeof s) != sizeof s)
-            _exit(4);
-    }
-    _exit(0);
-}
-
-/* Reads acknowledgements until step `until` was reported; returns the last. */
-static int32_t wait_acks(int fd, int32_t until)
-{
-    int32_t s = -1;
-    while (s < until && read(fd, &s, sizeof s) == sizeof s)
-        ;
-    return s;
-}
 
 static void follow_growing(const char *path, int fd)
 {
     bct_error err = { 0 };
-    int32_t acked = wait_acks(fd, 4);
+    int32_t acked = syn_wait_acks(fd, 4);
     bct_record_reader *rd = bct_record_open(path, &err);
     CHECK(rd != NULL, "open while the writer runs: %s", err.msg);
     if (!rd)
@@ -64,7 +32,7 @@ static void follow_growing(const char *path, int fd)
     CHECK(bct_record_reader_complete(rd) == 0, "a record being written is not complete");
     CHECK(n1 >= (size_t)acked + 1, "SWMR reader sees %zu rows, %d were acknowledged", n1, acked + 1);
     /* Wait for steps the first look cannot have seen. */
-    acked = wait_acks(fd, (int32_t)n1 + 5);
+    acked = syn_wait_acks(fd, (int32_t)n1 + 5);
     CHECK(bct_record_reader_refresh(rd, &err) == 0, "refresh: %s", err.msg);
     bct_record_reader_rows(rd, &n2);
     CHECK(n2 >= (size_t)acked + 1 && n2 > n1, "after refresh %zu rows (before %zu, acked %d)",
@@ -126,26 +94,15 @@ static void test_sigkill(const char *dir, int32_t until, int delay_us)
 {
     char path[600];
     snprintf(path, sizeof path, "%s/killed_%d.h5", dir, (int)until);
-    fflush(stdout);
-    int p[2];
-    CHECK(pipe(p) == 0, "pipe");
-    pid_t pid = fork();
-    if (pid == 0) {
-        close(p[0]);
-        writer_child(path, p[1]);
-    }
-    close(p[1]);
-    follow_growing(path, p[0]);
-    int32_t acked = wait_acks(p[0], until);
+    int fd, status;
+    int pid = syn_spawn_writer(path, &fd);
+    CHECK(pid > 0, "fork the writer");
+    if (pid <= 0)
+        return;
+    follow_growing(path, fd);
+    int32_t acked = syn_wait_acks(fd, until);
     usleep((useconds_t)delay_us);
-    kill(pid, SIGKILL);
-    /* Acknowledgements already in the pipe are steps that finished too. */
-    int32_t s;
-    while (read(p[0], &s, sizeof s) == sizeof s)
-        acked = s;
-    int status;
-    waitpid(pid, &status, 0);
-    close(p[0]);
+    acked = syn_kill_writer(pid, fd, acked, &status);
     CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL, "child died of SIGKILL");
     printf("killed the writer after %d finished steps\n", acked + 1);
     check_killed(path, acked);

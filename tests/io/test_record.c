@@ -6,6 +6,7 @@
 #include "check.h"
 #include "synth.h"
 #include "record.h"
+#include "xdmf_check.h"
 
 #include <glib.h>
 #include <hdf5.h>
@@ -287,172 +288,31 @@ static void test_bad_files(void)
     expect_refused(in_dir("missing.h5"), "No such file");
 }
 
-/* ---- XDMF: parse with GLib's GMarkup and check against the HDF5 file ----- */
-
-typedef struct xdmf_scan {
-    int grids, times, attributes, topology_ok, geometry_ok, collection;
-    int depth, max_depth;
-    double last_time;
-    int times_increase;
-    char text[256];
-    int in_dataitem, in_xml;
-    /* Semantics, as an XDMF reader would resolve them: */
-    int step;                   /* from the grid name "step_N" */
-    char attr_name[32];         /* inside an Attribute, its name */
-    long slab_start;            /* first number of the HyperSlab start */
-    int values_checked, values_ok, times_ok;
-    bct_record_reader *rd;
-} xdmf_scan;
-
-/* Row `slot` of an HDF5 dataset of fields, read the way ParaView would. */
-static float *read_slab(const char *dset, long slot, size_t nsites)
-{
-    hid_t f = H5Fopen(in_dir("syn.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
-    hid_t d = H5Dopen2(f, dset, H5P_DEFAULT), fs = H5Dget_space(d);
-    hsize_t start[4] = { (hsize_t)slot, 0, 0, 0 }, count[4] = { 1, SYN_NZ, SYN_NY, SYN_NX };
-    H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
-    hid_t ms = H5Screate_simple(4, count, NULL);
-    float *v = malloc(nsites * sizeof *v);
-    herr_t rc = H5Dread(d, H5T_NATIVE_FLOAT, ms, fs, H5P_DEFAULT, v);
-    H5Sclose(ms);
-    H5Sclose(fs);
-    H5Dclose(d);
-    H5Fclose(f);
-    if (rc < 0) {
-        free(v);
-        return NULL;
-    }
-    return v;
-}
-
-/* The slab an Attribute points to must be the reader's field of that step. */
-static void check_slab(xdmf_scan *x, const char *dset)
-{
-    size_t n = (size_t)SYN_NX * SYN_NY * SYN_NZ;
-    float *slab = read_slab(dset, x->slab_start, n), *want = NULL;
-    double mx;
-    int rc = bct_record_reader_field(x->rd, x->attr_name, x->step, &want, &mx, NULL);
-    x->values_checked++;
-    x->values_ok += slab && rc == 1 && memcmp(slab, want, n * sizeof *slab) == 0;
-    free(slab);
-    free(want);
-}
-
-static const char *attr(const char **names, const char **values, const char *key)
-{
-    for (int i = 0; names[i]; i++)
-        if (strcmp(names[i], key) == 0)
-            return values[i];
-    return NULL;
-}
-
-static void on_start(GMarkupParseContext *ctx, const char *el, const char **names,
-                     const char **values, gpointer data, GError **error)
-{
-    xdmf_scan *x = data;
-    x->depth++;
-    const char *t;
-    if (strcmp(el, "Grid") == 0) {
-        if ((t = attr(names, values, "CollectionType")) && strcmp(t, "Temporal") == 0)
-            x->collection++;
-        else
-            x->grids++;
-        if ((t = attr(names, values, "Name")) && strncmp(t, "step_", 5) == 0)
-            x->step = atoi(t + 5);
-    } else if (strcmp(el, "Time") == 0) {
-        double v = atof(attr(names, values, "Value"));
-        x->times_ok += v == x->step * SYN_DT;
-        x->times_increase &= x->times == 0 || v > x->last_time;
-        x->last_time = v;
-        x->times++;
-    } else if (strcmp(el, "Topology") == 0) {
-        char want[64];
-        snprintf(want, sizeof want, "%d %d %d", SYN_NZ, SYN_NY, SYN_NX);
-        x->topology_ok += strcmp(attr(names, values, "TopologyType"), "3DSMesh") == 0 &&
-                          strcmp(attr(names, values, "Dimensions"), want) == 0;
-    } else if (strcmp(el, "Attribute") == 0) {
-        x->attributes++;
-        snprintf(x->attr_name, sizeof x->attr_name, "%s", attr(names, values, "Name"));
-    } else if (strcmp(el, "DataItem") == 0) {
-        t = attr(names, values, "Format");
-        x->in_dataitem = t && strcmp(t, "HDF") == 0;
-        x->in_xml = t && strcmp(t, "XML") == 0;
-        x->text[0] = 0;
-    }
-}
-
-static void on_text(GMarkupParseContext *ctx, const char *text, gsize len, gpointer data,
-                    GError **error)
-{
-    xdmf_scan *x = data;
-    if (x->in_xml)
-        x->slab_start = strtol(text, NULL, 10);
-    if (x->in_dataitem && len < sizeof x->text - 1) {
-        memcpy(x->text, text, len);
-        x->text[len] = 0;
-    }
-}
-
-static void on_end(GMarkupParseContext *ctx, const char *el, gpointer data, GError **error)
-{
-    xdmf_scan *x = data;
-    if (x->depth > x->max_depth)
-        x->max_depth = x->depth;
-    x->depth--;
-    if (strcmp(el, "DataItem") == 0 && x->in_dataitem) {
-        /* "syn.h5:/lattice/xyz": the file is relative, the dataset must exist. */
-        const char *colon = strchr(x->text, ':');
-        CHECK(colon && strncmp(x->text, "syn.h5", 6) == 0, "HDF reference %s", x->text);
-        if (colon && strcmp(colon + 1, "/lattice/xyz") == 0)
-            x->geometry_ok++;
-        hid_t f = H5Fopen(in_dir("syn.h5"), H5F_ACC_RDONLY, H5P_DEFAULT);
-        CHECK(colon && H5Lexists(f, colon + 1, H5P_DEFAULT) > 0, "dataset %s missing", x->text);
-        H5Fclose(f);
-        if (colon && strncmp(colon + 1, "/fields/", 8) == 0)
-            check_slab(x, colon + 1);
-        x->in_dataitem = 0;
-    }
-    if (strcmp(el, "DataItem") == 0)
-        x->in_xml = 0;
-    if (strcmp(el, "Attribute") == 0)
-        x->attr_name[0] = 0;
-}
+/* ---- XDMF: resolved as a reader would, against the HDF5 file ------------ */
 
 static void test_xdmf(void)
 {
-    char *text = NULL;
-    gsize len = 0;
-    CHECK(g_file_get_contents(in_dir("syn.xdmf"), &text, &len, NULL), "read syn.xdmf");
-    if (!text)
-        return;
-    xdmf_scan x = { .times_increase = 1, .rd = bct_record_open(in_dir("syn.h5"), NULL) };
-    CHECK(x.rd != NULL, "open syn.h5 for the XDMF check");
-    GMarkupParser p = { on_start, on_end, on_text, NULL, NULL };
-    GMarkupParseContext *ctx = g_markup_parse_context_new(&p, 0, &x, NULL);
-    GError *ge = NULL;
-    /* GMarkup does not take the <?xml?> and DOCTYPE prologue: skip to <Xdmf. */
-    const char *root = strstr(text, "<Xdmf");
-    CHECK(root && strncmp(text, "<?xml", 5) == 0, "XML declaration and Xdmf root");
-    gboolean ok = root && g_markup_parse_context_parse(ctx, root, -1, &ge) &&
-                  g_markup_parse_context_end_parse(ctx, &ge);
-    CHECK(ok, "syn.xdmf is well formed: %s", ge ? ge->message : "");
+    xdmf_summary x;
+    xdmf_check(in_dir("syn.xdmf"), in_dir("syn.h5"), &x);
+    CHECK(x.parsed, "syn.xdmf is readable and well formed");
     CHECK(x.collection == 1 && x.grids == NSTEPS && x.times == NSTEPS && x.times_increase,
           "one temporal collection of %d grids with increasing times (got %d, %d)", NSTEPS,
           x.grids, x.times);
     CHECK(x.topology_ok == NSTEPS && x.geometry_ok == NSTEPS, "topology/geometry per grid");
     CHECK(x.attributes == NSTEPS + (NSTEPS + 1) / 2, "strain every step + tgf every other: %d",
           x.attributes);
+    CHECK(x.refs == NSTEPS + x.attributes && x.refs_ok == x.refs,
+          "every HDF reference names a dataset of syn.h5 with its dimensions: %d of %d",
+          x.refs_ok, x.refs);
     CHECK(x.values_checked == x.attributes && x.values_ok == x.attributes,
           "every attribute's hyperslab is that step's field: %d of %d", x.values_ok,
           x.values_checked);
     CHECK(x.times_ok == NSTEPS, "every grid's Time is its step's t_days: %d", x.times_ok);
-    bct_record_reader_close(x.rd);
-    CHECK(strstr(text, "<DataItem Dimensions=\"3 4\" Format=\"XML\">4 0 0 0 1 1 1 1 1 18 22 20") &&
+    gchar *text = NULL;
+    CHECK(g_file_get_contents(in_dir("syn.xdmf"), &text, NULL, NULL) &&
+          strstr(text, "<DataItem Dimensions=\"3 4\" Format=\"XML\">4 0 0 0 1 1 1 1 1 18 22 20") &&
           strstr(text, "Dimensions=\"4 18 22 20\""),
           "tgf slot 2 of step 4 and the 4-row tgf dataset are referenced");
-    if (ge)
-        g_error_free(ge);
-    g_markup_parse_context_free(ctx);
     g_free(text);
 }
 
