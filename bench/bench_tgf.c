@@ -159,12 +159,12 @@ int main(int argc, char **argv)
     double load[1] = {0};
     if (getloadavg(load, 1) == 1)
         printf("load average %.2f on this machine while benchmarking\n", load[0]);
-    printf("tgf-implicit, defaults nu = 1 mm^2/day, lambda = 1/day, layer 2.5 mm, 4 substeps of a "
+    printf("tgf-implicit, defaults nu = 1 mm^2/day, lambda = 1/day, layer 2.5 mm, 1 substep per "
            "0.5-day step, r = 0.5 mm; cavity radius shrinks 0.25 mm per step\n");
     run("cg (transient)", 60, 20, cg, 1, 10);
     run("cg (steady)", 60, 20, cgs, 2, 10);
-    const char *cg1[] = {"solver=cg", "substeps=1"}, *cg10[] = {"solver=cg", "cg_rtol=1e-10"};
-    run("cg, substeps=1", 60, 20, cg1, 2, 10);
+    const char *cg4[] = {"solver=cg", "substeps=4"}, *cg10[] = {"solver=cg", "cg_rtol=1e-10"};
+    run("cg, substeps=4", 60, 20, cg4, 2, 10);
     run("cg, cg_rtol=1e-10", 60, 20, cg10, 2, 10);
     run("cg (transient)", 120, 40, cg, 1, 5);
     if (quick)

@@ -57,7 +57,7 @@ static int read_params(tgf *t, bct_params *p, bct_error *err)
         bct_params_double(p, "lambda_per_day", 1.0, 0.0, 1e6, &t->lambda, err) ||
         bct_params_double(p, "layer_mm", 2.5, 0.0, 1e6, &t->layer_mm, err) ||
         bct_params_double(p, "source_per_day", 1.0, 0.0, 1e6, &t->source, err) ||
-        bct_params_int(p, "substeps", 4, 1, 100000, &t->substeps, err) ||
+        bct_params_int(p, "substeps", 1, 1, 100000, &t->substeps, err) ||
         bct_params_choice(p, "mode", "transient", modes, &t->mode, err) ||
         bct_params_choice(p, "outer", "noflux", outers, &t->outer, err) ||
         bct_params_choice(p, "pattern", "reanalyze", patterns, &t->pattern, err) ||

@@ -19,8 +19,9 @@ struct tgf_cg {
     size_t N;                   /* padded site count */
     long delta[4][BCT_HCP_NB];  /* neighbour index deltas in the padded layout */
     unsigned char *tissue;      /* padded; 0 on ghosts and the cavity */
+    unsigned char *inbox;       /* padded; how many of a site's 12 neighbours are in the box */
     double *d, *dinv;           /* diagonal and its inverse, 0 off tissue */
-    double *x, *r, *z, *p, *q;  /* CG vectors, padded, 0 off tissue */
+    double *x, *r, *p, *q;      /* CG vectors, padded, 0 off tissue */
 };
 
 static size_t pad(const tgf_cg *g, int i, int j, int k)
@@ -41,14 +42,20 @@ tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
         for (int m = 0; m < BCT_HCP_NB; m++)
             g->delta[c][m] = h->off[c][m][0] + g->NX * (h->off[c][m][1] + g->NY * h->off[c][m][2]);
     size_t N = g->N;
-    g->tissue = calloc(N, 1);
+    g->tissue = calloc(N, 1), g->inbox = calloc(N, 1);
     g->d = calloc(N, sizeof *g->d), g->dinv = calloc(N, sizeof *g->dinv);
-    g->x = calloc(N, sizeof *g->x), g->r = calloc(N, sizeof *g->r), g->z = calloc(N, sizeof *g->z);
+    g->x = calloc(N, sizeof *g->x), g->r = calloc(N, sizeof *g->r);
     g->p = calloc(N, sizeof *g->p), g->q = calloc(N, sizeof *g->q);
-    if (!g->tissue || !g->d || !g->dinv || !g->x || !g->r || !g->z || !g->p || !g->q) {
+    if (!g->tissue || !g->inbox || !g->d || !g->dinv || !g->x || !g->r || !g->p || !g->q) {
         tgf_cg_destroy(g);
         return NULL;
     }
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                size_t nb[BCT_HCP_NB];
+                g->inbox[pad(g, i, j, k)] = (unsigned char)bct_hcp_neighbors(h, i, j, k, nb);
+            }
     return g;
 }
 
@@ -61,19 +68,21 @@ void tgf_cg_set(tgf_cg *g, const unsigned char *empty, double diag, double w)
             for (int i = 0; i < h->nx; i++)
                 g->tissue[pad(g, i, j, k)] = !empty[bct_hcp_index(h, i, j, k)];
     for (int k = 0; k < h->nz; k++)
-        for (int j = 0; j < h->ny; j++)
-            for (int i = 0; i < h->nx; i++) {
-                size_t P = pad(g, i, j, k), nb[BCT_HCP_NB];
-                g->d[P] = g->dinv[P] = 0.0;
-                if (!g->tissue[P])
+        for (int j = 0; j < h->ny; j++) {
+            const long *dl = g->delta[bct_hcp_class(j, k)];
+            size_t q0 = pad(g, 0, j, k);
+            for (size_t q = q0; q < q0 + (size_t)h->nx; q++) {
+                g->d[q] = g->dinv[q] = 0.0;
+                if (!g->tissue[q])
                     continue;
-                int m = bct_hcp_neighbors(h, i, j, k, nb), tissue = 0;
-                for (int a = 0; a < m; a++)
-                    tissue += !empty[nb[a]];
+                int tissue = 0;     /* ghosts are not tissue */
+                for (int m = 0; m < BCT_HCP_NB; m++)
+                    tissue += g->tissue[(long)q + dl[m]];
                 /* missing neighbours: dropped (no-flux) or held at c = 0 */
-                g->d[P] = diag + w * (tissue + (g->outer_fixed ? BCT_HCP_NB - m : 0));
-                g->dinv[P] = g->d[P] > 0 ? 1.0 / g->d[P] : 0.0;
+                g->d[q] = diag + w * (tissue + (g->outer_fixed ? BCT_HCP_NB - g->inbox[q] : 0));
+                g->dinv[q] = g->d[q] > 0 ? 1.0 / g->d[q] : 0.0;
             }
+        }
 }
 
 /* y = A x on the tissue sites (x = 0 elsewhere), returning x.y. */
@@ -121,43 +130,43 @@ static void scatter(const tgf_cg *g, const double *V, double *v)
                 v[bct_hcp_index(h, i, j, k)] = V[pad(g, i, j, k)];
 }
 
-/* Each pass over the vectors does all the work it can: 4 passes per
- * iteration (preconditioner + r.z, direction, operator + p.Ap, update + r.r). */
+/* Each pass over the vectors does all the work it can: 3 per iteration
+ * (direction from the preconditioned residual, operator + p.Ap, update +
+ * r.r + r.z), so z = D^-1 r is never stored. */
 int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters, bct_error *err)
 {
     size_t N = g->N;
-    double *X = g->x, *r = g->r, *z = g->z, *p = g->p, *q = g->q, bn = 0.0, rr = 0.0, rz = 0.0;
+    const double *dinv = g->dinv;
+    double *X = g->x, *r = g->r, *p = g->p, *q = g->q, bn = 0.0, rr = 0.0, rz = 0.0;
     gather(g, x, X);
     gather(g, b, r);            /* r = b for now */
     apply(g, X, q);
     for (size_t m = 0; m < N; m++) {
         bn += r[m] * r[m];
         r[m] -= q[m];
-        rr += r[m] * r[m];
+        rr += r[m] * r[m], rz += r[m] * r[m] * dinv[m];
     }
-    double tol2 = rtol * rtol * bn;
+    double tol2 = rtol * rtol * bn, beta = 0.0;
     long it = 0, maxit = 10 * (long)g->h.n + 100;
     for (; rr > tol2; it++) {
         if (it == maxit || !isfinite(rr))
             return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
-        double rz1 = 0.0;
-        for (size_t m = 0; m < N; m++) {
-            z[m] = r[m] * g->dinv[m];
-            rz1 += r[m] * z[m];
-        }
-        double beta = it ? rz1 / rz : 0.0;
-        for (size_t m = 0; m < N; m++)
-            p[m] = it ? z[m] + beta * p[m] : z[m];  /* p holds stale data at it 0 */
-        rz = rz1;
+        if (it == 0)            /* p holds stale data before the first iteration */
+            for (size_t m = 0; m < N; m++)
+                p[m] = r[m] * dinv[m];
+        else
+            for (size_t m = 0; m < N; m++)
+                p[m] = r[m] * dinv[m] + beta * p[m];
         double pq = apply(g, p, q);
         if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
             return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, it);
-        double alpha = rz / pq;
+        double alpha = rz / pq, rz1 = 0.0;
         rr = 0.0;
         for (size_t m = 0; m < N; m++) {
             X[m] += alpha * p[m], r[m] -= alpha * q[m];
-            rr += r[m] * r[m];
+            rr += r[m] * r[m], rz1 += r[m] * r[m] * dinv[m];
         }
+        beta = rz1 / rz, rz = rz1;
     }
     scatter(g, X, x);
     *iters += it;
@@ -168,7 +177,7 @@ void tgf_cg_destroy(tgf_cg *g)
 {
     if (!g)
         return;
-    free(g->tissue), free(g->d), free(g->dinv);
-    free(g->x), free(g->r), free(g->z), free(g->p), free(g->q);
+    free(g->tissue), free(g->inbox), free(g->d), free(g->dinv);
+    free(g->x), free(g->r), free(g->p), free(g->q);
     free(g);
 }
