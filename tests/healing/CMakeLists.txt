@@ -46,8 +46,8 @@ if(TARGET bct AND TARGET prescribed)
   healing_test(test_ca_bus)
   target_include_directories(test_ca_bus PRIVATE ${HDF5_INCLUDE_DIRS})
   target_link_libraries(test_ca_bus PRIVATE ${HDF5_C_LIBRARIES})
-  add_dependencies(test_ca_bus bct ca-hcp prescribed)
+  add_dependencies(test_ca_bus bct bct-component bct-scheduler bct-logger ca-hcp prescribed)
   add_test(NAME healing_bus COMMAND test_ca_bus $<TARGET_FILE:bct> ${CMAKE_SOURCE_DIR}/examples)
-  set_tests_properties(healing_bus PROPERTIES LABELS "healing"
-    ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>")
+  set_tests_properties(healing_bus PROPERTIES LABELS "healing" TIMEOUT 240
+    ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>;BCT_SANITIZE=$<BOOL:${BCT_SANITIZE}>")
 endif()

@@ -36,10 +36,11 @@ static void check_case(const char *bct, const char *dir, const char *name, int s
 {
     char out[] = "/tmp/bct-ca-bus-XXXXXX", cmd[2048], rec[700];
     CHECK(mkdtemp(out) != NULL, "mkdtemp");
+    /* a hung run must fail the test, not hang it: SIGINT aborts it orderly */
     snprintf(cmd, sizeof cmd,
-             "%s run %s/%s.ini --set run.seed=%d --set run.max_steps=%d --set logger.hdf5=yes "
-             "--run-id bus --output %s > %s/log.txt 2>&1",
-             bct, dir, name, seed, STEPS, out, out);
+             "timeout -s INT %d %s run %s/%s.ini --set run.seed=%d --set run.max_steps=%d "
+             "--set logger.hdf5=yes --run-id bus --output %s > %s/log.txt 2>&1",
+             ca_run_sanitized() ? 90 : 60, bct, dir, name, seed, STEPS, out, out);
     int rc = system(cmd);
     CHECK(rc == 0, "%s: bct run exited %d (see %s/log.txt)", name, rc, out);
     snprintf(rec, sizeof rec, "%s/bus.h5", out); /* record = RUNID.h5 */
