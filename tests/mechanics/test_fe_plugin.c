@@ -410,7 +410,7 @@ static double shell_mean(const fe_plugin_state *st, const bct_domain *d, const f
  * the centre of the breast), the chest wall (posterior) and the lower pole
  * (inferior) than on the sides facing the near skin (medial, anterior).
  * Healing, faster where E is larger, then moves the cavity centroid medially
- * (toward the centre of the chest, thesis 4.x). See README.md. */
+ * (toward the centre of the chest, thesis 5.3). See README.md. */
 static int test_direction(void)
 {
     bct_domain d = test_domain();
