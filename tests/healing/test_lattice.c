@@ -75,8 +75,18 @@ static void test_neighbours(int n, double r)
                     const long *d = h.delta[bct_hcp_class(j, k)];
                     for (int q = 0; q < 12; q++)
                         CHECK((long)bct_hcp_index(&h, i, j, k) + d[q] == (long)nb[q], "delta %d at (%d,%d,%d)", q, i, j, k);
-                } else
-                    CHECK(m < 12 || (i > 0 && i < h.nx - 1), "boundary site (%d,%d,%d) has %d", i, j, k, m);
+                }
+                if (h.n <= 400) { /* every site, faces included: m = sites at 2r, by brute force */
+                    int bf = 0;
+                    for (int c = 0; c < h.nz; c++)
+                        for (int b = 0; b < h.ny; b++)
+                            for (int a = 0; a < h.nx; a++) {
+                                double y[3];
+                                bct_hcp_position(&h, a, b, c, y);
+                                bf += fabs(dist(x, y) - 2 * r) < 1e-9 * r;
+                            }
+                    CHECK(bf == m, "(%d,%d,%d): %d neighbours listed, %d at 2r", i, j, k, m, bf);
+                }
             }
     CHECK(bad == 0, "%zu neighbour pairs not at distance 2r", bad);
     CHECK(asym == 0, "%zu one-way neighbour pairs", asym);
