@@ -33,21 +33,8 @@ static bct_domain domain(void)
 /* Empty sites within radius of the wound centre; caller frees c->i. */
 static void cavity(const bct_domain *d, double radius, bct_cavity *c)
 {
-    bct_hcp h;
-    bct_hcp_init(&h, d->nx, d->ny, d->nz, d->site_radius_mm, d->origin_mm);
-    memset(c, 0, sizeof *c);
-    c->i = malloc(3 * h.n * sizeof(int32_t));
-    c->j = c->i + h.n, c->k = c->i + 2 * h.n;
-    for (int k = 0; k < d->nz; k++)
-        for (int j = 0; j < d->ny; j++)
-            for (int i = 0; i < d->nx; i++) {
-                double x[3], r2 = 0;
-                bct_hcp_position(&h, i, j, k, x);
-                for (int a = 0; a < 3; a++)
-                    r2 += (x[a] - d->wound_center_mm[a]) * (x[a] - d->wound_center_mm[a]);
-                if (r2 < radius * radius)
-                    c->i[c->n] = i, c->j[c->n] = j, c->k[c->n] = k, c->n++;
-            }
+    if (fe_lattice_sphere(d, NULL, radius, c))
+        fprintf(stderr, "bench_fe: out of memory\n");
 }
 
 static fe_plugin_state *make(int law, const char *voxel, const char *solver)

@@ -143,3 +143,30 @@ void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem,
         values[s] = (float)(values[s] / mx);
     *max = mx;
 }
+
+int fe_lattice_sphere(const bct_domain *d, const double shift_mm[3], double radius_mm, bct_cavity *c)
+{
+    bct_hcp h;
+    memset(c, 0, sizeof *c);
+    if (bct_hcp_init(&h, d->nx, d->ny, d->nz, d->site_radius_mm, d->origin_mm))
+        return -1;
+    c->i = malloc(3 * h.n * sizeof(int32_t));
+    if (!c->i)
+        return -1;
+    c->j = c->i + h.n, c->k = c->i + 2 * h.n;
+    c->dims[0] = d->nx, c->dims[1] = d->ny, c->dims[2] = d->nz;
+    c->site_radius_mm = d->site_radius_mm;
+    for (int k = 0; k < d->nz; k++)
+        for (int j = 0; j < d->ny; j++)
+            for (int i = 0; i < d->nx; i++) {
+                double x[3], r2 = 0;
+                bct_hcp_position(&h, i, j, k, x);
+                for (int a = 0; a < 3; a++) {
+                    double dx = x[a] - d->wound_center_mm[a] - (shift_mm ? shift_mm[a] : 0);
+                    r2 += dx * dx;
+                }
+                if (r2 < radius_mm * radius_mm)
+                    c->i[c->n] = i, c->j[c->n] = j, c->k[c->n] = k, c->n++;
+            }
+    return 0;
+}

@@ -48,4 +48,10 @@ long fe_cavity_lattice(fe_model *M, const fe_map *mp, const bct_cavity *cav, uin
 void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *empty,
                        float *values, double *max);
 
+/* The lattice sites of d within radius_mm of the wound centre moved by
+ * shift_mm (lattice frame), as a cavity message: a first cavity, or one for
+ * tests and benches. c->i owns one block holding i, j and k: free(c->i).
+ * Returns -1 when out of memory. */
+int fe_lattice_sphere(const bct_domain *d, const double shift_mm[3], double radius_mm, bct_cavity *c);
+
 #endif

@@ -34,7 +34,7 @@ static bct_domain test_domain(void)
     return d;
 }
 
-/* The empty sites within radius of the wound centre. Caller frees. */
+/* The empty sites within radius of the wound centre (shifted along x). */
 typedef struct sphere_cavity {
     bct_cavity c;
     int32_t *buf;
@@ -42,25 +42,9 @@ typedef struct sphere_cavity {
 
 static void make_cavity(const bct_domain *d, double radius, double shift_x, sphere_cavity *s)
 {
-    bct_hcp h;
-    bct_hcp_init(&h, d->nx, d->ny, d->nz, d->site_radius_mm, d->origin_mm);
-    memset(s, 0, sizeof *s);
-    s->buf = malloc(3 * h.n * sizeof(int32_t));
-    s->c.i = s->buf, s->c.j = s->buf + h.n, s->c.k = s->buf + 2 * h.n;
-    s->c.dims[0] = d->nx, s->c.dims[1] = d->ny, s->c.dims[2] = d->nz;
-    s->c.site_radius_mm = d->site_radius_mm;
-    for (int k = 0; k < d->nz; k++)
-        for (int j = 0; j < d->ny; j++)
-            for (int i = 0; i < d->nx; i++) {
-                double x[3];
-                bct_hcp_position(&h, i, j, k, x);
-                double dx = x[0] - d->wound_center_mm[0] - shift_x, dy = x[1] - d->wound_center_mm[1],
-                       dz = x[2] - d->wound_center_mm[2];
-                if (dx * dx + dy * dy + dz * dz < radius * radius) {
-                    s->c.i[s->c.n] = i, s->c.j[s->c.n] = j, s->c.k[s->c.n] = k;
-                    s->c.n++;
-                }
-            }
+    double shift[3] = {shift_x, 0, 0};
+    CHECK(fe_lattice_sphere(d, shift, radius, &s->c) == 0, "fe_lattice_sphere");
+    s->buf = s->c.i;
 }
 
 static int make(int law, const bct_domain *d, const char *const *kv, size_t n, fe_plugin_state **st, bct_error *err)

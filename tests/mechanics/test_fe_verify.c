@@ -331,10 +331,54 @@ static int test_bad_input(void)
     return 0;
 }
 
+/* CHOLMOD refuses an indefinite matrix and UMFPACK solves it; on an SPD
+ * tangent both give the same answer. */
+static int test_solvers(void)
+{
+    int n[3] = {1, 1, 1};
+    fe_mesh *m = fe_test_box(n, 5, FE_FAT);
+    bct_error err = {0};
+    fe_sparse *S = fe_sparse_create(m->nn, m->ne, m->tet, &err);
+    fe_sparse_zero(S);
+    double b[24], x[24];
+    for (int i = 0; i < 24; i++)
+        fe_sparse_add_diag(S, i, i == 5 ? -2.0 : 1.0), b[i] = 1;
+    CHECK(fe_sparse_solve(S, FE_SOLVER_CHOLMOD, b, x, &err) == 0, "%s", err.msg);
+    const fe_sparse_stats *st = fe_sparse_get_stats(S);
+    printf("solvers: indefinite diagonal: CHOLMOD fallbacks %d, UMFPACK used %d, x5 = %g\n", st->cholmod_fallbacks,
+           st->umfpack_used, x[5]);
+    CHECK(st->cholmod_fallbacks == 1 && st->umfpack_used == 1, "no fallback");
+    CHECK(fabs(x[5] + 0.5) < 1e-15 && fabs(x[0] - 1) < 1e-15, "wrong solution");
+    fe_sparse_destroy(S);
+    fe_mesh_destroy(m);
+    int nb[3] = {2, 2, 6};
+    double u[2];
+    for (int q = 0; q < 2; q++) {
+        fe_mesh *mb = fe_test_box(nb, 5, FE_FAT);
+        fe_model_opts o = fe_test_opts(FE_NEOHOOKEAN, 1000, 4000, 1000);
+        o.solver = q ? FE_SOLVER_UMFPACK : FE_SOLVER_CHOLMOD;
+        o.gravity[0] = -9.81;
+        fe_model *M = fe_model_create(mb, &o, &err);
+        for (size_t a = 0; a < mb->nn; a++)
+            if (mb->X[3 * a + 2] < 1e-9)
+                for (int d = 0; d < 3; d++)
+                    fe_model_fix(M, a, d, 0);
+        CHECK(fe_model_solve(M, 2, 1, &err) == 0, "%s", err.msg);
+        u[q] = M->u[3 * (mb->nn - 1)];
+        CHECK(fe_sparse_get_stats(M->K)->umfpack_used == (q ? fe_sparse_get_stats(M->K)->factorisations : 0),
+              "solver choice not honoured");
+        fe_model_destroy(M);
+        fe_mesh_destroy(mb);
+    }
+    printf("solvers: bending column tip u_x: CHOLMOD %.9f mm, UMFPACK %.9f mm\n", 1e3 * u[0], 1e3 * u[1]);
+    CHECK(fabs(u[0] - u[1]) < 1e-9 * fabs(u[0]) && fabs(u[0]) > 1e-4, "solvers disagree");
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"uniaxial", test_uniaxial}, {"patch", test_patch},       {"column", test_column},
                  {"newton", test_newton},     {"rotation", test_rotation}, {"energy", test_energy_formula},
-                 {"bad_input", test_bad_input}};
+                 {"bad_input", test_bad_input}, {"solvers", test_solvers}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
