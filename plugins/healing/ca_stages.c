@@ -67,6 +67,8 @@ size_t ca_divide_edge(ca *c, const size_t *edge, size_t n_edge)
     return born;
 }
 
+/* Alg. 3.1: Gamma = the cells next to the cavity, found from the cavity's
+ * neighbours and collected in index order from the cavity's spans. */
 size_t ca_edge_mitosis(ca *c)
 {
     if (c->n_cav == 0)
