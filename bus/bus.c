@@ -200,36 +200,42 @@ static int32_t wire_i32(const uint8_t *p)
  * before it is checked, a string need not end in NUL, and a failed decode
  * leaks what it allocated (all found by bench/fuzz/fuzz_msg). Accepts only
  * a buffer whose lengths fit the bytes it has, with NUL-terminated strings,
- * consumed exactly. */
-static int wire_check(bct_msg_type t, const uint8_t *buf, int len)
+ * consumed exactly. Returns NULL, or why the buffer is refused. */
+static const char *wire_check(bct_msg_type t, const uint8_t *buf, int len)
 {
     const char *f = wire_layout(t);
     int64_t pos = 8, count = 0; /* after the 8-byte type fingerprint */
     if (!f || len < 8)
-        return -1;
+        return "shorter than a type fingerprint";
     for (; *f; f++) {
         int64_t need = *f == 's' || *f == 'n' ? 4 : *f == 'a' ? 4 * count : *f == 'b' ? count : *f - '0';
         if (need > len - pos)
-            return -1;
+            return *f == 'a' || *f == 'b' ? "array count larger than the message" : "truncated";
         if (*f == 's') {
             int32_t n = wire_i32(buf + pos);
             pos += 4;
             if (n < 1 || n > len - pos || buf[pos + n - 1] != 0)
-                return -1;
+                return "string length outside the message or no NUL";
             pos += n;
             continue;
         }
         if (*f == 'n' && (count = wire_i32(buf + pos)) < 0)
-            return -1;
+            return "negative array count";
+        /* lcm-gen memcpy's a byte array into malloc(0) = NULL (UBSan). A
+         * chunk without bytes is never sent. */
+        if (*f == 'n' && f[1] == 'b' && count == 0)
+            return "empty byte array";
         pos += need;
     }
-    return pos == len ? 0 : -1;
+    return pos == len ? NULL : "bytes after the last field";
 }
 
-static int decode(bct_msg_type t, const void *buf, int len, void *m)
+/* Decodes buf into m; -1 with *why set when the buffer is malformed. */
+static int decode(bct_msg_type t, const void *buf, int len, void *m, const char **why)
 {
-    if (wire_check(t, buf, len) < 0)
+    if ((*why = wire_check(t, buf, len)))
         return -1;
+    *why = "wrong type fingerprint";
     switch (t) {
     case BCT_MSG_HELLO: return bct_hello_t_decode(buf, 0, len, m);
     case BCT_MSG_HEARTBEAT: return bct_heartbeat_t_decode(buf, 0, len, m);
@@ -523,15 +529,34 @@ static int run_matches(const bct_bus *bus, const char *run_id)
     return strcmp(bus->run_id, "*") == 0 || strcmp(run_id, bus->run_id) == 0;
 }
 
+/* Counts a malformed message and says why on stderr: the first 20, then
+ * every 1000th, so a flood of garbage cannot flood the log. Traffic of other
+ * runs is counted without a word (several runs may share a bus). */
+static void reject(bct_bus *bus, const char *channel, int len, const char *why)
+{
+    bus->st.rejected++;
+    if (bus->st.rejected <= 20 || bus->st.rejected % 1000 == 0)
+        fprintf(stderr, "%s: rejected a malformed message on %s (%d bytes): %s [%lld rejected]\n",
+                bus->name, channel, len, why, (long long)bus->st.rejected);
+}
+
+void bct_bus_count_rejected(bct_bus *bus)
+{
+    pthread_mutex_lock(&bus->mu);
+    bus->st.rejected++;
+    pthread_mutex_unlock(&bus->mu);
+}
+
 /* Decodes a whole message and queues it, or drops it (foreign run, garbage). */
 static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uint8_t *buf, int len)
 {
+    const char *why;
     void *m = calloc(1, type_size(t));
     if (!m)
         return;
-    if (decode(t, buf, len, m) < 0) {
+    if (decode(t, buf, len, m, &why) < 0) {
         free(m);
-        bus->st.rejected++;
+        reject(bus, channel, len, why);
         return;
     }
     msg_head *h = m;
@@ -565,7 +590,9 @@ static partial *partial_for(bct_bus *bus, const bct_chunk_t *c)
         partial *p = &bus->part[i];
         if (p->used && p->msg_seq == c->msg_seq && strcmp(p->channel, c->channel) == 0 &&
             strcmp(p->publisher, c->publisher) == 0)
-            return p;
+            /* A chunk disagreeing with its message's size would write past
+             * p->buf and p->got (found by bench/fuzz/fuzz_chunk). */
+            return p->count == c->count && p->total == c->total_size ? p : NULL;
         if (!p->used && !free_slot)
             free_slot = p;
         if (p->used && (!oldest || p->last_us < oldest->last_us))
@@ -590,12 +617,15 @@ static partial *partial_for(bct_bus *bus, const bct_chunk_t *c)
 }
 
 /* A chunk is checked against its message before it is copied in: a chunk
- * claiming bytes outside the declared size is garbage and is dropped. */
+ * claiming bytes outside the declared size is garbage and is dropped, and
+ * so is one shorter than its place (it would leave a hole of heap bytes). */
 static int chunk_valid(const bct_bus *bus, const bct_chunk_t *c)
 {
+    int64_t off = (int64_t)c->index * bus->opt.chunk_bytes;
     return c->count > 0 && c->index >= 0 && c->index < c->count && c->size >= 0 &&
            c->total_size > 0 && c->total_size <= 512 * 1024 * 1024 &&
-           (int64_t)c->index * bus->opt.chunk_bytes + c->size <= c->total_size &&
+           off + c->size <= c->total_size &&
+           (c->size == bus->opt.chunk_bytes || off + c->size == c->total_size) &&
            c->count == (c->total_size + bus->opt.chunk_bytes - 1) / bus->opt.chunk_bytes;
 }
 
@@ -603,13 +633,17 @@ static void on_chunk(bct_bus *bus, const uint8_t *buf, int len)
 {
     bct_chunk_t c;
     bct_msg_type t;
-    if (decode(BCT_MSG_CHUNK, buf, len, &c) < 0) {
-        bus->st.rejected++;
+    const char *why;
+    if (decode(BCT_MSG_CHUNK, buf, len, &c, &why) < 0) {
+        reject(bus, "a .CHUNK channel", len, why);
         return;
     }
     if (!run_matches(bus, c.run_id) || !chunk_valid(bus, &c) ||
         sub_type(bus, c.channel, &t) != 0) {
-        bus->st.rejected++;
+        if (run_matches(bus, c.run_id))
+            reject(bus, c.channel, len, "chunk index, size or count do not fit the message");
+        else
+            bus->st.rejected++;
         bct_chunk_t_decode_cleanup(&c);
         return;
     }

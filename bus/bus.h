@@ -106,6 +106,10 @@ int64_t bct_bus_last_seen(bct_bus *bus, const char *name);
 /* The last finished step and last step wall time, sent in heartbeats. */
 void bct_bus_set_progress(bct_bus *bus, int32_t step, double wall_s);
 void bct_bus_stats_get(bct_bus *bus, bct_bus_stats *s);
+/* Counts a message the application refused after decoding (a grid or a
+ * cavity that does not fit the lattice, a step outside the run) with the
+ * bus' own rejections, which heartbeats report. */
+void bct_bus_count_rejected(bct_bus *bus);
 const char *bct_bus_name(const bct_bus *bus);
 const char *bct_bus_run_id(const bct_bus *bus);
 

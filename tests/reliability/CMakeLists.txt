@@ -1,0 +1,44 @@
+# Reliability tests, "bad input" part (issue 7): the fuzz targets' corpus and
+# every crash they found replayed through the same code (built here with the
+# project's compiler, so also under ASan+UBSan), the bus' wire checks, a
+# short libFuzzer run (clang), malformed messages injected into a real run,
+# hostile record and label files.
+set(FUZZ_DIR ${CMAKE_SOURCE_DIR}/bench/fuzz)
+set(NETNS ${CMAKE_SOURCE_DIR}/tests/framework/netns-run)
+
+# The bus targets include bus/bus.c itself (to reach its static receive
+# path), so they link everything bctbus has except bus.c.
+foreach(t fuzz_msg fuzz_chunk)
+  add_executable(${t}_replay ${FUZZ_DIR}/${t}.c ${FUZZ_DIR}/replay.c ${CMAKE_SOURCE_DIR}/bus/msgconv.c)
+  target_include_directories(${t}_replay PRIVATE ${FUZZ_DIR} ${CMAKE_SOURCE_DIR}/bus)
+  target_link_libraries(${t}_replay PRIVATE bcthost bctmsg PkgConfig::LCM pthread)
+endforeach()
+add_executable(fuzz_config_replay ${FUZZ_DIR}/fuzz_config.c ${FUZZ_DIR}/replay.c)
+target_link_libraries(fuzz_config_replay PRIVATE bcthost)
+add_executable(fuzz_record_replay ${FUZZ_DIR}/fuzz_record.c ${FUZZ_DIR}/replay.c)
+target_link_libraries(fuzz_record_replay PRIVATE bctrecord)
+
+foreach(t fuzz_msg fuzz_chunk fuzz_config fuzz_record)
+  add_test(NAME reliability.replay_${t}
+           COMMAND ${t}_replay ${FUZZ_DIR}/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${t})
+  # Before the SWMR fix one of the record crashes took over ten minutes.
+  set_tests_properties(reliability.replay_${t} PROPERTIES TIMEOUT 60 LABELS reliability)
+endforeach()
+
+add_executable(test_wire test_wire.c ${CMAKE_SOURCE_DIR}/bus/msgconv.c)
+target_include_directories(test_wire PRIVATE ${FUZZ_DIR} ${CMAKE_SOURCE_DIR}/bus)
+target_link_libraries(test_wire PRIVATE bcthost bctmsg PkgConfig::LCM pthread)
+add_test(NAME reliability.wire COMMAND test_wire)
+
+# A short libFuzzer run of every target (clang; skipped without it). Under
+# the sanitizer build the same binaries run again, so a shorter run there.
+if(BCT_SANITIZE)
+  set(FUZZ_SECONDS 5)
+else()
+  set(FUZZ_SECONDS 20)
+endif()
+add_test(NAME reliability.fuzz_short COMMAND bash ${FUZZ_DIR}/run.sh --short ${CMAKE_BINARY_DIR})
+set_tests_properties(reliability.fuzz_short PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400
+                     ENVIRONMENT BCT_FUZZ_SECONDS=${FUZZ_SECONDS} DEPENDS bctmsg)
+
+set_tests_properties(reliability.wire reliability.fuzz_short PROPERTIES LABELS reliability)

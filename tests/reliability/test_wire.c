@@ -1,0 +1,227 @@
+/* test_wire.c - regression tests for what fuzzing found in the bus' receive
+ * path (bench/fuzz/fuzz_msg, fuzz_chunk): every well-formed message of each
+ * type is delivered; a datagram whose lengths lie (negative, 2^30, larger
+ * than the message, strings without NUL, every truncation, trailing bytes)
+ * is rejected and counted, never decoded; chunks that disagree with their
+ * message are dropped; forged seqs near INT64_MAX do not overflow the loss
+ * count; grid dims whose product overflows are refused. Runs the bus in
+ * process (memq://, as the fuzz targets do), no network. */
+#include "bus.c"
+#include "fuzz_bus.h"
+
+static int fails;
+#define CHECK(cond, ...)                                                  \
+    do {                                                                  \
+        if (!(cond)) {                                                    \
+            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);          \
+            fprintf(stderr, __VA_ARGS__);                                 \
+            fprintf(stderr, "\n");                                        \
+            fails++;                                                      \
+        }                                                                 \
+    } while (0)
+
+static uint8_t buf[65536];
+static float values[64];
+static int32_t sites[3][30];
+
+static int64_t rejected(bct_bus *bus)
+{
+    bct_bus_stats st;
+    bct_bus_stats_get(bus, &st);
+    return st.rejected;
+}
+
+/* Feeds a datagram; returns the number of messages it delivered. */
+static int feed(bct_bus *bus, const char *channel, const uint8_t *b, size_t n)
+{
+    int got = 0;
+    bct_bus_msg *m;
+    fuzz_bus_receive(bus, channel, b, n);
+    while ((m = bct_bus_next(bus, 0))) {
+        got++;
+        bct_bus_msg_destroy(m);
+    }
+    fuzz_bus_reset(bus);
+    return got;
+}
+
+static int encode_grid(int32_t n)
+{
+    for (int s = 0; s < 64; s++)
+        values[s] = (float)s;
+    bct_grid3d_t g = {.run_id = FUZZ_RUN_ID, .step = 1, .quantity = "q", .unit = "1", .unit_raw = "1",
+                      .layout = BCT_GRID3D_T_LATTICE, .nx = 4, .ny = 4, .nz = 4, .n = n, .values = values};
+    int len = bct_grid3d_t_encoded_size(&g);
+    bct_grid3d_t_encode(buf, 0, len, &g);
+    return len;
+}
+
+static int encode_cavity(void)
+{
+    bct_cavity_t c = {.run_id = FUZZ_RUN_ID, .step = 1, .dims = {12, 12, 12}, .n = 30,
+                      .i = sites[0], .j = sites[1], .k = sites[2]};
+    int len = bct_cavity_t_encoded_size(&c);
+    bct_cavity_t_encode(buf, 0, len, &c);
+    return len;
+}
+
+/* Offset of the int32 `n` of an encoded 4x4x4 grid: just before the values. */
+static size_t grid_count_at(int len)
+{
+    return (size_t)len - 64 * 4 - 4;
+}
+
+static void put_i32(uint8_t *p, int32_t v)
+{
+    p[0] = (uint8_t)((uint32_t)v >> 24), p[1] = (uint8_t)((uint32_t)v >> 16);
+    p[2] = (uint8_t)((uint32_t)v >> 8), p[3] = (uint8_t)v;
+}
+
+static void test_every_type_delivered(bct_bus *bus)
+{
+    int len;
+    int64_t r0 = rejected(bus);
+    bct_hello_t h = {.run_id = FUZZ_RUN_ID, .name = "a", .role = "b", .plugin = "", .plugin_version = "", .host = ""};
+    len = bct_hello_t_encoded_size(&h), bct_hello_t_encode(buf, 0, len, &h);
+    CHECK(feed(bus, BCT_CH_HELLO, buf, (size_t)len) == 1, "hello not delivered");
+    bct_heartbeat_t hb = {.run_id = FUZZ_RUN_ID, .name = "a", .role = "b", .host = ""};
+    len = bct_heartbeat_t_encoded_size(&hb), bct_heartbeat_t_encode(buf, 0, len, &hb);
+    CHECK(feed(bus, BCT_CH_HEARTBEAT, buf, (size_t)len) == 1, "heartbeat not delivered");
+    bct_step_t st = {.run_id = FUZZ_RUN_ID, .phase = BCT_STEP_T_BEGIN, .reason = ""};
+    len = bct_step_t_encoded_size(&st), bct_step_t_encode(buf, 0, len, &st);
+    CHECK(feed(bus, BCT_CH_STEP, buf, (size_t)len) == 1, "step not delivered");
+    bct_step_done_t d = {.run_id = FUZZ_RUN_ID, .name = "a", .role = "b", .message = "m"};
+    len = bct_step_done_t_encoded_size(&d), bct_step_done_t_encode(buf, 0, len, &d);
+    CHECK(feed(bus, BCT_CH_DONE, buf, (size_t)len) == 1, "done not delivered");
+    len = encode_grid(64);
+    CHECK(feed(bus, BCT_CH_STRAIN, buf, (size_t)len) == 1, "grid not delivered");
+    len = encode_cavity();
+    CHECK(feed(bus, BCT_CH_CAVITY, buf, (size_t)len) == 1, "cavity not delivered");
+    CHECK(rejected(bus) == r0, "valid messages counted as rejected (%lld)", (long long)(rejected(bus) - r0));
+}
+
+static void test_lying_lengths(bct_bus *bus)
+{
+    int len = encode_grid(64);
+    static uint8_t copy[65536];
+    int32_t counts[] = {-1, INT32_MIN, 1 << 29, 1 << 30, (1 << 30) + 1, INT32_MAX, 65};
+    for (size_t i = 0; i < sizeof counts / sizeof *counts; i++) {
+        memcpy(copy, buf, (size_t)len);
+        put_i32(copy + grid_count_at(len), counts[i]);
+        int64_t r0 = rejected(bus);
+        CHECK(feed(bus, BCT_CH_STRAIN, copy, (size_t)len) == 0, "grid with n = %d delivered", counts[i]);
+        CHECK(rejected(bus) == r0 + 1, "grid with n = %d not counted as rejected", counts[i]);
+    }
+    /* run_id is the first string, right after the 8-byte fingerprint. */
+    int32_t slen[] = {-1, 0, INT32_MAX, 1 << 30, len};
+    for (size_t i = 0; i < sizeof slen / sizeof *slen; i++) {
+        memcpy(copy, buf, (size_t)len);
+        put_i32(copy + 8, slen[i]);
+        int64_t r0 = rejected(bus);
+        CHECK(feed(bus, BCT_CH_STRAIN, copy, (size_t)len) == 0 && rejected(bus) == r0 + 1,
+              "string length %d accepted", slen[i]);
+    }
+    memcpy(copy, buf, (size_t)len);
+    copy[8 + 4 + 4] = 'x'; /* "fuzz\0" -> "fuzzx": no NUL */
+    CHECK(feed(bus, BCT_CH_STRAIN, copy, (size_t)len) == 0, "string without NUL delivered");
+    for (int cut = 0; cut < len; cut++)
+        CHECK(feed(bus, BCT_CH_STRAIN, buf, (size_t)cut) == 0, "grid cut at %d of %d bytes delivered", cut, len);
+    memcpy(copy, buf, (size_t)len);
+    copy[len] = 0;
+    CHECK(feed(bus, BCT_CH_STRAIN, copy, (size_t)len + 1) == 0, "grid with a trailing byte delivered");
+    /* The same for the cavity's three arrays. */
+    len = encode_cavity();
+    memcpy(copy, buf, (size_t)len);
+    put_i32(copy + len - 3 * 30 * 4 - 4, -30);
+    CHECK(feed(bus, BCT_CH_CAVITY, copy, (size_t)len) == 0, "cavity with n = -30 delivered");
+}
+
+/* Encodes chunk `index` of the grid message in buf as its own datagram. */
+static int chunk_of(const uint8_t *msg, int total, int index, int count, int size, int64_t msg_seq, uint8_t *out)
+{
+    bct_chunk_t c = {.run_id = FUZZ_RUN_ID, .step = 1, .seq = index, .publisher = "p", .channel = BCT_CH_STRAIN,
+                     .msg_seq = msg_seq, .total_size = total, .index = index, .count = count, .size = size,
+                     .data = (uint8_t *)msg + (size_t)index * FUZZ_CHUNK_BYTES};
+    int n = bct_chunk_t_encoded_size(&c);
+    bct_chunk_t_encode(out, 0, n, &c);
+    return n;
+}
+
+static void test_chunks(bct_bus *bus)
+{
+    static uint8_t msg[4096], dg[4096], big[8192];
+    int total = encode_grid(64), count = (total + FUZZ_CHUNK_BYTES - 1) / FUZZ_CHUNK_BYTES, n, got = 0;
+    memcpy(msg, buf, (size_t)total);
+    CHECK(count >= 3, "grid of %d bytes is not several chunks", total);
+    /* Chunk 0, then a chunk of the same message claiming a bigger one. */
+    n = chunk_of(msg, total, 0, count, FUZZ_CHUNK_BYTES, 9, dg);
+    fuzz_bus_receive(bus, BCT_CH_STRAIN ".CHUNK", dg, (size_t)n);
+    n = chunk_of(big, 40 * FUZZ_CHUNK_BYTES, 39, 40, FUZZ_CHUNK_BYTES, 9, dg);
+    fuzz_bus_receive(bus, BCT_CH_STRAIN ".CHUNK", dg, (size_t)n);
+    /* A chunk shorter than its place. */
+    n = chunk_of(msg, total, 1, count, 3, 9, dg);
+    int64_t r0 = rejected(bus);
+    fuzz_bus_receive(bus, BCT_CH_STRAIN ".CHUNK", dg, (size_t)n);
+    CHECK(rejected(bus) == r0 + 1, "short chunk not rejected");
+    /* The rest, right: the message arrives whole. */
+    for (int i = 1; i < count; i++) {
+        int size = total - i * FUZZ_CHUNK_BYTES < FUZZ_CHUNK_BYTES ? total - i * FUZZ_CHUNK_BYTES : FUZZ_CHUNK_BYTES;
+        n = chunk_of(msg, total, i, count, size, 9, dg);
+        fuzz_bus_receive(bus, BCT_CH_STRAIN ".CHUNK", dg, (size_t)n);
+    }
+    bct_bus_msg *m;
+    while ((m = bct_bus_next(bus, 0))) {
+        bct_grid3d_t *g = m->msg;
+        bct_error err = {0};
+        CHECK(m->type == BCT_MSG_GRID && g->n == 64 && g->values[63] == 63.0f &&
+              bct_grid_msg_check(g, &fuzz_domain, &err) == 0, "reassembled grid differs: %s", err.msg);
+        got++;
+        bct_bus_msg_destroy(m);
+    }
+    CHECK(got == 1, "reassembled %d messages, expected 1", got);
+    fuzz_bus_reset(bus);
+}
+
+static void test_forged_seq(bct_bus *bus)
+{
+    bct_bus_stats before, after;
+    bct_bus_stats_get(bus, &before);
+    bct_heartbeat_t hb = {.run_id = FUZZ_RUN_ID, .name = "forger", .role = "b", .host = ""};
+    int64_t seqs[] = {1, INT64_MAX, 2, INT64_MIN, 3, 4};
+    for (size_t i = 0; i < sizeof seqs / sizeof *seqs; i++) {
+        hb.seq = seqs[i];
+        int len = bct_heartbeat_t_encoded_size(&hb);
+        bct_heartbeat_t_encode(buf, 0, len, &hb);
+        fuzz_bus_receive(bus, BCT_CH_HEARTBEAT, buf, (size_t)len);
+    }
+    fuzz_bus_drain(bus);
+    bct_bus_stats_get(bus, &after);
+    CHECK(after.lost - before.lost == 0, "forged seqs counted %lld losses", (long long)(after.lost - before.lost));
+    fuzz_bus_reset(bus);
+}
+
+static void test_grid_dims_overflow(void)
+{
+    bct_grid3d_t g = {.step = 1, .layout = BCT_GRID3D_T_REGULAR, .nx = 1 << 30, .ny = 1 << 30, .nz = 1 << 30,
+                      .n = 64, .values = values};
+    bct_error err = {0};
+    CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) != 0 && strstr(err.msg, "do not match"),
+          "grid 2^30 x 2^30 x 2^30 with 64 values accepted: '%s'", err.msg);
+    g.nx = 4, g.ny = 4, g.nz = -4;
+    CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) != 0, "negative nz accepted");
+}
+
+int main(void)
+{
+    bct_bus *bus = fuzz_bus_get();
+    test_every_type_delivered(bus);
+    test_lying_lengths(bus);
+    test_chunks(bus);
+    test_forged_seq(bus);
+    test_grid_dims_overflow();
+    bct_bus_destroy(bus);
+    if (fails)
+        return 1;
+    printf("wire: all checks passed\n");
+    return 0;
+}
