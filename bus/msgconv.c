@@ -77,7 +77,9 @@ void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m)
 
 int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
 {
-    if (m->nx < 1 || m->ny < 1 || m->nz < 1 || (int64_t)m->nx * m->ny * m->nz != m->n)
+    /* nx*ny first and compared with n, so no product overflows (fuzz_msg). */
+    int64_t nxy = (int64_t)m->nx * m->ny;
+    if (m->nx < 1 || m->ny < 1 || m->nz < 1 || nxy > m->n || nxy * m->nz != m->n)
         return bct_error_set(err, "grid step %d: dims %dx%dx%d do not match %d values", m->step,
                              m->nx, m->ny, m->nz, m->n);
     if (m->layout == BCT_GRID3D_T_LATTICE) {
