@@ -16,8 +16,9 @@ add_library(bctbus STATIC bus.c msgconv.c proc.c)
 target_include_directories(bctbus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bctbus PUBLIC bcthost bctmsg PkgConfig::LCM pthread)
 
-add_executable(bct-component component.c)
-target_link_libraries(bct-component PRIVATE bctbus)
+add_executable(bct-component component.c checkpoint.c)
+target_include_directories(bct-component PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bct-component PRIVATE bctbus ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
 
 add_executable(bct-scheduler scheduler.c)
 target_link_libraries(bct-scheduler PRIVATE bctbus)

@@ -4,12 +4,16 @@
  * then follows the scheduler: on BEGIN(n) it waits until the inputs the
  * scheduler named have arrived (asking publishers to resend what went
  * missing), calls the plugin's step(), publishes the output and DONE(n).
+ * Every [run] checkpoint_every steps it saves the plugin's state and that
+ * output before reporting DONE; on RESTORE(c) (or started with --restore
+ * after a crash) it reloads checkpoint c and publishes its output again.
  * It exits on END/ABORT, or when the scheduler falls silent. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "checkpoint.h"
 #include "msgconv.h"
 #include "plugin_load.h"
 #include "proc.h"
@@ -35,15 +39,22 @@ typedef struct component {
     int64_t last_sched_us;
     int started;
     int failed;
+    int32_t begun;               /* latest BEGIN seen, -1 before the first */
+    int32_t floor[NIN];          /* oldest input step the latest BEGIN named, -1 none */
+    const char *ckpt_dir;        /* NULL: no checkpoints */
+    int awaiting_restore;        /* restarted: only RESTORE moves us on */
+    bct_ckpt_output restored;    /* output of the checkpoint last loaded */
 } component;
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct-component --config FILE [--set section.key=value]... --role ROLE --run-id ID [--name NAME]\n"
+    fprintf(f, "usage: bct-component --config FILE [--set section.key=value]... --role ROLE --run-id ID\n"
+               "                     [--name NAME] [--checkpoint-dir DIR [--restore]]\n"
                "\n"
                "Hosts the model plugin that [ROLE] plugin = NAME selects in FILE and runs it\n"
                "step by step as the scheduler says, over LCM. Normally started by 'bct run';\n"
                "start it by hand to place a model on another host of the same LAN.\n"
+               "--checkpoint-dir keeps checkpoints there; --restore starts from the latest.\n"
                "Plugins are searched on BCT_PLUGIN_PATH, then %s.\n"
                "\n"
                "example: bct-component --config run.ini --role healing --run-id demo-1\n",
@@ -87,14 +98,35 @@ static void store_input(component *c, int ch, bct_bus_msg *m, int32_t step)
     c->inbox[ch][slot] = m;
 }
 
+/* An input the scheduler can still name: a step of this run, at most two
+ * past the latest BEGIN seen (a producer runs at most one ahead; one more
+ * for a BEGIN lost on the way to us), not older than
+ * what the latest BEGIN already named (those steps are never named again;
+ * a rollback clears the floor). A stray old step would evict a needed one
+ * from the inbox, a forged future one would wait there for its step. */
+static int check_input_step(const component *c, int ch, int32_t step, bct_error *err)
+{
+    if (step < 0 || step > c->cfg->max_steps)
+        return bct_error_set(err, "step %d is not a step of this run (0..%ld)", step, c->cfg->max_steps);
+    if (c->begun >= 0 && step > c->begun + 2)
+        return bct_error_set(err, "step %d is from the future: the scheduler is at step %d", step, c->begun);
+    if (c->floor[ch] >= 0 && step < c->floor[ch])
+        return bct_error_set(err, "step %d is from the past: step %d already needs step %d", step,
+                             c->begun, c->floor[ch]);
+    return 0;
+}
+
 static void on_input(component *c, bct_bus_msg *m)
 {
     bct_error err = {0};
     int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
     int bad = m->type == BCT_MSG_CAVITY ? bct_cavity_msg_check(m->msg, &c->cfg->domain, &err)
                                         : bct_grid_msg_check(m->msg, &c->cfg->domain, &err);
+    if (!bad)
+        bad = check_input_step(c, ch, ((bct_grid3d_t *)m->msg)->step, &err);
     if (bad) {
         fprintf(stderr, "%s: rejected %s message: %s\n", c->name, m->channel, err.msg);
+        bct_bus_count_rejected(c->bus);
         bct_bus_msg_destroy(m);
         return;
     }
@@ -177,10 +209,65 @@ static void try_compute(component *c)
         return;
     }
     publish_output(c, in.step, &out);
+    if (c->ckpt_dir && c->cfg->checkpoint_every > 0 && in.step % c->cfg->checkpoint_every == 0) {
+        bct_ckpt_output ko = {.step = in.step, .is_cavity = c->role == BCT_ROLE_HEALING,
+                              .grid = out.grid, .cavity = out.cavity};
+        if (bct_checkpoint_write(c->ckpt_dir, bct_role_names[c->role], in.step, c->lp.ops, c->self, &ko, &err)) {
+            fprintf(stderr, "%s: %s\n", c->name, err.msg);
+            c->failed = 1;
+            publish_done(c, in.step, BCT_STEP_DONE_T_ERROR, err.msg, wall, in_digest, 0, NULL);
+            return;
+        }
+    }
     uint64_t out_digest = c->role == BCT_ROLE_HEALING ? bct_cavity_digest(BCT_FNV_INIT, &out.cavity)
                                                       : bct_grid_digest(BCT_FNV_INIT, &out.grid);
     publish_done(c, in.step, BCT_STEP_DONE_T_OK, "", wall, in_digest, out_digest, &out);
     bct_bus_set_progress(c->bus, in.step, wall);
+}
+
+/* Reloads checkpoint `step` and publishes the output it kept, so that the
+ * consumers of the steps after it find their inputs again. */
+static int restore(component *c, int32_t step, bct_error *err)
+{
+    bct_ckpt_output_free(&c->restored);
+    if (bct_checkpoint_read(c->ckpt_dir, bct_role_names[c->role], step, c->lp.ops, c->self, &c->restored, err))
+        return -1;
+    if (c->restored.step >= 0) {
+        bct_outputs out;
+        memset(&out, 0, sizeof out);
+        out.grid = c->restored.grid;
+        out.cavity = c->restored.cavity;
+        publish_output(c, c->restored.step, &out);
+    }
+    for (int ch = 0; ch < NIN; ch++)
+        for (int s = 0; s < INBOX; s++) {
+            bct_bus_msg_destroy(c->inbox[ch][s]);
+            c->inbox[ch][s] = NULL;
+        }
+    c->has_pending = 0;
+    c->done_step = step;
+    for (int ch = 0; ch < NIN; ch++)
+        c->floor[ch] = -1;
+    bct_bus_set_progress(c->bus, step, 0);
+    return 0;
+}
+
+static void on_restore(component *c, const bct_step_t *m)
+{
+    bct_error err = {0};
+    if (c->done_step == m->step && c->last_done.step == m->step && !strcmp(c->last_message, "restored")) {
+        bct_bus_publish_done(c->bus, &c->last_done); /* our answer was lost */
+        return;
+    }
+    if (!c->ckpt_dir || restore(c, m->step, &err)) {
+        fprintf(stderr, "%s: cannot roll back to step %d: %s\n", c->name, m->step,
+                c->ckpt_dir ? err.msg : "no --checkpoint-dir");
+        c->failed = 1;
+        publish_done(c, m->step, BCT_STEP_DONE_T_ERROR, c->ckpt_dir ? err.msg : "no checkpoints", 0, 0, 0, NULL);
+        return;
+    }
+    fprintf(stderr, "%s: rolled back to the checkpoint of step %d\n", c->name, m->step);
+    publish_done(c, m->step, BCT_STEP_DONE_T_OK, "restored", 0, 0, 0, NULL);
 }
 
 /* Returns 1 when the run is over for this component. */
@@ -193,6 +280,15 @@ static int on_step(component *c, const bct_step_t *m)
         return 1;
     }
     c->started = 1;
+    if (m->phase == BCT_STEP_T_RESTORE) {
+        c->awaiting_restore = 0;
+        on_restore(c, m);
+        return 0;
+    }
+    if (m->step > c->begun)
+        c->begun = m->step;
+    if (c->awaiting_restore)
+        return 0; /* the run is ahead of our checkpoint until it rolls back */
     if (!(m->roles & (1 << c->role)))
         return 0;
     if (m->step == c->done_step) {
@@ -203,6 +299,9 @@ static int on_step(component *c, const bct_step_t *m)
         c->pending = *m;
         c->pending.run_id = c->pending.reason = NULL;
         c->has_pending = 1;
+        for (int ch = 0; ch < NIN; ch++)
+            if (needed_step(c, m, ch) > c->floor[ch])
+                c->floor[ch] = needed_step(c, m, ch);
         c->wait_since_us = bct_now_us();
         c->last_request_us = 0;
     }
@@ -257,66 +356,93 @@ static int run(component *c)
     return 130;
 }
 
+/* Loads the plugin, creates it, opens the bus. Returns 0 or the exit code. */
+static int start(component *c, const bct_proc_args *a)
+{
+    bct_error err = {0};
+    const char *role = a->role ? a->role : "";
+    c->role = bct_role_index(role);
+    if (c->role < 0) {
+        fprintf(stderr, "bct-component: --role '%s': expected mechanics, tgf or healing\n", role);
+        return 2;
+    }
+    snprintf(c->name, sizeof c->name, "%s", a->name ? a->name : role);
+    c->ckpt_dir = a->checkpoint_dir;
+    c->cfg = bct_proc_config("bct-component", a);
+    if (!c->cfg)
+        return 2;
+    if (!c->cfg->role[c->role].present) {
+        fprintf(stderr, "bct-component: %s has no [%s] section\n", a->config, role);
+        return 2;
+    }
+    if (bct_plugin_open(c->cfg->role[c->role].plugin, role, &c->lp, &err)) {
+        fprintf(stderr, "bct-component: %s\n", err.msg);
+        return 2;
+    }
+    bct_params *p = bct_config_params(c->cfg, c->role);
+    c->cfg->domain.run_id = a->run_id;
+    int rc = c->lp.ops->create(&c->cfg->domain, p, &c->self, &err) || bct_params_check_unused(p, &err);
+    bct_params_destroy(p);
+    if (rc) {
+        fprintf(stderr, "bct-component: %s (plugin %s)\n", err.msg, c->lp.path);
+        return 2;
+    }
+    bct_bus_options o;
+    bct_proc_bus_options(c->cfg, a->run_id, c->name, role, &o);
+    c->bus = bct_bus_create(&o, &err);
+    if (!c->bus) {
+        fprintf(stderr, "bct-component: %s\n", err.msg);
+        return 2;
+    }
+    bct_bus_subscribe(c->bus, BCT_CH_STEP, BCT_MSG_STEP);
+    bct_bus_subscribe(c->bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    if (c->role == BCT_ROLE_HEALING) {
+        bct_bus_subscribe(c->bus, BCT_CH_STRAIN, BCT_MSG_GRID);
+        bct_bus_subscribe(c->bus, BCT_CH_TGF, BCT_MSG_GRID);
+    } else {
+        bct_bus_subscribe(c->bus, BCT_CH_CAVITY, BCT_MSG_CAVITY);
+    }
+    if (a->restore) {
+        int32_t latest = c->ckpt_dir ? bct_checkpoint_latest(c->ckpt_dir, role) : -1;
+        if (latest < 0 || restore(c, latest, &err)) {
+            fprintf(stderr, "bct-component: --restore: %s\n", latest < 0 ? "no checkpoint found" : err.msg);
+            return 2;
+        }
+        fprintf(stderr, "%s: restarted from the checkpoint of step %d\n", c->name, latest);
+        c->awaiting_restore = 1;
+    }
+    return 0;
+}
+
+static void finish(component *c)
+{
+    bct_bus_destroy(c->bus);
+    for (int ch = 0; ch < NIN; ch++)
+        for (int s = 0; s < INBOX; s++)
+            bct_bus_msg_destroy(c->inbox[ch][s]);
+    if (c->self)
+        c->lp.ops->destroy(c->self);
+    bct_ckpt_output_free(&c->restored);
+    bct_plugin_close(&c->lp);
+    bct_config_destroy(c->cfg);
+}
+
 int main(int argc, char **argv)
 {
     bct_proc_args a;
     component c;
-    bct_error err = {0};
     memset(&c, 0, sizeof c);
     c.done_step = -1;
+    c.begun = -1;
+    for (int ch = 0; ch < NIN; ch++)
+        c.floor[ch] = -1;
+    c.restored.step = -1;
     if (bct_proc_parse(argc, argv, &a, usage))
         return 2;
-    const char *role = a.role ? a.role : "", *run_id = a.run_id;
-    c.role = bct_role_index(role);
-    if (c.role < 0) {
-        fprintf(stderr, "bct-component: --role '%s': expected mechanics, tgf or healing\n", role);
-        return 2;
-    }
-    snprintf(c.name, sizeof c.name, "%s", a.name ? a.name : role);
-    c.cfg = bct_proc_config("bct-component", &a);
-    if (!c.cfg)
-        return 2;
-    if (!c.cfg->role[c.role].present) {
-        fprintf(stderr, "bct-component: %s has no [%s] section\n", a.config, role);
-        return 2;
-    }
-    if (bct_plugin_open(c.cfg->role[c.role].plugin, role, &c.lp, &err)) {
-        fprintf(stderr, "bct-component: %s\n", err.msg);
-        return 2;
-    }
-    bct_params *p = bct_config_params(c.cfg, c.role);
-    c.cfg->domain.run_id = run_id;
-    if (c.lp.ops->create(&c.cfg->domain, p, &c.self, &err) || bct_params_check_unused(p, &err)) {
-        fprintf(stderr, "bct-component: %s (plugin %s)\n", err.msg, c.lp.path);
-        if (c.self)
-            c.lp.ops->destroy(c.self);
-        bct_params_destroy(p);
-        return 2;
-    }
-    bct_params_destroy(p);
-    bct_bus_options o;
-    bct_proc_bus_options(c.cfg, run_id, c.name, role, &o);
-    c.bus = bct_bus_create(&o, &err);
-    if (!c.bus) {
-        fprintf(stderr, "bct-component: %s\n", err.msg);
-        return 2;
-    }
     bct_proc_signals();
-    bct_bus_subscribe(c.bus, BCT_CH_STEP, BCT_MSG_STEP);
-    bct_bus_subscribe(c.bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
-    if (c.role == BCT_ROLE_HEALING) {
-        bct_bus_subscribe(c.bus, BCT_CH_STRAIN, BCT_MSG_GRID);
-        bct_bus_subscribe(c.bus, BCT_CH_TGF, BCT_MSG_GRID);
-    } else {
-        bct_bus_subscribe(c.bus, BCT_CH_CAVITY, BCT_MSG_CAVITY);
-    }
-    int rc = run(&c);
-    bct_bus_destroy(c.bus);
-    for (int ch = 0; ch < NIN; ch++)
-        for (int s = 0; s < INBOX; s++)
-            bct_bus_msg_destroy(c.inbox[ch][s]);
-    c.lp.ops->destroy(c.self);
-    bct_plugin_close(&c.lp);
-    bct_config_destroy(c.cfg);
+    int rc = start(&c, &a);
+    if (!rc)
+        rc = run(&c);
+    finish(&c);
     return rc;
 }

@@ -9,7 +9,8 @@
 const char *const bct_role_names[BCT_NROLES] = {"mechanics", "tgf", "healing"};
 
 static const char *const run_keys[] = {"name", "scheme", "max_steps", "max_days", "seed", "output",
-                                       "step_timeout_s", "heartbeat_timeout_s", "startup_timeout_s", NULL};
+                                       "step_timeout_s", "heartbeat_timeout_s", "startup_timeout_s",
+                                       "checkpoint_every", "restart", NULL};
 static const char *const bus_keys[] = {"url", "chunk_bytes", "history", "queue_capacity",
                                        "heartbeat_ms", "pace_us", NULL};
 static const char *const domain_keys[] = {"nx", "ny", "nz", "site_radius_mm", "wound_radius_mm",
@@ -123,6 +124,8 @@ static int read_run(bct_config *c, bct_error *err)
         rc = rc || bct_params_double(p, "step_timeout_s", 600, 0.1, 1e6, &c->step_timeout_s, err);
         rc = rc || bct_params_double(p, "heartbeat_timeout_s", 3, 0.2, 3600, &c->heartbeat_timeout_s, err);
         rc = rc || bct_params_double(p, "startup_timeout_s", 60, 0.5, 3600, &c->startup_timeout_s, err);
+        rc = rc || bct_params_int(p, "checkpoint_every", -1, 0, 1000000, &c->checkpoint_every, err); /* -1: auto */
+        rc = rc || bct_params_bool(p, "restart", 0, &c->restart, err);
     }
     for (const char *q = c->name; !rc && q && *q; q++)
         if (!g_ascii_isalnum(*q) && *q != '-' && *q != '_')
@@ -195,6 +198,17 @@ static int read_domain(bct_config *c, bct_error *err)
     return rc;
 }
 
+static long lcm(long a, long b)
+{
+    long x = a, y = b;
+    while (y) {
+        long t = x % y;
+        x = y;
+        y = t;
+    }
+    return a / x * b;
+}
+
 static int read_roles(bct_config *c, bct_error *err)
 {
     int any = 0;
@@ -219,6 +233,19 @@ static int read_roles(bct_config *c, bct_error *err)
     }
     if (!c->role[BCT_ROLE_HEALING].present)
         return bct_error_set(err, "%s: a run needs a [healing] section with 'plugin = NAME'", c->file);
+    if (c->checkpoint_every < 0) {
+        /* Default: about every 10 steps, on a step where every role computes. */
+        long m = 1;
+        for (int r = 0; r < BCT_NROLES; r++)
+            if (c->role[r].present)
+                m = lcm(m, c->role[r].every);
+        c->checkpoint_every = m * ((10 + m - 1) / m);
+    }
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (c->role[r].present && c->checkpoint_every % c->role[r].every != 0)
+            return bct_error_set(err, "%s: [run] checkpoint_every = %ld must be a multiple of [%s] every = %ld "
+                                 "(every role checkpoints at the same steps)", c->file, c->checkpoint_every,
+                                 bct_role_names[r], c->role[r].every);
     if (c->role[BCT_ROLE_HEALING].every != 1)
         return bct_error_set(err, "%s: [healing] every: the healing role computes every step", c->file);
     return any ? 0 : -1;

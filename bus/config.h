@@ -31,6 +31,8 @@ typedef struct bct_config {
     long  seed;
     char *output;
     double step_timeout_s, heartbeat_timeout_s, startup_timeout_s;
+    long  checkpoint_every;     /* 0 = none */
+    int   restart;              /* restart a component that dies */
     /* [bus] */
     char *url;
     long  chunk_bytes, history, queue_capacity, heartbeat_ms, pace_us;

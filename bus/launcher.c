@@ -35,6 +35,8 @@ typedef struct child {
     int status;
     int exited;
     int service;                /* runs until told to stop (lcm-logger) */
+    int role;                   /* model role, -1 for the others */
+    int restarts;
 } child;
 
 static volatile sig_atomic_t got_signal;
@@ -336,7 +338,7 @@ static int write_file(const char *path, const char *text)
 static pid_t spawn_proc(const char *prog, const run_opts *o, const char *run_id, const char *role,
                         char *const *extra, int nextra)
 {
-    char *args[2 * 64 + 16];
+    char *args[2 * 64 + 20];
     int a = 0;
     args[a++] = (char *)prog;
     args[a++] = "--config";
@@ -444,11 +446,23 @@ static int cmd_run(int argc, char **argv)
         ch[n].what = "logger";
         ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, o.force ? 3 : 2);
     }
+    char ckdir[1300];
+    snprintf(ckdir, sizeof ckdir, "%s.ckpt", base);
+    if (cfg->checkpoint_every > 0 && mkdir(ckdir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "bct: cannot create %s: %s\n", ckdir, strerror(errno));
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    char *ckargs[] = {"--checkpoint-dir", ckdir, "--restore"};
+    int nck = cfg->checkpoint_every > 0 ? 2 : 0;
+    for (int i = 0; i < MAX_CHILD; i++)
+        ch[i].role = -1;
     for (int r = 0; r < BCT_NROLES; r++) {
         if (!cfg->role[r].present)
             continue;
         ch[n].what = bct_role_names[r];
-        ch[n++].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[r], NULL, 0);
+        ch[n].role = r;
+        ch[n++].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[r], ckargs, nck);
     }
     char lcmlog[1300], urlopt[1100];
     if (cfg->lcm_log) {
@@ -480,14 +494,26 @@ static int cmd_run(int argc, char **argv)
             kill(ch[isched].pid, SIGTERM);
             forwarded = 1;
         }
-        /* A component that dies before the run starts (bad parameters) ends it. */
-        for (int i = 0; i < n; i++)
-            if (i != isched && ch[i].exited && exit_code(&ch[i]) == 2 && !forwarded) {
+        /* A component that dies before the run starts (bad parameters) ends it;
+         * one that dies later is started again from its checkpoint when
+         * [run] restart = yes (the scheduler rolls every process back). */
+        for (int i = 0; i < n; i++) {
+            if (i == isched || !ch[i].exited || forwarded)
+                continue;
+            if (exit_code(&ch[i]) == 2 && !ch[i].restarts) {
                 fprintf(stderr, "bct: %s could not start (see above); stopping the run\n", ch[i].what);
                 kill(ch[isched].pid, SIGTERM);
                 forwarded = 1;
                 rc = 2;
+            } else if (cfg->restart && ch[i].role >= 0 && ch[i].restarts < 3 && exit_code(&ch[i]) != 0) {
+                fprintf(stderr, "bct: %s (pid %d) died (%s %d); restarting it from its last checkpoint\n",
+                        ch[i].what, (int)ch[i].pid, WIFSIGNALED(ch[i].status) ? "signal" : "exit code",
+                        WIFSIGNALED(ch[i].status) ? WTERMSIG(ch[i].status) : exit_code(&ch[i]));
+                ch[i].exited = 0;
+                ch[i].restarts++;
+                ch[i].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[ch[i].role], ckargs, nck + 1);
             }
+        }
         usleep(20000);
     }
     usleep(o.monitor ? 1000000 : 200000); /* the last END reaches lcm-logger, the monitor shows it */

@@ -59,6 +59,9 @@ int bct_plugin_open(const char *name, const char *role, bct_loaded_plugin *lp, b
         lt_dlexit();
         return rc;
     }
+    /* Resident: never unmapped, so libraries the model pulls in (OpenMP,
+     * BLAS) keep their state to exit and sanitizer reports keep symbols. */
+    lt_dlmakeresident(h);
     lp->ops = ops;
     lp->handle = h;
     return 0;

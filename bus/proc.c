@@ -65,6 +65,10 @@ int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *
             a->force = 1;
         } else if (!strcmp(argv[i], "--quiet")) {
             a->quiet = 1;
+        } else if (!strcmp(argv[i], "--restore")) {
+            a->restore = 1;
+        } else if (v && !strcmp(argv[i], "--checkpoint-dir")) {
+            a->checkpoint_dir = argv[++i];
         } else if (v && !strcmp(argv[i], "--config")) {
             a->config = argv[++i];
         } else if (v && !strcmp(argv[i], "--run-id")) {

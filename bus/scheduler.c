@@ -22,7 +22,9 @@ typedef struct peer {
     const char *name;           /* "mechanics", "tgf", "healing", "logger" */
     int required;
     int hello;
-    int32_t pid;
+    int32_t hello_step;         /* step announced in its last hello */
+    int32_t pid;                /* as last heard */
+    int32_t run_pid;            /* the process the run started with */
     int64_t last_seen_us;
     int done;                   /* DONE received for the current step */
 } peer;
@@ -96,6 +98,7 @@ static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
     peer *p;
     if (m->type == BCT_MSG_HELLO && (p = peer_named(s, ((bct_hello_t *)m->msg)->name))) {
         p->hello = 1;
+        p->hello_step = ((bct_hello_t *)m->msg)->step;
         p->pid = ((bct_hello_t *)m->msg)->pid;
         p->last_seen_us = bct_now_us();
     } else if (m->type == BCT_MSG_HEARTBEAT && (p = peer_named(s, ((bct_heartbeat_t *)m->msg)->name))) {
@@ -123,7 +126,9 @@ static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
     return 0;
 }
 
-/* -1 (with abort_reason) when a required process has been silent too long. */
+/* -1 (with abort_reason) when a required process has been silent too long;
+ * with [run] restart = yes a silent component is not fatal: its index + 1
+ * is returned and the launcher restarts it. */
 static int check_alive(scheduler *s, int32_t n)
 {
     int64_t now = bct_now_us();
@@ -132,8 +137,25 @@ static int check_alive(scheduler *s, int32_t n)
         int64_t seen = q->required ? bct_bus_last_seen(s->bus, q->name) : 0;
         if (seen > q->last_seen_us)
             q->last_seen_us = seen;
+        if (q->required && q->run_pid && q->pid != q->run_pid) {
+            /* Another process now answers to this name: the old one died
+             * and was restarted faster than the heartbeat timeout. */
+            if (s->cfg->restart && p != LOGGER) {
+                fprintf(stderr, "%sbct-scheduler: component '%s' was restarted (pid %d, was %d) during step %d\n",
+                        s->tty ? "\n" : "", q->name, q->pid, q->run_pid, n);
+                return p + 1;
+            }
+            snprintf(s->abort_reason, sizeof s->abort_reason,
+                     "component '%s' (pid %d) was replaced by pid %d during step %d", q->name, q->run_pid, q->pid, n);
+            return -1;
+        }
         double silent = (double)(now - q->last_seen_us) / 1e6;
         if (q->required && silent > s->cfg->heartbeat_timeout_s) {
+            if (s->cfg->restart && p != LOGGER) {
+                fprintf(stderr, "%sbct-scheduler: component '%s' (pid %d) silent for %.1f s during step %d; "
+                        "waiting for its restart\n", s->tty ? "\n" : "", q->name, q->pid, silent, n);
+                return p + 1;
+            }
             snprintf(s->abort_reason, sizeof s->abort_reason,
                      "component '%s' (pid %d) silent for %.1f s during step %d (heartbeat timeout %.1f s)",
                      q->name, q->pid, silent, n, s->cfg->heartbeat_timeout_s);
@@ -150,8 +172,11 @@ static int wait_hellos(scheduler *s)
         int missing = 0;
         for (int p = 0; p <= BCT_NROLES; p++)
             missing += s->peers[p].required && !s->peers[p].hello;
-        if (!missing)
+        if (!missing) {
+            for (int p = 0; p <= BCT_NROLES; p++)
+                s->peers[p].run_pid = s->peers[p].pid;
             return 0;
+        }
         if (bct_proc_stop) {
             snprintf(s->abort_reason, sizeof s->abort_reason, "interrupted before the run started");
             return -1;
@@ -190,11 +215,20 @@ static void progress(scheduler *s, int32_t n, int final)
     }
 }
 
-/* Runs step n to completion: 0 ok, -1 abort (reason set). */
-static int run_step(scheduler *s, int32_t n)
+/* Runs step n to completion (phase BEGIN), or the roll-back of every
+ * process to checkpoint n (phase RESTORE): 0 done, -1 abort (reason set),
+ * k > 0 when peer k-1 died and is to be restarted. */
+static int run_step(scheduler *s, int32_t n, int8_t phase)
 {
     bct_step_t begin;
     fill_begin(s, n, &begin);
+    if (phase == BCT_STEP_T_RESTORE) {
+        begin.phase = phase;
+        begin.roles = 0;
+        for (int p = 0; p <= BCT_NROLES; p++)
+            if (s->peers[p].required)
+                begin.roles |= 1 << p;
+    }
     for (int p = 0; p <= BCT_NROLES; p++)
         s->peers[p].done = !(s->peers[p].required && (begin.roles & (1 << p)));
     int64_t start = bct_now_us(), last_begin = 0;
@@ -220,8 +254,9 @@ static int run_step(scheduler *s, int32_t n)
             snprintf(s->abort_reason, sizeof s->abort_reason, "interrupted by signal during step %d", n);
             return -1;
         }
-        if (check_alive(s, n))
-            return -1;
+        int dead = check_alive(s, n);
+        if (dead)
+            return dead;
         if ((double)(now - start) / 1e6 > s->cfg->step_timeout_s) {
             char list[256] = "";
             for (int p = 0; p <= BCT_NROLES; p++)
@@ -236,6 +271,37 @@ static int run_step(scheduler *s, int32_t n)
     return 0;
 }
 
+/* Waits for the restarted peer's hello (a new pid) and returns the step of
+ * the checkpoint it restored, or -1 with abort_reason. */
+static int32_t await_restart(scheduler *s, int k, int32_t n)
+{
+    peer *q = &s->peers[k];
+    int32_t dead_pid = q->run_pid;
+    int64_t t0 = bct_now_us();
+    q->hello = 0; /* the dead process says no more hellos: the next is the new one's */
+    while ((double)(bct_now_us() - t0) / 1e6 < s->cfg->startup_timeout_s && !bct_proc_stop) {
+        bct_bus_msg *m = bct_bus_next(s->bus, 50);
+        if (m) {
+            on_message(s, m, -2);
+            bct_bus_msg_destroy(m);
+        }
+        if (q->hello && q->pid != dead_pid) {
+            q->run_pid = q->pid;
+            if (q->hello_step < 0) {
+                snprintf(s->abort_reason, sizeof s->abort_reason, "component '%s' restarted at step %d "
+                         "but has no checkpoint to restore ([run] checkpoint_every)", q->name, n);
+                return -1;
+            }
+            fprintf(stderr, "bct-scheduler: component '%s' is back (pid %d) with the checkpoint of step %d\n",
+                    q->name, q->pid, q->hello_step);
+            return q->hello_step;
+        }
+    }
+    snprintf(s->abort_reason, sizeof s->abort_reason, "component '%s' (pid %d) died during step %d and did not "
+             "come back within %.0f s", q->name, dead_pid, n, s->cfg->startup_timeout_s);
+    return -1;
+}
+
 static int run(scheduler *s)
 {
     char reason[256];
@@ -246,13 +312,24 @@ static int run(scheduler *s)
         return 1;
     }
     for (int32_t n = 0;; n++) {
-        if (run_step(s, n)) {
+        int rc = run_step(s, n, BCT_STEP_T_BEGIN);
+        while (rc > 0) {             /* a component died; restart = yes */
+            int32_t c = await_restart(s, rc - 1, n);
+            rc = c < 0 ? -1 : run_step(s, c, BCT_STEP_T_RESTORE);
+            if (rc == 0) {
+                fprintf(stderr, "bct-scheduler: every process rolled back to step %d; going on\n", c);
+                n = c;
+                break;
+            }
+        }
+        if (rc < 0) {
             if (s->tty)
                 fprintf(stderr, "\n");
             fprintf(stderr, "bct-scheduler: aborting: %s\n", s->abort_reason);
             publish_phase(s, n, BCT_STEP_T_ABORT, s->abort_reason);
             return bct_proc_stop ? 130 : 1;
         }
+
         bct_schedule_ends(s->cfg, n, s->closed, reason, sizeof reason);
         progress(s, n, reason[0] != 0);
         if (reason[0]) {

@@ -34,6 +34,7 @@ typedef struct logger {
     int64_t wait_since_us, last_request_us, last_sched_us;
     int started;
     int failed;
+    int32_t last_written;        /* last step in the record, -1 = none */
 } logger;
 
 static void usage(FILE *f)
@@ -116,6 +117,12 @@ static void try_write(logger *l)
         if (((l->roles >> r) & 1) && !l->have_done[r])
             return;
     bct_error err = {0};
+    if (l->step <= l->last_written) {
+        /* Recomputed after a roll-back: the record has it, bit for bit. */
+        report(l, BCT_STEP_DONE_T_OK, "");
+        clear_pending(l);
+        return;
+    }
     if (!l->rec && create_record(l, &err)) {
         fprintf(stderr, "bct-logger: %s\n", err.msg);
         l->failed = 1;
@@ -128,6 +135,7 @@ static void try_write(logger *l)
         l->failed = 1;
         report(l, BCT_STEP_DONE_T_ERROR, err.msg);
     } else {
+        l->last_written = l->step;
         report(l, BCT_STEP_DONE_T_OK, "");
         bct_bus_set_progress(l->bus, l->step, 0);
     }
@@ -141,6 +149,16 @@ static int32_t msg_step(const bct_bus_msg *m)
 
 static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
 {
+    if (s->phase == BCT_STEP_T_RESTORE) {
+        /* Every process rolls back to checkpoint s->step: the steps after it
+         * come again and are already in the record up to last_written. */
+        clear_pending(l);
+        l->started = 1;
+        l->step = s->step;
+        *done_step = s->step;
+        report(l, BCT_STEP_DONE_T_OK, "restored");
+        return 0;
+    }
     if (s->phase != BCT_STEP_T_BEGIN)
         return 1;
     l->started = 1;
@@ -242,6 +260,7 @@ int main(int argc, char **argv)
     bct_error err = {0};
     bct_proc_args a;
     memset(&l, 0, sizeof l);
+    l.last_written = -1;
     if (bct_proc_parse(argc, argv, &a, usage))
         return 2;
     if (!a.out) {

@@ -237,6 +237,34 @@ monitor)
   expect "no loss counted on a clean loopback" sh -c "! grep -Eq ' [1-9][0-9]* +[0-9]+ +[0-9]+ *$' screen3.txt"
   no_orphans
   ;;
+restart)
+  # restart = yes: a component SIGKILLed mid-run is restarted from its last
+  # checkpoint, every process rolls back to it, and the run ends with the
+  # cavities of an uninterrupted run, bit for bit.
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  opts="--set healing.shrink=3 --set run.max_steps=30 --set run.checkpoint_every=5 --set healing.sleep_ms=60"
+  "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
+  for victim in healing mechanics; do
+    "$bin/bct" run base.ini --run-id kill-$victim $opts --set run.restart=yes > out-$victim.txt 2>&1 &
+    lpid=$!
+    sleep 1.3
+    vpid=$(pgrep -f "run-id kill-$victim --role $victim")
+    kill -9 $vpid
+    wait $lpid; rc=$?
+    expect "$victim killed, run with restart = yes completes (rc=$rc): $(tail -3 out-$victim.txt | tr '\n' ' ')" test $rc = 0
+    expect "$victim: the launcher restarted it" grep -q "$victim (pid $vpid) died (signal 9); restarting it" out-$victim.txt
+    expect "$victim: every process rolled back" grep -q "every process rolled back to step" out-$victim.txt
+    expect "$victim: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump kill-$victim.h5)"
+  done
+  "$bin/bct" run base.ini --run-id norestart $opts > out.txt 2>&1 &
+  lpid=$!
+  sleep 1.3
+  kill -9 $(pgrep -f "run-id norestart --role tgf")
+  wait $lpid; rc=$?
+  expect "restart = no: the run aborts with exit 1 (rc=$rc)" test $rc = 1
+  expect "restart = no: the message names the component" grep -q "component 'tgf' (pid [0-9]*) silent" out.txt
+  no_orphans
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac

@@ -115,6 +115,19 @@ static int step_heal(void *self, const bct_inputs *in, bct_outputs *out, bct_err
     return 0;
 }
 
+/* Checkpoints: the healing test plugin's state is its cavity size. */
+static int save(void *self, bct_state_writer *w)
+{
+    tp *t = self;
+    return w->put(w->ctx, "n", &t->n, sizeof t->n);
+}
+
+static int load(void *self, bct_state_reader *r)
+{
+    tp *t = self;
+    return r->get(r->ctx, "n", &t->n, sizeof t->n);
+}
+
 static void destroy(void *self)
 {
     tp *t = self;
@@ -136,6 +149,8 @@ static const bct_plugin plugin = {
     .version = "test-1",
     .create = create,
     .step = BCT_TEST_ROLE == 2 ? step_heal : step_field,
+    .save = BCT_TEST_ROLE == 2 ? save : NULL,
+    .load = BCT_TEST_ROLE == 2 ? load : NULL,
     .destroy = destroy,
 };
 

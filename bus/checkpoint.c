@@ -1,0 +1,252 @@
+/* checkpoint.c - component checkpoints in HDF5 (see checkpoint.h). Layout:
+ *   /state/<blob>   uint8, one dataset per blob the plugin saved
+ *   /output/values  float32 (grid) or /output/i, j, k int32 (cavity), with
+ *                   the message's scalars as attributes of /output
+ *   attributes step and output_step on the root. */
+#include "checkpoint.h"
+
+#include <dirent.h>
+#include <hdf5.h>
+#include <hdf5_hl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static void ckpt_path(char *buf, size_t n, const char *dir, const char *role, int32_t c, int tmp)
+{
+    snprintf(buf, n, "%s/%s-%06d.h5%s", dir, role, c, tmp ? ".tmp" : "");
+}
+
+static int put_blob(void *ctx, const char *name, const void *data, size_t size)
+{
+    hid_t f = *(hid_t *)ctx;
+    char path[256];
+    hsize_t dims = size;
+    snprintf(path, sizeof path, "/state/%s", name);
+    return H5LTmake_dataset(f, path, 1, &dims, H5T_NATIVE_UINT8, size ? data : "") < 0 ? -1 : 0;
+}
+
+static int get_blob(void *ctx, const char *name, void *data, size_t size)
+{
+    hid_t f = *(hid_t *)ctx;
+    char path[256];
+    hsize_t dims = 0;
+    snprintf(path, sizeof path, "/state/%s", name);
+    if (H5Lexists(f, path, H5P_DEFAULT) <= 0 || H5LTget_dataset_info(f, path, &dims, NULL, NULL) < 0 ||
+        dims != size)
+        return -1;
+    return size == 0 || H5LTread_dataset(f, path, H5T_NATIVE_UINT8, data) >= 0 ? 0 : -1;
+}
+
+static int write_output(hid_t f, const bct_ckpt_output *o)
+{
+    int rc = 0;
+    hsize_t n;
+    H5Gclose(H5Gcreate2(f, "/output", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    rc |= H5LTset_attribute_int(f, "/", "output_step", &o->step, 1);
+    rc |= H5LTset_attribute_int(f, "/output", "is_cavity", &o->is_cavity, 1);
+    if (o->step < 0)
+        return rc < 0 ? -1 : 0;
+    if (o->is_cavity) {
+        const bct_cavity *c = &o->cavity;
+        n = (hsize_t)c->n;
+        rc |= H5LTmake_dataset(f, "/output/i", 1, &n, H5T_NATIVE_INT32, c->i);
+        rc |= H5LTmake_dataset(f, "/output/j", 1, &n, H5T_NATIVE_INT32, c->j);
+        rc |= H5LTmake_dataset(f, "/output/k", 1, &n, H5T_NATIVE_INT32, c->k);
+        rc |= H5LTset_attribute_int(f, "/output", "dims", c->dims, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "site_radius_mm", &c->site_radius_mm, 1);
+        rc |= H5LTset_attribute_double(f, "/output", "origin_mm", c->origin_mm, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "volume_mm3", &c->volume_mm3, 1);
+        rc |= H5LTset_attribute_double(f, "/output", "centroid_mm", c->centroid_mm, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "diameters_mm", c->diameters_mm, 3);
+        rc |= H5LTset_attribute_long_long(f, "/output", "cells", (const long long *)&c->cells, 1);
+        rc |= H5LTset_attribute_int(f, "/output", "closed", &c->closed, 1);
+    } else {
+        const bct_grid *g = &o->grid;
+        n = (hsize_t)g->nx * g->ny * g->nz;
+        int dims[3] = {g->nx, g->ny, g->nz};
+        rc |= H5LTmake_dataset(f, "/output/values", 1, &n, H5T_NATIVE_FLOAT, g->values);
+        rc |= H5LTset_attribute_int(f, "/output", "layout", &g->layout, 1);
+        rc |= H5LTset_attribute_int(f, "/output", "offset", g->offset, 3);
+        rc |= H5LTset_attribute_int(f, "/output", "dims", dims, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "origin_mm", g->origin_mm, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "spacing_mm", g->spacing_mm, 3);
+        rc |= H5LTset_attribute_double(f, "/output", "max_value", &g->max_value, 1);
+        rc |= H5LTset_attribute_string(f, "/output", "quantity", g->quantity ? g->quantity : "");
+        rc |= H5LTset_attribute_string(f, "/output", "unit", g->unit ? g->unit : "");
+        rc |= H5LTset_attribute_string(f, "/output", "unit_raw", g->unit_raw ? g->unit_raw : "");
+    }
+    return rc < 0 ? -1 : 0;
+}
+
+/* Removes this role's checkpoints older than keep_from. */
+static void prune(const char *dir, const char *role, int32_t keep_from)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    size_t rl = strlen(role);
+    while (d && (e = readdir(d))) {
+        int c;
+        char tail[8];
+        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' &&
+            sscanf(e->d_name + rl + 1, "%d.h%2s", &c, tail) == 2 && c < keep_from) {
+            char path[2048];
+            snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+            unlink(path);
+        }
+    }
+    if (d)
+        closedir(d);
+}
+
+int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
+                         void *self, const bct_ckpt_output *out, bct_error *err)
+{
+    char tmp[1200], final[1200];
+    ckpt_path(tmp, sizeof tmp, dir, role, c, 1);
+    ckpt_path(final, sizeof final, dir, role, c, 0);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (f < 0)
+        return bct_error_set(err, "%s: cannot create checkpoint", tmp);
+    H5Gclose(H5Gcreate2(f, "/state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    int rc = H5LTset_attribute_int(f, "/", "step", &c, 1) < 0 ? -1 : 0;
+    bct_state_writer w = {.ctx = &f, .put = put_blob};
+    if (!rc && ops->save && ops->save(self, &w) != 0)
+        rc = bct_error_set(err, "%s: plugin %s could not save its state", tmp, ops->name);
+    else if (!rc && write_output(f, out) != 0)
+        rc = bct_error_set(err, "%s: cannot write the output of step %d", tmp, out->step);
+    if (H5Fclose(f) < 0 && !rc)
+        rc = bct_error_set(err, "%s: write failed (disk full?)", tmp);
+    if (!rc && rename(tmp, final) != 0)
+        rc = bct_error_set(err, "%s: cannot rename to %s", tmp, final);
+    if (rc) {
+        unlink(tmp);
+        return -1;
+    }
+    int32_t prev = c;
+    /* Keep the previous one too: the newest may be missing on another role. */
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    size_t rl = strlen(role);
+    int32_t best = -1;
+    while (d && (e = readdir(d))) {
+        int s;
+        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' && sscanf(e->d_name + rl + 1, "%d", &s) == 1 &&
+            s < prev && s > best && !strstr(e->d_name, ".tmp"))
+            best = s;
+    }
+    if (d)
+        closedir(d);
+    if (best >= 0)
+        prune(dir, role, best);
+    return 0;
+}
+
+int32_t bct_checkpoint_latest(const char *dir, const char *role)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    size_t rl = strlen(role);
+    int32_t best = -1;
+    while (d && (e = readdir(d))) {
+        int s;
+        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' && !strstr(e->d_name, ".tmp") &&
+            sscanf(e->d_name + rl + 1, "%d", &s) == 1 && s > best)
+            best = s;
+    }
+    if (d)
+        closedir(d);
+    return best;
+}
+
+static int read_output(hid_t f, bct_ckpt_output *o)
+{
+    hsize_t n = 0;
+    int rc = 0;
+    memset(o, 0, sizeof *o);
+    rc |= H5LTget_attribute_int(f, "/", "output_step", &o->step);
+    rc |= H5LTget_attribute_int(f, "/output", "is_cavity", &o->is_cavity);
+    if (rc < 0 || o->step < 0)
+        return rc < 0 ? -1 : 0;
+    if (o->is_cavity) {
+        bct_cavity *c = &o->cavity;
+        rc |= H5LTget_dataset_info(f, "/output/i", &n, NULL, NULL);
+        c->n = (int32_t)n;
+        c->i = malloc(n * sizeof(int32_t) + 1);
+        c->j = malloc(n * sizeof(int32_t) + 1);
+        c->k = malloc(n * sizeof(int32_t) + 1);
+        if (n) {
+            rc |= H5LTread_dataset(f, "/output/i", H5T_NATIVE_INT32, c->i);
+            rc |= H5LTread_dataset(f, "/output/j", H5T_NATIVE_INT32, c->j);
+            rc |= H5LTread_dataset(f, "/output/k", H5T_NATIVE_INT32, c->k);
+        }
+        long long cells = 0;
+        rc |= H5LTget_attribute_int(f, "/output", "dims", c->dims);
+        rc |= H5LTget_attribute_double(f, "/output", "site_radius_mm", &c->site_radius_mm);
+        rc |= H5LTget_attribute_double(f, "/output", "origin_mm", c->origin_mm);
+        rc |= H5LTget_attribute_double(f, "/output", "volume_mm3", &c->volume_mm3);
+        rc |= H5LTget_attribute_double(f, "/output", "centroid_mm", c->centroid_mm);
+        rc |= H5LTget_attribute_double(f, "/output", "diameters_mm", c->diameters_mm);
+        rc |= H5LTget_attribute_long_long(f, "/output", "cells", &cells);
+        rc |= H5LTget_attribute_int(f, "/output", "closed", &c->closed);
+        c->cells = cells;
+    } else {
+        bct_grid *g = &o->grid;
+        int dims[3];
+        rc |= H5LTget_dataset_info(f, "/output/values", &n, NULL, NULL);
+        g->values = malloc(n * sizeof(float) + 1);
+        rc |= H5LTread_dataset(f, "/output/values", H5T_NATIVE_FLOAT, g->values);
+        rc |= H5LTget_attribute_int(f, "/output", "layout", &g->layout);
+        rc |= H5LTget_attribute_int(f, "/output", "offset", g->offset);
+        rc |= H5LTget_attribute_int(f, "/output", "dims", dims);
+        rc |= H5LTget_attribute_double(f, "/output", "origin_mm", g->origin_mm);
+        rc |= H5LTget_attribute_double(f, "/output", "spacing_mm", g->spacing_mm);
+        rc |= H5LTget_attribute_double(f, "/output", "max_value", &g->max_value);
+        rc |= H5LTget_attribute_string(f, "/output", "quantity", o->quantity);
+        rc |= H5LTget_attribute_string(f, "/output", "unit", o->unit);
+        rc |= H5LTget_attribute_string(f, "/output", "unit_raw", o->unit_raw);
+        g->nx = dims[0], g->ny = dims[1], g->nz = dims[2];
+        g->quantity = o->quantity, g->unit = o->unit, g->unit_raw = o->unit_raw;
+        if ((hsize_t)g->nx * g->ny * g->nz != n)
+            rc = -1;
+    }
+    return rc < 0 ? -1 : 0;
+}
+
+int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
+                        void *self, bct_ckpt_output *out, bct_error *err)
+{
+    char path[1200];
+    ckpt_path(path, sizeof path, dir, role, c, 0);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    memset(out, 0, sizeof *out);
+    out->step = -1;
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+        return bct_error_set(err, "%s: no checkpoint of step %d for %s", path, c, role);
+    int32_t step = -1;
+    int rc = 0;
+    bct_state_reader r = {.ctx = &f, .get = get_blob};
+    if (H5LTget_attribute_int(f, "/", "step", &step) < 0 || step != c)
+        rc = bct_error_set(err, "%s: not a checkpoint of step %d", path, c);
+    else if (ops->load && ops->load(self, &r) != 0)
+        rc = bct_error_set(err, "%s: plugin %s could not restore its state from it", path, ops->name);
+    else if (read_output(f, out) != 0)
+        rc = bct_error_set(err, "%s: the kept output is unreadable", path);
+    H5Fclose(f);
+    if (rc)
+        bct_ckpt_output_free(out);
+    return rc;
+}
+
+void bct_ckpt_output_free(bct_ckpt_output *out)
+{
+    free(out->grid.values);
+    free(out->cavity.i);
+    free(out->cavity.j);
+    free(out->cavity.k);
+    memset(out, 0, sizeof *out);
+    out->step = -1;
+}

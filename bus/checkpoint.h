@@ -1,0 +1,34 @@
+/* checkpoint.h - a component's state after step c on disk: the plugin's
+ * named blobs (its save() op) and the output it last published, in one
+ * HDF5 file per role and step, <dir>/<role>-<c>.h5, written to a temporary
+ * name and renamed so that a kill never leaves half a checkpoint. */
+#ifndef BCT_CHECKPOINT_H
+#define BCT_CHECKPOINT_H
+
+#include "bct_plugin.h"
+
+/* The output kept beside the state: the grid or the cavity, and its step. */
+typedef struct bct_ckpt_output {
+    int32_t step;               /* -1 = none */
+    int is_cavity;
+    bct_grid grid;              /* strings and values owned by the checkpoint */
+    bct_cavity cavity;
+    char quantity[64], unit[32], unit_raw[32];
+} bct_ckpt_output;
+
+/* Saves plugin state (ops->save may be NULL: no state) and out for step c,
+ * then removes checkpoints of this role older than the previous one.
+ * Returns 0 or -1 with err naming the file. */
+int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
+                         void *self, const bct_ckpt_output *out, bct_error *err);
+
+/* The latest complete checkpoint step of role in dir, -1 if none. */
+int32_t bct_checkpoint_latest(const char *dir, const char *role);
+
+/* Restores the plugin (ops->load) from checkpoint c and fills out with the
+ * kept output (arrays malloc'ed: free with bct_ckpt_output_free). */
+int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
+                        void *self, bct_ckpt_output *out, bct_error *err);
+void bct_ckpt_output_free(bct_ckpt_output *out);
+
+#endif
