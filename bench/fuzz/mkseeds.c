@@ -168,7 +168,7 @@ int main(int argc, char **argv)
     char path[512];
     snprintf(path, sizeof path, "%s/fuzz_record", corpus);
     mkdir(path, 0755);
-    snprintf(path, sizeof path, "%s/fuzz_record/record-4x4x4.h5", corpus);
+    snprintf(path, sizeof path, "%s/fuzz_record/record-4x4x4", corpus);
     record_seed(path);
     return 0;
 }

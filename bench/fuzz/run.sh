@@ -68,7 +68,7 @@ if [ $mode = seeds ]; then
   "$CC" ${flags/-fsanitize=fuzzer,/-fsanitize=} -w -o "$out/mkseeds" "$here/mkseeds.c" \
     $gen/bct_*_t.c $rec_src $libs_h5 $(pkg-config --libs lcm) || exit 1
   rm -rf "$here/corpus/fuzz_msg" "$here/corpus/fuzz_chunk" "$here/corpus/fuzz_record"
-  "$out/mkseeds" "$here/corpus" && rm -f "$here/corpus/fuzz_record/"*.xdmf
+  "$out/mkseeds" "$here/corpus" && rm -f "$here/corpus/fuzz_record/"*.xdmf "$here/corpus/fuzz_record/"*.h5
   du -sk "$here/corpus"/*
   exit
 fi

@@ -12,6 +12,11 @@
 #include <unistd.h>
 
 #define NSTR (4 + 2 * BCT_ROLES + BCT_FIELDS)
+#define SWMR_READ_ATTEMPTS 20
+/* Limits a hostile file cannot talk us past: [run] max_steps and [domain]
+ * nx/ny/nz allow no more, so a real record never has more. */
+#define MAX_ROWS 10000000LL
+#define MAX_DIM  2048
 #define STR_FIELD_UNIT (4 + 2 * BCT_ROLES)
 
 struct bct_record_reader {
@@ -47,6 +52,11 @@ static int open_file(bct_record_reader *rd, bct_error *err)
     rh5_fail(&first, rd->path, "cannot open the record");
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
     H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    /* SWMR reads retry a bad metadata checksum with a doubling sleep, 100
+     * times by default: a corrupt file took over ten minutes to refuse
+     * (bench/fuzz/fuzz_record). 20 attempts wait about 1 ms in total, which
+     * covers a read torn by a writer's flush. */
+    H5Pset_metadata_read_attempts(fapl, SWMR_READ_ATTEMPTS);
     rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
     H5Pclose(fapl);
     H5Eclear2(H5E_DEFAULT);
@@ -57,6 +67,54 @@ static int open_file(bct_record_reader *rd, bct_error *err)
     }
     rd->complete = 0;
     return 0;
+}
+
+/* A dataset must have the rank and trailing dims the writer gives it and at
+ * most max_rows rows. HDF5 reads every column the file declares into our
+ * buffer, so another shape would write past it (and a rank above 4 past
+ * record_h5.c's dims[4]); 10^12 declared rows would be allocated. */
+static int check_shape(const bct_record_reader *rd, hid_t ds, const char *name, int rank,
+                       const hsize_t *tail, long long max_rows, bct_error *err)
+{
+    hid_t sp = H5Dget_space(ds);
+    int r = sp < 0 ? -1 : H5Sget_simple_extent_ndims(sp);
+    hsize_t d[4] = {0, 0, 0, 0};
+    if (r == rank)
+        H5Sget_simple_extent_dims(sp, d, NULL);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (r != rank)
+        return bct_error_set(err, "%s: %s has rank %d, a bct record has %d", rd->path, name, r, rank);
+    for (int a = 1; a < rank; a++)
+        if (d[a] != tail[a - 1])
+            return bct_error_set(err, "%s: %s has %llu entries along axis %d, a bct record has %llu",
+                                 rd->path, name, (unsigned long long)d[a], a,
+                                 (unsigned long long)tail[a - 1]);
+    if (max_rows >= 0 && d[0] > (hsize_t)max_rows)
+        return bct_error_set(err, "%s: %s declares %llu rows, more than a run can have (%lld)",
+                             rd->path, name, (unsigned long long)d[0], max_rows);
+    return 0;
+}
+
+static int check_shapes(const bct_record_reader *rd, bct_error *err)
+{
+    const int *n = rd->meta.dims;
+    hsize_t three = 3, lattice[3] = {(hsize_t)n[2], (hsize_t)n[1], (hsize_t)n[0]};
+    for (int s = 0; s < RH5_NSERIES; s++) {
+        hsize_t cols = (hsize_t)rh5_series_table[s].cols;
+        if (check_shape(rd, rd->series[s], rh5_series_table[s].name, cols > 1 ? 2 : 1, &cols,
+                        MAX_ROWS, err))
+            return -1;
+    }
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (check_shape(rd, rd->field[f], bct_record_field_names[f], 4, lattice, MAX_ROWS, err) ||
+            check_shape(rd, rd->fstep_ds[f], "a field step index", 1, NULL, MAX_ROWS, err) ||
+            check_shape(rd, rd->fmax_ds[f], "a field maximum index", 1, NULL, MAX_ROWS, err))
+            return -1;
+    return check_shape(rd, rd->cav_ijk, "/cavity/ijk", 2, &three, -1, err) ||
+           check_shape(rd, rd->cav_off, "/cavity/offsets", 1, NULL, MAX_ROWS, err) ||
+           check_shape(rd, rd->cav_cnt, "/cavity/counts", 1, NULL, MAX_ROWS, err) ||
+           check_shape(rd, rd->cav_steps, "/cavity/steps", 1, NULL, MAX_ROWS, err) ? -1 : 0;
 }
 
 static int open_datasets(bct_record_reader *rd, bct_error *err)
@@ -73,7 +131,7 @@ static int open_datasets(bct_record_reader *rd, bct_error *err)
     }
     if (rh5_open_cavity(rd->file, &rd->cav_ijk, &rd->cav_off, &rd->cav_cnt, &rd->cav_steps) < 0)
         return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
-    return 0;
+    return check_shapes(rd, err);
 }
 
 /* Owned copy of a string attribute; "" when absent (optional attributes). */
@@ -115,7 +173,8 @@ static int read_meta(bct_record_reader *rd, bct_error *err)
     if (rc || !m->run_id || !m->config_text)
         return bct_error_set(err, "%s: not a complete bct record: root attributes (run_id, "
                              "config, seed, lattice) are missing", rd->path);
-    if (m->dims[0] < 1 || m->dims[1] < 1 || m->dims[2] < 1)
+    if (m->dims[0] < 1 || m->dims[1] < 1 || m->dims[2] < 1 || m->dims[0] > MAX_DIM ||
+        m->dims[1] > MAX_DIM || m->dims[2] > MAX_DIM)
         return bct_error_set(err, "%s: bad lattice_dims %d x %d x %d", rd->path,
                              m->dims[0], m->dims[1], m->dims[2]);
     rd->nsites = (size_t)m->dims[0] * (size_t)m->dims[1] * (size_t)m->dims[2];
@@ -165,7 +224,7 @@ static int load_rows(bct_record_reader *rd)
 }
 
 /* The cavity index: the shortest of steps/offsets/counts wins (kill mid-append). */
-static int load_cavity_index(bct_record_reader *rd)
+static int load_cavity_index(bct_record_reader *rd, bct_error *err)
 {
     long long a = rh5_rows(rd->cav_steps), b = rh5_rows(rd->cav_off), c = rh5_rows(rd->cav_cnt);
     long long ijk = rh5_rows(rd->cav_ijk);
@@ -183,6 +242,16 @@ static int load_cavity_index(bct_record_reader *rd)
     /* Entries whose sites did not all reach the file are dropped. */
     while (n > 0 && rd->cav_first[n - 1] + rd->cav_count[n - 1] > ijk)
         n--;
+    /* A hostile index (negative, overlapping the end, more sites than the
+     * lattice has) would make us allocate or read what is not there. */
+    for (size_t e = 0; e < n; e++)
+        if (rd->cav_first[e] < 0 || rd->cav_count[e] < 0 || rd->cav_first[e] > ijk - rd->cav_count[e] ||
+            (size_t)rd->cav_count[e] > rd->nsites) {
+            rd->ncav = 0;
+            return bct_error_set(err, "%s: /cavity entry %zu claims rows %lld + %d of %lld "
+                                 "(lattice of %zu sites): not a bct record", rd->path, e,
+                                 (long long)rd->cav_first[e], (int)rd->cav_count[e], ijk, rd->nsites);
+        }
     rd->ncav = n;
     return 0;
 }
@@ -206,8 +275,14 @@ static int load_all(bct_record_reader *rd, bct_error *err)
 {
     if (load_rows(rd) < 0)
         return rh5_fail(err, rd->path, "cannot read /series");
-    if (load_cavity_index(rd) < 0)
-        return rh5_fail(err, rd->path, "cannot read /cavity");
+    bct_error why = {0};
+    if (load_cavity_index(rd, &why) < 0) {
+        if (!why.msg[0])
+            return rh5_fail(err, rd->path, "cannot read /cavity");
+        if (err)
+            *err = why;
+        return -1;
+    }
     for (int f = 0; f < BCT_FIELDS; f++)
         if (load_field_index(rd, f) < 0)
             return rh5_fail(err, rd->path, "cannot read /fields");
@@ -406,6 +481,15 @@ int bct_record_reader_cavity(bct_record_reader *rd, int32_t step, bct_cavity *c,
         c->i[s] = ijk[3 * s];
         c->j[s] = ijk[3 * s + 1];
         c->k[s] = ijk[3 * s + 2];
+        if (c->i[s] < 0 || c->j[s] < 0 || c->k[s] < 0 || c->i[s] >= c->dims[0] ||
+            c->j[s] >= c->dims[1] || c->k[s] >= c->dims[2]) {
+            bct_error_set(err, "%s: cavity of step %d: site %d (%d,%d,%d) outside the %dx%dx%d "
+                          "lattice", rd->path, step, (int)s, c->i[s], c->j[s], c->k[s],
+                          c->dims[0], c->dims[1], c->dims[2]);
+            free(ijk);
+            bct_record_cavity_free(c);
+            return -1;
+        }
     }
     c->n = n;
     free(ijk);
