@@ -35,6 +35,7 @@ struct bct_record {
     steplist fsteps[BCT_FIELDS], rows;
     double  dt_days;
     int     xdmf_dirty;
+    int     unflushed;              /* cavity or field appended since the last flush */
 };
 
 static const char *UNITS =
@@ -432,6 +433,10 @@ static int reopen_build(bct_record *r, bct_error *err)
 {
     if (open_rdwr(r, err) < 0)
         return -1;
+    /* A killed writer may have written past the end-of-allocation address
+     * its superblock holds; new space must not start inside that. */
+    if (H5Fincrement_filesize(r->file, 0) < 0)
+        return rh5_fail(err, r->path, "cannot set the end of allocated space");
     if (open_handles(r) < 0)
         return rh5_fail(err, r->path, "cannot open the record datasets");
     if (kept_cavity_sites(r) < 0 || truncate_datasets(r) < 0)
@@ -515,6 +520,7 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
         return rh5_fail(err, r->path, "cannot append the cavity");
     r->ncav_sites += (hsize_t)c->n;
     r->ncav++;
+    r->unflushed = 1;
     return 0;
 }
 
@@ -569,6 +575,7 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
     if (steplist_push(&r->fsteps[f], step, 0) < 0)
         return bct_error_set(err, "%s: out of memory", r->path);
     r->xdmf_dirty = 1;
+    r->unflushed = 1;
     return 0;
 }
 
@@ -587,6 +594,13 @@ int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err)
         return bct_error_set(err, "%s: step %d recorded after step %d; rows must have "
                              "increasing steps", r->path, (int)row->step,
                              (int)r->rows.step[r->rows.n - 1]);
+    /* The row is the step's commit mark: HDF5 writes the metadata of
+     * different datasets in no fixed order, so without this flush a kill
+     * could leave the row on disk but not the step's cavity or fields. With
+     * it, a row that reached the file means its step's data did. */
+    if (r->unflushed && H5Fflush(r->file, H5F_SCOPE_GLOBAL) < 0)
+        return rh5_fail(err, r->path, "cannot flush the record");
+    r->unflushed = 0;
     for (int s = 0; s < RH5_NSERIES; s++) {
         const rh5_series *d = &rh5_series_table[s];
         double buf[3];

@@ -103,8 +103,10 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
  * (sites outside the box are 0). */
 int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
                      bct_error *err);
-/* Appends a row to every series, then flushes the file (H5Fflush) and, if a
- * field was added since, rewrites the XDMF sidecar. Steps must increase from
+/* Flushes the cavity and fields appended since the last row, then appends a
+ * row to every series and flushes again (H5Fflush), so a row in the file
+ * means its step's data is too (what bct_record_reopen relies on after a
+ * kill); if a field was added since, rewrites the XDMF sidecar. Steps must increase from
  * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
 /* One whole step as the coupling produced it: the cavity, the fields that
