@@ -100,14 +100,16 @@ static int check_shapes(const bct_record_reader *rd, bct_error *err)
 {
     const int *n = rd->meta.dims;
     hsize_t three = 3, lattice[3] = {(hsize_t)n[2], (hsize_t)n[1], (hsize_t)n[0]};
+    char name[96];
     for (int s = 0; s < RH5_NSERIES; s++) {
         hsize_t cols = (hsize_t)rh5_series_table[s].cols;
-        if (check_shape(rd, rd->series[s], rh5_series_table[s].name, cols > 1 ? 2 : 1, &cols,
-                        MAX_ROWS, err))
+        snprintf(name, sizeof name, "/series/%s", rh5_series_table[s].name);
+        if (check_shape(rd, rd->series[s], name, cols > 1 ? 2 : 1, &cols, MAX_ROWS, err))
             return -1;
     }
     for (int f = 0; f < BCT_FIELDS; f++)
-        if (check_shape(rd, rd->field[f], bct_record_field_names[f], 4, lattice, MAX_ROWS, err) ||
+        if ((snprintf(name, sizeof name, "/fields/%s", bct_record_field_names[f]),
+             check_shape(rd, rd->field[f], name, 4, lattice, MAX_ROWS, err)) ||
             check_shape(rd, rd->fstep_ds[f], "a field step index", 1, NULL, MAX_ROWS, err) ||
             check_shape(rd, rd->fmax_ds[f], "a field maximum index", 1, NULL, MAX_ROWS, err))
             return -1;

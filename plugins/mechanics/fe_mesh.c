@@ -106,6 +106,11 @@ fe_labels *fe_labels_phantom(const fe_phantom *ph, double *skin_scale, bct_error
 
 /* ---- HDF5 ------------------------------------------------------------- */
 
+/* Largest label volume read from a file: 4096 voxels per axis, 2^28 in all
+ * (a 0.5 mm breast MRI of 30 x 30 x 20 cm has 1.4 * 10^8). */
+#define FE_MAX_AXIS   4096
+#define FE_MAX_VOXELS (1ULL << 28)
+
 static int read_attr3(hid_t ds, const char *name, double out[3], int required, const char *path, bct_error *err)
 {
     if (H5Aexists(ds, name) <= 0)
@@ -133,8 +138,13 @@ static fe_labels *read_labels(hid_t f, const char *path, bct_error *err)
     double h[3], org[3] = {0, 0, 0};
     if (rank != 3)
         bct_error_set(err, "%s: dataset \"labels\" has rank %d, want 3 ([nz][ny][nx])", path, rank);
-    else if (H5Sget_simple_extent_dims(sp, d, NULL) >= 0 && read_attr3(ds, "voxel_mm", h, 1, path, err) == 0 &&
-             read_attr3(ds, "origin_mm", org, 0, path, err) >= 0) {
+    else if (H5Sget_simple_extent_dims(sp, d, NULL) < 0 || d[0] > FE_MAX_AXIS || d[1] > FE_MAX_AXIS ||
+             d[2] > FE_MAX_AXIS || d[0] * d[1] * d[2] > FE_MAX_VOXELS)
+        /* Refused before allocating: a hostile file may declare 10^12. */
+        bct_error_set(err, "%s: dataset \"labels\" declares %llu x %llu x %llu voxels (at most %d per "
+                      "axis and %lld in all)", path, (unsigned long long)d[0], (unsigned long long)d[1],
+                      (unsigned long long)d[2], FE_MAX_AXIS, (long long)FE_MAX_VOXELS);
+    else if (read_attr3(ds, "voxel_mm", h, 1, path, err) == 0 && read_attr3(ds, "origin_mm", org, 0, path, err) >= 0) {
         int n[3] = {(int)d[2], (int)d[1], (int)d[0]};
         L = fe_labels_create(n, h, org);
         if (!L)

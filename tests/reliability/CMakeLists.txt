@@ -42,3 +42,13 @@ set_tests_properties(reliability.fuzz_short PROPERTIES SKIP_RETURN_CODE 77 TIMEO
                      ENVIRONMENT BCT_FUZZ_SECONDS=${FUZZ_SECONDS} DEPENDS bctmsg)
 
 set_tests_properties(reliability.wire reliability.fuzz_short PROPERTIES LABELS reliability)
+
+# Hostile files: truncated and misshapen records, huge declared sizes, label
+# volumes with labels out of range (the mechanics plugin loads them).
+add_executable(test_hostile test_hostile.c)
+target_include_directories(test_hostile PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(test_hostile PRIVATE bctrecord bcthost ${HDF5_C_LIBRARIES})
+add_test(NAME reliability.hostile_files
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:test_hostile>
+                 ${CMAKE_CURRENT_BINARY_DIR}/hostile ${BCT_SANITIZE})
+set_tests_properties(reliability.hostile_files PROPERTIES LABELS reliability TIMEOUT 60)
