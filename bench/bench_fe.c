@@ -80,8 +80,9 @@ static int step(fe_plugin_state *st, int n, const bct_cavity *cav, bct_outputs *
     return 0;
 }
 
-/* Gravity solve (65 cm^3 lumpectomy sphere), then the healing side's wound
- * cavity (20 mm), then one healing step later (19 mm). */
+/* Gravity solve from zero with the healing side's wound cavity (20 mm, as
+ * the coupled run sends it at step 0), then one healing step later (19 mm:
+ * about one layer of sites refilled). */
 static void coupled(const char *voxel)
 {
     fe_plugin_state *st = make(FE_NEOHOOKEAN, voxel, "cholmod");
@@ -95,7 +96,7 @@ static void coupled(const char *voxel)
     cavity(&d, 20, &c20);
     cavity(&d, 19, &c19);
     bct_outputs out;
-    if (step(st, 0, NULL, &out) == 0) {
+    if (step(st, 0, &c20, &out) == 0) {
         printf("  CHOLMOD analysis: L has %.3g entries, %.3g flops per factorisation\n", ss->lnz, ss->flops);
         report("gravity solve (from zero)", st, st->t_last_solve);
         double u[3];
@@ -103,9 +104,7 @@ static void coupled(const char *voxel)
         printf("  nipple displacement (%.2f, %.2f, %.2f) mm, max E %.1f J/m^3\n", 1e3 * u[0], 1e3 * u[1], 1e3 * u[2],
                out.metric);
     }
-    if (step(st, 1, &c20, &out) == 0)
-        report("re-solve: wound cavity 20mm", st, st->t_last_solve);
-    if (step(st, 2, &c19, &out) == 0)
+    if (step(st, 1, &c19, &out) == 0)
         report("re-solve: one healing step", st, st->t_last_solve);
     free(c20.i), free(c19.i);
     fe_plugin_destroy(st);
@@ -172,6 +171,7 @@ static void laws(const char *voxel)
 int main(int argc, char **argv)
 {
     const char *fine = argc > 1 ? argv[1] : "3.6", *def = argc > 2 ? argv[2] : "5";
+    setvbuf(stdout, NULL, _IOLBF, 0); /* figures appear as they are measured */
     coupled(def);
     laws(def);
     solvers(def);

@@ -321,18 +321,20 @@ static int build_full(fe_sparse *S)
     return 0;
 }
 
+/* UMFPACK status, UMFPACK_OK (0) when solved. */
 static int umfpack_path(fe_sparse *S, const double *b, double *x)
 {
     double t = now();
     if (!S->fp && build_full(S))
-        return -1;
+        return UMFPACK_ERROR_out_of_memory;
     /* The tangent is symmetric in pattern and nearly in value: the symmetric
      * strategy orders A + A' as Cholesky would, instead of COLAMD's fill. */
     umfpack_di_defaults(S->umf_control);
     S->umf_control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
-    if (!S->sym &&
-        umfpack_di_symbolic((int)S->n, (int)S->n, S->fp, S->fi, NULL, &S->sym, S->umf_control, NULL) != UMFPACK_OK)
-        return -1;
+    int rc = S->sym ? UMFPACK_OK
+                    : umfpack_di_symbolic((int)S->n, (int)S->n, S->fp, S->fi, NULL, &S->sym, S->umf_control, NULL);
+    if (rc != UMFPACK_OK)
+        return rc;
     S->st.t_analyse += now() - t;
     t = now();
     const double *Ax = S->A->x;
@@ -341,16 +343,16 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
         S->fx[k] = Ax[S->fmap[k]];
     if (S->num)
         umfpack_di_free_numeric(&S->num);
-    int rc = umfpack_di_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, S->umf_control, NULL);
+    rc = umfpack_di_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, S->umf_control, NULL);
     S->st.t_factor += now() - t;
     S->st.factorisations++;
     S->st.umfpack_used++;
     if (rc != UMFPACK_OK)
-        return -1;
+        return rc;
     t = now();
     rc = umfpack_di_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, S->umf_control, NULL);
     S->st.t_solve += now() - t;
-    return rc == UMFPACK_OK ? 0 : -1;
+    return rc;
 }
 
 static double dot(const double *a, const double *b, size_t n)
@@ -433,8 +435,12 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
             return bct_error_set(err, "CHOLMOD failed (status %d) on the %zu-unknown tangent", S->c.status, S->n);
         S->st.cholmod_fallbacks++; /* not positive definite: LU instead */
     }
-    if (umfpack_path(S, b, x))
-        return bct_error_set(err, "UMFPACK could not factorise the %zu-unknown tangent (singular?)", S->n);
+    int rc = umfpack_path(S, b, x);
+    if (rc == UMFPACK_ERROR_out_of_memory)
+        return bct_error_set(err, "UMFPACK ran out of memory on the %zu-unknown tangent", S->n);
+    if (rc != UMFPACK_OK)
+        return bct_error_set(err, "UMFPACK could not factorise the %zu-unknown tangent (status %d%s)", S->n, rc,
+                             rc == UMFPACK_WARNING_singular_matrix ? ": singular" : "");
     return 0;
 }
 
