@@ -52,3 +52,11 @@ add_test(NAME reliability.hostile_files
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/hostile.sh $<TARGET_FILE:test_hostile>
                  ${CMAKE_CURRENT_BINARY_DIR}/hostile ${BCT_SANITIZE})
 set_tests_properties(reliability.hostile_files PROPERTIES LABELS reliability TIMEOUT 60)
+
+# Malformed but well-typed messages injected into a real run (own namespace).
+add_executable(inject inject.c)
+target_link_libraries(inject PRIVATE bctmsg PkgConfig::LCM m)
+add_test(NAME reliability.malformed
+         COMMAND ${NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/malformed.sh ${BCT_BIN_DIR} $<TARGET_FILE:inject>
+                 ${CMAKE_CURRENT_BINARY_DIR}/malformed)
+set_tests_properties(reliability.malformed PROPERTIES LABELS reliability TIMEOUT 120)
