@@ -1,6 +1,6 @@
 # plugins/healing: the thesis' CA (plugin ca-hcp). The same objects make the
 # plugin module and a static library the tests and the bench link in-process.
-set(CA_HCP_SOURCES ca_plugin.c ca_stages.c ca_band.c ca_reference.c)
+set(CA_HCP_SOURCES ca_plugin.c ca_stages.c ca_band.c ca_reference.c mechanisms.c)
 # The diffusion rows vectorise at -O3 (same arithmetic order, no fast-math).
 set_source_files_properties(ca_band.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(ca_hcp_obj OBJECT ${CA_HCP_SOURCES})

@@ -15,6 +15,7 @@
 
 #include "bct_plugin.h"
 #include "hcp.h"
+#include "mechanisms.h"
 
 enum { CA_LAYER_GEOMETRIC = 0, CA_LAYER_TGF = 1 };
 enum { CA_IMPL_FAST = 0, CA_IMPL_REFERENCE = 1 };
@@ -46,6 +47,7 @@ typedef struct ca_spans {
 typedef struct ca {
     bct_hcp   h;
     ca_params par;
+    ca_mech   mech;             /* candidate mechanisms, off by default */
     unsigned char *u;           /* u_i: 1 cell, 0 no cell */
     unsigned char *wound;       /* 1 in Omega_wound (the initial sphere) */
     size_t   *wound_sites;      /* increasing index order */

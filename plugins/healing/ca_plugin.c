@@ -102,7 +102,7 @@ int ca_create(const bct_domain *dom, bct_params *p, ca **out, bct_error *err)
     ca *c = calloc(1, sizeof *c);
     if (!c)
         return bct_error_set(err, "ca-hcp: out of memory");
-    if (read_params(&c->par, dom, p, err) ||
+    if (read_params(&c->par, dom, p, err) || ca_mech_read(&c->mech, dom, p, err) ||
         bct_hcp_init(&c->h, dom->nx, dom->ny, dom->nz, dom->site_radius_mm, dom->origin_mm) ||
         bct_cavity_wound(&c->h, dom->wound_center_mm, dom->wound_radius_mm, &c->wound_sites, &c->n_wound, err) ||
         alloc_state(c, err) || (c->par.impl == CA_IMPL_REFERENCE && ca_ref_init(c, err))) {
@@ -160,9 +160,18 @@ int ca_step(ca *c, const bct_grid *strain, const bct_grid *tgf, bct_error *err)
         return -1;
     if (c->par.active_layer == CA_LAYER_TGF && !tgf)
         return bct_error_set(err, "ca-hcp: active_layer = tgf needs a TGF input ([tgf] section)");
+    if (ca_mech_halted(&c->mech, c->n_cav, bct_hcp_site_volume(&c->h))) {
+        c->step++; /* seroma floor: nothing moves */
+        return 0;
+    }
     c->strain = strain, c->tgf = tgf;
     c->strain_max = strain ? bct_grid_max(strain) : 0.0f;
     int ref = c->par.impl == CA_IMPL_REFERENCE;
+    ca_params kept = c->par; /* mechanisms scale this step's rates only */
+    if (ca_mech_modifies_rates(&c->mech)) {
+        double f = ca_mech_rate_factor(&c->mech, (long)c->step);
+        c->par.p_edge *= f, c->par.alpha0 *= f, c->par.alpha1 *= f;
+    }
     double t[5];
     t[0] = now_s();
     c->last_edge_divisions = ref ? ca_ref_edge_mitosis(c) : ca_edge_mitosis(c);
@@ -177,6 +186,9 @@ int ca_step(ca *c, const bct_grid *strain, const bct_grid *tgf, bct_error *err)
     c->last_filled = ref ? ca_ref_cell_redistribution(c, c->list2, n_div)
                          : ca_cell_redistribution(c, c->list2, n_div);
     ca_update_cavity(c);
+    if (ca_mech_contract(&c->mech, (long)c->step, &c->h, c->u, c->cav, c->n_cav, c->list3, c->rng))
+        ca_update_cavity(c);
+    c->par = kept;
     t[4] = now_s();
     for (int s = 0; s < 4; s++)
         c->stage_seconds[s] += t[s + 1] - t[s];

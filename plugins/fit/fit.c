@@ -1,0 +1,413 @@
+/* fit.c - calibration of the healing model (fit.h): the profiled time scale,
+ * the grid + golden-section search of a mechanism's parameter, uncertainties
+ * from the curvature of chi^2. */
+#include "fit.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_min.h>
+
+const char *const cause_name[CAUSE_N] = {"none", "lag", "decay", "contraction", "seroma",
+                                         "strain", "radiotherapy", "us_bias"};
+const char *const cause_key[CAUSE_N] = {"", "healing.t_lag_days", "healing.tau_days",
+                                        "healing.contraction_mm_per_day", "healing.seroma_mm3",
+                                        "healing.alpha1", "healing.rt_factor", "us_bias"};
+
+int cause_index(const char *name)
+{
+    for (int c = 0; c < CAUSE_N; c++)
+        if (!strcmp(name, cause_name[c]))
+            return c;
+    return -1;
+}
+
+int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_error *err)
+{
+    memset(p, 0, sizeof *p);
+    p->d = d;
+    p->setup = *s;
+    fit_setup_from_data(&p->setup, d);
+    for (int q = 0; q < OBS_N; q++)
+        p->use[q] = d->has[q] && (q < OBS_CX || !isnan(d->y[0][q]));
+    p->train = calloc(d->n, 1);
+    if (!p->train)
+        return bct_error_set(err, "fit: out of memory");
+    for (size_t i = 1; i < d->n; i++)
+        p->train[i] = 1;
+    p->t_c_days = 14;
+    p->grid = 7, p->refine = 8;
+    return 0;
+}
+
+void fit_problem_free(fit_problem *p)
+{
+    free(p->train);
+    p->train = NULL;
+}
+
+void fit_result_free(fit_result *r)
+{
+    fit_curve_free(&r->curve);
+}
+
+/* Measurement uncertainty: the file's sd_ column, else a default that says
+ * how well a clinic measures (ultrasound volumes ~10%, diameters ~1 mm). */
+double fit_sigma(const bct_data *d, size_t i, int q)
+{
+    double s = d->sd[i][q], y = fabs(d->y[i][q]);
+    if (!isnan(s))
+        return s;
+    if (q == OBS_VOLUME)
+        return 0.1 * y + 0.1;
+    return q <= OBS_DZ ? 1.0 + 0.05 * y : 1.0;
+}
+
+/* Which visits the ultrasound bias applies to: method us, or when the file
+ * gives no method at all, every visit after the first (the thesis' table). */
+static int is_us(const bct_data *d, size_t i)
+{
+    int any = 0;
+    for (size_t j = 0; j < d->n; j++)
+        any |= d->method[j] != METHOD_NONE;
+    return any ? d->method[i] == METHOD_US : i > 0;
+}
+
+static double model_value(const fit_problem *p, const fit_curve *c, double dt, double bias, size_t i, int q,
+                          int seed)
+{
+    const bct_data *d = p->d;
+    double x = (d->day[i] - d->day[0]) / dt, m = fit_curve_at(c, q, x, seed);
+    if (q == OBS_VOLUME && is_us(d, i))
+        m *= bias;
+    if (q >= OBS_CX)
+        m += d->y[0][q];
+    return m;
+}
+
+double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q)
+{
+    return model_value(p, &r->curve, r->dt, r->bias, i, q, -1);
+}
+
+double fit_predict_seed(const fit_problem *p, const fit_result *r, size_t i, int q, int k)
+{
+    return model_value(p, &r->curve, r->dt, r->bias, i, q, k);
+}
+
+/* chi^2 of one curve at one dt; with_bias: the best bias in closed form
+ * (weighted scale of the ultrasound volumes), returned in *bias. */
+static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit_curve *c, double dt,
+                      int with_bias, double *bias, int *nres)
+{
+    const bct_data *d = p->d;
+    double b = 1, sum = 0;
+    if (with_bias && p->use[OBS_VOLUME]) {
+        double num = 0, den = 0;
+        for (size_t i = 0; i < d->n; i++) {
+            if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !is_us(d, i))
+                continue;
+            double m = model_value(p, c, dt, 1, i, OBS_VOLUME, -1), w = 1 / pow(fit_sigma(d, i, OBS_VOLUME), 2);
+            num += w * m * d->y[i][OBS_VOLUME], den += w * m * m;
+        }
+        b = den > 0 ? num / den : 1;
+        b = b < 0.2 ? 0.2 : b > 5 ? 5 : b;
+    }
+    int n = 0;
+    for (size_t i = 0; i < d->n; i++)
+        for (int q = 0; q < OBS_N; q++) {
+            if (!mask[i] || !p->use[q] || isnan(d->y[i][q]))
+                continue;
+            double r = (d->y[i][q] - model_value(p, c, dt, b, i, q, -1)) / fit_sigma(d, i, q);
+            sum += r * r, n++;
+        }
+    if (bias)
+        *bias = b;
+    if (nres)
+        *nres = n;
+    return sum;
+}
+
+typedef struct time_fn {
+    const fit_problem *p;
+    const unsigned char *mask;
+    const fit_curve *c;
+    int with_bias;
+} time_fn;
+
+static double time_obj(double logdt, void *ctx)
+{
+    time_fn *t = ctx;
+    return chi2_at(t->p, t->mask, t->c, exp(logdt), t->with_bias, NULL, NULL);
+}
+
+/* Golden/Brent minimisation of f on [a, b] around the grid point m (GSL);
+ * falls back to the grid point when GSL finds no interior minimum. */
+static double minimise_1d(double (*f)(double, void *), void *ctx, double a, double m, double b, int iters,
+                          double *fmin)
+{
+    double fa = f(a, ctx), fm = f(m, ctx), fb = f(b, ctx);
+    *fmin = fm;
+    if (!(fm < fa && fm < fb))
+        return m;
+    gsl_function F = {f, ctx};
+    gsl_min_fminimizer *s = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    if (gsl_min_fminimizer_set_with_values(s, &F, m, fm, a, fa, b, fb) == GSL_SUCCESS)
+        for (int k = 0; k < iters; k++) {
+            if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS)
+                break;
+            if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(s), gsl_min_fminimizer_x_upper(s), 1e-4, 0) ==
+                GSL_SUCCESS)
+                break;
+        }
+    m = gsl_min_fminimizer_x_minimum(s);
+    *fmin = gsl_min_fminimizer_f_minimum(s);
+    gsl_set_error_handler(old);
+    gsl_min_fminimizer_free(s);
+    return m;
+}
+
+/* The best dt (and bias) for one curve: a log grid over 0.01..50 days per
+ * step, refined. Returns chi^2. */
+static double profile_time(const fit_problem *p, const unsigned char *mask, const fit_curve *c, int with_bias,
+                           double *dt, double *bias, int *nres)
+{
+    enum { G = 64 };
+    time_fn t = {p, mask, c, with_bias};
+    double lo = log(0.01), hi = log(50), best = INFINITY;
+    int ib = 0;
+    for (int g = 0; g < G; g++) {
+        double v = time_obj(lo + (hi - lo) * g / (G - 1), &t);
+        if (v < best)
+            best = v, ib = g;
+    }
+    double h = (hi - lo) / (G - 1), x = lo + h * ib, fmin;
+    if (ib > 0 && ib < G - 1)
+        x = minimise_1d(time_obj, &t, x - h, x, x + h, 40, &fmin);
+    *dt = exp(x);
+    return chi2_at(p, mask, c, *dt, with_bias, bias, nres);
+}
+
+void fit_refit_time(const fit_problem *p, const unsigned char *mask, fit_result *r)
+{
+    r->chi2 = profile_time(p, mask, &r->curve, r->cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
+}
+
+/* ---- a cause's parameter in model units ---- */
+
+typedef struct search {
+    const fit_problem *p;
+    int cause;
+    double lo, hi;              /* in the search variable */
+    int logscale;
+    double r0_steps_rate;       /* baseline: mm of radius closed per step */
+    double nb;                  /* baseline steps to closure */
+    fit_curve best;             /* the best ensemble so far */
+    double best_chi2, best_dt, best_x;
+    int evaluations;
+    bct_error *err;
+    int failed;
+} search;
+
+static void search_range(search *s, const fit_result *b)
+{
+    double nb = s->nb, v0 = s->p->setup.v0_cm3 * 1000, rate = s->p->setup.r0_mm / nb;
+    switch (s->cause) {
+    case CAUSE_LAG: s->lo = 0.3, s->hi = 0.6 * nb, s->logscale = 0; break;
+    case CAUSE_DECAY: s->lo = log(0.1 * nb), s->hi = log(20 * nb), s->logscale = 1; break;
+    case CAUSE_CONTRACTION: s->lo = log(0.02 * rate), s->hi = log(2 * rate), s->logscale = 1; break;
+    case CAUSE_SEROMA: s->lo = log(0.003 * v0), s->hi = log(0.5 * v0), s->logscale = 1; break;
+    case CAUSE_STRAIN: s->lo = 0.005, s->hi = 0.9, s->logscale = 0; break;
+    case CAUSE_RADIOTHERAPY: s->lo = 0, s->hi = 0.98, s->logscale = 0; break;
+    default: s->lo = s->hi = 0;
+    }
+    (void)b;
+}
+
+/* The [healing] overrides of a cause at model parameter x (model units:
+ * the model runs with dt_days = 1, so days are steps). */
+static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4][128])
+{
+    double dr = p->dt_ref > 0 ? p->dt_ref : 1;
+    switch (cause) {
+    case CAUSE_LAG: snprintf(buf[0], 128, "healing.t_lag_days=%.17g", x); return 1;
+    case CAUSE_DECAY: snprintf(buf[0], 128, "healing.tau_days=%.17g", x); return 1;
+    case CAUSE_CONTRACTION:
+        snprintf(buf[0], 128, "healing.contraction_mm_per_day=%.17g", x);
+        snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days / dr);
+        return 2;
+    case CAUSE_SEROMA: snprintf(buf[0], 128, "healing.seroma_mm3=%.17g", x); return 1;
+    case CAUSE_STRAIN: snprintf(buf[0], 128, "healing.alpha1=%.17g", x); return 1;
+    case CAUSE_RADIOTHERAPY:
+        snprintf(buf[0], 128, "healing.rt_factor=%.17g", x);
+        snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days / dr);
+        snprintf(buf[2], 128, "healing.rt_end_days=%.17g", p->rt_end_days / dr);
+        return 3;
+    default: return 0;
+    }
+}
+
+static double search_obj(double x, void *ctx)
+{
+    search *s = ctx;
+    if (s->failed)
+        return INFINITY;
+    char buf[4][128];
+    const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+    double mx = s->logscale ? exp(x) : x, dt, bias;
+    int n = cause_overrides(s->p, s->cause, mx, buf);
+    fit_curve c;
+    if (fit_model_run(&s->p->setup, extra, n, &c, s->err)) {
+        s->failed = 1;
+        return INFINITY;
+    }
+    s->evaluations++;
+    double v = profile_time(s->p, s->p->train, &c, 0, &dt, &bias, NULL);
+    if (v < s->best_chi2) {
+        fit_curve_free(&s->best);
+        s->best = c, s->best_chi2 = v, s->best_dt = dt, s->best_x = x;
+    } else {
+        fit_curve_free(&c);
+    }
+    return v;
+}
+
+/* Physical value of the model parameter mx at dt days per step. */
+static double to_physical(int cause, double mx, double dt)
+{
+    switch (cause) {
+    case CAUSE_LAG:
+    case CAUSE_DECAY: return mx * dt;
+    case CAUSE_CONTRACTION: return mx / dt;
+    default: return mx;
+    }
+}
+
+/* Standard error of the search variable from a parabola through chi^2 at the
+ * optimum and +-h (Delta chi^2 = 1), scaled up by chi^2/dof when the fit is
+ * worse than the stated uncertainties. */
+static double curvature_se(double fm, double fa, double fb, double h, double scale)
+{
+    double c2 = (fa + fb - 2 * fm) / (h * h);
+    return c2 > 0 ? sqrt(2 / c2) * scale : INFINITY;
+}
+
+static int search_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
+{
+    search s = {.p = p, .cause = cause, .best_chi2 = INFINITY, .err = err};
+    s.nb = b->curve.n > 1 ? b->curve.n - 1 : 1;
+    search_range(&s, b);
+    int G = p->grid > 2 ? p->grid : 3, ib = 0;
+    double *f = malloc(sizeof(double) * (size_t)G), h = (s.hi - s.lo) / (G - 1), fmin;
+    if (!f)
+        return bct_error_set(err, "fit: out of memory");
+    for (int g = 0; g < G; g++)
+        if ((f[g] = search_obj(s.lo + h * g, &s)) < f[ib])
+            ib = g;
+    double x = s.lo + h * ib;
+    if (!s.failed && ib > 0 && ib < G - 1)
+        minimise_1d(search_obj, &s, x - h, x, x + h, p->refine, &fmin);
+    free(f);
+    if (s.failed) {
+        fit_curve_free(&s.best);
+        return -1;
+    }
+    r->curve = s.best;
+    r->chi2 = profile_time(p, p->train, &r->curve, 0, &r->dt, &r->bias, &r->nres);
+    double mx = s.logscale ? exp(s.best_x) : s.best_x;
+    r->theta_model = mx;
+    r->theta = to_physical(cause, mx, r->dt);
+    r->evaluations = s.evaluations;
+    /* uncertainty: two more ensembles at +-h/4 around the optimum */
+    double hh = h / 4, xa = s.best_x - hh, xb = s.best_x + hh;
+    search s2 = s;
+    s2.best = (fit_curve){0}, s2.best_chi2 = INFINITY;
+    double fa = xa >= s.lo ? search_obj(xa, &s2) : NAN, fb = xb <= s.hi ? search_obj(xb, &s2) : NAN;
+    fit_curve_free(&s2.best);
+    r->evaluations += s2.evaluations - s.evaluations;
+    int dof = r->nres - 2;
+    double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
+    double se = isnan(fa) || isnan(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
+    /* back to physical units (log-scale variables: relative) */
+    r->theta_se = s.logscale ? r->theta * se : to_physical(cause, se, r->dt);
+    return 0;
+}
+
+static double dt_se(const fit_problem *p, const fit_result *r)
+{
+    time_fn t = {p, p->train, &r->curve, r->cause == CAUSE_US_BIAS};
+    double x = log(r->dt), h = 0.02, fm = time_obj(x, &t), fa = time_obj(x - h, &t), fb = time_obj(x + h, &t);
+    int dof = r->nres - r->k;
+    double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
+    return r->dt * curvature_se(fm, fa, fb, h, scale);
+}
+
+int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
+{
+    memset(r, 0, sizeof *r);
+    r->cause = cause, r->bias = 1, r->k = cause == CAUSE_NONE ? 1 : 2;
+    if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
+        if (fit_model_run(&p->setup, NULL, 0, &r->curve, err))
+            return -1;
+        r->evaluations = 1;
+        r->chi2 = profile_time(p, p->train, &r->curve, cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
+        r->theta = r->theta_model = r->bias;
+    } else {
+        fit_problem q = *p;
+        /* fixed-day events (contraction onset, radiotherapy window) are placed
+         * with the baseline's dt, then once more with the fitted one */
+        q.dt_ref = b->dt;
+        if (search_cause(&q, cause, b, r, err))
+            return -1;
+        if (cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY) {
+            fit_result r2;
+            q.dt_ref = r->dt;
+            memset(&r2, 0, sizeof r2);
+            r2.cause = cause, r2.bias = 1, r2.k = 2;
+            if (search_cause(&q, cause, b, &r2, err)) {
+                fit_result_free(r);
+                return -1;
+            }
+            r2.evaluations += r->evaluations;
+            fit_result_free(r);
+            *r = r2;
+        }
+    }
+    r->aic = r->chi2 + 2 * r->k;
+    r->dt_se = dt_se(p, r);
+    if (cause == CAUSE_US_BIAS) {
+        /* bias uncertainty: curvature of chi^2 in b at the fitted dt */
+        double sum = 0;
+        for (size_t i = 0; i < p->d->n; i++)
+            if (p->train[i] && is_us(p->d, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
+                double m = model_value(p, &r->curve, r->dt, 1, i, OBS_VOLUME, -1);
+                sum += pow(m / fit_sigma(p->d, i, OBS_VOLUME), 2);
+            }
+        r->theta_se = sum > 0 ? 1 / sqrt(sum) : INFINITY;
+    }
+    return 0;
+}
+
+char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n)
+{
+    char buf[4][128];
+    char **v = calloc(6, sizeof *v);
+    int m = 0;
+    if (!v)
+        return NULL;
+    snprintf(buf[3], 128, "domain.dt_days=%.6g", r->dt);
+    v[m++] = strdup(buf[3]);
+    if (r->cause != CAUSE_NONE && r->cause != CAUSE_US_BIAS) {
+        fit_problem q = *p;
+        q.dt_ref = 1; /* fixed-day events: written in days */
+        int k = cause_overrides(&q, r->cause, r->theta, buf);
+        for (int i = 0; i < k; i++)
+            v[m++] = strdup(buf[i]);
+    }
+    *n = m;
+    return v;
+}

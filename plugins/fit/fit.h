@@ -1,0 +1,74 @@
+/* fit.h - weighted least squares of the healing model to measured data
+ * (issue 8): the baseline (time scale dt_days only) and one candidate
+ * mechanism at a time (dt_days + its parameter). The stochastic CA is
+ * averaged over an ensemble with common random numbers (model.h).
+ *
+ * dt_days is profiled out: the model runs in CA steps, so for one ensemble
+ * curve the best dt is a cheap 1-D search over the curve (no rerun). The
+ * mechanism parameter is searched in model units (steps, mm/step, ...) on a
+ * grid refined by golden section (GSL gsl_min), each point one ensemble. */
+#ifndef BCT_FIT_FIT_H
+#define BCT_FIT_FIT_H
+
+#include "data.h"
+#include "model.h"
+
+enum {
+    CAUSE_NONE, CAUSE_LAG, CAUSE_DECAY, CAUSE_CONTRACTION, CAUSE_SEROMA,
+    CAUSE_STRAIN, CAUSE_RADIOTHERAPY, CAUSE_US_BIAS, CAUSE_N
+};
+extern const char *const cause_name[CAUSE_N];
+/* The config key of each cause's fitted parameter (physical units). */
+extern const char *const cause_key[CAUSE_N];
+int cause_index(const char *name);
+
+typedef struct fit_problem {
+    const bct_data *d;
+    fit_setup setup;
+    int    use[OBS_N];          /* columns fitted */
+    unsigned char *train;       /* per visit: 1 = in the fit (visit 0 never: it is the initial cavity) */
+    double t_c_days;            /* contraction onset (fixed, default 14) */
+    double rt_start_days, rt_end_days; /* radiotherapy window (fixed, clinical) */
+    double dt_ref;              /* days per step used to place fixed-day events */
+    int    grid, refine;        /* parameter search: grid points, golden steps */
+} fit_problem;
+
+typedef struct fit_result {
+    int    cause;
+    double dt, dt_se;           /* days per CA step (fitting lattice) */
+    double theta, theta_se;     /* the cause's parameter, physical units (cause_key) */
+    double theta_model;         /* the same in model units */
+    double bias;                /* us_bias (1 otherwise) */
+    double chi2;
+    int    nres, k;             /* residuals fitted, parameters */
+    double aic;                 /* chi2 + 2k */
+    int    evaluations;         /* ensembles run */
+    fit_curve curve;            /* the best ensemble (owned) */
+} fit_result;
+
+/* Fills the default problem: every present column, every visit but the
+ * first trained, search 7 + 8. train is allocated (fit_problem_free). */
+int  fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_error *err);
+void fit_problem_free(fit_problem *p);
+
+/* Fits cause (CAUSE_NONE = the baseline) given the baseline's result b
+ * (NULL for the baseline itself). Caller frees r->curve (fit_result_free). */
+int  fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err);
+void fit_result_free(fit_result *r);
+
+/* The model's value for visit i, column q under result r (NaN when the column
+ * cannot be predicted: a centroid without the first visit's centroid). */
+double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q);
+/* The same from seed k's curve alone (the spread over seeds). */
+double fit_predict_seed(const fit_problem *p, const fit_result *r, size_t i, int q, int k);
+/* The uncertainty used to weight visit i, column q. */
+double fit_sigma(const bct_data *d, size_t i, int q);
+/* Refits dt (and the bias) on the curve of r with the visits of mask only,
+ * keeping the mechanism parameter: for the leave-one-out check. */
+void fit_refit_time(const fit_problem *p, const unsigned char *mask, fit_result *r);
+
+/* The model overrides that make r a runnable config in days (mechanism keys,
+ * dt_days). *n strings, caller frees with fit_strv_free. */
+char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n);
+
+#endif

@@ -1,0 +1,236 @@
+/* model.c - runs the healing model for the fitting layer (model.h). */
+#include "model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "config.h"
+#include "inproc.h"
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+void fit_setup_from_data(fit_setup *s, const bct_data *d)
+{
+    double v = d->y[0][OBS_VOLUME];
+    if (isnan(v)) /* ellipsoid of the three diameters, mm^3 -> cm^3 */
+        v = M_PI / 6 * d->y[0][OBS_DX] * d->y[0][OBS_DY] * d->y[0][OBS_DZ] / 1000;
+    s->v0_cm3 = v;
+    s->r0_mm = cbrt(3 * v * 1000 / (4 * M_PI));
+}
+
+void fit_strv_free(char **v, int n)
+{
+    for (int i = 0; v && i < n; i++)
+        free(v[i]);
+    free(v);
+}
+
+static char *fmt(const char *f, const char *k, double x)
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, f, k, x);
+    return strdup(buf);
+}
+
+/* The config's geometry: lattice size, wound radius and layer width in lattice steps. */
+static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, double *layer_steps, bct_error *err)
+{
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
+    if (!c)
+        return -1;
+    double r = c->domain.site_radius_mm, layer = 2.0;
+    *nx = c->domain.nx;
+    *wound_steps = c->domain.wound_radius_mm / (2 * r);
+    bct_params *p = bct_config_params(c, BCT_ROLE_HEALING);
+    int rc = p ? bct_params_double(p, "active_layer_mm", 2.0, 0, 1e4, &layer, err) : 0;
+    *layer_steps = layer / (2 * r);
+    bct_params_destroy(p);
+    bct_config_destroy(c);
+    return rc;
+}
+
+char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
+{
+    int nx;
+    double ws, ls;
+    if (config_geometry(s, &nx, &ws, &ls, err))
+        return NULL;
+    int N = s->lattice > 0 ? s->lattice : nx;
+    /* the wound keeps its size relative to the box, in lattice steps; the
+     * site radius makes it the measured size in mm */
+    double wound_steps = ws * N / nx, r = s->r0_mm / (2 * wound_steps);
+    double layer_mm = ls * 2 * r * N / nx;
+    int m = 0, cap = s->nover + nextra + 12;
+    char **v = calloc((size_t)cap, sizeof *v);
+    if (!v)
+        return NULL;
+    for (int i = 0; i < s->nover; i++)
+        v[m++] = strdup(s->over[i]);
+    char buf[256];
+    const char *ax[3] = {"nx", "ny", "nz"};
+    for (int a = 0; a < 3; a++) {
+        snprintf(buf, sizeof buf, "domain.%s=%d", ax[a], N);
+        v[m++] = strdup(buf);
+    }
+    v[m++] = fmt("domain.%s=%.17g", "site_radius_mm", r);
+    v[m++] = fmt("domain.%s=%.17g", "wound_radius_mm", s->r0_mm);
+    v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
+    v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
+    snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
+    v[m++] = strdup(buf);
+    v[m++] = strdup("run.max_days=0");
+    for (int i = 0; i < nextra; i++)
+        v[m++] = strdup(extra[i]);
+    for (int i = 0; i < m; i++)
+        if (!v[i]) {
+            fit_strv_free(v, m);
+            bct_error_set(err, "fit: out of memory");
+            return NULL;
+        }
+    *n = m;
+    return v;
+}
+
+void fit_curve_free(fit_curve *c)
+{
+    free(c->mean), free(c->sdev), free(c->seed);
+    memset(c, 0, sizeof *c);
+}
+
+typedef struct run_rows {
+    int n, cap;
+    double (*o)[OBS_N];
+} run_rows;
+
+static int rows_push(run_rows *r, const bct_cavity *cav)
+{
+    if (r->n == r->cap) {
+        int cap = r->cap ? 2 * r->cap : 128;
+        void *p = realloc(r->o, (size_t)cap * sizeof *r->o);
+        if (!p)
+            return -1;
+        r->o = p, r->cap = cap;
+    }
+    double *o = r->o[r->n++];
+    o[OBS_VOLUME] = cav->volume_mm3 / 1000;
+    for (int a = 0; a < 3; a++) {
+        o[OBS_DX + a] = cav->n ? cav->diameters_mm[a] : 0;
+        o[OBS_CX + a] = cav->centroid_mm[a];
+    }
+    return 0;
+}
+
+/* One run of the config c: its cavity at every step until it ends. */
+static int run_one(const bct_config *c, run_rows *r, bct_error *err)
+{
+    bct_inproc *ip = bct_inproc_create(c, err);
+    if (!ip)
+        return -1;
+    bct_inproc_result res;
+    int rc = 0;
+    double cen[3] = {0, 0, 0};
+    for (;;) {
+        if ((rc = bct_inproc_step(ip, &res, err)))
+            break;
+        if ((rc = rows_push(r, res.cavity)) != 0) {
+            bct_error_set(err, "fit: out of memory");
+            break;
+        }
+        double *o = r->o[r->n - 1];
+        for (int a = 0; a < 3; a++) { /* the closed cavity keeps its last centroid */
+            if (r->n == 1 || res.cavity->n > 0)
+                cen[a] = o[OBS_CX + a];
+            o[OBS_CX + a] = cen[a];
+        }
+        if (res.ended)
+            break;
+    }
+    bct_inproc_destroy(ip);
+    return rc;
+}
+
+static int accumulate(fit_curve *out, run_rows *runs, int S, const fit_setup *s, bct_error *err)
+{
+    int n = 0;
+    for (int k = 0; k < S; k++)
+        n = runs[k].n > n ? runs[k].n : n;
+    out->n = n;
+    out->mean = calloc((size_t)n, sizeof *out->mean);
+    out->sdev = calloc((size_t)n, sizeof *out->sdev);
+    out->seed = calloc((size_t)n * S, sizeof *out->seed);
+    out->seeds = S;
+    if (!out->mean || !out->sdev || !out->seed)
+        return bct_error_set(err, "fit: out of memory");
+    for (int k = 0; k < S; k++) {
+        double scale = runs[k].o[0][OBS_VOLUME] > 0 ? s->v0_cm3 / runs[k].o[0][OBS_VOLUME] : 1;
+        double c0[3] = {runs[k].o[0][OBS_CX], runs[k].o[0][OBS_CY], runs[k].o[0][OBS_CZ]};
+        for (int t = 0; t < n; t++) {
+            const double *o = runs[k].o[t < runs[k].n ? t : runs[k].n - 1];
+            for (int q = 0; q < OBS_N; q++) {
+                double y = q == OBS_VOLUME ? o[q] * scale : q >= OBS_CX ? o[q] - c0[q - OBS_CX] : o[q];
+                out->seed[k * n + t][q] = y;
+                out->mean[t][q] += y / S;
+                out->sdev[t][q] += y * y / S;
+            }
+        }
+    }
+    for (int t = 0; t < n; t++)
+        for (int q = 0; q < OBS_N; q++) {
+            double v = out->sdev[t][q] - out->mean[t][q] * out->mean[t][q];
+            out->sdev[t][q] = v > 0 ? sqrt(v * S / (S > 1 ? S - 1 : 1)) : 0;
+        }
+    return 0;
+}
+
+int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_curve *out, bct_error *err)
+{
+    memset(out, 0, sizeof *out);
+    double t0 = now_s();
+    int nv, S = s->seeds > 0 ? s->seeds : 1, rc = 0;
+    char **v = fit_model_overrides(s, extra, nextra, &nv, err);
+    if (!v)
+        return -1;
+    char **all = realloc(v, (size_t)(nv + 1) * sizeof *v);
+    run_rows *runs = calloc((size_t)S, sizeof *runs);
+    if (!all || !runs) {
+        fit_strv_free(all ? all : v, nv);
+        free(runs);
+        return bct_error_set(err, "fit: out of memory");
+    }
+    char seed[64];
+    all[nv] = seed;
+    for (int k = 0; k < S && !rc; k++) {
+        snprintf(seed, sizeof seed, "run.seed=%d", k + (s->seed0 > 0 ? s->seed0 : 1));
+        bct_config *c = bct_config_load(s->config, NULL, (const char *const *)all, nv + 1, err);
+        rc = !c || run_one(c, &runs[k], err);
+        bct_config_destroy(c);
+    }
+    if (!rc)
+        rc = accumulate(out, runs, S, s, err);
+    for (int k = 0; k < S; k++)
+        free(runs[k].o);
+    free(runs);
+    fit_strv_free(all, nv);
+    out->seconds = now_s() - t0;
+    return rc ? -1 : 0;
+}
+
+double fit_curve_at(const fit_curve *c, int obs, double x, int seed)
+{
+    double (*m)[OBS_N] = seed < 0 ? c->mean : c->seed + (size_t)seed * c->n;
+    if (x <= 0)
+        return m[0][obs];
+    int i = (int)x;
+    if (i >= c->n - 1)
+        return m[c->n - 1][obs];
+    double f = x - i;
+    return (1 - f) * m[i][obs] + f * m[i + 1][obs];
+}

@@ -1,0 +1,57 @@
+/* model.h - the simulation as the fitting layer sees it: a config (+ the
+ * user's overrides), rescaled to a lattice of N^3 sites around the measured
+ * initial cavity, run in-process (bus/inproc.h) for an ensemble of seeds
+ * (common random numbers: seeds 1..S every time), averaged per CA step.
+ *
+ * Time: the model runs with dt_days = 1, so its curve is indexed by CA step;
+ * the fit maps step n to day d0 + n*dt with dt fitted (mechanism times given
+ * to the model are in steps, converted by the caller). */
+#ifndef BCT_FIT_MODEL_H
+#define BCT_FIT_MODEL_H
+
+#include "bct_plugin.h"
+#include "data.h"
+
+typedef struct fit_setup {
+    const char *config;         /* INI path */
+    const char *const *over;    /* user's "section.key=value" overrides */
+    int   nover;
+    int   lattice;              /* N of the N^3 fitting lattice; 0 = the config's */
+    int   seeds;                /* ensemble size S */
+    int   seed0;                /* first seed (0 = 1): seeds seed0 .. seed0+S-1 */
+    int   max_steps;            /* cap of one run */
+    double r0_mm;               /* initial cavity radius (from the first visit) */
+    double v0_cm3;              /* its volume */
+} fit_setup;
+
+typedef struct fit_curve {
+    int     n;                  /* steps 0..n-1 */
+    double (*mean)[OBS_N];      /* ensemble mean; volume scaled so step 0 = v0_cm3,
+                                   centroid = displacement from step 0 */
+    double (*sdev)[OBS_N];      /* seed spread (standard deviation) */
+    int     seeds;
+    double (*seed)[OBS_N];      /* seed k, step t at row k*n + t (same scaling) */
+    double  seconds;            /* wall time of the ensemble */
+} fit_curve;
+
+/* The overrides that put the config on the fitting lattice around the
+ * measured cavity (domain size, site radius, wound radius, layer width in
+ * the config's lattice steps, dt_days = 1) followed by extra. Caller frees
+ * with fit_strv_free. */
+char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err);
+void fit_strv_free(char **v, int n);
+
+/* Runs the ensemble with extra overrides (mechanism keys). Fills *out
+ * (caller frees with fit_curve_free). */
+int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_curve *out, bct_error *err);
+void fit_curve_free(fit_curve *c);
+
+/* The curve at fractional step x (linear; beyond the end, the last value);
+ * seed < 0: the mean, else that seed's run. */
+double fit_curve_at(const fit_curve *c, int obs, double x, int seed);
+
+/* Sets r0_mm / v0_cm3 from the first visit (volume -> sphere, else the
+ * ellipsoid of the three diameters -> the sphere of its volume). */
+void fit_setup_from_data(fit_setup *s, const bct_data *d);
+
+#endif

@@ -1,0 +1,116 @@
+/* synth_main.c - bct-synth: writes a synthetic measured series with a hidden
+ * effect (synth.h). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "fit.h"
+#include "synth.h"
+
+static const char *usage =
+    "usage: bct synth --config C --effect NAME [--set section.key=value ...] --days LIST\n"
+    "                 [--noise K=V ...] [--seed S] [--v0-cm3 V] [--lattice N]\n"
+    "                 [--columns volume,diam,centroid] --out D.csv|D.h5\n"
+    "Runs the model of config C with one mechanism switched on and writes what a\n"
+    "clinic would measure on the given days (the first day is the operation: saline\n"
+    "volume; later visits: ultrasound). Nothing in the file names the effect.\n"
+    "  --effect    none lag decay contraction seroma strain radiotherapy us_bias\n"
+    "              (default strengths: t_lag_days=7, tau_days=20,\n"
+    "              contraction_mm_per_day=0.5 from t_c_days of C (14), seroma 12%% of V0,\n"
+    "              alpha1=0.1, rt_factor=0.2 in C's window, us_bias=0.7; --set overrides)\n"
+    "  --noise     volume=REL (relative sd, default 0.05), diam=MM (1), centroid=MM (0.5)\n"
+    "  --v0-cm3    initial cavity volume (default 60, the thesis' patient)\n"
+    "  --lattice   N^3 sites (default: the config's)\n"
+    "  --seed      model and noise seed (default 1)\n"
+    "example:\n"
+    "  bct synth --config examples/diagnose.ini --effect lag --set healing.t_lag_days=6 \\\n"
+    "            --days 0,7,14,28,42,56 --noise volume=0.05 --seed 3 --out patient.csv\n";
+
+static int parse_noise(synth_opts *o, const char *kv)
+{
+    double v;
+    const char *eq = strchr(kv, '=');
+    if (!eq || cli_number(eq + 1, &v) || v < 0)
+        return -1;
+    if (!strncmp(kv, "volume=", 7))
+        o->noise_volume = v;
+    else if (!strncmp(kv, "diam=", 5))
+        o->noise_diam_mm = v;
+    else if (!strncmp(kv, "centroid=", 9))
+        o->noise_centroid_mm = v;
+    else
+        return -1;
+    return 0;
+}
+
+static int parse_columns(const char *s)
+{
+    int c = 0;
+    if (strstr(s, "volume"))
+        c |= 1 << OBS_VOLUME;
+    if (strstr(s, "diam"))
+        c |= 1 << OBS_DX | 1 << OBS_DY | 1 << OBS_DZ;
+    if (strstr(s, "centroid"))
+        c |= 1 << OBS_CX | 1 << OBS_CY | 1 << OBS_CZ;
+    return c;
+}
+
+int main(int argc, char **argv)
+{
+    const char *T = "bct-synth", *out = NULL, **set = NULL;
+    synth_opts o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
+                    .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1};
+    double *days = NULL, v;
+    int nset = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *n = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h"))
+            return fputs(usage, stdout), 0;
+        if (!n)
+            return cli_usage_error(T, "%s needs a value", a);
+        i++;
+        if (!strcmp(a, "--config"))
+            o.config = n;
+        else if (!strcmp(a, "--effect") && (o.effect = cause_index(n)) < 0)
+            return cli_usage_error(T, "unknown effect `%s`", n);
+        else if (!strcmp(a, "--set"))
+            cli_push(&set, &nset, n);
+        else if (!strcmp(a, "--days") && (o.ndays = cli_doubles(n, &days)) < 1)
+            return cli_usage_error(T, "--days `%s`: a comma-separated list of numbers", n);
+        else if (!strcmp(a, "--noise") && parse_noise(&o, n))
+            return cli_usage_error(T, "--noise `%s`: volume=REL, diam=MM or centroid=MM", n);
+        else if (!strcmp(a, "--seed") && (cli_number(n, &v) || v < 1 || v > 2e9 || (o.seed = (long)v, 0)))
+            return cli_usage_error(T, "--seed `%s`: a positive integer", n);
+        else if (!strcmp(a, "--v0-cm3") && (cli_number(n, &o.v0_cm3) || o.v0_cm3 <= 0))
+            return cli_usage_error(T, "--v0-cm3 `%s`: a volume > 0", n);
+        else if (!strcmp(a, "--lattice") && (cli_number(n, &v) || v < 8 || v > 1000 || (o.lattice = (int)v, 0)))
+            return cli_usage_error(T, "--lattice `%s`: 8..1000", n);
+        else if (!strcmp(a, "--columns") && !(o.columns = parse_columns(n)))
+            return cli_usage_error(T, "--columns `%s`: volume, diam, centroid", n);
+        else if (!strcmp(a, "--out"))
+            out = n;
+        else if (strcmp(a, "--config") && strcmp(a, "--effect") && strcmp(a, "--days") && strcmp(a, "--noise") &&
+                 strcmp(a, "--seed") && strcmp(a, "--v0-cm3") && strcmp(a, "--lattice") && strcmp(a, "--columns"))
+            return cli_usage_error(T, "unknown option %s", a);
+    }
+    if (!o.config || o.effect < 0 || !days || !out)
+        return cli_usage_error(T, "--config, --effect, --days and --out are required");
+    for (int i = 1; i < o.ndays; i++)
+        if (!(days[i] > days[i - 1]))
+            return cli_usage_error(T, "--days must increase");
+    o.days = days, o.set = set, o.nset = nset;
+    bct_error err = {0};
+    bct_data *d = synth_make(&o, &err);
+    size_t len = strlen(out);
+    int h5 = len > 3 && !strcmp(out + len - 3, ".h5");
+    int rc = !d || (h5 ? bct_data_write_h5(d, out, &err)
+                       : bct_data_write_csv(d, out, "synthetic cavity series (bct synth)", &err));
+    if (rc)
+        fprintf(stderr, "%s: %s\n", T, err.msg);
+    else
+        printf("%s: %zu visits -> %s\n", T, d->n, out);
+    bct_data_destroy(d);
+    free(days), free(set);
+    return rc ? 1 : 0;
+}

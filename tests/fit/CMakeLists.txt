@@ -1,0 +1,14 @@
+# tests/fit: the measured-data reader, the candidate mechanisms in ca-hcp,
+# the coarse fitting lattice against the full one, and the hidden-effect
+# tests (synth an effect, diagnose blind, find it).
+add_executable(test_fit_data test_data.c)
+target_link_libraries(test_fit_data PRIVATE bctfit)
+add_test(NAME fit_data COMMAND test_fit_data ${CMAKE_SOURCE_DIR}/examples/thesis_table_4_1.csv
+  ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(fit_data PROPERTIES LABELS "fit")
+
+add_executable(test_fit_mechanisms test_mechanisms.c)
+target_link_libraries(test_fit_mechanisms PRIVATE healing_testutil)
+target_include_directories(test_fit_mechanisms PRIVATE ${CMAKE_SOURCE_DIR}/tests/healing)
+add_test(NAME fit_mechanisms COMMAND test_fit_mechanisms)
+set_tests_properties(fit_mechanisms PROPERTIES LABELS "fit")

@@ -1,0 +1,160 @@
+/* test_data.c - the measured-data reader (plugins/fit/data.h): CSV and HDF5
+ * with the same columns, the thesis' table 4.1, and bad rows refused with
+ * the file and line in the message. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "data.h"
+
+static int fails;
+#define CHECK(c)                                                           \
+    do {                                                                   \
+        if (!(c)) {                                                        \
+            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #c); \
+            fails++;                                                       \
+        }                                                                  \
+    } while (0)
+
+static const char *tmpdir;
+
+static char *write_file(const char *name, const char *text)
+{
+    static char path[4][512];
+    static int k;
+    char *p = path[k++ & 3];
+    snprintf(p, 512, "%s/%s", tmpdir, name);
+    FILE *f = fopen(p, "w");
+    fputs(text, f);
+    fclose(f);
+    return p;
+}
+
+/* The reader must refuse text with a message containing want (file:line). */
+static void expect_error(const char *name, const char *text, const char *want)
+{
+    bct_error err = {0};
+    char *p = write_file(name, text);
+    bct_data *d = bct_data_read(p, &err);
+    CHECK(d == NULL);
+    char full[600];
+    snprintf(full, sizeof full, want, p);
+    if (!strstr(err.msg, full)) {
+        fprintf(stderr, "  %s: message `%s` lacks `%s`\n", name, err.msg, full);
+        fails++;
+    }
+    bct_data_destroy(d);
+}
+
+static void test_thesis(const char *path)
+{
+    bct_error err = {0};
+    bct_data *d = bct_data_read(path, &err);
+    CHECK(d != NULL);
+    if (!d) {
+        fprintf(stderr, "  %s\n", err.msg);
+        return;
+    }
+    CHECK(d->n == 3);
+    CHECK(d->day[0] == 0 && d->day[1] == 13 && d->day[2] == 43);
+    CHECK(d->y[0][OBS_VOLUME] == 60 && d->y[1][OBS_VOLUME] == 34.5 && d->y[2][OBS_VOLUME] == 8.5);
+    CHECK(d->has[OBS_VOLUME] && !d->has[OBS_DX] && !d->has[OBS_CX]);
+    CHECK(isnan(d->sd[1][OBS_VOLUME]) && d->method[1] == METHOD_NONE);
+    bct_data_destroy(d);
+}
+
+static void test_full_and_h5(void)
+{
+    const char *csv = "# a synthetic series\n"
+                      "day,volume_cm3,sd_volume_cm3,diam_x_mm,diam_y_mm,diam_z_mm,centroid_x_mm,centroid_y_mm,"
+                      "centroid_z_mm,method\n"
+                      "2,50,5,45,46,44,1,2,3,saline\n"
+                      "\n"
+                      "9, 30.5 ,3,,38,36,1.5,2,3.5,us\n"
+                      "# comment in between\n"
+                      "20,10,1,25,26,24,,,,mri\n";
+    bct_error err = {0};
+    bct_data *d = bct_data_read(write_file("full.csv", csv), &err);
+    CHECK(d != NULL);
+    if (!d) {
+        fprintf(stderr, "  %s\n", err.msg);
+        return;
+    }
+    CHECK(d->n == 3 && d->day[0] == 2); /* a series may start after surgery */
+    CHECK(d->y[1][OBS_VOLUME] == 30.5 && d->sd[1][OBS_VOLUME] == 3 && isnan(d->y[1][OBS_DX]));
+    CHECK(d->method[0] == METHOD_SALINE && d->method[1] == METHOD_US && d->method[2] == METHOD_MRI);
+    CHECK(isnan(d->y[2][OBS_CX]) && d->y[1][OBS_CZ] == 3.5 && d->src_line[2] == 7);
+    char h5[512];
+    snprintf(h5, sizeof h5, "%s/full.h5", tmpdir);
+    CHECK(bct_data_write_h5(d, h5, &err) == 0);
+    bct_data *e = bct_data_read(h5, &err);
+    CHECK(e != NULL);
+    if (e) {
+        CHECK(e->n == d->n);
+        for (size_t i = 0; i < d->n && i < e->n; i++) {
+            CHECK(e->day[i] == d->day[i] && e->method[i] == d->method[i]);
+            for (int q = 0; q < OBS_N; q++) {
+                CHECK((isnan(e->y[i][q]) && isnan(d->y[i][q])) || e->y[i][q] == d->y[i][q]);
+                CHECK((isnan(e->sd[i][q]) && isnan(d->sd[i][q])) || e->sd[i][q] == d->sd[i][q]);
+            }
+        }
+    }
+    /* CSV round trip */
+    char back[512];
+    snprintf(back, sizeof back, "%s/back.csv", tmpdir);
+    CHECK(bct_data_write_csv(d, back, "round trip", &err) == 0);
+    bct_data *f = bct_data_read(back, &err);
+    CHECK(f && f->n == 3 && f->y[2][OBS_DZ] == 24 && f->method[1] == METHOD_US && f->sd[0][OBS_VOLUME] == 5);
+    bct_data_destroy(f);
+    bct_data_destroy(e);
+    bct_data_destroy(d);
+}
+
+static void test_errors(void)
+{
+    expect_error("e1.csv", "day,volume_cm3\n0,60\n13,abc\n", "%s:3: field 2 (`abc`) is not a number");
+    expect_error("e2.csv", "# c\nday,volume_cm3\n0,60\n13,30\n13,20\n", "%s:5: day 13 is not after");
+    expect_error("e3.csv", "day,volume_cm3\n0,60\n5,30,1\n", "%s:3: 3 fields, the header has 2");
+    expect_error("e4.csv", "day,volume_cm3,method\n0,60,saline\n5,30,xray\n", "%s:3: method `xray`");
+    expect_error("e5.csv", "day,volume_cm3\n0,60\n5,-3\n", "%s:3: volume_cm3 = -3 must be >= 0");
+    expect_error("e6.csv", "day,volume_cm3,sd_volume_cm3\n0,60,1\n5,30,0\n", "%s:3: sd_volume_cm3 = 0 must be > 0");
+    expect_error("e7.csv", "day,volume_cm3,sd_volume_cm3\n0,60,1\n5,,2\n", "%s:3: sd_volume_cm3 given without");
+    expect_error("e8.csv", "volume_cm3\n60\n", "%s:1: the header has no `day` column");
+    expect_error("e9.csv", "day,volume_cm3,sd_radius\n0,1,1\n", "%s:1: column sd_radius");
+    expect_error("e10.csv", "day,diam_x_mm\n0,40\n", "%s: needs volume_cm3 or all three");
+    expect_error("e11.csv", "day,volume_cm3\n0,\n4,30\n", "%s: the first visit (line 2) must give");
+    expect_error("e12.csv", "day,volume_cm3\n-1,60\n", "%s:2: day = -1 must be");
+    expect_error("e13.csv", "# only comments\n", "%s: no header line");
+    expect_error("e14.csv", "day,volume_cm3,volume_cm3\n0,1,1\n", "%s:1: column volume_cm3 appears twice");
+    bct_error err = {0};
+    CHECK(bct_data_read("/nonexistent/x.csv", &err) == NULL && strstr(err.msg, "/nonexistent/x.csv: cannot open"));
+    CHECK(bct_data_read("/nonexistent/x.h5", &err) == NULL && strstr(err.msg, "/nonexistent/x.h5: cannot open"));
+    /* HDF5: a column of the wrong length is named */
+    bct_data *d = bct_data_alloc(2);
+    d->day[0] = 0, d->day[1] = 5, d->y[0][OBS_VOLUME] = 10, d->y[1][OBS_VOLUME] = 20; /* grows */
+    d->has[OBS_VOLUME] = 1;
+    char h5[512];
+    snprintf(h5, sizeof h5, "%s/bad.h5", tmpdir);
+    CHECK(bct_data_write_h5(d, h5, &err) == 0);
+    bct_data *e = bct_data_read(h5, &err);
+    CHECK(e != NULL); /* growth is legal data */
+    bct_data_destroy(e);
+    d->day[1] = 0; /* not increasing: row 2 */
+    CHECK(bct_data_write_h5(d, h5, &err) == 0);
+    CHECK(bct_data_read(h5, &err) == NULL && strstr(err.msg, "bad.h5: row 2: day 0 is not after"));
+    bct_data_destroy(d);
+}
+
+int main(int argc, char **argv)
+{
+    tmpdir = argc > 2 ? argv[2] : "/tmp";
+    test_thesis(argv[1]);
+    test_full_and_h5();
+    test_errors();
+    if (fails)
+        fprintf(stderr, "%d check(s) failed\n", fails);
+    else
+        printf("fit data: all checks passed\n");
+    return fails ? 1 : 0;
+}
