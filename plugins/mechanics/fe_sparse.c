@@ -27,7 +27,8 @@ struct fe_sparse {
     double   t_cg_iter;         /* s, one CG iteration (running mean) */
     double  *w;                 /* 4 n: PCG work */
     /* UMFPACK: the full matrix, built on first use */
-    int32_t *fp, *fi, *fmap;
+    SuiteSparse_long *fp, *fi; /* the long version: the int one runs out of memory near 1e5 unknowns */
+    int32_t *fmap;
     double  *fx;
     void    *sym, *num;
     double   umf_control[UMFPACK_CONTROL];
@@ -175,9 +176,9 @@ void fe_sparse_destroy(fe_sparse *S)
         cholmod_finish(&S->c);
     }
     if (S->num)
-        umfpack_di_free_numeric(&S->num);
+        umfpack_dl_free_numeric(&S->num);
     if (S->sym)
-        umfpack_di_free_symbolic(&S->sym);
+        umfpack_dl_free_symbolic(&S->sym);
     free(S->fp), free(S->fi), free(S->fmap), free(S->fx), free(S->w);
     free(S->nlow), free(S->cstart), free(S->low), free(S->lowptr), free(S->rank);
     free(S);
@@ -297,7 +298,7 @@ static int build_full(fe_sparse *S)
     S->fi = malloc(nf * sizeof *S->fi);
     S->fmap = malloc(nf * sizeof *S->fmap);
     S->fx = malloc(nf * sizeof *S->fx);
-    int32_t *cur = malloc(n * sizeof *cur);
+    SuiteSparse_long *cur = malloc(n * sizeof *cur);
     if (!S->fp || !S->fi || !S->fmap || !S->fx || !cur) {
         free(cur);
         return -1;
@@ -313,9 +314,9 @@ static int build_full(fe_sparse *S)
     for (size_t col = 0; col < n; col++)
         for (int p = Ap[col]; p < Ap[col + 1]; p++) {
             size_t row = (size_t)Ai[p];
-            S->fi[cur[col]] = (int32_t)row, S->fmap[cur[col]++] = p;
+            S->fi[cur[col]] = (SuiteSparse_long)row, S->fmap[cur[col]++] = p;
             if (row != col)
-                S->fi[cur[row]] = (int32_t)col, S->fmap[cur[row]++] = p;
+                S->fi[cur[row]] = (SuiteSparse_long)col, S->fmap[cur[row]++] = p;
         }
     free(cur);
     return 0;
@@ -329,10 +330,10 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
         return UMFPACK_ERROR_out_of_memory;
     /* The tangent is symmetric in pattern and nearly in value: the symmetric
      * strategy orders A + A' as Cholesky would, instead of COLAMD's fill. */
-    umfpack_di_defaults(S->umf_control);
+    umfpack_dl_defaults(S->umf_control);
     S->umf_control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
     int rc = S->sym ? UMFPACK_OK
-                    : umfpack_di_symbolic((int)S->n, (int)S->n, S->fp, S->fi, NULL, &S->sym, S->umf_control, NULL);
+                    : umfpack_dl_symbolic((SuiteSparse_long)S->n, (SuiteSparse_long)S->n, S->fp, S->fi, NULL, &S->sym, S->umf_control, NULL);
     if (rc != UMFPACK_OK)
         return rc;
     S->st.t_analyse += now() - t;
@@ -342,15 +343,15 @@ static int umfpack_path(fe_sparse *S, const double *b, double *x)
     for (size_t k = 0; k < nf; k++)
         S->fx[k] = Ax[S->fmap[k]];
     if (S->num)
-        umfpack_di_free_numeric(&S->num);
-    rc = umfpack_di_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, S->umf_control, NULL);
+        umfpack_dl_free_numeric(&S->num);
+    rc = umfpack_dl_numeric(S->fp, S->fi, S->fx, S->sym, &S->num, S->umf_control, NULL);
     S->st.t_factor += now() - t;
     S->st.factorisations++;
     S->st.umfpack_used++;
     if (rc != UMFPACK_OK)
         return rc;
     t = now();
-    rc = umfpack_di_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, S->umf_control, NULL);
+    rc = umfpack_dl_solve(UMFPACK_A, S->fp, S->fi, S->fx, x, b, S->num, S->umf_control, NULL);
     S->st.t_solve += now() - t;
     return rc;
 }
