@@ -56,11 +56,23 @@ rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
          $src/plugins/common/sample.c $src/bus/params.c"
 
-build_one() { # build_one TARGET SOURCES... -- LIBS...
-  local t=$1; shift
+# Each source is compiled once into $out/obj (the bus targets share the
+# message code), and only again when a source or header is newer.
+objflags=${flags/-fsanitize=fuzzer,/-fsanitize=fuzzer-no-link,}
+obj_of() { local b=${1##*/}; echo "$out/obj/${b%.c}.o"; }
+compile() { # compile SOURCE
+  local o; o=$(obj_of "$1")
+  if [ "$o" -nt "$1" ] && [ -z "$(find "$src/bus" "$src/plugins/io" "$src/plugins/common" "$here" "$gen" \
+       \( -name '*.h' -o -name bus.c \) -newer "$o" -print -quit)" ]; then return 0; fi
   # shellcheck disable=SC2086
-  "$CC" $flags -w -o "$out/$t" "$@" 2> "$out/$t.build.log" ||
-    { echo "run.sh: building $t failed:" >&2; cat "$out/$t.build.log" >&2; return 1; }
+  "$CC" $objflags -w -c -o "$o" "$1" 2> "$o.log" || { echo "run.sh: compiling $1 failed:" >&2; cat "$o.log" >&2; rm -f "$o"; }
+}
+link() { # link TARGET SOURCES... -- LIBS...
+  local t=$1 objs=() ; shift
+  while [ "$1" != -- ]; do objs+=("$(obj_of "$1")"); shift; done; shift
+  # shellcheck disable=SC2086
+  "$CC" $flags -o "$out/$t" "${objs[@]}" "$@" 2> "$out/$t.build.log" ||
+    { echo "run.sh: linking $t failed:" >&2; cat "$out/$t.build.log" >&2; return 1; }
 }
 targets="fuzz_msg fuzz_chunk fuzz_config fuzz_record"
 if [ $mode = seeds ]; then
@@ -72,15 +84,23 @@ if [ $mode = seeds ]; then
   du -sk "$here/corpus"/*
   exit
 fi
+mkdir -p "$out/obj"
+# shellcheck disable=SC2086
+all_src=$(printf '%s\n' $here/fuzz_*.c $bus_src $src/bus/config.c $rec_src | sort -u)
+running=0
+for s in $all_src; do
+  compile "$s" &
+  running=$((running + 1))
+  if [ $running -ge 2 ]; then wait -n; running=$((running - 1)); fi
+done
+wait
 # shellcheck disable=SC2086
 {
-  build_one fuzz_msg "$here/fuzz_msg.c" $bus_src $libs_bus &
-  build_one fuzz_chunk "$here/fuzz_chunk.c" $bus_src $libs_bus &
-  wait
-  build_one fuzz_config "$here/fuzz_config.c" "$src/bus/config.c" "$src/bus/params.c" $libs_bus &
-  build_one fuzz_record "$here/fuzz_record.c" $rec_src $libs_h5 &
-  wait
-}
+  link fuzz_msg "$here/fuzz_msg.c" $bus_src -- $libs_bus
+  link fuzz_chunk "$here/fuzz_chunk.c" $bus_src -- $libs_bus
+  link fuzz_config "$here/fuzz_config.c" "$src/bus/config.c" "$src/bus/params.c" -- $libs_bus
+  link fuzz_record "$here/fuzz_record.c" $rec_src -- $libs_h5
+} || exit 1
 for t in $targets; do [ -x "$out/$t" ] || exit 1; done
 [ $mode = build ] && { echo "fuzz targets in $out"; exit 0; }
 

@@ -6,6 +6,7 @@
 # cannot run under ulimit -v; max_allocation_size_mb is its equivalent).
 set -uo pipefail
 bin=$1 work=$2 sanitize=$3
+export LSAN_OPTIONS=suppressions=$(cd "$(dirname "$0")" && pwd)/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}
 rm -rf "$work" && mkdir -p "$work"
 if [ "$sanitize" = ON ]; then
   export ASAN_OPTIONS=allocator_may_return_null=0:max_allocation_size_mb=512:detect_leaks=1

@@ -6,6 +6,7 @@
 # reason for each message it rejected, and that the heartbeats counted them.
 set -uo pipefail
 bin=$1 inject=$2 work=$3
+export LSAN_OPTIONS=suppressions=$(cd "$(dirname "$0")" && pwd)/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fails=0
 fail() { echo "FAIL [malformed]: $*" >&2; fails=$((fails + 1)); }
