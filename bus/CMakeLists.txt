@@ -16,15 +16,19 @@ add_library(bctbus STATIC bus.c msgconv.c proc.c)
 target_include_directories(bctbus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bctbus PUBLIC bcthost bctmsg PkgConfig::LCM pthread)
 
-add_executable(bct-component component.c checkpoint.c)
-target_include_directories(bct-component PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bct-component PRIVATE bctbus ${HDF5_C_LIBRARIES} ${HDF5_HL_LIBRARIES})
+# Checkpoints of components (HDF5), also read by bct run --resume.
+add_library(bctckpt STATIC checkpoint.c)
+target_include_directories(bctckpt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bctckpt PUBLIC bctplugin ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
+
+add_executable(bct-component component.c)
+target_link_libraries(bct-component PRIVATE bctbus bctckpt)
 
 add_executable(bct-scheduler scheduler.c)
 target_link_libraries(bct-scheduler PRIVATE bctbus)
 
 add_executable(bct launcher.c solo.c replay.c)
-target_link_libraries(bct PRIVATE bctbus bctrunrecord)
+target_link_libraries(bct PRIVATE bctbus bctrunrecord bctckpt)
 
 add_executable(bct-monitor monitor.c)
 target_link_libraries(bct-monitor PRIVATE bctbus bctrecord m)

@@ -144,6 +144,13 @@ int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct
     return 0;
 }
 
+int bct_checkpoint_exists(const char *dir, const char *role, int32_t c)
+{
+    char path[1200];
+    ckpt_path(path, sizeof path, dir, role, c, 0);
+    return access(path, R_OK) == 0;
+}
+
 int32_t bct_checkpoint_latest(const char *dir, const char *role)
 {
     DIR *d = opendir(dir);

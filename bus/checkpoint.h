@@ -25,6 +25,9 @@ int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct
 /* The latest complete checkpoint step of role in dir, -1 if none. */
 int32_t bct_checkpoint_latest(const char *dir, const char *role);
 
+/* 1 when role has a complete checkpoint of step c in dir. */
+int bct_checkpoint_exists(const char *dir, const char *role, int32_t c);
+
 /* Restores the plugin (ops->load) from checkpoint c and fills out with the
  * kept output (arrays malloc'ed: free with bct_ckpt_output_free). */
 int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_plugin *ops,

@@ -22,8 +22,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "checkpoint.h"
 #include "config.h"
 #include "plugin_load.h"
+#include "record.h"
 #include "replay.h"
 #include "solo.h"
 
@@ -86,6 +88,8 @@ static void usage_run(FILE *f)
         "  --host-network            use the host network (multi-host runs) instead of\n"
         "                            a private namespace; honours LCM_DEFAULT_URL\n"
         "  --force                   overwrite an existing record\n"
+        "  --resume RECORD.h5        continue a stopped or killed run from its newest\n"
+        "                            checkpoint, into the same record (no CONFIG)\n"
         "  --monitor                 show the live monitor in place of the progress line\n"
         "  --in-process              run every plugin in this one process, no bus\n"
         "                            (same schedule and record; for checks and debugging)\n"
@@ -268,6 +272,8 @@ typedef struct run_opts {
     const char *config, *run_id, *output;
     const char *sets[64];
     int nsets, host_network, force, in_process, monitor;
+    const char *resume;         /* --resume RECORD */
+    char resume_ini[1200];
 } run_opts;
 
 static int parse_run(int argc, char **argv, run_opts *o)
@@ -288,6 +294,8 @@ static int parse_run(int argc, char **argv, run_opts *o)
             o->host_network = 1;
         } else if (!strcmp(argv[i], "--force")) {
             o->force = 1;
+        } else if (!strcmp(argv[i], "--resume") && i + 1 < argc) {
+            o->resume = argv[++i];
         } else if (!strcmp(argv[i], "--monitor")) {
             o->monitor = 1;
         } else if (!strcmp(argv[i], "--in-process")) {
@@ -299,11 +307,48 @@ static int parse_run(int argc, char **argv, run_opts *o)
             return -1;
         }
     }
+    if (o->resume) {
+        /* A resumed run is the recorded run: its own effective config, no changes. */
+        size_t n = strlen(o->resume);
+        if (o->config || o->nsets || o->run_id || o->output || n < 4 || strcmp(o->resume + n - 3, ".h5")) {
+            fprintf(stderr, "bct run --resume RECORD.h5 takes no CONFIG, --set, --run-id or --output: "
+                    "it continues the recorded run as it was configured\n");
+            return -1;
+        }
+        snprintf(o->resume_ini, sizeof o->resume_ini, "%.*s.ini", (int)(n - 3), o->resume);
+        o->config = o->resume_ini;
+    }
     if (!o->config) {
         usage_run(stderr);
         return -1;
     }
     return 0;
+}
+
+/* The step to resume RECORD from: the newest checkpoint that every role of c
+ * has, at or before the record's last step; -1 (with a message) if none. */
+static int32_t resume_step(const bct_config *c, const char *record, const char *ckdir)
+{
+    bct_error err = {0};
+    bct_record_reader *rd = bct_record_open(record, &err);
+    if (!rd) {
+        fprintf(stderr, "bct: --resume: %s\n", err.msg);
+        return -1;
+    }
+    int32_t last = bct_record_reader_last_step(rd);
+    bct_record_reader_close(rd);
+    for (int32_t s = last; c->checkpoint_every > 0 && s >= 0; s--) {
+        int all = s % c->checkpoint_every == 0;
+        for (int r = 0; r < BCT_NROLES && all; r++)
+            all = !c->role[r].present || bct_checkpoint_exists(ckdir, bct_role_names[r], s);
+        if (all) {
+            fprintf(stderr, "bct: resuming %s from the checkpoint of step %d (record had %d steps)\n", record, s,
+                    last + 1);
+            return s;
+        }
+    }
+    fprintf(stderr, "bct: --resume: no checkpoint in %s that every role has at or before step %d\n", ckdir, last);
+    return -1;
 }
 
 /* Every plugin must load with the right role and ABI before anything starts. */
@@ -376,7 +421,11 @@ static int cmd_run(int argc, char **argv)
         return 2;
     }
     char run_id[160], base[1200], ini[1300], rec[1300];
-    if (o.run_id)
+    if (o.resume) {
+        const char *slash = strrchr(o.resume, '/');
+        snprintf(run_id, sizeof run_id, "%.*s", (int)strlen(slash ? slash + 1 : o.resume) - 3,
+                 slash ? slash + 1 : o.resume);
+    } else if (o.run_id)
         snprintf(run_id, sizeof run_id, "%s", o.run_id);
     else {
         time_t now = time(NULL);
@@ -386,7 +435,10 @@ static int cmd_run(int argc, char **argv)
         strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
         snprintf(run_id, sizeof run_id, "%s-%s-%d", cfg->name, stamp, (int)getpid());
     }
-    const char *outdir = o.output ? o.output : cfg->output;
+    char resdir[1200] = ".";
+    if (o.resume && strrchr(o.resume, '/'))
+        snprintf(resdir, sizeof resdir, "%.*s", (int)(strrchr(o.resume, '/') - o.resume), o.resume);
+    const char *outdir = o.resume ? resdir : o.output ? o.output : cfg->output;
     if (mkdir(outdir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "bct: [run] output = %s: %s\n", outdir, strerror(errno));
         bct_config_destroy(cfg);
@@ -395,19 +447,24 @@ static int cmd_run(int argc, char **argv)
     snprintf(base, sizeof base, "%s/%s", outdir, run_id);
     snprintf(ini, sizeof ini, "%s.ini", base);
     snprintf(rec, sizeof rec, "%s.h5", base);
-    if (!o.force && access(rec, F_OK) == 0) {
+    if (!o.force && !o.resume && access(rec, F_OK) == 0) {
         fprintf(stderr, "bct: %s exists; not overwriting it (use --force or another --run-id)\n", rec);
         bct_config_destroy(cfg);
         return 2;
     }
     char *text = bct_config_to_text(cfg);
-    if (write_file(ini, text)) {
+    if (!o.resume && write_file(ini, text)) {
         fprintf(stderr, "bct: cannot write %s: %s\n", ini, strerror(errno));
         free(text);
         bct_config_destroy(cfg);
         return 2;
     }
     free(text);
+    if (o.resume && o.in_process) {
+        fprintf(stderr, "bct: --resume runs on the bus, not --in-process\n");
+        bct_config_destroy(cfg);
+        return 2;
+    }
     if (o.in_process) {
         struct sigaction si;
         memset(&si, 0, sizeof si);
@@ -438,16 +495,22 @@ static int cmd_run(int argc, char **argv)
     child ch[MAX_CHILD];
     int n = 0;
     memset(ch, 0, sizeof ch);
+    char ckdir[1300], resume_arg[16];
+    snprintf(ckdir, sizeof ckdir, "%s.ckpt", base);
+    int32_t from = -1;
+    if (o.resume && (from = resume_step(cfg, rec, ckdir)) < 0) {
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    snprintf(resume_arg, sizeof resume_arg, "%d", from);
     /* Children read the user's file and the same overrides, so that their
      * messages name the user's lines; the .ini beside the record is the
      * effective config for whoever re-runs it. */
     if (cfg->hdf5) {
-        char *extra[] = {"--out", rec, o.force ? "--force" : NULL};
+        char *extra[] = {"--out", rec, "--resume-from", resume_arg, "--force"};
         ch[n].what = "logger";
-        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, o.force ? 3 : 2);
+        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, o.resume ? 4 : o.force ? 5 : 2);
     }
-    char ckdir[1300];
-    snprintf(ckdir, sizeof ckdir, "%s.ckpt", base);
     if (cfg->checkpoint_every > 0 && mkdir(ckdir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "bct: cannot create %s: %s\n", ckdir, strerror(errno));
         bct_config_destroy(cfg);
@@ -477,8 +540,11 @@ static int cmd_run(int argc, char **argv)
     }
     int isched = n;
     ch[n].what = "scheduler";
-    char *quiet[] = {"--quiet"};
-    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, quiet, o.monitor ? 1 : 0);
+    char *sextra[] = {"--resume-from", resume_arg, "--quiet"};
+    int nse = o.resume ? 2 : 0;
+    if (o.monitor)
+        sextra[nse++] = "--quiet";
+    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, sextra, nse);
     if (o.monitor) {
         char *margs[] = {"bct-monitor", "--run-id", run_id, "--exit-on-end", NULL};
         ch[n].what = "monitor";

@@ -56,6 +56,7 @@ void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const ch
 int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *))
 {
     memset(a, 0, sizeof *a);
+    a->resume_from = -1;
     for (int i = 1; i < argc; i++) {
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -67,6 +68,8 @@ int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *
             a->quiet = 1;
         } else if (!strcmp(argv[i], "--restore")) {
             a->restore = 1;
+        } else if (v && !strcmp(argv[i], "--resume-from")) {
+            a->resume_from = atoi(argv[++i]);
         } else if (v && !strcmp(argv[i], "--checkpoint-dir")) {
             a->checkpoint_dir = argv[++i];
         } else if (v && !strcmp(argv[i], "--config")) {

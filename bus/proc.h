@@ -15,11 +15,12 @@ void bct_proc_bus_options(const bct_config *c, const char *run_id, const char *n
 /* The command line every bct process accepts:
  *   --config FILE [--set section.key=value]... --run-id ID
  *   [--role ROLE] [--name NAME] [--out FILE] [--force] [--quiet]
- *   [--checkpoint-dir DIR] [--restore] [--help] */
+ *   [--checkpoint-dir DIR] [--restore] [--resume-from STEP] [--help] */
 typedef struct bct_proc_args {
     const char *config, *run_id, *role, *name, *out, *checkpoint_dir;
     const char *sets[64];
     int nsets, force, quiet, restore;
+    int32_t resume_from;        /* --resume-from STEP: roll back to it first, -1 none */
 } bct_proc_args;
 
 /* Parses argv; --help calls usage(stdout) and exits 0. Returns -1 (after

@@ -36,6 +36,7 @@ typedef struct scheduler {
     int closed;
     double volume_mm3, volume0_mm3;
     int tty, quiet;
+    int32_t resume_from;
     int64_t t0_us;
     char abort_reason[1024];
 } scheduler;
@@ -311,7 +312,19 @@ static int run(scheduler *s)
         publish_phase(s, 0, BCT_STEP_T_ABORT, s->abort_reason);
         return 1;
     }
-    for (int32_t n = 0;; n++) {
+    int32_t n0 = 0;
+    if (s->resume_from >= 0) {
+        /* bct run --resume: everyone reloads checkpoint c, then step c+1. */
+        if (run_step(s, s->resume_from, BCT_STEP_T_RESTORE) != 0) {
+            fprintf(stderr, "bct-scheduler: aborting: cannot resume from step %d: %s\n", s->resume_from,
+                    s->abort_reason[0] ? s->abort_reason : "a component died");
+            publish_phase(s, s->resume_from, BCT_STEP_T_ABORT, "cannot resume");
+            return 1;
+        }
+        fprintf(stderr, "bct-scheduler: resumed from the checkpoint of step %d\n", s->resume_from);
+        n0 = s->resume_from + 1;
+    }
+    for (int32_t n = n0;; n++) {
         int rc = run_step(s, n, BCT_STEP_T_BEGIN);
         while (rc > 0) {             /* a component died; restart = yes */
             int32_t c = await_restart(s, rc - 1, n);
@@ -355,6 +368,7 @@ int main(int argc, char **argv)
         return 2;
     s.tty = isatty(2);
     s.quiet = a.quiet;
+    s.resume_from = a.resume_from;
     for (int r = 0; r < BCT_NROLES; r++)
         s.peers[r] = (peer){.name = bct_role_names[r], .required = s.cfg->role[r].present};
     s.peers[LOGGER] = (peer){.name = "logger", .required = s.cfg->hdf5};

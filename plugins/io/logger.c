@@ -273,9 +273,18 @@ int main(int argc, char **argv)
     l.cfg = bct_proc_config("bct-logger", &a);
     if (!l.cfg)
         return 2;
-    if (!l.force && access(l.out, F_OK) == 0) {
+    if (!l.force && a.resume_from < 0 && access(l.out, F_OK) == 0) {
         fprintf(stderr, "bct-logger: %s exists; not overwriting it (use --force)\n", l.out);
         return 2;
+    }
+    if (a.resume_from >= 0) {
+        /* Resume: the record keeps the steps up to the checkpoint. */
+        l.rec = bct_record_reopen(l.out, a.resume_from, &err);
+        if (!l.rec) {
+            fprintf(stderr, "bct-logger: %s\n", err.msg);
+            return 2;
+        }
+        l.last_written = bct_record_last_step(l.rec);
     }
     bct_bus_options o;
     bct_proc_bus_options(l.cfg, l.run_id, "logger", "logger", &o);

@@ -265,6 +265,38 @@ restart)
   expect "restart = no: the message names the component" grep -q "component 'tgf' (pid [0-9]*) silent" out.txt
   no_orphans
   ;;
+resume)
+  # A run stopped three ways (launcher SIGKILLed, Ctrl-C, scheduler
+  # SIGKILLed) and continued with bct run --resume ends with the cavities of
+  # an uninterrupted run, bit for bit, in the same record.
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  opts="--set healing.shrink=3 --set run.max_steps=30 --set run.checkpoint_every=5 --set healing.sleep_ms=60"
+  "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
+  for how in launcher-kill ctrl-c scheduler-kill; do
+    "$bin/bct" run base.ini --run-id $how $opts > out-$how.txt 2>&1 &
+    lpid=$!
+    sleep 1.4
+    case $how in
+      launcher-kill) kill -9 $lpid ;;
+      ctrl-c) kill -INT $lpid ;;
+      scheduler-kill) kill -9 $(pgrep -f "bct-scheduler --config base.ini.*--run-id $how") ;;
+    esac
+    wait $lpid; rc=$?
+    expect "$how: the first part stops with an error code (rc=$rc)" test $rc != 0
+    if [ $how = scheduler-kill ]; then
+      expect "$how: components notice the silent scheduler" grep -q "no heartbeat from the scheduler" out-$how.txt
+    fi
+    sleep 0.5
+    expect "$how: nothing left running" sh -c "! pgrep -f 'run-i[d] $how' > /dev/null"
+    "$bin/bct" run --resume $how.h5 > res-$how.txt 2>&1; rc=$?
+    expect "$how: --resume completes the run (rc=$rc): $(tail -2 res-$how.txt | tr '\n' ' ')" test $rc = 0
+    expect "$how: resumed from a checkpoint" grep -q "resuming .*$how.h5 from the checkpoint of step" res-$how.txt
+    expect "$how: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump $how.h5)"
+  done
+  "$bin/bct" run --resume ref.h5 --set run.seed=3 > out.txt 2>&1; rc=$?
+  expect "--resume refuses config changes (rc=$rc)" sh -c "test $rc = 2 && grep -q 'takes no CONFIG, --set' out.txt"
+  no_orphans
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac
