@@ -21,6 +21,8 @@
 enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
 static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
 #define INBOX 6
+/* 20 requests, 0.3 s apart: 6 s of a lost input before the step fails. */
+#define MAX_REQUESTS 20
 
 typedef struct component {
     bct_config *cfg;
@@ -33,6 +35,7 @@ typedef struct component {
     int has_pending;
     bct_step_t pending;          /* strings not kept */
     int64_t wait_since_us, last_request_us;
+    int requests;                /* resend requests for the pending step */
     int32_t done_step;
     bct_step_done_t last_done;
     char last_message[1024];
@@ -176,6 +179,17 @@ static void try_compute(component *c)
             int64_t now = bct_now_us();
             /* Lost on the way (or not sent yet): ask again, backing off. */
             if (now - c->wait_since_us > 300000 && now - c->last_request_us > 300000) {
+                if (++c->requests > MAX_REQUESTS) {
+                    /* Never compute on missing data: give up, say what is missing. */
+                    char msg[256];
+                    snprintf(msg, sizeof msg, "input %s of step %d still missing after %d resend requests",
+                             in_channel[ch], need, MAX_REQUESTS);
+                    fprintf(stderr, "%s: step %d: %s\n", c->name, c->pending.step, msg);
+                    c->has_pending = 0;
+                    c->failed = 1;
+                    publish_done(c, c->pending.step, BCT_STEP_DONE_T_ERROR, msg, 0, 0, 0, NULL);
+                    return;
+                }
                 bct_bus_request(c->bus, in_channel[ch], need);
                 c->last_request_us = now;
             }
@@ -304,6 +318,7 @@ static int on_step(component *c, const bct_step_t *m)
                 c->floor[ch] = needed_step(c, m, ch);
         c->wait_since_us = bct_now_us();
         c->last_request_us = 0;
+        c->requests = 0;
     }
     return 0;
 }

@@ -27,6 +27,7 @@ typedef struct peer {
     int32_t run_pid;            /* the process the run started with */
     int64_t last_seen_us;
     int done;                   /* DONE received for the current step */
+    bct_heartbeat_t traffic;    /* counters of its last heartbeat (strings unused) */
 } peer;
 
 typedef struct scheduler {
@@ -105,6 +106,8 @@ static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
     } else if (m->type == BCT_MSG_HEARTBEAT && (p = peer_named(s, ((bct_heartbeat_t *)m->msg)->name))) {
         p->last_seen_us = bct_now_us();
         p->pid = ((bct_heartbeat_t *)m->msg)->pid;
+        p->traffic = *(bct_heartbeat_t *)m->msg;
+        p->traffic.run_id = p->traffic.name = p->traffic.role = p->traffic.host = NULL;
     } else if (m->type == BCT_MSG_DONE) {
         bct_step_done_t *d = m->msg;
         p = peer_named(s, d->name);
@@ -303,6 +306,23 @@ static int32_t await_restart(scheduler *s, int k, int32_t n)
     return -1;
 }
 
+/* What the bus did during the run, from every process' last heartbeat. */
+static void traffic_summary(const scheduler *s)
+{
+    bct_bus_stats me;
+    bct_bus_stats_get(s->bus, &me);
+    int64_t lost = me.lost, asked = me.resends_asked, served = me.resends_served, rejected = me.rejected;
+    for (int p = 0; p <= BCT_NROLES; p++)
+        if (s->peers[p].required) {
+            lost += s->peers[p].traffic.msgs_lost;
+            asked += s->peers[p].traffic.resends_asked;
+            served += s->peers[p].traffic.resends_served;
+            rejected += s->peers[p].traffic.rejected;
+        }
+    fprintf(stderr, "bct-scheduler: bus: %lld messages lost and %lld resends asked, %lld served; %lld rejected\n",
+            (long long)lost, (long long)asked, (long long)served, (long long)rejected);
+}
+
 static int run(scheduler *s)
 {
     char reason[256];
@@ -340,6 +360,7 @@ static int run(scheduler *s)
                 fprintf(stderr, "\n");
             fprintf(stderr, "bct-scheduler: aborting: %s\n", s->abort_reason);
             publish_phase(s, n, BCT_STEP_T_ABORT, s->abort_reason);
+            traffic_summary(s);
             return bct_proc_stop ? 130 : 1;
         }
 
@@ -349,6 +370,7 @@ static int run(scheduler *s)
             publish_phase(s, n, BCT_STEP_T_END, reason);
             fprintf(stderr, "bct-scheduler: run ended: %s; %.2f s wall\n", reason,
                     (double)(bct_now_us() - s->t0_us) / 1e6);
+            traffic_summary(s);
             return 0;
         }
     }

@@ -32,6 +32,7 @@ typedef struct logger {
     bct_step_done_t done[BCT_NROLES];
     int have_done[BCT_NROLES];
     int64_t wait_since_us, last_request_us, last_sched_us;
+    int requests;                /* resend requests for the pending step */
     int started;
     int failed;
     int32_t last_written;        /* last step in the record, -1 = none */
@@ -108,6 +109,16 @@ static void try_write(logger *l)
     for (int ch = 0; ch < NIN; ch++)
         if (needs(l, ch) && !l->in[ch]) {
             if (now - l->wait_since_us > 300000 && now - l->last_request_us > 300000) {
+                if (++l->requests > 20) { /* 6 s: record nothing incomplete, say so */
+                    char msg[256];
+                    snprintf(msg, sizeof msg, "%s of step %d still missing after 20 resend requests",
+                             in_channel[ch], l->step);
+                    fprintf(stderr, "bct-logger: %s\n", msg);
+                    l->failed = 1;
+                    report(l, BCT_STEP_DONE_T_ERROR, msg);
+                    clear_pending(l);
+                    return;
+                }
                 bct_bus_request(l->bus, in_channel[ch], l->step);
                 l->last_request_us = now;
             }
@@ -176,6 +187,7 @@ static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
         l->t_days = s->t_days;
         l->wait_since_us = bct_now_us();
         l->last_request_us = 0;
+        l->requests = 0;
         *done_step = s->step - 1;
     }
     return 0;

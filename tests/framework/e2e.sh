@@ -297,6 +297,58 @@ resume)
   expect "--resume refuses config changes (rc=$rc)" sh -c "test $rc = 2 && grep -q 'takes no CONFIG, --set' out.txt"
   no_orphans
   ;;
+loss)
+  # Packet loss made by the kernel in a namespace of the test's own (nftables
+  # drops 5% of the bus' UDP datagrams), and a subscription queue so small
+  # that LCM drops messages: the run completes with the result of a clean
+  # run, and the losses and resends are counted. At 70% loss the run stops
+  # with a message instead of computing on missing data.
+  command -v nft > /dev/null || { echo "nft missing (apt-get install nftables)"; exit 1; }
+  printf '[run]\nname = ls\nmax_steps = 25\nheartbeat_timeout_s = 4\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 10\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ls.ini
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  netns=$(dirname "$0")/netns-run
+  "$bin/bct" run ls.ini --run-id clean > out.txt 2>&1 || fail "clean run: $(tail -2 out.txt)"
+  drop() { # drop PERCENT ARGS...: a bct run in a namespace losing PERCENT% of its datagrams
+    local pc=$1; shift
+    "$netns" sh -c "nft add table inet t && nft add chain inet t o '{ type filter hook output priority 0; }' && nft add rule inet t o udp dport 7667 numgen random mod 100 '<' $pc drop && exec \"$bin/bct\" run ls.ini --host-network \"\$@\"" sh "$@"
+  }
+  drop 5 --run-id lossy > out-lossy.txt 2>&1; rc=$?
+  expect "5% loss: the run completes (rc=$rc): $(tail -2 out-lossy.txt | tr '\n' ' ')" test $rc = 0
+  expect "5% loss: the same cavities as without loss" test "$(dump clean.h5)" = "$(dump lossy.h5)"
+  lost=$(sed -n 's/.*bus: \([0-9]*\) messages lost and \([0-9]*\) resends asked.*/\1 \2/p' out-lossy.txt)
+  expect "5% loss: losses and resends are counted (lost, asked: $lost)" sh -c "test \"\$(echo $lost | cut -d' ' -f1)\" -gt 0 && test \"\$(echo $lost | cut -d' ' -f2)\" -gt 0"
+  "$bin/bct" run ls.ini --run-id smallq --set bus.queue_capacity=2 > out-q.txt 2>&1; rc=$?
+  expect "full subscription queue: the run completes (rc=$rc)" test $rc = 0
+  expect "full subscription queue: the same cavities" test "$(dump clean.h5)" = "$(dump smallq.h5)"
+  timeout 120 bash -c "$(declare -f drop); netns=$netns bin=$bin drop 70 --run-id hopeless" > out-h.txt 2>&1; rc=$?
+  expect "70% loss: the run stops with exit 1 (rc=$rc)" test $rc = 1
+  expect "70% loss: it says why" grep -Eq "still missing after 20 resend requests|silent for|exceeded the step timeout" out-h.txt
+  ;;
+twins)
+  # Two runs on one bus at once, different run ids: neither disturbs the other.
+  netns=$(dirname "$0")/netns-run
+  printf '[run]\nname = tw\nmax_steps = 20\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > tw.ini
+  dump() { h5dump -d /cavity/ijk -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  "$bin/bct" run tw.ini --run-id solo1 --set run.seed=1 > out.txt 2>&1 || fail "solo run 1"
+  "$bin/bct" run tw.ini --run-id solo2 --set run.seed=2 > out.txt 2>&1 || fail "solo run 2"
+  "$netns" sh -c "\"$bin/bct\" run tw.ini --host-network --run-id twin1 --set run.seed=1 > out1.txt 2>&1 & \"$bin/bct\" run tw.ini --host-network --run-id twin2 --set run.seed=2 > out2.txt 2>&1; wait"
+  expect "run 1 beside run 2 gives its solo result" test "$(dump solo1.h5)" = "$(dump twin1.h5)"
+  expect "run 2 beside run 1 gives its solo result" test "$(dump solo2.h5)" = "$(dump twin2.h5)"
+  expect "each run dropped the other's traffic" grep -Eq "[1-9][0-9]* rejected" out1.txt
+  ;;
+diskfull)
+  # The logger's disk fills up (a 900 kB tmpfs): the run stops cleanly with a
+  # message naming the record, and the file holds the steps that were written.
+  [ "$(id -u)" = 0 ] || { echo "needs root for a tmpfs"; exit 0; }
+  printf '[run]\nname = df\nmax_steps = 200\ncheckpoint_every = 0\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > df.ini
+  mkdir -p small
+  unshare -m sh -c "mount -t tmpfs -o size=900k tmpfs small && \"$bin/bct\" run df.ini --run-id full --output small > out.txt 2>&1; echo \$? > rc.txt; cp small/full.h5 . 2>/dev/null; true"
+  rc=$(cat rc.txt)
+  expect "disk full: the run stops with exit 1 (rc=$rc)" test "$rc" = 1
+  expect "disk full: the message names the logger and the record" grep -q "component 'logger' (pid [0-9]*) failed at step [0-9]*: .*full.h5" out.txt
+  expect "disk full: the record opens and holds the written steps" sh -c "'$bin/bct' info full.h5 | grep -Eq 'steps +: [1-9]'"
+  no_orphans
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac
