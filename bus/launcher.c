@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -39,6 +40,7 @@ typedef struct child {
     int service;                /* runs until told to stop (lcm-logger) */
     int role;                   /* model role, -1 for the others */
     int restarts;
+    long maxrss_kb;             /* peak resident memory (wait4) */
 } child;
 
 static volatile sig_atomic_t got_signal;
@@ -226,14 +228,24 @@ static void reap(child *c, int n, int block)
 {
     int st;
     pid_t pid;
-    while ((pid = waitpid(-1, &st, block ? 0 : WNOHANG)) > 0) {
+    struct rusage ru;
+    while ((pid = wait4(-1, &st, block ? 0 : WNOHANG, &ru)) > 0) {
         for (int i = 0; i < n; i++)
             if (c[i].pid == pid) {
                 c[i].exited = 1;
                 c[i].status = st;
+                if (ru.ru_maxrss > c[i].maxrss_kb)
+                    c[i].maxrss_kb = ru.ru_maxrss;
             }
         block = 0;
     }
+}
+
+static void memory_summary(const child *c, int n)
+{
+    fprintf(stderr, "bct: peak memory:");
+    for (int i = 0; i < n; i++)
+        fprintf(stderr, " %s %.1f MB%s", c[i].what, c[i].maxrss_kb / 1024.0, i + 1 < n ? "," : "\n");
 }
 
 static void kill_all(child *c, int n, int sig)
@@ -589,6 +601,7 @@ static int cmd_run(int argc, char **argv)
     wind_down(ch, n, 5.0);
     if (!rc)
         rc = exit_code(&ch[isched]);
+    memory_summary(ch, n);
     for (int i = 0; i < n; i++)
         if (i != isched && !ch[i].service && exit_code(&ch[i]) != 0 && rc == 0) {
             fprintf(stderr, "bct: %s exited with code %d\n", ch[i].what, exit_code(&ch[i]));

@@ -12,6 +12,7 @@
 
 
 #include "msgconv.h"
+#include "plugin_load.h"
 #include "proc.h"
 #include "run_record.h"
 
@@ -288,6 +289,15 @@ int main(int argc, char **argv)
     if (!l.force && a.resume_from < 0 && access(l.out, F_OK) == 0) {
         fprintf(stderr, "bct-logger: %s exists; not overwriting it (use --force)\n", l.out);
         return 2;
+    }
+    /* Plugin versions for the record: from the plugins themselves where this
+     * host has them (no race with hellos), else from the components' hellos. */
+    for (int r = 0; r < BCT_NROLES; r++) {
+        bct_loaded_plugin lp;
+        if (l.cfg->role[r].present && bct_plugin_open(l.cfg->role[r].plugin, bct_role_names[r], &lp, &err) == 0) {
+            l.plugin_version[r] = strdup(lp.ops->version ? lp.ops->version : "");
+            bct_plugin_close(&lp);
+        }
     }
     if (a.resume_from >= 0) {
         /* Resume: the record keeps the steps up to the checkpoint. */
