@@ -1,10 +1,16 @@
 # plugins/fit: measured data, calibration and diagnosis of the healing model
 # (issue 8). Library bctfit (data reader, model runner, fitting, diagnosis)
 # and the tools bct-synth, bct-fit, bct-diagnose (run as `bct synth` ...).
-add_library(bctfit STATIC data.c model.c fit.c synth.c cli.c)
+add_library(bctfit STATIC data.c model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)
 target_include_directories(bctfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctfit PUBLIC bcthost bctplugin PkgConfig::GSL PkgConfig::CAIRO
   ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
 
 add_executable(bct-synth synth_main.c)
 target_link_libraries(bct-synth PRIVATE bctfit)
+
+add_executable(bct-diagnose diagnose_main.c)
+target_link_libraries(bct-diagnose PRIVATE bctfit)
+
+add_executable(bct-fit fit_main.c)
+target_link_libraries(bct-fit PRIVATE bctfit)

@@ -1,7 +1,10 @@
 /* cli.c - argument helpers of the fitting tools (cli.h). */
 #include "cli.h"
 
+#include "model.h"
+
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -53,4 +56,40 @@ int cli_usage_error(const char *tool, const char *fmt, ...)
     va_end(ap);
     fprintf(stderr, " (see %s --help)\n", tool);
     return 2;
+}
+
+int cli_option(const char *tool, const char *usage, int argc, char **argv, int *i, const char **opt,
+               const char **val)
+{
+    *opt = argv[*i];
+    if (!strcmp(*opt, "--help") || !strcmp(*opt, "-h"))
+        return fputs(usage, stdout), 1;
+    if (*i + 1 >= argc)
+        return cli_usage_error(tool, "%s needs a value", *opt);
+    *val = argv[++*i];
+    return 0;
+}
+
+static int int_in(const char *tool, const char *opt, const char *val, double lo, double hi, int zero_ok, int *out)
+{
+    double v;
+    if (cli_number(val, &v) || v != (double)(int64_t)v || ((v < lo || v > hi) && !(zero_ok && v == 0)))
+        return cli_usage_error(tool, "%s `%s`: an integer in %g..%g%s", opt, val, lo, hi, zero_ok ? " or 0" : "");
+    *out = (int)v;
+    return 1;
+}
+
+int cli_setup_option(const char *tool, const char *opt, const char *val, struct fit_setup *s)
+{
+    if (!strcmp(opt, "--config"))
+        return s->config = val, 1;
+    if (!strcmp(opt, "--set"))
+        return cli_push((const char ***)&s->over, &s->nover, val), 1;
+    if (!strcmp(opt, "--lattice"))
+        return int_in(tool, opt, val, 8, 1000, 1, &s->lattice);
+    if (!strcmp(opt, "--seeds"))
+        return int_in(tool, opt, val, 1, 1000, 0, &s->seeds);
+    if (!strcmp(opt, "--first-seed"))
+        return int_in(tool, opt, val, 1, 1e9, 0, &s->seed0);
+    return 0;
 }

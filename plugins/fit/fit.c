@@ -3,6 +3,8 @@
  * from the curvature of chi^2. */
 #include "fit.h"
 
+#include "config.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,6 +27,23 @@ int cause_index(const char *name)
     return -1;
 }
 
+/* The fixed-day facts of the config's [healing]: contraction onset and the
+ * radiotherapy window (the mechanisms' own keys, read with their defaults). */
+static int fixed_days(fit_problem *p, bct_error *err)
+{
+    bct_config *c = bct_config_load(p->setup.config, NULL, p->setup.over, p->setup.nover, err);
+    if (!c)
+        return -1;
+    bct_params *h = bct_config_params(c, BCT_ROLE_HEALING);
+    int rc = h && (bct_params_double(h, "t_c_days", 14, 0, 1e4, &p->t_c_days, err) ||
+                   bct_params_double(h, "rt_start_days", 0, 0, 1e4, &p->rt_start_days, err) ||
+                   bct_params_double(h, "rt_end_days", 0, 0, 1e4, &p->rt_end_days, err));
+    p->has_strain = c->role[BCT_ROLE_MECHANICS].present;
+    bct_params_destroy(h);
+    bct_config_destroy(c);
+    return rc ? -1 : 0;
+}
+
 int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_error *err)
 {
     memset(p, 0, sizeof *p);
@@ -40,7 +59,10 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
         p->train[i] = 1;
     p->t_c_days = 14;
     p->grid = 7, p->refine = 8;
-    return 0;
+    p->validate_seeds = 2 * (s->seeds > 0 ? s->seeds : 1);
+    if ((p->r_fit = fit_model_site_radius(&p->setup, err)) < 0)
+        return -1;
+    return fixed_days(p, err);
 }
 
 void fit_problem_free(fit_problem *p)
@@ -88,6 +110,18 @@ static double model_value(const fit_problem *p, const fit_curve *c, double dt, d
     return m;
 }
 
+static double sigma_total(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
+{
+    double s = fit_sigma(p->d, i, q), m = fit_curve_sd_at(c, q, (p->d->day[i] - p->d->day[0]) / dt);
+    double res = q >= OBS_DX && q <= OBS_DZ ? 4 * p->r_fit * p->r_fit / 12 : 0;
+    return sqrt(s * s + m * m + res);
+}
+
+double fit_sigma_total(const fit_problem *p, const fit_result *r, size_t i, int q)
+{
+    return sigma_total(p, &r->curve, r->dt, i, q);
+}
+
 double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q)
 {
     return model_value(p, &r->curve, r->dt, r->bias, i, q, -1);
@@ -110,7 +144,7 @@ static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit
         for (size_t i = 0; i < d->n; i++) {
             if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !is_us(d, i))
                 continue;
-            double m = model_value(p, c, dt, 1, i, OBS_VOLUME, -1), w = 1 / pow(fit_sigma(d, i, OBS_VOLUME), 2);
+            double m = model_value(p, c, dt, 1, i, OBS_VOLUME, -1), w = 1 / pow(sigma_total(p, c, dt, i, OBS_VOLUME), 2);
             num += w * m * d->y[i][OBS_VOLUME], den += w * m * m;
         }
         b = den > 0 ? num / den : 1;
@@ -121,7 +155,7 @@ static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit
         for (int q = 0; q < OBS_N; q++) {
             if (!mask[i] || !p->use[q] || isnan(d->y[i][q]))
                 continue;
-            double r = (d->y[i][q] - model_value(p, c, dt, b, i, q, -1)) / fit_sigma(d, i, q);
+            double r = (d->y[i][q] - model_value(p, c, dt, b, i, q, -1)) / sigma_total(p, c, dt, i, q);
             sum += r * r, n++;
         }
     if (bias)
@@ -346,6 +380,34 @@ static double dt_se(const fit_problem *p, const fit_result *r)
     return r->dt * curvature_se(fm, fa, fb, h, scale);
 }
 
+/* The winner's curse: the search kept the best of many noisy ensembles, so
+ * its chi^2 is biased low (seed sets alone move the baseline's chi^2 by
+ * ~+-4 on six visits). The result is therefore re-run at its estimate on a
+ * fresh seed set, the same for every cause (common random numbers), and
+ * that ensemble gives chi^2, dt and every prediction. */
+static int validate(const fit_problem *p, fit_result *r, bct_error *err)
+{
+    fit_setup s = p->setup;
+    s.seed0 = 100001, s.seeds = p->validate_seeds;
+    fit_problem q = *p;
+    q.dt_ref = r->dt;
+    char buf[4][128];
+    const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+    int n = r->cause == CAUSE_NONE || r->cause == CAUSE_US_BIAS ? 0 : cause_overrides(&q, r->cause, r->theta_model, buf);
+    fit_curve c;
+    if (fit_model_run(&s, extra, n, &c, err))
+        return -1;
+    fit_curve_free(&r->curve);
+    r->curve = c;
+    r->evaluations++;
+    r->chi2 = profile_time(p, p->train, &r->curve, r->cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
+    if (r->cause == CAUSE_US_BIAS)
+        r->theta = r->theta_model = r->bias;
+    else
+        r->theta = to_physical(r->cause, r->theta_model, r->dt);
+    return 0;
+}
+
 int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -377,6 +439,10 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
             *r = r2;
         }
     }
+    if (p->validate_seeds > 0 && validate(p, r, err)) {
+        fit_result_free(r);
+        return -1;
+    }
     r->aic = r->chi2 + 2 * r->k;
     r->dt_se = dt_se(p, r);
     if (cause == CAUSE_US_BIAS) {
@@ -385,7 +451,7 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         for (size_t i = 0; i < p->d->n; i++)
             if (p->train[i] && is_us(p->d, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
                 double m = model_value(p, &r->curve, r->dt, 1, i, OBS_VOLUME, -1);
-                sum += pow(m / fit_sigma(p->d, i, OBS_VOLUME), 2);
+                sum += pow(m / sigma_total(p, &r->curve, r->dt, i, OBS_VOLUME), 2);
             }
         r->theta_se = sum > 0 ? 1 / sqrt(sum) : INFINITY;
     }

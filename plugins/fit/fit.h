@@ -29,8 +29,11 @@ typedef struct fit_problem {
     unsigned char *train;       /* per visit: 1 = in the fit (visit 0 never: it is the initial cavity) */
     double t_c_days;            /* contraction onset (fixed, default 14) */
     double rt_start_days, rt_end_days; /* radiotherapy window (fixed, clinical) */
+    double r_fit;               /* site radius of the fitting lattice, mm */
+    int    has_strain;          /* the config has a mechanics role (a strain field) */
     double dt_ref;              /* days per step used to place fixed-day events */
     int    grid, refine;        /* parameter search: grid points, golden steps */
+    int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 2S) */
 } fit_problem;
 
 typedef struct fit_result {
@@ -61,8 +64,12 @@ void fit_result_free(fit_result *r);
 double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q);
 /* The same from seed k's curve alone (the spread over seeds). */
 double fit_predict_seed(const fit_problem *p, const fit_result *r, size_t i, int q, int k);
-/* The uncertainty used to weight visit i, column q. */
+/* The measurement uncertainty of visit i, column q. */
 double fit_sigma(const bct_data *d, size_t i, int q);
+/* What weights a residual: the measurement uncertainty, the model's own
+ * scatter (one patient is one realisation: the ensemble's seed spread at
+ * that time) and, for diameters, the fitting lattice's resolution (2r)^2/12. */
+double fit_sigma_total(const fit_problem *p, const fit_result *r, size_t i, int q);
 /* Refits dt (and the bias) on the curve of r with the visits of mask only,
  * keeping the mechanism parameter: for the leave-one-out check. */
 void fit_refit_time(const fit_problem *p, const unsigned char *mask, fit_result *r);

@@ -57,17 +57,35 @@ static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, dou
     return rc;
 }
 
-char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
+/* Geometry of the fitting lattice: N and r from the config's wound in steps. */
+static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm, bct_error *err)
 {
     int nx;
     double ws, ls;
     if (config_geometry(s, &nx, &ws, &ls, err))
-        return NULL;
-    int N = s->lattice > 0 ? s->lattice : nx;
+        return -1;
+    *N = s->lattice > 0 ? s->lattice : nx;
     /* the wound keeps its size relative to the box, in lattice steps; the
      * site radius makes it the measured size in mm */
-    double wound_steps = ws * N / nx, r = s->r0_mm / (2 * wound_steps);
-    double layer_mm = ls * 2 * r * N / nx;
+    double wound_steps = ws * *N / nx;
+    *r = s->r0_mm / (2 * wound_steps);
+    *layer_mm = ls * 2 * *r * *N / nx;
+    return 0;
+}
+
+double fit_model_site_radius(const fit_setup *s, bct_error *err)
+{
+    int N;
+    double r, l;
+    return fit_geometry(s, &N, &r, &l, err) ? -1 : r;
+}
+
+char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
+{
+    int N;
+    double r, layer_mm;
+    if (fit_geometry(s, &N, &r, &layer_mm, err))
+        return NULL;
     int m = 0, cap = s->nover + nextra + 12;
     char **v = calloc((size_t)cap, sizeof *v);
     if (!v)
@@ -233,4 +251,15 @@ double fit_curve_at(const fit_curve *c, int obs, double x, int seed)
         return m[c->n - 1][obs];
     double f = x - i;
     return (1 - f) * m[i][obs] + f * m[i + 1][obs];
+}
+
+double fit_curve_sd_at(const fit_curve *c, int obs, double x)
+{
+    if (x <= 0)
+        return c->sdev[0][obs];
+    int i = (int)x;
+    if (i >= c->n - 1)
+        return c->sdev[c->n - 1][obs];
+    double f = x - i;
+    return (1 - f) * c->sdev[i][obs] + f * c->sdev[i + 1][obs];
 }

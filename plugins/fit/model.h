@@ -40,6 +40,8 @@ typedef struct fit_curve {
  * with fit_strv_free. */
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err);
 void fit_strv_free(char **v, int n);
+/* The site radius r of the fitting lattice, mm (-1 with err). */
+double fit_model_site_radius(const fit_setup *s, bct_error *err);
 
 /* Runs the ensemble with extra overrides (mechanism keys). Fills *out
  * (caller frees with fit_curve_free). */
@@ -49,6 +51,8 @@ void fit_curve_free(fit_curve *c);
 /* The curve at fractional step x (linear; beyond the end, the last value);
  * seed < 0: the mean, else that seed's run. */
 double fit_curve_at(const fit_curve *c, int obs, double x, int seed);
+/* The seed spread at fractional step x (linear). */
+double fit_curve_sd_at(const fit_curve *c, int obs, double x);
 
 /* Sets r0_mm / v0_cm3 from the first visit (volume -> sphere, else the
  * ellipsoid of the three diameters -> the sphere of its volume). */

@@ -56,43 +56,61 @@ static int parse_columns(const char *s)
     return c;
 }
 
+/* One option of bct synth; returns 0, or 2 after printing what is wrong. */
+static int synth_option(synth_opts *o, const char *a, const char *n, double **days, const char ***set, int *nset,
+                        const char **out)
+{
+    const char *T = "bct-synth";
+    double v;
+    if (!strcmp(a, "--config"))
+        o->config = n;
+    else if (!strcmp(a, "--out"))
+        *out = n;
+    else if (!strcmp(a, "--set"))
+        cli_push(set, nset, n);
+    else if (!strcmp(a, "--effect")) {
+        if ((o->effect = cause_index(n)) < 0)
+            return cli_usage_error(T, "unknown effect `%s`", n);
+    } else if (!strcmp(a, "--days")) {
+        free(*days);
+        if ((o->ndays = cli_doubles(n, days)) < 1)
+            return cli_usage_error(T, "--days `%s`: a comma-separated list of numbers", n);
+    } else if (!strcmp(a, "--noise")) {
+        if (parse_noise(o, n))
+            return cli_usage_error(T, "--noise `%s`: volume=REL, diam=MM or centroid=MM", n);
+    } else if (!strcmp(a, "--seed")) {
+        if (cli_number(n, &v) || v < 1 || v > 2e9)
+            return cli_usage_error(T, "--seed `%s`: a positive integer", n);
+        o->seed = (long)v;
+    } else if (!strcmp(a, "--v0-cm3")) {
+        if (cli_number(n, &o->v0_cm3) || o->v0_cm3 <= 0)
+            return cli_usage_error(T, "--v0-cm3 `%s`: a volume > 0", n);
+    } else if (!strcmp(a, "--lattice")) {
+        if (cli_number(n, &v) || v < 8 || v > 1000)
+            return cli_usage_error(T, "--lattice `%s`: 8..1000", n);
+        o->lattice = (int)v;
+    } else if (!strcmp(a, "--columns")) {
+        if (!(o->columns = parse_columns(n)))
+            return cli_usage_error(T, "--columns `%s`: volume, diam, centroid", n);
+    } else
+        return cli_usage_error(T, "unknown option %s", a);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     const char *T = "bct-synth", *out = NULL, **set = NULL;
     synth_opts o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
                     .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1};
-    double *days = NULL, v;
+    double *days = NULL;
     int nset = 0;
     for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *n = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h"))
-            return fputs(usage, stdout), 0;
-        if (!n)
-            return cli_usage_error(T, "%s needs a value", a);
-        i++;
-        if (!strcmp(a, "--config"))
-            o.config = n;
-        else if (!strcmp(a, "--effect") && (o.effect = cause_index(n)) < 0)
-            return cli_usage_error(T, "unknown effect `%s`", n);
-        else if (!strcmp(a, "--set"))
-            cli_push(&set, &nset, n);
-        else if (!strcmp(a, "--days") && (o.ndays = cli_doubles(n, &days)) < 1)
-            return cli_usage_error(T, "--days `%s`: a comma-separated list of numbers", n);
-        else if (!strcmp(a, "--noise") && parse_noise(&o, n))
-            return cli_usage_error(T, "--noise `%s`: volume=REL, diam=MM or centroid=MM", n);
-        else if (!strcmp(a, "--seed") && (cli_number(n, &v) || v < 1 || v > 2e9 || (o.seed = (long)v, 0)))
-            return cli_usage_error(T, "--seed `%s`: a positive integer", n);
-        else if (!strcmp(a, "--v0-cm3") && (cli_number(n, &o.v0_cm3) || o.v0_cm3 <= 0))
-            return cli_usage_error(T, "--v0-cm3 `%s`: a volume > 0", n);
-        else if (!strcmp(a, "--lattice") && (cli_number(n, &v) || v < 8 || v > 1000 || (o.lattice = (int)v, 0)))
-            return cli_usage_error(T, "--lattice `%s`: 8..1000", n);
-        else if (!strcmp(a, "--columns") && !(o.columns = parse_columns(n)))
-            return cli_usage_error(T, "--columns `%s`: volume, diam, centroid", n);
-        else if (!strcmp(a, "--out"))
-            out = n;
-        else if (strcmp(a, "--config") && strcmp(a, "--effect") && strcmp(a, "--days") && strcmp(a, "--noise") &&
-                 strcmp(a, "--seed") && strcmp(a, "--v0-cm3") && strcmp(a, "--lattice") && strcmp(a, "--columns"))
-            return cli_usage_error(T, "unknown option %s", a);
+        const char *a, *n;
+        int rc = cli_option(T, usage, argc, argv, &i, &a, &n);
+        if (rc)
+            return rc == 1 ? 0 : rc;
+        if (synth_option(&o, a, n, &days, &set, &nset, &out))
+            return 2;
     }
     if (!o.config || o.effect < 0 || !days || !out)
         return cli_usage_error(T, "--config, --effect, --days and --out are required");

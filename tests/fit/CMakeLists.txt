@@ -12,3 +12,15 @@ target_link_libraries(test_fit_mechanisms PRIVATE healing_testutil)
 target_include_directories(test_fit_mechanisms PRIVATE ${CMAKE_SOURCE_DIR}/tests/healing)
 add_test(NAME fit_mechanisms COMMAND test_fit_mechanisms)
 set_tests_properties(fit_mechanisms PROPERTIES LABELS "fit")
+
+# hidden effects: synth (60^3) -> diagnose blind (30^3) -> the hidden cause
+add_executable(test_fit_hidden test_hidden.c)
+target_link_libraries(test_fit_hidden PRIVATE bctfit)
+add_dependencies(test_fit_hidden ca-hcp prescribed)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick ${CMAKE_CURRENT_BINARY_DIR}/hidden_confusion)
+add_test(NAME fit_hidden COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick quick)
+add_test(NAME fit_confusion COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/hidden_confusion confusion)
+set_tests_properties(fit_hidden PROPERTIES LABELS "fit" TIMEOUT 900)
+set_tests_properties(fit_confusion PROPERTIES LABELS "fit;slow" TIMEOUT 1800)

@@ -1,0 +1,210 @@
+/* diagnose.c - fit the baseline and every candidate mechanism, score them
+ * on held-out visits and an information criterion, name the cause
+ * (diagnose.h). Outputs are in diagnose_out.c. */
+#include "diagnose.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Which causes apply to these data and this config. */
+static int applies(const diag_report *rep, const diag_opts *o, int c)
+{
+    if (o->candidates && !(o->candidates >> c & 1))
+        return 0;
+    if (c == CAUSE_STRAIN)
+        return rep->p.has_strain;
+    if (c == CAUSE_RADIOTHERAPY)
+        return rep->p.rt_end_days > rep->p.rt_start_days;
+    if (c == CAUSE_US_BIAS)
+        return rep->p.use[OBS_VOLUME];
+    return 1;
+}
+
+static double aicc(const fit_result *r)
+{
+    int n = r->nres, k = r->k;
+    return r->chi2 + 2 * k + (n - k - 1 > 0 ? 2.0 * k * (k + 1) / (n - k - 1) : 1e6);
+}
+
+typedef struct heldout_acc {
+    double sum2[OBS_N], max[OBS_N], z2;
+    int n[OBS_N], nz;
+} heldout_acc;
+
+static void acc_add(heldout_acc *a, const fit_problem *p, const fit_result *r, size_t i)
+{
+    const bct_data *d = p->d;
+    for (int q = 0; q < OBS_N; q++) {
+        if (!p->use[q] || isnan(d->y[i][q]))
+            continue;
+        double e = d->y[i][q] - fit_predict(p, r, i, q);
+        a->sum2[q] += e * e, a->n[q]++;
+        a->max[q] = fabs(e) > a->max[q] ? fabs(e) : a->max[q];
+        a->z2 += pow(e / fit_sigma_total(p, r, i, q), 2), a->nz++;
+    }
+}
+
+static void acc_store(const heldout_acc *a, diag_score *s)
+{
+    for (int q = 0; q < OBS_N; q++) {
+        s->heldout_rmse[q] = a->n[q] ? sqrt(a->sum2[q] / a->n[q]) : NAN;
+        s->heldout_max[q] = a->n[q] ? a->max[q] : NAN;
+    }
+    s->heldout_z = a->nz ? sqrt(a->z2 / a->nz) : NAN;
+    s->n_heldout = a->nz;
+}
+
+/* The main column's held-out RMSE from each seed's run alone: its spread. */
+static double seed_spread(const diag_report *rep, const fit_result *r, const unsigned char *held)
+{
+    const bct_data *d = rep->d;
+    int S = r->curve.seeds, q = rep->main_obs;
+    double m = 0, m2 = 0;
+    for (int k = 0; k < S; k++) {
+        double sum = 0;
+        int n = 0;
+        for (size_t i = 0; i < d->n; i++)
+            if (held[i] && !isnan(d->y[i][q]))
+                sum += pow(d->y[i][q] - fit_predict_seed(&rep->p, r, i, q, k), 2), n++;
+        double e = n ? sqrt(sum / n) : 0;
+        m += e / S, m2 += e * e / S;
+    }
+    return S > 1 ? sqrt(fmax(0, m2 - m * m) * S / (S - 1)) : 0;
+}
+
+/* Held-out scores: the visits after `until`, or leave-one-out. */
+static void score_heldout(diag_report *rep, diag_score *s)
+{
+    const bct_data *d = rep->d;
+    heldout_acc a = {0};
+    unsigned char *held = calloc(d->n, 1), *mask = malloc(d->n);
+    if (!held || !mask) {
+        free(held), free(mask);
+        return;
+    }
+    if (!isnan(rep->until)) {
+        for (size_t i = 1; i < d->n; i++)
+            if ((held[i] = d->day[i] > rep->until))
+                acc_add(&a, &rep->p, &s->r, i);
+        s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
+    } else {
+        for (size_t j = 1; j < d->n; j++) {
+            if (!rep->p.train[j])
+                continue;
+            memcpy(mask, rep->p.train, d->n);
+            mask[j] = 0;
+            fit_result loo = s->r; /* shares the curve: only dt, bias, chi2 change */
+            fit_refit_time(&rep->p, mask, &loo);
+            acc_add(&a, &rep->p, &loo, j);
+            held[j] = 1;
+        }
+        s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
+    }
+    acc_store(&a, s);
+    free(held), free(mask);
+}
+
+static void residual_pattern(diag_report *rep)
+{
+    const fit_problem *p = &rep->p;
+    const fit_result *b = &rep->s[CAUSE_NONE].r;
+    const bct_data *d = rep->d;
+    diag_pattern *pt = &rep->pattern;
+    int q = rep->main_obs, last = 0;
+    double st = 0, sz = 0, stt = 0, stz = 0, n = 0, aniso = 0, na = 0;
+    memset(pt, 0, sizeof *pt);
+    for (size_t i = 1; i < d->n; i++) {
+        if (isnan(d->y[i][q]))
+            continue;
+        double z = (d->y[i][q] - fit_predict(p, b, i, q)) / fit_sigma_total(p, b, i, q), t = d->day[i];
+        int sg = z >= 0 ? 1 : -1;
+        pt->sign_runs += sg != last, last = sg, pt->n_resid++;
+        st += t, sz += z, stt += t * t, stz += t * z, n++;
+        if (p->use[OBS_DZ] && !isnan(d->y[i][OBS_DX]) && !isnan(d->y[i][OBS_DY]) && !isnan(d->y[i][OBS_DZ])) {
+            double e[3];
+            for (int a = 0; a < 3; a++)
+                e[a] = d->y[i][OBS_DX + a] - fit_predict(p, b, i, OBS_DX + a);
+            aniso += e[2] - (e[0] + e[1]) / 2, na++;
+        }
+    }
+    double den = n * stt - st * st;
+    pt->trend_per_day = den > 0 ? (n * stz - st * sz) / den : 0;
+    pt->anisotropy_mm = na ? aniso / na : 0;
+    for (size_t i = 0; i < d->n; i++)
+        if (!isnan(d->y[i][OBS_CX]))
+            last = (int)i;
+    for (int a = 0; a < 3; a++)
+        pt->centroid_drift_mm[a] = p->use[OBS_CX + a] ? d->y[last][OBS_CX + a] - fit_predict(p, b, (size_t)last, OBS_CX + a) : 0;
+}
+
+static void select_cause(diag_report *rep, double min_delta)
+{
+    double best = INFINITY, base = rep->s[CAUSE_NONE].aicc, wsum = 0;
+    int arg = CAUSE_NONE;
+    for (int c = 0; c < CAUSE_N; c++)
+        if (rep->s[c].tried && rep->s[c].aicc < best)
+            best = rep->s[c].aicc, arg = c;
+    for (int c = 0; c < CAUSE_N; c++)
+        if (rep->s[c].tried)
+            wsum += rep->s[c].weight = exp(-(rep->s[c].aicc - best) / 2);
+    for (int c = 0; c < CAUSE_N; c++)
+        rep->s[c].weight /= wsum;
+    rep->delta_ic = base - best;
+    int better = !(rep->s[arg].heldout_z >= rep->s[CAUSE_NONE].heldout_z); /* NaN (nothing held out): AICc alone */
+    rep->selected = arg != CAUSE_NONE && rep->delta_ic > min_delta && better ? arg : CAUSE_NONE;
+    rep->confidence = rep->s[rep->selected].weight;
+}
+
+int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
+{
+    double t0 = now_s();
+    memset(rep, 0, sizeof *rep);
+    rep->until = o->until;
+    if (!(rep->d = bct_data_read(o->data, err)) || fit_problem_init(&rep->p, rep->d, &o->setup, err))
+        return -1;
+    const bct_data *d = rep->d;
+    rep->main_obs = rep->p.use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
+    size_t ntrain = 0;
+    for (size_t i = 1; i < d->n; i++)
+        ntrain += rep->p.train[i] = isnan(o->until) || d->day[i] <= o->until;
+    if (ntrain == 0)
+        return bct_error_set(err, "%s: no visit after the first on or before day %g to fit", o->data, o->until);
+    diag_score *b = &rep->s[CAUSE_NONE];
+    if (fit_cause(&rep->p, CAUSE_NONE, NULL, &b->r, err))
+        return -1;
+    b->tried = 1;
+    for (int c = 1; c < CAUSE_N; c++) {
+        if (!applies(rep, o, c))
+            continue;
+        if (fit_cause(&rep->p, c, &b->r, &rep->s[c].r, err))
+            return -1;
+        rep->s[c].tried = 1;
+    }
+    for (int c = 0; c < CAUSE_N; c++)
+        if (rep->s[c].tried) {
+            rep->s[c].aicc = aicc(&rep->s[c].r);
+            score_heldout(rep, &rep->s[c]);
+        }
+    residual_pattern(rep);
+    select_cause(rep, o->min_delta > 0 ? o->min_delta : 2);
+    rep->seconds = now_s() - t0;
+    return 0;
+}
+
+void diag_report_free(diag_report *rep)
+{
+    for (int c = 0; c < CAUSE_N; c++)
+        fit_result_free(&rep->s[c].r);
+    fit_problem_free(&rep->p);
+    bct_data_destroy(rep->d);
+    memset(rep, 0, sizeof *rep);
+}

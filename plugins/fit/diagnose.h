@@ -1,0 +1,69 @@
+/* diagnose.h - what the model gets wrong on a measured series, which
+ * candidate mechanism explains it, and how much better the extended model
+ * predicts what the fit did not see (issue 8, `bct diagnose`).
+ *
+ * 1. fit the baseline (dt only); residuals and their pattern;
+ * 2. fit every candidate (dt + its parameter);
+ * 3. held-out error: with `until`, the visits after it; otherwise
+ *    leave-one-out (the left-out visit's time refitted on the candidate's
+ *    ensemble, its mechanism parameter kept at the full-data estimate);
+ * 4. select: the lowest AICc, if it beats the baseline's by more than
+ *    `min_delta` AND predicts the held-out visits better; otherwise `none`.
+ *    Confidence: the Akaike weight of the answer among baseline + candidates. */
+#ifndef BCT_FIT_DIAGNOSE_H
+#define BCT_FIT_DIAGNOSE_H
+
+#include <stdio.h>
+
+#include "fit.h"
+
+typedef struct diag_score {
+    fit_result r;
+    int    tried;
+    double heldout_rmse[OBS_N], heldout_max[OBS_N]; /* data units; NaN = none */
+    double heldout_z;           /* RMS of standardised held-out residuals */
+    double heldout_rmse_sd;     /* spread of the main column's held-out RMSE over seeds */
+    int    n_heldout;
+    double aicc, weight;
+} diag_score;
+
+typedef struct diag_pattern {
+    int    sign_runs, n_resid;  /* runs of equal sign in the main column's residuals */
+    double trend_per_day;       /* slope of standardised residuals against time */
+    double anisotropy_mm;       /* mean residual of diam_z minus that of diam_x, diam_y */
+    double centroid_drift_mm[3];/* data minus model centroid at the last visit */
+} diag_pattern;
+
+typedef struct diag_report {
+    fit_problem p;
+    bct_data *d;
+    double until;               /* NaN = leave-one-out */
+    int    main_obs;            /* the column the gain is reported in */
+    diag_score s[CAUSE_N];      /* [CAUSE_NONE] = the baseline */
+    diag_pattern pattern;
+    int    selected;            /* CAUSE_*; CAUSE_NONE = none */
+    double confidence, delta_ic;
+    double seconds;
+} diag_report;
+
+typedef struct diag_opts {
+    fit_setup setup;            /* config, overrides, lattice, seeds */
+    const char *data;
+    double until;               /* NaN = none */
+    double min_delta;           /* AICc margin a mechanism must earn (default 2) */
+    unsigned candidates;        /* bit c: try cause c (0 = all that apply) */
+} diag_opts;
+
+/* Runs the whole diagnosis. Caller frees with diag_report_free. */
+int  diag_run(const diag_opts *o, diag_report *rep, bct_error *err);
+void diag_report_free(diag_report *rep);
+
+/* Outputs: JSON (issue 8's schema), the human-readable table, the residual
+ * PNG, the extended config (runnable: `bct run PATH`). */
+int  diag_write_json(const diag_report *rep, const char *path, const char *extended, const char *png,
+                     bct_error *err);
+void diag_print(const diag_report *rep, FILE *out);
+int  diag_write_png(const diag_report *rep, const char *path, bct_error *err);
+int  diag_write_config(const diag_report *rep, int cause, const char *path, bct_error *err);
+
+#endif

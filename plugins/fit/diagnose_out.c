@@ -1,0 +1,285 @@
+/* diagnose_out.c - what bct diagnose writes: the JSON of issue 8, the
+ * terminal report, the residual figure and the extended config. */
+#include "diagnose.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cairo.h>
+#include <glib.h>
+
+#include "config.h"
+
+/* JSON numbers: non-finite values become null. */
+static void jnum(FILE *f, double v)
+{
+    isfinite(v) ? fprintf(f, "%.6g", v) : fprintf(f, "null");
+}
+
+static void json_score(FILE *f, const diag_report *rep, int c)
+{
+    const diag_score *s = &rep->s[c];
+    int q = rep->main_obs;
+    fprintf(f, "{\"cause\": \"%s\", \"params\": {\"dt_days\": ", cause_name[c]);
+    jnum(f, s->r.dt);
+    fprintf(f, ", \"dt_days_se\": ");
+    jnum(f, s->r.dt_se);
+    if (c != CAUSE_NONE) {
+        const char *k = strchr(cause_key[c], '.') ? strchr(cause_key[c], '.') + 1 : cause_key[c];
+        fprintf(f, ", \"%s\": ", k);
+        jnum(f, s->r.theta);
+        fprintf(f, ", \"%s_se\": ", k);
+        jnum(f, s->r.theta_se);
+    }
+    fprintf(f, "}, \"heldout_rmse\": ");
+    jnum(f, s->heldout_rmse[q]);
+    fprintf(f, ", \"heldout_max\": ");
+    jnum(f, s->heldout_max[q]);
+    fprintf(f, ", \"heldout_rmse_seed_sd\": ");
+    jnum(f, s->heldout_rmse_sd);
+    fprintf(f, ", \"heldout_z\": ");
+    jnum(f, s->heldout_z);
+    fprintf(f, ", \"unit\": \"%s\", \"chi2\": ", obs_unit[q]);
+    jnum(f, s->r.chi2);
+    fprintf(f, ", \"n\": %d, \"k\": %d, \"ic\": ", s->r.nres, s->r.k);
+    jnum(f, s->aicc);
+    fprintf(f, ", \"weight\": ");
+    jnum(f, s->weight);
+    fprintf(f, ", \"ensembles\": %d}", s->r.evaluations);
+}
+
+int diag_write_json(const diag_report *rep, const char *path, const char *extended, const char *png,
+                    bct_error *err)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return bct_error_set(err, "%s: cannot write", path);
+    const diag_pattern *p = &rep->pattern;
+    int sel = rep->selected, q = rep->main_obs;
+    fprintf(f, "{\"data\": \"%s\", \"until\": ", rep->d->file);
+    jnum(f, rep->until);
+    fprintf(f, ", \"heldout\": \"%s\", \"ic_name\": \"AICc\",\n \"baseline\": ",
+            isnan(rep->until) ? "leave-one-out" : "after until");
+    json_score(f, rep, CAUSE_NONE);
+    fprintf(f, ",\n \"residuals\": [");
+    for (size_t i = 0; i < rep->d->n; i++) {
+        double y = rep->d->y[i][q], m = fit_predict(&rep->p, &rep->s[CAUSE_NONE].r, i, q);
+        fprintf(f, "%s{\"day\": %g, \"measured\": ", i ? ", " : "", rep->d->day[i]);
+        jnum(f, y);
+        fprintf(f, ", \"baseline\": ");
+        jnum(f, m);
+        fprintf(f, ", \"extended\": ");
+        jnum(f, fit_predict(&rep->p, &rep->s[sel].r, i, q));
+        fprintf(f, ", \"fitted\": %s}", rep->p.train[i] ? "true" : "false");
+    }
+    fprintf(f, "],\n \"pattern\": {\"sign_runs\": %d, \"n\": %d, \"trend_z_per_day\": ", p->sign_runs, p->n_resid);
+    jnum(f, p->trend_per_day);
+    fprintf(f, ", \"anisotropy_z_minus_xy_mm\": ");
+    jnum(f, p->anisotropy_mm);
+    fprintf(f, ", \"centroid_drift_mm\": [%.4g, %.4g, %.4g]},\n \"candidates\": [", p->centroid_drift_mm[0],
+            p->centroid_drift_mm[1], p->centroid_drift_mm[2]);
+    int first = 1;
+    for (int c = 1; c < CAUSE_N; c++)
+        if (rep->s[c].tried) {
+            fprintf(f, first ? "\n  " : ",\n  ");
+            json_score(f, rep, c);
+            first = 0;
+        }
+    fprintf(f, "],\n \"selected\": \"%s\", \"confidence\": ", cause_name[sel]);
+    jnum(f, rep->confidence);
+    fprintf(f, ", \"ic_delta\": ");
+    jnum(f, rep->delta_ic);
+    fprintf(f, ",\n \"gain\": {\"heldout_rmse_baseline\": ");
+    jnum(f, rep->s[CAUSE_NONE].heldout_rmse[q]);
+    fprintf(f, ", \"heldout_rmse_extended\": ");
+    jnum(f, rep->s[sel].heldout_rmse[q]);
+    fprintf(f, ", \"heldout_max_baseline\": ");
+    jnum(f, rep->s[CAUSE_NONE].heldout_max[q]);
+    fprintf(f, ", \"heldout_max_extended\": ");
+    jnum(f, rep->s[sel].heldout_max[q]);
+    fprintf(f, ", \"seed_sd_baseline\": ");
+    jnum(f, rep->s[CAUSE_NONE].heldout_rmse_sd);
+    fprintf(f, ", \"seed_sd_extended\": ");
+    jnum(f, rep->s[sel].heldout_rmse_sd);
+    fprintf(f, ", \"ic_baseline_minus_extended\": ");
+    jnum(f, rep->s[CAUSE_NONE].aicc - rep->s[sel].aicc);
+    fprintf(f, ", \"unit\": \"%s\"},\n \"extended_config\": \"%s\", \"png\": \"%s\", \"seconds\": %.1f}\n",
+            obs_unit[q], extended ? extended : "", png ? png : "", rep->seconds);
+    return fclose(f) ? bct_error_set(err, "%s: write failed", path) : 0;
+}
+
+void diag_print(const diag_report *rep, FILE *out)
+{
+    const bct_data *d = rep->d;
+    int q = rep->main_obs, sel = rep->selected;
+    fprintf(out, "data: %s (%zu visits), fitted on %s, held out: %s\n", d->file, d->n,
+            isnan(rep->until) ? "all visits" : "visits up to the until day",
+            isnan(rep->until) ? "leave-one-out" : "the visits after it");
+    fprintf(out, "\nbaseline (dt = %.4g +- %.2g days per step) against %s [%s]:\n", rep->s[0].r.dt,
+            rep->s[0].r.dt_se, obs_column[q], obs_unit[q]);
+    fprintf(out, "  %6s %10s %10s %9s %7s %10s  %s\n", "day", "measured", "baseline", "residual", "z",
+            sel ? cause_name[sel] : "", "");
+    for (size_t i = 0; i < d->n; i++) {
+        double y = d->y[i][q], m = fit_predict(&rep->p, &rep->s[0].r, i, q);
+        fprintf(out, "  %6g %10.4g %10.4g %+9.3g %+7.2f", d->day[i], y, m, y - m, (y - m) / fit_sigma_total(&rep->p, &rep->s[0].r, i, q));
+        if (sel)
+            fprintf(out, " %10.4g", fit_predict(&rep->p, &rep->s[sel].r, i, q));
+        fprintf(out, "  %s\n", i == 0 ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
+    }
+    const diag_pattern *p = &rep->pattern;
+    fprintf(out, "  pattern: %d sign runs in %d residuals, trend %+.3g z/day, diam_z - diam_x,y %+.2g mm, "
+            "centroid drift (%+.2g, %+.2g, %+.2g) mm\n",
+            p->sign_runs, p->n_resid, p->trend_per_day, p->anisotropy_mm, p->centroid_drift_mm[0],
+            p->centroid_drift_mm[1], p->centroid_drift_mm[2]);
+    fprintf(out, "\n  %-13s %-34s %10s %10s %8s %8s %7s\n", "cause", "parameter", "heldout", "max", "z", "AICc",
+            "weight");
+    for (int c = 0; c < CAUSE_N; c++) {
+        const diag_score *s = &rep->s[c];
+        if (!s->tried)
+            continue;
+        char par[96];
+        if (c == CAUSE_NONE)
+            snprintf(par, sizeof par, "dt_days = %.3g", s->r.dt);
+        else
+            snprintf(par, sizeof par, "%s = %.3g +- %.2g", strchr(cause_key[c], '.') ? strchr(cause_key[c], '.') + 1
+                                                                                       : cause_key[c],
+                     s->r.theta, s->r.theta_se);
+        fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f\n", cause_name[c], par, s->heldout_rmse[q],
+                s->heldout_max[q], s->heldout_z, s->aicc, s->weight);
+    }
+    fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
+            rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
+    fprintf(out, "gain: held-out RMSE %.4g -> %.4g %s (seed spread %.2g / %.2g), max %.4g -> %.4g\n",
+            rep->s[0].heldout_rmse[q], rep->s[sel].heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
+            rep->s[sel].heldout_rmse_sd, rep->s[0].heldout_max[q], rep->s[sel].heldout_max[q]);
+    fprintf(out, "(%.1f s)\n", rep->seconds);
+}
+
+/* ---- figure: the main column against days (data, baseline, extended) and
+ * the standardised residuals below ---- */
+
+typedef struct frame {
+    double x0, y0, w, h, xmax, ymin, ymax;
+} frame;
+
+static double fx(const frame *f, double x) { return f->x0 + f->w * x / f->xmax; }
+static double fy(const frame *f, double y) { return f->y0 + f->h * (1 - (y - f->ymin) / (f->ymax - f->ymin)); }
+
+static void curve(cairo_t *cr, const frame *f, const diag_report *rep, const fit_result *r)
+{
+    const bct_data *d = rep->d;
+    int q = rep->main_obs;
+    for (int k = 0; k <= 200; k++) {
+        double day = d->day[0] + (f->xmax - d->day[0]) * k / 200;
+        double m = fit_curve_at(&r->curve, q, (day - d->day[0]) / r->dt, -1);
+        k ? cairo_line_to(cr, fx(f, day), fy(f, m)) : cairo_move_to(cr, fx(f, day), fy(f, m));
+    }
+    cairo_stroke(cr);
+}
+
+static void axes(cairo_t *cr, const frame *f, const char *label)
+{
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_rectangle(cr, f->x0, f->y0, f->w, f->h);
+    cairo_stroke(cr);
+    cairo_move_to(cr, f->x0, f->y0 - 6);
+    cairo_show_text(cr, label);
+    char t[32];
+    for (int k = 0; k <= 4; k++) {
+        snprintf(t, sizeof t, "%.3g", f->xmax * k / 4);
+        cairo_move_to(cr, fx(f, f->xmax * k / 4) - 8, f->y0 + f->h + 14);
+        cairo_show_text(cr, t);
+        snprintf(t, sizeof t, "%.3g", f->ymin + (f->ymax - f->ymin) * k / 4);
+        cairo_move_to(cr, f->x0 - 40, fy(f, f->ymin + (f->ymax - f->ymin) * k / 4) + 4);
+        cairo_show_text(cr, t);
+    }
+}
+
+int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
+{
+    const bct_data *d = rep->d;
+    int q = rep->main_obs, sel = rep->selected;
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, 760, 620);
+    cairo_t *cr = cairo_create(s);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_set_font_size(cr, 12);
+    cairo_set_line_width(cr, 1.5);
+    frame top = {70, 40, 660, 330, d->day[d->n - 1] * 1.05 + 1, 0, 0};
+    for (size_t i = 0; i < d->n; i++)
+        top.ymax = fmax(top.ymax, d->y[i][q] * 1.15);
+    top.ymax = top.ymax > 0 ? top.ymax : 1;
+    char label[160];
+    snprintf(label, sizeof label, "%s [%s] vs day: data (dots), baseline (blue), %s (red)", obs_column[q],
+             obs_unit[q], sel ? cause_name[sel] : "no extension");
+    axes(cr, &top, label);
+    cairo_set_source_rgb(cr, 0.1, 0.3, 0.9);
+    curve(cr, &top, rep, &rep->s[0].r);
+    if (sel) {
+        cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+        curve(cr, &top, rep, &rep->s[sel].r);
+    }
+    frame bot = {70, 430, 660, 150, top.xmax, -4, 4};
+    axes(cr, &bot, "standardised residuals (measured - model)/sd; open = held out");
+    cairo_move_to(cr, bot.x0, fy(&bot, 0));
+    cairo_line_to(cr, bot.x0 + bot.w, fy(&bot, 0));
+    cairo_stroke(cr);
+    for (size_t i = 0; i < d->n; i++) {
+        if (isnan(d->y[i][q]))
+            continue;
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_arc(cr, fx(&top, d->day[i]), fy(&top, d->y[i][q]), 4, 0, 2 * M_PI);
+        cairo_fill(cr);
+        for (int m = 0; m < (sel ? 2 : 1); m++) {
+            const fit_result *r = &rep->s[m ? sel : 0].r;
+            double z = (d->y[i][q] - fit_predict(&rep->p, r, i, q)) / fit_sigma_total(&rep->p, r, i, q);
+            z = fmax(-4, fmin(4, z));
+            m ? cairo_set_source_rgb(cr, 0.85, 0.1, 0.1) : cairo_set_source_rgb(cr, 0.1, 0.3, 0.9);
+            cairo_arc(cr, fx(&bot, d->day[i]) + 4 * m, fy(&bot, z), 4, 0, 2 * M_PI);
+            rep->p.train[i] || i == 0 ? cairo_fill(cr) : cairo_stroke(cr);
+        }
+    }
+    cairo_destroy(cr);
+    int rc = cairo_surface_write_to_png(s, path) != CAIRO_STATUS_SUCCESS;
+    cairo_surface_destroy(s);
+    return rc ? bct_error_set(err, "%s: cannot write the PNG", path) : 0;
+}
+
+int diag_write_config(const diag_report *rep, int cause, const char *path, bct_error *err)
+{
+    int nl, nr;
+    char **lat = fit_model_overrides(&rep->p.setup, NULL, 0, &nl, err);
+    char **res = fit_result_overrides(&rep->p, &rep->s[cause].r, &nr);
+    const char **all = lat && res ? malloc((size_t)(nl + nr + 1) * sizeof *all) : NULL;
+    int rc = -1;
+    if (all) {
+        for (int i = 0; i < nl; i++)
+            all[i] = lat[i];
+        for (int i = 0; i < nr; i++)
+            all[nl + i] = res[i];
+        char maxd[64];
+        snprintf(maxd, sizeof maxd, "run.max_days=%.6g", rep->d->day[rep->d->n - 1] - rep->d->day[0] + 30);
+        all[nl + nr] = maxd;
+        bct_config *c = bct_config_load(rep->p.setup.config, NULL, all, nl + nr + 1, err);
+        char *text = c ? bct_config_to_text(c) : NULL;
+        FILE *f = text ? fopen(path, "w") : NULL;
+        if (f) {
+            fprintf(f, "# %s - written by bct diagnose from %s and %s: %s%s on the fitting lattice,\n"
+                       "# the measured initial cavity, dt_days fitted%s.\n",
+                    path, rep->p.setup.config, rep->d->file, cause ? "the model extended by " : "the baseline",
+                    cause ? cause_name[cause] : "",
+                    cause == CAUSE_US_BIAS ? " (us_bias is a measurement model: no key here)" : "");
+            fputs(text, f);
+            rc = fclose(f) ? -1 : 0;
+        }
+        if (c && rc)
+            bct_error_set(err, "%s: cannot write", path);
+        g_free(text);
+        bct_config_destroy(c);
+    }
+    fit_strv_free(lat, nl), fit_strv_free(res, nr);
+    free(all);
+    return rc;
+}

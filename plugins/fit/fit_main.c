@@ -1,0 +1,119 @@
+/* fit_main.c - bct-fit: calibrates the healing model to a measured series
+ * (fit.h): dt_days always, plus one mechanism's parameter if asked. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+#include "fit.h"
+
+static const char *usage =
+    "usage: bct fit --config C --data D [--cause NAME] [--until DAY] [--set section.key=value ...]\n"
+    "               [--lattice N] [--seeds S] [--first-seed K] [--curve OUT.csv]\n"
+    "Weighted least squares of the model (config C, rescaled to the first visit's\n"
+    "cavity on an N^3 fitting lattice, averaged over S seeds with common random\n"
+    "numbers) to the data: dt_days, and with --cause the mechanism's parameter\n"
+    "(lag decay contraction seroma strain radiotherapy us_bias). Prints the\n"
+    "estimates with standard errors, the residuals and the fitted curve.\n"
+    "  --until DAY   fit the visits up to DAY only (the thesis: --until 13)\n"
+    "  --curve OUT   the fitted curve (day, model mean, seed sd) as CSV; for a\n"
+    "                figure: bct run the config with the printed --set values, then\n"
+    "                bct plot RECORD --data D\n"
+    "example:\n"
+    "  bct fit --config examples/diagnose.ini --data examples/thesis_table_4_1.csv --until 13\n";
+
+static int write_curve(const fit_problem *p, const fit_result *r, const char *path)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return -1;
+    fprintf(f, "# fitted curve (bct fit, cause %s, dt_days %.6g)\nday", cause_name[r->cause], r->dt);
+    for (int q = 0; q < OBS_N; q++)
+        if (p->use[q])
+            fprintf(f, ",%s,sd_%s", obs_column[q], obs_column[q]);
+    fprintf(f, "\n");
+    for (int t = 0; t < r->curve.n; t++) {
+        fprintf(f, "%.6g", p->d->day[0] + t * r->dt);
+        for (int q = 0; q < OBS_N; q++)
+            if (p->use[q])
+                fprintf(f, ",%.6g,%.4g", r->curve.mean[t][q] + (q >= OBS_CX ? p->d->y[0][q] : 0),
+                        r->curve.sdev[t][q]);
+        fprintf(f, "\n");
+    }
+    return fclose(f);
+}
+
+static void report(const fit_problem *p, const fit_result *r)
+{
+    const bct_data *d = p->d;
+    printf("cause %s: dt_days = %.5g +- %.2g", cause_name[r->cause], r->dt, r->dt_se);
+    if (r->cause != CAUSE_NONE)
+        printf(", %s = %.5g +- %.2g", cause_key[r->cause], r->theta, r->theta_se);
+    printf("\nchi2 = %.4g over %d residuals (%d parameters), %d ensembles of %d seeds, fitting lattice r = %.4g mm\n",
+           r->chi2, r->nres, r->k, r->evaluations, r->curve.seeds, p->r_fit);
+    printf("%6s %-14s %10s %10s %8s %s\n", "day", "column", "measured", "model", "z", "");
+    for (size_t i = 0; i < d->n; i++)
+        for (int q = 0; q < OBS_N; q++) {
+            if (!p->use[q] || isnan(d->y[i][q]))
+                continue;
+            double m = fit_predict(p, r, i, q);
+            printf("%6g %-14s %10.4g %10.4g %+8.2f %s\n", d->day[i], obs_column[q], d->y[i][q], m,
+                   (d->y[i][q] - m) / fit_sigma_total(p, r, i, q),
+                   i == 0 ? "(initial cavity)" : p->train[i] ? "fitted" : "predicted");
+        }
+}
+
+int main(int argc, char **argv)
+{
+    const char *T = "bct-fit", *data = NULL, *curve = NULL;
+    fit_setup s = {.lattice = 30, .seeds = 4};
+    double until = NAN;
+    int cause = CAUSE_NONE;
+    for (int i = 1; i < argc; i++) {
+        const char *a, *n;
+        int rc = cli_option(T, usage, argc, argv, &i, &a, &n);
+        if (rc || (rc = cli_setup_option(T, a, n, &s)) == 2)
+            return rc == 1 ? 0 : rc;
+        if (rc)
+            continue;
+        if (!strcmp(a, "--data"))
+            data = n;
+        else if (!strcmp(a, "--curve"))
+            curve = n;
+        else if (!strcmp(a, "--cause")) {
+            if ((cause = cause_index(n)) < 0)
+                return cli_usage_error(T, "unknown cause `%s`", n);
+        } else if (!strcmp(a, "--until")) {
+            if (cli_number(n, &until))
+                return cli_usage_error(T, "--until `%s`: a day", n);
+        } else
+            return cli_usage_error(T, "unknown option %s", a);
+    }
+    if (!s.config || !data)
+        return cli_usage_error(T, "--config and --data are required");
+    bct_error err = {0};
+    bct_data *d = bct_data_read(data, &err);
+    fit_problem p = {0};
+    fit_result b = {0}, r = {0};
+    int rc = !d || fit_problem_init(&p, d, &s, &err);
+    for (size_t i = 1; !rc && i < d->n; i++)
+        p.train[i] = isnan(until) || d->day[i] <= until;
+    rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err) ||
+         (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
+    if (!rc) {
+        const fit_result *best = cause != CAUSE_NONE ? &r : &b;
+        report(&p, best);
+        if (curve && write_curve(&p, best, curve))
+            rc = bct_error_set(&err, "%s: cannot write", curve);
+        else if (curve)
+            printf("curve: %s\n", curve);
+    }
+    if (rc)
+        fprintf(stderr, "%s: %s\n", T, err.msg);
+    fit_result_free(&b), fit_result_free(&r);
+    fit_problem_free(&p);
+    bct_data_destroy(d);
+    free((void *)s.over);
+    return rc ? 1 : 0;
+}
