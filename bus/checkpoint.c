@@ -8,6 +8,7 @@
 #include <dirent.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -80,17 +81,42 @@ static int write_output(hid_t f, const bct_ckpt_output *o)
     return rc < 0 ? -1 : 0;
 }
 
+/* The step of a complete checkpoint file name of role ("healing-000010.h5"),
+ * -1 for any other name. */
+static int32_t step_of(const char *name, const char *role)
+{
+    size_t rl = strlen(role);
+    int s;
+    if (strncmp(name, role, rl) != 0 || name[rl] != '-' || strstr(name, ".tmp") ||
+        sscanf(name + rl + 1, "%d", &s) != 1)
+        return -1;
+    return s;
+}
+
+/* The newest complete checkpoint step of role below limit, -1 if none. */
+static int32_t newest_below(const char *dir, const char *role, int32_t limit)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    int32_t best = -1;
+    while (d && (e = readdir(d))) {
+        int32_t s = step_of(e->d_name, role);
+        if (s < limit && s > best)
+            best = s;
+    }
+    if (d)
+        closedir(d);
+    return best;
+}
+
 /* Removes this role's checkpoints older than keep_from. */
 static void prune(const char *dir, const char *role, int32_t keep_from)
 {
     DIR *d = opendir(dir);
     struct dirent *e;
-    size_t rl = strlen(role);
     while (d && (e = readdir(d))) {
-        int c;
-        char tail[8];
-        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' &&
-            sscanf(e->d_name + rl + 1, "%d.h%2s", &c, tail) == 2 && c < keep_from) {
+        int32_t s = step_of(e->d_name, role);
+        if (s >= 0 && s < keep_from) {
             char path[2048];
             snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
             unlink(path);
@@ -125,22 +151,10 @@ int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct
         unlink(tmp);
         return -1;
     }
-    int32_t prev = c;
     /* Keep the previous one too: the newest may be missing on another role. */
-    DIR *d = opendir(dir);
-    struct dirent *e;
-    size_t rl = strlen(role);
-    int32_t best = -1;
-    while (d && (e = readdir(d))) {
-        int s;
-        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' && sscanf(e->d_name + rl + 1, "%d", &s) == 1 &&
-            s < prev && s > best && !strstr(e->d_name, ".tmp"))
-            best = s;
-    }
-    if (d)
-        closedir(d);
-    if (best >= 0)
-        prune(dir, role, best);
+    int32_t previous = newest_below(dir, role, c);
+    if (previous >= 0)
+        prune(dir, role, previous);
     return 0;
 }
 
@@ -153,19 +167,7 @@ int bct_checkpoint_exists(const char *dir, const char *role, int32_t c)
 
 int32_t bct_checkpoint_latest(const char *dir, const char *role)
 {
-    DIR *d = opendir(dir);
-    struct dirent *e;
-    size_t rl = strlen(role);
-    int32_t best = -1;
-    while (d && (e = readdir(d))) {
-        int s;
-        if (strncmp(e->d_name, role, rl) == 0 && e->d_name[rl] == '-' && !strstr(e->d_name, ".tmp") &&
-            sscanf(e->d_name + rl + 1, "%d", &s) == 1 && s > best)
-            best = s;
-    }
-    if (d)
-        closedir(d);
-    return best;
+    return newest_below(dir, role, INT32_MAX);
 }
 
 static int read_output(hid_t f, bct_ckpt_output *o)

@@ -416,22 +416,32 @@ static pid_t spawn_proc(const char *prog, const run_opts *o, const char *run_id,
     return spawn(prog, args);
 }
 
-static int cmd_run(int argc, char **argv)
+/* Parses run's arguments, loads the config and checks its plugins: NULL
+ * after printing what is wrong. */
+static bct_config *load_run(int argc, char **argv, run_opts *o)
 {
-    run_opts o;
     bct_error err = {0};
-    memset(&o, 0, sizeof o);
-    if (parse_run(argc, argv, &o))
-        return 2;
-    bct_config *cfg = bct_config_load(o.config, NULL, o.sets, o.nsets, &err);
+    memset(o, 0, sizeof *o);
+    if (parse_run(argc, argv, o))
+        return NULL;
+    bct_config *cfg = bct_config_load(o->config, NULL, o->sets, o->nsets, &err);
     if (!cfg) {
         fprintf(stderr, "bct: %s\n", err.msg);
-        return 2;
+        return NULL;
     }
     if (check_plugins(cfg)) {
         bct_config_destroy(cfg);
-        return 2;
+        return NULL;
     }
+    return cfg;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    run_opts o;
+    bct_config *cfg = load_run(argc, argv, &o);
+    if (!cfg)
+        return 2;
     char run_id[160], base[1200], ini[1300], rec[1300];
     if (o.resume) {
         const char *slash = strrchr(o.resume, '/');
@@ -714,20 +724,12 @@ static int cmd_check(int argc, char **argv)
         return argc < 1 ? 2 : 0;
     }
     run_opts o;
-    bct_error err = {0};
-    memset(&o, 0, sizeof o);
-    if (parse_run(argc, argv, &o))
+    bct_config *cfg = load_run(argc, argv, &o);
+    if (!cfg)
         return 2;
-    bct_config *cfg = bct_config_load(o.config, NULL, o.sets, o.nsets, &err);
-    if (!cfg) {
-        fprintf(stderr, "bct: %s\n", err.msg);
-        return 2;
-    }
-    int rc = check_plugins(cfg) ? 2 : 0;
-    if (!rc)
-        printf("%s: config and plugins OK\n", o.config);
+    printf("%s: config and plugins OK\n", o.config);
     bct_config_destroy(cfg);
-    return rc;
+    return 0;
 }
 
 int main(int argc, char **argv)
