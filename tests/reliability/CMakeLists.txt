@@ -39,7 +39,7 @@ else()
 endif()
 add_test(NAME reliability.fuzz_short COMMAND bash ${FUZZ_DIR}/run.sh --short ${CMAKE_BINARY_DIR})
 set_tests_properties(reliability.fuzz_short PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400
-                     ENVIRONMENT BCT_FUZZ_SECONDS=${FUZZ_SECONDS} DEPENDS bctmsg)
+                     ENVIRONMENT BCT_FUZZ_SECONDS=${FUZZ_SECONDS})
 
 set_tests_properties(reliability.wire reliability.fuzz_short PROPERTIES LABELS reliability)
 
