@@ -5,7 +5,7 @@
 # sources (the CMake build may use gcc; nothing here touches it) and the
 # message code lcm-gen made in BUILD_DIR/msgtypes/gen, then fuzzes each
 # target from its committed seed corpus (bench/fuzz/corpus/<target>).
-#   --short      20 s per target (what ctest reliability.fuzz_short runs)
+#   --short      20 s per target (ctest reliability.fuzz_short: 18 s, 5 s under ASan)
 #   --time S     S seconds per target (default 60)
 #   --merge      minimise the committed corpus with what the work corpus found
 #   --build-only compile, do not run
@@ -46,12 +46,13 @@ if ! ls "$gen"/bct_*_t.c > /dev/null 2>&1; then
 fi
 
 flags="-g -O1 -std=c11 -D_GNU_SOURCE -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
-       -fno-sanitize-recover=undefined -I$src/bus -I$gen -I$src/plugins/io -I$src/plugins/common
+       -fno-sanitize-recover=undefined -I$src/bus -I$gen -I$src/plugins/io -I$src/plugins/common -I$src/plugins/fit
        $(pkg-config --cflags lcm glib-2.0 hdf5)"
 libs_bus="$(pkg-config --libs lcm glib-2.0) -lpthread"
 libs_h5="$(pkg-config --libs hdf5) -lm"
 # digest.c: the FNV-1a digests, split out of bus.c/msgconv.c by the framework.
 bus_src="$src/bus/msgconv.c $src/bus/params.c $(ls "$src/bus/digest.c" 2> /dev/null) $gen/bct_*_t.c"
+data_src="$src/plugins/fit/data.c $src/bus/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
          $src/plugins/common/sample.c $src/bus/params.c"
@@ -62,7 +63,7 @@ objflags=${flags/-fsanitize=fuzzer,/-fsanitize=fuzzer-no-link,}
 obj_of() { local b=${1##*/}; echo "$out/obj/${b%.c}.o"; }
 compile() { # compile SOURCE
   local o; o=$(obj_of "$1")
-  if [ "$o" -nt "$1" ] && [ -z "$(find "$src/bus" "$src/plugins/io" "$src/plugins/common" "$here" "$gen" \
+  if [ "$o" -nt "$1" ] && [ -z "$(find "$src/bus" "$src/plugins/io" "$src/plugins/common" "$src/plugins/fit" "$here" "$gen" \
        \( -name '*.h' -o -name bus.c \) -newer "$o" -print -quit)" ]; then return 0; fi
   # shellcheck disable=SC2086
   "$CC" $objflags -w -c -o "$o" "$1" 2> "$o.log" || { echo "run.sh: compiling $1 failed:" >&2; cat "$o.log" >&2; rm -f "$o"; }
@@ -74,7 +75,7 @@ link() { # link TARGET SOURCES... -- LIBS...
   "$CC" $flags -o "$out/$t" "${objs[@]}" "$@" 2> "$out/$t.build.log" ||
     { echo "run.sh: linking $t failed:" >&2; cat "$out/$t.build.log" >&2; return 1; }
 }
-targets="fuzz_msg fuzz_chunk fuzz_config fuzz_record"
+targets="fuzz_msg fuzz_chunk fuzz_config fuzz_record fuzz_data"
 if [ $mode = seeds ]; then
   # shellcheck disable=SC2086
   "$CC" ${flags/-fsanitize=fuzzer,/-fsanitize=} -w -o "$out/mkseeds" "$here/mkseeds.c" \
@@ -86,7 +87,7 @@ if [ $mode = seeds ]; then
 fi
 mkdir -p "$out/obj"
 # shellcheck disable=SC2086
-all_src=$(printf '%s\n' $here/fuzz_*.c $bus_src $src/bus/config.c $rec_src | sort -u)
+all_src=$(printf '%s\n' $here/fuzz_*.c $bus_src $src/bus/config.c $rec_src $data_src | sort -u)
 running=0
 for s in $all_src; do
   compile "$s" &
@@ -100,6 +101,7 @@ wait
   link fuzz_chunk "$here/fuzz_chunk.c" $bus_src -- $libs_bus
   link fuzz_config "$here/fuzz_config.c" "$src/bus/config.c" "$src/bus/params.c" -- $libs_bus
   link fuzz_record "$here/fuzz_record.c" $rec_src -- $libs_h5
+  link fuzz_data "$here/fuzz_data.c" $data_src -- $libs_h5 -lhdf5_hl
 } || exit 1
 for t in $targets; do [ -x "$out/$t" ] || exit 1; done
 [ $mode = build ] && { echo "fuzz targets in $out"; exit 0; }

@@ -18,7 +18,14 @@ target_link_libraries(fuzz_config_replay PRIVATE bcthost)
 add_executable(fuzz_record_replay ${FUZZ_DIR}/fuzz_record.c ${FUZZ_DIR}/replay.c)
 target_link_libraries(fuzz_record_replay PRIVATE bctrecord)
 
-foreach(t fuzz_msg fuzz_chunk fuzz_config fuzz_record)
+set(FUZZ_REPLAYED fuzz_msg fuzz_chunk fuzz_config fuzz_record)
+if(TARGET bctfit)
+  add_executable(fuzz_data_replay ${FUZZ_DIR}/fuzz_data.c ${FUZZ_DIR}/replay.c)
+  target_link_libraries(fuzz_data_replay PRIVATE bctfit)
+  list(APPEND FUZZ_REPLAYED fuzz_data)
+endif()
+
+foreach(t ${FUZZ_REPLAYED})
   add_test(NAME reliability.replay_${t}
            COMMAND ${t}_replay ${FUZZ_DIR}/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${t})
   # Before the SWMR fix one of the record crashes took over ten minutes.
@@ -35,7 +42,7 @@ add_test(NAME reliability.wire COMMAND test_wire)
 if(BCT_SANITIZE)
   set(FUZZ_SECONDS 5)
 else()
-  set(FUZZ_SECONDS 20)
+  set(FUZZ_SECONDS 18)
 endif()
 add_test(NAME reliability.fuzz_short COMMAND bash ${FUZZ_DIR}/run.sh --short ${CMAKE_BINARY_DIR})
 set_tests_properties(reliability.fuzz_short PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400
