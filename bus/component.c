@@ -20,6 +20,7 @@
 
 enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
 static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
+static const int in_producer[NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
 #define INBOX 6
 /* 20 requests, 0.3 s apart: 6 s of a lost input before the step fails. */
 #define MAX_REQUESTS 20
@@ -36,6 +37,7 @@ typedef struct component {
     bct_step_t pending;          /* strings not kept */
     int64_t wait_since_us, last_request_us;
     int requests;                /* resend requests for the pending step */
+    int32_t producer_done[BCT_NROLES]; /* last step each role reported done */
     int32_t done_step;
     bct_step_done_t last_done;
     char last_message[1024];
@@ -177,7 +179,10 @@ static void try_compute(component *c)
         bct_bus_msg *m = find_input(c, ch, need);
         if (!m) {
             int64_t now = bct_now_us();
-            /* Lost on the way (or not sent yet): ask again, backing off. */
+            /* Still being computed: wait (a dead producer is the scheduler's
+             * business). Done but not here: lost on the way, ask again. */
+            if (c->producer_done[in_producer[ch]] < need)
+                return;
             if (now - c->wait_since_us > 300000 && now - c->last_request_us > 300000) {
                 if (++c->requests > MAX_REQUESTS) {
                     /* Never compute on missing data: give up, say what is missing. */
@@ -330,6 +335,13 @@ static int handle(component *c, bct_bus_msg *m)
     case BCT_MSG_STEP:
         over = on_step(c, m->msg);
         break;
+    case BCT_MSG_DONE: {
+        bct_step_done_t *d = m->msg;
+        int r = bct_role_index(d->role);
+        if (r >= 0 && d->status == BCT_STEP_DONE_T_OK && d->step > c->producer_done[r])
+            c->producer_done[r] = d->step;
+        break;
+    }
     case BCT_MSG_GRID:
     case BCT_MSG_CAVITY:
         on_input(c, m);
@@ -411,6 +423,7 @@ static int start(component *c, const bct_proc_args *a)
     }
     bct_bus_subscribe(c->bus, BCT_CH_STEP, BCT_MSG_STEP);
     bct_bus_subscribe(c->bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    bct_bus_subscribe(c->bus, BCT_CH_DONE, BCT_MSG_DONE);
     if (c->role == BCT_ROLE_HEALING) {
         bct_bus_subscribe(c->bus, BCT_CH_STRAIN, BCT_MSG_GRID);
         bct_bus_subscribe(c->bus, BCT_CH_TGF, BCT_MSG_GRID);

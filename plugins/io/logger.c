@@ -107,9 +107,13 @@ static void report(logger *l, int status, const char *message)
 static void try_write(logger *l)
 {
     int64_t now = bct_now_us();
+    static const int producer[NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
     for (int ch = 0; ch < NIN; ch++)
         if (needs(l, ch) && !l->in[ch]) {
-            if (now - l->wait_since_us > 300000 && now - l->last_request_us > 300000) {
+            /* Ask again only for what its producer reported done: the rest is
+             * still being computed. */
+            if (l->have_done[producer[ch]] && now - l->wait_since_us > 300000 &&
+                now - l->last_request_us > 300000) {
                 if (++l->requests > 20) { /* 6 s: record nothing incomplete, say so */
                     char msg[256];
                     snprintf(msg, sizeof msg, "%s of step %d still missing after 20 resend requests",
