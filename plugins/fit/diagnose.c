@@ -32,7 +32,8 @@ static int applies(const diag_report *rep, const diag_opts *o, int c)
 static double aicc(const fit_result *r)
 {
     int n = r->nres, k = r->k;
-    return r->chi2 + 2 * k + (n - k - 1 > 0 ? 2.0 * k * (k + 1) / (n - k - 1) : 1e6);
+    /* undefined (NaN) when the data cannot pay for the parameters */
+    return n - k - 1 > 0 ? r->chi2 + 2 * k + 2.0 * k * (k + 1) / (n - k - 1) : NAN;
 }
 
 typedef struct heldout_acc {
@@ -44,7 +45,7 @@ static void acc_add(heldout_acc *a, const fit_problem *p, const fit_result *r, s
 {
     const bct_data *d = p->d;
     for (int q = 0; q < OBS_N; q++) {
-        if (!p->use[q] || isnan(d->y[i][q]))
+        if (!fit_counts(p, i, q))
             continue;
         double e = d->y[i][q] - fit_predict(p, r, i, q);
         a->sum2[q] += e * e, a->n[q]++;
@@ -154,10 +155,14 @@ static void select_cause(diag_report *rep, double min_delta)
         if (rep->s[c].tried && rep->s[c].aicc < best)
             best = rep->s[c].aicc, arg = c;
     for (int c = 0; c < CAUSE_N; c++)
-        if (rep->s[c].tried)
+        if (rep->s[c].tried && !isnan(rep->s[c].aicc))
             wsum += rep->s[c].weight = exp(-(rep->s[c].aicc - best) / 2);
     for (int c = 0; c < CAUSE_N; c++)
-        rep->s[c].weight /= wsum;
+        rep->s[c].weight = wsum > 0 && !isnan(rep->s[c].aicc) ? rep->s[c].weight / wsum : NAN;
+    if (isnan(base)) { /* too few visits even for the baseline's criterion: cannot decide */
+        rep->selected = CAUSE_NONE, rep->confidence = NAN, rep->delta_ic = NAN;
+        return;
+    }
     rep->delta_ic = base - best;
     int better = !(rep->s[arg].heldout_z >= rep->s[CAUSE_NONE].heldout_z); /* NaN (nothing held out): AICc alone */
     rep->selected = arg != CAUSE_NONE && rep->delta_ic > min_delta && better ? arg : CAUSE_NONE;
@@ -172,6 +177,13 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     if (!(rep->d = bct_data_read(o->data, err)) || fit_problem_init(&rep->p, rep->d, &o->setup, err))
         return -1;
     const bct_data *d = rep->d;
+    if (o->grid > 2)
+        rep->p.grid = o->grid;
+    if (o->refine > 0)
+        rep->p.refine = o->refine;
+    if (o->validate_seeds > 0)
+        rep->p.validate_seeds = o->validate_seeds;
+    rep->p.single_pass = o->single_pass;
     rep->main_obs = rep->p.use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
     size_t ntrain = 0;
     for (size_t i = 1; i < d->n; i++)
@@ -195,7 +207,7 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
             score_heldout(rep, &rep->s[c]);
         }
     residual_pattern(rep);
-    select_cause(rep, o->min_delta > 0 ? o->min_delta : 2);
+    select_cause(rep, o->min_delta > 0 ? o->min_delta : 4);
     rep->seconds = now_s() - t0;
     return 0;
 }

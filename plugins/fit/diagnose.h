@@ -8,7 +8,9 @@
  *    leave-one-out (the left-out visit's time refitted on the candidate's
  *    ensemble, its mechanism parameter kept at the full-data estimate);
  * 4. select: the lowest AICc, if it beats the baseline's by more than
- *    `min_delta` AND predicts the held-out visits better; otherwise `none`.
+ *    `min_delta` (default 4: a margin for the ensemble noise and the fitting
+ *    lattice's own model error, measured on null data) AND predicts the
+ *    held-out visits better; otherwise `none`.
  *    Confidence: the Akaike weight of the answer among baseline + candidates. */
 #ifndef BCT_FIT_DIAGNOSE_H
 #define BCT_FIT_DIAGNOSE_H
@@ -50,8 +52,11 @@ typedef struct diag_opts {
     fit_setup setup;            /* config, overrides, lattice, seeds */
     const char *data;
     double until;               /* NaN = none */
-    double min_delta;           /* AICc margin a mechanism must earn (default 2) */
+    double min_delta;           /* AICc margin a mechanism must earn (default 4) */
     unsigned candidates;        /* bit c: try cause c (0 = all that apply) */
+    int    grid, refine;        /* parameter search (0 = fit.h defaults 7, 8) */
+    int    validate_seeds;      /* 0 = 4 x seeds */
+    int    single_pass;         /* see fit_problem */
 } diag_opts;
 
 /* Runs the whole diagnosis. Caller frees with diag_report_free. */

@@ -149,8 +149,12 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f\n", cause_name[c], par, s->heldout_rmse[q],
                 s->heldout_max[q], s->heldout_z, s->aicc, s->weight);
     }
-    fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
-            rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
+    if (isnan(rep->confidence))
+        fprintf(out, "\nselected: none - the fitted visits cannot pay for a parameter (AICc needs n > k + 1): "
+                     "the data cannot decide between the causes\n");
+    else
+        fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
+                rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
     fprintf(out, "gain: held-out RMSE %.4g -> %.4g %s (seed spread %.2g / %.2g), max %.4g -> %.4g\n",
             rep->s[0].heldout_rmse[q], rep->s[sel].heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
             rep->s[sel].heldout_rmse_sd, rep->s[0].heldout_max[q], rep->s[sel].heldout_max[q]);

@@ -59,7 +59,7 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
         p->train[i] = 1;
     p->t_c_days = 14;
     p->grid = 7, p->refine = 8;
-    p->validate_seeds = 2 * (s->seeds > 0 ? s->seeds : 1);
+    p->validate_seeds = 4 * (s->seeds > 0 ? s->seeds : 1);
     if ((p->r_fit = fit_model_site_radius(&p->setup, err)) < 0)
         return -1;
     return fixed_days(p, err);
@@ -88,6 +88,18 @@ double fit_sigma(const bct_data *d, size_t i, int q)
     return q <= OBS_DZ ? 1.0 + 0.05 * y : 1.0;
 }
 
+int fit_counts(const fit_problem *p, size_t i, int q)
+{
+    const bct_data *d = p->d;
+    if (!p->use[q] || isnan(d->y[i][q]))
+        return 0;
+    /* the centroid of an almost closed cavity is a random walk of its last
+     * sites: not a measurement of where healing goes */
+    if (q >= OBS_CX && !isnan(d->y[i][OBS_VOLUME]) && d->y[i][OBS_VOLUME] < 0.05 * p->setup.v0_cm3)
+        return 0;
+    return 1;
+}
+
 /* Which visits the ultrasound bias applies to: method us, or when the file
  * gives no method at all, every visit after the first (the thesis' table). */
 static int is_us(const bct_data *d, size_t i)
@@ -105,14 +117,24 @@ static double model_value(const fit_problem *p, const fit_curve *c, double dt, d
     double x = (d->day[i] - d->day[0]) / dt, m = fit_curve_at(c, q, x, seed);
     if (q == OBS_VOLUME && is_us(d, i))
         m *= bias;
+    /* the diameters start from the first visit's, as the volume does (the
+     * lattice's planes make the three axes of one sphere differ by a spacing) */
+    if (q >= OBS_DX && q <= OBS_DZ && !isnan(d->y[0][q]) && c->mean[0][q] > 0)
+        m *= d->y[0][q] / c->mean[0][q];
     if (q >= OBS_CX)
         m += d->y[0][q];
     return m;
 }
 
+/* One realisation's scatter, at least: a cavity surface is rough by about a
+ * site, its centroid wanders by half a millimetre (4-8 seeds underestimate
+ * it). */
+static const double process_floor_mm[OBS_N] = {0, 1, 1, 1, 0.5, 0.5, 0.5};
+
 static double sigma_total(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
 {
     double s = fit_sigma(p->d, i, q), m = fit_curve_sd_at(c, q, (p->d->day[i] - p->d->day[0]) / dt);
+    m = fmax(m, process_floor_mm[q]);
     double res = q >= OBS_DX && q <= OBS_DZ ? 4 * p->r_fit * p->r_fit / 12 : 0;
     return sqrt(s * s + m * m + res);
 }
@@ -153,7 +175,7 @@ static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit
     int n = 0;
     for (size_t i = 0; i < d->n; i++)
         for (int q = 0; q < OBS_N; q++) {
-            if (!mask[i] || !p->use[q] || isnan(d->y[i][q]))
+            if (!mask[i] || !fit_counts(p, i, q))
                 continue;
             double r = (d->y[i][q] - model_value(p, c, dt, b, i, q, -1)) / sigma_total(p, c, dt, i, q);
             sum += r * r, n++;
@@ -425,7 +447,7 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         q.dt_ref = b->dt;
         if (search_cause(&q, cause, b, r, err))
             return -1;
-        if (cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY) {
+        if (!p->single_pass && (cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY)) {
             fit_result r2;
             q.dt_ref = r->dt;
             memset(&r2, 0, sizeof r2);

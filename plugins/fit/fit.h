@@ -33,7 +33,8 @@ typedef struct fit_problem {
     int    has_strain;          /* the config has a mechanics role (a strain field) */
     double dt_ref;              /* days per step used to place fixed-day events */
     int    grid, refine;        /* parameter search: grid points, golden steps */
-    int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 2S) */
+    int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster) */
+    int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 4S) */
 } fit_problem;
 
 typedef struct fit_result {
@@ -64,6 +65,9 @@ void fit_result_free(fit_result *r);
 double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q);
 /* The same from seed k's curve alone (the spread over seeds). */
 double fit_predict_seed(const fit_problem *p, const fit_result *r, size_t i, int q, int k);
+/* 1 when visit i, column q enters chi^2 and held-out scores (measured, used,
+ * and no centroid of a cavity below 5% of its initial volume). */
+int fit_counts(const fit_problem *p, size_t i, int q);
 /* The measurement uncertainty of visit i, column q. */
 double fit_sigma(const bct_data *d, size_t i, int q);
 /* What weights a residual: the measurement uncertainty, the model's own

@@ -78,6 +78,8 @@ static void measure(const synth_opts *o, bct_data *d, const fit_curve *c, double
             if (!(o->columns >> q & 1))
                 continue;
             double y = fit_curve_at(c, q, x, -1), s;
+            if (q >= OBS_DX && fit_curve_at(c, OBS_VOLUME, x, -1) <= 0)
+                continue; /* a closed cavity has no diameters or centroid to measure */
             if (q == OBS_VOLUME) {
                 y *= i == 0 ? 1 : bias;
                 s = i == 0 ? 0 : o->noise_volume * y; /* the saline fill is exact */

@@ -24,3 +24,9 @@ add_test(NAME fit_confusion COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples
   ${CMAKE_CURRENT_BINARY_DIR}/hidden_confusion confusion)
 set_tests_properties(fit_hidden PROPERTIES LABELS "fit" TIMEOUT 900)
 set_tests_properties(fit_confusion PROPERTIES LABELS "fit;slow" TIMEOUT 1800)
+
+add_executable(test_fit_lattice_scale test_lattice_scale.c)
+target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)
+add_dependencies(test_fit_lattice_scale ca-hcp prescribed)
+add_test(NAME fit_lattice_scale COMMAND test_fit_lattice_scale ${CMAKE_SOURCE_DIR}/examples/ca-nostress.ini)
+set_tests_properties(fit_lattice_scale PROPERTIES LABELS "fit")

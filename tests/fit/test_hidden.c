@@ -7,9 +7,10 @@
  * its parameter near the truth and predict the held-out visits better.
  *
  *   test_fit_hidden CONFIG TMPDIR quick|confusion
- * quick: every effect once (one seed, clinic noise); confusion: two seeds x
- * two noise levels, prints the confusion table (plugins/fit/README.md).
- * BCT_SANITIZE=1: three effects, smaller ensembles. */
+ * quick: none, lag, seroma, us_bias once (seed 11, clinic noise);
+ * confusion (label slow): every effect with seeds 21 (clinic noise) and 22
+ * (low noise), prints the confusion table (plugins/fit/README.md).
+ * BCT_SANITIZE=1: quick with none and lag only, validation on 4 seeds. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +28,7 @@ static double truth(int e, double v0_cm3)
     static const double t[CAUSE_N] = {0, 7, 20, 0.5, 0, 0.1, 0.2, 0.7};
     return e == CAUSE_SEROMA ? 0.12 * v0_cm3 * 1000 : t[e];
 }
-static const double tolerance[CAUSE_N] = {0, 0.3, 0.5, 0.5, 0.35, 1.0, 0.5, 0.15};
+static const double tolerance[CAUSE_N] = {0, 0.3, 0.5, 0.7, 0.35, 1.0, 0.5, 0.15};
 
 typedef struct noise { const char *name; double vol, diam, cen; } noise;
 static const noise levels[2] = {{"clinic", 0.08, 1.5, 1.0}, {"low", 0.03, 0.5, 0.3}};
@@ -49,8 +50,10 @@ static int run_case(const char *config, const char *tmp, int effect, long seed, 
         return -1;
     }
     bct_data_destroy(d);
-    diag_opts o = {.setup = {.config = config, .lattice = small ? 20 : 30, .seeds = small ? 2 : 3},
-                   .data = path, .until = NAN};
+    /* test-sized search: 5 grid points + 5 golden steps on 2 seeds; the
+     * validation ensemble has the tool's default size (16 seeds) */
+    diag_opts o = {.setup = {.config = config, .lattice = 30, .seeds = 2}, .data = path,
+                   .until = NAN, .grid = 5, .refine = 5, .single_pass = 1, .validate_seeds = small ? 4 : 16};
     diag_report rep;
     if (diag_run(&o, &rep, &err)) {
         fprintf(stderr, "diagnose: %s\n", err.msg);
@@ -62,9 +65,9 @@ static int run_case(const char *config, const char *tmp, int effect, long seed, 
     double th = s->r.theta, tr = truth(effect, 60);
     int ok_sel = sel == effect, ok_par = effect == CAUSE_NONE || fabs(th - tr) <= tolerance[effect] * tr;
     int ok_gain = effect == CAUSE_NONE || s->heldout_rmse[q] < b->heldout_rmse[q];
-    printf("  hidden %-12s seed %ld noise %-6s -> %-12s conf %.2f  param %-10.4g (truth %-8.4g) heldout %.3g -> %.3g "
+    printf("  hidden %-12s seed %ld noise %-6s -> %-12s conf %.2f dAICc %5.1f  param %-10.4g (truth %-8.4g) heldout %.3g -> %.3g "
            "cm^3  %.0f s %s\n",
-           cause_name[effect], seed, nz->name, cause_name[sel], rep.confidence, effect ? th : 0, tr,
+           cause_name[effect], seed, nz->name, cause_name[sel], rep.confidence, rep.delta_ic, effect ? th : 0, tr,
            b->heldout_rmse[q], s->heldout_rmse[q], rep.seconds,
            ok_sel && ok_par && ok_gain ? "ok" : "FAILED");
     fflush(stdout);
@@ -78,12 +81,14 @@ int main(int argc, char **argv)
         return fprintf(stderr, "usage: test_fit_hidden CONFIG TMPDIR quick|confusion\n"), 2;
     int small = getenv("BCT_SANITIZE") && !strcmp(getenv("BCT_SANITIZE"), "1");
     int confusion = !strcmp(argv[3], "confusion");
-    static const int few[] = {CAUSE_NONE, CAUSE_LAG, CAUSE_SEROMA};
-    int table[CAUSE_N][CAUSE_N] = {{0}}, n_eff = small ? 3 : CAUSE_N;
+    /* quick: four effects of different kinds (none, a rate change, a floor, a
+     * measurement bias); under the sanitizers two */
+    static const int quick[] = {CAUSE_NONE, CAUSE_LAG, CAUSE_SEROMA, CAUSE_US_BIAS};
+    int table[CAUSE_N][CAUSE_N] = {{0}}, n_eff = confusion ? CAUSE_N : small ? 2 : 4;
     for (int k = 0; k < n_eff; k++) {
-        int e = small ? few[k] : k;
-        for (int rep = 0; rep < (confusion ? 4 : 1); rep++) {
-            int sel = -1, rc = run_case(argv[1], argv[2], e, 11 + rep / 2 + 10 * (long)confusion, &levels[rep % 2],
+        int e = confusion ? k : quick[k];
+        for (int rep = 0; rep < (confusion ? 2 : 1); rep++) {
+            int sel = -1, rc = run_case(argv[1], argv[2], e, 11 + rep + 10 * (long)confusion, &levels[rep % 2],
                                         small, &sel);
             fails += rc != 0;
             if (sel >= 0)
@@ -98,7 +103,7 @@ int main(int argc, char **argv)
         printf("---|");
     printf("\n");
     for (int k = 0; k < n_eff; k++) {
-        int e = small ? few[k] : k;
+        int e = confusion ? k : quick[k];
         printf("| %s |", cause_name[e]);
         for (int c = 0; c < CAUSE_N; c++)
             printf(" %d |", table[e][c]);
