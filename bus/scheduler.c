@@ -330,7 +330,7 @@ static int run(scheduler *s)
     if (wait_hellos(s)) {
         fprintf(stderr, "bct-scheduler: aborting: %s\n", s->abort_reason);
         publish_phase(s, 0, BCT_STEP_T_ABORT, s->abort_reason);
-        return 1;
+        return bct_proc_stop ? 130 : 1;
     }
     int32_t n0 = 0;
     if (s->resume_from >= 0) {

@@ -44,6 +44,11 @@ run() { # run ARGS... -> sets rc, output in out.txt
 
 alive() { pgrep -f "e2e-$case_-$$" > /dev/null; }
 
+wait_for_file() { # wait_for_file PATH: up to 60 s, so a loaded machine does not race the test
+  for _ in $(seq 600); do [ -e "$1" ] && return 0; sleep 0.1; done
+  fail "timed out waiting for $1"
+}
+
 no_orphans() {
   sleep 0.3
   if alive; then fail "processes of the run are still alive: $(pgrep -af "e2e-$case_-$$")"; pkill -9 -f "e2e-$case_-$$"; fi
@@ -99,7 +104,8 @@ fails)
 killed)
   "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=200 --set healing.shrink=1 > out.txt 2>&1 &
   lpid=$!
-  sleep 2
+  wait_for_file "e2e-$case_-$$.ckpt/healing-000000.h5"
+  sleep 1
   hpid=$(pgrep -f "run-id e2e-$case_-$$ --role healing")
   t0=$(date +%s.%N)
   kill -9 $hpid
@@ -113,7 +119,8 @@ killed)
 interrupted)
   "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=100 --set healing.shrink=1 > out.txt 2>&1 &
   lpid=$!
-  sleep 1.5
+  wait_for_file "e2e-$case_-$$.h5"
+  sleep 0.5
   kill -INT $lpid
   wait $lpid; rc=$?
   expect "Ctrl-C ends the run with exit 130 (rc=$rc)" test $rc = 130
@@ -215,9 +222,12 @@ monitor)
   command -v tmux > /dev/null || { echo "tmux missing"; exit 1; }
   sess=bctmon$$
   tmux new-session -d -s $sess -x 160 -y 40 "cd $PWD && '$bin/bct' run base.ini --run-id e2e-$case_-$$ --monitor --set healing.sleep_ms=150 --set healing.shrink=2; sleep 30"
-  sleep 4
-  screen=$(tmux capture-pane -p -t $sess)
-  echo "$screen" > screen1.txt
+  wait_for_file "e2e-$case_-$$.h5"
+  for _ in $(seq 50); do # until every process has said hello to the monitor (every 2 s)
+    tmux capture-pane -p -t $sess > screen1.txt
+    [ "$(grep -cE ' test-(mech|tgf|heal) test-1 ' screen1.txt)" = 3 ] && grep -q "trend -" screen1.txt && break
+    sleep 0.2
+  done
   expect "the monitor shows the run id" grep -q "run e2e-$case_-$$" screen1.txt
   for p in scheduler mechanics tgf healing logger; do
     expect "the monitor lists process $p" grep -Eq "^$p +" screen1.txt
@@ -247,7 +257,8 @@ restart)
   for victim in healing mechanics; do
     "$bin/bct" run base.ini --run-id kill-$victim $opts --set run.restart=yes > out-$victim.txt 2>&1 &
     lpid=$!
-    sleep 1.3
+    wait_for_file kill-$victim.ckpt/$victim-000005.h5
+    sleep 0.3
     vpid=$(pgrep -f "run-id kill-$victim --role $victim")
     kill -9 $vpid
     wait $lpid; rc=$?
@@ -258,7 +269,7 @@ restart)
   done
   "$bin/bct" run base.ini --run-id norestart $opts > out.txt 2>&1 &
   lpid=$!
-  sleep 1.3
+  wait_for_file norestart.ckpt/tgf-000005.h5
   kill -9 $(pgrep -f "run-id norestart --role tgf")
   wait $lpid; rc=$?
   expect "restart = no: the run aborts with exit 1 (rc=$rc)" test $rc = 1
@@ -275,7 +286,8 @@ resume)
   for how in launcher-kill ctrl-c scheduler-kill; do
     "$bin/bct" run base.ini --run-id $how $opts > out-$how.txt 2>&1 &
     lpid=$!
-    sleep 1.4
+    wait_for_file $how.ckpt/healing-000005.h5
+    sleep 0.3
     case $how in
       launcher-kill) kill -9 $lpid ;;
       ctrl-c) kill -INT $lpid ;;
