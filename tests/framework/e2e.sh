@@ -361,6 +361,29 @@ diskfull)
   expect "disk full: the record opens and holds the written steps" sh -c "'$bin/bct' info full.h5 | grep -Eq 'steps +: [1-9]'"
   no_orphans
   ;;
+gravity)
+  # Coupled direction (thesis 5.3, DESIGN 7.4): gravity strains the phantom's
+  # tissue below the cavity most (the mechanics README's direction test:
+  # inferior 0.36 vs superior 0.24), strain-driven mitosis (eq. 3.8) fills
+  # that side first, so the cavity centroid moves up (+z), as in the thesis'
+  # half-space check. Three seeds with neohookean against the same seeds
+  # without stress; the shift at step 20 must exceed the no-stress one by
+  # 0.3 mm on average (measured: 0.77, 0.96, 0.55 mm against 0.23, 0.35, 0.00).
+  printf '[run]\nname = gr\nmax_steps = 20\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = neohookean\nevery = 5\nvoxel_mm = 8\ncavity_radius_mm = 12\n[healing]\nplugin = ca-hcp\nalpha1 = 0.3\n' > fe.ini
+  printf '[run]\nname = gr\nmax_steps = 20\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = prescribed\npattern = none\n[healing]\nplugin = ca-hcp\nalpha1 = 0.3\n' > none.ini
+  dz() { h5dump -d /series/centroid_mm "$1" | awk -F'[:,]' '/^ *\(0,0\)/ {z0 = $4} /^ *\(20,0\)/ {z = $4} END {printf "%.3f", z - z0}'; }
+  sum_fe=0 sum_none=0
+  for seed in 1 2 4; do
+    "$bin/bct" run fe.ini --in-process --run-id fe$seed --set run.seed=$seed > out.txt 2>&1 || fail "neohookean run: $(tail -2 out.txt)"
+    "$bin/bct" run none.ini --in-process --run-id none$seed --set run.seed=$seed > out.txt 2>&1 || fail "no-stress run"
+    a=$(dz fe$seed.h5) b=$(dz none$seed.h5)
+    echo "seed $seed: centroid dz at step 20: gravity $a mm, no stress $b mm"
+    expect "seed $seed: the centroid moves up under gravity ($a mm)" test "$(echo "$a > 0" | bc)" = 1
+    sum_fe=$(echo "$sum_fe + $a" | bc) sum_none=$(echo "$sum_none + $b" | bc)
+  done
+  diff=$(echo "($sum_fe - $sum_none) / 3" | bc -l)
+  expect "the upward shift exceeds the no-stress drift by > 0.3 mm on average ($diff mm)" test "$(echo "$diff > 0.3" | bc)" = 1
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac
