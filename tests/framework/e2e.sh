@@ -371,7 +371,7 @@ gravity)
   # 0.3 mm on average (measured: 0.77, 0.96, 0.55 mm against 0.23, 0.35, 0.00).
   printf '[run]\nname = gr\nmax_steps = 20\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = neohookean\nevery = 5\nvoxel_mm = 8\ncavity_radius_mm = 12\n[healing]\nplugin = ca-hcp\nalpha1 = 0.3\n' > fe.ini
   printf '[run]\nname = gr\nmax_steps = 20\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = prescribed\npattern = none\n[healing]\nplugin = ca-hcp\nalpha1 = 0.3\n' > none.ini
-  dz() { h5dump -d /series/centroid_mm "$1" | awk -F'[:,]' '/^ *\(0,0\)/ {z0 = $4} /^ *\(20,0\)/ {z = $4} END {printf "%.3f", z - z0}'; }
+  dz() { h5dump -d /series/centroid_mm "$1" | awk -F'[:,]' '/^ *\(0,0\)/ {z0 = $5} /^ *\(20,0\)/ {z = $5} END {printf "%.3f", z - z0}'; }
   sum_fe=0 sum_none=0
   for seed in 1 2 4; do
     "$bin/bct" run fe.ini --in-process --run-id fe$seed --set run.seed=$seed > out.txt 2>&1 || fail "neohookean run: $(tail -2 out.txt)"
