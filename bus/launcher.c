@@ -608,7 +608,7 @@ static int cmd_run(int argc, char **argv)
     for (int i = 0; i < n; i++)
         if (ch[i].service && !ch[i].exited)
             kill(ch[i].pid, SIGINT);
-    wind_down(ch, n, 5.0);
+    wind_down(ch, n, cfg->heartbeat_timeout_s + 3.0); /* components leave on their own after a scheduler death */
     if (!rc)
         rc = exit_code(&ch[isched]);
     memory_summary(ch, n);
