@@ -191,6 +191,7 @@ static void try_compute(component *c)
                              in_channel[ch], need, MAX_REQUESTS);
                     fprintf(stderr, "%s: step %d: %s\n", c->name, c->pending.step, msg);
                     c->has_pending = 0;
+                    c->done_step = c->pending.step; /* a repeated BEGIN gets this DONE again */
                     c->failed = 1;
                     publish_done(c, c->pending.step, BCT_STEP_DONE_T_ERROR, msg, 0, 0, 0, NULL);
                     return;

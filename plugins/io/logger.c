@@ -37,6 +37,8 @@ typedef struct logger {
     int started;
     int failed;
     int32_t last_written;        /* last step in the record, -1 = none */
+    int last_status;             /* of the last DONE sent, repeated if it was lost */
+    char last_msg[512];
 } logger;
 
 static void usage(FILE *f)
@@ -97,6 +99,9 @@ static int write_step(logger *l, bct_error *err)
 
 static void report(logger *l, int status, const char *message)
 {
+    l->last_status = status;
+    if (message != l->last_msg)
+        snprintf(l->last_msg, sizeof l->last_msg, "%s", message);
     bct_step_done_t d = {
         .step = l->step, .name = "logger", .role = "logger", .status = (int8_t)status,
         .message = (char *)message,
@@ -181,7 +186,7 @@ static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
     if (!(s->roles & BCT_STEP_T_ROLE_LOGGER))
         return 0;
     if (s->step == *done_step && !l->has_pending) {
-        report(l, BCT_STEP_DONE_T_OK, "");       /* our DONE was lost */
+        report(l, l->last_status, l->last_msg);  /* our DONE was lost */
         return 0;
     }
     if (s->step > *done_step && (!l->has_pending || s->step > l->step)) {

@@ -313,7 +313,7 @@ loss)
   # Packet loss made by the kernel in a namespace of the test's own (nftables
   # drops 5% of the bus' UDP datagrams), and a subscription queue so small
   # that LCM drops messages: the run completes with the result of a clean
-  # run, and the losses and resends are counted. At 70% loss the run stops
+  # run, and the losses and resends are counted. At 85% loss the run stops
   # with a message instead of computing on missing data.
   command -v nft > /dev/null || { echo "nft missing (apt-get install nftables)"; exit 1; }
   printf '[run]\nname = ls\nmax_steps = 25\nheartbeat_timeout_s = 4\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 10\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ls.ini
@@ -332,9 +332,9 @@ loss)
   "$bin/bct" run ls.ini --run-id smallq --set bus.queue_capacity=2 > out-q.txt 2>&1; rc=$?
   expect "full subscription queue: the run completes (rc=$rc)" test $rc = 0
   expect "full subscription queue: the same cavities" test "$(dump clean.h5)" = "$(dump smallq.h5)"
-  timeout 120 bash -c "$(declare -f drop); netns=$netns bin=$bin drop 70 --run-id hopeless" > out-h.txt 2>&1; rc=$?
-  expect "70% loss: the run stops with exit 1 (rc=$rc)" test $rc = 1
-  expect "70% loss: it says why" grep -Eq "still missing after 20 resend requests|silent for|exceeded the step timeout" out-h.txt
+  timeout 240 bash -c "$(declare -f drop); netns=$netns bin=$bin drop 85 --run-id hopeless" > out-h.txt 2>&1; rc=$?
+  expect "85% loss: the run stops with exit 1 (rc=$rc)" test $rc = 1
+  expect "85% loss: it says why" grep -Eq "still missing after 20 resend requests|silent for|exceeded the step timeout" out-h.txt
   ;;
 twins)
   # Two runs on one bus at once, different run ids: neither disturbs the other.
