@@ -6,16 +6,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "check.h"
+
 #include "data.h"
 
-static int fails;
-#define CHECK(c)                                                           \
-    do {                                                                   \
-        if (!(c)) {                                                        \
-            fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #c); \
-            fails++;                                                       \
-        }                                                                  \
-    } while (0)
+int check_failures;
 
 static const char *tmpdir;
 
@@ -37,12 +32,12 @@ static void expect_error(const char *name, const char *text, const char *want)
     bct_error err = {0};
     char *p = write_file(name, text);
     bct_data *d = bct_data_read(p, &err);
-    CHECK(d == NULL);
+    CHECK(d == NULL, "%s", "");
     char full[600];
     snprintf(full, sizeof full, want, p);
     if (!strstr(err.msg, full)) {
         fprintf(stderr, "  %s: message `%s` lacks `%s`\n", name, err.msg, full);
-        fails++;
+        check_failures++;
     }
     bct_data_destroy(d);
 }
@@ -51,16 +46,16 @@ static void test_thesis(const char *path)
 {
     bct_error err = {0};
     bct_data *d = bct_data_read(path, &err);
-    CHECK(d != NULL);
+    CHECK(d != NULL, "%s", "");
     if (!d) {
         fprintf(stderr, "  %s\n", err.msg);
         return;
     }
-    CHECK(d->n == 3);
-    CHECK(d->day[0] == 0 && d->day[1] == 13 && d->day[2] == 43);
-    CHECK(d->y[0][OBS_VOLUME] == 60 && d->y[1][OBS_VOLUME] == 34.5 && d->y[2][OBS_VOLUME] == 8.5);
-    CHECK(d->has[OBS_VOLUME] && !d->has[OBS_DX] && !d->has[OBS_CX]);
-    CHECK(isnan(d->sd[1][OBS_VOLUME]) && d->method[1] == METHOD_NONE);
+    CHECK(d->n == 3, "%s", "");
+    CHECK(d->day[0] == 0 && d->day[1] == 13 && d->day[2] == 43, "%s", "");
+    CHECK(d->y[0][OBS_VOLUME] == 60 && d->y[1][OBS_VOLUME] == 34.5 && d->y[2][OBS_VOLUME] == 8.5, "%s", "");
+    CHECK(d->has[OBS_VOLUME] && !d->has[OBS_DX] && !d->has[OBS_CX], "%s", "");
+    CHECK(isnan(d->sd[1][OBS_VOLUME]) && d->method[1] == METHOD_NONE, "%s", "");
     bct_data_destroy(d);
 }
 
@@ -76,36 +71,36 @@ static void test_full_and_h5(void)
                       "20,10,1,25,26,24,,,,mri\n";
     bct_error err = {0};
     bct_data *d = bct_data_read(write_file("full.csv", csv), &err);
-    CHECK(d != NULL);
+    CHECK(d != NULL, "%s", "");
     if (!d) {
         fprintf(stderr, "  %s\n", err.msg);
         return;
     }
-    CHECK(d->n == 3 && d->day[0] == 2); /* a series may start after surgery */
-    CHECK(d->y[1][OBS_VOLUME] == 30.5 && d->sd[1][OBS_VOLUME] == 3 && isnan(d->y[1][OBS_DX]));
-    CHECK(d->method[0] == METHOD_SALINE && d->method[1] == METHOD_US && d->method[2] == METHOD_MRI);
-    CHECK(isnan(d->y[2][OBS_CX]) && d->y[1][OBS_CZ] == 3.5 && d->src_line[2] == 7);
+    CHECK(d->n == 3 && d->day[0] == 2, "%s", ""); /* a series may start after surgery */
+    CHECK(d->y[1][OBS_VOLUME] == 30.5 && d->sd[1][OBS_VOLUME] == 3 && isnan(d->y[1][OBS_DX]), "%s", "");
+    CHECK(d->method[0] == METHOD_SALINE && d->method[1] == METHOD_US && d->method[2] == METHOD_MRI, "%s", "");
+    CHECK(isnan(d->y[2][OBS_CX]) && d->y[1][OBS_CZ] == 3.5 && d->src_line[2] == 7, "%s", "");
     char h5[512];
     snprintf(h5, sizeof h5, "%s/full.h5", tmpdir);
-    CHECK(bct_data_write_h5(d, h5, &err) == 0);
+    CHECK(bct_data_write_h5(d, h5, &err) == 0, "%s", "");
     bct_data *e = bct_data_read(h5, &err);
-    CHECK(e != NULL);
+    CHECK(e != NULL, "%s", "");
     if (e) {
-        CHECK(e->n == d->n);
+        CHECK(e->n == d->n, "%s", "");
         for (size_t i = 0; i < d->n && i < e->n; i++) {
-            CHECK(e->day[i] == d->day[i] && e->method[i] == d->method[i]);
+            CHECK(e->day[i] == d->day[i] && e->method[i] == d->method[i], "%s", "");
             for (int q = 0; q < OBS_N; q++) {
-                CHECK((isnan(e->y[i][q]) && isnan(d->y[i][q])) || e->y[i][q] == d->y[i][q]);
-                CHECK((isnan(e->sd[i][q]) && isnan(d->sd[i][q])) || e->sd[i][q] == d->sd[i][q]);
+                CHECK((isnan(e->y[i][q]) && isnan(d->y[i][q])) || e->y[i][q] == d->y[i][q], "%s", "");
+                CHECK((isnan(e->sd[i][q]) && isnan(d->sd[i][q])) || e->sd[i][q] == d->sd[i][q], "%s", "");
             }
         }
     }
     /* CSV round trip */
     char back[512];
     snprintf(back, sizeof back, "%s/back.csv", tmpdir);
-    CHECK(bct_data_write_csv(d, back, "round trip", &err) == 0);
+    CHECK(bct_data_write_csv(d, back, "round trip", &err) == 0, "%s", "");
     bct_data *f = bct_data_read(back, &err);
-    CHECK(f && f->n == 3 && f->y[2][OBS_DZ] == 24 && f->method[1] == METHOD_US && f->sd[0][OBS_VOLUME] == 5);
+    CHECK(f && f->n == 3 && f->y[2][OBS_DZ] == 24 && f->method[1] == METHOD_US && f->sd[0][OBS_VOLUME] == 5, "%s", "");
     bct_data_destroy(f);
     bct_data_destroy(e);
     bct_data_destroy(d);
@@ -128,21 +123,21 @@ static void test_errors(void)
     expect_error("e13.csv", "# only comments\n", "%s: no header line");
     expect_error("e14.csv", "day,volume_cm3,volume_cm3\n0,1,1\n", "%s:1: column volume_cm3 appears twice");
     bct_error err = {0};
-    CHECK(bct_data_read("/nonexistent/x.csv", &err) == NULL && strstr(err.msg, "/nonexistent/x.csv: cannot open"));
-    CHECK(bct_data_read("/nonexistent/x.h5", &err) == NULL && strstr(err.msg, "/nonexistent/x.h5: cannot open"));
+    CHECK(bct_data_read("/nonexistent/x.csv", &err) == NULL && strstr(err.msg, "/nonexistent/x.csv: cannot open"), "%s", "");
+    CHECK(bct_data_read("/nonexistent/x.h5", &err) == NULL && strstr(err.msg, "/nonexistent/x.h5: cannot open"), "%s", "");
     /* HDF5: a column of the wrong length is named */
     bct_data *d = bct_data_alloc(2);
     d->day[0] = 0, d->day[1] = 5, d->y[0][OBS_VOLUME] = 10, d->y[1][OBS_VOLUME] = 20; /* grows */
     d->has[OBS_VOLUME] = 1;
     char h5[512];
     snprintf(h5, sizeof h5, "%s/bad.h5", tmpdir);
-    CHECK(bct_data_write_h5(d, h5, &err) == 0);
+    CHECK(bct_data_write_h5(d, h5, &err) == 0, "%s", "");
     bct_data *e = bct_data_read(h5, &err);
-    CHECK(e != NULL); /* growth is legal data */
+    CHECK(e != NULL, "%s", ""); /* growth is legal data */
     bct_data_destroy(e);
     d->day[1] = 0; /* not increasing: row 2 */
-    CHECK(bct_data_write_h5(d, h5, &err) == 0);
-    CHECK(bct_data_read(h5, &err) == NULL && strstr(err.msg, "bad.h5: row 2: day 0 is not after"));
+    CHECK(bct_data_write_h5(d, h5, &err) == 0, "%s", "");
+    CHECK(bct_data_read(h5, &err) == NULL && strstr(err.msg, "bad.h5: row 2: day 0 is not after"), "%s", "");
     bct_data_destroy(d);
 }
 
@@ -152,9 +147,9 @@ int main(int argc, char **argv)
     test_thesis(argv[1]);
     test_full_and_h5();
     test_errors();
-    if (fails)
-        fprintf(stderr, "%d check(s) failed\n", fails);
+    if (check_failures)
+        fprintf(stderr, "%d check(s) failed\n", check_failures);
     else
         printf("fit data: all checks passed\n");
-    return fails ? 1 : 0;
+    return check_failures ? 1 : 0;
 }

@@ -177,9 +177,9 @@ int main(void)
     expect_refused("tau_days=0.0001", "tau_days");
     expect_refused("seroma_mm3=-2", "seroma_mm3");
     expect_refused("contraction_mm_per_day=1000", "contraction_mm_per_day");
-    if (ca_failures)
-        fprintf(stderr, "%d check(s) failed\n", ca_failures);
+    if (check_failures)
+        fprintf(stderr, "%d check(s) failed\n", check_failures);
     else
         printf("fit mechanisms: all checks passed\n");
-    return ca_failures ? 1 : 0;
+    return check_failures ? 1 : 0;
 }

@@ -4,12 +4,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "check.h"
+
 #include "config.h"
 
-static int failures;
-
-#define CHECK(cond, ...) do { if (!(cond)) { failures++; fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__); \
-    fprintf(stderr, __VA_ARGS__); fprintf(stderr, "\n"); } } while (0)
+int check_failures;
 
 static const char *good =
     "[run]\nname = t1\nmax_steps = 12\nscheme = parallel\n"
@@ -72,6 +71,6 @@ int main(void)
     bct_error err = {0};
     bct_config *c = bct_config_load("/nonexistent/x.ini", NULL, NULL, 0, &err);
     CHECK(!c && strstr(err.msg, "/nonexistent/x.ini"), "missing file named: %s", err.msg);
-    printf("%s\n", failures ? "test_config: FAILED" : "test_config: all checks passed");
-    return failures ? 1 : 0;
+    printf("%s\n", check_failures ? "test_config: FAILED" : "test_config: all checks passed");
+    return check_failures ? 1 : 0;
 }

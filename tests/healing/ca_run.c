@@ -6,7 +6,7 @@
 #include <string.h>
 #include <time.h>
 
-int ca_failures = 0;
+int check_failures = 0;
 
 int ca_run_sanitized(void)
 {

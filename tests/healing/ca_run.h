@@ -34,16 +34,7 @@ void ca_run_trace(ca *c, const bct_grid *strain, int max_steps, ca_trace *t);
 void ca_run_halfspace(const bct_hcp *h, bct_grid *g);
 
 /* Test assertions that print where they failed and count failures. */
-extern int ca_failures;
-#define CHECK(cond, ...)                                                              \
-    do {                                                                              \
-        if (!(cond)) {                                                                \
-            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond);         \
-            fprintf(stderr, __VA_ARGS__);                                             \
-            fprintf(stderr, "\n");                                                    \
-            ca_failures++;                                                            \
-        }                                                                             \
-    } while (0)
+#include "check.h"
 
 /* 1 when the env var BCT_SANITIZE=1 is set (tests then use smaller sizes). */
 int ca_run_sanitized(void);

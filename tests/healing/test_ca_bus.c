@@ -89,7 +89,7 @@ static void check_case(const char *bct, const char *dir, const char *name, int s
     }
     free(counts), free(offs), free(ijk), free(steps), free(vol);
     H5Fclose(f);
-    if (!ca_failures) {
+    if (!check_failures) {
         snprintf(cmd, sizeof cmd, "rm -rf %s", out);
         if (system(cmd) != 0)
             fprintf(stderr, "could not remove %s\n", out);
@@ -104,6 +104,6 @@ int main(int argc, char **argv)
     }
     check_case(argv[1], argv[2], "ca-nostress", 3, 0);
     check_case(argv[1], argv[2], "ca-halfspace", 2, 1);
-    printf("bus: %d failure(s)\n", ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("bus: %d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

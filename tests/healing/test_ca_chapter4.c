@@ -184,6 +184,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: %s nostress|halfspace|calibration\n", argv[0]);
         return 2;
     }
-    printf("%s: %d failure(s)\n", what, ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("%s: %d failure(s)\n", what, check_failures);
+    return check_failures ? 1 : 0;
 }

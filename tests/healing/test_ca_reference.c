@@ -97,6 +97,6 @@ int main(void)
     collect("impl=fast", "redistribution_band_sites=6", 201, &band);
     compare("fast vs reference", &fast, &ref);
     compare("band 6 vs exact", &band, &fast);
-    printf("reference: %d failure(s)\n", ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("reference: %d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

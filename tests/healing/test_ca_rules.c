@@ -417,6 +417,6 @@ int main(int argc, char **argv)
         test_plugin(argv[1]);
     else
         CHECK(0, "no plugin path given");
-    printf("rules: %d failure(s)\n", ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("rules: %d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

@@ -202,6 +202,6 @@ int main(void)
     test_sphere(20);
     test_sphere(7.5);
     test_sample();
-    printf("lattice: %d failure(s)\n", ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("lattice: %d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

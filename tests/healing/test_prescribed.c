@@ -251,6 +251,6 @@ int main(int argc, char **argv)
     test_patterns();
     test_file();
     test_coupled(argv[2]);
-    printf("prescribed: %d failure(s)\n", ca_failures);
-    return ca_failures ? 1 : 0;
+    printf("prescribed: %d failure(s)\n", check_failures);
+    return check_failures ? 1 : 0;
 }

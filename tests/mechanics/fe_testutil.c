@@ -3,7 +3,7 @@
 
 #include <string.h>
 
-int fe_test_failures;
+int check_failures;
 
 fe_mesh *fe_test_box(const int n[3], double size_mm, int lab)
 {
@@ -42,6 +42,6 @@ int fe_test_main(int argc, char **argv, const fe_test_case *cases, size_t n)
         fprintf(stderr, "unknown case %s\n", c);
         return 2;
     }
-    printf("%s: %d failure(s)\n", c, fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    printf("%s: %d failure(s)\n", c, check_failures);
+    return check_failures ? 1 : 0;
 }

@@ -7,17 +7,8 @@
 
 #include "fe_model.h"
 
-extern int fe_test_failures;
+#include "check.h"
 
-#define CHECK(cond, ...)                                                        \
-    do {                                                                        \
-        if (!(cond)) {                                                          \
-            fprintf(stderr, "FAIL %s:%d: %s: ", __FILE__, __LINE__, #cond);     \
-            fprintf(stderr, __VA_ARGS__);                                       \
-            fputc('\n', stderr);                                                \
-            fe_test_failures++;                                                 \
-        }                                                                       \
-    } while (0)
 
 /* A box of n[0] x n[1] x n[2] voxels of label lab, size_mm per voxel, corner
  * at the origin. Caller owns. */

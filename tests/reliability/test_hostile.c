@@ -13,20 +13,13 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "check.h"
+
 #include "plugin_load.h"
 #include "record.h"
 
-static int fails;
+int check_failures;
 static const char *work;
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        if (!(cond)) {                                                    \
-            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);          \
-            fprintf(stderr, __VA_ARGS__);                                 \
-            fprintf(stderr, "\n");                                        \
-            fails++;                                                      \
-        }                                                                 \
-    } while (0)
 
 static const char *in_work(const char *name)
 {
@@ -224,8 +217,8 @@ int main(int argc, char **argv)
     test_truncated();
     test_huge_and_misshapen();
     test_labels();
-    if (fails) {
-        fprintf(stderr, "hostile: %d checks failed\n", fails);
+    if (check_failures) {
+        fprintf(stderr, "hostile: %d checks failed\n", check_failures);
         return 1;
     }
     printf("hostile: all files refused\n");

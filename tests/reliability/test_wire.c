@@ -8,17 +8,9 @@
  * process (memq://, as the fuzz targets do), no network. */
 #include "bus.c"
 #include "fuzz_bus.h"
+#include "check.h"
 
-static int fails;
-#define CHECK(cond, ...)                                                  \
-    do {                                                                  \
-        if (!(cond)) {                                                    \
-            fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);          \
-            fprintf(stderr, __VA_ARGS__);                                 \
-            fprintf(stderr, "\n");                                        \
-            fails++;                                                      \
-        }                                                                 \
-    } while (0)
+int check_failures;
 
 static uint8_t buf[65536];
 static float values[64];
@@ -220,7 +212,7 @@ int main(void)
     test_forged_seq(bus);
     test_grid_dims_overflow();
     bct_bus_destroy(bus);
-    if (fails)
+    if (check_failures)
         return 1;
     printf("wire: all checks passed\n");
     return 0;
