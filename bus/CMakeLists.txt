@@ -1,12 +1,13 @@
-# bus/: the plugin ABI support (bctplugin: no LCM, linked into every plugin),
+# bus/: the plugin ABI support (bctplugin: params and digests, no LCM, linked
+# into every plugin),
 # the host side without LCM (bcthost: config, plugin loading, schedule,
 # digests, the in-process runner), libbctbus (typed LCM publish/subscribe,
 # chunking, resend, heartbeats), and the processes built on them:
 # bct-component, bct-scheduler, bct.
-add_library(bctplugin STATIC params.c)
+add_library(bctplugin STATIC params.c digest.c)
 target_include_directories(bctplugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_library(bcthost STATIC config.c plugin_load.c schedule.c digest.c inproc.c)
+add_library(bcthost STATIC config.c plugin_load.c schedule.c inproc.c)
 target_include_directories(bcthost PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${LTDL_INCLUDE})
 target_link_libraries(bcthost PUBLIC bctplugin PkgConfig::GLIB ${LTDL_LIB})
 target_compile_definitions(bcthost PRIVATE BCT_BUILD_PLUGIN_DIR="${BCT_PLUGIN_DIR}"

@@ -1,6 +1,7 @@
 /* record.c - writes the run record (layout in record.h): creates every
  * dataset up front, starts SWMR writing, then appends cavities, fields and
  * one row of series per step, flushing after each step. */
+#include "digest.h"
 #include "record.h"
 #include "record_h5.h"
 #include "hcp.h"
@@ -36,6 +37,8 @@ struct bct_record {
     double  dt_days;
     int     xdmf_dirty;
     int     unflushed;              /* cavity or field appended since the last flush */
+    uint64_t last_digest[BCT_FIELDS]; /* of the last stored field, to skip repeats */
+    int     have_last[BCT_FIELDS];
 };
 
 static const char *UNITS =
@@ -566,8 +569,16 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
         return bct_error_set(err, "%s: field %s of step %d has no values", r->path, name, (int)step);
     if (expand_grid(r, g, err) < 0)
         return -1;
-    hsize_t at = r->fsteps[f].n;
     double mx = g->max_value;
+    /* A field equal to the last stored one (a mechanics that did not change,
+     * a prescribed pattern) is not stored again: readers take the latest
+     * stored at or before a step. */
+    uint64_t d = bct_fnv1a(bct_fnv1a(BCT_FNV_INIT, r->expand, r->nsites * sizeof(float)), &mx, sizeof mx);
+    if (r->have_last[f] && r->last_digest[f] == d)
+        return 0;
+    r->last_digest[f] = d;
+    r->have_last[f] = 1;
+    hsize_t at = r->fsteps[f].n;
     if (rh5_append(r->field[f], H5T_NATIVE_FLOAT, at, 1, r->expand) < 0 ||
         rh5_append(r->field_max[f], H5T_NATIVE_DOUBLE, at, 1, &mx) < 0 ||
         rh5_append(r->field_step[f], H5T_NATIVE_INT32, at, 1, &step) < 0)

@@ -98,7 +98,9 @@ bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error 
 int32_t bct_record_last_step(const bct_record *r);
 /* Appends the cavity point set of a step. c->i/j/k must lie in the lattice. */
 int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err);
-/* Appends a field of a step. name is "strain_energy" or "tgf"; g must have the
+/* Appends a field of a step, unless it equals the last one stored under name
+ * (then nothing is stored: readers take the latest field at or before a
+ * step). name is "strain_energy" or "tgf"; g must have the
  * BCT_GRID_LATTICE layout; its sub-box is expanded to the whole lattice
  * (sites outside the box are 0). */
 int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_grid *g,
