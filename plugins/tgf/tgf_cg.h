@@ -16,8 +16,13 @@ typedef struct tgf_cg tgf_cg;
 tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed);
 
 /* Sets the operator: A_ii = diag + w*(#tissue neighbours [+ #outside-box
- * neighbours if outer fixed]), A_ij = -w between tissue neighbours. */
-void tgf_cg_set(tgf_cg *g, const unsigned char *empty, double diag, double w);
+ * neighbours if outer fixed]), A_ij = -w between tissue neighbours. Only
+ * the sites where empty differs from the last call cost work. Returns 0, or
+ * -1 when out of memory. */
+int tgf_cg_set(tgf_cg *g, const unsigned char *empty, double diag, double w);
+
+/* Number of tissue sites (unknowns) of the last tgf_cg_set. */
+long tgf_cg_unknowns(const tgf_cg *g);
 
 /* Solves A x = b (all h->n sites; b ignored and x set to 0 on the cavity),
  * Jacobi-preconditioned, from the initial guess in x, until

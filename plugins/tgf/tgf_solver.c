@@ -176,9 +176,10 @@ int tgf_solver_factor(tgf_solver *s, const unsigned char *empty, int pattern_cha
 {
     double t0 = now_s();
     if (s->kind == TGF_SOLVER_CG) {
-        tgf_cg_set(s->cg, empty, diag, w);
+        if (tgf_cg_set(s->cg, empty, diag, w))
+            return bct_error_set(err, "tgf-implicit: out of memory for the CG operator");
         s->t.assemble_s += now_s() - t0;
-        s->t.unknowns = (long)s->h.n;
+        s->t.unknowns = tgf_cg_unknowns(s->cg);
         s->factored = 1;
         return 0;
     }
