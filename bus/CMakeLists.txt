@@ -1,10 +1,10 @@
-# bus/: the plugin ABI support (bctplugin: params and digests, no LCM, linked
+# bus/: the plugin ABI support (bctplugin: params, digests, output copies, no LCM, linked
 # into every plugin),
 # the host side without LCM (bcthost: config, plugin loading, schedule,
 # digests, the in-process runner), libbctbus (typed LCM publish/subscribe,
 # chunking, resend, heartbeats), and the processes built on them:
 # bct-component, bct-scheduler, bct.
-add_library(bctplugin STATIC params.c digest.c)
+add_library(bctplugin STATIC params.c digest.c output.c)
 target_include_directories(bctplugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(bcthost STATIC config.c plugin_load.c schedule.c inproc.c)

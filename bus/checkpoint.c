@@ -40,7 +40,7 @@ static int get_blob(void *ctx, const char *name, void *data, size_t size)
     return size == 0 || H5LTread_dataset(f, path, H5T_NATIVE_UINT8, data) >= 0 ? 0 : -1;
 }
 
-static int write_output(hid_t f, const bct_ckpt_output *o)
+static int write_output(hid_t f, const bct_output_copy *o)
 {
     int rc = 0;
     hsize_t n;
@@ -127,7 +127,7 @@ static void prune(const char *dir, const char *role, int32_t keep_from)
 }
 
 int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
-                         void *self, const bct_ckpt_output *out, bct_error *err)
+                         void *self, const bct_output_copy *out, bct_error *err)
 {
     char tmp[1200], final[1200];
     ckpt_path(tmp, sizeof tmp, dir, role, c, 1);
@@ -170,7 +170,7 @@ int32_t bct_checkpoint_latest(const char *dir, const char *role)
     return newest_below(dir, role, INT32_MAX);
 }
 
-static int read_output(hid_t f, bct_ckpt_output *o)
+static int read_output(hid_t f, bct_output_copy *o)
 {
     hsize_t n = 0;
     int rc = 0;
@@ -225,7 +225,7 @@ static int read_output(hid_t f, bct_ckpt_output *o)
 }
 
 int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
-                        void *self, bct_ckpt_output *out, bct_error *err)
+                        void *self, bct_output_copy *out, bct_error *err)
 {
     char path[1200];
     ckpt_path(path, sizeof path, dir, role, c, 0);
@@ -246,16 +246,6 @@ int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_
         rc = bct_error_set(err, "%s: the kept output is unreadable", path);
     H5Fclose(f);
     if (rc)
-        bct_ckpt_output_free(out);
+        bct_output_copy_clear(out);
     return rc;
-}
-
-void bct_ckpt_output_free(bct_ckpt_output *out)
-{
-    free(out->grid.values);
-    free(out->cavity.i);
-    free(out->cavity.j);
-    free(out->cavity.k);
-    memset(out, 0, sizeof *out);
-    out->step = -1;
 }

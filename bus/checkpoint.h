@@ -6,21 +6,13 @@
 #define BCT_CHECKPOINT_H
 
 #include "bct_plugin.h"
-
-/* The output kept beside the state: the grid or the cavity, and its step. */
-typedef struct bct_ckpt_output {
-    int32_t step;               /* -1 = none */
-    int is_cavity;
-    bct_grid grid;              /* strings and values owned by the checkpoint */
-    bct_cavity cavity;
-    char quantity[64], unit[32], unit_raw[32];
-} bct_ckpt_output;
+#include "output.h"
 
 /* Saves plugin state (ops->save may be NULL: no state) and out for step c,
  * then removes checkpoints of this role older than the previous one.
  * Returns 0 or -1 with err naming the file. */
 int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
-                         void *self, const bct_ckpt_output *out, bct_error *err);
+                         void *self, const bct_output_copy *out, bct_error *err);
 
 /* The latest complete checkpoint step of role in dir, -1 if none. */
 int32_t bct_checkpoint_latest(const char *dir, const char *role);
@@ -29,9 +21,8 @@ int32_t bct_checkpoint_latest(const char *dir, const char *role);
 int bct_checkpoint_exists(const char *dir, const char *role, int32_t c);
 
 /* Restores the plugin (ops->load) from checkpoint c and fills out with the
- * kept output (arrays malloc'ed: free with bct_ckpt_output_free). */
+ * kept output (an owned copy: free with bct_output_copy_clear). */
 int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
-                        void *self, bct_ckpt_output *out, bct_error *err);
-void bct_ckpt_output_free(bct_ckpt_output *out);
+                        void *self, bct_output_copy *out, bct_error *err);
 
 #endif

@@ -48,7 +48,7 @@ typedef struct component {
     int32_t floor[NIN];          /* oldest input step the latest BEGIN named, -1 none */
     const char *ckpt_dir;        /* NULL: no checkpoints */
     int awaiting_restore;        /* restarted: only RESTORE moves us on */
-    bct_ckpt_output restored;    /* output of the checkpoint last loaded */
+    bct_output_copy restored;    /* output of the checkpoint last loaded */
 } component;
 
 static void usage(FILE *f)
@@ -230,7 +230,7 @@ static void try_compute(component *c)
     }
     publish_output(c, in.step, &out);
     if (c->ckpt_dir && c->cfg->checkpoint_every > 0 && in.step % c->cfg->checkpoint_every == 0) {
-        bct_ckpt_output ko = {.step = in.step, .is_cavity = c->role == BCT_ROLE_HEALING,
+        bct_output_copy ko = {.step = in.step, .is_cavity = c->role == BCT_ROLE_HEALING,
                               .grid = out.grid, .cavity = out.cavity};
         if (bct_checkpoint_write(c->ckpt_dir, bct_role_names[c->role], in.step, c->lp.ops, c->self, &ko, &err)) {
             fprintf(stderr, "%s: %s\n", c->name, err.msg);
@@ -249,7 +249,7 @@ static void try_compute(component *c)
  * consumers of the steps after it find their inputs again. */
 static int restore(component *c, int32_t step, bct_error *err)
 {
-    bct_ckpt_output_free(&c->restored);
+    bct_output_copy_clear(&c->restored);
     if (bct_checkpoint_read(c->ckpt_dir, bct_role_names[c->role], step, c->lp.ops, c->self, &c->restored, err))
         return -1;
     if (c->restored.step >= 0) {
@@ -451,7 +451,7 @@ static void finish(component *c)
             bct_bus_msg_destroy(c->inbox[ch][s]);
     if (c->self)
         c->lp.ops->destroy(c->self);
-    bct_ckpt_output_free(&c->restored);
+    bct_output_copy_clear(&c->restored);
     bct_plugin_close(&c->lp);
     bct_config_destroy(c->cfg);
 }

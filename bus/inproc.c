@@ -6,20 +6,14 @@
 #include <time.h>
 
 #include "digest.h"
+#include "output.h"
 #include "plugin_load.h"
-
-/* A copy of one output, because a plugin's arrays change at its next step. */
-typedef struct kept {
-    int32_t step;                /* -1 = empty */
-    bct_grid grid;
-    bct_cavity cavity;
-} kept;
 
 struct bct_inproc {
     const bct_config *cfg;
     bct_loaded_plugin lp[BCT_NROLES];
     void *self[BCT_NROLES];
-    kept out[BCT_NROLES][2];     /* the last two outputs of each role */
+    bct_output_copy out[BCT_NROLES][2];     /* the last two outputs of each role */
     int32_t next;
 };
 
@@ -30,44 +24,17 @@ static double now_s(void)
     return ts.tv_sec + ts.tv_nsec / 1e9;
 }
 
-static void kept_clear(kept *k)
+/* Keeps a copy of out as the newest output of role r at step n, in the
+ * slot of the older of the two. */
+static int keep(bct_inproc *ip, int r, int32_t n, const bct_outputs *out, bct_error *err)
 {
-    free(k->grid.values);
-    free(k->cavity.i);
-    free(k->cavity.j);
-    free(k->cavity.k);
-    memset(k, 0, sizeof *k);
-    k->step = -1;
+    bct_output_copy *slot = ip->out[r][0].step <= ip->out[r][1].step ? &ip->out[r][0] : &ip->out[r][1];
+    if (bct_output_copy_set(slot, n, r == BCT_ROLE_HEALING, out))
+        return bct_error_set(err, "%s: out of memory keeping the output of step %d", bct_role_names[r], n);
+    return 0;
 }
 
-static void *dup_mem(const void *p, size_t n)
-{
-    void *q = malloc(n ? n : 1);
-    if (q && n)
-        memcpy(q, p, n);
-    return q;
-}
-
-/* Keeps a copy of out as the newest output of role r at step n. */
-static void keep(bct_inproc *ip, int r, int32_t n, const bct_outputs *out)
-{
-    kept *slot = ip->out[r][0].step <= ip->out[r][1].step ? &ip->out[r][0] : &ip->out[r][1];
-    kept_clear(slot);
-    slot->step = n;
-    if (r == BCT_ROLE_HEALING) {
-        size_t b = (size_t)out->cavity.n * sizeof(int32_t);
-        slot->cavity = out->cavity;
-        slot->cavity.i = dup_mem(out->cavity.i, b);
-        slot->cavity.j = dup_mem(out->cavity.j, b);
-        slot->cavity.k = dup_mem(out->cavity.k, b);
-    } else {
-        slot->grid = out->grid;
-        slot->grid.values = dup_mem(out->grid.values,
-                                    (size_t)out->grid.nx * out->grid.ny * out->grid.nz * sizeof(float));
-    }
-}
-
-static const kept *find(const bct_inproc *ip, int r, int32_t step)
+static const bct_output_copy *find(const bct_inproc *ip, int r, int32_t step)
 {
     for (int s = 0; s < 2; s++)
         if (step >= 0 && ip->out[r][s].step == step)
@@ -79,8 +46,10 @@ bct_inproc *bct_inproc_create(const bct_config *c, bct_error *err)
 {
     bct_inproc *ip = calloc(1, sizeof *ip);
     ip->cfg = c;
-    for (int r = 0; r < BCT_NROLES; r++)
-        ip->out[r][0].step = ip->out[r][1].step = -1;
+    for (int r = 0; r < BCT_NROLES; r++) {
+        bct_output_copy_init(&ip->out[r][0]);
+        bct_output_copy_init(&ip->out[r][1]);
+    }
     for (int r = 0; r < BCT_NROLES; r++) {
         if (!c->role[r].present)
             continue;
@@ -103,7 +72,7 @@ fail:
 static int run_role(bct_inproc *ip, int r, const bct_schedule *s, bct_inproc_result *res, bct_error *err)
 {
     bct_inputs in = {.step = s->step, .t_days = s->t_days, .dt_days = ip->cfg->domain.dt_days};
-    const kept *k;
+    const bct_output_copy *k;
     if (r == BCT_ROLE_HEALING) {
         if ((k = find(ip, BCT_ROLE_MECHANICS, s->strain_step)))
             in.strain = &k->grid;
@@ -118,8 +87,7 @@ static int run_role(bct_inproc *ip, int r, const bct_schedule *s, bct_inproc_res
     if (ip->lp[r].ops->step(ip->self[r], &in, &out, err))
         return -1;
     res->wall_s[r] = now_s() - t0;
-    keep(ip, r, s->step, &out);
-    return 0;
+    return keep(ip, r, s->step, &out, err);
 }
 
 int bct_inproc_step(bct_inproc *ip, bct_inproc_result *res, bct_error *err)
@@ -139,8 +107,8 @@ int bct_inproc_step(bct_inproc *ip, bct_inproc_result *res, bct_error *err)
             if (run_role(ip, r, &res->sched, res, err))
                 return -1;
     }
-    const kept *cav = find(ip, BCT_ROLE_HEALING, ip->next);
-    const kept *st = find(ip, BCT_ROLE_MECHANICS, ip->next), *tg = find(ip, BCT_ROLE_TGF, ip->next);
+    const bct_output_copy *cav = find(ip, BCT_ROLE_HEALING, ip->next);
+    const bct_output_copy *st = find(ip, BCT_ROLE_MECHANICS, ip->next), *tg = find(ip, BCT_ROLE_TGF, ip->next);
     res->cavity = &cav->cavity;
     res->strain = st ? &st->grid : NULL;
     res->tgf = tg ? &tg->grid : NULL;
@@ -158,8 +126,8 @@ void bct_inproc_destroy(bct_inproc *ip)
         if (ip->self[r])
             ip->lp[r].ops->destroy(ip->self[r]);
         bct_plugin_close(&ip->lp[r]);
-        kept_clear(&ip->out[r][0]);
-        kept_clear(&ip->out[r][1]);
+        bct_output_copy_clear(&ip->out[r][0]);
+        bct_output_copy_clear(&ip->out[r][1]);
     }
     free(ip);
 }

@@ -83,8 +83,10 @@ int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *er
         return bct_error_set(err, "grid step %d: dims %dx%dx%d do not match %d values", m->step,
                              m->nx, m->ny, m->nz, m->n);
     if (m->layout == BCT_GRID3D_T_LATTICE) {
+        /* Subtracting from the lattice size keeps a hostile offset near
+         * INT_MAX from overflowing (fuzz_msg found offset + nx). */
         if (m->offset[0] < 0 || m->offset[1] < 0 || m->offset[2] < 0 ||
-            m->offset[0] + m->nx > d->nx || m->offset[1] + m->ny > d->ny || m->offset[2] + m->nz > d->nz)
+            m->nx > d->nx - m->offset[0] || m->ny > d->ny - m->offset[1] || m->nz > d->nz - m->offset[2])
             return bct_error_set(err, "grid step %d: sub-box %d+%d, %d+%d, %d+%d outside the %dx%dx%d lattice",
                                  m->step, m->offset[0], m->nx, m->offset[1], m->ny, m->offset[2], m->nz,
                                  d->nx, d->ny, d->nz);

@@ -5,7 +5,9 @@
 # sources (the CMake build may use gcc; nothing here touches it) and the
 # message code lcm-gen made in BUILD_DIR/msgtypes/gen, then fuzzes each
 # target from its committed seed corpus (bench/fuzz/corpus/<target>).
-#   --short      20 s per target (ctest reliability.fuzz_short: 18 s, 5 s under ASan)
+#   --short      20 s per target (ctest reliability.fuzz_short: 18 s, 5 s under ASan),
+#                seed 1, so that CI explores the same inputs on every run
+#                (BCT_FUZZ_SEED overrides; 0 = random, as --time uses)
 #   --time S     S seconds per target (default 60)
 #   --merge      minimise the committed corpus with what the work corpus found
 #   --build-only compile, do not run
@@ -14,9 +16,9 @@
 # BUILD_DIR/fuzz/crash-<target>-*; any crash fails the run (exit 1).
 # Exit 77 (ctest SKIP_RETURN_CODE) when clang or libFuzzer is missing.
 set -uo pipefail
-mode=time secs=60
+mode=time secs=60 seed=0
 case ${1:-} in
---short) mode=time secs=${BCT_FUZZ_SECONDS:-20}; shift ;;
+--short) mode=time secs=${BCT_FUZZ_SECONDS:-20} seed=${BCT_FUZZ_SEED:-1}; shift ;;
 --time) secs=$2; shift 2 ;;
 --merge) mode=merge; shift ;;
 --build-only) mode=build; shift ;;
@@ -125,13 +127,14 @@ for t in $targets; do
   log=$out/$t.log
   # One job, no forking: the machine's two cores are shared.
   ASAN_OPTIONS=$(asan_of $t) "$out/$t" -max_total_time="$secs" -timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512 \
-    -print_final_stats=1 $(opts_of $t) -artifact_prefix="$out/crash-$t-" "$work" "$seeds" > "$log" 2>&1
+    -print_final_stats=1 -seed="$seed" $(opts_of $t) -artifact_prefix="$out/crash-$t-" "$work" "$seeds" > "$log" 2>&1
   rc=$?
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1)
-  printf '%-12s %3ss  %8s execs  %6s exec/s  %s  corpus %s (+%s new)\n' "$t" "$secs" "${execs:-?}" \
-    "${rate:-?}" "${cov:-cov: ?}" "$(ls "$seeds" | wc -l)" "$(ls "$work" | wc -l)"
+  used=$(sed -n 's/^INFO: Seed: *//p' "$log" | head -1)
+  printf '%-12s %3ss  %8s execs  %6s exec/s  %s  corpus %s (+%s new)  seed %s\n' "$t" "$secs" "${execs:-?}" \
+    "${rate:-?}" "${cov:-cov: ?}" "$(ls "$seeds" | wc -l)" "$(ls "$work" | wc -l)" "${used:-?}"
   if [ $rc != 0 ]; then
     echo "FAIL: $t crashed (rc=$rc); input and log:" >&2
     ls "$out"/crash-$t-* >&2 2>/dev/null

@@ -540,7 +540,7 @@ static int expand_grid(bct_record *r, const bct_grid *g, bct_error *err)
 {
     const int n[3] = { g->nx, g->ny, g->nz };
     for (int d = 0; d < 3; d++)
-        if (g->offset[d] < 0 || n[d] < 0 || g->offset[d] + n[d] > r->dims[d])
+        if (g->offset[d] < 0 || n[d] < 0 || n[d] > r->dims[d] - g->offset[d])
             return bct_error_set(err, "%s: field box offset %d size %d on axis %d exceeds the "
                                  "lattice (%d sites)", r->path, g->offset[d], n[d], d, r->dims[d]);
     memset(r->expand, 0, r->nsites * sizeof *r->expand);

@@ -127,8 +127,10 @@ char *rh5_read_attr_string(hid_t obj, const char *name)
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
     hid_t t = H5Aget_type(a);
     char *out = NULL;
-    if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t)) {
-        size_t n = H5Tget_size(t);
+    /* The size is what the file declares; a label longer than 64 KiB is not
+     * one bct wrote, so a hostile file cannot make us allocate gigabytes. */
+    size_t n = H5Tget_size(t);
+    if (H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t) && n > 0 && n <= 65536) {
         out = calloc(n + 1, 1);
         if (out && H5Aread(a, t, out) < 0) {
             free(out);

@@ -135,6 +135,37 @@ static void test_huge_and_misshapen(void)
     expect_refused(in_work("shape.h5"), "rank 5", "field of rank 5");
 }
 
+/* A unit label declared 1 MiB long: not one bct wrote, so the reader opens
+ * the record but treats the unit as unknown instead of allocating it. */
+static void test_huge_label(void)
+{
+    hid_t f = hostile_copy("label.h5");
+    hid_t ds = H5Dopen2(f, "/fields/tgf", H5P_DEFAULT);
+    H5Adelete(ds, "unit");
+    size_t n = 1 << 20;
+    char *text = calloc(n, 1);
+    memset(text, 'x', n - 1);
+    hid_t t = H5Tcopy(H5T_C_S1), sp = H5Screate(H5S_SCALAR);
+    H5Tset_size(t, n);
+    hid_t a = H5Acreate2(ds, "unit", t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    CHECK(a >= 0 && H5Awrite(a, t, text) >= 0, "cannot write a 1 MiB unit attribute");
+    H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+    H5Dclose(ds);
+    H5Fclose(f);
+    free(text);
+    bct_error err = {0};
+    bct_record_reader *rd = bct_record_open(in_work("label.h5"), &err);
+    CHECK(rd, "record with a 1 MiB unit label refused: %s", err.msg);
+    if (rd) {
+        const char *u = bct_record_reader_field_unit(rd, "tgf");
+        CHECK(u && strlen(u) == 0, "1 MiB unit label read back (%zu bytes), expected unknown (\"\")",
+              u ? strlen(u) : 0);
+        bct_record_reader_close(rd);
+    }
+}
+
 static void write_labels(const char *path, const hsize_t d[3], uint8_t fill, int chunked)
 {
     hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -216,6 +247,7 @@ int main(int argc, char **argv)
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     test_truncated();
     test_huge_and_misshapen();
+    test_huge_label();
     test_labels();
     if (check_failures) {
         fprintf(stderr, "hostile: %d checks failed\n", check_failures);

@@ -203,6 +203,22 @@ static void test_grid_dims_overflow(void)
     CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) != 0, "negative nz accepted");
 }
 
+/* A sub-box offset near INT_MAX (fuzz_msg, CI of 2026-12-13): offset + nx
+ * overflowed int before it was compared; UBSan fails this in build-asan. */
+static void test_grid_offset_overflow(void)
+{
+    bct_grid3d_t g = {.step = 1, .layout = BCT_GRID3D_T_LATTICE, .nx = 4, .ny = 4, .nz = 4, .n = 64,
+                      .offset = {2147483647, 0, 0}, .values = values};
+    bct_error err = {0};
+    CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) != 0 && strstr(err.msg, "outside"),
+          "sub-box at offset 2^31-1 accepted: '%s'", err.msg);
+    g.offset[0] = 0, g.offset[2] = 2147483647 - 2;
+    CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) != 0 && strstr(err.msg, "outside"),
+          "sub-box at z offset 2^31-3 accepted: '%s'", err.msg);
+    g.offset[2] = 0;
+    CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) == 0, "a 4^3 sub-box at the origin refused: %s", err.msg);
+}
+
 int main(void)
 {
     bct_bus *bus = fuzz_bus_get();
@@ -211,6 +227,7 @@ int main(void)
     test_chunks(bus);
     test_forged_seq(bus);
     test_grid_dims_overflow();
+    test_grid_offset_overflow();
     bct_bus_destroy(bus);
     if (check_failures)
         return 1;
