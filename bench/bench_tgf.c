@@ -4,7 +4,10 @@
  * times of CHOLMOD with the two pattern strategies (fixed whole-box pattern
  * vs re-analysis of the tissue-only pattern on every cavity change), and the
  * same steps with the CG solver. The cavity shrinks every step, as it does
- * under healing. Prints figures, never fails on time.
+ * under healing. Last, the healing CA's step on the same 60^3 case (the
+ * ca-hcp module of this build tree, through dlopen as the host loads it),
+ * against which the issue measures TGF. Prints figures, never fails on
+ * time.
  *   bench_tgf [--quick | --full]
  *     --quick: CG lines only (seconds); default: also CHOLMOD at 60^3 (about
  *     a minute) and its symbolic analysis at 120^3 (about two); --full also
@@ -14,11 +17,14 @@
 
 #include "cavity.h"
 
+#include <dlfcn.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 const bct_plugin *bct_plugin_entry(void);
 
@@ -62,9 +68,13 @@ static void cavity(bct_cavity *c, const bct_domain *d, int s, int32_t *i, int32_
     free(sites);
 }
 
-/* Runs step 0 and `steps` shrinking-cavity steps; prints per-step means.
- * Returns the factorisation's Gflop/s (0 without CHOLMOD). */
-static double run(const char *label, int n, double radius, const char *const *kv, int nkv, int steps)
+typedef struct figures {
+    double gflops;              /* factorisation rate, 0 without CHOLMOD */
+    double step_ms;             /* mean wall per step */
+} figures;
+
+/* Runs step 0 and `steps` shrinking-cavity steps; prints per-step means. */
+static figures run(const char *label, int n, double radius, const char *const *kv, int nkv, int steps)
 {
     bct_domain d;
     domain(&d, n, radius);
@@ -85,7 +95,7 @@ static double run(const char *label, int n, double radius, const char *const *kv
         fprintf(stderr, "bench_tgf: %s\n", err.msg);
         exit(1);
     }
-    double first = now_s() - t0, cpu = 0;
+    double first = now_s() - t0, cpu = 0, best = INFINITY;
     for (int s = 1; s <= steps; s++) {
         bct_cavity c;
         cavity(&c, &d, s, ci, cj, ck);
@@ -97,6 +107,7 @@ static double run(const char *label, int n, double radius, const char *const *kv
             exit(1);
         }
         wall += now_s() - t0;
+        best = fmin(best, now_s() - t0);
         cpu += cpu_s() - c0;
     }
     const tgf_times *tm = tgf_plugin_times(t);
@@ -107,19 +118,89 @@ static double run(const char *label, int n, double radius, const char *const *kv
            1e3 * tm->factor_s / steps, 1e3 * tm->solve_s / steps, tm->solves,
            tm->cg_iterations ? "" : "", 1e3 * tm->assemble_s / steps,
            1e3 * (wall + first - solver) / (steps + 1), out.metric);
-    printf("%-30s        CPU time per step %.2f ms (wall above is inflated when the machine is shared)\n", "",
-           1e3 * cpu / steps);
+    printf("%-30s        CPU time per step %.2f ms, fastest step %.2f ms wall (the mean is inflated when the "
+           "machine is shared)\n", "", 1e3 * cpu / steps, 1e3 * best);
     if (tm->cg_iterations)
         printf("%-30s        CG iterations per solve: %.1f, %.3f ms wall per iteration\n", "",
                (double)tm->cg_iterations / tm->solves, 1e3 * tm->solve_s / tm->cg_iterations);
     if (tm->lnz > 0)
         printf("%-30s        nnz(L) %.3g  factor flops %.3g  -> %.2f Gflop/s\n", "", tm->lnz, tm->flops,
                tm->factorizations ? tm->flops * 1e-9 / (tm->factor_s / tm->factorizations) : 0.0);
-    double rate = tm->factorizations ? tm->flops * 1e-9 / (tm->factor_s / tm->factorizations) : 0.0;
+    figures f = {tm->factorizations ? tm->flops * 1e-9 / (tm->factor_s / tm->factorizations) : 0.0,
+                 1e3 * wall / steps};
     free(ci), free(cj), free(ck);
     bct_params_destroy(p);
     pl->destroy(t);
-    return rate;
+    return f;
+}
+
+/* The healing module of this build tree: bin/../lib/bct/plugins/ca-hcp.so
+ * next to this program, or NULL when the tree has no healing area. */
+static const bct_plugin *ca_module(void)
+{
+    char exe[PATH_MAX], path[PATH_MAX + 64];
+    ssize_t m = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (m <= 0)
+        return NULL;
+    exe[m] = 0;
+    char *slash = strrchr(exe, '/');
+    if (slash)
+        *slash = 0;
+    snprintf(path, sizeof path, "%s/../lib/bct/plugins/ca-hcp.so", exe);
+    void *so = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    bct_plugin_entry_fn entry = so ? (bct_plugin_entry_fn)dlsym(so, BCT_PLUGIN_ENTRY) : NULL;
+    return entry ? entry() : NULL;
+}
+
+/* The CA step on the same lattice and wound, defaults, no strain or TGF
+ * field (bench_ca's "60^3 r20 no stress" case), to closure; returns the
+ * mean wall ms per step, or -1 without the module. */
+static double ca_step_ms(int n, double radius)
+{
+    const bct_plugin *pl = ca_module();
+    if (!pl)
+        return -1;
+    bct_domain d;
+    domain(&d, n, radius);
+    d.seed = 1;
+    bct_params *p = bct_params_create("bench", "healing", NULL, 0);
+    bct_error err = {0};
+    void *c = NULL;
+    bct_outputs out;
+    bct_inputs in = {.step = 0};
+    if (pl->create(&d, p, &c, &err) || pl->step(c, &in, &out, &err)) {
+        fprintf(stderr, "bench_tgf: ca-hcp: %s\n", err.msg);
+        exit(1);
+    }
+    double wall = 0;
+    int s = 1;
+    for (; out.cavity.n > 0 && s <= 1000; s++) {
+        in = (bct_inputs){.step = s, .t_days = s * d.dt_days, .dt_days = d.dt_days};
+        double t0 = now_s();
+        if (pl->step(c, &in, &out, &err)) {
+            fprintf(stderr, "bench_tgf: ca-hcp: %s\n", err.msg);
+            exit(1);
+        }
+        wall += now_s() - t0;
+    }
+    bct_params_destroy(p);
+    pl->destroy(c);
+    return 1e3 * wall / (s - 1);
+}
+
+/* The issue's goal: TGF's step no dearer than the CA step it feeds. Both
+ * means are taken under the same machine load, so their ratio holds even
+ * when the machine is shared. */
+static void against_ca(const figures *tgf)
+{
+    double ca = ca_step_ms(60, 20);
+    if (ca < 0) {
+        printf("TGF vs CA, 60^3 r20: ca-hcp.so is not in this build tree; compare the cg (transient) line "
+               "with bench_ca's 60^3 r20 ms/step\n");
+        return;
+    }
+    printf("TGF vs CA, 60^3 r20, defaults: TGF %.2f ms/step, CA (ca-hcp) %.2f ms/step to closure: "
+           "TGF/CA = %.2f (goal <= 1)\n", tgf->step_ms, ca, tgf->step_ms / ca);
 }
 
 /* CHOLMOD's symbolic analysis only: size of the factor a step would need. */
@@ -161,15 +242,16 @@ int main(int argc, char **argv)
         printf("load average %.2f on this machine while benchmarking\n", load[0]);
     printf("tgf-implicit, defaults nu = 1 mm^2/day, lambda = 1/day, layer 2.5 mm, 1 substep per "
            "0.5-day step, r = 0.5 mm; cavity radius shrinks 0.25 mm per step\n");
-    run("cg (transient)", 60, 20, cg, 1, 10);
+    figures tgf = run("cg (transient)", 60, 20, cg, 1, 10);
     run("cg (steady)", 60, 20, cgs, 2, 10);
-    const char *cg4[] = {"solver=cg", "substeps=4"}, *cg10[] = {"solver=cg", "cg_rtol=1e-10"};
+    const char *cg4[] = {"solver=cg", "substeps=4"}, *cg8[] = {"solver=cg", "cg_rtol=1e-8"};
     run("cg, substeps=4", 60, 20, cg4, 2, 10);
-    run("cg, cg_rtol=1e-10", 60, 20, cg10, 2, 10);
+    run("cg, cg_rtol=1e-8 (old default)", 60, 20, cg8, 2, 10);
     run("cg (transient)", 120, 40, cg, 1, 5);
+    against_ca(&tgf);
     if (quick)
         return 0;
-    double rate = run("cholmod fixed pattern", 60, 20, fixed, 2, 2);
+    double rate = run("cholmod fixed pattern", 60, 20, fixed, 2, 2).gflops;
     run("cholmod reanalyze", 60, 20, rean, 2, 2);
     if (full) {
         run("cholmod fixed pattern", 120, 40, fixed, 2, 1);

@@ -543,13 +543,16 @@ static void test_pattern(void)
 }
 
 /* A long transient reaches the steady state; step 0 of a transient run
- * publishes the initial (zero) field. */
+ * publishes the initial (zero) field. The fixed point of implicit Euler is
+ * the steady state exactly, so the check (1e-6 of max c) is one of the
+ * discretisation: both solves run at cg_rtol 1e-10, since the default 1e-6
+ * leaves algebraic differences of that same order (2.8e-7 here). */
 static void test_modes(void)
 {
     bct_domain d;
     harness_domain(&d, 0.2, 2.5, 1.2);
-    const char *kt[] = {"layer_mm=0.4", "substeps=40", NULL};
-    const char *ks[] = {"layer_mm=0.4", "mode=steady", NULL};
+    const char *kt[] = {"layer_mm=0.4", "substeps=40", "cg_rtol=1e-10", NULL};
+    const char *ks[] = {"layer_mm=0.4", "mode=steady", "cg_rtol=1e-10", NULL};
     bct_error err = {0};
     void *t = harness_create(&d, kt, &err), *s = harness_create(&d, ks, &err);
     bct_outputs ot, os;
