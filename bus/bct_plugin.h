@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define BCT_PLUGIN_ABI 1
+#define BCT_PLUGIN_ABI 2
 
 /* ---- errors ---------------------------------------------------------- */
 
@@ -79,8 +79,9 @@ typedef struct bct_domain {
     int    nx, ny, nz;          /* HCP lattice sites per axis */
     double site_radius_mm;      /* r of eq. 3.1; neighbours are 2r apart */
     double origin_mm[3];        /* position of site (0,0,0) in the lattice frame */
-    double wound_center_mm[3];  /* initial wound sphere, lattice frame */
-    double wound_radius_mm;
+    double wound_center_mm[3];  /* initial wound, lattice frame */
+    double wound_radius_mm;     /* sphere radius; for an ellipsoid, that of its volume */
+    double wound_axes_mm[3];    /* ellipsoid semi-axes along x, y, z; all 0 = the sphere */
     double dt_days;             /* one coupled step */
     uint64_t seed;              /* run seed; each role derives its stream */
     const char *run_id;

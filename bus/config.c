@@ -2,6 +2,7 @@
 #include "config.h"
 
 #include <glib.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -15,7 +16,8 @@ static const char *const bus_keys[] = {"url", "chunk_bytes", "history", "queue_c
                                        "heartbeat_ms", "pace_us", NULL};
 static const char *const domain_keys[] = {"nx", "ny", "nz", "site_radius_mm", "wound_radius_mm",
                                           "wound_center_mm_x", "wound_center_mm_y", "wound_center_mm_z",
-                                          "dt_days", NULL};
+                                          "wound_semi_axis_mm_x", "wound_semi_axis_mm_y",
+                                          "wound_semi_axis_mm_z", "dt_days", NULL};
 static const char *const logger_keys[] = {"hdf5", "lcm_log", NULL};
 
 int bct_role_index(const char *name)
@@ -162,6 +164,39 @@ static int read_logger(bct_config *c, bct_error *err)
     return rc;
 }
 
+/* The initial wound: a sphere of wound_radius_mm (default 20 mm), or an
+ * ellipsoid of three semi-axes (the three diameters a clinic measures, over
+ * two). For an ellipsoid wound_radius_mm is the radius of the sphere of its
+ * volume, which is what the consumers that need one size read; given too,
+ * it must agree. */
+static int read_wound_shape(const bct_config *c, bct_params *p, bct_domain *d, bct_error *err)
+{
+    static const char *const axis_keys[3] = {"wound_semi_axis_mm_x", "wound_semi_axis_mm_y",
+                                             "wound_semi_axis_mm_z"};
+    double radius, *ax = d->wound_axes_mm;
+    int given = 0;
+    if (bct_params_double(p, "wound_radius_mm", NAN, 0, 1e4, &radius, err))
+        return -1;
+    for (int a = 0; a < 3; a++) {
+        if (bct_params_double(p, axis_keys[a], 0, 1e-3, 1e4, &ax[a], err))
+            return -1;
+        given += ax[a] > 0;
+    }
+    if (given == 0) {
+        d->wound_radius_mm = isnan(radius) ? 20 : radius;
+        return 0;
+    }
+    if (given < 3)
+        return bct_error_set(err, "%s: [domain] an ellipsoidal wound needs all three of %s, %s, %s (mm)",
+                             c->file, axis_keys[0], axis_keys[1], axis_keys[2]);
+    d->wound_radius_mm = cbrt(ax[0] * ax[1] * ax[2]);
+    if (!isnan(radius) && fabs(radius - d->wound_radius_mm) > 1e-9 * d->wound_radius_mm)
+        return bct_error_set(err, "%s: [domain] wound_radius_mm = %g disagrees with the semi-axes "
+                             "%g x %g x %g mm (the sphere of their volume: %.6g mm): give one of them",
+                             c->file, radius, ax[0], ax[1], ax[2], d->wound_radius_mm);
+    return 0;
+}
+
 static int read_domain(bct_config *c, bct_error *err)
 {
     bct_params *p = section_params(c, "domain");
@@ -185,14 +220,18 @@ static int read_domain(bct_config *c, bct_error *err)
     double half = ext[0];
     for (int a = 0; a < 3; a++)
         half = ext[a] < half ? ext[a] : half;
-    rc = rc || bct_params_double(p, "wound_radius_mm", 20, 0, 1e4, &d->wound_radius_mm, err);
+    rc = rc || read_wound_shape(c, p, d, err);
     rc = rc || bct_params_double(p, "wound_center_mm_x", ext[0] / 2, -1e4, 1e4, &d->wound_center_mm[0], err);
     rc = rc || bct_params_double(p, "wound_center_mm_y", ext[1] / 2, -1e4, 1e4, &d->wound_center_mm[1], err);
     rc = rc || bct_params_double(p, "wound_center_mm_z", ext[2] / 2, -1e4, 1e4, &d->wound_center_mm[2], err);
-    if (!rc && d->wound_radius_mm > half / 2)
-        rc = bct_error_set(err, "%s: [domain] wound_radius_mm = %g does not fit the lattice box "
-                           "(%.1f x %.1f x %.1f mm): at most %.1f mm", c->file, d->wound_radius_mm,
-                           ext[0], ext[1], ext[2], half / 2);
+    double widest = d->wound_radius_mm;
+    for (int a = 0; a < 3; a++)
+        widest = d->wound_axes_mm[a] > widest ? d->wound_axes_mm[a] : widest;
+    if (!rc && widest > half / 2)
+        rc = bct_error_set(err, "%s: [domain] %s = %g does not fit the lattice box "
+                           "(%.1f x %.1f x %.1f mm): at most %.1f mm", c->file,
+                           d->wound_axes_mm[0] > 0 ? "the widest wound_semi_axis_mm" : "wound_radius_mm",
+                           widest, ext[0], ext[1], ext[2], half / 2);
     d->seed = (uint64_t)c->seed;
     bct_params_destroy(p);
     return rc;

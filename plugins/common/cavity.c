@@ -1,28 +1,57 @@
-/* cavity.c - initial wound sphere and the cavity summary of cavity.h. */
+/* cavity.c - the initial wound (sphere or ellipsoid) and the cavity summary of cavity.h. */
 #include "cavity.h"
 
 #include <math.h>
 #include <stdlib.h>
 
+/* Inside the ellipsoid of semi-axes ax about c. A sphere keeps the plain
+ * |x - c|^2 <= r^2 test, so sphere wounds are bit-identical to before. */
+static int inside(const double x[3], const double c[3], const double ax[3])
+{
+    double q = 0;
+    if (ax[0] == ax[1] && ax[1] == ax[2]) {
+        for (int a = 0; a < 3; a++)
+            q += (x[a] - c[a]) * (x[a] - c[a]);
+        return q <= ax[0] * ax[0];
+    }
+    for (int a = 0; a < 3; a++)
+        q += (x[a] - c[a]) * (x[a] - c[a]) / (ax[a] * ax[a]);
+    return q <= 1;
+}
+
 int bct_cavity_wound(const bct_hcp *h, const double center_mm[3], double radius_mm,
                      size_t **sites, size_t *n, bct_error *err)
 {
+    const double ax[3] = {radius_mm, radius_mm, radius_mm};
     if (!(radius_mm >= 0))
         return bct_error_set(err, "cavity: wound radius %g mm must be >= 0", radius_mm);
+    return bct_cavity_wound_ellipsoid(h, center_mm, ax, sites, n, err);
+}
+
+int bct_domain_wound(const bct_hcp *h, const bct_domain *d, size_t **sites, size_t *n, bct_error *err)
+{
+    if (d->wound_axes_mm[0] > 0 || d->wound_axes_mm[1] > 0 || d->wound_axes_mm[2] > 0)
+        return bct_cavity_wound_ellipsoid(h, d->wound_center_mm, d->wound_axes_mm, sites, n, err);
+    return bct_cavity_wound(h, d->wound_center_mm, d->wound_radius_mm, sites, n, err);
+}
+
+int bct_cavity_wound_ellipsoid(const bct_hcp *h, const double center_mm[3], const double axes_mm[3],
+                               size_t **sites, size_t *n, bct_error *err)
+{
+    for (int a = 0; a < 3; a++)
+        if (!(axes_mm[a] >= 0) || (axes_mm[a] == 0 && axes_mm[(a + 1) % 3] != 0))
+            return bct_error_set(err, "cavity: wound semi-axes %g, %g, %g mm must be all > 0 (or all 0)",
+                                 axes_mm[0], axes_mm[1], axes_mm[2]);
     size_t cap = 1024, m = 0;
     size_t *s = malloc(cap * sizeof *s);
     if (!s)
         return bct_error_set(err, "cavity: out of memory");
-    double r2 = radius_mm * radius_mm;
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++)
             for (int i = 0; i < h->nx; i++) {
                 double x[3];
                 bct_hcp_position(h, i, j, k, x);
-                double d2 = 0;
-                for (int a = 0; a < 3; a++)
-                    d2 += (x[a] - center_mm[a]) * (x[a] - center_mm[a]);
-                if (d2 > r2)
+                if (!inside(x, center_mm, axes_mm))
                     continue;
                 if (m == cap) {
                     size_t *t = realloc(s, 2 * cap * sizeof *s);

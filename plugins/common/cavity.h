@@ -35,6 +35,15 @@ typedef struct bct_cavity_geom {
 int bct_cavity_wound(const bct_hcp *h, const double center_mm[3], double radius_mm,
                      size_t **sites, size_t *n, bct_error *err);
 
+/* The same for the ellipsoid of semi-axes axes_mm[] (along x, y, z) about
+ * center_mm: the thesis' cavity set from three measured diameters. */
+int bct_cavity_wound_ellipsoid(const bct_hcp *h, const double center_mm[3], const double axes_mm[3],
+                               size_t **sites, size_t *n, bct_error *err);
+
+/* The initial wound of domain d: its ellipsoid when d->wound_axes_mm is set,
+ * else its sphere. Ownership as bct_cavity_wound. */
+int bct_domain_wound(const bct_hcp *h, const bct_domain *d, size_t **sites, size_t *n, bct_error *err);
+
 /* Summary of the empty sites sites[0..n-1] (any order). */
 void bct_cavity_geometry(const bct_hcp *h, const size_t *sites, size_t n, bct_cavity_geom *g);
 

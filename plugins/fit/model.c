@@ -19,9 +19,15 @@ static double now_s(void)
 
 void fit_setup_from_data(fit_setup *s, const bct_data *d)
 {
-    double v = d->y[0][OBS_VOLUME];
-    if (isnan(v)) /* ellipsoid of the three diameters, mm^3 -> cm^3 */
-        v = M_PI / 6 * d->y[0][OBS_DX] * d->y[0][OBS_DY] * d->y[0][OBS_DZ] / 1000;
+    const double *y = d->y[0];
+    double v = y[OBS_VOLUME];
+    memset(s->axes_mm, 0, sizeof s->axes_mm);
+    if (isnan(v) && y[OBS_DX] > 0 && y[OBS_DY] > 0 && y[OBS_DZ] > 0) {
+        /* the ellipsoid of the three diameters, mm^3 -> cm^3 */
+        v = M_PI / 6 * y[OBS_DX] * y[OBS_DY] * y[OBS_DZ] / 1000;
+        for (int a = 0; a < 3; a++)
+            s->axes_mm[a] = y[OBS_DX + a] / 2;
+    }
     s->v0_cm3 = v;
     s->r0_mm = cbrt(3 * v * 1000 / (4 * M_PI));
 }
@@ -66,9 +72,12 @@ static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm,
         return -1;
     *N = s->lattice > 0 ? s->lattice : nx;
     /* the wound keeps its size relative to the box, in lattice steps; the
-     * site radius makes it the measured size in mm */
-    double wound_steps = ws * *N / nx;
-    *r = s->r0_mm / (2 * wound_steps);
+     * site radius makes it the measured size in mm (an ellipsoid: its widest
+     * semi-axis, so that it fits the box as the config's sphere does) */
+    double wound_steps = ws * *N / nx, widest = s->r0_mm;
+    for (int a = 0; a < 3; a++)
+        widest = fmax(widest, s->axes_mm[a]);
+    *r = widest / (2 * wound_steps);
     *layer_mm = ls * 2 * *r * *N / nx;
     return 0;
 }
@@ -86,7 +95,7 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     double r, layer_mm;
     if (fit_geometry(s, &N, &r, &layer_mm, err))
         return NULL;
-    int m = 0, cap = s->nover + nextra + 12;
+    int m = 0, cap = s->nover + nextra + 16;
     char **v = calloc((size_t)cap, sizeof *v);
     if (!v)
         return NULL;
@@ -100,6 +109,11 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     }
     v[m++] = fmt("domain.%s=%.17g", "site_radius_mm", r);
     v[m++] = fmt("domain.%s=%.17g", "wound_radius_mm", s->r0_mm);
+    if (s->axes_mm[0] > 0) {
+        const char *key[3] = {"wound_semi_axis_mm_x", "wound_semi_axis_mm_y", "wound_semi_axis_mm_z"};
+        for (int a = 0; a < 3; a++)
+            v[m++] = fmt("domain.%s=%.17g", key[a], s->axes_mm[a]);
+    }
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
     v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);

@@ -21,6 +21,7 @@ typedef struct fit_setup {
     int   seed0;                /* first seed (0 = 1): seeds seed0 .. seed0+S-1 */
     int   max_steps;            /* cap of one run */
     double r0_mm;               /* initial cavity radius (from the first visit) */
+    double axes_mm[3];          /* its ellipsoid semi-axes, all 0 = the sphere of r0_mm */
     double v0_cm3;              /* its volume */
 } fit_setup;
 
@@ -54,8 +55,10 @@ double fit_curve_at(const fit_curve *c, int obs, double x, int seed);
 /* The seed spread at fractional step x (linear). */
 double fit_curve_sd_at(const fit_curve *c, int obs, double x);
 
-/* Sets r0_mm / v0_cm3 from the first visit (volume -> sphere, else the
- * ellipsoid of the three diameters -> the sphere of its volume). */
+/* Sets r0_mm, v0_cm3 and axes_mm from the first visit: a volume -> the
+ * sphere of that volume (the thesis' virtual cavity from the saline fill),
+ * else the three diameters -> the ellipsoid with those axes (r0_mm is then
+ * the radius of the sphere of its volume). */
 void fit_setup_from_data(fit_setup *s, const bct_data *d);
 
 #endif

@@ -104,7 +104,7 @@ int ca_create(const bct_domain *dom, bct_params *p, ca **out, bct_error *err)
         return bct_error_set(err, "ca-hcp: out of memory");
     if (read_params(&c->par, dom, p, err) || ca_mech_read(&c->mech, dom, p, err) ||
         bct_hcp_init(&c->h, dom->nx, dom->ny, dom->nz, dom->site_radius_mm, dom->origin_mm) ||
-        bct_cavity_wound(&c->h, dom->wound_center_mm, dom->wound_radius_mm, &c->wound_sites, &c->n_wound, err) ||
+        bct_domain_wound(&c->h, dom, &c->wound_sites, &c->n_wound, err) ||
         alloc_state(c, err) || (c->par.impl == CA_IMPL_REFERENCE && ca_ref_init(c, err))) {
         if (!err || !err->code)
             bct_error_set(err, "ca-hcp: cannot build the HCP lattice");

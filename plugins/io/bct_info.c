@@ -88,8 +88,12 @@ static void print_record(const char *path, const bct_record_reader *rd)
     printf("seed       : %llu\n", (unsigned long long)m->seed);
     printf("lattice    : %d x %d x %d sites, r = %g mm, dt = %g d\n", m->dims[0], m->dims[1],
            m->dims[2], m->site_radius_mm, m->dt_days);
-    printf("wound      : centre (%g, %g, %g) mm, radius %g mm\n", m->wound_center_mm[0],
+    printf("wound      : centre (%g, %g, %g) mm, radius %g mm", m->wound_center_mm[0],
            m->wound_center_mm[1], m->wound_center_mm[2], m->wound_radius_mm);
+    if (m->wound_axes_mm[0] > 0)
+        printf(" (of the volume of an ellipsoid, semi-axes %g x %g x %g mm)", m->wound_axes_mm[0],
+               m->wound_axes_mm[1], m->wound_axes_mm[2]);
+    printf("\n");
     print_plugins(m);
     if (n)
         printf("steps      : %zu (step %d to %d)\ndays       : %.6g to %.6g d\n", n,

@@ -473,6 +473,8 @@ static void section_panel(plot_ctx *p, cairo_t *cr, int q, const unsigned char *
                           const double c[3], double t_days)
 {
     double lo[3], hi[3], R = p->meta->wound_radius_mm;
+    for (int a = 0; a < 3; a++) /* an ellipsoid: its longest semi-axis */
+        R = fmax(R, p->meta->wound_axes_mm[a]);
     lattice_bounds(&p->h, lo, hi);
     int u = PLANE_U[q], v = PLANE_V[q];
     /* Zoom on the wound: 1.6 initial radii around the centre, inside the lattice. */

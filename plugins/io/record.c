@@ -100,6 +100,7 @@ void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d)
     memcpy(m->origin_mm, d->origin_mm, sizeof m->origin_mm);
     memcpy(m->wound_center_mm, d->wound_center_mm, sizeof m->wound_center_mm);
     m->wound_radius_mm = d->wound_radius_mm;
+    memcpy(m->wound_axes_mm, d->wound_axes_mm, sizeof m->wound_axes_mm);
     m->dt_days = d->dt_days;
 }
 
@@ -138,6 +139,7 @@ static int write_root_attrs(hid_t f, const bct_record_meta *m)
     rc |= rh5_attr_doubles(f, "origin_mm", m->origin_mm, 3);
     rc |= rh5_attr_doubles(f, "wound_center_mm", m->wound_center_mm, 3);
     rc |= rh5_attr_doubles(f, "wound_radius_mm", &m->wound_radius_mm, 1);
+    rc |= rh5_attr_doubles(f, "wound_semi_axes_mm", m->wound_axes_mm, 3);
     rc |= rh5_attr_doubles(f, "dt_days", &m->dt_days, 1);
     rc |= rh5_attr_string(f, "units", UNITS);
     return rc ? -1 : 0;

@@ -56,6 +56,7 @@ typedef struct bct_record_meta {
     double site_radius_mm;
     double origin_mm[3];
     double wound_center_mm[3], wound_radius_mm, dt_days;
+    double wound_axes_mm[3];    /* ellipsoid semi-axes, all 0 = sphere (bct_domain) */
     /* Unit of each field's stored values; NULL = "1" (normalised to [0,1]). */
     const char *field_units[BCT_FIELDS];
 } bct_record_meta;

@@ -172,6 +172,9 @@ static int read_meta(bct_record_reader *rd, bct_error *err)
              rh5_read_attr(rd->file, "wound_center_mm", H5T_NATIVE_DOUBLE, m->wound_center_mm, 3) |
              rh5_read_attr(rd->file, "wound_radius_mm", H5T_NATIVE_DOUBLE, &m->wound_radius_mm, 1) |
              rh5_read_attr(rd->file, "dt_days", H5T_NATIVE_DOUBLE, &m->dt_days, 1);
+    /* Records older than ellipsoidal wounds lack the semi-axes: a sphere. */
+    if (rh5_read_attr(rd->file, "wound_semi_axes_mm", H5T_NATIVE_DOUBLE, m->wound_axes_mm, 3))
+        memset(m->wound_axes_mm, 0, sizeof m->wound_axes_mm);
     if (rc || !m->run_id || !m->config_text)
         return bct_error_set(err, "%s: not a complete bct record: root attributes (run_id, "
                              "config, seed, lattice) are missing", rd->path);

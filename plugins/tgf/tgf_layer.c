@@ -35,7 +35,7 @@ long tgf_cavity_mask(const bct_hcp *h, const bct_domain *dom, const bct_cavity *
     memset(empty, 0, h->n);
     if (!cav) {
         size_t *sites = NULL, n = 0;
-        if (bct_cavity_wound(h, dom->wound_center_mm, dom->wound_radius_mm, &sites, &n, err))
+        if (bct_domain_wound(h, dom, &sites, &n, err))
             return named(err);
         for (size_t m = 0; m < n; m++)
             empty[sites[m]] = 1;

@@ -9,6 +9,7 @@
 #include "check.h"
 
 #include "data.h"
+#include "model.h"
 
 int check_failures;
 
@@ -141,10 +142,55 @@ static void test_errors(void)
     bct_data_destroy(d);
 }
 
+/* A series whose first visit has three diameters and no volume: the model's
+ * initial cavity is the ellipsoid with those axes (issue 8), on the fitting
+ * lattice of examples/diagnose.ini, and its measured diameters at step 0 are
+ * the data's within a lattice spacing. */
+static void test_initial_ellipsoid(const char *examples)
+{
+    const char *csv = "day,diam_x_mm,diam_y_mm,diam_z_mm\n0,50,40,30\n10,40,33,25\n";
+    bct_error err = {0};
+    bct_data *d = bct_data_read(write_file("ellipsoid.csv", csv), &err);
+    CHECK(d != NULL, "ellipsoid series refused: %s", err.msg);
+    if (!d)
+        return;
+    char config[600];
+    snprintf(config, sizeof config, "%s/diagnose.ini", examples);
+    fit_setup s = {.config = config, .lattice = 30, .seeds = 1, .max_steps = 2};
+    fit_setup_from_data(&s, d);
+    double v = M_PI / 6 * 50 * 40 * 30 / 1000;
+    CHECK(s.axes_mm[0] == 25 && s.axes_mm[1] == 20 && s.axes_mm[2] == 15 && fabs(s.v0_cm3 - v) < 1e-12 &&
+          fabs(s.r0_mm - cbrt(25.0 * 20 * 15)) < 1e-9, "setup: semi-axes %g %g %g, v0 %g cm^3, r0 %g mm",
+          s.axes_mm[0], s.axes_mm[1], s.axes_mm[2], s.v0_cm3, s.r0_mm);
+    fit_curve c;
+    if (fit_model_run(&s, NULL, 0, &c, &err) == 0) {
+        double r = fit_model_site_radius(&s, &err);
+        printf("initial ellipsoid on the 30^3 fitting lattice (r %.3f mm): diameters %.1f %.1f %.1f mm "
+               "(data 50 40 30)\n", r, c.mean[0][OBS_DX], c.mean[0][OBS_DY], c.mean[0][OBS_DZ]);
+        for (int a = 0; a < 3; a++)
+            CHECK(fabs(c.mean[0][OBS_DX + a] - (50 - 10 * a)) <= 2 * r + 1e-9,
+                  "step-0 diameter %d = %.2f mm, data %d mm", a, c.mean[0][OBS_DX + a], 50 - 10 * a);
+        fit_curve_free(&c);
+    } else {
+        CHECK(0, "model run from the ellipsoid failed: %s", err.msg);
+    }
+    /* A volume on the first visit keeps the thesis' sphere. */
+    d->y[0][OBS_VOLUME] = 60;
+    fit_setup_from_data(&s, d);
+    CHECK(s.axes_mm[0] == 0 && s.v0_cm3 == 60, "a first-visit volume must give the sphere");
+    bct_data_destroy(d);
+}
+
 int main(int argc, char **argv)
 {
     tmpdir = argc > 2 ? argv[2] : "/tmp";
     test_thesis(argv[1]);
+    char examples[512];
+    snprintf(examples, sizeof examples, "%s", argv[1]);
+    char *slash = strrchr(examples, '/');
+    if (slash)
+        *slash = 0;
+    test_initial_ellipsoid(examples);
     test_full_and_h5();
     test_errors();
     if (check_failures)

@@ -1,5 +1,6 @@
 /* test_config.c - the config reader refuses bad input with a message that
  * names the file, the line, the section and the key; good input parses. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,9 +53,35 @@ static void test_good(void)
     bct_config_destroy(c);
 }
 
+/* An ellipsoidal wound: three semi-axes; wound_radius_mm becomes the radius
+ * of the sphere of its volume, and must agree when given too. */
+static void test_ellipsoid(void)
+{
+    bct_error err = {0};
+    const char *ov[] = {"domain.wound_semi_axis_mm_x=10", "domain.wound_semi_axis_mm_y=8",
+                        "domain.wound_semi_axis_mm_z=6.4"};
+    bct_config *c = bct_config_load(NULL, "[healing]\nplugin = x\n", ov, 3, &err);
+    CHECK(c != NULL, "ellipsoid refused: %s", err.msg);
+    if (c) {
+        const bct_domain *d = &c->domain;
+        CHECK(d->wound_axes_mm[0] == 10 && d->wound_axes_mm[1] == 8 && d->wound_axes_mm[2] == 6.4 &&
+              fabs(d->wound_radius_mm - 8) < 1e-12, "semi-axes %g %g %g, radius %.15g (want 8)",
+              d->wound_axes_mm[0], d->wound_axes_mm[1], d->wound_axes_mm[2], d->wound_radius_mm);
+        bct_config_destroy(c);
+    }
+    expect_error("[healing]\nplugin = x\n", "domain.wound_semi_axis_mm_y=5", "needs all three",
+                 "wound_semi_axis_mm_x");
+    expect_error("[domain]\nwound_radius_mm = 7\nwound_semi_axis_mm_x = 10\nwound_semi_axis_mm_y = 8\n"
+                 "wound_semi_axis_mm_z = 6.4\n[healing]\nplugin = x\n", NULL, "wound_radius_mm = 7 disagrees",
+                 "8 mm");
+    expect_error("[domain]\nwound_semi_axis_mm_x = 30\nwound_semi_axis_mm_y = 8\nwound_semi_axis_mm_z = 8\n"
+                 "[healing]\nplugin = x\n", NULL, "widest wound_semi_axis_mm = 30", "does not fit");
+}
+
 int main(void)
 {
     test_good();
+    test_ellipsoid();
     expect_error("[run]\nmax_stepz = 3\n[healing]\nplugin = x\n", NULL, ":2: [run] max_stepz", "unknown key");
     expect_error("[run]\nmax_steps = many\n[healing]\nplugin = x\n", NULL, ":2: [run] max_steps", "not an integer");
     expect_error("[run]\nmax_steps = -4\n[healing]\nplugin = x\n", NULL, "max_steps = -4", "out of range");

@@ -141,6 +141,46 @@ static void test_sphere(double R)
     free(mask), free(ci), free(cj), free(ck), free(s);
 }
 
+/* The ellipsoid of three semi-axes (issue 8: the initial cavity from three
+ * measured diameters): volume, diameters and centroid as for the sphere, and
+ * bct_domain_wound picks it from the domain. */
+static void test_ellipsoid(void)
+{
+    const double ax[3] = {18, 12, 9};
+    bct_domain d = ca_run_domain(60, 10, 1);
+    memcpy(d.wound_axes_mm, ax, sizeof ax);
+    bct_hcp h;
+    bct_hcp_init(&h, 60, 60, 60, 0.5, NULL);
+    size_t *s, n, *s2, n2;
+    bct_error err = {0};
+    CHECK(bct_domain_wound(&h, &d, &s, &n, &err) == 0, "%s", err.msg);
+    CHECK(bct_cavity_wound_ellipsoid(&h, d.wound_center_mm, ax, &s2, &n2, &err) == 0 && n2 == n &&
+          memcmp(s, s2, n * sizeof *s) == 0, "bct_domain_wound is not the ellipsoid of its semi-axes");
+    bct_cavity_geom g;
+    bct_cavity_geometry(&h, s, n, &g);
+    double v = 4.0 / 3 * M_PI * ax[0] * ax[1] * ax[2];
+    printf("ellipsoid %g x %g x %g mm: %zu sites, volume %.1f (exact %.1f) mm^3, diameters %.2f %.2f %.2f mm\n",
+           ax[0], ax[1], ax[2], n, g.volume_mm3, v, g.diameters_mm[0], g.diameters_mm[1], g.diameters_mm[2]);
+    CHECK(fabs(g.volume_mm3 / v - 1) < 0.03, "volume %.1f vs %.1f", g.volume_mm3, v);
+    for (int a = 0; a < 3; a++) {
+        CHECK(fabs(g.diameters_mm[a] - 2 * ax[a]) <= 1.0, "diameter %d = %.2f vs %.2f", a, g.diameters_mm[a],
+              2 * ax[a]);
+        CHECK(fabs(g.centroid_mm[a] - d.wound_center_mm[a]) < 0.25, "centroid %d off by %.3f", a,
+              g.centroid_mm[a] - d.wound_center_mm[a]);
+    }
+    free(s2);
+    free(s);
+    /* All semi-axes 0 means the sphere of wound_radius_mm; a partial set is refused. */
+    memset(d.wound_axes_mm, 0, sizeof d.wound_axes_mm);
+    CHECK(bct_domain_wound(&h, &d, &s, &n, &err) == 0, "%s", err.msg);
+    CHECK(bct_cavity_wound(&h, d.wound_center_mm, 10, &s2, &n2, &err) == 0 && n2 == n, "sphere fallback");
+    free(s2);
+    free(s);
+    d.wound_axes_mm[1] = 5;
+    CHECK(bct_domain_wound(&h, &d, &s, &n, &err) == -1 && strstr(err.msg, "semi-axes"),
+          "semi-axes 0, 5, 0 accepted: '%s'", err.msg);
+}
+
 static void test_sample(void)
 {
     bct_hcp h;
@@ -201,6 +241,7 @@ int main(void)
     test_neighbours(9, 1.3);
     test_sphere(20);
     test_sphere(7.5);
+    test_ellipsoid();
     test_sample();
     printf("lattice: %d failure(s)\n", check_failures);
     return check_failures ? 1 : 0;
