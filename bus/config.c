@@ -164,33 +164,45 @@ static int read_logger(bct_config *c, bct_error *err)
     return rc;
 }
 
+/* Where key came from: 0 absent, 1 the config file, 2 a --set override. */
+static int key_source(const bct_params *p, const char *key)
+{
+    for (size_t i = 0; i < p->n; i++)
+        if (strcmp(p->items[i].key, key) == 0)
+            return p->items[i].line > 0 ? 1 : 2;
+    return 0;
+}
+
 /* The initial wound: a sphere of wound_radius_mm (default 20 mm), or an
  * ellipsoid of three semi-axes (the three diameters a clinic measures, over
  * two). For an ellipsoid wound_radius_mm is the radius of the sphere of its
- * volume, which is what the consumers that need one size read; given too,
- * it must agree. */
+ * volume, which is what the consumers that need one size read. Given both,
+ * an override (--set) wins over the file, as everywhere; from the same
+ * place they must agree. */
 static int read_wound_shape(const bct_config *c, bct_params *p, bct_domain *d, bct_error *err)
 {
     static const char *const axis_keys[3] = {"wound_semi_axis_mm_x", "wound_semi_axis_mm_y",
                                              "wound_semi_axis_mm_z"};
     double radius, *ax = d->wound_axes_mm;
-    int given = 0;
+    int given = 0, axes_from = 0, radius_from = key_source(p, "wound_radius_mm");
     if (bct_params_double(p, "wound_radius_mm", NAN, 0, 1e4, &radius, err))
         return -1;
     for (int a = 0; a < 3; a++) {
         if (bct_params_double(p, axis_keys[a], 0, 1e-3, 1e4, &ax[a], err))
             return -1;
         given += ax[a] > 0;
+        axes_from = key_source(p, axis_keys[a]) > axes_from ? key_source(p, axis_keys[a]) : axes_from;
     }
-    if (given == 0) {
+    if (given > 0 && given < 3)
+        return bct_error_set(err, "%s: [domain] an ellipsoidal wound needs all three of %s, %s, %s (mm)",
+                             c->file, axis_keys[0], axis_keys[1], axis_keys[2]);
+    if (given == 0 || radius_from > axes_from) {
+        memset(ax, 0, 3 * sizeof *ax);
         d->wound_radius_mm = isnan(radius) ? 20 : radius;
         return 0;
     }
-    if (given < 3)
-        return bct_error_set(err, "%s: [domain] an ellipsoidal wound needs all three of %s, %s, %s (mm)",
-                             c->file, axis_keys[0], axis_keys[1], axis_keys[2]);
     d->wound_radius_mm = cbrt(ax[0] * ax[1] * ax[2]);
-    if (!isnan(radius) && fabs(radius - d->wound_radius_mm) > 1e-9 * d->wound_radius_mm)
+    if (radius_from == axes_from && fabs(radius - d->wound_radius_mm) > 1e-9 * d->wound_radius_mm)
         return bct_error_set(err, "%s: [domain] wound_radius_mm = %g disagrees with the semi-axes "
                              "%g x %g x %g mm (the sphere of their volume: %.6g mm): give one of them",
                              c->file, radius, ax[0], ax[1], ax[2], d->wound_radius_mm);

@@ -118,6 +118,12 @@ int bct_inproc_step(bct_inproc *ip, bct_inproc_result *res, bct_error *err)
     return 0;
 }
 
+void bct_inproc_versions(const bct_inproc *ip, const char *versions[BCT_NROLES])
+{
+    for (int r = 0; r < BCT_NROLES; r++)
+        versions[r] = ip->lp[r].ops ? ip->lp[r].ops->version : NULL;
+}
+
 void bct_inproc_destroy(bct_inproc *ip)
 {
     if (!ip)

@@ -28,6 +28,9 @@ typedef struct bct_inproc_result {
 bct_inproc *bct_inproc_create(const bct_config *c, bct_error *err);
 /* Computes the next step (0 first). Returns 0, or -1 with err. */
 int bct_inproc_step(bct_inproc *ip, bct_inproc_result *res, bct_error *err);
+/* The plugin versions by role (NULL where a role is absent), for the
+ * record; the strings belong to the plugins, valid until destroy. */
+void bct_inproc_versions(const bct_inproc *ip, const char *versions[BCT_NROLES]);
 void bct_inproc_destroy(bct_inproc *ip);
 
 #endif

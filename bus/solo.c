@@ -29,7 +29,9 @@ int bct_solo_run(const bct_config *cfg, const char *run_id, const char *rec_path
         fprintf(stderr, "bct: %s\n", err.msg);
         return 2;
     }
-    bct_record *rec = cfg->hdf5 ? bct_run_record_create(cfg, run_id, NULL, rec_path, force, &err) : NULL;
+    const char *versions[BCT_NROLES];
+    bct_inproc_versions(ip, versions);
+    bct_record *rec = cfg->hdf5 ? bct_run_record_create(cfg, run_id, versions, rec_path, force, &err) : NULL;
     if (cfg->hdf5 && !rec) {
         fprintf(stderr, "bct: %s\n", err.msg);
         bct_inproc_destroy(ip);

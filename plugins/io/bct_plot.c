@@ -445,6 +445,19 @@ static void disc(cairo_t *cr, const panel *p, double u, double v, double rad)
     cairo_arc(cr, plot_px(&p->a, u), plot_py(&p->a, v), rad * p->scale, 0, 2 * M_PI);
 }
 
+/* The initial wound's outline in plane (u, v): an ellipse of semi-axes
+ * au, av (a circle when they are equal). The path is built in scaled
+ * coordinates and stroked after the restore, so the line keeps its width. */
+static void wound_outline(cairo_t *cr, const panel *p, double u, double v, double au, double av)
+{
+    cairo_save(cr);
+    cairo_translate(cr, plot_px(&p->a, u), plot_py(&p->a, v));
+    cairo_scale(cr, au * p->scale, av * p->scale);
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, 0, 0, 1, 0, 2 * M_PI);
+    cairo_restore(cr);
+}
+
 /* ---- cross-sections ------------------------------------------------------ */
 
 /* 1 at the cavity sites of step (c gets the cavity; free it with
@@ -504,7 +517,11 @@ static void section_panel(plot_ctx *p, cairo_t *cr, int q, const unsigned char *
     cairo_set_dash(cr, dash, 2, 0);
     cairo_set_source_rgb(cr, 0.84, 0.37, 0.0);
     cairo_set_line_width(cr, 2);
-    disc(cr, &pn, c[u], c[v], R);
+    const double *ax = p->meta->wound_axes_mm;
+    if (ax[0] > 0)
+        wound_outline(cr, &pn, c[u], c[v], ax[u], ax[v]);
+    else
+        wound_outline(cr, &pn, c[u], c[v], p->meta->wound_radius_mm, p->meta->wound_radius_mm);
     cairo_stroke(cr);
     cairo_restore(cr);
     panel_frame(&pn, q, c);

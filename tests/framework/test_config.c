@@ -74,6 +74,18 @@ static void test_ellipsoid(void)
     expect_error("[domain]\nwound_radius_mm = 7\nwound_semi_axis_mm_x = 10\nwound_semi_axis_mm_y = 8\n"
                  "wound_semi_axis_mm_z = 6.4\n[healing]\nplugin = x\n", NULL, "wound_radius_mm = 7 disagrees",
                  "8 mm");
+    /* An override wins over the file: the semi-axes by --set replace the file's
+     * sphere, a radius by --set replaces the file's ellipsoid. */
+    c = bct_config_load(NULL, "[domain]\nwound_radius_mm = 7\n[healing]\nplugin = x\n", ov, 3, &err);
+    CHECK(c && fabs(c->domain.wound_radius_mm - 8) < 1e-12 && c->domain.wound_axes_mm[2] == 6.4,
+          "--set semi-axes over a file radius: %s", c ? "radius kept" : err.msg);
+    bct_config_destroy(c);
+    const char *rad[] = {"domain.wound_radius_mm=9"};
+    c = bct_config_load(NULL, "[domain]\nwound_semi_axis_mm_x = 10\nwound_semi_axis_mm_y = 8\n"
+                        "wound_semi_axis_mm_z = 6.4\n[healing]\nplugin = x\n", rad, 1, &err);
+    CHECK(c && c->domain.wound_radius_mm == 9 && c->domain.wound_axes_mm[0] == 0,
+          "--set radius over a file ellipsoid: %s", c ? "ellipsoid kept" : err.msg);
+    bct_config_destroy(c);
     expect_error("[domain]\nwound_semi_axis_mm_x = 30\nwound_semi_axis_mm_y = 8\nwound_semi_axis_mm_z = 8\n"
                  "[healing]\nplugin = x\n", NULL, "widest wound_semi_axis_mm = 30", "does not fit");
 }
