@@ -8,10 +8,10 @@
  *
  * Speed (plugins/tgf/README.md, "Solvers and speed"): the loops run over
  * runs of consecutive tissue sites in a lattice row, so they skip the cavity
- * and the ghosts without a test per site; the diagonal is a table indexed by
- * a site's neighbour count, so a cavity change updates counts around the
- * changed sites only; and an iteration makes two passes over the vectors
- * instead of three (see iterate()). */
+ * and the ghosts without a test per site; the diagonal is kept per site and
+ * a cavity change updates it around the changed sites only; the iterations
+ * run in float inside a refinement loop in double (tgf_cg_solve), and each
+ * makes two sweeps over the vectors (direction_and_apply, update_residual). */
 #include "tgf_cg.h"
 
 #include <math.h>
@@ -38,11 +38,13 @@ struct tgf_cg {
     double diag;                /* A_ii = diag + w*cnt, as d holds it */
     double dtab[BCT_HCP_NB + 1], dinvtab[BCT_HCP_NB + 1]; /* A_ii and 1/A_ii by cnt */
     unsigned char *cnt;         /* padded; diagonal class: tissue neighbours [+ outside-box ones if fixed] */
-    double *d, *dinv;           /* padded: A_ii and 1/A_ii on tissue */
+    double *d;                  /* padded: A_ii on tissue, for the residual in double */
+    float *df, *dinvf;          /* padded: A_ii and 1/A_ii in float, for the inner CG */
     tgf_run *run;
     size_t nrun, caprun;
     long unknowns;
-    double *x, *r, *p, *q;      /* CG vectors, padded, 0 off tissue */
+    double *x;                  /* the iterate, padded, 0 off tissue */
+    float *r, *p, *q, *e;       /* inner CG vectors (e: the correction), padded, 0 off tissue */
 };
 
 static size_t pad(const tgf_cg *g, int i, int j, int k)
@@ -97,10 +99,12 @@ tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
     set_deltas(g);
     size_t N = g->N;
     g->tissue = touched(N, 1), g->cnt = touched(N, 1), g->empty = malloc(h->n);
-    g->x = touched(N, sizeof *g->x), g->r = touched(N, sizeof *g->r);
-    g->p = touched(N, sizeof *g->p), g->q = touched(N, sizeof *g->q);
-    g->d = touched(N, sizeof *g->d), g->dinv = touched(N, sizeof *g->dinv);
-    if (!g->tissue || !g->cnt || !g->empty || !g->x || !g->r || !g->p || !g->q || !g->d || !g->dinv) {
+    g->x = touched(N, sizeof *g->x), g->d = touched(N, sizeof *g->d);
+    g->df = touched(N, sizeof *g->df), g->dinvf = touched(N, sizeof *g->dinvf);
+    g->r = touched(N, sizeof *g->r), g->p = touched(N, sizeof *g->p);
+    g->q = touched(N, sizeof *g->q), g->e = touched(N, sizeof *g->e);
+    if (!g->tissue || !g->cnt || !g->empty || !g->x || !g->d || !g->df || !g->dinvf || !g->r ||
+        !g->p || !g->q || !g->e) {
         tgf_cg_destroy(g);
         return NULL;
     }
@@ -113,7 +117,8 @@ tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
 static void refresh(tgf_cg *g, long P)
 {
     g->d[P] = g->tissue[P] ? g->dtab[g->cnt[P]] : 0.0;
-    g->dinv[P] = g->tissue[P] ? g->dinvtab[g->cnt[P]] : 0.0;
+    g->df[P] = (float)g->d[P];
+    g->dinvf[P] = g->tissue[P] ? (float)g->dinvtab[g->cnt[P]] : 0.0f;
 }
 
 /* Site P turns tissue (t = 1) or cavity (t = 0): its neighbours' counts and
@@ -129,7 +134,7 @@ static void flip(tgf_cg *g, long P, int c, int t)
     }
     refresh(g, P);
     if (!t)
-        g->x[P] = g->p[P] = 0.0;
+        g->x[P] = 0.0, g->p[P] = 0.0f;
 }
 
 /* Flips the sites whose state differs from empty, skipping the rows that
@@ -169,7 +174,8 @@ static int push_run(tgf_cg *g, tgf_run r)
     return 0;
 }
 
-/* The tissue runs in increasing padded index (iterate() relies on it). */
+/* The tissue runs in increasing padded index (direction_and_apply relies
+ * on it). */
 static int build_runs(tgf_cg *g)
 {
     const bct_hcp *h = &g->h;
@@ -228,10 +234,13 @@ long tgf_cg_unknowns(const tgf_cg *g)
     return g->unknowns;
 }
 
-/* Two sites at a time: -O2 without -ffast-math vectorizes no loop with a
- * floating-point sum, so the pairs are written out with GCC/Clang vector
- * types (SSE2 on x86-64, NEON on arm64). The sums then run in two lanes:
- * a fixed order, only a different rounding than one lane. */
+/* ---- the residual, in double ---------------------------------------------- */
+
+/* Two sites at a time here, four in the inner solve: -O2 without
+ * -ffast-math vectorizes no loop with a floating-point sum, so the sites
+ * are grouped by hand with GCC/Clang vector types (SSE2 on x86-64, NEON on
+ * arm64). Sums run in the lanes per run and in double across runs: a fixed
+ * order. */
 typedef double v2 __attribute__((vector_size(2 * sizeof(double))));
 
 static inline v2 ld2(const double *p)
@@ -241,18 +250,8 @@ static inline v2 ld2(const double *p)
     return v;
 }
 
-static inline void st2(double *p, v2 v)
-{
-    memcpy(p, &v, sizeof v);
-}
-
-static inline double lanes(v2 v)
-{
-    return v[0] + v[1];
-}
-
-/* Sum of x over the 12 neighbours of q; a tree, since a chain of 11
- * dependent adds would be the loop's critical path. */
+/* Sum of x over the 12 neighbours of q (x = 0 off tissue); a tree, since a
+ * chain of 11 dependent adds would be the loop's critical path. */
 static inline double nsum(const double *xq, const long *dl)
 {
     return ((xq[dl[0]] + xq[dl[1]]) + (xq[dl[2]] + xq[dl[3]])) +
@@ -268,68 +267,124 @@ static inline v2 nsum2(const double *xq, const long *dl)
            ((ld2(xq + dl[8]) + ld2(xq + dl[9])) + (ld2(xq + dl[10]) + ld2(xq + dl[11])));
 }
 
-/* y = A x over run u, returning its part of x.y (x = 0 off tissue). */
-static double apply_run(const tgf_cg *g, const tgf_run *u, const double *x, double *y)
+/* r = b - A x on run u in double, kept in float for the inner solve; adds
+ * |b|^2, |r|^2 and r.D^-1 r to s[0..2] (lane 0 for an odd last site). */
+static void residual_run(tgf_cg *g, const tgf_run *u, const double *b, v2 s[3])
 {
     const long *dl = g->delta[u->c];
-    long q = u->q, end = u->q + u->n;
-    double w = g->w, xy = 0.0;
-    v2 acc = {0.0, 0.0};
+    const double *x = g->x, *d = g->d;
+    long q = u->q, end = u->q + u->n, off = u->s - u->q;   /* b[off + q]: b at padded q */
     for (; q + 2 <= end; q += 2) {
-        v2 xv = ld2(x + q), yv = ld2(g->d + q) * xv - w * nsum2(x + q, dl);
-        st2(y + q, yv);
-        acc += xv * yv;
+        v2 bv = ld2(b + (off + q)), rv = bv - (ld2(d + q) * ld2(x + q) - g->w * nsum2(x + q, dl));
+        v2 dinv = {g->dinvf[q], g->dinvf[q + 1]};
+        g->r[q] = (float)rv[0], g->r[q + 1] = (float)rv[1];
+        s[0] += bv * bv, s[1] += rv * rv, s[2] += rv * rv * dinv;
     }
     if (q < end) {
-        y[q] = g->d[q] * x[q] - w * nsum(x + q, dl);
-        xy = x[q] * y[q];
+        double bq = b[off + q], rq = bq - (d[q] * x[q] - g->w * nsum(x + q, dl));
+        g->r[q] = (float)rq;
+        s[0][0] += bq * bq, s[1][0] += rq * rq, s[2][0] += rq * rq * g->dinvf[q];
     }
-    return lanes(acc) + xy;
 }
 
-/* Copies x of the lattice layout into the padded X on the tissue runs (the
- * rest of X is 0 already), then r = b - A X (A X first lands in r, run by
- * run); returns |b|^2, r.r, r.z. */
-static void residual(tgf_cg *g, const double *b, const double *x, double *bb, double *rr, double *rz)
+/* r = b - A x on the tissue runs; returns |r|^2, sets *bb = |b|^2 and
+ * *rz = r.D^-1 r. */
+static double residual(tgf_cg *g, const double *b, double *bb, double *rz)
+{
+    v2 s[3] = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    for (size_t u = 0; u < g->nrun; u++)
+        residual_run(g, &g->run[u], b, s);
+    *bb = s[0][0] + s[0][1], *rz = s[2][0] + s[2][1];
+    return s[1][0] + s[1][1];
+}
+
+/* x += e + alpha p: the inner solve's correction, its last step folded in. */
+static void correct(tgf_cg *g, double alpha)
 {
     for (size_t u = 0; u < g->nrun; u++)
-        memcpy(g->x + g->run[u].q, x + g->run[u].s, (size_t)g->run[u].n * sizeof *x);
-    double sb = 0.0, sr = 0.0, sz = 0.0, *r = g->r;
-    for (size_t u = 0; u < g->nrun; u++) {
-        const tgf_run *v = &g->run[u];
-        apply_run(g, v, g->x, r);
-        for (long m = 0; m < v->n; m++) {
-            double bq = b[v->s + m], rq = bq - r[v->q + m];
-            r[v->q + m] = rq;
-            sb += bq * bq, sr += rq * rq, sz += rq * rq * g->dinv[v->q + m];
-        }
-    }
-    *bb = sb, *rr = sr, *rz = sz;
+        for (long q = g->run[u].q; q < g->run[u].q + g->run[u].n; q++)
+            g->x[q] += (double)g->e[q] + alpha * (double)g->p[q];
 }
 
-/* Pass 1 of an iteration, for one run: the previous step's x += alpha p,
- * then the new direction p = D^-1 r + beta p. */
-static void direction_run(tgf_cg *g, const tgf_run *u, double alpha, double beta)
+/* ---- the inner solve, in float ------------------------------------------- */
+
+typedef float v4 __attribute__((vector_size(4 * sizeof(float))));
+
+static inline v4 ld4(const float *p)
 {
-    double *x = g->x, *p = g->p;
-    const double *r = g->r;
-    long q = u->q, end = u->q + u->n;
-    for (; q + 2 <= end; q += 2) {
-        v2 pv = ld2(p + q);
-        st2(x + q, ld2(x + q) + alpha * pv);
-        st2(p + q, ld2(r + q) * ld2(g->dinv + q) + beta * pv);
+    v4 v;
+    memcpy(&v, p, sizeof v);    /* an unaligned load */
+    return v;
+}
+
+static inline void st4(float *p, v4 v)
+{
+    memcpy(p, &v, sizeof v);
+}
+
+static inline double lanes(v4 v)
+{
+    return (double)((v[0] + v[1]) + (v[2] + v[3]));
+}
+
+static inline float nsumf(const float *pq, const long *dl)
+{
+    return ((pq[dl[0]] + pq[dl[1]]) + (pq[dl[2]] + pq[dl[3]])) +
+           ((pq[dl[4]] + pq[dl[5]]) + (pq[dl[6]] + pq[dl[7]])) +
+           ((pq[dl[8]] + pq[dl[9]]) + (pq[dl[10]] + pq[dl[11]]));
+}
+
+/* The same at the sites q ... q+3. */
+static inline v4 nsum4(const float *pq, const long *dl)
+{
+    return ((ld4(pq + dl[0]) + ld4(pq + dl[1])) + (ld4(pq + dl[2]) + ld4(pq + dl[3]))) +
+           ((ld4(pq + dl[4]) + ld4(pq + dl[5])) + (ld4(pq + dl[6]) + ld4(pq + dl[7]))) +
+           ((ld4(pq + dl[8]) + ld4(pq + dl[9])) + (ld4(pq + dl[10]) + ld4(pq + dl[11])));
+}
+
+/* q = A p over run u, returning its part of p.q. */
+static double apply_run(tgf_cg *g, const tgf_run *u)
+{
+    const long *dl = g->delta[u->c];
+    const float *p = g->p, *df = g->df, w = (float)g->w;
+    float *q = g->q, tail = 0.0f;
+    long i = u->q, end = u->q + u->n;
+    v4 acc = {0.0f, 0.0f, 0.0f, 0.0f};
+    for (; i + 4 <= end; i += 4) {
+        v4 pv = ld4(p + i), qv = ld4(df + i) * pv - w * nsum4(p + i, dl);
+        st4(q + i, qv);
+        acc += pv * qv;
     }
-    if (q < end) {
-        x[q] += alpha * p[q];
-        p[q] = r[q] * g->dinv[q] + beta * p[q];
+    for (; i < end; i++) {
+        q[i] = df[i] * p[i] - w * nsumf(p + i, dl);
+        tail += p[i] * q[i];
+    }
+    return lanes(acc) + tail;
+}
+
+/* Sweep 1 of an iteration, for one run: the previous step's e += alpha p,
+ * then the new direction p = D^-1 r + beta p. */
+static void direction_run(tgf_cg *g, const tgf_run *u, float alpha, float beta)
+{
+    float *e = g->e, *p = g->p;
+    const float *r = g->r, *dinv = g->dinvf;
+    long i = u->q, end = u->q + u->n;
+    for (; i + 4 <= end; i += 4) {
+        v4 pv = ld4(p + i);
+        st4(e + i, ld4(e + i) + alpha * pv);
+        st4(p + i, ld4(r + i) * ld4(dinv + i) + beta * pv);
+    }
+    for (; i < end; i++) {
+        e[i] += alpha * p[i];
+        p[i] = r[i] * dinv[i] + beta * p[i];
     }
 }
 
-/* Pass 1, fused: the new p is needed at q's neighbours before A p at q, and
+/* Sweep 1, fused: the new p is needed at q's neighbours before A p at q, and
  * they lie within `reach` of q; so the direction update runs ahead of the
  * operator by that much, and both share one sweep. Returns p.Ap. In the
  * first iteration (alpha = beta = 0) p is stale, so it is zeroed first. */
-static double direction_and_apply(tgf_cg *g, double alpha, double beta, int first)
+static double direction_and_apply(tgf_cg *g, float alpha, float beta, int first)
 {
     size_t ahead = 0;
     double pq = 0.0;
@@ -339,69 +394,92 @@ static double direction_and_apply(tgf_cg *g, double alpha, double beta, int firs
         long last = g->run[u].q + g->run[u].n - 1 + g->reach;
         for (; ahead < g->nrun && g->run[ahead].q <= last; ahead++)
             direction_run(g, &g->run[ahead], alpha, beta);
-        pq += apply_run(g, &g->run[u], g->p, g->q);
+        pq += apply_run(g, &g->run[u]);
     }
     return pq;
 }
 
-/* Pass 2: r -= alpha A p; sets r.r and r.z. */
-static void update_residual(tgf_cg *g, double alpha, double *rr, double *rz)
+/* Sweep 2: r -= alpha A p; sets r.r and r.D^-1 r. */
+static void update_residual(tgf_cg *g, float alpha, double *rr, double *rz)
 {
-    double *r = g->r, a = 0.0, z = 0.0;
-    v2 av = {0.0, 0.0}, zv = {0.0, 0.0};
+    float *r = g->r;
+    const float *q = g->q, *dinv = g->dinvf;
+    double a = 0.0, z = 0.0;
     for (size_t u = 0; u < g->nrun; u++) {
-        long q = g->run[u].q, end = q + g->run[u].n;
-        for (; q + 2 <= end; q += 2) {
-            v2 rv = ld2(r + q) - alpha * ld2(g->q + q);
-            st2(r + q, rv);
-            av += rv * rv, zv += rv * rv * ld2(g->dinv + q);
+        long i = g->run[u].q, end = i + g->run[u].n;
+        v4 av = {0.0f, 0.0f, 0.0f, 0.0f}, zv = av;
+        for (; i + 4 <= end; i += 4) {
+            v4 rv = ld4(r + i) - alpha * ld4(q + i);
+            st4(r + i, rv);
+            av += rv * rv, zv += rv * rv * ld4(dinv + i);
         }
-        if (q < end) {
-            r[q] -= alpha * g->q[q];
-            a += r[q] * r[q], z += r[q] * r[q] * g->dinv[q];
+        for (; i < end; i++) {
+            r[i] -= alpha * q[i];
+            a += r[i] * r[i], z += r[i] * r[i] * dinv[i];
         }
+        a += lanes(av), z += lanes(zv);
     }
-    *rr = lanes(av) + a, *rz = lanes(zv) + z;
+    *rr = a, *rz = z;
 }
 
-/* The last x += alpha p, written straight into the lattice layout x (the
- * cavity sites of x get 0). */
-static void finish(tgf_cg *g, double alpha, int moved, double *x)
+/* Jacobi-preconditioned CG in float on A e = r (r as residual() left it,
+ * with |r|^2 = rr, r.D^-1 r = rz) from e = 0, until its own residual has
+ * |r|^2 <= tol2. Counts iterations in *it; sets *alpha, the last step
+ * (e lacks alpha p). Returns 0, or -1 with a message. */
+static int inner(tgf_cg *g, double rr, double rz, double tol2, long *it, long maxit, double *alpha,
+                 bct_error *err)
+{
+    for (size_t u = 0; u < g->nrun; u++)
+        memset(g->e + g->run[u].q, 0, (size_t)g->run[u].n * sizeof *g->e);
+    double a = 0.0, beta = 0.0;
+    for (int k = 0; rr > tol2; k++, (*it)++) {
+        if (*it >= maxit || !isfinite(rr))
+            return bct_error_set(err, "tgf-implicit: CG did not converge in %ld iterations", *it);
+        double pq = direction_and_apply(g, (float)a, (float)beta, k == 0);
+        if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
+            return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, *it);
+        a = rz / pq;
+        double rz1;
+        update_residual(g, (float)a, &rr, &rz1);
+        beta = rz1 / rz, rz = rz1;
+    }
+    *alpha = a;
+    return 0;
+}
+
+/* ---- the solve ------------------------------------------------------------ */
+
+/* How far one inner solve takes the residual at most: float carries ~7
+ * digits, and CG's recursive residual drifts from the true one by about
+ * eps_float * cond(A) ~ 1e-6 of where it started. */
+#define TGF_CG_INNER_REDUCTION 1e-5
+#define TGF_CG_MAX_REFINEMENTS 40
+
+/* Mixed precision (iterative refinement): the residual and x in double,
+ * the correction A e = r from CG in float, which moves half the bytes and
+ * does four sites per vector operation; repeated until the double residual
+ * meets |r| <= rtol |b|, so the answer is as exact as a double CG's. Each
+ * CG iteration makes two sweeps: direction + operator + p.Ap, then
+ * residual + r.r + r.z. */
+int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters, bct_error *err)
 {
     const bct_hcp *h = &g->h;
+    for (size_t u = 0; u < g->nrun; u++)  /* the rest of g->x is 0 already */
+        memcpy(g->x + g->run[u].q, x + g->run[u].s, (size_t)g->run[u].n * sizeof *x);
+    double bb, rz, rr = residual(g, b, &bb, &rz), tol2 = rtol * rtol * bb;
+    long it = 0, maxit = 10 * (long)h->n + 100;
+    for (int m = 0; rr > tol2; m++) {
+        double alpha = 0.0, red2 = TGF_CG_INNER_REDUCTION * TGF_CG_INNER_REDUCTION;
+        if (m == TGF_CG_MAX_REFINEMENTS)
+            return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
+        if (inner(g, rr, rz, fmax(0.25 * tol2, red2 * rr), &it, maxit, &alpha, err))
+            return -1;
+        correct(g, alpha);
+        rr = residual(g, b, &bb, &rz);
+    }
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++)
             memcpy(x + bct_hcp_index(h, 0, j, k), g->x + pad(g, 0, j, k), (size_t)h->nx * sizeof *x);
-    if (!moved)                 /* no iteration: p is stale */
-        return;
-    for (size_t u = 0; u < g->nrun; u++) {
-        const tgf_run *v = &g->run[u];
-        for (long m = 0; m < v->n; m++)
-            x[v->s + m] += alpha * g->p[v->q + m];
-    }
-}
-
-/* Preconditioned CG (z = D^-1 r never stored), two sweeps per iteration:
- * direction + operator + p.Ap, then residual + r.r + r.z. x is updated one
- * iteration late, inside the first sweep, and finally in finish(). */
-int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters, bct_error *err)
-{
-    double bn, rr, rz, alpha = 0.0, beta = 0.0;
-    residual(g, b, x, &bn, &rr, &rz);
-    double tol2 = rtol * rtol * bn;
-    long it = 0, maxit = 10 * (long)g->h.n + 100;
-    for (; rr > tol2; it++) {
-        if (it == maxit || !isfinite(rr))
-            return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
-        double pq = direction_and_apply(g, alpha, beta, it == 0);
-        if (!(pq > 0))          /* A is SPD: only breakdown or NaN input land here */
-            return bct_error_set(err, "tgf-implicit: CG breakdown (p'Ap = %g) at iteration %ld", pq, it);
-        alpha = rz / pq;
-        double rz1;
-        update_residual(g, alpha, &rr, &rz1);
-        beta = rz1 / rz, rz = rz1;
-    }
-    finish(g, alpha, it > 0, x);
     *iters += it;
     return 0;
 }
@@ -411,6 +489,7 @@ void tgf_cg_destroy(tgf_cg *g)
     if (!g)
         return;
     free(g->tissue), free(g->cnt), free(g->empty), free(g->run);
-    free(g->x), free(g->r), free(g->p), free(g->q), free(g->d), free(g->dinv);
+    free(g->x), free(g->d), free(g->df), free(g->dinvf);
+    free(g->r), free(g->p), free(g->q), free(g->e);
     free(g);
 }
