@@ -125,8 +125,7 @@ static void on_input(component *c, bct_bus_msg *m)
 {
     bct_error err = {0};
     int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
-    int bad = m->type == BCT_MSG_CAVITY ? bct_cavity_msg_check(m->msg, &c->cfg->domain, &err)
-                                        : bct_grid_msg_check(m->msg, &c->cfg->domain, &err);
+    int bad = bct_data_msg_check(m, &c->cfg->domain, &err);
     if (!bad)
         bad = check_input_step(c, ch, ((bct_grid3d_t *)m->msg)->step, &err);
     if (bad) {

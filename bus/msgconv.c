@@ -113,3 +113,12 @@ int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *
                                  s, m->i[s], m->j[s], m->k[s]);
     return 0;
 }
+
+int bct_data_msg_check(const bct_bus_msg *m, const bct_domain *d, bct_error *err)
+{
+    if (m->type == BCT_MSG_CAVITY)
+        return bct_cavity_msg_check(m->msg, d, err);
+    if (m->type == BCT_MSG_GRID)
+        return bct_grid_msg_check(m->msg, d, err);
+    return bct_error_set(err, "a %s message is not a grid or a cavity", m->channel);
+}

@@ -14,5 +14,8 @@ void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m);
 /* Checks a received message for consistency; -1 with the reason. */
 int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err);
 int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *err);
+/* The check of a received data message (a grid or a cavity) by its type;
+ * a consumer that drops it should bct_bus_count_rejected. */
+int bct_data_msg_check(const bct_bus_msg *m, const bct_domain *d, bct_error *err);
 
 #endif

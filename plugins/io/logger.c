@@ -229,10 +229,11 @@ static int handle(logger *l, bct_bus_msg *m, int32_t *done_step)
                msg_step(m) == l->step) {
         int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
         bct_error err = {0};
-        int bad = ch == IN_CAVITY ? bct_cavity_msg_check(m->msg, &l->cfg->domain, &err)
-                                  : bct_grid_msg_check(m->msg, &l->cfg->domain, &err);
-        if (bad)
+        int bad = bct_data_msg_check(m, &l->cfg->domain, &err);
+        if (bad) {
             fprintf(stderr, "bct-logger: rejected %s message: %s\n", m->channel, err.msg);
+            bct_bus_count_rejected(l->bus);  /* in its heartbeats, so the run's summary counts it */
+        }
         if (!bad && !l->in[ch]) {
             l->in[ch] = m;
             return 0;

@@ -10,8 +10,8 @@
  *     hand: lcm-gen cannot write it); sites outside the lattice; a cavity
  *     of step 0 (the past) and one of step begun+10 (the future).
  * usage: inject RUN_ID
- * Prints "rejected healing=H mechanics=M tgf=T"; exit 0 when H >= 4 and
- * M, T >= 4 within 15 s, 1 otherwise. */
+ * Prints "rejected healing=H mechanics=M tgf=T logger=L"; exit 0 when each
+ * is >= 4 within 15 s, 1 otherwise. */
 #include <lcm/lcm.h>
 #include <math.h>
 #include <stdio.h>
@@ -24,9 +24,11 @@
 #include "bct_heartbeat_t.h"
 #include "bct_step_t.h"
 
-enum { HEAL, MECH, TGF, NROLE };
-static const char *const role_name[NROLE] = {"healing", "mechanics", "tgf"};
-static const int want[NROLE] = {4, 4, 4};
+enum { HEAL, MECH, TGF, LOG, NROLE };
+static const char *const role_name[NROLE] = {"healing", "mechanics", "tgf", "logger"};
+/* The logger checks only the step it is recording (3): the 4x4x4 grid, the
+ * NaN, the sites outside and the count of -1 (a decode error) are its four. */
+static const int want[NROLE] = {4, 4, 4, 4};
 
 typedef struct state {
     const char *run_id;
@@ -140,8 +142,9 @@ int main(int argc, char **argv)
         for (int r = 0; r < NROLE; r++)
             ok = ok && s.rejected[r] >= want[r];
     }
-    printf("rejected healing=%lld mechanics=%lld tgf=%lld (want >= %d each)\n", (long long)s.rejected[HEAL],
-           (long long)s.rejected[MECH], (long long)s.rejected[TGF], want[HEAL]);
+    printf("rejected healing=%lld mechanics=%lld tgf=%lld logger=%lld (want >= %d each)\n",
+           (long long)s.rejected[HEAL], (long long)s.rejected[MECH], (long long)s.rejected[TGF],
+           (long long)s.rejected[LOG], want[HEAL]);
     lcm_destroy(lcm);
     return ok ? 0 : 1;
 }
