@@ -15,6 +15,11 @@
 #define MAX_SUBS      32
 #define MAX_HIST_CH   8
 #define MAX_PARTIAL   16
+/* The largest message the bus reassembles, and what all partial messages
+ * together may hold: a forged stream of first chunks, each declaring the
+ * largest size, must not reserve MAX_PARTIAL of them (8 GiB). */
+#define MAX_MESSAGE_BYTES   (512 * 1024 * 1024)
+#define MAX_PARTIAL_BYTES   (1024LL * 1024 * 1024)
 #define MAX_SEQ_KEYS  64
 /* A seq jump larger than this is not believed (forged): not counted as loss. */
 #define MAX_SEQ_GAP   (1LL << 30)
@@ -583,6 +588,36 @@ static void deliver(bct_bus *bus, const char *channel, bct_msg_type t, const uin
     g_async_queue_push(bus->queue, out);
 }
 
+static void drop_partial(partial *p)
+{
+    free(p->buf);
+    free(p->got);
+    memset(p, 0, sizeof *p);
+}
+
+/* Drops the least recently fed partial messages until `need` more bytes
+ * fit in MAX_PARTIAL_BYTES. A dropped real message is asked for again by
+ * its consumer (bct_bus_request) like a lost one. */
+static void make_room(bct_bus *bus, int64_t need)
+{
+    for (;;) {
+        int64_t held = 0;
+        partial *oldest = NULL;
+        for (int i = 0; i < MAX_PARTIAL; i++) {
+            partial *p = &bus->part[i];
+            if (!p->used)
+                continue;
+            held += p->total;
+            if (!oldest || p->last_us < oldest->last_us)
+                oldest = p;
+        }
+        if (!oldest || held + need <= MAX_PARTIAL_BYTES)
+            return;
+        bus->st.partials_dropped++;
+        drop_partial(oldest);
+    }
+}
+
 static partial *partial_for(bct_bus *bus, const bct_chunk_t *c)
 {
     partial *free_slot = NULL, *oldest = NULL;
@@ -599,9 +634,8 @@ static partial *partial_for(bct_bus *bus, const bct_chunk_t *c)
             oldest = p;
     }
     partial *p = free_slot ? free_slot : oldest;
-    free(p->buf);
-    free(p->got);
-    memset(p, 0, sizeof *p);
+    drop_partial(p);
+    make_room(bus, c->total_size);
     p->buf = malloc((size_t)c->total_size);
     p->got = calloc((size_t)c->count, 1);
     if (!p->buf || !p->got)
@@ -623,7 +657,7 @@ static int chunk_valid(const bct_bus *bus, const bct_chunk_t *c)
 {
     int64_t off = (int64_t)c->index * bus->opt.chunk_bytes;
     return c->count > 0 && c->index >= 0 && c->index < c->count && c->size >= 0 &&
-           c->total_size > 0 && c->total_size <= 512 * 1024 * 1024 &&
+           c->total_size > 0 && c->total_size <= MAX_MESSAGE_BYTES &&
            off + c->size <= c->total_size &&
            (c->size == bus->opt.chunk_bytes || off + c->size == c->total_size) &&
            c->count == (c->total_size + bus->opt.chunk_bytes - 1) / bus->opt.chunk_bytes;

@@ -58,6 +58,7 @@ typedef struct bct_bus_msg {
 typedef struct bct_bus_stats {
     int64_t sent, received, lost, resends_asked, resends_served, rejected;
     int64_t chunks_sent, chunks_received, bytes_sent;
+    int64_t partials_dropped;   /* incomplete messages given up to stay within the budget */
 } bct_bus_stats;
 
 typedef struct bct_bus_options {

@@ -174,6 +174,32 @@ static void test_chunks(bct_bus *bus)
     fuzz_bus_reset(bus);
 }
 
+/* First chunks of three messages, each declaring 400 MiB: at most 1 GiB is
+ * held for partial messages, so the third drops the oldest (a forged stream
+ * cannot reserve 16 x 512 MiB). */
+static void test_partial_budget(bct_bus *bus)
+{
+    static uint8_t dg[4096], data[FUZZ_CHUNK_BYTES];
+    int total = 400 << 20, count = total / FUZZ_CHUNK_BYTES;
+    bct_bus_stats before, after;
+    bct_bus_stats_get(bus, &before);
+    for (int m = 0; m < 3; m++) {
+        int n = chunk_of(data, total, 0, count, FUZZ_CHUNK_BYTES, 100 + m, dg);
+        fuzz_bus_receive(bus, BCT_CH_STRAIN ".CHUNK", dg, (size_t)n);
+    }
+    bct_bus_stats_get(bus, &after);
+    int64_t held = 0;
+    int used = 0;
+    for (int i = 0; i < MAX_PARTIAL; i++) {
+        held += bus->part[i].used ? bus->part[i].total : 0;
+        used += bus->part[i].used && bus->part[i].msg_seq == 100;
+    }
+    CHECK(after.partials_dropped - before.partials_dropped == 1 && held <= MAX_PARTIAL_BYTES && used == 0,
+          "3 x 400 MiB partials: %lld dropped (want 1), %lld bytes held, oldest kept %d",
+          (long long)(after.partials_dropped - before.partials_dropped), (long long)held, used);
+    fuzz_bus_reset(bus);
+}
+
 static void test_forged_seq(bct_bus *bus)
 {
     bct_bus_stats before, after;
@@ -226,6 +252,7 @@ int main(void)
     test_lying_lengths(bus);
     test_chunks(bus);
     test_forged_seq(bus);
+    test_partial_budget(bus);
     test_grid_dims_overflow();
     test_grid_offset_overflow();
     bct_bus_destroy(bus);
