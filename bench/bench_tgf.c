@@ -73,6 +73,12 @@ typedef struct figures {
     double step_ms;             /* mean wall per step */
 } figures;
 
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
 /* Runs step 0 and `steps` shrinking-cavity steps; prints per-step means. */
 static figures run(const char *label, int n, double radius, const char *const *kv, int nkv, int steps)
 {
@@ -95,7 +101,7 @@ static figures run(const char *label, int n, double radius, const char *const *k
         fprintf(stderr, "bench_tgf: %s\n", err.msg);
         exit(1);
     }
-    double first = now_s() - t0, cpu = 0, best = INFINITY;
+    double first = now_s() - t0, cpu = 0, *each = malloc((size_t)steps * sizeof *each);
     for (int s = 1; s <= steps; s++) {
         bct_cavity c;
         cavity(&c, &d, s, ci, cj, ck);
@@ -106,8 +112,8 @@ static figures run(const char *label, int n, double radius, const char *const *k
             fprintf(stderr, "bench_tgf: %s\n", err.msg);
             exit(1);
         }
-        wall += now_s() - t0;
-        best = fmin(best, now_s() - t0);
+        each[s - 1] = now_s() - t0;
+        wall += each[s - 1];
         cpu += cpu_s() - c0;
     }
     const tgf_times *tm = tgf_plugin_times(t);
@@ -118,8 +124,11 @@ static figures run(const char *label, int n, double radius, const char *const *k
            1e3 * tm->factor_s / steps, 1e3 * tm->solve_s / steps, tm->solves,
            tm->cg_iterations ? "" : "", 1e3 * tm->assemble_s / steps,
            1e3 * (wall + first - solver) / (steps + 1), out.metric);
-    printf("%-30s        CPU time per step %.2f ms, fastest step %.2f ms wall (the mean is inflated when the "
-           "machine is shared)\n", "", 1e3 * cpu / steps, 1e3 * best);
+    qsort(each, (size_t)steps, sizeof *each, by_value);
+    printf("%-30s        CPU time per step %.2f ms; wall per step median %.2f ms, fastest %.2f ms (the mean "
+           "carries the first step's set-up and the load of a shared machine)\n",
+           "", 1e3 * cpu / steps, 1e3 * each[steps / 2], 1e3 * each[0]);
+    free(each);
     if (tm->cg_iterations)
         printf("%-30s        CG iterations per solve: %.1f, %.3f ms wall per iteration\n", "",
                (double)tm->cg_iterations / tm->solves, 1e3 * tm->solve_s / tm->cg_iterations);
@@ -242,7 +251,7 @@ int main(int argc, char **argv)
         printf("load average %.2f on this machine while benchmarking\n", load[0]);
     printf("tgf-implicit, defaults nu = 1 mm^2/day, lambda = 1/day, layer 2.5 mm, 1 substep per "
            "0.5-day step, r = 0.5 mm; cavity radius shrinks 0.25 mm per step\n");
-    figures tgf = run("cg (transient)", 60, 20, cg, 1, 10);
+    figures tgf = run("cg (transient)", 60, 20, cg, 1, 40);
     run("cg (steady)", 60, 20, cgs, 2, 10);
     const char *cg4[] = {"solver=cg", "substeps=4"}, *cg8[] = {"solver=cg", "cg_rtol=1e-8"};
     run("cg, substeps=4", 60, 20, cg4, 2, 10);

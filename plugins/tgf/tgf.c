@@ -94,7 +94,6 @@ static int allocate(tgf *t, bct_error *err)
     t->out = calloc(n, sizeof *t->out);
     if (!t->empty || !t->mask || !t->chi || !t->c || !t->b || !t->out)
         return bct_error_set(err, "tgf-implicit: out of memory for a %zu-site lattice", n);
-    memset(t->b, 0, n * sizeof *t->b);  /* map its pages now, not in the first step */
     t->lin = tgf_solver_create(&t->h, t->solver, t->pattern, t->outer == OUTER_FIXED, t->cg_rtol, err);
     return t->lin ? 0 : -1;
 }

@@ -78,14 +78,16 @@ static void init_counts(tgf_cg *g, int outer_fixed)
             }
 }
 
-/* Zeroed memory, written once here: calloc's lazily mapped pages would
- * put their page faults into the first step instead of create. */
+/* Zeroed memory with its pages mapped now: calloc maps them lazily, which
+ * would put their page faults into the first step instead of create. The
+ * stores are volatile because a compiler may turn malloc + memset into
+ * that same calloc. */
 static void *touched(size_t n, size_t size)
 {
-    void *p = malloc(n * size);
-    if (p)
-        memset(p, 0, n * size);
-    return p;
+    volatile unsigned char *p = calloc(n, size);
+    for (size_t i = 0; p && i < n * size; i += 4096)
+        p[i] = 0;
+    return (void *)p;
 }
 
 tgf_cg *tgf_cg_create(const bct_hcp *h, int outer_fixed)
@@ -472,7 +474,7 @@ int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters
         double alpha = 0.0, red2 = TGF_CG_INNER_REDUCTION * TGF_CG_INNER_REDUCTION;
         if (m == TGF_CG_MAX_REFINEMENTS)
             return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
-        if (inner(g, rr, rz, fmax(0.25 * tol2, red2 * rr), &it, maxit, &alpha, err))
+        if (inner(g, rr, rz, fmax(0.5 * tol2, red2 * rr), &it, maxit, &alpha, err))
             return -1;
         correct(g, alpha);
         rr = residual(g, b, &bb, &rz);
