@@ -3,7 +3,9 @@
  * phantom and a finer one, CHOLMOD against UMFPACK on the same tangent, the
  * re-solve after one healing step, and what the nonlinearity changes
  * (linear-elastic vs neohookean). Prints; never fails on time.
- * Usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)] */
+ * Usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)]
+ *        bench_fe resolve [voxel_mm (3.6)]: the gravity solve and the
+ *        re-solve only (a few minutes less). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -53,17 +55,22 @@ static fe_plugin_state *make(int law, const char *voxel, const char *solver)
     return self;
 }
 
-static void report(const char *what, const fe_plugin_state *st, double wall)
+/* Figures of one solve: the sparse statistics accumulate over the run, so
+ * *prev (the statistics after the previous solve) is subtracted. */
+static void report(const char *what, const fe_plugin_state *st, double wall, fe_sparse_stats *prev)
 {
     const fe_model *M = st->M;
     const fe_sparse_stats *ss = fe_sparse_get_stats(M->K);
     printf("  %-28s %7.2f s  Newton iterations per load step:", what, wall);
     for (int s = 0; s < M->log.load_steps && s < FE_MAX_LOG; s++)
         printf(" %d", M->log.iters[s]);
-    printf("\n  %-28s cumulative: assembly %.2f s, factorisations %d (%.2f s), solves %.2f s, CG solves %d (%d "
-           "iterations), CHOLMOD->UMFPACK fallbacks %d\n",
-           "", M->log.t_assemble, ss->factorisations, ss->t_factor, ss->t_solve, ss->pcg_solves, ss->pcg_iters,
-           ss->cholmod_fallbacks);
+    printf("\n  %-28s assembly %.2f s, factorisations %d (%.2f s), solves %.2f s, CG solves %d (%d iterations), "
+           "near-block updates %d (%.2f s), CHOLMOD->UMFPACK fallbacks %d\n",
+           "", M->log.t_assemble, ss->factorisations - prev->factorisations, ss->t_factor - prev->t_factor,
+           ss->t_solve - prev->t_solve, ss->pcg_solves - prev->pcg_solves, ss->pcg_iters - prev->pcg_iters,
+           ss->near_updates - prev->near_updates, ss->t_near - prev->t_near,
+           ss->cholmod_fallbacks - prev->cholmod_fallbacks);
+    *prev = *ss;
 }
 
 static int step(fe_plugin_state *st, int n, const bct_cavity *cav, bct_outputs *out)
@@ -80,10 +87,28 @@ static int step(fe_plugin_state *st, int n, const bct_cavity *cav, bct_outputs *
     return 0;
 }
 
+/* The re-solve against a gravity solve from zero of the healed mesh: the
+ * largest nodal displacement difference. */
+static void compare_fresh(const fe_plugin_state *re, const char *voxel, const bct_cavity *cav)
+{
+    fe_plugin_state *st = make(FE_NEOHOOKEAN, voxel, "cholmod");
+    bct_outputs out;
+    if (!st || step(st, 0, cav, &out))
+        return;
+    double dmax = 0, umax = 0;
+    for (size_t i = 0; i < 3 * st->mesh->nn; i++)
+        if (st->M->node_on[i / 3])
+            dmax = fmax(dmax, fabs(st->M->u[i] - re->M->u[i])), umax = fmax(umax, fabs(st->M->u[i]));
+    printf("  re-solve vs gravity solve from zero of the healed mesh (%.2f s): largest nodal displacement "
+           "difference %.2g mm (largest displacement %.2f mm)\n", st->t_last_solve, 1e3 * dmax, 1e3 * umax);
+    fe_plugin_destroy(st);
+}
+
 /* Gravity solve from zero with the healing side's wound cavity (20 mm, as
  * the coupled run sends it at step 0), then one healing step later (19 mm:
- * about one layer of sites refilled). */
-static void coupled(const char *voxel)
+ * about one layer of sites refilled); fresh: also the healed mesh solved
+ * from zero, for comparison. */
+static void coupled(const char *voxel, int fresh)
 {
     fe_plugin_state *st = make(FE_NEOHOOKEAN, voxel, "cholmod");
     if (!st)
@@ -96,16 +121,22 @@ static void coupled(const char *voxel)
     cavity(&d, 20, &c20);
     cavity(&d, 19, &c19);
     bct_outputs out;
+    fe_sparse_stats prev;
+    memset(&prev, 0, sizeof prev);
     if (step(st, 0, &c20, &out) == 0) {
-        printf("  CHOLMOD analysis: L has %.3g entries, %.3g flops per factorisation\n", ss->lnz, ss->flops);
-        report("gravity solve (from zero)", st, st->t_last_solve);
+        printf("  CHOLMOD analysis (%.2f s): L has %.3g entries, %.3g flops per factorisation; near block (nodes of "
+               "removed elements, ordered last) %zu unknowns\n", ss->t_analyse, ss->lnz, ss->flops, ss->m_near);
+        report("gravity solve (from zero)", st, st->t_last_solve, &prev);
         double u[3];
         fe_plugin_nipple(st, u);
         printf("  nipple displacement (%.2f, %.2f, %.2f) mm, max E %.1f J/m^3\n", 1e3 * u[0], 1e3 * u[1], 1e3 * u[2],
                out.metric);
     }
-    if (step(st, 1, &c19, &out) == 0)
-        report("re-solve: one healing step", st, st->t_last_solve);
+    if (step(st, 1, &c19, &out) == 0) {
+        report("re-solve: one healing step", st, st->t_last_solve, &prev);
+        if (fresh)
+            compare_fresh(st, voxel, &c19);
+    }
     free(c20.i), free(c19.i);
     fe_plugin_destroy(st);
 }
@@ -170,12 +201,21 @@ static void laws(const char *voxel)
 
 int main(int argc, char **argv)
 {
-    const char *fine = argc > 1 ? argv[1] : "3.6", *def = argc > 2 ? argv[2] : "5";
     setvbuf(stdout, NULL, _IOLBF, 0); /* figures appear as they are measured */
-    coupled(def);
+    if (argc > 1 && !strcmp(argv[1], "resolve")) {
+        coupled(argc > 2 ? argv[2] : "3.6", 1);
+        return 0;
+    }
+    if (argc > 1 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
+        printf("usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)]\n"
+               "       bench_fe resolve [voxel_mm (3.6)]   gravity solve and one healing re-solve only\n");
+        return 0;
+    }
+    const char *fine = argc > 1 ? argv[1] : "3.6", *def = argc > 2 ? argv[2] : "5";
+    coupled(def, 0);
     laws(def);
     solvers(def);
-    coupled(fine);
+    coupled(fine, 0);
     solvers(fine);
     return 0;
 }

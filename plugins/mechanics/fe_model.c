@@ -279,8 +279,9 @@ static double line_search(fe_model *M, double t, int near)
     return 0;
 }
 
-/* Newton at load factor t from the current u. */
-static int newton(fe_model *M, double t, int step, bct_error *err)
+/* Newton at load factor t from the current u, to ||R|| <= tol max(load,
+ * first residual). */
+static int newton(fe_model *M, double t, double tol, int step, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
     double ref = t * norm2(M->fext, n), r0 = 0;
@@ -297,15 +298,23 @@ static int newton(fe_model *M, double t, int step, bct_error *err)
             r0 = r;
         if (M->log.n_res < FE_MAX_LOG)
             M->log.res[M->log.n_res++] = r;
-        if (r <= M->o.tol * fmax(ref, r0) || r == 0) {
+        double target = tol * fmax(ref, r0);
+        if (r <= target || r == 0) {
             M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
             return 0;
         }
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         /* Inexact Newton: the linear tolerance shrinks with the residual, so
-         * the convergence stays quadratic (Eisenstat-Walker style). */
-        double eta = fmin(1e-3, fmax(1e-12, r / fmax(ref, r0)));
+         * the convergence stays quadratic (Eisenstat-Walker style), but no
+         * further than the step needs: the residual after a step is about
+         * eta r plus a term quadratic in r, so eta = target / 2r reaches the
+         * Newton tolerance; solving the last system tighter buys nothing
+         * (Eisenstat & Walker, SIAM J. Sci. Comput. 17 (1996) 16, safeguard
+         * against oversolving). The cap 1e-2 far from the solution: in
+         * bench_fe (3.6 mm) caps of 1e-3 / 1e-2 / 1e-1 took 95 / 70 / 99 CG
+         * iterations for the gravity solve, with 12 / 12 / 14 Newton steps. */
+        double eta = fmax(fmin(1e-2, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
         int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, M->R, M->du, eta, err)
                                    : fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
         for (size_t i = 0; i < n; i++)
@@ -328,9 +337,26 @@ static int ramp(fe_model *M, int load_steps, bct_error *err)
     memset(M->u, 0, 3 * M->mesh->nn * sizeof(double));
     M->log.load_steps = load_steps;
     for (int s = 1; s <= load_steps; s++)
-        if (newton(M, (double)s / load_steps, s - 1, err))
+        if (newton(M, (double)s / load_steps, M->o.tol, s - 1, err))
             return -1;
     return 0;
+}
+
+/* The unknowns of the nodes of removed elements: the rows and columns that
+ * change when the cavity heals (elements come back), ordered last in the
+ * factor so that a re-solve corrects them densely (fe_sparse_set_near). */
+static void mark_near(fe_model *M)
+{
+    const fe_mesh *m = M->mesh;
+    uint8_t *near = calloc(3 * m->nn, 1);
+    if (!near)
+        return; /* only slower */
+    for (size_t e = 0; e < m->ne; e++)
+        if (!M->active[e])
+            for (int a = 0; a < 4; a++)
+                memset(near + 3 * m->tet[4 * e + a], 1, 3);
+    fe_sparse_set_near(M->K, near);
+    free(near);
 }
 
 int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
@@ -341,12 +367,15 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
     M->log.t_assemble = 0;
     update_active_nodes(M, !from_zero);
     external_force(M);
+    mark_near(M); /* no-op once factorised (or after a checkpoint, the first solve) */
+    if (!from_zero)
+        fe_sparse_mark_changed(M->K);
     int rc;
     if (from_zero)
         rc = ramp(M, load_steps, err);
     else {
         M->log.load_steps = 1;
-        rc = newton(M, 1.0, 0, err);
+        rc = newton(M, 1.0, M->o.resolve_tol > 0 ? M->o.resolve_tol : M->o.tol, 0, err);
         if (rc) /* a large change: start over with the ramp */
             rc = ramp(M, load_steps, err);
     }

@@ -22,6 +22,7 @@ typedef struct fe_model_opts {
     double      gravity[3];           /* m/s^2 */
     int         max_newton;           /* per load step */
     double      tol;                  /* ||R|| <= tol * reference force */
+    double      resolve_tol;          /* the same for a re-solve from the last equilibrium; 0: tol */
     int         solver;               /* FE_SOLVER_CHOLMOD (falls back) or FE_SOLVER_UMFPACK */
     int         reuse_factor;         /* CHOLMOD: solve by CG on an earlier factor when it works */
 } fe_model_opts;
@@ -63,7 +64,8 @@ void fe_model_fix_anatomy(fe_model *M, double band_m);
 
 /* Newton with the consistent tangent and an energy backtracking line search.
  * from_zero: start at u = 0 and apply the load in load_steps equal steps;
- * otherwise start from the current u (the last equilibrium) at full load,
+ * otherwise start from the current u (the last equilibrium) at full load
+ * (to o.resolve_tol),
  * and, should that fail, start over from zero in load_steps steps. Nodes
  * that joined the active set get the average displacement of their
  * neighbours first. Returns 0 or -1 (no convergence, inversion). */

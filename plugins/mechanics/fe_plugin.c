@@ -77,10 +77,16 @@ static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, dou
         bct_params_int(p, "load_steps", 2, 1, 1000, &steps, err) ||
         bct_params_int(p, "newton_max_iter", 30, 1, 500, &maxit, err) ||
         bct_params_double(p, "newton_tol", 1e-8, 1e-14, 1e-2, &o->tol, err) ||
+        bct_params_double(p, "resolve_tol", 1e-6, 1e-14, 1e-2, &o->resolve_tol, err) ||
         bct_params_choice(p, "linear_solver", "cholmod", solvers, &o->solver, err) ||
         bct_params_bool(p, "reuse_factor", 1, &o->reuse_factor, err) ||
         bct_params_double(p, "skin_fix_band_mm", 10, 0, 500, band_mm, err))
         return -1;
+    /* resolve_tol: a re-solve follows every healing step; 1e-6 of the load
+     * (0.09 N at 3.6 mm voxels: 9e-8 N) leaves its equilibrium about 1e-5 mm
+     * from a solve from zero to newton_tol (the next Newton correction is
+     * 50-110 mm per N of residual there; mechanics_plugin_resolve measures
+     * 2e-6 mm and asserts < 1e-4 mm). */
     /* Standing: gravity toward the feet (-z); supine (on the back): toward
      * the back (-y); prone (face down): away from the chest (+y). */
     double gv[3][3] = {{0, 0, -g}, {0, -g, 0}, {0, g, 0}};

@@ -1,4 +1,6 @@
-/* fe_sparse.c - node-block sparse pattern, assembly, CHOLMOD and UMFPACK. */
+/* fe_sparse.c - node-block sparse pattern, assembly, CHOLMOD and UMFPACK,
+ * CG on an earlier factor, and the near block that lets that factor serve
+ * after elements came back. */
 #include "fe_sparse.h"
 
 #include <cholmod.h>
@@ -8,10 +10,35 @@
 #include <time.h>
 #include <umfpack.h>
 
+/* BLAS and LAPACK (Fortran interface; OpenBLAS in practice) for the dense
+ * near block. */
+void dsyrk_(const char *uplo, const char *trans, const int *n, const int *k, const double *alpha, const double *a,
+            const int *lda, const double *beta, double *c, const int *ldc);
+void dtrmv_(const char *uplo, const char *trans, const char *diag, const int *n, const double *a, const int *lda,
+            double *x, const int *incx);
+void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
+void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda, double *b,
+             const int *ldb, int *info);
+
+/* The near block (fe_sparse_set_near): m unknowns ordered last in L, so
+ * that L = [L_FF 0; L_NF L_NN] and L_NN L_NN' is their Schur complement. */
+typedef struct fe_near {
+    uint8_t *flag;              /* n: unknown is near; NULL: no near block */
+    int32_t *idx;               /* n: place in the near block, -1 outside */
+    int      m;                 /* near unknowns (LAPACK's int) */
+    double  *Lnn, *Snn, *Snew;  /* m x m, column-major: L_NN, L_NN L_NN', corrected factor */
+    double  *Ax0;               /* values of A at the last factorisation */
+    int      snn_valid;         /* Snn belongs to the current factor */
+    int      stale;             /* fe_sparse_mark_changed since the last CG */
+    int      on;                /* Snew factors the corrected block: precondition with it */
+    cholmod_dense *B, *X, *Y, *E; /* cholmod_solve2 right-hand side, solution, workspaces */
+} fe_near;
+
 /* Column 3j+c holds, in row order, the 3 rows of every lower-numbered
  * neighbour node i of j (ascending), then rows 3j .. 3j+c. So entry
  * (3i+r, 3j+c) sits at cstart[j] + 3 c nlow[j] + c(c+1)/2 + 3 rank + r,
  * where rank is i's place among j's lower neighbours (nlow[j] for i = j). */
+
 struct fe_sparse {
     size_t   nn, n, ne;
     int32_t *nlow, *cstart;     /* per node */
@@ -24,6 +51,7 @@ struct fe_sparse {
     cholmod_factor *L;
     int      factor_valid;      /* L holds a Cholesky factor of some earlier values */
     double  *w;                 /* 4 n: PCG work */
+    fe_near  nb;                /* near block, ordered last (fe_sparse_set_near) */
     /* UMFPACK: the full matrix, built on first use */
     SuiteSparse_long *fp, *fi; /* the long version: the int one runs out of memory near 1e5 unknowns */
     int32_t *fmap;
@@ -32,6 +60,8 @@ struct fe_sparse {
     double   umf_control[UMFPACK_CONTROL];
     fe_sparse_stats st;
 };
+
+static void near_free(fe_sparse *S);
 
 static double now(void)
 {
@@ -168,6 +198,7 @@ void fe_sparse_destroy(fe_sparse *S)
     if (!S)
         return;
     if (S->A) {
+        near_free(S);
         cholmod_free_sparse(&S->A, &S->c);
         if (S->L)
             cholmod_free_factor(&S->L, &S->c);
@@ -256,16 +287,185 @@ static int factor_solve(fe_sparse *S, const double *b, double *x)
     return ok ? 0 : -1;
 }
 
+/* ---- near block ------------------------------------------------------- */
+
+static void near_free(fe_sparse *S)
+{
+    fe_near *nb = &S->nb;
+    free(nb->flag), free(nb->idx), free(nb->Lnn), free(nb->Snn), free(nb->Snew), free(nb->Ax0);
+    cholmod_free_dense(&nb->B, &S->c), cholmod_free_dense(&nb->X, &S->c);
+    cholmod_free_dense(&nb->Y, &S->c), cholmod_free_dense(&nb->E, &S->c);
+    memset(nb, 0, sizeof *nb);
+}
+
+/* CHOLMOD's own ordering (METIS or AMD, its choice) with the near unknowns
+ * moved to the end: the ordering of the rest is kept, and the near block's
+ * Schur complement becomes the trailing block of L. No postorder, which
+ * could move far unknowns between near ones. */
+static cholmod_factor *analyse_near_last(fe_sparse *S)
+{
+    cholmod_factor *L0 = cholmod_analyze(S->A, &S->c);
+    int *perm = malloc(S->n * sizeof *perm);
+    if (!L0 || !perm) {
+        cholmod_free_factor(&L0, &S->c), free(perm);
+        return NULL;
+    }
+    const int *p0 = L0->Perm;
+    size_t k = 0;
+    for (int near = 0; near < 2; near++)
+        for (size_t q = 0; q < S->n; q++)
+            if (!S->nb.flag[p0[q]] == !near)
+                perm[k++] = p0[q];
+    cholmod_free_factor(&L0, &S->c);
+    int nmethods = S->c.nmethods, ordering = S->c.method[0].ordering, post = S->c.postorder;
+    S->c.nmethods = 1, S->c.method[0].ordering = CHOLMOD_GIVEN, S->c.postorder = 0;
+    cholmod_factor *L = cholmod_analyze_p(S->A, perm, NULL, 0, &S->c);
+    S->c.nmethods = nmethods, S->c.method[0].ordering = ordering, S->c.postorder = post;
+    free(perm);
+    return L;
+}
+
+/* Keeps the near block only where it pays: its dense factorisation (m^3/3
+ * flops, one per change of the element set) at most a tenth of a sparse
+ * one, L_NN L_NN' (m^3, once per factor) at most one, and its three m x m
+ * matrices no larger than L. Otherwise, or out of memory, frees it: the
+ * solves are then only slower. */
+static void near_alloc(fe_sparse *S)
+{
+    fe_near *nb = &S->nb;
+    double m = nb->m;
+    const int *last = (const int *)S->L->Perm + (S->n - (size_t)nb->m);
+    int keep = m * m * m / 3 <= S->c.fl / 10 && 3 * m * m <= S->c.lnz;
+    for (size_t q = 0; keep && q < (size_t)nb->m; q++)
+        keep = nb->flag[last[q]]; /* CHOLMOD kept them last */
+    size_t mm = keep ? (size_t)nb->m * (size_t)nb->m : 0;
+    if (keep) {
+        nb->Lnn = malloc(mm * sizeof(double)), nb->Snn = malloc(mm * sizeof(double));
+        nb->Snew = malloc(mm * sizeof(double)), nb->Ax0 = malloc(S->st.nnz * sizeof(double));
+        nb->B = cholmod_allocate_dense(S->n, 1, S->n, CHOLMOD_REAL, &S->c);
+    }
+    if (!keep || !nb->Lnn || !nb->Snn || !nb->Snew || !nb->Ax0 || !nb->B) {
+        near_free(S);
+        return;
+    }
+    for (size_t q = 0; q < S->n; q++)
+        nb->idx[q] = -1;
+    for (size_t q = 0; q < (size_t)nb->m; q++)
+        nb->idx[last[q]] = (int32_t)q;
+    S->st.m_near = (size_t)nb->m;
+}
+
+/* After a factorisation: L_NN from the supernodes holding the last m
+ * columns (each supernode stores its rows s[pi..] and a column-major block
+ * at x + px), and the values it factorised. */
+static void near_extract(fe_sparse *S)
+{
+    fe_near *nb = &S->nb;
+    const cholmod_factor *L = S->L;
+    const int *super = L->super, *pi = L->pi, *px = L->px, *ls = L->s;
+    const double *lx = L->x;
+    size_t m = (size_t)nb->m, n0 = S->n - m;
+    memset(nb->Lnn, 0, m * m * sizeof(double));
+    for (size_t sn = 0; sn < L->nsuper; sn++) {
+        size_t k1 = (size_t)super[sn], k2 = (size_t)super[sn + 1], nsrow = (size_t)(pi[sn + 1] - pi[sn]);
+        for (size_t k = k1 > n0 ? k1 : n0; k < k2; k++)
+            for (size_t q = k - k1; q < nsrow; q++)
+                nb->Lnn[(size_t)ls[pi[sn] + q] - n0 + (k - n0) * m] = lx[(size_t)px[sn] + (k - k1) * nsrow + q];
+    }
+    memcpy(nb->Ax0, S->A->x, S->st.nnz * sizeof(double));
+    nb->snn_valid = 0, nb->on = 0;
+}
+
+/* Snew = L_NN L_NN' + (A - A0) on the near block, factorised: the Schur
+ * complement of the near block in the matrix whose far part is the one last
+ * factorised and whose near block is the current one (K_NN - K_NF K_FF^-1
+ * K_FN with K_FF, K_NF old: L_NN L_NN' = K0_NN - K0_NF K0_FF^-1 K0_FN).
+ * Returns 0, or -1 when it is not positive definite. */
+static int near_update(fe_sparse *S)
+{
+    fe_near *nb = &S->nb;
+    int m = nb->m, info = 0;
+    const double one = 1, zero = 0;
+    if (!nb->snn_valid)
+        dsyrk_("L", "N", &m, &m, &one, nb->Lnn, &m, &zero, nb->Snn, &m);
+    nb->snn_valid = 1;
+    memcpy(nb->Snew, nb->Snn, (size_t)m * (size_t)m * sizeof(double));
+    const int *Ap = S->A->p, *Ai = S->A->i;
+    const double *Ax = S->A->x;
+    for (size_t col = 0; col < S->n; col++) {
+        int32_t kc = nb->idx[col];
+        for (int p = Ap[col]; kc >= 0 && p < Ap[col + 1]; p++) {
+            int32_t kr = nb->idx[Ai[p]], hi = kr > kc ? kr : kc, lo = kr > kc ? kc : kr;
+            if (kr >= 0) /* each pair once in A's upper triangle; Snew's lower one */
+                nb->Snew[(size_t)hi + (size_t)lo * (size_t)m] += Ax[p] - nb->Ax0[p];
+        }
+    }
+    dpotrf_("L", &m, nb->Snew, &m, &info);
+    return info == 0 ? 0 : -1;
+}
+
+/* z = P^-1 r for P = [K0_FF K0_FN; K0_NF K_NN] (near_update): with
+ * y = L^-1 r the forward solve of the old factor, P's own forward solve
+ * differs only in its near part, y_N' = Lnew^-1 L_NN y_N; and its backward
+ * solve is L's with L_NN' x_N = L_NN' Snew^-1 L_NN y_N in the near part. */
+static int near_solve(fe_sparse *S, const double *r, double *z)
+{
+    fe_near *nb = &S->nb;
+    const int *perm = S->L->Perm;
+    int m = nb->m, one = 1, info = 0;
+    double *b = nb->B->x;
+    for (size_t k = 0; k < S->n; k++)
+        b[k] = r[perm[k]];
+    if (!cholmod_solve2(CHOLMOD_L, S->L, nb->B, NULL, &nb->X, NULL, &nb->Y, &nb->E, &S->c))
+        return -1;
+    double *yn = (double *)nb->X->x + (S->n - (size_t)m);
+    dtrmv_("L", "N", "N", &m, nb->Lnn, &m, yn, &one);
+    dpotrs_("L", &m, &one, nb->Snew, &m, yn, &m, &info);
+    dtrmv_("L", "T", "N", &m, nb->Lnn, &m, yn, &one);
+    if (info || !cholmod_solve2(CHOLMOD_Lt, S->L, nb->X, NULL, &nb->B, NULL, &nb->Y, &nb->E, &S->c))
+        return -1;
+    b = nb->B->x;
+    for (size_t k = 0; k < S->n; k++)
+        z[perm[k]] = b[k];
+    return 0;
+}
+
+void fe_sparse_set_near(fe_sparse *S, const uint8_t *near)
+{
+    if (S->L || S->nb.flag)
+        return;
+    int m = 0;
+    for (size_t q = 0; q < S->n; q++)
+        m += near[q] != 0;
+    if (m == 0)
+        return;
+    S->nb.flag = malloc(S->n), S->nb.idx = malloc(S->n * sizeof *S->nb.idx);
+    if (!S->nb.flag || !S->nb.idx) {
+        near_free(S);
+        return;
+    }
+    for (size_t q = 0; q < S->n; q++)
+        S->nb.flag[q] = near[q] != 0;
+    S->nb.m = m;
+}
+
+void fe_sparse_mark_changed(fe_sparse *S)
+{
+    S->nb.stale = 1;
+}
+
 /* 0 solved, 1 not positive definite, -1 failure. */
 static int cholmod_path(fe_sparse *S, const double *b, double *x)
 {
     if (!S->L) {
         double t = now();
-        S->L = cholmod_analyze(S->A, &S->c);
+        S->L = S->nb.flag ? analyse_near_last(S) : cholmod_analyze(S->A, &S->c);
         S->st.t_analyse += now() - t;
         if (!S->L)
             return -1;
         S->st.lnz = S->c.lnz, S->st.flops = S->c.fl;
+        if (S->nb.flag)
+            near_alloc(S);
     }
     double t = now();
     cholmod_factorize(S->A, S->L, &S->c);
@@ -277,6 +477,8 @@ static int cholmod_path(fe_sparse *S, const double *b, double *x)
     if (S->c.status < CHOLMOD_OK)
         return -1;
     S->factor_valid = 1;
+    if (S->nb.flag)
+        near_extract(S);
     t = now();
     int rc = factor_solve(S, b, x);
     S->st.t_solve += now() - t;
@@ -361,6 +563,12 @@ static double dot(const double *a, const double *b, size_t n)
     return s;
 }
 
+/* The earlier factor, its near block corrected when that is on. */
+static int precondition(fe_sparse *S, const double *r, double *z)
+{
+    return S->nb.on ? near_solve(S, r, z) : factor_solve(S, r, z);
+}
+
 /* Conjugate gradients on the current values, preconditioned by the factor
  * of earlier values (the tangent of an earlier Newton iteration or of the
  * last equilibrium): when the tangent changed little, a few triangular
@@ -376,7 +584,7 @@ static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
     if (bn == 0)
         return 0;
     memcpy(r, b, n * sizeof *r);
-    if (factor_solve(S, r, z))
+    if (precondition(S, r, z))
         return -1;
     memcpy(p, z, n * sizeof *p);
     double rz = dot(r, z, n);
@@ -390,7 +598,7 @@ static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
             x[i] += a * p[i], r[i] -= a * q[i];
         if (sqrt(dot(r, r, n)) <= tol * bn)
             return it;
-        if (factor_solve(S, r, z))
+        if (precondition(S, r, z))
             return -1;
         double rz1 = dot(r, z, n);
         for (size_t i = 0; i < n; i++)
@@ -407,6 +615,13 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
      * so the next one refactorises. In the benchmark this fixed rule beat a
      * cost-balanced one (80 against 211 CG iterations, same factorisations). */
     if (solver == FE_SOLVER_CHOLMOD && S->factor_valid) {
+        if (S->nb.stale && S->nb.flag) {
+            double t = now();
+            S->nb.on = near_update(S) == 0;
+            S->st.t_near += now() - t;
+            S->st.near_updates++;
+        }
+        S->nb.stale = 0;
         double t = now();
         int it = pcg(S, b, x, tol, 30);
         S->st.t_solve += now() - t;

@@ -3,7 +3,11 @@
  * once from the mesh connectivity, refilled every Newton iteration, and
  * factorised with CHOLMOD (supernodal Cholesky; the symbolic analysis is done
  * once) or, when the tangent is not positive definite or UMFPACK is asked
- * for, with UMFPACK on the full matrix (its symbolic analysis also once). */
+ * for, with UMFPACK on the full matrix (its symbolic analysis also once).
+ * Newton systems go first to CG on an earlier factor; the unknowns of the
+ * cavity's nodes (the near block) are ordered last so that, when elements
+ * come back, that factor is corrected by a small dense one instead of being
+ * replaced. */
 #ifndef FE_SPARSE_H
 #define FE_SPARSE_H
 
@@ -19,9 +23,11 @@ typedef struct fe_sparse fe_sparse;
 typedef struct fe_sparse_stats {
     size_t n, nnz;          /* unknowns, stored upper entries */
     int    factorisations, cholmod_fallbacks, umfpack_used;
-    double lnz, flops;
-    int    pcg_solves, pcg_iters; /* solves done by CG on an earlier factor */      /* CHOLMOD's analysis: entries of L, flops per factorisation */
-    double t_analyse, t_factor, t_solve;   /* seconds, accumulated */
+    double lnz, flops;      /* CHOLMOD's analysis: entries of L, flops per factorisation */
+    int    pcg_solves, pcg_iters; /* solves done by CG on an earlier factor */
+    size_t m_near;          /* unknowns of the near block (ordered last), 0: none */
+    int    near_updates;    /* near-block refactorisations (fe_sparse_mark_changed) */
+    double t_analyse, t_factor, t_solve, t_near; /* seconds, accumulated */
 } fe_sparse_stats;
 
 /* Pattern of 3 unknowns per node for all ne tetrahedra (4 nodes each; the
@@ -47,6 +53,19 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
  * the last CHOLMOD factor (of earlier values) to ||A x - b|| <= tol ||b||;
  * factorises only when that fails or the factor is missing or has aged. */
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err);
+
+/* The near block: unknowns (near[dof] != 0) whose rows and columns may
+ * change a lot between solves, the nodes of the elements a cavity removed.
+ * Must come before the first CHOLMOD factorisation, which then orders them
+ * last; later calls are ignored. With them last, the trailing block L_NN
+ * of the factor gives their Schur complement L_NN L_NN', so a new near block
+ * costs a dense factorisation of that size instead of a new sparse one. */
+void fe_sparse_set_near(fe_sparse *S, const uint8_t *near);
+
+/* The values of the near block changed a lot (elements came back or went):
+ * the next fe_sparse_solve_reuse corrects the preconditioner's near block to
+ * the current values before its CG. */
+void fe_sparse_mark_changed(fe_sparse *S);
 
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
 

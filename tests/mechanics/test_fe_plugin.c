@@ -1,6 +1,6 @@
 /* test_fe_plugin.c - the neohookean and linear-elastic plugins through their
  * operations table: the published grid, the cavity from the healing side,
- * re-solves, files, checkpoints, the HDF5 label path, errors, mesh
+ * re-solves (against solves from zero), files, checkpoints, the HDF5 label path, errors, mesh
  * refinement, the two laws compared, and the side of the cavity where the
  * strain energy is larger. Run as: test_fe_plugin <case>. */
 #include <dlfcn.h>
@@ -147,6 +147,79 @@ static int test_cavity(void)
     CHECK(st->t_last_solve > 0 && st->M->log.load_steps == 1, "no re-solve from the last equilibrium");
     CHECK(st->M->log.iters[0] <= 6, "re-solve took %d iterations", st->M->log.iters[0]);
     free(first), free(big.buf), free(small.buf);
+    fe_plugin_destroy(st);
+    return 0;
+}
+
+/* One step of st with cavity c; the step's factorisations in *nfact. */
+static void step_cavity(fe_plugin_state *st, int step, const bct_cavity *c, bct_outputs *out, int *nfact)
+{
+    bct_inputs in;
+    bct_error err = {0};
+    memset(&in, 0, sizeof in), memset(out, 0, sizeof *out);
+    in.step = step, in.cavity = c;
+    int before = fe_sparse_get_stats(st->M->K)->factorisations;
+    CHECK(fe_plugin_step(st, &in, out, &err) == 0, "step %d: %s", step, err.msg);
+    *nfact = fe_sparse_get_stats(st->M->K)->factorisations - before;
+}
+
+/* The re-solve against a solve from zero of the same element set: the same
+ * nodes, nodal displacements within 1e-4 mm (a hundred-thousandth of the
+ * sag; resolve_tol = 1e-6 of the load leaves about 1e-5 mm, README), and
+ * the same published field. */
+static void check_fresh(const fe_plugin_state *re, const bct_domain *d, const bct_cavity *c, const char *what)
+{
+    static const char *const kv[] = {"voxel_mm=8"};
+    fe_plugin_state *st;
+    bct_error err = {0};
+    CHECK(make(FE_NEOHOOKEAN, d, kv, 1, &st, &err) == 0, "%s", err.msg);
+    bct_outputs fresh;
+    int nf;
+    step_cavity(st, 0, c, &fresh, &nf);
+    double du = 0, dv = 0;
+    for (size_t i = 0; i < 3 * st->mesh->nn; i++) /* nodes of no element keep a stale u */
+        du = st->M->node_on[i / 3] ? fmax(du, fabs(st->M->u[i] - re->M->u[i])) : du;
+    CHECK(memcmp(st->M->node_on, re->M->node_on, st->mesh->nn) == 0, "%s: not the same nodes", what);
+    for (size_t s = 0; s < st->map.hcp.n; s++) /* re->values: what re published */
+        dv = fmax(dv, fabs(fresh.grid.values[s] - re->values[s]));
+    printf("resolve: %s: re-solve vs solve from zero: largest nodal displacement difference %.2g mm, largest "
+           "difference of the normalised E %.2g\n", what, 1e3 * du, dv);
+    CHECK(du < 1e-7, "%s: re-solve %g mm away from the solve from zero", what, 1e3 * du);
+    CHECK(dv < 1e-4, "%s: published fields differ by %g", what, dv);
+    fe_plugin_destroy(st);
+}
+
+/* Re-solves after the cavity heals (elements come back inside the first
+ * cavity: the near block of the factor is corrected, no factorisation) and
+ * after it moves (elements go outside it, where the correction does not
+ * reach) land on the equilibrium of a solve from zero. */
+static int test_resolve(void)
+{
+    static const char *const kv[] = {"voxel_mm=8"};
+    bct_domain d = test_domain();
+    fe_plugin_state *st;
+    bct_error err = {0};
+    CHECK(make(FE_NEOHOOKEAN, &d, kv, 1, &st, &err) == 0, "%s", err.msg);
+    sphere_cavity first, healed, moved;
+    make_cavity(&d, 20, 0, &first);
+    make_cavity(&d, 17, 0, &healed);
+    make_cavity(&d, 17, 5, &moved);
+    bct_outputs out;
+    int nf;
+    step_cavity(st, 0, &first.c, &out, &nf);
+    const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
+    printf("resolve: near block of %zu unknowns\n", ss->m_near);
+    step_cavity(st, 1, &healed.c, &out, &nf);
+    printf("resolve: healed 20 -> 17 mm: %d Newton iterations, %d factorisations, %d near-block updates\n",
+           st->M->log.iters[0], nf, ss->near_updates);
+    CHECK(ss->m_near > 0 && ss->near_updates == 1, "the near block was not used");
+    CHECK(nf == 0 && st->M->log.load_steps == 1, "healing re-solve: %d factorisations, %d load steps", nf,
+          st->M->log.load_steps);
+    check_fresh(st, &d, &healed.c, "healed");
+    step_cavity(st, 2, &moved.c, &out, &nf);
+    printf("resolve: moved 5 mm: %d Newton iterations, %d factorisations\n", st->M->log.iters[0], nf);
+    check_fresh(st, &d, &moved.c, "moved");
+    free(first.buf), free(healed.buf), free(moved.buf);
     fe_plugin_destroy(st);
     return 0;
 }
@@ -485,6 +558,7 @@ int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"abi", test_abi},       {"cavity", test_cavity},       {"files", test_files},
                  {"checkpoint", test_checkpoint}, {"h5", test_h5},       {"errors", test_errors},
-                 {"direction", test_direction},   {"refine", test_refine}, {"compare", test_compare}};
+                 {"direction", test_direction},   {"refine", test_refine}, {"compare", test_compare},
+                 {"resolve", test_resolve}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
