@@ -454,8 +454,8 @@ static int inner(tgf_cg *g, double rr, double rz, double tol2, long *it, long ma
 /* How far one inner solve takes the residual at most: float carries ~7
  * digits, and CG's recursive residual drifts from the true one by about
  * eps_float * cond(A) ~ 1e-6 of where it started. */
-#define TGF_CG_INNER_REDUCTION 1e-5
-#define TGF_CG_MAX_REFINEMENTS 40
+static const double inner_reduction = 1e-5;
+enum { MAX_REFINEMENTS = 40 };
 
 /* Mixed precision (iterative refinement): the residual and x in double,
  * the correction A e = r from CG in float, which moves half the bytes and
@@ -470,9 +470,9 @@ int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters
         memcpy(g->x + g->run[u].q, x + g->run[u].s, (size_t)g->run[u].n * sizeof *x);
     double bb, rz, rr = residual(g, b, &bb, &rz), tol2 = rtol * rtol * bb;
     long it = 0, maxit = 10 * (long)h->n + 100;
-    for (int m = 0; rr > tol2; m++) {
-        double alpha = 0.0, red2 = TGF_CG_INNER_REDUCTION * TGF_CG_INNER_REDUCTION;
-        if (m == TGF_CG_MAX_REFINEMENTS)
+    for (int m = 0; !(rr <= tol2); m++) {  /* a NaN residual enters too, and fails */
+        double alpha = 0.0, red2 = inner_reduction * inner_reduction;
+        if (m == MAX_REFINEMENTS || !isfinite(rr))
             return bct_error_set(err, "tgf-implicit: CG did not reach cg_rtol = %g in %ld iterations", rtol, it);
         if (inner(g, rr, rz, fmax(0.5 * tol2, red2 * rr), &it, maxit, &alpha, err))
             return -1;
