@@ -12,8 +12,7 @@
 
 /* BLAS and LAPACK (Fortran interface; OpenBLAS in practice) for the dense
  * near block. */
-void dsyrk_(const char *uplo, const char *trans, const int *n, const int *k, const double *alpha, const double *a,
-            const int *lda, const double *beta, double *c, const int *ldc);
+void dlauum_(const char *uplo, const int *n, double *a, const int *lda, int *info);
 void dtrmv_(const char *uplo, const char *trans, const char *diag, const int *n, const double *a, const int *lda,
             double *x, const int *incx);
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
@@ -26,9 +25,12 @@ typedef struct fe_near {
     uint8_t *flag;              /* n: unknown is near; NULL: no near block */
     int32_t *idx;               /* n: place in the near block, -1 outside */
     int      m;                 /* near unknowns (LAPACK's int) */
-    double  *Lnn, *Snn, *Snew;  /* m x m, column-major: L_NN, L_NN L_NN', corrected factor */
+    double  *Lnn;               /* m x m, column-major: L_NN in the lower triangle; the upper one
+                                   holds the strict lower part of L_NN L_NN', transposed */
+    double  *sdiag;             /* m: the diagonal of L_NN L_NN' */
+    double  *Snew;              /* m x m: the corrected block, then its factor */
     double  *Ax0;               /* values of A at the last factorisation */
-    int      snn_valid;         /* Snn belongs to the current factor */
+    int      snn_valid;         /* L_NN L_NN' is stored for the current factor */
     int      stale;             /* fe_sparse_mark_changed since the last CG */
     int      on;                /* Snew factors the corrected block: precondition with it */
     cholmod_dense *B, *X, *Y, *E; /* cholmod_solve2 right-hand side, solution, workspaces */
@@ -292,7 +294,7 @@ static int factor_solve(fe_sparse *S, const double *b, double *x)
 static void near_free(fe_sparse *S)
 {
     fe_near *nb = &S->nb;
-    free(nb->flag), free(nb->idx), free(nb->Lnn), free(nb->Snn), free(nb->Snew), free(nb->Ax0);
+    free(nb->flag), free(nb->idx), free(nb->Lnn), free(nb->sdiag), free(nb->Snew), free(nb->Ax0);
     cholmod_free_dense(&nb->B, &S->c), cholmod_free_dense(&nb->X, &S->c);
     cholmod_free_dense(&nb->Y, &S->c), cholmod_free_dense(&nb->E, &S->c);
     memset(nb, 0, sizeof *nb);
@@ -327,8 +329,8 @@ static cholmod_factor *analyse_near_last(fe_sparse *S)
 
 /* Keeps the near block only where it pays: its dense factorisation (m^3/3
  * flops, one per change of the element set) at most a tenth of a sparse
- * one, L_NN L_NN' (m^3, once per factor) at most one, and its three m x m
- * matrices no larger than L. Otherwise, or out of memory, frees it: the
+ * one, L_NN L_NN' (m^3, once per factor) at most one, and its two m x m
+ * matrices (with room to spare) no larger than L. Otherwise, or out of memory, frees it: the
  * solves are then only slower. */
 static void near_alloc(fe_sparse *S)
 {
@@ -340,11 +342,11 @@ static void near_alloc(fe_sparse *S)
         keep = nb->flag[last[q]]; /* CHOLMOD kept them last */
     size_t mm = keep ? (size_t)nb->m * (size_t)nb->m : 0;
     if (keep) {
-        nb->Lnn = malloc(mm * sizeof(double)), nb->Snn = malloc(mm * sizeof(double));
+        nb->Lnn = malloc(mm * sizeof(double)), nb->sdiag = malloc((size_t)nb->m * sizeof(double));
         nb->Snew = malloc(mm * sizeof(double)), nb->Ax0 = malloc(S->st.nnz * sizeof(double));
         nb->B = cholmod_allocate_dense(S->n, 1, S->n, CHOLMOD_REAL, &S->c);
     }
-    if (!keep || !nb->Lnn || !nb->Snn || !nb->Snew || !nb->Ax0 || !nb->B) {
+    if (!keep || !nb->Lnn || !nb->sdiag || !nb->Snew || !nb->Ax0 || !nb->B) {
         near_free(S);
         return;
     }
@@ -376,6 +378,39 @@ static void near_extract(fe_sparse *S)
     nb->snn_valid = 0, nb->on = 0;
 }
 
+/* L_NN L_NN', kept for the corrections of this factor in Lnn's unused
+ * upper triangle and sdiag (one m x m matrix less: 80 MB at m = 3159). LAPACK
+ * multiplies triangles only as U U' (dlauum, m^3/3 flops against dsyrk's
+ * m^3); with J the reversal, L L' = J (U U') J for U = J L J, upper. Snew
+ * is the work space. */
+static void near_schur(fe_near *nb)
+{
+    const int m = nb->m;
+    int info = 0;
+    size_t mz = (size_t)m, r = mz - 1;
+    for (size_t j = 0; j < mz; j++)
+        for (size_t i = 0; i <= j; i++)
+            nb->Snew[i + j * mz] = nb->Lnn[(r - i) + (r - j) * mz];
+    dlauum_("U", &m, nb->Snew, &m, &info); /* info != 0 only for bad arguments */
+    for (size_t j = 0; j < mz; j++) {
+        nb->sdiag[j] = nb->Snew[(r - j) + (r - j) * mz];
+        for (size_t i = j + 1; i < mz; i++) /* (L L')[i][j] = (U U')[r-i][r-j] */
+            nb->Lnn[j + i * mz] = nb->Snew[(r - i) + (r - j) * mz];
+    }
+    nb->snn_valid = 1;
+}
+
+/* Snew's lower triangle = the stored L_NN L_NN'. */
+static void near_schur_load(fe_near *nb)
+{
+    size_t mz = (size_t)nb->m;
+    for (size_t j = 0; j < mz; j++) {
+        nb->Snew[j + j * mz] = nb->sdiag[j];
+        for (size_t i = j + 1; i < mz; i++)
+            nb->Snew[i + j * mz] = nb->Lnn[j + i * mz];
+    }
+}
+
 /* Snew = L_NN L_NN' + (A - A0) on the near block, factorised: the Schur
  * complement of the near block in the matrix whose far part is the one last
  * factorised and whose near block is the current one (K_NN - K_NF K_FF^-1
@@ -385,11 +420,9 @@ static int near_update(fe_sparse *S)
 {
     fe_near *nb = &S->nb;
     int m = nb->m, info = 0;
-    const double one = 1, zero = 0;
     if (!nb->snn_valid)
-        dsyrk_("L", "N", &m, &m, &one, nb->Lnn, &m, &zero, nb->Snn, &m);
-    nb->snn_valid = 1;
-    memcpy(nb->Snew, nb->Snn, (size_t)m * (size_t)m * sizeof(double));
+        near_schur(nb);
+    near_schur_load(nb);
     const int *Ap = S->A->p, *Ai = S->A->i;
     const double *Ax = S->A->x;
     for (size_t col = 0; col < S->n; col++) {
