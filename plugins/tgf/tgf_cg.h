@@ -26,8 +26,10 @@ long tgf_cg_unknowns(const tgf_cg *g);
 
 /* Solves A x = b (all h->n sites; b ignored and x set to 0 on the cavity),
  * Jacobi-preconditioned, from the initial guess in x, until
- * |r| <= rtol*|b|. Adds the iterations to *iters. Returns 0 or -1 with a
- * message (no convergence, breakdown). */
+ * |r| <= rtol*|b| for the residual r computed in double (the iterations
+ * themselves run in float, inside iterative refinement). Adds the
+ * iterations to *iters. Returns 0 or -1 with a message (no convergence,
+ * breakdown, NaN). */
 int tgf_cg_solve(tgf_cg *g, const double *b, double *x, double rtol, long *iters, bct_error *err);
 
 void tgf_cg_destroy(tgf_cg *g);
