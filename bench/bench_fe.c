@@ -99,8 +99,11 @@ static void compare_fresh(const fe_plugin_state *re, const char *voxel, const bc
     for (size_t i = 0; i < 3 * st->mesh->nn; i++)
         if (st->M->node_on[i / 3])
             dmax = fmax(dmax, fabs(st->M->u[i] - re->M->u[i])), umax = fmax(umax, fabs(st->M->u[i]));
-    printf("  re-solve vs gravity solve from zero of the healed mesh (%.2f s): largest nodal displacement "
-           "difference %.2g mm (largest displacement %.2f mm)\n", st->t_last_solve, 1e3 * dmax, 1e3 * umax);
+    const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
+    printf("  re-solve vs gravity solve from zero of the healed mesh (%.2f s; %d factorisations, %.2f s; %d CG "
+           "iterations; L %.3g entries, %.3g flops; near block %zu): largest nodal displacement difference %.2g mm "
+           "(largest displacement %.2f mm)\n", st->t_last_solve, ss->factorisations, ss->t_factor, ss->pcg_iters,
+           ss->lnz, ss->flops, ss->m_near, 1e3 * dmax, 1e3 * umax);
     fe_plugin_destroy(st);
 }
 
