@@ -280,8 +280,8 @@ static double line_search(fe_model *M, double t, int near)
 }
 
 /* Newton at load factor t from the current u, to ||R|| <= tol max(load,
- * first residual). */
-static int newton(fe_model *M, double t, double tol, int step, bct_error *err)
+ * first residual); eta_max caps the CG tolerance (below). */
+static int newton(fe_model *M, double t, double tol, double eta_max, int step, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
     double ref = t * norm2(M->fext, n), r0 = 0;
@@ -311,10 +311,11 @@ static int newton(fe_model *M, double t, double tol, int step, bct_error *err)
          * eta r plus a term quadratic in r, so eta = target / 2r reaches the
          * Newton tolerance; solving the last system tighter buys nothing
          * (Eisenstat & Walker, SIAM J. Sci. Comput. 17 (1996) 16, safeguard
-         * against oversolving). The cap 1e-2 far from the solution: in
+         * against oversolving). The cap eta_max far from the solution: in
          * bench_fe (3.6 mm) caps of 1e-3 / 1e-2 / 1e-1 took 95 / 70 / 99 CG
-         * iterations for the gravity solve, with 12 / 12 / 14 Newton steps. */
-        double eta = fmax(fmin(1e-2, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
+         * iterations for the gravity solve, with 12 / 12 / 14 Newton steps,
+         * and 49 / 38 / 32 for the re-solve, with 5 Newton steps each. */
+        double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
         int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, M->R, M->du, eta, err)
                                    : fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
         for (size_t i = 0; i < n; i++)
@@ -337,7 +338,7 @@ static int ramp(fe_model *M, int load_steps, bct_error *err)
     memset(M->u, 0, 3 * M->mesh->nn * sizeof(double));
     M->log.load_steps = load_steps;
     for (int s = 1; s <= load_steps; s++)
-        if (newton(M, (double)s / load_steps, M->o.tol, s - 1, err))
+        if (newton(M, (double)s / load_steps, M->o.tol, 1e-2, s - 1, err))
             return -1;
     return 0;
 }
@@ -375,7 +376,7 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
         rc = ramp(M, load_steps, err);
     else {
         M->log.load_steps = 1;
-        rc = newton(M, 1.0, M->o.resolve_tol > 0 ? M->o.resolve_tol : M->o.tol, 0, err);
+        rc = newton(M, 1.0, M->o.resolve_tol > 0 ? M->o.resolve_tol : M->o.tol, 0.1, 0, err);
         if (rc) /* a large change: start over with the ramp */
             rc = ramp(M, load_steps, err);
     }
