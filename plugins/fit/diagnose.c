@@ -169,6 +169,36 @@ static void select_cause(diag_report *rep, double min_delta)
     rep->confidence = rep->s[rep->selected].weight;
 }
 
+/* The fresh-seed validation (fit_validate) of the candidates, best search
+ * AICc first. A candidate whose search AICc (biased low: the best of ~12
+ * ensembles) is worse than the best validated one, baseline included, by
+ * more than VALIDATE_MARGIN cannot win and keeps its search ensemble: on a
+ * series with a clear cause that skips most of the 16-seed re-runs (40% of
+ * a candidate's cost). The margin is five times the selection margin; seed
+ * sets alone move chi^2 by about +-4 (README). Undefined AICc: all. */
+enum { VALIDATE_MARGIN = 20 };
+
+static int validate_promising(diag_report *rep, bct_error *err)
+{
+    double best = aicc(&rep->s[CAUSE_NONE].r);
+    for (;;) {
+        int next = -1;
+        for (int c = 1; c < CAUSE_N; c++)
+            if (rep->s[c].tried && !rep->s[c].r.validated &&
+                (next < 0 || aicc(&rep->s[c].r) < aicc(&rep->s[next].r)))
+                next = c;
+        if (next < 0)
+            return 0;
+        double a = aicc(&rep->s[next].r);
+        if (a > best + VALIDATE_MARGIN)
+            return 0; /* the rest are worse still */
+        if (fit_validate(&rep->p, &rep->s[next].r, err))
+            return -1;
+        a = aicc(&rep->s[next].r);
+        best = isnan(best) || a < best ? a : best;
+    }
+}
+
 int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
 {
     double t0 = now_s();
@@ -194,13 +224,17 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     if (fit_cause(&rep->p, CAUSE_NONE, NULL, &b->r, err))
         return -1;
     b->tried = 1;
+    fit_problem search = rep->p;
+    search.validate_seeds = 0; /* validated below, the promising ones only */
     for (int c = 1; c < CAUSE_N; c++) {
         if (!applies(rep, o, c))
             continue;
-        if (fit_cause(&rep->p, c, &b->r, &rep->s[c].r, err))
+        if (fit_cause(&search, c, &b->r, &rep->s[c].r, err))
             return -1;
         rep->s[c].tried = 1;
     }
+    if (rep->p.validate_seeds > 0 && validate_promising(rep, err))
+        return -1;
     for (int c = 0; c < CAUSE_N; c++)
         if (rep->s[c].tried) {
             rep->s[c].aicc = aicc(&rep->s[c].r);

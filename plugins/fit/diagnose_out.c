@@ -47,7 +47,7 @@ static void json_score(FILE *f, const diag_report *rep, int c)
     jnum(f, s->aicc);
     fprintf(f, ", \"weight\": ");
     jnum(f, s->weight);
-    fprintf(f, ", \"ensembles\": %d}", s->r.evaluations);
+    fprintf(f, ", \"ensembles\": %d, \"validated\": %s}", s->r.evaluations, s->r.validated ? "true" : "false");
 }
 
 int diag_write_json(const diag_report *rep, const char *path, const char *extended, const char *png,

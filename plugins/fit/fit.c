@@ -430,6 +430,66 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     return 0;
 }
 
+/* The first guess of dt for placing a fixed-day event (contraction onset,
+ * radiotherapy window) in steps: the baseline's curve fitted to the visits
+ * before the event only, which the cause leaves alone; the baseline's own
+ * dt when no visit precedes the event. The baseline's dt over all visits
+ * can be 60% off (a radiotherapy plateau slows it, contraction speeds it),
+ * and an event placed that far off fits worse than a rival cause. */
+static double pre_event_dt(const fit_problem *p, int cause, const fit_result *b)
+{
+    const bct_data *d = p->d;
+    double start = cause == CAUSE_CONTRACTION ? p->t_c_days : p->rt_start_days, dt, bias;
+    unsigned char *mask = calloc(d->n, 1);
+    int n = 0, q = p->use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
+    for (size_t i = 1; mask && i < d->n; i++)
+        n += mask[i] = p->train[i] && d->day[i] - d->day[0] <= start && fit_counts(p, i, q);
+    if (n > 0)
+        profile_time(p, mask, &b->curve, 0, &dt, &bias, NULL);
+    free(mask);
+    return n > 0 ? dt : b->dt;
+}
+
+/* The search for a fixed-day cause, repeated until the fitted dt agrees
+ * with the dt the events were placed with (within 3%, at most 4 passes).
+ * The next guess is the geometric mean of the last guess and its fitted dt:
+ * the plain fitted dt made a contraction case alternate 0.72 <-> 0.59. */
+static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_result *r, bct_error *err)
+{
+    for (int k = 1; k < 4 && fabs(r->dt / q->dt_ref - 1) > 0.03; k++) {
+        fit_result r2;
+        memset(&r2, 0, sizeof r2);
+        r2.cause = cause, r2.bias = 1, r2.k = 2;
+        q->dt_ref = sqrt(q->dt_ref * r->dt);
+        if (search_cause(q, cause, b, &r2, err)) {
+            fit_result_free(r);
+            return -1;
+        }
+        r2.evaluations += r->evaluations;
+        fit_result_free(r);
+        *r = r2;
+    }
+    return 0;
+}
+
+/* What follows from the ensemble a result keeps: AIC, the dt and bias
+ * uncertainties (the mechanism parameter's came from the search). */
+static void finish(const fit_problem *p, fit_result *r)
+{
+    r->aic = r->chi2 + 2 * r->k;
+    r->dt_se = dt_se(p, r);
+    if (r->cause == CAUSE_US_BIAS) {
+        /* bias uncertainty: curvature of chi^2 in b at the fitted dt */
+        double sum = 0;
+        for (size_t i = 0; i < p->d->n; i++)
+            if (p->train[i] && is_us(p->d, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
+                double m = model_value(p, &r->curve, r->dt, 1, i, OBS_VOLUME, -1);
+                sum += pow(m / sigma_total(p, &r->curve, r->dt, i, OBS_VOLUME), 2);
+            }
+        r->theta_se = sum > 0 ? 1 / sqrt(sum) : INFINITY;
+    }
+}
+
 int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -442,41 +502,24 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         r->theta = r->theta_model = r->bias;
     } else {
         fit_problem q = *p;
-        /* fixed-day events (contraction onset, radiotherapy window) are placed
-         * with the baseline's dt, then once more with the fitted one */
-        q.dt_ref = b->dt;
+        int fixed = cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY;
+        q.dt_ref = fixed ? pre_event_dt(p, cause, b) : b->dt;
         if (search_cause(&q, cause, b, r, err))
             return -1;
-        if (!p->single_pass && (cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY)) {
-            fit_result r2;
-            q.dt_ref = r->dt;
-            memset(&r2, 0, sizeof r2);
-            r2.cause = cause, r2.bias = 1, r2.k = 2;
-            if (search_cause(&q, cause, b, &r2, err)) {
-                fit_result_free(r);
-                return -1;
-            }
-            r2.evaluations += r->evaluations;
-            fit_result_free(r);
-            *r = r2;
-        }
+        if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
+            return -1;
     }
-    if (p->validate_seeds > 0 && validate(p, r, err)) {
+    return p->validate_seeds > 0 ? fit_validate(p, r, err) : (finish(p, r), 0);
+}
+
+int fit_validate(const fit_problem *p, fit_result *r, bct_error *err)
+{
+    if (validate(p, r, err)) {
         fit_result_free(r);
         return -1;
     }
-    r->aic = r->chi2 + 2 * r->k;
-    r->dt_se = dt_se(p, r);
-    if (cause == CAUSE_US_BIAS) {
-        /* bias uncertainty: curvature of chi^2 in b at the fitted dt */
-        double sum = 0;
-        for (size_t i = 0; i < p->d->n; i++)
-            if (p->train[i] && is_us(p->d, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
-                double m = model_value(p, &r->curve, r->dt, 1, i, OBS_VOLUME, -1);
-                sum += pow(m / sigma_total(p, &r->curve, r->dt, i, OBS_VOLUME), 2);
-            }
-        r->theta_se = sum > 0 ? 1 / sqrt(sum) : INFINITY;
-    }
+    r->validated = 1;
+    finish(p, r);
     return 0;
 }
 

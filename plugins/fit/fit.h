@@ -33,7 +33,7 @@ typedef struct fit_problem {
     int    has_strain;          /* the config has a mechanics role (a strain field) */
     double dt_ref;              /* days per step used to place fixed-day events */
     int    grid, refine;        /* parameter search: grid points, golden steps */
-    int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster) */
+    int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster; default: until the fitted dt agrees) */
     int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 4S) */
 } fit_problem;
 
@@ -47,6 +47,7 @@ typedef struct fit_result {
     int    nres, k;             /* residuals fitted, parameters */
     double aic;                 /* chi2 + 2k */
     int    evaluations;         /* ensembles run */
+    int    validated;           /* chi2 and curve from the fresh validation seed set */
     fit_curve curve;            /* the best ensemble (owned) */
 } fit_result;
 
@@ -59,6 +60,11 @@ void fit_problem_free(fit_problem *p);
  * (NULL for the baseline itself). Caller frees r->curve (fit_result_free). */
 int  fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err);
 void fit_result_free(fit_result *r);
+/* Re-runs r at its estimate on the validation seed set (p->validate_seeds,
+ * common to all causes) and takes chi^2, dt and predictions from it: the
+ * search's best of many ensembles is biased low (the winner's curse).
+ * fit_cause does this itself unless validate_seeds is 0. */
+int  fit_validate(const fit_problem *p, fit_result *r, bct_error *err);
 
 /* The model's value for visit i, column q under result r (NaN when the column
  * cannot be predicted: a centroid without the first visit's centroid). */

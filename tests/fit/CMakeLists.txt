@@ -17,13 +17,20 @@ set_tests_properties(fit_mechanisms PROPERTIES LABELS "fit")
 add_executable(test_fit_hidden test_hidden.c)
 target_link_libraries(test_fit_hidden PRIVATE bctfit)
 add_dependencies(test_fit_hidden ca-hcp prescribed)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick ${CMAKE_CURRENT_BINARY_DIR}/hidden_confusion)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick ${CMAKE_CURRENT_BINARY_DIR}/hidden_low
+  ${CMAKE_CURRENT_BINARY_DIR}/hidden_moderate ${CMAKE_CURRENT_BINARY_DIR}/hidden_clinic)
 add_test(NAME fit_hidden COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
   ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick quick)
-add_test(NAME fit_confusion COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/hidden_confusion confusion)
+# the confusion table: two strict halves that ctest -j2 runs side by side
+# (about 5 min CPU each), and clinic noise, reported only and kept out of
+# the fit and slow labels for time (ctest -L report)
+foreach(level low moderate clinic)
+  add_test(NAME fit_confusion_${level} COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+    ${CMAKE_CURRENT_BINARY_DIR}/hidden_${level} confusion ${level})
+endforeach()
 set_tests_properties(fit_hidden PROPERTIES LABELS "fit" TIMEOUT 900)
-set_tests_properties(fit_confusion PROPERTIES LABELS "fit;slow" TIMEOUT 1800)
+set_tests_properties(fit_confusion_low fit_confusion_moderate PROPERTIES LABELS "fit;slow" TIMEOUT 1800)
+set_tests_properties(fit_confusion_clinic PROPERTIES LABELS "report" TIMEOUT 1800)
 
 add_executable(test_fit_lattice_scale test_lattice_scale.c)
 target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)

@@ -6,12 +6,16 @@
  * fitting lattice must select the hidden cause (`none` on null data), fit
  * its parameter near the truth and predict the held-out visits better.
  *
- *   test_fit_hidden CONFIG TMPDIR quick|confusion
+ *   test_fit_hidden CONFIG TMPDIR quick
+ *   test_fit_hidden CONFIG TMPDIR confusion LEVEL...
+ *   test_fit_hidden CONFIG TMPDIR case EFFECT SEED LEVEL
  * quick: none, lag, seroma, us_bias once (seed 11, low noise), strict;
- * confusion (label slow): every effect with seeds 21 (clinic noise) and 22
- * (low noise), prints the confusion table (plugins/fit/README.md). Strict
- * (hidden == named, parameter near truth, gain) at low noise and for null
- * data; at clinic noise something must be named and gain.
+ * confusion (label slow): every effect at each LEVEL, two seeds each (low:
+ * 21, 22, strict: hidden == named, parameter near truth, gain; moderate:
+ * 23, 24, strict but for decay <-> radiotherapy; clinic: 21, 22, reported,
+ * only a gain is required), prints the
+ * confusion table (plugins/fit/README.md); case: one case with the
+ * diagnosis' full report.
  * BCT_SANITIZE=1: quick with none and lag only, validation on 4 seeds. */
 #include <math.h>
 #include <stdio.h>
@@ -32,8 +36,34 @@ static double truth(int e, double v0_cm3)
 }
 static const double tolerance[CAUSE_N] = {0, 0.3, 0.5, 0.7, 0.35, 1.0, 0.5, 0.15};
 
-typedef struct noise { const char *name; double vol, diam, cen; } noise;
-static const noise levels[2] = {{"clinic", 0.08, 1.5, 1.0}, {"low", 0.03, 0.5, 0.3}};
+/* Measurement noise (volume relative, diameters and centroid in mm) and
+ * the seeds a level gets. At low noise the data decide and the test is
+ * strict. At moderate noise too, except that decay and radiotherapy
+ * (rates x exp(-t/20 d), rates x 0.2 from day 21) may be named for each
+ * other: on six visits they fit within 2-4 AICc of each other (README), so
+ * there the other of the pair with a gain is accepted. At clinic noise two
+ * causes can explain a series alike, so it is reported, and only the null
+ * verdict and a real gain of whatever is named are required. */
+typedef struct noise { const char *name; double vol, diam, cen; int strict, pair_ok, seed0, seeds; } noise;
+enum { N_LEVELS = 3 };
+static const noise levels[N_LEVELS] = {{"low", 0.03, 0.5, 0.3, 1, 0, 21, 2},
+                                       {"moderate", 0.05, 1.0, 0.6, 1, 1, 23, 2},
+                                       {"clinic", 0.08, 1.5, 1.0, 0, 0, 21, 2}};
+
+static int alike(int a, int b)
+{
+    return (a == CAUSE_DECAY && b == CAUSE_RADIOTHERAPY) || (a == CAUSE_RADIOTHERAPY && b == CAUSE_DECAY);
+}
+
+static const noise *level(const char *name)
+{
+    for (int i = 0; i < N_LEVELS; i++)
+        if (!strcmp(name, levels[i].name))
+            return &levels[i];
+    return NULL;
+}
+
+static int verbose;
 
 static int run_case(const char *config, const char *tmp, int effect, long seed, const noise *nz, int small,
                     int *selected)
@@ -62,48 +92,31 @@ static int run_case(const char *config, const char *tmp, int effect, long seed, 
         diag_report_free(&rep);
         return -1;
     }
+    if (verbose)
+        diag_print(&rep, stdout);
     int sel = *selected = rep.selected, q = rep.main_obs;
     const diag_score *s = &rep.s[sel], *b = &rep.s[CAUSE_NONE];
     double th = s->r.theta, tr = truth(effect, 60);
     int ok_sel = sel == effect, ok_par = effect == CAUSE_NONE || fabs(th - tr) <= tolerance[effect] * tr;
     int ok_gain = effect == CAUSE_NONE || s->heldout_rmse[q] < b->heldout_rmse[q];
-    /* at clinic noise (8% volumes) two causes can explain a series alike
-     * (README: the confusion table); there only the null verdict and a real
-     * gain of whatever is named are required */
-    int strict = effect == CAUSE_NONE || nz == &levels[1];
-    if (!strict)
+    int strict = effect == CAUSE_NONE || nz->strict, pair = nz->pair_ok && alike(effect, sel);
+    if (!strict || pair)
         ok_sel = ok_par = 1, ok_gain = sel != CAUSE_NONE && s->heldout_rmse[q] < b->heldout_rmse[q];
-    printf("  hidden %-12s seed %ld noise %-6s -> %-12s conf %.2f dAICc %5.1f  param %-10.4g (truth %-8.4g) heldout %.3g -> %.3g "
+    printf("  hidden %-12s seed %ld noise %-8s -> %-12s conf %.2f dAICc %5.1f  param %-10.4g (truth %-8.4g) heldout %.3g -> %.3g "
            "cm^3  %.0f s %s\n",
            cause_name[effect], seed, nz->name, cause_name[sel], rep.confidence, rep.delta_ic, effect ? th : 0, tr,
            b->heldout_rmse[q], s->heldout_rmse[q], rep.seconds,
-           !(ok_sel && ok_par && ok_gain) ? "FAILED" : sel == effect ? "ok" : "ok (not strict: clinic noise)");
+           !(ok_sel && ok_par && ok_gain) ? "FAILED"
+           : sel == effect                 ? "ok"
+           : pair                          ? "ok (decay and radiotherapy alike at this noise)"
+                                           : "ok (not strict: clinic noise)");
     fflush(stdout);
     diag_report_free(&rep);
     return ok_sel && ok_par && ok_gain ? 0 : 1;
 }
 
-int main(int argc, char **argv)
+static void print_table(int table[CAUSE_N][CAUSE_N], const int *effects, int n_eff)
 {
-    if (argc < 4)
-        return fprintf(stderr, "usage: test_fit_hidden CONFIG TMPDIR quick|confusion\n"), 2;
-    int small = getenv("BCT_SANITIZE") && !strcmp(getenv("BCT_SANITIZE"), "1");
-    int confusion = !strcmp(argv[3], "confusion");
-    /* quick: four effects of different kinds (none, a rate change, a floor, a
-     * measurement bias); under the sanitizers two */
-    static const int quick[] = {CAUSE_NONE, CAUSE_LAG, CAUSE_SEROMA, CAUSE_US_BIAS};
-    int table[CAUSE_N][CAUSE_N] = {{0}}, n_eff = confusion ? CAUSE_N : small ? 2 : 4;
-    for (int k = 0; k < n_eff; k++) {
-        int e = confusion ? k : quick[k];
-        for (int rep = 0; rep < (confusion ? 2 : 1); rep++) {
-            /* quick: low noise; confusion: clinic, then low */
-            const noise *nz = confusion ? &levels[rep % 2] : &levels[1];
-            int sel = -1, rc = run_case(argv[1], argv[2], e, 11 + rep + 10 * (long)confusion, nz, small, &sel);
-            fails += rc != 0;
-            if (sel >= 0)
-                table[e][sel]++;
-        }
-    }
     printf("\n| hidden \\ named |");
     for (int c = 0; c < CAUSE_N; c++)
         printf(" %s |", cause_name[c]);
@@ -112,12 +125,62 @@ int main(int argc, char **argv)
         printf("---|");
     printf("\n");
     for (int k = 0; k < n_eff; k++) {
-        int e = confusion ? k : quick[k];
-        printf("| %s |", cause_name[e]);
+        printf("| %s |", cause_name[effects[k]]);
         for (int c = 0; c < CAUSE_N; c++)
-            printf(" %d |", table[e][c]);
+            printf(" %d |", table[effects[k]][c]);
         printf("\n");
     }
+}
+
+/* Every effect at one noise level, each seed of the level (seed0, ...). */
+static void run_level(const char *config, const char *tmp, const noise *nz, int table[CAUSE_N][CAUSE_N])
+{
+    int t[CAUSE_N][CAUSE_N] = {{0}}, all[CAUSE_N];
+    for (int e = 0; e < CAUSE_N; e++) {
+        all[e] = e;
+        for (int k = 0; k < nz->seeds; k++) {
+            int sel = -1;
+            fails += run_case(config, tmp, e, nz->seed0 + k, nz, 0, &sel) != 0;
+            if (sel >= 0)
+                t[e][sel]++, table[e][sel]++;
+        }
+    }
+    printf("\nnoise %s (volume %g%%, diameters %g mm, centroid %g mm), %d seed(s) per effect:", nz->name,
+           100 * nz->vol, nz->diam, nz->cen, nz->seeds);
+    print_table(t, all, CAUSE_N);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 4)
+        return fprintf(stderr, "usage: test_fit_hidden CONFIG TMPDIR quick|confusion LEVEL...|case E SEED LEVEL\n"), 2;
+    int small = getenv("BCT_SANITIZE") && !strcmp(getenv("BCT_SANITIZE"), "1");
+    if (!strcmp(argv[3], "case") && argc >= 7 && level(argv[6]) && cause_index(argv[4]) >= 0) {
+        int sel = -1;
+        verbose = 1;
+        return run_case(argv[1], argv[2], cause_index(argv[4]), atol(argv[5]), level(argv[6]), small, &sel) ? 1 : 0;
+    }
+    if (!strcmp(argv[3], "confusion")) {
+        int table[CAUSE_N][CAUSE_N] = {{0}};
+        for (int i = 4; i < argc; i++) {
+            if (!level(argv[i]))
+                return fprintf(stderr, "test_fit_hidden: unknown noise level %s\n", argv[i]), 2;
+            run_level(argv[1], argv[2], level(argv[i]), table);
+        }
+        printf(fails ? "%d case(s) failed\n" : "fit confusion: all cases passed\n", fails);
+        return fails ? 1 : 0;
+    }
+    /* quick: four effects of different kinds (none, a rate change, a floor, a
+     * measurement bias), seed 11 at low noise; under the sanitizers two */
+    static const int quick[] = {CAUSE_NONE, CAUSE_LAG, CAUSE_SEROMA, CAUSE_US_BIAS};
+    int table[CAUSE_N][CAUSE_N] = {{0}}, n_eff = small ? 2 : 4;
+    for (int k = 0; k < n_eff; k++) {
+        int sel = -1;
+        fails += run_case(argv[1], argv[2], quick[k], 11, &levels[0], small, &sel) != 0;
+        if (sel >= 0)
+            table[quick[k]][sel]++;
+    }
+    print_table(table, quick, n_eff);
     printf(fails ? "%d case(s) failed\n" : "fit hidden: all cases passed\n", fails);
     return fails ? 1 : 0;
 }
