@@ -31,8 +31,10 @@ int main(void)
           "missing plugin named with the search path", err.msg);
 
     rc = bct_plugin_open("test-badabi", "healing", &lp, &err);
+    char expected[32];
+    snprintf(expected, sizeof expected, "expected %d", BCT_PLUGIN_ABI);
     check(rc == -1 && strstr(err.msg, "test-badabi.so") && strstr(err.msg, "ABI 99") &&
-              strstr(err.msg, "expected 1"),
+              strstr(err.msg, expected),
           "wrong ABI: file, found and expected", err.msg);
 
     rc = bct_plugin_open("test-mech", "healing", &lp, &err);
