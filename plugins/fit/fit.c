@@ -509,7 +509,10 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
             return -1;
     }
-    return p->validate_seeds > 0 ? fit_validate(p, r, err) : (finish(p, r), 0);
+    if (p->validate_seeds > 0)
+        return fit_validate(p, r, err);
+    finish(p, r);
+    return 0;
 }
 
 int fit_validate(const fit_problem *p, fit_result *r, bct_error *err)
