@@ -1,11 +1,16 @@
 /* fuzz_record.c - libFuzzer target: the HDF5 record reader on mutated small
  * records. The input is written to a temporary file (HDF5 reads paths, not
  * buffers), opened with bct_record_open as bct-info, bct-plot and --resume
- * do, and on success every cavity and field it indexes is read back. */
+ * do, and on success every cavity and field it indexes is read back.
+ * Afterwards no HDF5 identifier may be open: the reader's resource check
+ * (LeakSanitizer is off for this target, libhdf5 1.10 itself leaks on the
+ * error paths of corrupt files). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+#include <hdf5.h>
 
 #include "record.h"
 
@@ -70,6 +75,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         bct_record_reader_close(rd);
     } else if (!strstr(err.msg, path)) {
         fprintf(stderr, "refusal does not name the file: %s\n", err.msg);
+        abort();
+    }
+    ssize_t open_ids = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
+    if (open_ids > 0) {
+        fprintf(stderr, "the record reader left %zd HDF5 identifiers open\n", open_ids);
         abort();
     }
     return 0;

@@ -31,6 +31,11 @@ foreach(t ${FUZZ_REPLAYED})
   # Before the SWMR fix one of the record crashes took over ten minutes.
   set_tests_properties(reliability.replay_${t} PROPERTIES TIMEOUT 60 LABELS reliability)
 endforeach()
+# libhdf5 1.10 leaks on the error paths of some corrupt files (stacks end in
+# libhdf5_serial, no caller of ours), as bench/fuzz/run.sh says; the target
+# itself checks that the reader leaves no HDF5 identifier open instead.
+set_tests_properties(reliability.replay_fuzz_record PROPERTIES
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:abort_on_error=1")
 
 add_executable(test_wire test_wire.c ${CMAKE_SOURCE_DIR}/bus/msgconv.c)
 target_include_directories(test_wire PRIVATE ${FUZZ_DIR} ${CMAKE_SOURCE_DIR}/bus)
