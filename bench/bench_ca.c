@@ -24,16 +24,7 @@ static double now_s(void)
 
 static ca *make(int n, double radius, uint64_t seed, const char *extra)
 {
-    bct_domain d = {0};
-    d.nx = d.ny = d.nz = n;
-    d.site_radius_mm = 0.5;
-    bct_hcp h;
-    bct_hcp_init(&h, n, n, n, 0.5, NULL);
-    double ext[3];
-    bct_hcp_extent(&h, ext);
-    for (int a = 0; a < 3; a++)
-        d.wound_center_mm[a] = ext[a] / 2;
-    d.wound_radius_mm = radius;
+    bct_domain d = bct_domain_cube(n, 0.5, radius);
     d.seed = seed;
     const char *kv[1] = {extra};
     bct_params *p = bct_params_create("bench", "healing", kv, extra ? 1 : 0);

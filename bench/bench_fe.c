@@ -11,23 +11,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cavity.h"
 #include "fe_plugin.h"
 
 /* The healing side's default domain: 60^3 sites of radius 0.5 mm, wound
  * sphere of 20 mm at the box centre. */
 static bct_domain domain(void)
 {
-    bct_domain d;
-    memset(&d, 0, sizeof d);
-    d.nx = d.ny = d.nz = 60;
-    d.site_radius_mm = 0.5;
-    bct_hcp h;
-    bct_hcp_init(&h, 60, 60, 60, 0.5, NULL);
-    double ext[3];
-    bct_hcp_extent(&h, ext);
-    for (int a = 0; a < 3; a++)
-        d.wound_center_mm[a] = 0.5 * ext[a];
-    d.wound_radius_mm = 20;
+    bct_domain d = bct_domain_cube(60, 0.5, 20);
     d.run_id = "bench";
     return d;
 }

@@ -44,16 +44,7 @@ static double cpu_s(void)
 
 static void domain(bct_domain *d, int n, double radius)
 {
-    memset(d, 0, sizeof *d);
-    d->nx = d->ny = d->nz = n;
-    d->site_radius_mm = 0.5;
-    bct_hcp h;
-    bct_hcp_init(&h, n, n, n, 0.5, NULL);
-    double ext[3];
-    bct_hcp_extent(&h, ext);
-    for (int a = 0; a < 3; a++)
-        d->wound_center_mm[a] = ext[a] / 2;
-    d->wound_radius_mm = radius;
+    *d = bct_domain_cube(n, 0.5, radius);
     d->dt_days = 0.5;
 }
 

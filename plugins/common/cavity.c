@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* Inside the ellipsoid of semi-axes ax about c. A sphere keeps the plain
  * |x - c|^2 <= r^2 test, so sphere wounds are bit-identical to before. */
@@ -26,6 +27,22 @@ int bct_cavity_wound(const bct_hcp *h, const double center_mm[3], double radius_
     if (!(radius_mm >= 0))
         return bct_error_set(err, "cavity: wound radius %g mm must be >= 0", radius_mm);
     return bct_cavity_wound_ellipsoid(h, center_mm, ax, sites, n, err);
+}
+
+bct_domain bct_domain_cube(int n, double site_radius_mm, double wound_radius_mm)
+{
+    bct_domain d;
+    memset(&d, 0, sizeof d);
+    d.nx = d.ny = d.nz = n;
+    d.site_radius_mm = site_radius_mm;
+    bct_hcp h;
+    double ext[3];
+    bct_hcp_init(&h, n, n, n, site_radius_mm, NULL);
+    bct_hcp_extent(&h, ext);
+    for (int a = 0; a < 3; a++)
+        d.wound_center_mm[a] = ext[a] / 2;
+    d.wound_radius_mm = wound_radius_mm;
+    return d;
 }
 
 int bct_domain_wound(const bct_hcp *h, const bct_domain *d, size_t **sites, size_t *n, bct_error *err)

@@ -40,6 +40,11 @@ int bct_cavity_wound(const bct_hcp *h, const double center_mm[3], double radius_
 int bct_cavity_wound_ellipsoid(const bct_hcp *h, const double center_mm[3], const double axes_mm[3],
                                size_t **sites, size_t *n, bct_error *err);
 
+/* A domain of n^3 sites of radius site_radius_mm with a wound sphere of
+ * wound_radius_mm at the box centre; dt, seed and run id 0/NULL for the
+ * caller to set. What the tests and benchmarks build their models on. */
+bct_domain bct_domain_cube(int n, double site_radius_mm, double wound_radius_mm);
+
 /* The initial wound of domain d: its ellipsoid when d->wound_axes_mm is set,
  * else its sphere. Ownership as bct_cavity_wound. */
 int bct_domain_wound(const bct_hcp *h, const bct_domain *d, size_t **sites, size_t *n, bct_error *err);

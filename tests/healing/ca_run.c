@@ -16,16 +16,7 @@ int ca_run_sanitized(void)
 
 bct_domain ca_run_domain(int n, double radius_mm, uint64_t seed)
 {
-    bct_domain d = {0};
-    d.nx = d.ny = d.nz = n;
-    d.site_radius_mm = 0.5;
-    bct_hcp h;
-    bct_hcp_init(&h, n, n, n, d.site_radius_mm, NULL);
-    double ext[3];
-    bct_hcp_extent(&h, ext);
-    for (int a = 0; a < 3; a++)
-        d.wound_center_mm[a] = ext[a] / 2;
-    d.wound_radius_mm = radius_mm;
+    bct_domain d = bct_domain_cube(n, 0.5, radius_mm);
     d.dt_days = 0.5;
     d.seed = seed;
     d.run_id = "test";

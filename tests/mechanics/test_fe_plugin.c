@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "cavity.h"
 #include "fe_plugin.h"
 #include "fe_testutil.h"
 
@@ -17,17 +18,7 @@
  * 2 mm spacing, its wound sphere (radius 20 mm) at the box centre. */
 static bct_domain test_domain(void)
 {
-    bct_domain d;
-    memset(&d, 0, sizeof d);
-    d.nx = d.ny = d.nz = 30;
-    d.site_radius_mm = 1.0;
-    bct_hcp h;
-    bct_hcp_init(&h, d.nx, d.ny, d.nz, d.site_radius_mm, NULL);
-    double ext[3];
-    bct_hcp_extent(&h, ext);
-    for (int a = 0; a < 3; a++)
-        d.wound_center_mm[a] = 0.5 * ext[a];
-    d.wound_radius_mm = 20;
+    bct_domain d = bct_domain_cube(30, 1.0, 20);
     d.dt_days = 1;
     d.seed = 1;
     d.run_id = "test";
