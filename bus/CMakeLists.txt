@@ -4,7 +4,7 @@
 # digests, the in-process runner), libbctbus (typed LCM publish/subscribe,
 # chunking, resend, heartbeats), and the processes built on them:
 # bct-component, bct-scheduler, bct.
-add_library(bctplugin STATIC params.c digest.c output.c)
+add_library(bctplugin STATIC params.c outcome.c digest.c output.c)
 target_include_directories(bctplugin PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(bcthost STATIC config.c plugin_load.c schedule.c inproc.c)

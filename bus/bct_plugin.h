@@ -12,7 +12,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#define BCT_PLUGIN_ABI 2
+#define BCT_PLUGIN_ABI 3
 
 /* ---- errors ---------------------------------------------------------- */
 
@@ -98,6 +98,42 @@ typedef struct bct_domain {
  *    origin_mm + (i,j,k)*spacing_mm (e.g. a grid read from a file). */
 enum { BCT_GRID_LATTICE = 1, BCT_GRID_REGULAR = 0 };
 
+/* The healed-breast outcome (mechanics only): what a surgeon reads off the
+ * healed breast compared with the pre-operative one under the same gravity.
+ * A fixed list, so that the record creates its datasets before the first
+ * step (HDF5 SWMR). Signed distances are + outward, - inward (a dent). */
+enum {
+    BCT_OUT_SEROMA_VOLUME = 0,  /* seroma fluid volume held in the cavity, mm^3 */
+    BCT_OUT_SEROMA_PRESSURE,    /* its pressure, Pa (0 when none) */
+    BCT_OUT_CAVITY_VOLUME,      /* unhealed cavity in the deformed configuration, mm^3 */
+    BCT_OUT_SCAR_VOLUME,        /* healed (scar) tissue, current configuration, mm^3 */
+    BCT_OUT_SKIN_MEAN,          /* mean signed distance healed - pre-op skin, mm */
+    BCT_OUT_DENT_DEPTH,         /* largest inward distance, mm (>= 0) */
+    BCT_OUT_DENT_AREA,          /* skin area more than 2 mm inward, cm^2 */
+    BCT_OUT_VOLUME_DEFICIT,     /* pre-op minus healed breast volume, cm^3 */
+    BCT_OUT_NIPPLE_DX,          /* nipple displacement healed - pre-op, mm */
+    BCT_OUT_NIPPLE_DY,
+    BCT_OUT_NIPPLE_DZ,
+    BCT_OUT_BRA,                /* breast retraction assessment (Pezner 1985), mm */
+    BCT_OUT_PBRA,               /* BRA / sternal notch-nipple distance (BCCT.core), 1 */
+    BCT_OUT_PLBC,               /* lower breast contour difference / that distance, 1 */
+    BCT_OUT_PUNR,               /* upward nipple retraction difference / that distance, 1 */
+    BCT_OUTCOME_N
+};
+/* Names (the record's dataset names) and units, by index; bus/params.c. */
+extern const char *const bct_outcome_names[BCT_OUTCOME_N];
+extern const char *const bct_outcome_units[BCT_OUTCOME_N];
+
+/* Floats per skin node in bct_outcome.skin: pre-op x y z (mm, mesh frame),
+ * healed x y z (mm), signed distance (mm, + outward), node area (mm^2). */
+enum { BCT_SKIN_STRIDE = 8 };
+
+typedef struct bct_outcome {
+    double values[BCT_OUTCOME_N];
+    int32_t n_skin;             /* skin surface nodes */
+    const float *skin;          /* n_skin * BCT_SKIN_STRIDE */
+} bct_outcome;
+
 typedef struct bct_grid {
     int    layout;              /* BCT_GRID_LATTICE or BCT_GRID_REGULAR */
     int    offset[3];           /* lattice layout: first site of the sub-box */
@@ -109,6 +145,7 @@ typedef struct bct_grid {
     double max_value;           /* before normalisation */
     const char *unit_raw;
     float *values;              /* nx*ny*nz */
+    const bct_outcome *outcome; /* mechanics: the healed-breast outcome, or NULL */
 } bct_grid;
 
 /* The cavity: empty wound sites of the lattice, and its summary. */
