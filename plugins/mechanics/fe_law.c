@@ -139,7 +139,17 @@ static void linear_force(double mu, double lambda, const double dN[4][3], double
 int fe_tet_force(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
                  double f[12], double *K, double *energy)
 {
-    if (law == FE_LINEAR) {
+    return fe_tet_force_p(law, mu, lambda, 0.0, dN, V0, u, f, K, energy);
+}
+
+/* The pressure p of a fluid held at fixed p adds -p V0 J to the energy, the
+ * Kirchhoff stress -p J I, and to the tangent -p V0 J (g_ai g_bk - g_ak g_bi)
+ * (from dJ/du_b = J g_b and dg_ai/du_bk = -g_ak g_bi), which in the terms of
+ * tangent() is lam -= pJ, m2 += pJ, S -= pJ I. */
+int fe_tet_force_p(int law, double mu, double lambda, double p, const double dN[4][3], double V0,
+                   const double u[12], double f[12], double *K, double *energy)
+{
+    if (law == FE_LINEAR && p == 0) {
         linear_force(mu, lambda, dN, V0, u, f, K, energy);
         return 0;
     }
@@ -147,22 +157,33 @@ int fe_tet_force(int law, double mu, double lambda, const double dN[4][3], doubl
     double J = nh_kinematics(mu, lambda, dN, u, tau, g, &trb);
     if (!(J > 0))
         return -1;
+    double lnJ = log(J), lam = lambda, m2 = mu - lambda * lnJ;
+    if (p != 0) {
+        for (int i = 0; i < 3; i++)
+            tau[i][i] -= p * J;
+        lam -= p * J, m2 += p * J;
+    }
     /* f_a = V0 P dN_a = V0 tau F^-T dN_a = V0 tau g_a */
     for (int a = 0; a < 4; a++)
         for (int i = 0; i < 3; i++)
             f[3 * a + i] = V0 * (tau[i][0] * g[a][0] + tau[i][1] * g[a][1] + tau[i][2] * g[a][2]);
-    double lnJ = log(J);
     if (K)
-        tangent(lambda, mu - lambda * lnJ, g, tau, V0, K);
+        tangent(lam, m2, g, tau, V0, K);
     if (energy)
-        *energy += V0 * (0.5 * mu * (trb - 3) - mu * lnJ + 0.5 * lambda * lnJ * lnJ);
+        *energy += V0 * (0.5 * mu * (trb - 3) - mu * lnJ + 0.5 * lambda * lnJ * lnJ - p * J);
     return 0;
 }
 
 int fe_tet_energy(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
                   double *energy)
 {
-    if (law == FE_LINEAR) {
+    return fe_tet_energy_p(law, mu, lambda, 0.0, dN, V0, u, energy);
+}
+
+int fe_tet_energy_p(int law, double mu, double lambda, double p, const double dN[4][3], double V0,
+                    const double u[12], double *energy)
+{
+    if (law == FE_LINEAR && p == 0) {
         double eps[3][3], sig[3][3], w = 0;
         small_strain(mu, lambda, dN, u, eps, sig);
         for (int i = 0; i < 3; i++)
@@ -181,7 +202,7 @@ int fe_tet_energy(int law, double mu, double lambda, const double dN[4][3], doub
     for (int i = 0; i < 3; i++)
         for (int J2 = 0; J2 < 3; J2++)
             I1 += F[i][J2] * F[i][J2];
-    *energy += V0 * (0.5 * mu * (I1 - 3) - mu * lnJ + 0.5 * lambda * lnJ * lnJ);
+    *energy += V0 * (0.5 * mu * (I1 - 3) - mu * lnJ + 0.5 * lambda * lnJ * lnJ - p * J);
     return 0;
 }
 
@@ -202,6 +223,18 @@ void fe_tet_stress_strain(int law, double mu, double lambda, const double dN[4][
             sigma[i][k] = J > 0 ? (mu * (b - (i == k)) + (i == k) * lambda * lnJ) / J : 0;
             eps[i][k] = 0.5 * (C - (i == k)); /* Green-Lagrange */
         }
+}
+
+double fe_tet_volume(const double dN[4][3], double V0, const double u[12], double grad[12])
+{
+    double F[3][3], Fi[3][3];
+    fe_tet_defgrad(dN, u, F);
+    double J = inv3(F, Fi);
+    if (grad)
+        for (int a = 0; a < 4; a++)
+            for (int i = 0; i < 3; i++)
+                grad[3 * a + i] = V0 * J * (Fi[0][i] * dN[a][0] + Fi[1][i] * dN[a][1] + Fi[2][i] * dN[a][2]);
+    return V0 * J;
 }
 
 static void principal(const double A[3][3], double p[3])

@@ -23,6 +23,19 @@ void fe_tet_defgrad(const double dN[4][3], const double u[12], double F[3][3]);
 int fe_tet_force(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
                  double f[12], double *K, double *energy);
 
+/* The same for an element that also holds a fluid at pressure p (Pa, the
+ * seroma's multiplier): energy V0 (W - p J), so the work of p on the
+ * element's deformed volume V0 J enters force and tangent. A fluid element is
+ * always neo-Hookean (its small shear modulus only keeps it regular). */
+int fe_tet_force_p(int law, double mu, double lambda, double p, const double dN[4][3], double V0,
+                   const double u[12], double f[12], double *K, double *energy);
+int fe_tet_energy_p(int law, double mu, double lambda, double p, const double dN[4][3], double V0,
+                    const double u[12], double *energy);
+
+/* Deformed volume V0 J of an element (m^3) and, when grad is not NULL, its
+ * gradient with respect to the 12 nodal displacements (V0 J g_a). */
+double fe_tet_volume(const double dN[4][3], double V0, const double u[12], double grad[12]);
+
 /* Stored energy V0 * W only (line search); -1 when J <= 0. */
 int fe_tet_energy(int law, double mu, double lambda, const double dN[4][3], double V0, const double u[12],
                   double *energy);

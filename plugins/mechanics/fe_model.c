@@ -19,13 +19,24 @@ void fe_model_material(const fe_model *M, size_t e, double *mu, double *lambda, 
     uint8_t lab = M->mesh->label[e];
     double s = lab == FE_SKIN ? M->mesh->skin_scale : 1.0;
     *mu = s * M->o.mat[lab].mu, *lambda = s * M->o.mat[lab].lambda, *rho = M->o.mat[lab].rho;
+    if (M->own[e])
+        *mu = M->mu_e[e], *lambda = M->lam_e[e];
 }
 
+/* The element's displacement from its natural shape: u - off (off = 0 for
+ * tissue born in the reference, so then exactly u). */
 static void gather(const fe_model *M, const double *u, size_t e, double ue[12])
 {
+    const double *off = M->off + 12 * e;
     for (int a = 0; a < 4; a++)
         for (int d = 0; d < 3; d++)
-            ue[3 * a + d] = u[3 * M->mesh->tet[4 * e + a] + d];
+            ue[3 * a + d] = u[3 * M->mesh->tet[4 * e + a] + d] - off[3 * a + d];
+}
+
+/* The pressure acting on element e: the seroma's, in a fluid element. */
+static double pressure(const fe_model *M, size_t e)
+{
+    return M->fluid[e] && M->v_target > 0 ? M->p : 0.0;
 }
 
 static int geometry(fe_model *M, bct_error *err)
@@ -63,8 +74,17 @@ fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error
     M->R = calloc(3 * nn, sizeof(double));
     M->du = calloc(3 * nn, sizeof(double));
     M->ut = calloc(3 * nn, sizeof(double));
+    M->off = calloc(12 * ne, sizeof(double));
+    M->Vref = malloc(ne * sizeof(double));
+    M->mass = malloc(ne * sizeof(double));
+    M->born = calloc(ne, 1);
+    M->own = calloc(ne, 1);
+    M->mu_e = calloc(ne, sizeof(double));
+    M->lam_e = calloc(ne, sizeof(double));
+    M->fluid = calloc(ne, 1);
     if (!M->dN || !M->V0 || !M->active || !M->bc || !M->mask || !M->node_on || !M->u_bc || !M->u || !M->fext ||
-        !M->R || !M->du || !M->ut) {
+        !M->R || !M->du || !M->ut || !M->off || !M->Vref || !M->mass || !M->born || !M->own || !M->mu_e ||
+        !M->lam_e || !M->fluid) {
         fe_model_destroy(M);
         return bct_error_set(err, "model: out of memory for %zu nodes", nn), NULL;
     }
@@ -72,6 +92,10 @@ fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error
     if (geometry(M, err)) {
         fe_model_destroy(M);
         return NULL;
+    }
+    for (size_t e = 0; e < ne; e++) {
+        M->Vref[e] = M->V0[e];
+        M->mass[e] = o->mat[mesh->label[e]].rho * M->V0[e];
     }
     M->K = fe_sparse_create(nn, ne, mesh->tet, err);
     if (!M->K) {
@@ -88,6 +112,8 @@ void fe_model_destroy(fe_model *M)
     fe_sparse_destroy(M->K);
     free(M->dN), free(M->V0), free(M->active), free(M->bc), free(M->mask), free(M->node_on);
     free(M->u_bc), free(M->u), free(M->fext), free(M->R), free(M->du), free(M->ut);
+    free(M->off), free(M->Vref), free(M->mass), free(M->born), free(M->own), free(M->mu_e), free(M->lam_e);
+    free(M->fluid);
     free(M);
 }
 
@@ -113,7 +139,8 @@ void fe_model_fix_anatomy(fe_model *M, double band_m)
 }
 
 /* Lumped gravity: a linear tetrahedron gives each node a quarter of its
- * weight (exact for a constant body force). */
+ * weight (exact for a constant body force). The mass is rho times the
+ * reference volume, that of the birth shape for tissue born deformed. */
 static void external_force(fe_model *M)
 {
     const fe_mesh *m = M->mesh;
@@ -121,12 +148,81 @@ static void external_force(fe_model *M)
     for (size_t e = 0; e < m->ne; e++) {
         if (!M->active[e])
             continue;
-        double mu, lam, rho;
-        fe_model_material(M, e, &mu, &lam, &rho);
         for (int a = 0; a < 4; a++)
             for (int d = 0; d < 3; d++)
-                M->fext[3 * m->tet[4 * e + a] + d] += 0.25 * rho * M->V0[e] * M->o.gravity[d];
+                M->fext[3 * m->tet[4 * e + a] + d] += 0.25 * M->mass[e] * M->o.gravity[d];
     }
+}
+
+void fe_model_positions(const fe_model *M, size_t e, double x[4][3])
+{
+    const fe_mesh *m = M->mesh;
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++) {
+            size_t q = 3 * (size_t)m->tet[4 * e + a] + d;
+            x[a][d] = m->X[q] + M->u[q];
+        }
+}
+
+int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double mass_kg)
+{
+    double dN[4][3];
+    double V = fe_tet_geometry(Xn, dN);
+    if (!(V > 1e-6 * M->Vref[e]))
+        return -1;
+    memcpy(M->dN + 12 * e, dN, sizeof dN);
+    M->V0[e] = V;
+    M->mass[e] = mass_kg;
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++)
+            M->off[12 * e + 3 * a + d] = Xn[a][d] - M->mesh->X[3 * (size_t)M->mesh->tet[4 * e + a] + d];
+    return 0;
+}
+
+/* Elements marked born take the shape their nodes have now as their natural
+ * one: born stress-free in the deformed configuration, with the mass of
+ * that shape. One that would be flat keeps its old shape. */
+static void give_birth(fe_model *M)
+{
+    for (size_t e = 0; e < M->mesh->ne; e++) {
+        if (!M->born[e])
+            continue;
+        double x[4][3], mu, lam, rho, dN[4][3];
+        fe_model_positions(M, e, x);
+        fe_model_material(M, e, &mu, &lam, &rho);
+        fe_model_set_natural(M, e, x, rho * fe_tet_geometry(x, dN));
+        M->born[e] = 0;
+    }
+}
+
+double fe_model_fluid_volume(const fe_model *M)
+{
+    double V = 0, ue[12];
+    for (size_t e = 0; e < M->mesh->ne; e++)
+        if (M->active[e] && M->fluid[e]) {
+            gather(M, M->u, e, ue);
+            V += fe_tet_volume((const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, NULL);
+        }
+    return V;
+}
+
+/* b = d(fluid volume)/du with the masked dofs zeroed. */
+static void fluid_gradient(fe_model *M, double *b)
+{
+    const fe_mesh *m = M->mesh;
+    double ue[12], ge[12];
+    memset(b, 0, 3 * m->nn * sizeof(double));
+    for (size_t e = 0; e < m->ne; e++)
+        if (M->active[e] && M->fluid[e]) {
+            gather(M, M->u, e, ue);
+            fe_tet_volume((const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, ge);
+            for (int a = 0; a < 4; a++)
+                for (int d = 0; d < 3; d++)
+                    b[3 * m->tet[4 * e + a] + d] += ge[3 * a + d];
+        }
+    for (size_t i = 0; i < 3 * m->nn; i++)
+        if (M->mask[i])
+            b[i] = 0;
 }
 
 /* A node that rejoins the active set (the cavity shrank) gets the mean
@@ -205,8 +301,8 @@ static int assemble(fe_model *M, double t, int with_K)
         double mu, lam, rho;
         fe_model_material(M, e, &mu, &lam, &rho);
         gather(M, M->u, e, ue);
-        if (fe_tet_force(M->o.law, mu, lam, (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe,
-                         with_K ? Ke : NULL, NULL))
+        if (fe_tet_force_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
+                           (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe, with_K ? Ke : NULL, NULL))
             return -1;
         for (int a = 0; a < 4; a++)
             for (int d = 0; d < 3; d++)
@@ -240,7 +336,8 @@ static double potential(const fe_model *M, const double *u, double t)
         double mu, lam, rho;
         fe_model_material(M, e, &mu, &lam, &rho);
         gather(M, u, e, ue);
-        if (fe_tet_energy(M->o.law, mu, lam, (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, &E))
+        if (fe_tet_energy_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
+                            (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, &E))
             return INFINITY;
     }
     for (size_t i = 0; i < 3 * m->nn; i++)
@@ -279,12 +376,54 @@ static double line_search(fe_model *M, double t, int near)
     return 0;
 }
 
+/* The seroma's volume constraint is on: fluid elements present and a target. */
+static int constrained(const fe_model *M)
+{
+    if (!(M->v_target > 0))
+        return 0;
+    for (size_t e = 0; e < M->mesh->ne; e++)
+        if (M->active[e] && M->fluid[e])
+            return 1;
+    return 0;
+}
+
+/* The constraint's relative tolerance on the fluid volume. */
+static const double fluid_vol_tol = 1e-7;
+
+/* Bordered Newton step for the seroma (the pressure p is the multiplier of
+ * the volume constraint c = V(u) - V_target = 0): with R(u, p) = f_int -
+ * f_ext - p b, b = dV/du, the linearisation K du - b dp = -R, b.du = -c
+ * gives du = x1 + dp x2 with K x1 = -R (already in du) and K x2 = b, and
+ * dp = -(c + b.x1) / b.x2. Two solves with one factor per iteration. */
+static int bordered(fe_model *M, double c, double eta, double *dp, bct_error *err)
+{
+    size_t n = 3 * M->mesh->nn;
+    double *b = malloc(n * sizeof *b), *x2 = calloc(n, sizeof *x2);
+    if (!b || !x2) {
+        free(b), free(x2);
+        return bct_error_set(err, "mechanics: out of memory for the seroma constraint");
+    }
+    fluid_gradient(M, b);
+    int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, b, x2, eta, err)
+                               : fe_sparse_solve(M->K, M->o.solver, b, x2, err);
+    double bx1 = 0, bx2 = 0;
+    for (size_t i = 0; i < n && !rc; i++)
+        bx1 += b[i] * M->du[i], bx2 += b[i] * x2[i];
+    *dp = rc || bx2 == 0 ? 0 : -(c + bx1) / bx2;
+    for (size_t i = 0; i < n && !rc; i++)
+        M->du[i] += *dp * x2[i];
+    free(b), free(x2);
+    return rc;
+}
+
 /* Newton at load factor t from the current u, to ||R|| <= tol max(load,
- * first residual); eta_max caps the CG tolerance (below). */
+ * first residual) (and the seroma volume to fluid_vol_tol); eta_max caps
+ * the CG tolerance (below). */
 static int newton(fe_model *M, double t, double tol, double eta_max, int step, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
-    double ref = t * norm2(M->fext, n), r0 = 0;
+    int con = constrained(M);
+    double ref = t * norm2(M->fext, n), r0 = 0, c = 0, dp = 0;
     for (size_t i = 0; i < n; i++)
         if (M->bc[i])
             M->u[i] = t * M->u_bc[i];
@@ -299,7 +438,9 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
         if (M->log.n_res < FE_MAX_LOG)
             M->log.res[M->log.n_res++] = r;
         double target = tol * fmax(ref, r0);
-        if (r <= target || r == 0) {
+        if (con)
+            c = fe_model_fluid_volume(M) - M->v_target;
+        if ((r <= target || r == 0) && (!con || fabs(c) <= fluid_vol_tol * M->v_target)) {
             M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
             return 0;
         }
@@ -316,18 +457,26 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
          * iterations for the gravity solve, with 12 / 12 / 14 Newton steps,
          * and 49 / 38 / 32 for the re-solve, with 5 Newton steps each. */
         double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
+        if (con)
+            eta = fmin(eta, 1e-3); /* the multiplier needs a good b.x1 */
         int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, M->R, M->du, eta, err)
                                    : fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
+        if (!rc && con)
+            rc = bordered(M, c, eta, &dp, err);
         if (rc)
             return -1;
-        double alpha = line_search(M, t, r < 1e-4 * fmax(ref, r0));
+        /* With the constraint the potential at fixed p is no merit function:
+         * only inversions shorten the step. */
+        double alpha = line_search(M, t, con || r < 1e-4 * fmax(ref, r0));
         if (alpha == 0)
             return bct_error_set(err, "mechanics: line search found no admissible step (every trial inverts an element) "
                                  "in load step %d, iteration %d", step, it);
         for (size_t i = 0; i < n; i++)
             M->u[i] += alpha * M->du[i];
+        if (con)
+            M->p += alpha * dp;
     }
     return bct_error_set(err, "mechanics: Newton did not converge in %d iterations in load step %d (residual %g N)",
                          M->o.max_newton, step, M->log.res[M->log.n_res - 1]);
@@ -343,21 +492,37 @@ static int ramp(fe_model *M, int load_steps, bct_error *err)
     return 0;
 }
 
-/* The unknowns of the nodes of removed elements: the rows and columns that
- * change when the cavity heals (elements come back), ordered last in the
+/* The unknowns of the nodes of the given elements, ordered last in the
  * factor so that a re-solve corrects them densely (fe_sparse_set_near). */
-static void mark_near(fe_model *M)
+void fe_model_set_near(fe_model *M, const uint8_t *near_elem)
 {
     const fe_mesh *m = M->mesh;
     uint8_t *near = calloc(3 * m->nn, 1);
     if (!near)
         return; /* only slower */
     for (size_t e = 0; e < m->ne; e++)
-        if (!M->active[e])
+        if (near_elem[e])
             for (int a = 0; a < 4; a++)
                 memset(near + 3 * m->tet[4 * e + a], 1, 3);
     fe_sparse_set_near(M->K, near);
+    M->near_set = 1;
     free(near);
+}
+
+/* By default the near block is the cavity: the elements removed or holding
+ * seroma fluid at the first solve, which change when the cavity heals. */
+static void mark_near(fe_model *M)
+{
+    if (M->near_set)
+        return;
+    const fe_mesh *m = M->mesh;
+    uint8_t *cav = malloc(m->ne);
+    if (!cav)
+        return; /* only slower */
+    for (size_t e = 0; e < m->ne; e++)
+        cav[e] = !M->active[e] || M->fluid[e];
+    fe_model_set_near(M, cav);
+    free(cav);
 }
 
 int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
@@ -367,6 +532,7 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
         load_steps = 1;
     M->log.t_assemble = 0;
     update_active_nodes(M, !from_zero);
+    give_birth(M);
     external_force(M);
     mark_near(M); /* no-op once factorised (or after a checkpoint, the first solve) */
     if (!from_zero)

@@ -49,6 +49,24 @@ typedef struct fe_model {
     uint8_t *mask;                    /* 3 nn: dof not solved for (bc or orphan) */
     fe_sparse   *K;
     fe_solve_log log;
+    /* Natural (stress-free) shapes. dN and V0 above belong to each element's
+     * natural shape, off (12 per element) is its natural minus its reference
+     * node positions, so its elastic displacement is u - off: 0 for tissue
+     * that was always there, the birth deformation for tissue born in the
+     * deformed configuration, and a contraction on top of that for scar. */
+    double  *off;                     /* 12 ne, m */
+    double  *Vref;                    /* ne: reference volume, m^3 */
+    double  *mass;                    /* ne: kg, for gravity */
+    uint8_t *born;                    /* ne: set by the caller; the next solve gives e the
+                                       * natural shape of its current positions */
+    uint8_t *own;                     /* ne: e has its own material mu_e, lam_e (scar, fluid) */
+    double  *mu_e, *lam_e;            /* ne, Pa */
+    /* Seroma: fluid elements fill the cavity; their deformed volume is held
+     * at v_target by the pressure p, its Lagrange multiplier. */
+    uint8_t *fluid;                   /* ne */
+    double   p;                       /* Pa, gauge; the multiplier */
+    double   v_target;                /* m^3; <= 0: no fluid constraint */
+    int      near_set;                /* the near block was chosen (fe_model_set_near) */
 } fe_model;
 
 /* Reference geometry of every element; -1 naming the first inverted (or
@@ -70,6 +88,20 @@ void fe_model_fix_anatomy(fe_model *M, double band_m);
  * that joined the active set get the average displacement of their
  * neighbours first. Returns 0 or -1 (no convergence, inversion). */
 int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err);
+
+/* Gives element e the natural shape with node positions Xn (m) and the mass
+ * mass_kg. -1 (nothing changed) when that shape is inverted or flat. */
+int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double mass_kg);
+/* The current positions X + u of the nodes of e (m). */
+void fe_model_positions(const fe_model *M, size_t e, double x[4][3]);
+
+/* Deformed volume of the fluid elements (m^3). */
+double fe_model_fluid_volume(const fe_model *M);
+
+/* Orders the unknowns of the nodes of the elements with near_elem[e] != 0
+ * last in the factor (fe_sparse_set_near), instead of the nodes of the
+ * elements absent at the first solve. Before the first solve only. */
+void fe_model_set_near(fe_model *M, const uint8_t *near_elem);
 
 /* Cauchy stress, strain and strain energy (eq. 3.3) of element e. */
 void   fe_model_stress_strain(const fe_model *M, size_t e, double sigma[3][3], double eps[3][3]);
