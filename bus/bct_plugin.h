@@ -83,6 +83,11 @@ typedef struct bct_domain {
     double wound_radius_mm;     /* sphere radius; for an ellipsoid, that of its volume */
     double wound_axes_mm[3];    /* ellipsoid semi-axes along x, y, z; all 0 = the sphere */
     double dt_days;             /* one coupled step */
+    /* Seroma (the healed-breast issue): the fluid that fills the cavity at
+     * surgery, a fraction seroma_fill of its volume (0 = none), resorbed as
+     * exp(-t / seroma_tau_days), gone once below seroma_end_fill. Mechanics
+     * holds the cavity at that volume; healing does not fill below it. */
+    double seroma_fill, seroma_tau_days, seroma_end_fill;
     uint64_t seed;              /* run seed; each role derives its stream */
     const char *run_id;
 } bct_domain;

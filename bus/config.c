@@ -17,7 +17,8 @@ static const char *const bus_keys[] = {"url", "chunk_bytes", "history", "queue_c
 static const char *const domain_keys[] = {"nx", "ny", "nz", "site_radius_mm", "wound_radius_mm",
                                           "wound_center_mm_x", "wound_center_mm_y", "wound_center_mm_z",
                                           "wound_semi_axis_mm_x", "wound_semi_axis_mm_y",
-                                          "wound_semi_axis_mm_z", "dt_days", NULL};
+                                          "wound_semi_axis_mm_z", "dt_days", "seroma_fill", "seroma_tau_days",
+                                          "seroma_end_fill", NULL};
 static const char *const logger_keys[] = {"hdf5", "lcm_log", NULL};
 
 int bct_role_index(const char *name)
@@ -220,6 +221,9 @@ static int read_domain(bct_config *c, bct_error *err)
     rc = rc || bct_params_int(p, "nz", 60, 4, 2048, &nz, err);
     rc = rc || bct_params_double(p, "site_radius_mm", 0.5, 1e-3, 100, &d->site_radius_mm, err);
     rc = rc || bct_params_double(p, "dt_days", 0.5, 1e-6, 1e4, &d->dt_days, err);
+    rc = rc || bct_params_double(p, "seroma_fill", 0, 0, 1, &d->seroma_fill, err);
+    rc = rc || bct_params_double(p, "seroma_tau_days", 12, 1e-3, 1e4, &d->seroma_tau_days, err);
+    rc = rc || bct_params_double(p, "seroma_end_fill", 0.01, 0, 1, &d->seroma_end_fill, err);
     if (rc) {
         bct_params_destroy(p);
         return rc;

@@ -173,3 +173,11 @@ long bct_cavity_mask(const bct_cavity *c, const bct_hcp *h, unsigned char *mask,
     }
     return c->n;
 }
+
+double bct_seroma_fraction(const bct_domain *d, double t_days)
+{
+    if (!(d->seroma_fill > 0))
+        return 0;
+    double f = d->seroma_fill * exp(-t_days / d->seroma_tau_days);
+    return f < d->seroma_end_fill ? 0 : f;
+}

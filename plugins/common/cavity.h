@@ -63,4 +63,9 @@ void bct_cavity_fill(bct_cavity *c, const bct_hcp *h, const size_t *sites, size_
  * differ from h's or a site lies outside the lattice. */
 long bct_cavity_mask(const bct_cavity *c, const bct_hcp *h, unsigned char *mask, bct_error *err);
 
+/* The fraction of the initial cavity volume the seroma still holds at
+ * t_days (bct_domain's seroma keys): seroma_fill exp(-t / tau), and 0 once
+ * that falls below seroma_end_fill or when there is no seroma. */
+double bct_seroma_fraction(const bct_domain *d, double t_days);
+
 #endif

@@ -160,7 +160,7 @@ int ca_step(ca *c, const bct_grid *strain, const bct_grid *tgf, bct_error *err)
         return -1;
     if (c->par.active_layer == CA_LAYER_TGF && !tgf)
         return bct_error_set(err, "ca-hcp: active_layer = tgf needs a TGF input ([tgf] section)");
-    if (ca_mech_halted(&c->mech, c->n_cav, bct_hcp_site_volume(&c->h))) {
+    if (ca_mech_halted(&c->mech, (long)c->step, c->n_cav, c->n_wound, bct_hcp_site_volume(&c->h))) {
         c->step++; /* seroma floor: nothing moves */
         return 0;
     }

@@ -5,9 +5,13 @@
 
 #include <math.h>
 
+#include "cavity.h"
+
 int ca_mech_read(ca_mech *m, const bct_domain *dom, bct_params *p, bct_error *err)
 {
     m->dt_days = dom->dt_days;
+    m->dom = *dom;
+    m->dom.run_id = NULL; /* not kept: only the seroma keys are read */
     if (bct_params_double(p, "t_lag_days", 0, 0, 1e4, &m->t_lag_days, err) ||
         bct_params_double(p, "tau_days", 0, 0, 1e6, &m->tau_days, err) ||
         bct_params_double(p, "rt_factor", 1, 0, 1, &m->rt_factor, err) ||
@@ -44,9 +48,16 @@ double ca_mech_rate_factor(const ca_mech *m, long step)
     return f;
 }
 
-int ca_mech_halted(const ca_mech *m, size_t n_cav, double vs)
+/* Two floors: the fixed seroma_mm3 of the candidate mechanism, and the
+ * run's seroma ([domain] seroma_*), which holds a resorbing fraction of the
+ * initial wound: the CA heals only into the space the fluid gives up. */
+int ca_mech_halted(const ca_mech *m, long step, size_t n_cav, size_t n_wound, double vs)
 {
-    return m->seroma_mm3 > 0 && (double)n_cav * vs <= m->seroma_mm3;
+    double v = (double)n_cav * vs;
+    if (m->seroma_mm3 > 0 && v <= m->seroma_mm3)
+        return 1;
+    double f = bct_seroma_fraction(&m->dom, (double)step * m->dt_days);
+    return f > 0 && n_cav > 0 && v <= f * (double)n_wound * vs;
 }
 
 static int has_cell_neighbour(const bct_hcp *h, const unsigned char *u, size_t s)

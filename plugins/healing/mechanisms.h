@@ -12,7 +12,8 @@
  *                 contraction_mm_per_day (myofibroblasts): each empty site
  *                 with a cell neighbour is filled with probability
  *                 v*dt/(2r) per step, lattice-independent in mm/day
- *   seroma        the cavity stops closing at seroma_mm3 (residual fluid)
+ *   seroma        the cavity stops closing at seroma_mm3 (residual fluid);
+ *                 the run's own seroma ([domain] seroma_*) is a resorbing floor
  * "Proliferation" = p_edge (alg. 3.1) and alpha0, alpha1 (eq. 3.8).
  * Strain-driven mitosis (alpha1 with a strain field) is the CA's own. */
 #ifndef BCT_MECHANISMS_H
@@ -34,6 +35,7 @@ typedef struct ca_mech {
     double contraction_mm_per_day; /* 0 = off */
     double t_c_days;
     double seroma_mm3;          /* 0 = off */
+    bct_domain dom;             /* the run's seroma (bct_seroma_fraction); a copy */
 } ca_mech;
 
 /* Reads the mechanism keys of [healing] (ranges checked, errors name the key). */
@@ -44,7 +46,7 @@ int ca_mech_modifies_rates(const ca_mech *m);
 double ca_mech_rate_factor(const ca_mech *m, long step);
 /* 1 when the cavity (n_cav sites of site volume vs) is at the seroma floor:
  * the step changes nothing. */
-int ca_mech_halted(const ca_mech *m, size_t n_cav, double vs);
+int ca_mech_halted(const ca_mech *m, long step, size_t n_cav, size_t n_wound, double vs);
 /* Contraction after the four stages of step `step`: fills empty sites that
  * have a cell neighbour (taken as they are when the rule starts, in index
  * order, one uniform draw each). cav: the n_cav empty sites, increasing.

@@ -144,6 +144,80 @@ void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem,
     *max = mx;
 }
 
+/* Nodal E: volume-weighted mean over the present tissue elements; wsum[a]
+ * = 0 marks a node without tissue. Caller frees both (NULL: no memory). */
+static double *nodal_energy(const fe_model *M, const double *Eelem, const uint8_t *tissue, double **wsum)
+{
+    const fe_mesh *m = M->mesh;
+    double *En = calloc(m->nn, sizeof *En), *w = calloc(m->nn, sizeof *w);
+    if (!En || !w) {
+        free(En), free(w);
+        return NULL;
+    }
+    for (size_t e = 0; e < m->ne; e++)
+        if (tissue[e])
+            for (int a = 0; a < 4; a++) {
+                int32_t n = m->tet[4 * e + a];
+                En[n] += M->Vref[e] * Eelem[e], w[n] += M->Vref[e];
+            }
+    for (size_t n = 0; n < m->nn; n++)
+        if (w[n] > 0)
+            En[n] /= w[n];
+    *wsum = w;
+    return En;
+}
+
+/* Linear interpolation in reference element e at x over its nodes that
+ * have a value (weights renormalised); 0 when none has. */
+static double interpolate(const fe_mesh *m, size_t e, const double x[3], const double *En, const double *w)
+{
+    double X[4][3], dN[4][3], N[4], sum = 0, v = 0;
+    for (int a = 0; a < 4; a++)
+        for (int d = 0; d < 3; d++)
+            X[a][d] = m->X[3 * (size_t)m->tet[4 * e + a] + d];
+    fe_tet_geometry(X, dN);
+    for (int a = 0; a < 4; a++) {
+        N[a] = a == 0;
+        for (int d = 0; d < 3; d++)
+            N[a] += dN[a][d] * (x[d] - X[0][d]);
+        N[a] = fmax(0, N[a]);
+    }
+    for (int a = 0; a < 4; a++)
+        if (w[m->tet[4 * e + a]] > 0)
+            sum += N[a], v += N[a] * En[m->tet[4 * e + a]];
+    if (sum > 0)
+        return v / sum;
+    for (int a = 0; a < 4; a++) /* the site sits on the face of the nodes without a value */
+        if (w[m->tet[4 * e + a]] > 0)
+            sum += 1, v += En[m->tet[4 * e + a]];
+    return sum > 0 ? v / sum : 0;
+}
+
+void fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
+                             const uint8_t *empty, float *values, double *max)
+{
+    const bct_hcp *h = &mp->hcp;
+    double *w, *En = nodal_energy(M, Eelem, tissue, &w), mx = 0;
+    if (!En) { /* out of memory: the element rule */
+        fe_sample_lattice(M, mp, Eelem, empty, values, max);
+        return;
+    }
+    for (int k = 0; k < h->nz; k++)
+        for (int j = 0; j < h->ny; j++)
+            for (int i = 0; i < h->nx; i++) {
+                size_t s = bct_hcp_index(h, i, j, k);
+                double x[3], v = 0;
+                fe_map_site(mp, i, j, k, x);
+                long e = empty && empty[s] ? -1 : fe_mesh_locate(M->mesh, x);
+                if (e >= 0)
+                    v = interpolate(M->mesh, (size_t)e, x, En, w);
+                values[s] = (float)v;
+                mx = fmax(mx, v);
+            }
+    free(En), free(w);
+    *max = mx;
+}
+
 int fe_lattice_sphere(const bct_domain *d, const double shift_mm[3], double radius_mm, bct_cavity *c)
 {
     bct_hcp h;

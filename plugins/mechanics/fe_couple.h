@@ -48,6 +48,16 @@ long fe_cavity_lattice(fe_model *M, const fe_map *mp, const bct_cavity *cav, uin
 void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *empty,
                        float *values, double *max);
 
+/* The same from the tissue that is there: E at the nodes is the volume-
+ * weighted mean of the present elements around them (tissue[e] != 0), and a
+ * site takes the linear interpolation of its reference element's nodal
+ * values over the nodes that have one, so a site in tissue next to a removed
+ * element still reads the strain of the tissue around it. Sites in empty
+ * cavity sites and outside the mesh get 0. Not normalised: values in J/m^3,
+ * *max their maximum. */
+void fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
+                             const uint8_t *empty, float *values, double *max);
+
 /* The lattice sites of d within radius_mm of the wound centre moved by
  * shift_mm (lattice frame), as a cavity message: a first cavity, or one for
  * tests and benches. c->i owns one block holding i, j and k: free(c->i).

@@ -111,12 +111,32 @@ static int read_cavity(fe_plugin_state *st, bct_params *p, bct_error *err)
     return 0;
 }
 
+/* How E reaches the lattice, and the healed breast's outcome. */
+static int read_coupling(fe_plugin_state *st, bct_params *p, bct_error *err)
+{
+    static const char *const samplings[] = {"nodal", "element", NULL};
+    static const char *const norms[] = {"initial", "step", NULL};
+    double notch[2];
+    if (bct_params_choice(p, "strain_sampling", "nodal", samplings, &st->sampling, err) ||
+        bct_params_choice(p, "strain_normalisation", "initial", norms, &st->norm, err) ||
+        bct_params_bool(p, "outcome", 1, &st->outcome_on, err) ||
+        bct_params_double(p, "sternal_notch_mm_x", 110, -1000, 1000, &notch[0], err) ||
+        bct_params_double(p, "sternal_notch_mm_z", 170, -1000, 1000, &notch[1], err))
+        return -1;
+    if (st->outcome_on && !(st->O = fe_outcome_create(st->mesh, notch, err)))
+        return -1;
+    return 0;
+}
+
 static int alloc_buffers(fe_plugin_state *st, bct_error *err)
 {
     st->E = calloc(st->mesh->ne, sizeof *st->E);
     st->values = calloc(st->map.hcp.n, sizeof *st->values);
     st->prev_active = calloc(st->mesh->ne, 1);
-    if (!st->E || !st->values || !st->prev_active)
+    st->cavity = calloc(st->mesh->ne, 1);
+    st->tissue = calloc(st->mesh->ne, 1);
+    st->fixed_node = calloc(st->mesh->nn, 1);
+    if (!st->E || !st->values || !st->prev_active || !st->cavity || !st->tissue || !st->fixed_node)
         return bct_error_set(err, "mechanics: out of memory");
     return 0;
 }
@@ -127,16 +147,25 @@ int fe_plugin_create(int law, const bct_domain *dom, bct_params *p, void **self,
     if (!st)
         return bct_error_set(err, "mechanics: out of memory");
     fe_model_opts o;
+    fe_healed_opts ho;
     memset(&o, 0, sizeof o);
     o.law = law;
-    double band_mm;
-    if (read_mesh(st, p, err) || read_materials(&o, p, err) || read_solver(st, &o, p, &band_mm, err) ||
-        read_cavity(st, p, err) || fe_map_init(&st->map, dom, st->tumour_mm, err) ||
-        !(st->M = fe_model_create(st->mesh, &o, err)) || alloc_buffers(st, err)) {
+    st->dom = dom;
+    if (read_mesh(st, p, err) || read_materials(&o, p, err) || read_solver(st, &o, p, &st->band_mm, err) ||
+        read_cavity(st, p, err) || fe_healed_read(&ho, p, err) || read_coupling(st, p, err) ||
+        fe_map_init(&st->map, dom, st->tumour_mm, err) || !(st->M = fe_model_create(st->mesh, &o, err)) ||
+        alloc_buffers(st, err)) {
         fe_plugin_destroy(st);
         return -1;
     }
-    fe_model_fix_anatomy(st->M, 1e-3 * band_mm);
+    if (!(st->H = fe_healed_create(&ho, dom, st->mesh->ne))) {
+        fe_plugin_destroy(st);
+        return bct_error_set(err, "mechanics: out of memory");
+    }
+    st->mopts = o;
+    fe_model_fix_anatomy(st->M, 1e-3 * st->band_mm);
+    for (size_t i = 0; i < 3 * st->mesh->nn; i++)
+        st->fixed_node[i / 3] |= st->M->bc[i];
     *self = st;
     return 0;
 }
@@ -147,23 +176,79 @@ void fe_plugin_destroy(void *self)
     if (!st)
         return;
     fe_model_destroy(st->M);
+    fe_healed_destroy(st->H);
+    fe_outcome_destroy(st->O);
     fe_mesh_destroy(st->mesh);
     free(st->output_dir), free(st->E), free(st->values), free(st->empty), free(st->prev_active);
+    free(st->cavity), free(st->tissue), free(st->fixed_node);
     free(st);
 }
 
-/* The element set of this step: the sphere until a cavity message comes. */
+/* The healing side's cavity of this step as an element mask: the sphere
+ * until a cavity message comes. Returns 1 when there is a new mask. */
 static int update_cavity(fe_plugin_state *st, const bct_inputs *in, bct_error *err)
 {
+    long rc;
     if (in->cavity) {
         free(st->empty);
         st->empty = NULL;
-        return fe_cavity_lattice(st->M, &st->map, in->cavity, &st->empty, err) < 0 ? -1 : 0;
-    }
-    if (st->solved)
+        rc = fe_cavity_lattice(st->M, &st->map, in->cavity, &st->empty, err);
+    } else if (!st->solved) {
+        double c[3] = {1e-3 * st->tumour_mm[0], 1e-3 * st->tumour_mm[1], 1e-3 * st->tumour_mm[2]};
+        rc = fe_cavity_sphere(st->M, c, 1e-3 * st->cavity_radius_mm, err);
+    } else {
         return 0;
-    double c[3] = {1e-3 * st->tumour_mm[0], 1e-3 * st->tumour_mm[1], 1e-3 * st->tumour_mm[2]};
-    return fe_cavity_sphere(st->M, c, 1e-3 * st->cavity_radius_mm, err) < 0 ? -1 : 0;
+    }
+    if (rc < 0)
+        return -1;
+    for (size_t e = 0; e < st->mesh->ne; e++)
+        st->cavity[e] = !st->M->active[e];
+    return 1;
+}
+
+/* The intact breast under the same gravity, once: what the healed breast is
+ * compared with. A model of its own, so that the coupled model's solver
+ * state (factor, near block) is the one it would have without it. */
+static int solve_preop(fe_plugin_state *st, bct_error *err)
+{
+    fe_model *P = fe_model_create(st->mesh, &st->mopts, err);
+    if (!P)
+        return -1;
+    fe_model_fix_anatomy(P, 1e-3 * st->band_mm);
+    int rc = fe_model_solve(P, st->load_steps, 1, err);
+    if (!rc)
+        fe_outcome_set_preop(st->O, P->u);
+    fe_model_destroy(P);
+    return rc;
+}
+
+/* Volume of the cavity elements with their nodes where they are now (m^3):
+ * exact with seroma fluid, where every node is solved for. */
+static double cavity_volume(const fe_plugin_state *st)
+{
+    double v = 0, x[4][3], dN[4][3];
+    for (size_t e = 0; e < st->mesh->ne; e++)
+        if (st->cavity[e]) {
+            fe_model_positions(st->M, e, x);
+            v += fe_tet_geometry(x, dN);
+        }
+    return v;
+}
+
+/* The outcome of this step, attached to the strain grid. */
+static void outcome(fe_plugin_state *st, bct_grid *g)
+{
+    if (!st->O)
+        return;
+    const bct_outcome *oc = fe_outcome_compute(st->O, st->M->u, st->fixed_node);
+    double *v = st->O->out.values, vr, vn;
+    int fluid = st->M->v_target > 0;
+    fe_healed_volumes(st->H, st->M, &vr, &vn);
+    v[BCT_OUT_SEROMA_VOLUME] = fluid ? 1e9 * fe_model_fluid_volume(st->M) : 0;
+    v[BCT_OUT_SEROMA_PRESSURE] = fluid ? st->M->p : 0;
+    v[BCT_OUT_CAVITY_VOLUME] = 1e9 * cavity_volume(st);
+    v[BCT_OUT_SCAR_VOLUME] = 1e9 * vn;
+    g->outcome = oc;
 }
 
 static int write_files(fe_plugin_state *st, int step, bct_error *err)
@@ -178,34 +263,72 @@ static int write_files(fe_plugin_state *st, int step, bct_error *err)
     return fe_write_ply(st->M, path, err);
 }
 
+/* E at the lattice sites over the normaliser: this step's maximum (the
+ * thesis' E/Emax, renormalised every step) or, by default, the maximum of
+ * the first step, so that stress relaxation (thesis fig. 4.10) shows as
+ * falling values; values above that first maximum are kept (eq. 3.8 then
+ * gives more proliferation there). */
+static double normalise(fe_plugin_state *st, double mx)
+{
+    double ref = mx;
+    if (st->norm == FE_NORM_INITIAL) {
+        if (!(st->E_ref > 0))
+            st->E_ref = mx;
+        ref = st->E_ref;
+    }
+    for (size_t s = 0; s < st->map.hcp.n && ref > 0; s++)
+        st->values[s] = (float)(st->values[s] / ref);
+    return ref;
+}
+
 static void publish(fe_plugin_state *st, bct_outputs *out)
 {
-    double mx;
-    for (size_t e = 0; e < st->mesh->ne; e++)
-        st->E[e] = fe_model_element_energy(st->M, e);
-    fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx);
+    double mx, ref;
+    for (size_t e = 0; e < st->mesh->ne; e++) {
+        st->tissue[e] = st->M->active[e] && !st->M->fluid[e];
+        st->E[e] = st->tissue[e] ? fe_model_element_energy(st->M, e) : 0;
+    }
+    if (st->sampling == FE_SAMPLE_ELEMENT && st->norm == FE_NORM_STEP) {
+        fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx); /* as before, bit for bit */
+        ref = mx;
+    } else {
+        if (st->sampling == FE_SAMPLE_NODAL)
+            fe_sample_lattice_nodal(st->M, &st->map, st->E, st->tissue, st->empty, st->values, &mx);
+        else {
+            fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx);
+            for (size_t s = 0; s < st->map.hcp.n; s++)
+                st->values[s] = (float)(st->values[s] * mx); /* undo its normalisation */
+        }
+        ref = normalise(st, mx);
+    }
     bct_grid *g = &out->grid;
     memset(g, 0, sizeof *g);
     g->layout = BCT_GRID_LATTICE;
     g->nx = st->map.hcp.nx, g->ny = st->map.hcp.ny, g->nz = st->map.hcp.nz;
     g->quantity = "strain_energy_normalised";
     g->unit = "1";
-    g->max_value = mx;
+    g->max_value = ref;
     g->unit_raw = "J/m^3";
     g->values = st->values;
     out->metric = mx;
+    outcome(st, g);
 }
 
 int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
 {
     fe_plugin_state *st = self;
-    if (update_cavity(st, in, err))
+    int fresh = update_cavity(st, in, err);
+    if (fresh < 0)
         return -1;
-    int changed = !st->solved || memcmp(st->prev_active, st->M->active, st->mesh->ne) != 0;
+    if (st->O && !st->solved && solve_preop(st, err))
+        return -1;
+    /* Without a new mask the cavity is as before; scar still ages. */
+    int changed = fe_healed_update(st->H, st->M, st->cavity, in->t_days) || !st->solved;
     st->t_last_solve = 0;
     if (changed) {
         if (fe_model_solve(st->M, st->load_steps, !st->solved, err))
             return -1;
+        fe_healed_after_solve(st->H, st->M);
         st->t_last_solve = st->M->log.t_total;
         memcpy(st->prev_active, st->M->active, st->mesh->ne);
         st->solved = 1;

@@ -6,6 +6,11 @@
 #define FE_PLUGIN_H
 
 #include "fe_couple.h"
+#include "fe_healed.h"
+#include "fe_outcome.h"
+
+enum { FE_SAMPLE_NODAL = 0, FE_SAMPLE_ELEMENT = 1 };
+enum { FE_NORM_INITIAL = 0, FE_NORM_STEP = 1 };
 
 typedef struct fe_plugin_state {
     fe_mesh  *mesh;
@@ -20,6 +25,18 @@ typedef struct fe_plugin_state {
     uint8_t  *prev_active;          /* element set of the last equilibrium */
     int       solved;
     double    t_last_solve;         /* s, wall time of the last step's solve */
+    /* The healed breast (the healed-breast issue). */
+    const bct_domain *dom;          /* borrowed from the host */
+    fe_healed *H;                   /* cavity, seroma and scar elements */
+    uint8_t  *cavity;               /* ne: element in the healing side's cavity */
+    uint8_t  *tissue;               /* ne: present tissue (not fluid), for sampling */
+    int       sampling, norm;       /* FE_SAMPLE_*, FE_NORM_* */
+    double    E_ref;                /* J/m^3: normaliser of FE_NORM_INITIAL (0: not yet) */
+    int       outcome_on;
+    fe_outcome *O;                  /* NULL when outcome = no */
+    uint8_t  *fixed_node;           /* nn: node with a prescribed dof */
+    fe_model_opts mopts;            /* for the pre-op solve */
+    double    band_mm;
 } fe_plugin_state;
 
 /* Reads every parameter (see README.md), builds the mesh and the model.
