@@ -193,15 +193,13 @@ static double interpolate(const fe_mesh *m, size_t e, const double x[3], const d
     return sum > 0 ? v / sum : 0;
 }
 
-void fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
-                             const uint8_t *empty, float *values, double *max)
+int fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
+                            const uint8_t *empty, double *values, double *max)
 {
     const bct_hcp *h = &mp->hcp;
     double *w, *En = nodal_energy(M, Eelem, tissue, &w), mx = 0;
-    if (!En) { /* out of memory: the element rule */
-        fe_sample_lattice(M, mp, Eelem, empty, values, max);
-        return;
-    }
+    if (!En)
+        return -1;
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++)
             for (int i = 0; i < h->nx; i++) {
@@ -211,11 +209,12 @@ void fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *
                 long e = empty && empty[s] ? -1 : fe_mesh_locate(M->mesh, x);
                 if (e >= 0)
                     v = interpolate(M->mesh, (size_t)e, x, En, w);
-                values[s] = (float)v;
+                values[s] = v;
                 mx = fmax(mx, v);
             }
     free(En), free(w);
     *max = mx;
+    return 0;
 }
 
 int fe_lattice_sphere(const bct_domain *d, const double shift_mm[3], double radius_mm, bct_cavity *c)

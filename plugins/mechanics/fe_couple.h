@@ -54,9 +54,9 @@ void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem,
  * values over the nodes that have one, so a site in tissue next to a removed
  * element still reads the strain of the tissue around it. Sites in empty
  * cavity sites and outside the mesh get 0. Not normalised: values in J/m^3,
- * *max their maximum. */
-void fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
-                             const uint8_t *empty, float *values, double *max);
+ * *max their maximum. Returns -1 when out of memory. */
+int fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
+                             const uint8_t *empty, double *values, double *max);
 
 /* The lattice sites of d within radius_mm of the wound centre moved by
  * shift_mm (lattice frame), as a cavity message: a first cavity, or one for

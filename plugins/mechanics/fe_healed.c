@@ -44,12 +44,13 @@ fe_healed *fe_healed_create(const fe_healed_opts *o, const bct_domain *dom, size
     H->in_cavity = calloc(ne, 1);
     H->was_cavity = calloc(ne, 1);
     H->pending = calloc(ne, 1);
-    if (!H->birth_day || !H->xb || !H->in_cavity || !H->was_cavity || !H->pending) {
+    H->theta = malloc(ne * sizeof *H->theta);
+    if (!H->birth_day || !H->xb || !H->in_cavity || !H->was_cavity || !H->pending || !H->theta) {
         fe_healed_destroy(H);
         return NULL;
     }
     for (size_t e = 0; e < ne; e++)
-        H->birth_day[e] = NAN;
+        H->birth_day[e] = NAN, H->theta[e] = 1;
     return H;
 }
 
@@ -57,7 +58,7 @@ void fe_healed_destroy(fe_healed *H)
 {
     if (!H)
         return;
-    free(H->birth_day), free(H->xb), free(H->in_cavity), free(H->was_cavity), free(H->pending);
+    free(H->birth_day), free(H->xb), free(H->in_cavity), free(H->was_cavity), free(H->pending), free(H->theta);
     free(H);
 }
 
@@ -70,13 +71,14 @@ static void reference_positions(const fe_model *M, size_t e, double X[4][3])
 
 /* Back to the reference shape and the label's material: an element that
  * (re)enters the cavity forgets its birth. */
-static void reset_element(fe_model *M, size_t e)
+static void reset_element(fe_healed *H, fe_model *M, size_t e)
 {
     double X[4][3];
     reference_positions(M, e, X);
     fe_model_set_natural(M, e, X, M->o.mat[M->mesh->label[e]].rho * M->Vref[e]);
     memset(M->off + 12 * e, 0, 12 * sizeof(double)); /* exactly 0, not X - X */
     M->own[e] = 0;
+    H->theta[e] = 1;
 }
 
 /* Linear contraction strain of scar of this age (d): 0 before the onset of
@@ -93,8 +95,9 @@ static double contraction_at(const fe_healed_opts *o, double age)
 static int contract(fe_healed *H, fe_model *M, size_t e, double age)
 {
     double theta = 1 - contraction_at(&H->o, age), c[3] = {0, 0, 0}, Xn[4][3];
-    if (theta == 1)
+    if (theta == H->theta[e])
         return 0;
+    H->theta[e] = theta;
     const double *xb = H->xb + 12 * e;
     for (int a = 0; a < 4; a++)
         for (int d = 0; d < 3; d++)
@@ -106,11 +109,14 @@ static int contract(fe_healed *H, fe_model *M, size_t e, double age)
     return 1;
 }
 
-static void scar_material(const fe_healed *H, fe_model *M, size_t e, double age)
+/* Returns 1 when the modulus changed. */
+static int scar_material(const fe_healed *H, fe_model *M, size_t e, double age)
 {
     const fe_healed_opts *o = &H->o;
     double mu = o->mu_scar - (o->mu_scar - o->mu_gran) * exp(-age / o->tau_mature_days);
+    int changed = !M->own[e] || M->mu_e[e] != mu;
     M->own[e] = 1, M->mu_e[e] = mu, M->lam_e[e] = lame_lambda(mu, o->nu_scar);
+    return changed;
 }
 
 /* An element of the cavity: removed, or fluid while there is seroma. */
@@ -118,7 +124,7 @@ static int cavity_element(fe_healed *H, fe_model *M, size_t e, int fluid)
 {
     int changed = !H->in_cavity[e] || M->active[e] != fluid || M->fluid[e] != fluid;
     if (!H->in_cavity[e] && H->was_cavity[e])
-        reset_element(M, e);
+        reset_element(H, M, e);
     H->in_cavity[e] = H->was_cavity[e] = 1;
     H->birth_day[e] = NAN;
     M->active[e] = (uint8_t)fluid, M->fluid[e] = (uint8_t)fluid;
@@ -142,10 +148,8 @@ static int healed_element(fe_healed *H, fe_model *M, size_t e, double t)
         changed = 1;
     }
     double age = t - H->birth_day[e];
-    if (H->o.scar) {
-        scar_material(H, M, e, age);
-        changed = 1;
-    }
+    if (H->o.scar)
+        changed |= scar_material(H, M, e, age);
     if (!M->born[e])
         changed |= contract(H, M, e, age);
     return changed;
@@ -200,4 +204,47 @@ void fe_healed_volumes(const fe_healed *H, const fe_model *M, double *v_ref, dou
         *v_ref += M->Vref[e];
         *v_now += fe_tet_geometry(x, dN);
     }
+}
+
+int fe_healed_save(const fe_healed *H, const fe_model *M, bct_state_writer *w)
+{
+    size_t ne = M->mesh->ne;
+    double sc[3] = {H->v_cavity0, M->p, M->v_target};
+    if (w->put(w->ctx, "healed_birth_day", H->birth_day, ne * sizeof(double)) ||
+        w->put(w->ctx, "healed_xb", H->xb, 12 * ne * sizeof(double)) ||
+        w->put(w->ctx, "healed_in_cavity", H->in_cavity, ne) || w->put(w->ctx, "healed_was_cavity", H->was_cavity, ne) ||
+        w->put(w->ctx, "healed_theta", H->theta, ne * sizeof(double)) ||
+        w->put(w->ctx, "natural_off", M->off, 12 * ne * sizeof(double)) ||
+        w->put(w->ctx, "natural_dN", M->dN, 12 * ne * sizeof(double)) ||
+        w->put(w->ctx, "natural_V0", M->V0, ne * sizeof(double)) ||
+        w->put(w->ctx, "natural_mass", M->mass, ne * sizeof(double)) || w->put(w->ctx, "healed_scalars", sc, sizeof sc))
+        return -1;
+    return 0;
+}
+
+/* The natural shapes come back bit for bit (a resumed run is the same run);
+ * materials and fluid flags follow from the element states. */
+int fe_healed_load(fe_healed *H, fe_model *M, bct_state_reader *r, double t_days)
+{
+    size_t ne = M->mesh->ne;
+    double sc[3];
+    if (r->get(r->ctx, "healed_birth_day", H->birth_day, ne * sizeof(double)) ||
+        r->get(r->ctx, "healed_xb", H->xb, 12 * ne * sizeof(double)) ||
+        r->get(r->ctx, "healed_in_cavity", H->in_cavity, ne) || r->get(r->ctx, "healed_was_cavity", H->was_cavity, ne) ||
+        r->get(r->ctx, "healed_theta", H->theta, ne * sizeof(double)) ||
+        r->get(r->ctx, "natural_off", M->off, 12 * ne * sizeof(double)) ||
+        r->get(r->ctx, "natural_dN", M->dN, 12 * ne * sizeof(double)) ||
+        r->get(r->ctx, "natural_V0", M->V0, ne * sizeof(double)) ||
+        r->get(r->ctx, "natural_mass", M->mass, ne * sizeof(double)) || r->get(r->ctx, "healed_scalars", sc, sizeof sc))
+        return -1;
+    H->v_cavity0 = sc[0], M->p = sc[1], M->v_target = sc[2];
+    H->fraction = bct_seroma_fraction(H->dom, t_days);
+    for (size_t e = 0; e < ne; e++) {
+        M->fluid[e] = H->in_cavity[e] && M->v_target > 0;
+        if (M->fluid[e])
+            M->own[e] = 1, M->mu_e[e] = H->o.mu_fluid, M->lam_e[e] = lame_lambda(H->o.mu_fluid, H->o.nu_fluid);
+        else if (!isnan(H->birth_day[e]) && H->o.scar)
+            scar_material(H, M, e, t_days - H->birth_day[e]);
+    }
+    return 0;
 }

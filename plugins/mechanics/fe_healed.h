@@ -38,6 +38,7 @@ typedef struct fe_healed {
     uint8_t *in_cavity;         /* ne: element in the cavity now */
     uint8_t *was_cavity;        /* ne: element in the cavity at some step */
     uint8_t *pending;           /* ne: born in the coming solve; xb set after it */
+    double  *theta;             /* ne: contraction factor of the natural shape now (1: none) */
     double   v_cavity0;         /* m^3: reference volume of the first cavity */
     double   fraction;          /* seroma fraction of this step */
 } fe_healed;
@@ -58,6 +59,11 @@ int fe_healed_update(fe_healed *H, fe_model *M, const uint8_t *cavity, double t_
 /* After the solve: the elements born in it keep their natural shape as
  * their birth shape (contraction scales it later). */
 void fe_healed_after_solve(fe_healed *H, const fe_model *M);
+
+/* Checkpoint: the state above and the model's seroma multiplier, as named
+ * blobs; load restores the natural shapes and materials. 0 or -1. */
+int fe_healed_save(const fe_healed *H, const fe_model *M, bct_state_writer *w);
+int fe_healed_load(fe_healed *H, fe_model *M, bct_state_reader *r, double t_days);
 
 /* Reference volume of the healed (scar) elements and their volume now (m^3). */
 void fe_healed_volumes(const fe_healed *H, const fe_model *M, double *v_ref, double *v_now);

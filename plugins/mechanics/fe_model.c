@@ -182,7 +182,7 @@ int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double ma
 /* Elements marked born take the shape their nodes have now as their natural
  * one: born stress-free in the deformed configuration, with the mass of
  * that shape. One that would be flat keeps its old shape. */
-static void give_birth(fe_model *M)
+void fe_model_give_birth(fe_model *M)
 {
     for (size_t e = 0; e < M->mesh->ne; e++) {
         if (!M->born[e])
@@ -346,13 +346,6 @@ static double potential(const fe_model *M, const double *u, double t)
     return E;
 }
 
-static double norm2(const double *x, size_t n)
-{
-    double s = 0;
-    for (size_t i = 0; i < n; i++)
-        s += x[i] * x[i];
-    return sqrt(s);
-}
 
 /* Backtracking along du: Armijo on the potential; near convergence, where
  * the energy change drowns in rounding, the full step is taken unless it
@@ -385,6 +378,27 @@ static int constrained(const fe_model *M)
         if (M->active[e] && M->fluid[e])
             return 1;
     return 0;
+}
+
+static double norm2(const double *x, size_t n)
+{
+    double s = 0;
+    for (size_t i = 0; i < n; i++)
+        s += x[i] * x[i];
+    return sqrt(s);
+}
+
+/* |p| ||b||: the size of the force the seroma puts on the cavity wall. */
+static double fluid_force(fe_model *M)
+{
+    size_t n = 3 * M->mesh->nn;
+    double *b = malloc(n * sizeof *b), f = 0;
+    if (!b)
+        return 0;
+    fluid_gradient(M, b);
+    f = fabs(M->p) * norm2(b, n);
+    free(b);
+    return f;
 }
 
 /* The constraint's relative tolerance on the fluid volume. */
@@ -438,8 +452,10 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
         if (M->log.n_res < FE_MAX_LOG)
             M->log.res[M->log.n_res++] = r;
         double target = tol * fmax(ref, r0);
-        if (con)
+        if (con) { /* the fluid's force p b is a load too (there may be no gravity) */
             c = fe_model_fluid_volume(M) - M->v_target;
+            target = fmax(target, tol * fluid_force(M));
+        }
         if ((r <= target || r == 0) && (!con || fabs(c) <= fluid_vol_tol * M->v_target)) {
             M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
             return 0;
@@ -532,7 +548,7 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
         load_steps = 1;
     M->log.t_assemble = 0;
     update_active_nodes(M, !from_zero);
-    give_birth(M);
+    fe_model_give_birth(M);
     external_force(M);
     mark_near(M); /* no-op once factorised (or after a checkpoint, the first solve) */
     if (!from_zero)

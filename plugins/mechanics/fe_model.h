@@ -92,6 +92,11 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err);
 /* Gives element e the natural shape with node positions Xn (m) and the mass
  * mass_kg. -1 (nothing changed) when that shape is inverted or flat. */
 int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double mass_kg);
+/* Elements marked born take their current node positions as their natural
+ * shape, and the mass rho V of it; born is cleared. fe_model_solve does this
+ * after extending u onto nodes that rejoined. */
+void fe_model_give_birth(fe_model *M);
+
 /* The current positions X + u of the nodes of e (m). */
 void fe_model_positions(const fe_model *M, size_t e, double x[4][3]);
 

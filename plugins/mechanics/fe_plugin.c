@@ -132,11 +132,12 @@ static int alloc_buffers(fe_plugin_state *st, bct_error *err)
 {
     st->E = calloc(st->mesh->ne, sizeof *st->E);
     st->values = calloc(st->map.hcp.n, sizeof *st->values);
+    st->raw = calloc(st->map.hcp.n, sizeof *st->raw);
     st->prev_active = calloc(st->mesh->ne, 1);
     st->cavity = calloc(st->mesh->ne, 1);
     st->tissue = calloc(st->mesh->ne, 1);
     st->fixed_node = calloc(st->mesh->nn, 1);
-    if (!st->E || !st->values || !st->prev_active || !st->cavity || !st->tissue || !st->fixed_node)
+    if (!st->E || !st->values || !st->raw || !st->prev_active || !st->cavity || !st->tissue || !st->fixed_node)
         return bct_error_set(err, "mechanics: out of memory");
     return 0;
 }
@@ -180,7 +181,7 @@ void fe_plugin_destroy(void *self)
     fe_outcome_destroy(st->O);
     fe_mesh_destroy(st->mesh);
     free(st->output_dir), free(st->E), free(st->values), free(st->empty), free(st->prev_active);
-    free(st->cavity), free(st->tissue), free(st->fixed_node);
+    free(st->cavity), free(st->tissue), free(st->fixed_node), free(st->raw);
     free(st);
 }
 
@@ -276,12 +277,20 @@ static double normalise(fe_plugin_state *st, double mx)
             st->E_ref = mx;
         ref = st->E_ref;
     }
-    for (size_t s = 0; s < st->map.hcp.n && ref > 0; s++)
-        st->values[s] = (float)(st->values[s] / ref);
+    for (size_t s = 0; s < st->map.hcp.n; s++)
+        st->values[s] = ref > 0 ? (float)(st->raw[s] / ref) : 0.0f;
     return ref;
 }
 
-static void publish(fe_plugin_state *st, bct_outputs *out)
+/* Element rule (sampling = element) without its normalisation. */
+static void sample_elements(fe_plugin_state *st, double *mx)
+{
+    fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, mx);
+    for (size_t s = 0; s < st->map.hcp.n; s++)
+        st->raw[s] = st->values[s] * *mx;
+}
+
+static int publish(fe_plugin_state *st, bct_outputs *out, bct_error *err)
 {
     double mx, ref;
     for (size_t e = 0; e < st->mesh->ne; e++) {
@@ -292,13 +301,10 @@ static void publish(fe_plugin_state *st, bct_outputs *out)
         fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx); /* as before, bit for bit */
         ref = mx;
     } else {
-        if (st->sampling == FE_SAMPLE_NODAL)
-            fe_sample_lattice_nodal(st->M, &st->map, st->E, st->tissue, st->empty, st->values, &mx);
-        else {
-            fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx);
-            for (size_t s = 0; s < st->map.hcp.n; s++)
-                st->values[s] = (float)(st->values[s] * mx); /* undo its normalisation */
-        }
+        if (st->sampling == FE_SAMPLE_ELEMENT)
+            sample_elements(st, &mx);
+        else if (fe_sample_lattice_nodal(st->M, &st->map, st->E, st->tissue, st->empty, st->raw, &mx))
+            return bct_error_set(err, "mechanics: out of memory sampling the strain energy");
         ref = normalise(st, mx);
     }
     bct_grid *g = &out->grid;
@@ -312,6 +318,7 @@ static void publish(fe_plugin_state *st, bct_outputs *out)
     g->values = st->values;
     out->metric = mx;
     outcome(st, g);
+    return 0;
 }
 
 int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
@@ -324,6 +331,7 @@ int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error
         return -1;
     /* Without a new mask the cavity is as before; scar still ages. */
     int changed = fe_healed_update(st->H, st->M, st->cavity, in->t_days) || !st->solved;
+    st->t_days = in->t_days;
     st->t_last_solve = 0;
     if (changed) {
         if (fe_model_solve(st->M, st->load_steps, !st->solved, err))
@@ -333,7 +341,8 @@ int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error
         memcpy(st->prev_active, st->M->active, st->mesh->ne);
         st->solved = 1;
     }
-    publish(st, out);
+    if (publish(st, out, err))
+        return -1;
     return write_files(st, in->step, err);
 }
 
@@ -343,7 +352,10 @@ int fe_plugin_save(void *self, bct_state_writer *w)
     int32_t solved = st->solved;
     if (w->put(w->ctx, "solved", &solved, sizeof solved) ||
         w->put(w->ctx, "u", st->M->u, 3 * st->mesh->nn * sizeof(double)) ||
-        w->put(w->ctx, "active", st->prev_active, st->mesh->ne))
+        w->put(w->ctx, "active", st->prev_active, st->mesh->ne) ||
+        w->put(w->ctx, "cavity", st->cavity, st->mesh->ne) || w->put(w->ctx, "E_ref", &st->E_ref, sizeof st->E_ref) ||
+        w->put(w->ctx, "t_days", &st->t_days, sizeof st->t_days) || fe_healed_save(st->H, st->M, w) ||
+        (st->O && w->put(w->ctx, "u_preop", st->O->x_pre, 3 * st->mesh->nn * sizeof(double))))
         return -1;
     return 0;
 }
@@ -354,8 +366,20 @@ int fe_plugin_load(void *self, bct_state_reader *r)
     int32_t solved;
     if (r->get(r->ctx, "solved", &solved, sizeof solved) ||
         r->get(r->ctx, "u", st->M->u, 3 * st->mesh->nn * sizeof(double)) ||
-        r->get(r->ctx, "active", st->prev_active, st->mesh->ne))
+        r->get(r->ctx, "active", st->prev_active, st->mesh->ne) ||
+        r->get(r->ctx, "cavity", st->cavity, st->mesh->ne) || r->get(r->ctx, "E_ref", &st->E_ref, sizeof st->E_ref) ||
+        r->get(r->ctx, "t_days", &st->t_days, sizeof st->t_days) || fe_healed_load(st->H, st->M, r, st->t_days) ||
+        (st->O && r->get(r->ctx, "u_preop", st->O->x_pre, 3 * st->mesh->nn * sizeof(double))))
         return -1;
+    if (st->O) { /* x_pre was saved: normals and areas from it */
+        double *u = malloc(3 * st->mesh->nn * sizeof *u);
+        if (!u)
+            return -1;
+        for (size_t i = 0; i < 3 * st->mesh->nn; i++)
+            u[i] = st->O->x_pre[i] - st->mesh->X[i];
+        fe_outcome_set_preop(st->O, u);
+        free(u);
+    }
     st->solved = solved;
     memcpy(st->M->active, st->prev_active, st->mesh->ne);
     /* The node set of that equilibrium, so a re-solve extends from it. */

@@ -21,6 +21,7 @@ typedef struct fe_plugin_state {
     char     *output_dir;           /* NULL: no files */
     double   *E;                    /* per element, J/m^3 */
     float    *values;               /* lattice sites */
+    double   *raw;                  /* lattice sites: E in J/m^3 before normalisation */
     uint8_t  *empty;                /* empty cavity sites of the last message, or NULL */
     uint8_t  *prev_active;          /* element set of the last equilibrium */
     int       solved;
@@ -37,6 +38,7 @@ typedef struct fe_plugin_state {
     uint8_t  *fixed_node;           /* nn: node with a prescribed dof */
     fe_model_opts mopts;            /* for the pre-op solve */
     double    band_mm;
+    double    t_days;               /* of the last step */
 } fe_plugin_state;
 
 /* Reads every parameter (see README.md), builds the mesh and the model.

@@ -154,16 +154,22 @@ static void step_cavity(fe_plugin_state *st, int step, const bct_cavity *c, bct_
     *nfact = fe_sparse_get_stats(st->M->K)->factorisations - before;
 }
 
+/* The old rule (tissue that comes back as if it had always been there, the
+ * field normalised every step): then a re-solve must land where a solve
+ * from zero of the same element set does. Born-deformed tissue remembers
+ * its history, so there the two differ by design. */
+static const char *const as_if_always_there[] = {"voxel_mm=8", "birth=reference", "scar=no", "contraction=0",
+                                                 "strain_normalisation=step"};
+
 /* The re-solve against a solve from zero of the same element set: the same
  * nodes, nodal displacements within 1e-4 mm (a hundred-thousandth of the
  * sag; resolve_tol = 1e-6 of the load leaves about 1e-5 mm, README), and
  * the same published field. */
 static void check_fresh(const fe_plugin_state *re, const bct_domain *d, const bct_cavity *c, const char *what)
 {
-    static const char *const kv[] = {"voxel_mm=8"};
     fe_plugin_state *st;
     bct_error err = {0};
-    CHECK(make(FE_NEOHOOKEAN, d, kv, 1, &st, &err) == 0, "%s", err.msg);
+    CHECK(make(FE_NEOHOOKEAN, d, as_if_always_there, 5, &st, &err) == 0, "%s", err.msg);
     bct_outputs fresh;
     int nf;
     step_cavity(st, 0, c, &fresh, &nf);
@@ -186,11 +192,10 @@ static void check_fresh(const fe_plugin_state *re, const bct_domain *d, const bc
  * reach) land on the equilibrium of a solve from zero. */
 static int test_resolve(void)
 {
-    static const char *const kv[] = {"voxel_mm=8"};
     bct_domain d = test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
-    CHECK(make(FE_NEOHOOKEAN, &d, kv, 1, &st, &err) == 0, "%s", err.msg);
+    CHECK(make(FE_NEOHOOKEAN, &d, as_if_always_there, 5, &st, &err) == 0, "%s", err.msg);
     sphere_cavity first, healed, moved;
     make_cavity(&d, 20, 0, &first);
     make_cavity(&d, 17, 0, &healed);
@@ -271,9 +276,9 @@ static int test_files(void)
 /* Checkpoint: a new instance that loads the state publishes the same field
  * without solving again. */
 typedef struct blobs {
-    char name[4][32];
-    void *data[4];
-    size_t size[4];
+    char name[32][32];
+    void *data[32];
+    size_t size[32];
     int n;
 } blobs;
 
