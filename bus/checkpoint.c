@@ -2,6 +2,9 @@
  *   /state/<blob>   uint8, one dataset per blob the plugin saved
  *   /output/values  float32 (grid) or /output/i, j, k int32 (cavity), with
  *                   the message's scalars as attributes of /output
+ *   /output/outcome float64 (BCT_OUTCOME_N) and /output/skin float32
+ *                   (n_skin * BCT_SKIN_STRIDE): a grid's healed-breast outcome,
+ *                   absent when the grid has none
  *   attributes step and output_step on the root. */
 #include "checkpoint.h"
 
@@ -38,6 +41,36 @@ static int get_blob(void *ctx, const char *name, void *data, size_t size)
         dims != size)
         return -1;
     return size == 0 || H5LTread_dataset(f, path, H5T_NATIVE_UINT8, data) >= 0 ? 0 : -1;
+}
+
+static int write_outcome(hid_t f, const bct_outcome *oc)
+{
+    hsize_t nv = BCT_OUTCOME_N, ns = oc->n_skin > 0 ? (hsize_t)oc->n_skin * BCT_SKIN_STRIDE : 0;
+    float none = 0;
+    int rc = H5LTmake_dataset(f, "/output/outcome", 1, &nv, H5T_NATIVE_DOUBLE, oc->values);
+    rc |= H5LTmake_dataset(f, "/output/skin", 1, &ns, H5T_NATIVE_FLOAT, ns ? oc->skin : &none);
+    return rc < 0 ? -1 : 0;
+}
+
+/* The outcome of a kept grid, if the checkpoint has one, into o's own storage. */
+static int read_outcome(hid_t f, bct_output_copy *o)
+{
+    hsize_t nv = 0, ns = 0;
+    if (H5Lexists(f, "/output/outcome", H5P_DEFAULT) <= 0)
+        return 0;
+    if (H5LTget_dataset_info(f, "/output/outcome", &nv, NULL, NULL) < 0 || nv != BCT_OUTCOME_N ||
+        H5LTget_dataset_info(f, "/output/skin", &ns, NULL, NULL) < 0 || ns % BCT_SKIN_STRIDE)
+        return -1;
+    float *skin = malloc(ns * sizeof(float) + 1);
+    if (!skin)
+        return -1;
+    o->outcome.skin = skin; /* owned by o from here (bct_output_copy_clear frees it) */
+    o->outcome.n_skin = (int32_t)(ns / BCT_SKIN_STRIDE);
+    o->grid.outcome = &o->outcome;
+    if (H5LTread_dataset(f, "/output/outcome", H5T_NATIVE_DOUBLE, o->outcome.values) < 0 ||
+        (ns && H5LTread_dataset(f, "/output/skin", H5T_NATIVE_FLOAT, skin) < 0))
+        return -1;
+    return 0;
 }
 
 static int write_output(hid_t f, const bct_output_copy *o)
@@ -77,6 +110,8 @@ static int write_output(hid_t f, const bct_output_copy *o)
         rc |= H5LTset_attribute_string(f, "/output", "quantity", g->quantity ? g->quantity : "");
         rc |= H5LTset_attribute_string(f, "/output", "unit", g->unit ? g->unit : "");
         rc |= H5LTset_attribute_string(f, "/output", "unit_raw", g->unit_raw ? g->unit_raw : "");
+        if (g->outcome)
+            rc |= write_outcome(f, g->outcome);
     }
     return rc < 0 ? -1 : 0;
 }
@@ -220,6 +255,7 @@ static int read_output(hid_t f, bct_output_copy *o)
         g->quantity = o->quantity, g->unit = o->unit, g->unit_raw = o->unit_raw;
         if ((hsize_t)g->nx * g->ny * g->nz != n)
             rc = -1;
+        rc |= read_outcome(f, o);
     }
     return rc < 0 ? -1 : 0;
 }

@@ -167,7 +167,7 @@ static void publish_output(component *c, int32_t step, const bct_outputs *out)
 /* Runs the pending step if every input it needs has arrived. */
 static void try_compute(component *c)
 {
-    bct_grid views[NIN];
+    bct_grid_msg_view views[NIN];
     bct_cavity cav;
     bct_inputs in = {.step = c->pending.step, .t_days = c->pending.t_days, .dt_days = c->pending.dt_days};
     uint64_t in_digest = BCT_FNV_INIT;
@@ -206,11 +206,11 @@ static void try_compute(component *c)
             in_digest = bct_cavity_digest(in_digest, &cav);
         } else {
             bct_grid_view(m->msg, &views[ch]);
-            in_digest = bct_grid_digest(in_digest, &views[ch]);
+            in_digest = bct_grid_digest(in_digest, &views[ch].grid);
             if (ch == IN_STRAIN)
-                in.strain = &views[ch];
+                in.strain = &views[ch].grid;
             else
-                in.tgf = &views[ch];
+                in.tgf = &views[ch].grid;
         }
     }
     bct_outputs out;

@@ -4,9 +4,10 @@
 #include <math.h>
 #include <string.h>
 
-void bct_grid_view(const bct_grid3d_t *m, bct_grid *g)
+void bct_grid_view(const bct_grid3d_t *m, bct_grid_msg_view *v)
 {
-    memset(g, 0, sizeof *g);
+    bct_grid *g = &v->grid;
+    memset(v, 0, sizeof *v);
     g->layout = m->layout;
     for (int a = 0; a < 3; a++) {
         g->offset[a] = m->offset[a];
@@ -19,6 +20,13 @@ void bct_grid_view(const bct_grid3d_t *m, bct_grid *g)
     g->max_value = m->max_value;
     g->unit_raw = m->unit_raw;
     g->values = m->values;
+    /* bct_grid_msg_check allows n_outcome 0 or BCT_OUTCOME_N only. */
+    if (m->n_outcome == BCT_OUTCOME_N) {
+        memcpy(v->outcome.values, m->outcome, sizeof v->outcome.values);
+        v->outcome.n_skin = m->n_skin / BCT_SKIN_STRIDE;
+        v->outcome.skin = m->skin;
+        g->outcome = &v->outcome;
+    }
 }
 
 void bct_grid_to_msg(const bct_grid *g, int32_t step, bct_grid3d_t *m)
@@ -38,6 +46,13 @@ void bct_grid_to_msg(const bct_grid *g, int32_t step, bct_grid3d_t *m)
     m->max_value = g->max_value;
     m->n = g->nx * g->ny * g->nz;
     m->values = g->values;
+    if (g->outcome) {
+        /* LCM's encoder takes non-const arrays; it only reads them. */
+        m->n_outcome = BCT_OUTCOME_N;
+        m->outcome = (double *)g->outcome->values;
+        m->n_skin = g->outcome->n_skin * BCT_SKIN_STRIDE;
+        m->skin = (float *)g->outcome->skin;
+    }
 }
 
 void bct_cavity_view(const bct_cavity_t *m, bct_cavity *c)
@@ -75,6 +90,30 @@ void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m)
     m->i = c->i, m->j = c->j, m->k = c->k;
 }
 
+/* The healed-breast outcome part of a grid message: all or nothing, whole
+ * skin nodes, finite numbers. */
+static int outcome_msg_check(const bct_grid3d_t *m, bct_error *err)
+{
+    if (m->n_outcome != 0 && m->n_outcome != BCT_OUTCOME_N)
+        return bct_error_set(err, "grid step %d: %d outcome values, expected 0 or %d", m->step,
+                             m->n_outcome, BCT_OUTCOME_N);
+    if (m->n_skin < 0 || m->n_skin % BCT_SKIN_STRIDE != 0)
+        return bct_error_set(err, "grid step %d: %d skin floats, not a multiple of %d per node",
+                             m->step, m->n_skin, BCT_SKIN_STRIDE);
+    if (m->n_skin > 0 && m->n_outcome == 0)
+        return bct_error_set(err, "grid step %d: %d skin nodes without outcome values", m->step,
+                             m->n_skin / BCT_SKIN_STRIDE);
+    for (int32_t i = 0; i < m->n_outcome; i++)
+        if (!isfinite(m->outcome[i]))
+            return bct_error_set(err, "grid step %d: outcome %s is not finite", m->step,
+                                 bct_outcome_names[i]);
+    for (int32_t i = 0; i < m->n_skin; i++)
+        if (!isfinite(m->skin[i]))
+            return bct_error_set(err, "grid step %d: skin node %d value %d is not finite", m->step,
+                                 i / BCT_SKIN_STRIDE, i % BCT_SKIN_STRIDE);
+    return 0;
+}
+
 int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
 {
     /* nx*ny first and compared with n, so no product overflows (fuzz_msg). */
@@ -96,7 +135,7 @@ int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *er
     for (int32_t i = 0; i < m->n; i++)
         if (!isfinite(m->values[i]))
             return bct_error_set(err, "grid step %d: value %d is not finite", m->step, i);
-    return 0;
+    return outcome_msg_check(m, err);
 }
 
 int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *err)

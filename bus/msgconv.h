@@ -7,7 +7,17 @@
 
 #include "bus.h"
 
-void bct_grid_view(const bct_grid3d_t *m, bct_grid *g);
+/* A grid seen through its message: the grid and the storage for the
+ * outcome struct it points to when the message carries one (the skin array
+ * stays in the message). Owned by whoever holds the view; valid as long as
+ * the message, and it must not be copied by value (grid.outcome points
+ * into it). */
+typedef struct bct_grid_msg_view {
+    bct_grid grid;
+    bct_outcome outcome;        /* grid.outcome == &outcome, or NULL for none */
+} bct_grid_msg_view;
+
+void bct_grid_view(const bct_grid3d_t *m, bct_grid_msg_view *v);
 void bct_grid_to_msg(const bct_grid *g, int32_t step, bct_grid3d_t *m);
 void bct_cavity_view(const bct_cavity_t *m, bct_cavity *c);
 void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m);

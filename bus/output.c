@@ -14,6 +14,7 @@ void bct_output_copy_init(bct_output_copy *k)
 void bct_output_copy_clear(bct_output_copy *k)
 {
     free(k->grid.values);
+    free((float *)k->outcome.skin); /* owned here; const only for the ABI's readers */
     free(k->cavity.i);
     free(k->cavity.j);
     free(k->cavity.k);
@@ -36,6 +37,23 @@ static void copy_label(char *dst, size_t cap, const char *src)
     snprintf(dst, cap, "%s", src ? src : "");
 }
 
+int bct_output_copy_outcome(bct_output_copy *k, const bct_outcome *o)
+{
+    free((float *)k->outcome.skin);
+    memset(&k->outcome, 0, sizeof k->outcome);
+    k->grid.outcome = NULL;
+    if (!o)
+        return 0;
+    size_t n = o->n_skin > 0 ? (size_t)o->n_skin * BCT_SKIN_STRIDE : 0;
+    float *skin = dup_mem(o->skin, n * sizeof(float));
+    if (!skin)
+        return -1;
+    k->outcome = *o;
+    k->outcome.skin = skin;
+    k->grid.outcome = &k->outcome;
+    return 0;
+}
+
 int bct_output_copy_set(bct_output_copy *k, int32_t step, int is_cavity, const bct_outputs *out)
 {
     bct_output_copy_clear(k);
@@ -55,6 +73,11 @@ int bct_output_copy_set(bct_output_copy *k, int32_t step, int is_cavity, const b
         copy_label(k->unit, sizeof k->unit, g->unit);
         copy_label(k->unit_raw, sizeof k->unit_raw, g->unit_raw);
         k->grid.quantity = k->quantity, k->grid.unit = k->unit, k->grid.unit_raw = k->unit_raw;
+        k->grid.outcome = NULL;
+        if (bct_output_copy_outcome(k, g->outcome) < 0) {
+            free(k->grid.values);
+            k->grid.values = NULL; /* out of memory, reported below */
+        }
     }
     if (is_cavity ? !k->cavity.i || !k->cavity.j || !k->cavity.k : !k->grid.values) {
         bct_output_copy_clear(k);

@@ -68,10 +68,13 @@ static void fuzz_bus_drain(bct_bus *bus)
         bct_error err = {0};
         sink += fuzz_touch(((msg_head *)m->msg)->run_id);
         if (m->type == BCT_MSG_GRID && bct_grid_msg_check(m->msg, &fuzz_domain, &err) == 0) {
-            bct_grid g;
-            bct_grid_view(m->msg, &g);
-            sink += bct_grid_digest(BCT_FNV_INIT, &g) + fuzz_touch(g.quantity) + fuzz_touch(g.unit) +
-                    fuzz_touch(g.unit_raw);
+            bct_grid_msg_view v;
+            bct_grid_view(m->msg, &v);
+            const bct_grid *g = &v.grid;
+            sink += bct_grid_digest(BCT_FNV_INIT, g) + fuzz_touch(g->quantity) + fuzz_touch(g->unit) +
+                    fuzz_touch(g->unit_raw);
+            if (g->outcome && g->outcome->n_skin > 0) /* the last skin float a consumer reads */
+                sink += (size_t)g->outcome->skin[(size_t)g->outcome->n_skin * BCT_SKIN_STRIDE - 1];
         } else if (m->type == BCT_MSG_CAVITY && bct_cavity_msg_check(m->msg, &fuzz_domain, &err) == 0) {
             bct_cavity c;
             bct_cavity_view(m->msg, &c);

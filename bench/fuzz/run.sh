@@ -53,11 +53,12 @@ flags="-g -O1 -std=c11 -D_GNU_SOURCE -fno-omit-frame-pointer -fsanitize=fuzzer,a
 libs_bus="$(pkg-config --libs lcm glib-2.0) -lpthread"
 libs_h5="$(pkg-config --libs hdf5) -lm"
 # digest.c: the FNV-1a digests, split out of bus.c/msgconv.c by the framework.
-bus_src="$src/bus/msgconv.c $src/bus/params.c $(ls "$src/bus/digest.c" 2> /dev/null) $gen/bct_*_t.c"
+# outcome.c: the outcome names msgconv.c's checks quote (ABI 3).
+bus_src="$src/bus/msgconv.c $src/bus/params.c $src/bus/outcome.c $(ls "$src/bus/digest.c" 2> /dev/null) $gen/bct_*_t.c"
 data_src="$src/plugins/fit/data.c $src/bus/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
-         $src/plugins/common/sample.c $src/bus/params.c $src/bus/digest.c"
+         $src/plugins/common/sample.c $src/bus/params.c $src/bus/outcome.c $src/bus/digest.c"
 
 # Each source is compiled once into $out/obj (the bus targets share the
 # message code), and only again when a source or header is newer.

@@ -85,7 +85,7 @@ static int needs(const logger *l, int ch)
 static int write_step(logger *l, bct_error *err)
 {
     bct_cavity cav;
-    bct_grid g[2];
+    bct_grid_msg_view g[2];
     double wall[BCT_NROLES];
     bct_cavity_view(l->in[IN_CAVITY]->msg, &cav);
     for (int ch = IN_STRAIN; ch <= IN_TGF; ch++)
@@ -93,8 +93,8 @@ static int write_step(logger *l, bct_error *err)
             bct_grid_view(l->in[ch]->msg, &g[ch]);
     for (int r = 0; r < BCT_NROLES; r++)
         wall[r] = l->have_done[r] ? l->done[r].wall_s : 0;
-    return bct_record_append(l->rec, l->step, l->t_days, &cav, l->in[IN_STRAIN] ? &g[IN_STRAIN] : NULL,
-                             l->in[IN_TGF] ? &g[IN_TGF] : NULL, wall, err);
+    return bct_record_append(l->rec, l->step, l->t_days, &cav, l->in[IN_STRAIN] ? &g[IN_STRAIN].grid : NULL,
+                             l->in[IN_TGF] ? &g[IN_TGF].grid : NULL, wall, err);
 }
 
 static void report(logger *l, int status, const char *message)
