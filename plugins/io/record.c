@@ -28,8 +28,10 @@ struct bct_record {
     hid_t   file;
     hid_t   series[RH5_NSERIES];
     hid_t   field[BCT_FIELDS], field_step[BCT_FIELDS], field_max[BCT_FIELDS];
-    hid_t   cav_ijk, cav_off, cav_cnt, cav_steps;
-    hsize_t nrows, ncav, ncav_sites;
+    rh5_ragged cav;                 /* /cavity/ijk, offsets, counts */
+    hid_t   cav_steps;
+    rh5_outcome out;                /* /outcome */
+    hsize_t nrows, ncav, ncav_sites, nout, nskin;
     int     dims[3];
     size_t  nsites;
     float  *expand;                 /* one whole-lattice field, reused */
@@ -46,7 +48,8 @@ static const char *UNITS =
     "wound_center_mm, wound_radius_mm: mm; cells: occupied lattice sites; strain_max: strain "
     "energy density before normalisation (unit of the mechanics plugin); wall_s_*: s of wall "
     "time per step and role; dt_days: d; fields: see each dataset's unit attribute; "
-    "cavity/ijk: HCP lattice indices (i, j, k) of eq. 3.1";
+    "cavity/ijk: HCP lattice indices (i, j, k) of eq. 3.1; outcome: see each dataset's unit "
+    "attribute";
 
 static int steplist_push(steplist *l, int32_t step, double t)
 {
@@ -195,17 +198,39 @@ static int create_cavity(bct_record *r)
     hid_t g = H5Gcreate2(r->file, "cavity", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     if (g < 0)
         return -1;
-    hsize_t three = 3;
-    r->cav_ijk = rh5_create_ext(g, "ijk", H5T_NATIVE_INT32, 1, &three, 4096, 4);
-    r->cav_off = rh5_create_ext(g, "offsets", H5T_NATIVE_INT64, 0, NULL, 256, 0);
-    r->cav_cnt = rh5_create_ext(g, "counts", H5T_NATIVE_INT32, 0, NULL, 256, 0);
+    int rc = rh5_ragged_create(&r->cav, g, "ijk", H5T_NATIVE_INT32, 3, 4096, "offsets", "counts");
     r->cav_steps = rh5_create_ext(g, "steps", H5T_NATIVE_INT32, 0, NULL, 256, 0);
-    int rc = (r->cav_ijk < 0 || r->cav_off < 0 || r->cav_cnt < 0 || r->cav_steps < 0) ? -1 : 0;
-    if (rc == 0)
-        rc = rh5_attr_string(r->cav_ijk, "unit", "HCP lattice indices i, j, k (eq. 3.1)") |
-             rh5_attr_string(r->cav_off, "unit", "first row in ijk of each entry");
+    if (rc == 0 && r->cav_steps >= 0)
+        rc = rh5_attr_string(r->cav.data, "unit", "HCP lattice indices i, j, k (eq. 3.1)");
     H5Gclose(g);
-    return rc;
+    return rc || r->cav_steps < 0 ? -1 : 0;
+}
+
+static const char *SKIN_UNIT =
+    "per skin node: pre-op x y z (mm), healed x y z (mm), signed distance healed - pre-op "
+    "(mm, + outward, - inward = dent), node area (mm^2); the nodes of step s are rows "
+    "skin_offsets[e] .. + skin_counts[e] of the entry e with step[e] = s";
+
+/* /outcome: the healed-breast outcome of every mechanics step that made one.
+ * Created with the file (or when resuming a record from before it), since
+ * SWMR writing cannot create datasets. */
+static int create_outcome(bct_record *r)
+{
+    hid_t g = H5Gcreate2(r->file, "outcome", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    if (g < 0)
+        return -1;
+    rh5_outcome *o = &r->out;
+    int rc = (o->step = rh5_create_ext(g, "step", H5T_NATIVE_INT32, 0, NULL, 256, 0)) < 0;
+    for (int i = 0; i < BCT_OUTCOME_N && !rc; i++) {
+        o->value[i] = rh5_create_ext(g, bct_outcome_names[i], H5T_NATIVE_DOUBLE, 0, NULL, 256, 0);
+        rc = o->value[i] < 0 || rh5_attr_string(o->value[i], "unit", bct_outcome_units[i]) < 0;
+    }
+    if (!rc)
+        rc = rh5_ragged_create(&o->skin, g, "skin", H5T_NATIVE_FLOAT, BCT_SKIN_STRIDE, 1024,
+                               "skin_offsets", "skin_counts") ||
+             rh5_attr_string(o->skin.data, "unit", SKIN_UNIT);
+    H5Gclose(g);
+    return rc ? -1 : 0;
 }
 
 /* /lattice/xyz: site positions of eq. 3.1, so XDMF readers need no formula. */
@@ -249,10 +274,15 @@ static void close_handles(bct_record *r)
         for (int i = 0; i < counts[a]; i++)
             if (all[a][i] > 0)
                 H5Dclose(all[a][i]);
-    hid_t cav[] = { r->cav_ijk, r->cav_off, r->cav_cnt, r->cav_steps };
-    for (int i = 0; i < 4; i++)
-        if (cav[i] > 0)
-            H5Dclose(cav[i]);
+    memset(r->series, 0, sizeof r->series);
+    memset(r->field, 0, sizeof r->field);
+    memset(r->field_step, 0, sizeof r->field_step);
+    memset(r->field_max, 0, sizeof r->field_max);
+    rh5_ragged_close(&r->cav);
+    if (r->cav_steps > 0)
+        H5Dclose(r->cav_steps);
+    r->cav_steps = 0;
+    rh5_outcome_close(&r->out);
 }
 
 static void record_free(bct_record *r)
@@ -284,7 +314,8 @@ static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_
         return -1;
     if (write_root_attrs(r->file, m) < 0)
         return rh5_fail(err, r->path, "cannot write the root attributes");
-    if (create_series(r) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0)
+    if (create_series(r) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0 ||
+        create_outcome(r) < 0)
         return rh5_fail(err, r->path, "cannot create the record datasets");
     if (write_lattice(r, m) < 0)
         return rh5_fail(err, r->path, "cannot write /lattice/xyz");
@@ -363,6 +394,8 @@ static int plan_keep(bct_record *r, bct_record_reader *rd, int32_t keep_through)
     int32_t cut = nrows ? rows[nrows - 1].step : 0;
     const int32_t *cs = bct_record_reader_cavity_steps(rd, &n);
     r->ncav = nrows ? prefix_through(cs, n, cut) : 0;
+    const int32_t *os = bct_record_reader_outcome_steps(rd, &n);
+    r->nout = nrows ? prefix_through(os, n, cut) : 0;
     for (int f = 0; f < BCT_FIELDS; f++) {
         const int32_t *fs = bct_record_reader_field_steps(rd, bct_record_field_names[f], &n);
         size_t keep = nrows ? prefix_through(fs, n, cut) : 0;
@@ -399,21 +432,21 @@ static int open_handles(bct_record *r)
     for (int f = 0; f < BCT_FIELDS; f++)
         if (rh5_open_field(r->file, f, &r->field[f], &r->field_step[f], &r->field_max[f]) < 0)
             return -1;
-    return rh5_open_cavity(r->file, &r->cav_ijk, &r->cav_off, &r->cav_cnt, &r->cav_steps);
+    if (rh5_open_cavity(r->file, &r->cav, &r->cav_steps) < 0)
+        return -1;
+    /* A record from before /outcome gets the group now, while it still can. */
+    int has = rh5_open_outcome(r->file, &r->out);
+    return has < 0 ? -1 : has == 0 ? create_outcome(r) : 0;
 }
 
-/* Sites of the kept cavity entries: where the last one ends in /cavity/ijk. */
-static int kept_cavity_sites(bct_record *r)
+/* Rows of the kept cavity and skin entries: where the last kept one ends. */
+static int kept_ragged_rows(bct_record *r)
 {
-    r->ncav_sites = 0;
-    if (r->ncav == 0)
-        return 0;
-    int64_t off;
-    int32_t cnt;
-    if (rh5_read_rows(r->cav_off, H5T_NATIVE_INT64, r->ncav - 1, 1, &off) < 0 ||
-        rh5_read_rows(r->cav_cnt, H5T_NATIVE_INT32, r->ncav - 1, 1, &cnt) < 0)
+    long long cav = rh5_ragged_end(&r->cav, r->ncav), skin = rh5_ragged_end(&r->out.skin, r->nout);
+    if (cav < 0 || skin < 0)
         return -1;
-    r->ncav_sites = (hsize_t)(off + cnt);
+    r->ncav_sites = (hsize_t)cav;
+    r->nskin = (hsize_t)skin;
     return 0;
 }
 
@@ -429,8 +462,10 @@ static int truncate_datasets(bct_record *r)
         rc |= rh5_set_rows(r->field[f], n) | rh5_set_rows(r->field_step[f], n) |
               rh5_set_rows(r->field_max[f], n);
     }
-    rc |= rh5_set_rows(r->cav_ijk, r->ncav_sites) | rh5_set_rows(r->cav_off, r->ncav) |
-          rh5_set_rows(r->cav_cnt, r->ncav) | rh5_set_rows(r->cav_steps, r->ncav);
+    rc |= rh5_ragged_truncate(&r->cav, r->ncav, r->ncav_sites) | rh5_set_rows(r->cav_steps, r->ncav);
+    rc |= rh5_ragged_truncate(&r->out.skin, r->nout, r->nskin) | rh5_set_rows(r->out.step, r->nout);
+    for (int i = 0; i < BCT_OUTCOME_N; i++)
+        rc |= rh5_set_rows(r->out.value[i], r->nout);
     return rc;
 }
 
@@ -444,7 +479,7 @@ static int reopen_build(bct_record *r, bct_error *err)
         return rh5_fail(err, r->path, "cannot set the end of allocated space");
     if (open_handles(r) < 0)
         return rh5_fail(err, r->path, "cannot open the record datasets");
-    if (kept_cavity_sites(r) < 0 || truncate_datasets(r) < 0)
+    if (kept_ragged_rows(r) < 0 || truncate_datasets(r) < 0)
         return rh5_fail(err, r->path, "cannot truncate the record");
     if (H5Fstart_swmr_write(r->file) < 0)
         return rh5_fail(err, r->path, "cannot start SWMR writing");
@@ -510,21 +545,35 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
         ijk[3 * s + 1] = c->j[s];
         ijk[3 * s + 2] = c->k[s];
     }
-    int64_t off = (int64_t)r->ncav_sites;
-    int32_t cnt = c->n;
     /* ijk first, the index last: a reader that sees the step sees its sites. */
-    int rc = rh5_append(r->cav_ijk, H5T_NATIVE_INT32, r->ncav_sites, (hsize_t)c->n, ijk);
+    int rc = rh5_ragged_append(&r->cav, H5T_NATIVE_INT32, r->ncav, r->ncav_sites, c->n, ijk);
     free(ijk);
-    if (rc == 0)
-        rc = rh5_append(r->cav_off, H5T_NATIVE_INT64, r->ncav, 1, &off);
-    if (rc == 0)
-        rc = rh5_append(r->cav_cnt, H5T_NATIVE_INT32, r->ncav, 1, &cnt);
     if (rc == 0)
         rc = rh5_append(r->cav_steps, H5T_NATIVE_INT32, r->ncav, 1, &step);
     if (rc < 0)
         return rh5_fail(err, r->path, "cannot append the cavity");
     r->ncav_sites += (hsize_t)c->n;
     r->ncav++;
+    r->unflushed = 1;
+    return 0;
+}
+
+int bct_record_outcome(bct_record *r, int32_t step, const bct_outcome *o, bct_error *err)
+{
+    if (o->n_skin < 0 || (o->n_skin > 0 && !o->skin))
+        return bct_error_set(err, "%s: outcome of step %d with n_skin = %d and no skin array",
+                             r->path, (int)step, (int)o->n_skin);
+    rh5_outcome *d = &r->out;
+    /* Skin and values first, the step last: a reader that sees the step sees the rest. */
+    int rc = rh5_ragged_append(&d->skin, H5T_NATIVE_FLOAT, r->nout, r->nskin, o->n_skin, o->skin);
+    for (int i = 0; i < BCT_OUTCOME_N && rc == 0; i++)
+        rc = rh5_append(d->value[i], H5T_NATIVE_DOUBLE, r->nout, 1, &o->values[i]);
+    if (rc == 0)
+        rc = rh5_append(d->step, H5T_NATIVE_INT32, r->nout, 1, &step);
+    if (rc < 0)
+        return rh5_fail(err, r->path, "cannot append the outcome");
+    r->nskin += (hsize_t)o->n_skin;
+    r->nout++;
     r->unflushed = 1;
     return 0;
 }
@@ -641,6 +690,8 @@ int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavi
         return -1;
     if (strain && bct_record_field(r, "strain_energy", step, strain, err))
         return -1;
+    if (strain && strain->outcome && bct_record_outcome(r, step, strain->outcome, err))
+        return -1;
     if (tgf && bct_record_field(r, "tgf", step, tgf, err))
         return -1;
     row.step = step;
@@ -665,11 +716,6 @@ int bct_record_close(bct_record *r, bct_error *err)
     if (r->xdmf_dirty)
         rc = write_xdmf(r, err);
     close_handles(r);
-    memset(r->series, 0, sizeof r->series);
-    memset(r->field, 0, sizeof r->field);
-    memset(r->field_step, 0, sizeof r->field_step);
-    memset(r->field_max, 0, sizeof r->field_max);
-    r->cav_ijk = r->cav_off = r->cav_cnt = r->cav_steps = 0;
     if (H5Fclose(r->file) < 0 && rc == 0)
         rc = rh5_fail(err, r->path, "cannot close the record");
     r->file = 0;

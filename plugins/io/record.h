@@ -20,6 +20,15 @@
  *   /cavity/ijk       int32 (n x 3), all steps' empty wound sites concatenated;
  *                     /cavity/offsets (int64 start row), /cavity/counts, /cavity/steps
  *   /lattice/xyz      float32 (nx*ny*nz x 3) site positions (eq. 3.1), for XDMF
+ *   /outcome/step     int32, one entry per mechanics step that reported a healed-
+ *                     breast outcome (bct_outcome, bct_plugin.h); with it, one
+ *                     float64 dataset per bct_outcome_names[i] (attribute "unit")
+ *   /outcome/skin     float32 (rows x BCT_SKIN_STRIDE): the skin nodes of every
+ *                     entry concatenated (pre-op xyz, healed xyz, signed distance,
+ *                     node area); /outcome/skin_offsets (int64), skin_counts (int32)
+ *                     index it per entry like /cavity/offsets, counts
+ *   Records written before /outcome existed have no such group (format_version
+ *   is still 1): readers report no outcome; resuming one adds the group.
  *
  * The library turns off HDF5's automatic error printing (H5Eset_auto) for the
  * whole process; every failure comes back as a bct_error whose message names
@@ -99,6 +108,8 @@ bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error 
 int32_t bct_record_last_step(const bct_record *r);
 /* Appends the cavity point set of a step. c->i/j/k must lie in the lattice. */
 int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err);
+/* Appends the healed-breast outcome of a step (values and skin nodes). */
+int bct_record_outcome(bct_record *r, int32_t step, const bct_outcome *o, bct_error *err);
 /* Appends a field of a step, unless it equals the last one stored under name
  * (then nothing is stored: readers take the latest field at or before a
  * step). name is "strain_energy" or "tgf"; g must have the
@@ -113,8 +124,9 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
  * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
 /* One whole step as the coupling produced it: the cavity, the fields that
- * were computed in this step (NULL when not), and the row built from them
- * (strain_max from the strain grid's max_value). Then flushes. */
+ * were computed in this step (NULL when not), the strain grid's outcome
+ * when it has one, and the row built from them (strain_max from the strain
+ * grid's max_value). Then flushes. */
 int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavity *c,
                       const bct_grid *strain, const bct_grid *tgf, const double wall_s[3],
                       bct_error *err);
@@ -180,5 +192,18 @@ void bct_record_cavity_free(bct_cavity *c);
  * before normalisation. Returns 1 when found, 0 when absent, -1 on error. */
 int bct_record_reader_field(bct_record_reader *rd, const char *name, int32_t step,
                             float **values, double *max_value, bct_error *err);
+
+/* Steps that have a healed-breast outcome, ascending as written; n = 0 (and
+ * NULL) for a record without /outcome. Owned by rd. */
+const int32_t *bct_record_reader_outcome_steps(const bct_record_reader *rd, size_t *n);
+/* The outcome values of a step (BCT_OUT_* order) into values. Returns 1
+ * when found, 0 when that step has none. No allocation. */
+int bct_record_reader_outcome(const bct_record_reader *rd, int32_t step,
+                              double values[BCT_OUTCOME_N]);
+/* The skin nodes of a step's outcome: *n nodes of BCT_SKIN_STRIDE floats
+ * each, malloc'ed into *skin (caller frees, also when *n is 0). Returns 1
+ * when found, 0 when that step has no outcome (*skin NULL), -1 on error. */
+int bct_record_reader_outcome_skin(bct_record_reader *rd, int32_t step, float **skin,
+                                   int32_t *n, bct_error *err);
 
 #endif

@@ -265,11 +265,88 @@ int rh5_open_field(hid_t file, int f, hid_t *values, hid_t *steps, hid_t *maxes)
     return *values < 0 || *steps < 0 || *maxes < 0 ? -1 : 0;
 }
 
-int rh5_open_cavity(hid_t file, hid_t *ijk, hid_t *offsets, hid_t *counts, hid_t *steps)
+int rh5_open_cavity(hid_t file, rh5_ragged *ijk, hid_t *steps)
 {
-    *ijk = rh5_open_ds(file, "cavity", "ijk");
-    *offsets = rh5_open_ds(file, "cavity", "offsets");
-    *counts = rh5_open_ds(file, "cavity", "counts");
+    ijk->data = rh5_open_ds(file, "cavity", "ijk");
+    ijk->off = rh5_open_ds(file, "cavity", "offsets");
+    ijk->cnt = rh5_open_ds(file, "cavity", "counts");
     *steps = rh5_open_ds(file, "cavity", "steps");
-    return *ijk < 0 || *offsets < 0 || *counts < 0 || *steps < 0 ? -1 : 0;
+    return ijk->data < 0 || ijk->off < 0 || ijk->cnt < 0 || *steps < 0 ? -1 : 0;
+}
+
+int rh5_ragged_create(rh5_ragged *t, hid_t loc, const char *name, hid_t type, hsize_t cols,
+                      hsize_t chunk_rows, const char *off_name, const char *cnt_name)
+{
+    t->data = rh5_create_ext(loc, name, type, 1, &cols, chunk_rows, 4);
+    t->off = rh5_create_ext(loc, off_name, H5T_NATIVE_INT64, 0, NULL, 256, 0);
+    t->cnt = rh5_create_ext(loc, cnt_name, H5T_NATIVE_INT32, 0, NULL, 256, 0);
+    if (t->data < 0 || t->off < 0 || t->cnt < 0)
+        return -1;
+    return rh5_attr_string(t->off, "unit", "first row of each entry") |
+           rh5_attr_string(t->cnt, "unit", "rows of each entry");
+}
+
+int rh5_ragged_append(const rh5_ragged *t, hid_t mem, hsize_t entry, hsize_t first,
+                      int32_t nrows, const void *buf)
+{
+    int64_t off = (int64_t)first;
+    if (rh5_append(t->data, mem, first, (hsize_t)nrows, buf) < 0 ||
+        rh5_append(t->off, H5T_NATIVE_INT64, entry, 1, &off) < 0 ||
+        rh5_append(t->cnt, H5T_NATIVE_INT32, entry, 1, &nrows) < 0)
+        return -1;
+    return 0;
+}
+
+long long rh5_ragged_end(const rh5_ragged *t, hsize_t n)
+{
+    if (n == 0)
+        return 0;
+    int64_t off;
+    int32_t cnt;
+    if (rh5_read_rows(t->off, H5T_NATIVE_INT64, n - 1, 1, &off) < 0 ||
+        rh5_read_rows(t->cnt, H5T_NATIVE_INT32, n - 1, 1, &cnt) < 0)
+        return -1;
+    return (long long)off + cnt;
+}
+
+int rh5_ragged_truncate(const rh5_ragged *t, hsize_t n, hsize_t rows)
+{
+    return rh5_set_rows(t->data, rows) | rh5_set_rows(t->off, n) | rh5_set_rows(t->cnt, n);
+}
+
+static void close_ds(hid_t *ds)
+{
+    if (*ds > 0)
+        H5Dclose(*ds);
+    *ds = 0;
+}
+
+void rh5_ragged_close(rh5_ragged *t)
+{
+    close_ds(&t->data);
+    close_ds(&t->off);
+    close_ds(&t->cnt);
+}
+
+int rh5_open_outcome(hid_t file, rh5_outcome *o)
+{
+    memset(o, 0, sizeof *o);
+    if (H5Lexists(file, "/outcome", H5P_DEFAULT) <= 0)
+        return 0;
+    int rc = (o->step = rh5_open_ds(file, "outcome", "step")) < 0;
+    for (int i = 0; i < BCT_OUTCOME_N; i++)
+        rc |= (o->value[i] = rh5_open_ds(file, "outcome", bct_outcome_names[i])) < 0;
+    o->skin.data = rh5_open_ds(file, "outcome", "skin");
+    o->skin.off = rh5_open_ds(file, "outcome", "skin_offsets");
+    o->skin.cnt = rh5_open_ds(file, "outcome", "skin_counts");
+    rc |= o->skin.data < 0 || o->skin.off < 0 || o->skin.cnt < 0;
+    return rc ? -1 : 1;
+}
+
+void rh5_outcome_close(rh5_outcome *o)
+{
+    close_ds(&o->step);
+    for (int i = 0; i < BCT_OUTCOME_N; i++)
+        close_ds(&o->value[i]);
+    rh5_ragged_close(&o->skin);
 }

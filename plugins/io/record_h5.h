@@ -57,11 +57,46 @@ long long rh5_rows(hid_t ds);
 /* Shrinks (or grows) a dataset to nrows rows (H5Dset_extent on dimension 0). */
 int rh5_set_rows(hid_t ds, hsize_t nrows);
 
+/* A ragged table: the rows (n x cols) of all entries concatenated in data,
+ * indexed per entry by off (int64, first row) and cnt (int32, rows):
+ * /cavity/ijk and /outcome/skin. */
+typedef struct rh5_ragged {
+    hid_t data, off, cnt;
+} rh5_ragged;
+
+/* Creates data (cols columns, deflated chunks of chunk_rows rows), off and
+ * cnt as name, <off_name>, <cnt_name> in loc; -1 if one fails. */
+int rh5_ragged_create(rh5_ragged *t, hid_t loc, const char *name, hid_t type, hsize_t cols,
+                      hsize_t chunk_rows, const char *off_name, const char *cnt_name);
+/* Appends entry `entry` (nrows rows of buf, at data row `first`): the rows
+ * first and the index after them, so a reader that sees the index entry
+ * sees its rows. */
+int rh5_ragged_append(const rh5_ragged *t, hid_t mem, hsize_t entry, hsize_t first,
+                      int32_t nrows, const void *buf);
+/* The data row where the first n entries end; -1 on error. */
+long long rh5_ragged_end(const rh5_ragged *t, hsize_t n);
+/* Shrinks the index to n entries and data to rows rows. */
+int rh5_ragged_truncate(const rh5_ragged *t, hsize_t n, hsize_t rows);
+/* Closes the three datasets that are open and zeroes t. */
+void rh5_ragged_close(rh5_ragged *t);
+
 /* Opens /group/name; -1 (and no HDF5 error) when it does not exist. */
 hid_t rh5_open_ds(hid_t file, const char *group, const char *name);
 /* Opens /fields/<f>, <f>_step and <f>_max of field f; -1 if one is missing. */
 int rh5_open_field(hid_t file, int f, hid_t *values, hid_t *steps, hid_t *maxes);
 /* Opens /cavity/ijk, offsets, counts, steps; -1 if one is missing. */
-int rh5_open_cavity(hid_t file, hid_t *ijk, hid_t *offsets, hid_t *counts, hid_t *steps);
+int rh5_open_cavity(hid_t file, rh5_ragged *ijk, hid_t *steps);
+
+/* The /outcome group (optional: records before it have none). */
+typedef struct rh5_outcome {
+    hid_t step;                 /* /outcome/step, int32 */
+    hid_t value[BCT_OUTCOME_N]; /* /outcome/<bct_outcome_names[i]>, float64 */
+    rh5_ragged skin;            /* /outcome/skin (rows x BCT_SKIN_STRIDE), skin_offsets, skin_counts */
+} rh5_outcome;
+/* Opens every /outcome dataset: 1 when all are there, 0 when the record has
+ * no /outcome group (nothing open), -1 when the group lacks one. */
+int rh5_open_outcome(hid_t file, rh5_outcome *o);
+/* Closes what is open and zeroes o. */
+void rh5_outcome_close(rh5_outcome *o);
 
 #endif

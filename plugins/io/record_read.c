@@ -18,6 +18,16 @@
 #define MAX_ROWS 10000000LL
 #define MAX_DIM  2048
 #define STR_FIELD_UNIT (4 + 2 * BCT_ROLES)
+/* No breast mesh has more skin nodes than this. */
+#define MAX_SKIN_NODES 10000000
+
+/* The index of a ragged table (rh5_ragged) as read: per entry its step,
+ * first row and row count. Arrays owned by the reader. */
+typedef struct ragged_index {
+    int32_t *step, *count;
+    int64_t *first;
+    size_t   n;
+} ragged_index;
 
 struct bct_record_reader {
     char   *path;
@@ -28,12 +38,15 @@ struct bct_record_reader {
     size_t  nsites;
     hid_t   series[RH5_NSERIES];
     hid_t   field[BCT_FIELDS], fstep_ds[BCT_FIELDS], fmax_ds[BCT_FIELDS];
-    hid_t   cav_ijk, cav_off, cav_cnt, cav_steps;
+    rh5_ragged cav;                 /* /cavity/ijk, offsets, counts */
+    hid_t   cav_steps;
     bct_record_row *rows;
     size_t  nrows;
-    int32_t *cav_step, *cav_count;
-    int64_t *cav_first;
-    size_t  ncav;
+    ragged_index cavix;
+    int     has_outcome;            /* 0: a record from before /outcome */
+    rh5_outcome out;
+    ragged_index outix;             /* /outcome/step and the skin index */
+    double *out_values;             /* outix.n x BCT_OUTCOME_N */
     int32_t *fstep[BCT_FIELDS];
     double  *fmax[BCT_FIELDS];
     size_t  nf[BCT_FIELDS];
@@ -96,6 +109,20 @@ static int check_shape(const bct_record_reader *rd, hid_t ds, const char *name, 
     return 0;
 }
 
+static int check_outcome_shapes(const bct_record_reader *rd, bct_error *err)
+{
+    hsize_t stride = BCT_SKIN_STRIDE;
+    char name[96];
+    for (int i = 0; i < BCT_OUTCOME_N; i++)
+        if ((snprintf(name, sizeof name, "/outcome/%s", bct_outcome_names[i]),
+             check_shape(rd, rd->out.value[i], name, 1, NULL, MAX_ROWS, err)))
+            return -1;
+    return check_shape(rd, rd->out.step, "/outcome/step", 1, NULL, MAX_ROWS, err) ||
+           check_shape(rd, rd->out.skin.data, "/outcome/skin", 2, &stride, -1, err) ||
+           check_shape(rd, rd->out.skin.off, "/outcome/skin_offsets", 1, NULL, MAX_ROWS, err) ||
+           check_shape(rd, rd->out.skin.cnt, "/outcome/skin_counts", 1, NULL, MAX_ROWS, err) ? -1 : 0;
+}
+
 static int check_shapes(const bct_record_reader *rd, bct_error *err)
 {
     const int *n = rd->meta.dims;
@@ -113,10 +140,12 @@ static int check_shapes(const bct_record_reader *rd, bct_error *err)
             check_shape(rd, rd->fstep_ds[f], "a field step index", 1, NULL, MAX_ROWS, err) ||
             check_shape(rd, rd->fmax_ds[f], "a field maximum index", 1, NULL, MAX_ROWS, err))
             return -1;
-    return check_shape(rd, rd->cav_ijk, "/cavity/ijk", 2, &three, -1, err) ||
-           check_shape(rd, rd->cav_off, "/cavity/offsets", 1, NULL, MAX_ROWS, err) ||
-           check_shape(rd, rd->cav_cnt, "/cavity/counts", 1, NULL, MAX_ROWS, err) ||
-           check_shape(rd, rd->cav_steps, "/cavity/steps", 1, NULL, MAX_ROWS, err) ? -1 : 0;
+    if (check_shape(rd, rd->cav.data, "/cavity/ijk", 2, &three, -1, err) ||
+        check_shape(rd, rd->cav.off, "/cavity/offsets", 1, NULL, MAX_ROWS, err) ||
+        check_shape(rd, rd->cav.cnt, "/cavity/counts", 1, NULL, MAX_ROWS, err) ||
+        check_shape(rd, rd->cav_steps, "/cavity/steps", 1, NULL, MAX_ROWS, err))
+        return -1;
+    return rd->has_outcome ? check_outcome_shapes(rd, err) : 0;
 }
 
 static int open_datasets(bct_record_reader *rd, bct_error *err)
@@ -131,8 +160,11 @@ static int open_datasets(bct_record_reader *rd, bct_error *err)
                                  rd->path, bct_record_field_names[f]);
         rd->strs[STR_FIELD_UNIT + f] = rh5_read_attr_string(rd->field[f], "unit");
     }
-    if (rh5_open_cavity(rd->file, &rd->cav_ijk, &rd->cav_off, &rd->cav_cnt, &rd->cav_steps) < 0)
+    if (rh5_open_cavity(rd->file, &rd->cav, &rd->cav_steps) < 0)
         return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
+    if ((rd->has_outcome = rh5_open_outcome(rd->file, &rd->out)) < 0)
+        return bct_error_set(err, "%s: not a complete bct record: /outcome lacks a dataset "
+                             "(step, skin, skin_offsets, skin_counts or one per quantity)", rd->path);
     return check_shapes(rd, err);
 }
 
@@ -228,36 +260,76 @@ static int load_rows(bct_record_reader *rd)
     return 0;
 }
 
-/* The cavity index: the shortest of steps/offsets/counts wins (kill mid-append). */
-static int load_cavity_index(bct_record_reader *rd, bct_error *err)
+static void ragged_index_free(ragged_index *ix)
 {
-    long long a = rh5_rows(rd->cav_steps), b = rh5_rows(rd->cav_off), c = rh5_rows(rd->cav_cnt);
-    long long ijk = rh5_rows(rd->cav_ijk);
-    if (a < 0 || b < 0 || c < 0 || ijk < 0)
+    free(ix->step);
+    free(ix->first);
+    free(ix->count);
+    memset(ix, 0, sizeof *ix);
+}
+
+/* The index of a ragged table with its steps dataset: the shortest of
+ * steps/offsets/counts (and limit, when >= 0) wins (kill mid-append). A
+ * -1 with err unset is an HDF5 failure. */
+static int load_ragged(bct_record_reader *rd, const rh5_ragged *t, hid_t steps, long long limit,
+                       size_t max_count, const char *what, ragged_index *ix, bct_error *err)
+{
+    long long a = rh5_rows(steps), b = rh5_rows(t->off), c = rh5_rows(t->cnt);
+    long long rows = rh5_rows(t->data);
+    if (a < 0 || b < 0 || c < 0 || rows < 0)
         return -1;
-    size_t n = (size_t)(a < b ? (a < c ? a : c) : (b < c ? b : c));
-    free(rd->cav_step);
-    free(rd->cav_first);
-    free(rd->cav_count);
-    rd->cav_step = read_column(rd->cav_steps, H5T_NATIVE_INT32, 4, n);
-    rd->cav_first = read_column(rd->cav_off, H5T_NATIVE_INT64, 8, n);
-    rd->cav_count = read_column(rd->cav_cnt, H5T_NATIVE_INT32, 4, n);
-    if (!rd->cav_step || !rd->cav_first || !rd->cav_count)
+    long long m = a < b ? (a < c ? a : c) : (b < c ? b : c);
+    size_t n = (size_t)(limit >= 0 && limit < m ? limit : m);
+    ragged_index_free(ix);
+    ix->step = read_column(steps, H5T_NATIVE_INT32, 4, n);
+    ix->first = read_column(t->off, H5T_NATIVE_INT64, 8, n);
+    ix->count = read_column(t->cnt, H5T_NATIVE_INT32, 4, n);
+    if (!ix->step || !ix->first || !ix->count)
         return -1;
-    /* Entries whose sites did not all reach the file are dropped. */
-    while (n > 0 && rd->cav_first[n - 1] + rd->cav_count[n - 1] > ijk)
+    /* Entries whose rows did not all reach the file are dropped. */
+    while (n > 0 && ix->first[n - 1] + ix->count[n - 1] > rows)
         n--;
-    /* A hostile index (negative, overlapping the end, more sites than the
-     * lattice has) would make us allocate or read what is not there. */
+    /* A hostile index (negative, overlapping the end, more rows than an
+     * entry can have) would make us allocate or read what is not there. */
     for (size_t e = 0; e < n; e++)
-        if (rd->cav_first[e] < 0 || rd->cav_count[e] < 0 || rd->cav_first[e] > ijk - rd->cav_count[e] ||
-            (size_t)rd->cav_count[e] > rd->nsites) {
-            rd->ncav = 0;
-            return bct_error_set(err, "%s: /cavity entry %zu claims rows %lld + %d of %lld "
-                                 "(lattice of %zu sites): not a bct record", rd->path, e,
-                                 (long long)rd->cav_first[e], (int)rd->cav_count[e], ijk, rd->nsites);
-        }
-    rd->ncav = n;
+        if (ix->first[e] < 0 || ix->count[e] < 0 || ix->first[e] > rows - ix->count[e] ||
+            (size_t)ix->count[e] > max_count)
+            return bct_error_set(err, "%s: %s entry %zu claims rows %lld + %d of %lld "
+                                 "(at most %zu per entry): not a bct record", rd->path, what, e,
+                                 (long long)ix->first[e], (int)ix->count[e], rows, max_count);
+    ix->n = n;
+    return 0;
+}
+
+/* The outcome index and every step's values; rows all columns hold. */
+static int load_outcome(bct_record_reader *rd, bct_error *err)
+{
+    long long n = rh5_rows(rd->out.step);
+    for (int i = 0; i < BCT_OUTCOME_N && n >= 0; i++) {
+        long long m = rh5_rows(rd->out.value[i]);
+        n = m < n ? m : n;
+    }
+    if (n < 0)
+        return -1;
+    int rc = load_ragged(rd, &rd->out.skin, rd->out.step, n, MAX_SKIN_NODES, "/outcome/skin",
+                         &rd->outix, err);
+    if (rc < 0)
+        return rc;
+    size_t k = rd->outix.n;
+    double *v = malloc((k + 1) * BCT_OUTCOME_N * sizeof *v), *col = malloc((k + 1) * sizeof *col);
+    rc = v && col ? 0 : -1;
+    for (int i = 0; rc == 0 && i < BCT_OUTCOME_N; i++) {
+        rc = rh5_read_rows(rd->out.value[i], H5T_NATIVE_DOUBLE, 0, k, col);
+        for (size_t e = 0; rc == 0 && e < k; e++)
+            v[e * BCT_OUTCOME_N + (size_t)i] = col[e];
+    }
+    free(col);
+    if (rc < 0) {
+        free(v);
+        return -1;
+    }
+    free(rd->out_values);
+    rd->out_values = v;
     return 0;
 }
 
@@ -281,9 +353,10 @@ static int load_all(bct_record_reader *rd, bct_error *err)
     if (load_rows(rd) < 0)
         return rh5_fail(err, rd->path, "cannot read /series");
     bct_error why = {0};
-    if (load_cavity_index(rd, &why) < 0) {
+    if (load_ragged(rd, &rd->cav, rd->cav_steps, -1, rd->nsites, "/cavity", &rd->cavix, &why) < 0 ||
+        (rd->has_outcome && load_outcome(rd, &why) < 0)) {
         if (!why.msg[0])
-            return rh5_fail(err, rd->path, "cannot read /cavity");
+            return rh5_fail(err, rd->path, "cannot read /cavity or /outcome");
         if (err)
             *err = why;
         return -1;
@@ -340,8 +413,9 @@ void bct_record_reader_close(bct_record_reader *rd)
     close_all(rd->field, BCT_FIELDS);
     close_all(rd->fstep_ds, BCT_FIELDS);
     close_all(rd->fmax_ds, BCT_FIELDS);
-    hid_t cav[4] = { rd->cav_ijk, rd->cav_off, rd->cav_cnt, rd->cav_steps };
-    close_all(cav, 4);
+    rh5_ragged_close(&rd->cav);
+    close_all(&rd->cav_steps, 1);
+    rh5_outcome_close(&rd->out);
     if (rd->file > 0)
         H5Fclose(rd->file);
     for (int s = 0; s < NSTR; s++)
@@ -351,9 +425,9 @@ void bct_record_reader_close(bct_record_reader *rd)
         free(rd->fmax[f]);
     }
     free(rd->rows);
-    free(rd->cav_step);
-    free(rd->cav_first);
-    free(rd->cav_count);
+    ragged_index_free(&rd->cavix);
+    ragged_index_free(&rd->outix);
+    free(rd->out_values);
     free(rd->path);
     free(rd);
 }
@@ -361,7 +435,7 @@ void bct_record_reader_close(bct_record_reader *rd)
 int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
 {
     if (!rd->complete) {
-        hid_t all[RH5_NSERIES + 3 * BCT_FIELDS + 4];
+        hid_t all[RH5_NSERIES + 3 * BCT_FIELDS + 4 + BCT_OUTCOME_N + 4];
         int n = 0;
         for (int s = 0; s < RH5_NSERIES; s++)
             all[n++] = rd->series[s];
@@ -370,10 +444,18 @@ int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
             all[n++] = rd->fstep_ds[f];
             all[n++] = rd->fmax_ds[f];
         }
-        all[n++] = rd->cav_ijk;
-        all[n++] = rd->cav_off;
-        all[n++] = rd->cav_cnt;
+        all[n++] = rd->cav.data;
+        all[n++] = rd->cav.off;
+        all[n++] = rd->cav.cnt;
         all[n++] = rd->cav_steps;
+        if (rd->has_outcome) {
+            for (int i = 0; i < BCT_OUTCOME_N; i++)
+                all[n++] = rd->out.value[i];
+            all[n++] = rd->out.step;
+            all[n++] = rd->out.skin.data;
+            all[n++] = rd->out.skin.off;
+            all[n++] = rd->out.skin.cnt;
+        }
         for (int i = 0; i < n; i++)
             if (H5Drefresh(all[i]) < 0)
                 return rh5_fail(err, rd->path, "cannot refresh the growing record");
@@ -421,8 +503,8 @@ int32_t bct_record_reader_last_step(const bct_record_reader *rd)
 
 const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n)
 {
-    *n = rd->ncav;
-    return rd->cav_step;
+    *n = rd->cavix.n;
+    return rd->cavix.step;
 }
 
 const int32_t *bct_record_reader_field_steps(const bct_record_reader *rd, const char *name,
@@ -463,11 +545,11 @@ int bct_record_reader_cavity(bct_record_reader *rd, int32_t step, bct_cavity *c,
                              bct_error *err)
 {
     memset(c, 0, sizeof *c);
-    long e = find_step(rd->cav_step, rd->ncav, step);
+    long e = find_step(rd->cavix.step, rd->cavix.n, step);
     if (e < 0)
         return 0;
     fill_summary(rd, step, c);
-    int32_t n = rd->cav_count[e];
+    int32_t n = rd->cavix.count[e];
     int32_t *ijk = malloc(((size_t)n + 1) * 3 * sizeof *ijk);
     c->i = malloc(((size_t)n + 1) * sizeof *c->i);
     c->j = malloc(((size_t)n + 1) * sizeof *c->j);
@@ -477,7 +559,7 @@ int bct_record_reader_cavity(bct_record_reader *rd, int32_t step, bct_cavity *c,
         bct_record_cavity_free(c);
         return bct_error_set(err, "%s: out of memory for a cavity of %d sites", rd->path, (int)n);
     }
-    if (rh5_read_rows(rd->cav_ijk, H5T_NATIVE_INT32, (hsize_t)rd->cav_first[e], (hsize_t)n, ijk) < 0) {
+    if (rh5_read_rows(rd->cav.data, H5T_NATIVE_INT32, (hsize_t)rd->cavix.first[e], (hsize_t)n, ijk) < 0) {
         free(ijk);
         bct_record_cavity_free(c);
         return rh5_fail(err, rd->path, "cannot read /cavity/ijk");
@@ -531,5 +613,42 @@ int bct_record_reader_field(bct_record_reader *rd, const char *name, int32_t ste
     if (max_value)
         *max_value = rd->fmax[f][e];
     *values = v;
+    return 1;
+}
+
+const int32_t *bct_record_reader_outcome_steps(const bct_record_reader *rd, size_t *n)
+{
+    *n = rd->outix.n;
+    return rd->outix.step;
+}
+
+int bct_record_reader_outcome(const bct_record_reader *rd, int32_t step,
+                              double values[BCT_OUTCOME_N])
+{
+    long e = find_step(rd->outix.step, rd->outix.n, step);
+    if (e < 0)
+        return 0;
+    memcpy(values, rd->out_values + (size_t)e * BCT_OUTCOME_N, BCT_OUTCOME_N * sizeof *values);
+    return 1;
+}
+
+int bct_record_reader_outcome_skin(bct_record_reader *rd, int32_t step, float **skin,
+                                   int32_t *n, bct_error *err)
+{
+    *skin = NULL;
+    *n = 0;
+    long e = find_step(rd->outix.step, rd->outix.n, step);
+    if (e < 0)
+        return 0;
+    int32_t k = rd->outix.count[e];
+    float *v = malloc(((size_t)k * BCT_SKIN_STRIDE + 1) * sizeof *v);
+    if (!v)
+        return bct_error_set(err, "%s: out of memory for %d skin nodes", rd->path, (int)k);
+    if (rh5_read_rows(rd->out.skin.data, H5T_NATIVE_FLOAT, (hsize_t)rd->outix.first[e], (hsize_t)k, v) < 0) {
+        free(v);
+        return rh5_fail(err, rd->path, "cannot read /outcome/skin");
+    }
+    *skin = v;
+    *n = k;
     return 1;
 }
