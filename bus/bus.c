@@ -177,7 +177,8 @@ static int encode(bct_msg_type t, void *buf, int len, const void *m)
 /* The encoded field layout of each type, in the order of the msgtypes .lcm files:
  * s string (int32 length with its NUL, then the bytes), 1/4/8 a scalar of
  * that many bytes, n an int32 count that sizes the arrays after it, a an
- * array of count 4-byte elements, b an array of count bytes. */
+ * array of count 4-byte elements, d of count 8-byte elements, b an array of
+ * count bytes. */
 static const char *wire_layout(bct_msg_type t)
 {
     switch (t) {
@@ -185,7 +186,7 @@ static const char *wire_layout(bct_msg_type t)
     case BCT_MSG_HEARTBEAT: return "s48ss4s88888888";
     case BCT_MSG_STEP: return "s481884444s";
     case BCT_MSG_DONE: return "s48ss1s88818";
-    case BCT_MSG_GRID: return "s48ss14448888884448sna";
+    case BCT_MSG_GRID: return "s48ss14448888884448snandna"; /* values, outcome, skin */
     case BCT_MSG_CAVITY: return "s484448888888888881naaa";
     case BCT_MSG_RESEND: return "s48sss8na";
     case BCT_MSG_CHUNK: return "s48ss8444nb";
@@ -213,9 +214,10 @@ static const char *wire_check(bct_msg_type t, const uint8_t *buf, int len)
     if (!f || len < 8)
         return "shorter than a type fingerprint";
     for (; *f; f++) {
-        int64_t need = *f == 's' || *f == 'n' ? 4 : *f == 'a' ? 4 * count : *f == 'b' ? count : *f - '0';
+        int64_t need = *f == 's' || *f == 'n' ? 4 : *f == 'a' ? 4 * count : *f == 'd' ? 8 * count
+                     : *f == 'b' ? count : *f - '0';
         if (need > len - pos)
-            return *f == 'a' || *f == 'b' ? "array count larger than the message" : "truncated";
+            return *f == 'a' || *f == 'd' || *f == 'b' ? "array count larger than the message" : "truncated";
         if (*f == 's') {
             int32_t n = wire_i32(buf + pos);
             pos += 4;

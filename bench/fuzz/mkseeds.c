@@ -37,16 +37,24 @@ static void put(const char *target, const char *name, const void *a, size_t na, 
 
 static uint8_t enc[65536];
 static float values[64];
+static double outcome[15];   /* BCT_OUTCOME_N */
+static float skin[2 * 8];    /* two skin nodes of BCT_SKIN_STRIDE floats */
 static int32_t ci[30], cj[30], ck[30];
 
+/* A strain grid with a healed-breast outcome, so the seeds reach its checks. */
 static bct_grid3d_t seed_grid(void)
 {
     for (int s = 0; s < 64; s++)
         values[s] = (float)s / 8;
+    for (int s = 0; s < 15; s++)
+        outcome[s] = s - 3.5;
+    for (int s = 0; s < 16; s++)
+        skin[s] = (float)s / 4;
     return (bct_grid3d_t){.run_id = "fuzz", .step = 1, .seq = 5, .quantity = "strain_energy_normalised",
                           .unit = "1", .layout = BCT_GRID3D_T_LATTICE, .offset = {1, 1, 1},
                           .spacing_mm = {1, 1, 1}, .nx = 4, .ny = 4, .nz = 4, .max_value = 2.5,
-                          .unit_raw = "J/m^3", .n = 64, .values = values};
+                          .unit_raw = "J/m^3", .n = 64, .values = values, .n_outcome = 15,
+                          .outcome = outcome, .n_skin = 16, .skin = skin};
 }
 
 static bct_cavity_t seed_cavity(void)

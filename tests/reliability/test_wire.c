@@ -10,6 +10,8 @@
 #include "fuzz_bus.h"
 #include "check.h"
 
+#include <math.h>
+
 int check_failures;
 
 static uint8_t buf[65536];
@@ -57,10 +59,11 @@ static int encode_cavity(void)
     return len;
 }
 
-/* Offset of the int32 `n` of an encoded 4x4x4 grid: just before the values. */
+/* Offset of the int32 `n` of an encoded 4x4x4 grid without an outcome: just
+ * before the values, which the two zero counts n_outcome and n_skin follow. */
 static size_t grid_count_at(int len)
 {
-    return (size_t)len - 64 * 4 - 4;
+    return (size_t)len - 64 * 4 - 4 - 2 * 4;
 }
 
 static void put_i32(uint8_t *p, int32_t v)
@@ -245,6 +248,110 @@ static void test_grid_offset_overflow(void)
     CHECK(bct_grid_msg_check(&g, &fuzz_domain, &err) == 0, "a 4^3 sub-box at the origin refused: %s", err.msg);
 }
 
+/* A 4^3 strain grid with an outcome of 3 skin nodes, as a plugin makes it. */
+static float skin[3 * BCT_SKIN_STRIDE];
+static bct_outcome outcome;
+static void grid_with_outcome(bct_grid *g)
+{
+    for (int s = 0; s < 64; s++)
+        values[s] = (float)s;
+    for (int v = 0; v < BCT_OUTCOME_N; v++)
+        outcome.values[v] = 0.25 * v - 1;
+    for (int f = 0; f < 3 * BCT_SKIN_STRIDE; f++)
+        skin[f] = (float)f * 1.5f - 7;
+    outcome.n_skin = 3, outcome.skin = skin;
+    *g = (bct_grid){.layout = BCT_GRID_LATTICE, .nx = 4, .ny = 4, .nz = 4, .quantity = "q", .unit = "1",
+                    .unit_raw = "J/m^3", .max_value = 2, .values = values, .outcome = &outcome};
+}
+
+/* The outcome goes out with bct_grid_to_msg, over the (in-process) wire, and
+ * comes back through bct_grid_view bit for bit. */
+static void test_outcome_round_trip(bct_bus *bus)
+{
+    bct_grid g;
+    grid_with_outcome(&g);
+    bct_grid3d_t m;
+    bct_grid_to_msg(&g, 1, &m);
+    m.run_id = FUZZ_RUN_ID;
+    CHECK(m.n_outcome == BCT_OUTCOME_N && m.n_skin == 3 * BCT_SKIN_STRIDE, "to_msg: %d outcome, %d skin",
+          m.n_outcome, m.n_skin);
+    int len = bct_grid3d_t_encoded_size(&m);
+    bct_grid3d_t_encode(buf, 0, len, &m);
+    fuzz_bus_receive(bus, BCT_CH_STRAIN, buf, (size_t)len);
+    bct_bus_msg *got = bct_bus_next(bus, 0);
+    CHECK(got && got->type == BCT_MSG_GRID, "grid with an outcome not delivered");
+    if (got) {
+        bct_error err = {0};
+        CHECK(bct_grid_msg_check(got->msg, &fuzz_domain, &err) == 0, "grid with an outcome refused: %s", err.msg);
+        bct_grid_msg_view v;
+        bct_grid_view(got->msg, &v);
+        const bct_outcome *o = v.grid.outcome;
+        CHECK(o == &v.outcome, "the view's outcome is not its own storage");
+        CHECK(o && memcmp(o->values, outcome.values, sizeof outcome.values) == 0, "outcome values differ");
+        CHECK(o && o->n_skin == 3 && memcmp(o->skin, skin, sizeof skin) == 0, "skin differs (%d nodes)",
+              o ? o->n_skin : -1);
+        CHECK(v.grid.values[63] == 63 && v.grid.max_value == 2, "grid values differ");
+        bct_bus_msg_destroy(got);
+    }
+    /* No outcome: the view says so. */
+    len = encode_grid(64);
+    fuzz_bus_receive(bus, BCT_CH_STRAIN, buf, (size_t)len);
+    got = bct_bus_next(bus, 0);
+    if (got) {
+        bct_grid_msg_view v;
+        bct_grid_view(got->msg, &v);
+        CHECK(v.grid.outcome == NULL, "a grid without outcome viewed with one");
+        bct_bus_msg_destroy(got);
+    }
+    fuzz_bus_reset(bus);
+}
+
+/* Refused with a reason: a partial list, a broken skin stride, skin without
+ * values, NaN or infinity anywhere in it; a lying skin count on the wire. */
+static void test_outcome_malformed(bct_bus *bus)
+{
+    bct_grid g;
+    grid_with_outcome(&g);
+    bct_grid3d_t m;
+    bct_error err = {0};
+    struct { int n_outcome, n_skin, nan_at; const char *why; } bad[] = {
+        {3, 24, -1, "3 outcome values, expected 0 or"},
+        {BCT_OUTCOME_N, 7, -1, "7 skin floats, not a multiple of 8"},
+        {BCT_OUTCOME_N, -8, -1, "-8 skin floats"},
+        {0, 24, -1, "3 skin nodes without outcome values"},
+        {BCT_OUTCOME_N, 24, 5, "outcome dent_depth_mm is not finite"},
+        {BCT_OUTCOME_N, 24, 100 + 14, "skin node 1 value 6 is not finite"},
+    };
+    for (size_t b = 0; b < sizeof bad / sizeof *bad; b++) {
+        grid_with_outcome(&g);
+        bct_grid_to_msg(&g, 1, &m);
+        m.n_outcome = bad[b].n_outcome, m.n_skin = bad[b].n_skin;
+        if (bad[b].nan_at >= 100)
+            skin[bad[b].nan_at - 100] = INFINITY;
+        else if (bad[b].nan_at >= 0)
+            outcome.values[bad[b].nan_at] = NAN;
+        err.msg[0] = 0;
+        CHECK(bct_grid_msg_check(&m, &fuzz_domain, &err) != 0 && strstr(err.msg, bad[b].why),
+              "case %zu: want '%s', got '%s'", b, bad[b].why, err.msg);
+    }
+    grid_with_outcome(&g);
+    bct_grid_to_msg(&g, 1, &m);
+    m.run_id = FUZZ_RUN_ID;
+    int len = bct_grid3d_t_encoded_size(&m);
+    bct_grid3d_t_encode(buf, 0, len, &m);
+    static uint8_t copy[65536];
+    int32_t counts[] = {-8, 25, 1 << 29, INT32_MAX};
+    for (size_t i = 0; i < sizeof counts / sizeof *counts; i++) {
+        memcpy(copy, buf, (size_t)len);
+        put_i32(copy + len - (int)sizeof skin - 4, counts[i]); /* n_skin, before the skin floats */
+        int64_t r0 = rejected(bus);
+        CHECK(feed(bus, BCT_CH_STRAIN, copy, (size_t)len) == 0 && rejected(bus) == r0 + 1,
+              "grid with n_skin = %d delivered or not counted", counts[i]);
+    }
+    for (int cut = len - (int)sizeof skin - 8 - 8 * BCT_OUTCOME_N; cut < len; cut++)
+        CHECK(feed(bus, BCT_CH_STRAIN, buf, (size_t)cut) == 0, "outcome grid cut at %d of %d delivered", cut, len);
+}
+
 int main(void)
 {
     bct_bus *bus = fuzz_bus_get();
@@ -255,6 +362,8 @@ int main(void)
     test_partial_budget(bus);
     test_grid_dims_overflow();
     test_grid_offset_overflow();
+    test_outcome_round_trip(bus);
+    test_outcome_malformed(bus);
     bct_bus_destroy(bus);
     if (check_failures)
         return 1;
