@@ -1,6 +1,7 @@
 /* bct_info.c - `bct-info RECORD` (called by `bct info`): a summary of a run
  * record: run id, plugins per role, steps, days, closure, initial and final
- * cavity volume, and where the wall time went per role. Exit 0 on success,
+ * cavity volume, where the wall time went per role, and the healed-breast
+ * outcome when the mechanics reported one. Exit 0 on success,
  * 1 when the record cannot be read (the message names it), 2 on bad usage. */
 #include "record.h"
 
@@ -15,6 +16,10 @@ static void usage(FILE *f)
           "final cavity volume, and the wall time per role (sum and mean per step).\n"
           "A record whose writer has not closed it (running, or killed) is read in\n"
           "SWMR mode and reported as not closed by the writer.\n"
+          "When the mechanics reported a healed-breast outcome (record group /outcome),\n"
+          "a block \"healed breast\" gives the last one (dent depth and area, volume\n"
+          "deficit, nipple displacement, BRA, pBRA, pLBC, pUNR, seroma, each with its\n"
+          "unit) and a table of dent, deficit, BRA and seroma per mechanics step.\n"
           "--config prints only the run's configuration (the INI text it ran with).\n"
           "\n"
           "example:\n"
@@ -72,6 +77,75 @@ static void print_wall(const bct_record_row *rows, size_t n)
                n ? sum[r] / n : 0.0, total > 0 ? 100 * sum[r] / total : 0.0);
 }
 
+/* Simulated day of a step: its row's t_days, else step * dt. */
+static double step_day(const bct_record_reader *rd, int32_t step)
+{
+    size_t n;
+    const bct_record_row *rows = bct_record_reader_rows(rd, &n);
+    for (size_t r = n; r-- > 0;)
+        if (rows[r].step == step)
+            return rows[r].t_days;
+    return step * bct_record_reader_meta(rd)->dt_days;
+}
+
+/* "value unit" of outcome quantity q (no unit for the ratios of unit "1");
+ * one of four static buffers, so up to four fit in one printf. */
+static const char *quantity(const double *v, int q)
+{
+    static char buf[4][64];
+    static int next;
+    char *b = buf[next++ % 4];
+    const char *u = bct_outcome_units[q];
+    int ratio = strcmp(u, "1") == 0;
+    snprintf(b, sizeof buf[0], "%.4g%s%s", v[q], ratio ? "" : " ", ratio ? "" : u);
+    return b;
+}
+
+static void print_outcome_last(const bct_record_reader *rd, int32_t step)
+{
+    double v[BCT_OUTCOME_N];
+    bct_record_reader_outcome(rd, step, v);
+    printf("healed breast (mechanics step %d, day %.6g):\n", (int)step, step_day(rd, step));
+    printf("  dent depth          %s, area beyond 2 mm %s\n", quantity(v, BCT_OUT_DENT_DEPTH),
+           quantity(v, BCT_OUT_DENT_AREA));
+    printf("  volume deficit      %s\n", quantity(v, BCT_OUT_VOLUME_DEFICIT));
+    printf("  nipple displacement (dx, dy, dz) = (%.4g, %.4g, %.4g) %s\n", v[BCT_OUT_NIPPLE_DX],
+           v[BCT_OUT_NIPPLE_DY], v[BCT_OUT_NIPPLE_DZ], bct_outcome_units[BCT_OUT_NIPPLE_DX]);
+    printf("  BRA %s, pBRA %s, pLBC %s, pUNR %s\n", quantity(v, BCT_OUT_BRA), quantity(v, BCT_OUT_PBRA),
+           quantity(v, BCT_OUT_PLBC), quantity(v, BCT_OUT_PUNR));
+    printf("  seroma              volume %s, pressure %s\n", quantity(v, BCT_OUT_SEROMA_VOLUME),
+           quantity(v, BCT_OUT_SEROMA_PRESSURE));
+    printf("  cavity (deformed)   %s, scar %s, mean skin distance %s\n",
+           quantity(v, BCT_OUT_CAVITY_VOLUME), quantity(v, BCT_OUT_SCAR_VOLUME),
+           quantity(v, BCT_OUT_SKIN_MEAN));
+}
+
+/* One line per mechanics step; at most about 20 (evenly spaced, the last always). */
+static void print_outcome_table(const bct_record_reader *rd, const int32_t *steps, size_t n)
+{
+    size_t every = n > 20 ? (n + 19) / 20 : 1;
+    printf("outcome    : %6s %8s %12s %15s %8s %14s\n", "step", "day", "dent mm", "deficit cm^3",
+           "BRA mm", "seroma mm^3");
+    for (size_t e = 0; e < n; e++) {
+        double v[BCT_OUTCOME_N];
+        if ((e % every && e != n - 1) || !bct_record_reader_outcome(rd, steps[e], v))
+            continue;
+        printf("             %6d %8.4g %12.4g %15.4g %8.4g %14.6g\n", (int)steps[e],
+               step_day(rd, steps[e]), v[BCT_OUT_DENT_DEPTH], v[BCT_OUT_VOLUME_DEFICIT], v[BCT_OUT_BRA],
+               v[BCT_OUT_SEROMA_VOLUME]);
+    }
+}
+
+static void print_outcome(const bct_record_reader *rd)
+{
+    size_t n;
+    const int32_t *steps = bct_record_reader_outcome_steps(rd, &n);
+    if (n == 0)
+        return; /* no mechanics outcome (or a record from before /outcome) */
+    print_outcome_last(rd, steps[n - 1]);
+    print_outcome_table(rd, steps, n);
+}
+
 static void print_record(const char *path, const bct_record_reader *rd)
 {
     const bct_record_meta *m = bct_record_reader_meta(rd);
@@ -104,6 +178,7 @@ static void print_record(const char *path, const bct_record_reader *rd)
     print_volumes(rows, n);
     printf("stored     : %zu cavities, strain_energy at %zu steps, tgf at %zu steps\n", nc, ne, nt);
     print_wall(rows, n);
+    print_outcome(rd);
 }
 
 int main(int argc, char **argv)
