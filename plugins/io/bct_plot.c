@@ -203,21 +203,8 @@ static int read_measured(const char *path, measured *m)
 
 static int save_png(plot_ctx *p, cairo_surface_t *s, const char *name)
 {
-    char path[4096];
-    snprintf(path, sizeof path, "%s/%s", p->opt.out, name);
-    struct stat st_old;
-    if (!p->opt.force && stat(path, &st_old) == 0) {
-        fprintf(stderr, "bct-plot: %s: exists; refusing to overwrite it without --force\n", path);
-        cairo_surface_destroy(s);
+    if (plot_save_png(s, p->opt.out, name, p->opt.force) < 0)
         return -1;
-    }
-    cairo_status_t st = cairo_surface_write_to_png(s, path);
-    cairo_surface_destroy(s);
-    if (st != CAIRO_STATUS_SUCCESS) {
-        fprintf(stderr, "bct-plot: %s: cannot write: %s\n", path, cairo_status_to_string(st));
-        return -1;
-    }
-    printf("%s\n", path);
     p->written++;
     return 0;
 }
@@ -393,28 +380,11 @@ static int in_plane(const bct_hcp *h, const double x[3], int q, const double c[3
     return d >= -hl * (1 + 1e-9) && d < hl * (1 - 1e-9);
 }
 
-typedef struct panel {
-    plot_axes a;
-    double scale;               /* px per mm */
-} panel;
-
-/* Fits the data window [u0,u1] x [v0,v1] into panel slot q with equal scales. */
-static void panel_layout(panel *p, cairo_t *cr, int q, double u0, double u1, double v0,
+/* Slot q of the three plane panels of a PANELS_W x PANELS_H figure. */
+static void panel_layout(plot_panel *p, cairo_t *cr, int q, double u0, double u1, double v0,
                          double v1, double right_pad)
 {
-    double slot_w = (PANELS_W - right_pad) / 3.0, avail_w = slot_w - 110, avail_h = PANELS_H - 150;
-    double sc = fmin(avail_w / (u1 - u0), avail_h / (v1 - v0));
-    memset(p, 0, sizeof *p);        /* grid off: images, not plots */
-    p->scale = sc;
-    p->a.cr = cr;
-    p->a.w = (u1 - u0) * sc;
-    p->a.h = (v1 - v0) * sc;
-    p->a.x0 = q * slot_w + 85 + (avail_w - p->a.w) / 2;
-    p->a.y0 = 80 + (avail_h - p->a.h) / 2;
-    p->a.xmin = u0;
-    p->a.xmax = u1;
-    p->a.ymin = v0;
-    p->a.ymax = v1;
+    plot_panel_layout(p, cr, q, 3, PANELS_W, PANELS_H, u0, u1, v0, v1, right_pad);
 }
 
 static void lattice_bounds(const bct_hcp *h, double lo[3], double hi[3])
@@ -428,7 +398,7 @@ static void lattice_bounds(const bct_hcp *h, double lo[3], double hi[3])
 }
 
 /* Frame of plane q's panel: "x-y plane, z = 7.0 mm", axes in mm. */
-static void panel_frame(const panel *pn, int q, const double c[3])
+static void panel_frame(const plot_panel *pn, int q, const double c[3])
 {
     int u = PLANE_U[q], v = PLANE_V[q];
     char title[128], xl[32], yl[32];
@@ -439,16 +409,10 @@ static void panel_frame(const panel *pn, int q, const double c[3])
     plot_frame(&pn->a, title, xl, yl);
 }
 
-static void disc(cairo_t *cr, const panel *p, double u, double v, double rad)
-{
-    cairo_new_sub_path(cr);
-    cairo_arc(cr, plot_px(&p->a, u), plot_py(&p->a, v), rad * p->scale, 0, 2 * M_PI);
-}
-
 /* The initial wound's outline in plane (u, v): an ellipse of semi-axes
  * au, av (a circle when they are equal). The path is built in scaled
  * coordinates and stroked after the restore, so the line keeps its width. */
-static void wound_outline(cairo_t *cr, const panel *p, double u, double v, double au, double av)
+static void wound_outline(cairo_t *cr, const plot_panel *p, double u, double v, double au, double av)
 {
     cairo_save(cr);
     cairo_translate(cr, plot_px(&p->a, u), plot_py(&p->a, v));
@@ -492,7 +456,7 @@ static void section_panel(plot_ctx *p, cairo_t *cr, int q, const unsigned char *
     int u = PLANE_U[q], v = PLANE_V[q];
     /* Zoom on the wound: 1.6 initial radii around the centre, inside the lattice. */
     double w = fmax(1.6 * R, 4 * p->h.r);
-    panel pn;
+    plot_panel pn;
     panel_layout(&pn, cr, q, fmax(lo[u], c[u] - w), fmin(hi[u], c[u] + w), fmax(lo[v], c[v] - w),
                  fmin(hi[v], c[v] + w), 0);
     cairo_save(cr);
@@ -505,7 +469,7 @@ static void section_panel(plot_ctx *p, cairo_t *cr, int q, const unsigned char *
             bct_hcp_ijk(&p->h, s, &i, &j, &k);
             bct_hcp_position(&p->h, i, j, k, x);
             if (mask[s] == pass && in_plane(&p->h, x, q, c))
-                disc(cr, &pn, x[u], x[v], 0.92 * p->h.r);
+                plot_disc(cr, &pn, x[u], x[v], 0.92 * p->h.r);
         }
         if (pass == 0)
             cairo_set_source_rgb(cr, 0.93, 0.80, 0.70);     /* tissue */
@@ -635,7 +599,7 @@ static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const u
         bhi[d] -= p->h.r;
     }
     int u = PLANE_U[q], w = PLANE_V[q];
-    panel pn;
+    plot_panel pn;
     panel_layout(&pn, cr, q, blo[u], bhi[u], blo[w], bhi[w], 150);
     cairo_save(cr);
     cairo_rectangle(cr, pn.a.x0, pn.a.y0, pn.a.w, pn.a.h);
@@ -651,7 +615,7 @@ static void field_panel(plot_ctx *p, cairo_t *cr, int q, const float *v, const u
         plot_rgb col = mask && mask[s] ? (plot_rgb){ 0.82, 0.82, 0.82 }
                                        : plot_colormap((v[s] - lo) / (hi - lo));
         /* 1.35 r closes the gaps between discs in every plane of the lattice. */
-        disc(cr, &pn, x[u], x[w], 1.35 * p->h.r);
+        plot_disc(cr, &pn, x[u], x[w], 1.35 * p->h.r);
         cairo_set_source_rgb(cr, col.r, col.g, col.b);
         cairo_fill(cr);
     }

@@ -1,10 +1,11 @@
-/* plot_axes.c - axes, ticks, lines, markers, legends and colour bars on cairo
- * for bct-plot's scientific figures. */
+/* plot_axes.c - axes, ticks, lines, markers, legends, colour bars, image
+ * panels and PNG output on cairo for bct-plot's scientific figures. */
 #include "plot_axes.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 const plot_rgb plot_palette[6] = {
     { 0.000, 0.447, 0.698 },    /* blue */
@@ -275,12 +276,29 @@ plot_rgb plot_colormap(double t)
     return (plot_rgb){ a.r + f * (b.r - a.r), a.g + f * (b.g - a.g), a.b + f * (b.b - a.b) };
 }
 
+/* Blue (0.13, 0.40, 0.67) - white - red (0.70, 0.09, 0.17), the ends of
+ * ColorBrewer's RdBu, linear in each half. */
+plot_rgb plot_diverging(double t)
+{
+    static const plot_rgb blue = { 0.129, 0.400, 0.675 }, red = { 0.698, 0.094, 0.169 };
+    t = t > 0 ? (t < 1 ? t : 1) : 0;
+    const plot_rgb *e = t < 0.5 ? &blue : &red;
+    double f = fabs(2 * t - 1);     /* 0 at white, 1 at the end colour */
+    return (plot_rgb){ 1 + f * (e->r - 1), 1 + f * (e->g - 1), 1 + f * (e->b - 1) };
+}
+
 void plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double vmin,
                    double vmax, const char *label)
 {
+    plot_colorbar_map(cr, x, y, w, h, vmin, vmax, label, plot_colormap);
+}
+
+void plot_colorbar_map(cairo_t *cr, double x, double y, double w, double h, double vmin,
+                       double vmax, const char *label, plot_rgb (*map)(double t))
+{
     cairo_save(cr);
     for (int p = 0; p < (int)h; p++) {
-        plot_rgb c = plot_colormap(1.0 - (p + 0.5) / h);
+        plot_rgb c = map(1.0 - (p + 0.5) / h);
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
         cairo_rectangle(cr, x, y + p, w, 1.5);
         cairo_fill(cr);
@@ -303,4 +321,56 @@ void plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double v
     }
     plot_text(cr, x + w + 62, y + h / 2, 14, 0.5, 0, M_PI / 2, label);
     cairo_restore(cr);
+}
+
+void plot_panel_layout(plot_panel *p, cairo_t *cr, int q, int nslots, double width, double height,
+                       double u0, double u1, double v0, double v1, double right_pad)
+{
+    double slot_w = (width - right_pad) / nslots, avail_w = slot_w - 110, avail_h = height - 150;
+    double sc = fmin(avail_w / (u1 - u0), avail_h / (v1 - v0));
+    memset(p, 0, sizeof *p);
+    p->scale = sc;
+    p->a.cr = cr;
+    p->a.w = (u1 - u0) * sc;
+    p->a.h = (v1 - v0) * sc;
+    p->a.x0 = q * slot_w + 85 + (avail_w - p->a.w) / 2;
+    p->a.y0 = 80 + (avail_h - p->a.h) / 2;
+    p->a.xmin = u0;
+    p->a.xmax = u1;
+    p->a.ymin = v0;
+    p->a.ymax = v1;
+}
+
+void plot_disc(cairo_t *cr, const plot_panel *p, double u, double v, double rad)
+{
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, plot_px(&p->a, u), plot_py(&p->a, v), rad * p->scale, 0, 2 * M_PI);
+}
+
+int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force)
+{
+    snprintf(buf, n, "%s/%s", dir, name);
+    struct stat st;
+    if (!force && stat(buf, &st) == 0) {
+        fprintf(stderr, "bct-plot: %s: exists; refusing to overwrite it without --force\n", buf);
+        return -1;
+    }
+    return 0;
+}
+
+int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int force)
+{
+    char path[4096];
+    if (plot_output_path(path, sizeof path, dir, name, force) < 0) {
+        cairo_surface_destroy(s);
+        return -1;
+    }
+    cairo_status_t st = cairo_surface_write_to_png(s, path);
+    cairo_surface_destroy(s);
+    if (st != CAIRO_STATUS_SUCCESS) {
+        fprintf(stderr, "bct-plot: %s: cannot write: %s\n", path, cairo_status_to_string(st));
+        return -1;
+    }
+    printf("%s\n", path);
+    return 0;
 }

@@ -56,8 +56,33 @@ void plot_legend(const plot_axes *a, const plot_legend_entry *e, size_t n, int l
 
 /* Perceptually uniform map of t in [0, 1] (viridis, piecewise linear). */
 plot_rgb plot_colormap(double t);
-/* Vertical colour bar at (x, y) of size w x h for [vmin, vmax] with ticks and label. */
+/* Diverging map of t in [0, 1]: blue at 0, white at 0.5, red at 1 (for signed
+ * values, t = 0.5 + v / (2 max|v|), so 0 is white). */
+plot_rgb plot_diverging(double t);
+/* Vertical colour bar at (x, y) of size w x h for [vmin, vmax] with ticks and
+ * label, in viridis (plot_colorbar) or in a given map of [0, 1]. */
 void plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double vmin,
                    double vmax, const char *label);
+void plot_colorbar_map(cairo_t *cr, double x, double y, double w, double h, double vmin,
+                       double vmax, const char *label, plot_rgb (*map)(double t));
+
+/* An image panel: axes with one scale (px per mm) on both axes. */
+typedef struct plot_panel {
+    plot_axes a;
+    double scale;
+} plot_panel;
+/* Fits the data window [u0,u1] x [v0,v1] into slot q of nslots side-by-side
+ * slots of a width x height figure (right_pad px kept free on the right, e.g.
+ * for a colour bar), with equal scales; grid off (images, not plots). */
+void plot_panel_layout(plot_panel *p, cairo_t *cr, int q, int nslots, double width, double height,
+                       double u0, double u1, double v0, double v1, double right_pad);
+/* Adds a disc of radius rad (data units) at (u, v) to cr's path. */
+void plot_disc(cairo_t *cr, const plot_panel *p, double u, double v, double rad);
+
+/* The path dir/name into buf; -1 (message on stderr) when the file exists
+ * and force is 0: figures never overwrite a file unless asked. */
+int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force);
+/* Writes s as dir/name (PNG), prints the path, destroys s. 0 or -1 (message). */
+int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int force);
 
 #endif
