@@ -1,5 +1,6 @@
 # plugins/io: the run record library (HDF5 + SWMR + XDMF sidecar) and the two
-# tools built on it, bct-plot (cairo PNG figures) and bct-info (summary).
+# tools built on it, bct-plot (cairo PNG figures, PLY of the healed skin) and
+# bct-info (summary).
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctrecord PUBLIC bctplugin bctnum ${HDF5_C_LIBRARIES})
@@ -11,7 +12,7 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   # fontconfig (a dependency of cairo) only to free its caches at exit.
   pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
-  add_executable(bct-plot bct_plot.c plot_axes.c)
+  add_executable(bct-plot bct_plot.c plot_axes.c plot_outcome.c)
   target_link_libraries(bct-plot PRIVATE bctrecord PkgConfig::CAIRO PkgConfig::FONTCONFIG m)
 endif()
 

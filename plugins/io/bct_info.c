@@ -77,17 +77,6 @@ static void print_wall(const bct_record_row *rows, size_t n)
                n ? sum[r] / n : 0.0, total > 0 ? 100 * sum[r] / total : 0.0);
 }
 
-/* Simulated day of a step: its row's t_days, else step * dt. */
-static double step_day(const bct_record_reader *rd, int32_t step)
-{
-    size_t n;
-    const bct_record_row *rows = bct_record_reader_rows(rd, &n);
-    for (size_t r = n; r-- > 0;)
-        if (rows[r].step == step)
-            return rows[r].t_days;
-    return step * bct_record_reader_meta(rd)->dt_days;
-}
-
 /* "value unit" of outcome quantity q (no unit for the ratios of unit "1");
  * one of four static buffers, so up to four fit in one printf. */
 static const char *quantity(const double *v, int q)
@@ -105,7 +94,8 @@ static void print_outcome_last(const bct_record_reader *rd, int32_t step)
 {
     double v[BCT_OUTCOME_N];
     bct_record_reader_outcome(rd, step, v);
-    printf("healed breast (mechanics step %d, day %.6g):\n", (int)step, step_day(rd, step));
+    printf("healed breast (mechanics step %d, day %.6g):\n", (int)step,
+           bct_record_reader_step_day(rd, step));
     printf("  dent depth          %s, area beyond 2 mm %s\n", quantity(v, BCT_OUT_DENT_DEPTH),
            quantity(v, BCT_OUT_DENT_AREA));
     printf("  volume deficit      %s\n", quantity(v, BCT_OUT_VOLUME_DEFICIT));
@@ -131,8 +121,8 @@ static void print_outcome_table(const bct_record_reader *rd, const int32_t *step
         if ((e % every && e != n - 1) || !bct_record_reader_outcome(rd, steps[e], v))
             continue;
         printf("             %6d %8.4g %12.4g %15.4g %8.4g %14.6g\n", (int)steps[e],
-               step_day(rd, steps[e]), v[BCT_OUT_DENT_DEPTH], v[BCT_OUT_VOLUME_DEFICIT], v[BCT_OUT_BRA],
-               v[BCT_OUT_SEROMA_VOLUME]);
+               bct_record_reader_step_day(rd, steps[e]), v[BCT_OUT_DENT_DEPTH],
+               v[BCT_OUT_VOLUME_DEFICIT], v[BCT_OUT_BRA], v[BCT_OUT_SEROMA_VOLUME]);
     }
 }
 

@@ -2,10 +2,12 @@
  * pictures of a run as PNG files (cairo): cavity volume and diameters over
  * days with measured points (thesis fig. 4.2/4.4), centroid displacement,
  * cavity cross-sections on the three central planes (fig. 4.1/4.3), and
- * strain-energy / TGF slices through the cavity centre with a colour bar.
+ * strain-energy / TGF slices through the cavity centre with a colour bar,
+ * and the healed breast when the mechanics reported it (plot_outcome.c).
  * Exit 0 on success, 1 on an unreadable record/CSV or a missing step, 2 on
  * bad usage. */
 #include "plot_axes.h"
+#include "plot_outcome.h"
 #include "record.h"
 #include "cavity.h"
 #include "hcp.h"
@@ -27,7 +29,7 @@ typedef struct options {
     const char *record, *out, *data;
     int32_t steps[64];
     int nsteps;                  /* 0 = first, middle and last */
-    int series, sections, fields;
+    int series, sections, fields, outcome;
     int force;                   /* overwrite existing PNGs */
 } options;
 
@@ -51,7 +53,7 @@ typedef struct plot_ctx {
 static void usage(FILE *f)
 {
     fputs("usage: bct-plot RECORD --out DIR [--data MEASURED.csv] [--steps S1,S2,...]\n"
-          "                [--what series,sections,fields] [--force]\n"
+          "                [--what series,sections,fields,outcome] [--force]\n"
           "Draws the pictures of a bct run record as PNG files in DIR:\n"
           "  series:   volume.png (cavity volume vs days), diameters.png (x, y, z diameters\n"
           "            vs days), centroid.png (centroid displacement vs days); measured\n"
@@ -62,8 +64,18 @@ static void usage(FILE *f)
           "            planes through the initial wound centre (sites within half a layer)\n"
           "  fields:   strain_energy_stepN.png, tgf_stepN.png, slices through the cavity\n"
           "            centre with a colour bar (the latest stored field at or before N)\n"
+          "  outcome:  when the mechanics reported a healed-breast outcome (record group\n"
+          "            /outcome), for its last step: skin_distance.png (the signed distance\n"
+          "            healed - pre-op skin on the healed skin nodes in three views, frontal\n"
+          "            x-z from +y, lateral y-z from +x, top x-y from +z, nearer nodes on top,\n"
+          "            blue inward / white 0 / red outward, colour bar in mm), contours.png\n"
+          "            (frontal and lateral silhouettes, pre-op grey against healed),\n"
+          "            outcome.png (dent depth, volume deficit and BRA over days) and\n"
+          "            skin_healed.ply (ASCII PLY of the healed skin: x y z,\n"
+          "            signed_distance_mm and its colour, for ParaView or CloudCompare);\n"
+          "            nothing for a record without an outcome\n"
           "--steps picks the steps for sections and fields (default: first, middle, last).\n"
-          "Existing PNG files are not overwritten unless --force is given.\n"
+          "Existing PNG and PLY files are not overwritten unless --force is given.\n"
           "\n"
           "example:\n"
           "  bct-plot runs/default-1a2b3c.h5 --out figures --data shared/data/thesis_table_4_1.csv \\\n"
@@ -91,7 +103,8 @@ static int parse_what(options *o, const char *s)
     o->series = strstr(s, "series") != NULL;
     o->sections = strstr(s, "sections") != NULL;
     o->fields = strstr(s, "fields") != NULL;
-    return o->series || o->sections || o->fields ? 0 : -1;
+    o->outcome = strstr(s, "outcome") != NULL;
+    return o->series || o->sections || o->fields || o->outcome ? 0 : -1;
 }
 
 /* 0 ok, 1 --help, -1 bad usage (message printed). */
@@ -99,7 +112,7 @@ static int parse_args(options *o, int argc, char **argv)
 {
     memset(o, 0, sizeof *o);
     o->out = ".";
-    o->series = o->sections = o->fields = 1;
+    o->series = o->sections = o->fields = o->outcome = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
@@ -727,6 +740,8 @@ static int run(plot_ctx *p)
         for (int f = 0; f < BCT_FIELDS && p->opt.fields; f++)
             rc |= plot_field(p, bct_record_field_names[f], p->opt.steps[i]);
     }
+    if (rc == 0 && p->opt.outcome)
+        rc = plot_outcome(p->rd, p->opt.record, p->opt.out, p->opt.force, &p->written);
     return rc;
 }
 

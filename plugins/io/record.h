@@ -171,6 +171,9 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
  * shorter length). Owned by rd. */
 const bct_record_row *bct_record_reader_rows(const bct_record_reader *rd, size_t *n);
 
+/* The simulated day of a step: its row's t_days, step * dt_days without a row. */
+double bct_record_reader_step_day(const bct_record_reader *rd, int32_t step);
+
 /* The step of the last row, -1 if the record has no row. */
 int32_t bct_record_reader_last_step(const bct_record_reader *rd);
 

@@ -501,6 +501,14 @@ int32_t bct_record_reader_last_step(const bct_record_reader *rd)
     return rd->nrows ? rd->rows[rd->nrows - 1].step : -1;
 }
 
+double bct_record_reader_step_day(const bct_record_reader *rd, int32_t step)
+{
+    for (size_t r = rd->nrows; r-- > 0;)
+        if (rd->rows[r].step == step)
+            return rd->rows[r].t_days;
+    return step * rd->meta.dt_days;
+}
+
 const int32_t *bct_record_reader_cavity_steps(const bct_record_reader *rd, size_t *n)
 {
     *n = rd->cavix.n;
