@@ -1,5 +1,5 @@
 # tests/io: the run record library and the bct-plot / bct-info tools.
-add_library(iosynth STATIC synth.c xdmf_check.c)
+add_library(iosynth STATIC synth.c synth_outcome.c xdmf_check.c)
 target_link_libraries(iosynth PUBLIC bctrecord PkgConfig::GLIB)
 
 add_executable(test_record test_record.c)
@@ -22,3 +22,9 @@ add_executable(test_resume test_resume.c)
 target_link_libraries(test_resume PRIVATE iosynth)
 add_test(NAME io_resume COMMAND test_resume ${CMAKE_CURRENT_BINARY_DIR}/work_resume)
 set_tests_properties(io_resume PROPERTIES LABELS "io" TIMEOUT 120)
+
+add_executable(test_outcome test_outcome.c)
+target_link_libraries(test_outcome PRIVATE iosynth PkgConfig::CAIRO)
+add_test(NAME io_outcome COMMAND test_outcome $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
+         ${CMAKE_CURRENT_BINARY_DIR}/work_outcome)
+set_tests_properties(io_outcome PROPERTIES LABELS "io" TIMEOUT 120)

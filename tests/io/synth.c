@@ -93,16 +93,22 @@ int syn_tgf_in_box(int i, int j, int k)
     return i >= 2 && i < 12 && j >= 3 && j < 12 && k >= 4 && k < 12;
 }
 
-static int write_fields(bct_record *r, int step, bct_error *err)
+float *syn_strain_lattice(int step)
 {
     bct_hcp h;
     syn_lattice(&h);
-    float *e = malloc(h.n * sizeof *e), *t = malloc(10 * 9 * 8 * sizeof *t);
-    for (size_t s = 0; s < h.n; s++) {
+    float *e = malloc(h.n * sizeof *e);
+    for (size_t s = 0; e && s < h.n; s++) {
         int i, j, k;
         bct_hcp_ijk(&h, s, &i, &j, &k);
         e[s] = syn_strain(step, i, j, k);
     }
+    return e;
+}
+
+static int write_fields(bct_record *r, int step, bct_error *err)
+{
+    float *e = syn_strain_lattice(step), *t = malloc(10 * 9 * 8 * sizeof *t);
     for (int k = 0; k < 8; k++)
         for (int j = 0; j < 9; j++)
             for (int i = 0; i < 10; i++)

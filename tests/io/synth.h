@@ -33,6 +33,9 @@ float syn_tgf(int step, int i, int j, int k);
  * expansion; outside it the record holds 0. */
 int syn_tgf_in_box(int i, int j, int k);
 
+/* syn_strain over the whole lattice (lattice index order), malloc'ed. */
+float *syn_strain_lattice(int step);
+
 /* Writes a whole record of nsteps steps (0..nsteps-1) to path (force). */
 int syn_write(const char *path, int nsteps, bct_error *err);
 /* Writes step s (cavity, fields, row) into an open record. */
@@ -48,5 +51,28 @@ int32_t syn_wait_acks(int fd, int32_t until);
  * that finished too), reaps the child and closes fd. Returns the last
  * acknowledged step (at least acked); *status gets waitpid's status. */
 int32_t syn_kill_writer(int pid, int fd, int32_t acked, int *status);
+
+/* ---- the healed-breast outcome (synth_outcome.c) ------------------------- */
+
+/* Skin nodes: SYN_SKIN_NT rings of SYN_SKIN_NP nodes on a sphere of radius
+ * SYN_SKIN_R mm about the origin, polar angle measured from the anterior pole
+ * +y. The healed skin is the pre-op one moved inward along the normal by
+ * syn_dent(s) * cos^2(90 deg * angle / 40 deg) within 40 deg of the pole (a
+ * dent), so the signed distance there is negative and 0 elsewhere. */
+#define SYN_SKIN_NT 12
+#define SYN_SKIN_NP 24
+#define SYN_SKIN_N (SYN_SKIN_NT * SYN_SKIN_NP)
+#define SYN_SKIN_R 60.0
+#define SYN_OUTCOME_EVERY 3     /* steps with an outcome: 0, 3, 6, ... */
+double syn_dent(int step);
+/* The outcome of step s: the skin above; values[q] = q + s / 8, except the
+ * dent depth, which is the largest inward distance of the skin. o->skin is
+ * malloc'ed: free((float *)o->skin). */
+void syn_outcome(int step, bct_outcome *o);
+/* Step s as the logger records it (bct_record_append): the cavity and the
+ * strain grid, carrying syn_outcome(s) when s % SYN_OUTCOME_EVERY == 0. */
+int syn_append_outcome(bct_record *r, int step, int nsteps, bct_error *err);
+/* A whole record of nsteps such steps (force). */
+int syn_write_outcome(const char *path, int nsteps, bct_error *err);
 
 #endif
