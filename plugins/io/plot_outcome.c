@@ -131,14 +131,21 @@ static int distance_panel(cairo_t *cr, const skin *s, int q, double vmax)
         return -1;
     cairo_save(cr);
     cairo_rectangle(cr, pn.a.x0, pn.a.y0, pn.a.w, pn.a.h);
-    cairo_clip(cr);
+    cairo_clip_preserve(cr);
+    /* Grey ground, so that unmoved (white) skin shows; a faint edge per node
+     * shows the surface where neighbours have the same colour. */
+    cairo_set_source_rgb(cr, 0.80, 0.80, 0.80);
+    cairo_fill(cr);
+    cairo_set_line_width(cr, 0.5);
     for (int32_t k = 0; k < s->n; k++) {
         const float *x = node(s, ord[k].i);
         double r = fmax(1.2 * sqrt(fmax(x[SK_AREA], 0) / M_PI), 0.8 / pn.scale);
         plot_rgb c = distance_colour(x[SK_DIST], vmax);
         plot_disc(cr, &pn, x[SK_HEALED + w->u], x[SK_HEALED + w->v], r);
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
-        cairo_fill(cr);
+        cairo_fill_preserve(cr);
+        cairo_set_source_rgba(cr, 0, 0, 0, 0.25);
+        cairo_stroke(cr);
     }
     cairo_restore(cr);
     free(ord);
@@ -172,32 +179,38 @@ static int plot_skin_distance(const skin *s, double vmax, const char *dir, int f
 }
 
 /* The silhouette of the skin positions at offset o projected on (u, v): in
- * each of SIL_BINS angle bins around c the farthest point, in angle order
- * and closed (the first point repeated). That outlines a star-shaped set,
- * which a breast seen from the front or the side is; a convex hull would
- * bridge a dent or the inframammary fold. Empty bins are skipped. xs, ys
- * hold SIL_BINS + 1 points; returns how many were set. */
+ * each of nb angle bins around c the farthest point, in angle order and
+ * closed (the first point repeated). That outlines a star-shaped set, which a
+ * breast seen from the front or the side is; a convex hull would bridge a
+ * dent or the inframammary fold. nb falls with the node count (16 nodes a
+ * bin, 16 to SIL_BINS bins), and a bin whose farthest point lies more than
+ * 15% inside both neighbours' is dropped: in a sparse set such a bin holds
+ * only interior points, while a real dent is wide and shallow. Empty bins are
+ * skipped. xs, ys hold SIL_BINS + 1 points; returns how many were set. */
 static size_t silhouette(const skin *s, int o, int u, int v, const double c[2], double *xs,
                          double *ys)
 {
+    int nb = s->n / 16 < 16 ? 16 : s->n / 16 > SIL_BINS ? SIL_BINS : s->n / 16;
     double best[SIL_BINS];
     int32_t who[SIL_BINS];
-    for (int b = 0; b < SIL_BINS; b++)
+    for (int b = 0; b < nb; b++)
         best[b] = -1;
     for (int32_t i = 0; i < s->n; i++) {
         const float *x = node(s, i) + o;
         double du = x[u] - c[0], dv = x[v] - c[1], r2 = du * du + dv * dv;
-        int b = (int)((atan2(dv, du) + M_PI) / (2 * M_PI) * SIL_BINS);
-        b = b < SIL_BINS ? b : SIL_BINS - 1;
+        int b = (int)((atan2(dv, du) + M_PI) / (2 * M_PI) * nb);
+        b = b < nb ? b : nb - 1;
         if (r2 > best[b])
             best[b] = r2, who[b] = i;
     }
     size_t k = 0;
-    for (int b = 0; b < SIL_BINS; b++)
-        if (best[b] >= 0) {
-            xs[k] = node(s, who[b])[o + u];
-            ys[k++] = node(s, who[b])[o + v];
-        }
+    for (int b = 0; b < nb; b++) {
+        double prev = best[(b + nb - 1) % nb], next = best[(b + 1) % nb];
+        if (best[b] < 0 || sqrt(best[b]) < 0.85 * fmin(sqrt(fmax(prev, 0)), sqrt(fmax(next, 0))))
+            continue;
+        xs[k] = node(s, who[b])[o + u];
+        ys[k++] = node(s, who[b])[o + v];
+    }
     if (k)
         xs[k] = xs[0], ys[k] = ys[0], k++;
     return k;
@@ -224,7 +237,7 @@ static void contour_panel(cairo_t *cr, const skin *s, int q)
     snprintf(healed, sizeof healed, "healed, day %.4g", s->day);
     plot_legend_entry e[2] = { { "pre-operative", pre, 2.0, 1, -1 },
                                { healed, plot_palette[1], 2.4, 0, -1 } };
-    plot_legend(&pn.a, e, 2, 0);
+    plot_legend(&pn.a, e, 2, q == 1); /* lateral: the front (+y) is on the right */
 }
 
 static int plot_contours(const skin *s, const char *dir, int force)
