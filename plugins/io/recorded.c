@@ -1,6 +1,7 @@
 /* recorded.c - plugins that play a recorded run back instead of computing:
  * `recorded-mechanics` and `recorded-tgf` publish the strain-energy / TGF
- * fields of a record step by step, `recorded-healing` its cavities. With
+ * fields of a record step by step (recorded-mechanics with the healed-breast
+ * outcome of the steps that have one), `recorded-healing` its cavities. With
  * them, `bct replay` re-runs another healing model against recorded
  * mechanics without re-solving it, or republishes a whole run on the bus.
  * Built three times from this file, BCT_RECORDED_ROLE = 0, 1, 2.
@@ -25,6 +26,8 @@ typedef struct recorded {
     bct_domain dom;
     float *values;
     bct_cavity cav;
+    bct_outcome outcome;        /* of the last step, its skin owned below */
+    float *skin;
 } recorded;
 
 static int create(const bct_domain *d, bct_params *p, void **self, bct_error *err)
@@ -87,6 +90,20 @@ static int32_t field_step(recorded *r, int32_t step)
     return best;
 }
 
+/* The recorded outcome of step, attached to g (which points into r). */
+static int attach_outcome(recorded *r, int32_t step, bct_grid *g, bct_error *err)
+{
+    free(r->skin);
+    r->skin = NULL;
+    if (!bct_record_reader_outcome(r->rd, step, r->outcome.values))
+        return 0;
+    if (bct_record_reader_outcome_skin(r->rd, step, &r->skin, &r->outcome.n_skin, err) < 0)
+        return -1;
+    r->outcome.skin = r->skin;
+    g->outcome = &r->outcome;
+    return 0;
+}
+
 static int step_field(recorded *r, const bct_inputs *in, bct_outputs *out, bct_error *err)
 {
     double max;
@@ -104,7 +121,7 @@ static int step_field(recorded *r, const bct_inputs *in, bct_outputs *out, bct_e
                            .unit = "1", .max_value = max, .unit_raw = BCT_RECORDED_ROLE == 0 ? "J/m^3" : "1",
                            .values = r->values};
     out->metric = max;
-    return 0;
+    return BCT_RECORDED_ROLE == 0 ? attach_outcome(r, in->step, &out->grid, err) : 0;
 }
 
 static int step_cavity(recorded *r, const bct_inputs *in, bct_outputs *out, bct_error *err)
@@ -132,6 +149,7 @@ static void destroy(void *self)
     bct_record_reader_close(r->rd);
     bct_record_cavity_free(&r->cav);
     free(r->values);
+    free(r->skin);
     free(r);
 }
 

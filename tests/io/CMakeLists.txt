@@ -24,7 +24,8 @@ add_test(NAME io_resume COMMAND test_resume ${CMAKE_CURRENT_BINARY_DIR}/work_res
 set_tests_properties(io_resume PROPERTIES LABELS "io" TIMEOUT 120)
 
 add_executable(test_outcome test_outcome.c)
-target_link_libraries(test_outcome PRIVATE iosynth PkgConfig::CAIRO)
+target_link_libraries(test_outcome PRIVATE iosynth bcthost PkgConfig::CAIRO)
+add_dependencies(test_outcome recorded-mechanics)
 add_test(NAME io_outcome COMMAND test_outcome $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
          ${CMAKE_CURRENT_BINARY_DIR}/work_outcome)
 set_tests_properties(io_outcome PROPERTIES LABELS "io" TIMEOUT 120)

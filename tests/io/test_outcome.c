@@ -6,8 +6,11 @@
  * before /outcome opens with no outcome, bct info and bct plot work on it,
  * and resuming it adds the group; bct info prints the "healed breast" block;
  * bct plot writes skin_distance.png, contours.png, outcome.png and a PLY with
- * one vertex per skin node. Usage: test_outcome BCT_INFO BCT_PLOT WORKDIR */
+ * one vertex per skin node; recorded-mechanics (bct replay) plays the
+ * outcome back with the strain grid of its step.
+ * Usage: test_outcome BCT_INFO BCT_PLOT WORKDIR */
 #include "check.h"
+#include "plugin_load.h"
 #include "synth.h"
 
 #include <cairo.h>
@@ -315,6 +318,45 @@ static void test_plot(const char *rec)
           "bct-plot overwrote without --force:\n%s", out);
 }
 
+/* recorded-mechanics on rec: step 3 brings its outcome, step 4 none. */
+static void test_playback(const char *rec)
+{
+    bct_loaded_plugin lp;
+    bct_error err = { 0 };
+    if (bct_plugin_open("recorded-mechanics", "mechanics", &lp, &err) < 0) {
+        CHECK(0, "recorded-mechanics: %s", err.msg);
+        return;
+    }
+    char kv[700];
+    snprintf(kv, sizeof kv, "record=%s", rec);
+    const char *const kvs[1] = { kv };
+    bct_params *p = bct_params_create("test", "mechanics", kvs, 1);
+    bct_domain d = { .nx = SYN_NX, .ny = SYN_NY, .nz = SYN_NZ, .site_radius_mm = SYN_R };
+    void *self = NULL;
+    CHECK(lp.ops->create(&d, p, &self, &err) == 0, "create: %s", err.msg);
+    for (int32_t s = 3; self && s <= 4; s++) {
+        bct_inputs in = { .step = s };
+        bct_outputs out;
+        memset(&out, 0, sizeof out);
+        CHECK(lp.ops->step(self, &in, &out, &err) == 0, "step %d: %s", s, err.msg);
+        const bct_outcome *o = out.grid.outcome;
+        if (s == 4) {
+            CHECK(o == NULL, "step 4 played back with an outcome");
+            continue;
+        }
+        bct_outcome want;
+        syn_outcome(s, &want);
+        CHECK(o && memcmp(o->values, want.values, sizeof want.values) == 0 && o->n_skin == SYN_SKIN_N &&
+                  memcmp(o->skin, want.skin, sizeof(float) * SYN_SKIN_N * BCT_SKIN_STRIDE) == 0,
+              "step 3 played back without its recorded outcome");
+        free((float *)want.skin);
+    }
+    if (self)
+        lp.ops->destroy(self);
+    bct_params_destroy(p);
+    bct_plugin_close(&lp);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 4) {
@@ -327,6 +369,7 @@ int main(int argc, char **argv)
     test_append_read(rec);
     test_info(rec);
     test_plot(rec);
+    test_playback(rec);
     test_reopen(in_dir("resume.h5"));
     test_old_record(in_dir("old.h5"));
     if (check_failures) {
