@@ -18,4 +18,8 @@ foreach(case sequential parallel multirate ends fails killed interrupted orphans
   add_test(NAME framework.e2e.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh ${case} ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${case})
 endforeach()
-set_tests_properties(framework.config framework.plugin_load framework.bus PROPERTIES LABELS framework)
+add_executable(test_output test_output.c)
+target_link_libraries(test_output PRIVATE bctckpt)
+add_test(NAME framework.output COMMAND test_output ${CMAKE_CURRENT_BINARY_DIR}/work_output)
+
+set_tests_properties(framework.config framework.plugin_load framework.bus framework.output PROPERTIES LABELS framework)
