@@ -1,5 +1,5 @@
 # tests/io: the run record library and the bct-plot / bct-info tools.
-add_library(iosynth STATIC synth.c synth_outcome.c xdmf_check.c)
+add_library(iosynth STATIC synth.c synth_outcome.c xdmf_check.c tooltest.c)
 target_link_libraries(iosynth PUBLIC bctrecord PkgConfig::GLIB)
 
 add_executable(test_record test_record.c)

@@ -142,19 +142,25 @@ int syn_step(bct_record *r, int step, int nsteps, bct_error *err)
     return rc;
 }
 
-int syn_write(const char *path, int nsteps, bct_error *err)
+int syn_write_with(const char *path, int nsteps, const bct_record_meta *m, syn_step_fn step,
+                   bct_error *err)
 {
-    bct_record_meta m;
-    syn_meta(&m);
-    bct_record *r = bct_record_create(path, &m, 1, err);
+    bct_record *r = bct_record_create(path, m, 1, err);
     if (!r)
         return -1;
     for (int s = 0; s < nsteps; s++)
-        if (syn_step(r, s, nsteps, err) < 0) {
+        if (step(r, s, nsteps, err) < 0) {
             bct_record_close(r, NULL);
             return -1;
         }
     return bct_record_close(r, err);
+}
+
+int syn_write(const char *path, int nsteps, bct_error *err)
+{
+    bct_record_meta m;
+    syn_meta(&m);
+    return syn_write_with(path, nsteps, &m, syn_step, err);
 }
 
 /* The child of syn_spawn_writer: never returns. */

@@ -38,6 +38,10 @@ float *syn_strain_lattice(int step);
 
 /* Writes a whole record of nsteps steps (0..nsteps-1) to path (force). */
 int syn_write(const char *path, int nsteps, bct_error *err);
+/* The same with meta m, each step written by step (syn_step, syn_append_outcome). */
+typedef int (*syn_step_fn)(bct_record *r, int step, int nsteps, bct_error *err);
+int syn_write_with(const char *path, int nsteps, const bct_record_meta *m, syn_step_fn step,
+                   bct_error *err);
 /* Writes step s (cavity, fields, row) into an open record. */
 int syn_step(bct_record *r, int step, int nsteps, bct_error *err);
 

@@ -69,13 +69,5 @@ int syn_write_outcome(const char *path, int nsteps, bct_error *err)
     bct_record_meta m;
     syn_meta(&m);
     m.plugins[BCT_ROLE_MECHANICS] = "neohookean";
-    bct_record *r = bct_record_create(path, &m, 1, err);
-    if (!r)
-        return -1;
-    for (int s = 0; s < nsteps; s++)
-        if (syn_append_outcome(r, s, nsteps, err) < 0) {
-            bct_record_close(r, NULL);
-            return -1;
-        }
-    return bct_record_close(r, err);
+    return syn_write_with(path, nsteps, &m, syn_append_outcome, err);
 }

@@ -12,6 +12,7 @@
 #include "check.h"
 #include "plugin_load.h"
 #include "synth.h"
+#include "tooltest.h"
 
 #include <cairo.h>
 #include <hdf5.h>
@@ -20,31 +21,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 
 int check_failures = 0;
 static const char *info, *plot, *dir;
 #define NSTEPS 8                /* outcomes at 0, 3, 6 */
 
-static char *in_dir(const char *name)
+static const char *in_dir(const char *name)
 {
-    static char buf[8][600];
-    static int next = 0;
-    char *b = buf[next++ % 8];
-    snprintf(b, 600, "%s/%s", dir, name);
-    return b;
-}
-
-/* Runs cmd, captures stdout+stderr into out; returns the exit status. */
-static int run(const char *cmd, char *out, size_t n)
-{
-    char full[4096];
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    FILE *p = popen(full, "r");
-    size_t got = p ? fread(out, 1, n - 1, p) : 0;
-    out[got] = 0;
-    int st = p ? pclose(p) : -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+    return tt_path(dir, name);
 }
 
 /* The outcome steps of path are exactly want[0..n). */
@@ -186,11 +170,11 @@ static void test_old_record(const char *rec)
         bct_record_reader_close(rd);
     }
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, rec);
-    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "steps      : 5"), "bct info on an old record:\n%s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0 && strstr(out, "steps      : 5"), "bct info on an old record:\n%s", out);
     CHECK(strstr(out, "healed breast") == NULL, "bct info shows an outcome the record lacks:\n%s", out);
     const char *pd = in_dir("plots_old");
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s' --force", plot, rec, pd);
-    CHECK(run(cmd, out, sizeof out) == 0, "bct plot on an old record:\n%s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "bct plot on an old record:\n%s", out);
     struct stat st;
     CHECK(stat(in_dir("plots_old/volume.png"), &st) == 0, "no volume.png for an old record");
     CHECK(stat(in_dir("plots_old/skin_distance.png"), &st) != 0, "skin_distance.png without an outcome");
@@ -209,34 +193,29 @@ static void test_old_record(const char *rec)
     }
 }
 
-static void expect(const char *out, const char *want)
-{
-    CHECK(strstr(out, want) != NULL, "output lacks \"%s\":\n%s", want, out);
-}
-
 static void test_info(const char *rec)
 {
     char cmd[2048], out[16384], want[256];
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, rec);
-    CHECK(run(cmd, out, sizeof out) == 0, "bct-info exit status:\n%s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "bct-info exit status:\n%s", out);
     bct_outcome o;
     syn_outcome(6, &o);
     free((float *)o.skin);
-    expect(out, "healed breast (mechanics step 6, day 3):");
+    tt_expect(out, "healed breast (mechanics step 6, day 3):");
     snprintf(want, sizeof want, "dent depth          %.4g mm, area beyond 2 mm 6.75 cm^2",
              o.values[BCT_OUT_DENT_DEPTH]);
-    expect(out, want);
-    expect(out, "volume deficit      7.75 cm^3");
-    expect(out, "nipple displacement (dx, dy, dz) = (8.75, 9.75, 10.75) mm");
-    expect(out, "BRA 11.75 mm, pBRA 12.75, pLBC 13.75, pUNR 14.75");
-    expect(out, "seroma              volume 0.75 mm^3, pressure 1.75 Pa");
-    expect(out, "cavity (deformed)   2.75 mm^3, scar 3.75 mm^3, mean skin distance 4.75 mm");
+    tt_expect(out, want);
+    tt_expect(out, "volume deficit      7.75 cm^3");
+    tt_expect(out, "nipple displacement (dx, dy, dz) = (8.75, 9.75, 10.75) mm");
+    tt_expect(out, "BRA 11.75 mm, pBRA 12.75, pLBC 13.75, pUNR 14.75");
+    tt_expect(out, "seroma              volume 0.75 mm^3, pressure 1.75 Pa");
+    tt_expect(out, "cavity (deformed)   2.75 mm^3, scar 3.75 mm^3, mean skin distance 4.75 mm");
     /* The table: one line per outcome step (0, 3, 6), step 3 at day 1.5. */
     syn_outcome(3, &o);
     free((float *)o.skin);
     snprintf(want, sizeof want, "%6d %8.4g %12.4g %15.4g", 3, 1.5, o.values[BCT_OUT_DENT_DEPTH],
              7 + 3 / 8.0);
-    expect(out, want);
+    tt_expect(out, want);
     int lines = 0;
     for (const char *l = strstr(out, "outcome    :"); l && (l = strchr(l, '\n')) && l[1] == ' '; l++)
         lines++;
@@ -294,7 +273,7 @@ static void test_plot(const char *rec)
     char cmd[2048], out[16384];
     const char *pd = in_dir("plots");
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s' --what outcome --force", plot, rec, pd);
-    CHECK(run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
     static const char *const files[] = { "skin_distance.png", "contours.png", "outcome.png",
                                          "skin_healed.ply" };
     for (int i = 0; i < 4; i++) {
@@ -314,7 +293,7 @@ static void test_plot(const char *rec)
     CHECK(blue > 2000, "skin_distance.png: %ld blue pixels", blue);
     CHECK(red > 500 && red < blue, "skin_distance.png: %ld red pixels (blue %ld)", red, blue);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s' --what outcome", plot, rec, pd);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "refusing to overwrite"),
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "refusing to overwrite"),
           "bct-plot overwrote without --force:\n%s", out);
 }
 

@@ -5,6 +5,7 @@
  * Usage: test_record WORKDIR */
 #include "check.h"
 #include "synth.h"
+#include "tooltest.h"
 #include "record.h"
 #include "xdmf_check.h"
 
@@ -21,13 +22,9 @@ int check_failures = 0;
 static char dir[512];
 #define NSTEPS 7
 
-static char *in_dir(const char *name)
+static const char *in_dir(const char *name)
 {
-    static char buf[8][600];
-    static int next = 0;
-    char *b = buf[next++ % 8];
-    snprintf(b, 600, "%s/%s", dir, name);
-    return b;
+    return tt_path(dir, name);
 }
 
 static void check_meta(const bct_record_reader *rd)

@@ -9,6 +9,7 @@
  * Usage: test_resume WORKDIR */
 #include "check.h"
 #include "synth.h"
+#include "tooltest.h"
 #include "record.h"
 #include "xdmf_check.h"
 
@@ -27,11 +28,7 @@ static char dir[512];
 
 static const char *in_dir(const char *name)
 {
-    static char buf[4][600];
-    static int next = 0;
-    char *b = buf[next++ % 4];
-    snprintf(b, 600, "%s/%s", dir, name);
-    return b;
+    return tt_path(dir, name);
 }
 
 /* ---- the resumed run's values: all different from synth.c's ------------- */

@@ -5,6 +5,7 @@
  * the file. Usage: test_tools BCT_INFO BCT_PLOT WORKDIR */
 #include "check.h"
 #include "synth.h"
+#include "tooltest.h"
 
 #include <cairo.h>
 #include <hdf5.h>
@@ -12,48 +13,31 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 int check_failures = 0;
 static const char *info, *plot, *dir;
 #define NSTEPS 9
 
-/* Runs cmd, captures stdout+stderr into out; returns the exit status. */
-static int run(const char *cmd, char *out, size_t n)
-{
-    char full[4096];
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    FILE *p = popen(full, "r");
-    size_t got = p ? fread(out, 1, n - 1, p) : 0;
-    out[got] = 0;
-    int st = p ? pclose(p) : -1;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
-}
-
-static void expect_line(const char *out, const char *want)
-{
-    CHECK(strstr(out, want) != NULL, "output lacks \"%s\":\n%s", want, out);
-}
 
 static void test_info(const char *rec)
 {
     char cmd[2048], out[16384], want[256];
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, rec);
-    CHECK(run(cmd, out, sizeof out) == 0, "bct-info exit status:\n%s", out);
-    expect_line(out, "run id     : syn-0001");
-    expect_line(out, "closed by the writer");
-    expect_line(out, "healing=ca-hcp 1.2.3");
-    expect_line(out, "tgf=(none)");
-    expect_line(out, "steps      : 9 (step 0 to 8)");
-    expect_line(out, "days       : 0 to 4 d");
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "bct-info exit status:\n%s", out);
+    tt_expect(out, "run id     : syn-0001");
+    tt_expect(out, "closed by the writer");
+    tt_expect(out, "healing=ca-hcp 1.2.3");
+    tt_expect(out, "tgf=(none)");
+    tt_expect(out, "steps      : 9 (step 0 to 8)");
+    tt_expect(out, "days       : 0 to 4 d");
     bct_cavity c0, c8;
     syn_cavity(0, NSTEPS, &c0);
     syn_cavity(NSTEPS - 1, NSTEPS, &c8);
     snprintf(want, sizeof want, "initial %.6g mm^3", c0.volume_mm3);
-    expect_line(out, want);
+    tt_expect(out, want);
     snprintf(want, sizeof want, "final %.6g mm^3", c8.volume_mm3);
-    expect_line(out, want);
+    tt_expect(out, want);
     CHECK(c0.volume_mm3 > 100 && c8.volume_mm3 < c0.volume_mm3, "synthetic volumes");
     /* The cavity first closes at the first step with no site left. */
     int closed_at = -1;
@@ -68,10 +52,10 @@ static void test_info(const char *rec)
         snprintf(want, sizeof want, "closed at step %d, day %g", closed_at, closed_at * SYN_DT);
     else
         snprintf(want, sizeof want, "not closed by step 8");
-    expect_line(out, want);
+    tt_expect(out, want);
     /* tgf wall time 0.125 * (s + 1): sum over 9 steps 5.625 s, mean 0.625 s. */
-    expect_line(out, "tgf               5.625        0.625");
-    expect_line(out, "mechanics          2.25         0.25");
+    tt_expect(out, "tgf               5.625        0.625");
+    tt_expect(out, "mechanics          2.25         0.25");
     bct_record_cavity_free(&c0);
     bct_record_cavity_free(&c8);
 }
@@ -81,22 +65,22 @@ static void test_info_errors(void)
     char cmd[2048], out[8192], path[1024];
     snprintf(path, sizeof path, "%s/nope.h5", dir);
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, path);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "No such file"),
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "No such file"),
           "missing file: %s", out);
     snprintf(path, sizeof path, "%s/foreign.h5", dir);
     hid_t f = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     H5Gclose(H5Gcreate2(f, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
     H5Fclose(f);
     snprintf(cmd, sizeof cmd, "'%s' '%s'", info, path);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "not a bct record"),
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, path) && strstr(out, "not a bct record"),
           "foreign file: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' --config '%s/tools.h5'", info, dir);
-    CHECK(run(cmd, out, sizeof out) == 0 && strncmp(out, "[run]\nname = synthetic\n", 23) == 0,
+    CHECK(tt_run(cmd, out, sizeof out) == 0 && strncmp(out, "[run]\nname = synthetic\n", 23) == 0,
           "--config prints the INI text: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' --help", info);
-    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
     snprintf(cmd, sizeof cmd, "'%s'", info);
-    CHECK(run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "no argument: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "no argument: %s", out);
 }
 
 /* Pixels of a PNG that are close to colour (r, g, b) in 0..255; -1 if unreadable. */
@@ -150,7 +134,7 @@ static void test_plot(const char *rec)
     fclose(f);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --data '%s' --steps 0,4 --force", plot, rec, dir,
              csv);
-    CHECK(run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
     /* Measured points are drawn in vermillion (213, 94, 0). */
     CHECK(check_png("volume.png", 900, 600, 213, 94, 0) > 50, "measured points on volume.png");
     check_png("diameters.png", 900, 600, 0, 114, 178);
@@ -161,7 +145,7 @@ static void test_plot(const char *rec)
     CHECK(c0 > 1000 && c4 < c0 * 0.7, "cavity pixels shrink: step 0 %ld, step 4 %ld", c0, c4);
     check_png("strain_energy_step0000.png", 1500, 580, 253, 231, 37);
     check_png("tgf_step0004.png", 1500, 580, 68, 1, 84);
-    expect_line(out, "/fig/tgf_step0004.png");
+    tt_expect(out, "/fig/tgf_step0004.png");
 }
 
 static void test_plot_errors(const char *rec)
@@ -170,24 +154,24 @@ static void test_plot_errors(const char *rec)
     snprintf(png, sizeof png, "%s/fig2/volume.png", dir);
     remove(png);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --steps 99", plot, rec, dir);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "step 99 is not in the record") &&
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "step 99 is not in the record") &&
           strstr(out, rec), "missing step: %s", out);
     CHECK(access(png, F_OK) != 0, "a refused step must leave nothing written (%s)", png);
     snprintf(cmd, sizeof cmd, "'%s' '%s/nope.h5' --out '%s/fig2'", plot, dir, dir);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "missing record: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "missing record: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig2' --data '%s/none.csv'", plot, rec, dir, dir);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "none.csv"), "missing csv: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "none.csv"), "missing csv: %s", out);
     /* The figures of test_plot exist: refused without --force, redone with it. */
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --steps 0 --what series", plot, rec, dir);
-    CHECK(run(cmd, out, sizeof out) == 1 && strstr(out, "fig/volume.png: exists") &&
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "fig/volume.png: exists") &&
           strstr(out, "--force"), "existing PNG refused: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig' --steps 0 --what series --force", plot,
              rec, dir);
-    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "fig/centroid.png"), "--force: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0 && strstr(out, "fig/centroid.png"), "--force: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' '%s' --bogus 1", plot, rec);
-    CHECK(run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "bad option: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "bad option: %s", out);
     snprintf(cmd, sizeof cmd, "'%s' --help", plot);
-    CHECK(run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
+    CHECK(tt_run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
 }
 
 int main(int argc, char **argv)
