@@ -1,7 +1,7 @@
 /* fuzz_record.c - libFuzzer target: the HDF5 record reader on mutated small
  * records. The input is written to a temporary file (HDF5 reads paths, not
  * buffers), opened with bct_record_open as bct-info, bct-plot and --resume
- * do, and on success every cavity and field it indexes is read back.
+ * do, and on success every cavity, field and outcome it indexes is read back.
  * Afterwards no HDF5 identifier may be open: the reader's resource check
  * (LeakSanitizer is off for this target, libhdf5 1.10 itself leaks on the
  * error paths of corrupt files). */
@@ -50,6 +50,15 @@ static void fuzz_read_all(bct_record_reader *rd)
             bct_record_reader_field(rd, bct_record_field_names[f], steps[s], &v, &mx, &err);
             free(v);
         }
+    }
+    steps = bct_record_reader_outcome_steps(rd, &n);
+    for (size_t s = 0; s < n; s++) {
+        double v[BCT_OUTCOME_N];
+        float *skin = NULL;
+        int32_t nodes;
+        bct_record_reader_outcome(rd, steps[s], v);
+        bct_record_reader_outcome_skin(rd, steps[s], &skin, &nodes, &err);
+        free(skin);
     }
     const bct_record_row *rows = bct_record_reader_rows(rd, &n);
     volatile double sink = 0;
