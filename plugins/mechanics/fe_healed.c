@@ -26,7 +26,7 @@ int fe_healed_read(fe_healed_opts *o, bct_params *p, bct_error *err)
         bct_params_double(p, "contraction", 0.1, 0, 0.5, &o->contraction, err) ||
         bct_params_double(p, "contraction_onset_days", 7, 0, 1e4, &o->t_onset_days, err) ||
         bct_params_double(p, "contraction_tau_days", 14, 0.01, 1e4, &o->tau_contract_days, err) ||
-        bct_params_double(p, "mu_fluid_kPa", 0.01, 1e-5, 10, &mf, err) ||
+        bct_params_double(p, "mu_fluid_kPa", 0.2, 1e-5, 10, &mf, err) ||
         bct_params_double(p, "nu_fluid", 0.3, 0, 0.499, &o->nu_fluid, err))
         return -1;
     o->mu_gran = 1e3 * mg, o->mu_scar = 1e3 * ms, o->mu_fluid = 1e3 * mf;

@@ -223,6 +223,35 @@ static int solve_preop(fe_plugin_state *st, bct_error *err)
     return rc;
 }
 
+/* The same in the coupled model itself, before its lumpectomy: the intact
+ * breast first (its factor orders the cavity's unknowns last), then the
+ * cavity as a re-solve from that equilibrium, which needs no factorisation
+ * of its own. Saves a symbolic analysis and a factorisation; the old rule
+ * (birth = reference) keeps the separate model, so its record stays the
+ * one it always was. */
+static int solve_preop_inline(fe_plugin_state *st, bct_error *err)
+{
+    fe_model *M = st->M;
+    size_t ne = st->mesh->ne;
+    uint8_t *keep = malloc(3 * ne);
+    if (!keep)
+        return bct_error_set(err, "mechanics: out of memory");
+    memcpy(keep, M->active, ne), memcpy(keep + ne, M->fluid, ne), memcpy(keep + 2 * ne, M->own, ne);
+    double target = M->v_target;
+    fe_model_set_near(M, st->cavity);
+    memset(M->active, 1, ne), memset(M->fluid, 0, ne);
+    for (size_t e = 0; e < ne; e++)
+        M->own[e] = st->cavity[e] ? 0 : M->own[e];
+    M->v_target = 0;
+    int rc = fe_model_solve(M, st->load_steps, 1, err);
+    if (!rc)
+        fe_outcome_set_preop(st->O, M->u);
+    memcpy(M->active, keep, ne), memcpy(M->fluid, keep + ne, ne), memcpy(M->own, keep + 2 * ne, ne);
+    M->v_target = target;
+    free(keep);
+    return rc;
+}
+
 /* Volume of the cavity elements with their nodes where they are now (m^3):
  * exact with seroma fluid, where every node is solved for. */
 static double cavity_volume(const fe_plugin_state *st)
@@ -327,17 +356,27 @@ int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error
     int fresh = update_cavity(st, in, err);
     if (fresh < 0)
         return -1;
-    if (st->O && !st->solved && solve_preop(st, err))
+    int inline_preop = st->O && !st->solved && st->H->o.birth == FE_BIRTH_CURRENT;
+    if (st->O && !st->solved && !inline_preop && solve_preop(st, err))
         return -1;
     /* Without a new mask the cavity is as before; scar still ages. */
     int changed = fe_healed_update(st->H, st->M, st->cavity, in->t_days) || !st->solved;
     st->t_days = in->t_days;
     st->t_last_solve = 0;
+    if (inline_preop && solve_preop_inline(st, err))
+        return -1;
     if (changed) {
-        if (fe_model_solve(st->M, st->load_steps, !st->solved, err))
+        if (fe_model_solve(st->M, st->load_steps, !st->solved && !inline_preop, err))
             return -1;
         fe_healed_after_solve(st->H, st->M);
         st->t_last_solve = st->M->log.t_total;
+        if (getenv("BCT_FE_DEBUG")) {
+            const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
+            fprintf(stderr, "fe step %d: %.2f s, load steps %d, iters %d %d, fact %d (fallback %d umf %d), pcg %d/%d, "
+                    "near %d, p %.3g Pa, target %.4g mm3\n", in->step, st->M->log.t_total, st->M->log.load_steps,
+                    st->M->log.iters[0], st->M->log.iters[1], ss->factorisations, ss->cholmod_fallbacks,
+                    ss->umfpack_used, ss->pcg_solves, ss->pcg_iters, ss->near_updates, st->M->p, 1e9 * st->M->v_target);
+        }
         memcpy(st->prev_active, st->M->active, st->mesh->ne);
         st->solved = 1;
     }
