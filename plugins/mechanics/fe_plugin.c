@@ -370,13 +370,6 @@ int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error
             return -1;
         fe_healed_after_solve(st->H, st->M);
         st->t_last_solve = st->M->log.t_total;
-        if (getenv("BCT_FE_DEBUG")) {
-            const fe_sparse_stats *ss = fe_sparse_get_stats(st->M->K);
-            fprintf(stderr, "fe step %d: %.2f s, load steps %d, iters %d %d, fact %d (fallback %d umf %d), pcg %d/%d, "
-                    "near %d, p %.3g Pa, target %.4g mm3\n", in->step, st->M->log.t_total, st->M->log.load_steps,
-                    st->M->log.iters[0], st->M->log.iters[1], ss->factorisations, ss->cholmod_fallbacks,
-                    ss->umfpack_used, ss->pcg_solves, ss->pcg_iters, ss->near_updates, st->M->p, 1e9 * st->M->v_target);
-        }
         memcpy(st->prev_active, st->M->active, st->mesh->ne);
         st->solved = 1;
     }

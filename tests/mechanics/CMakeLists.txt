@@ -26,3 +26,13 @@ foreach(case growth_cube lame eshelby birth_force healed)
   add_test(NAME mechanics_healed_${case} COMMAND test_fe_healed ${case})
   set_tests_properties(mechanics_healed_${case} PROPERTIES LABELS "mechanics")
 endforeach()
+
+# The plugin in the coupled run (bct run --in-process): the old rule's record, alpha1.
+add_test(NAME mechanics_coupled_oldrule
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh oldrule ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-oldrule
+                 ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(mechanics_coupled_oldrule PROPERTIES LABELS "mechanics")
+add_test(NAME mechanics_coupled_alpha1
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh alpha1 ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-alpha1
+                 ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(mechanics_coupled_alpha1 PROPERTIES LABELS "mechanics;slow")

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# coupled.sh CASE BINDIR WORKDIR EXAMPLES - the mechanics plugin in the coupled
+# run (in one process: no bus needed):
+#   oldrule  birth = reference with the other new physics off reproduces the
+#            record of the code before the healed-breast issue bit for bit
+#            (md5 of its strain fields, cavities and volumes, measured with
+#            commit 67d1086 on this configuration);
+#   alpha1   over 5 seeds, strain-driven mitosis (alpha1 = 0.05, eq. 3.8)
+#            moves the cavity centroid medially (+x: the FE strain energy is
+#            larger on the lateral side, mechanics README) by more than the
+#            seed spread, against alpha1 = 0.
+set -uo pipefail
+case_=$1 bin=$2 work=$3 examples=$4
+rm -rf "$work" && mkdir -p "$work" && cd "$work"
+fails=0
+fail() { echo "FAIL [$case_]: $*" >&2; fails=$((fails + 1)); }
+# CHOLMOD's BLAS: one thread and one kernel set, so the bits do not depend on the CPU.
+export OPENBLAS_NUM_THREADS=1 OPENBLAS_CORETYPE=Haswell
+
+case $case_ in
+oldrule)
+  old="--set mechanics.birth=reference --set mechanics.scar=no --set mechanics.contraction=0"
+  old="$old --set mechanics.strain_sampling=element --set mechanics.strain_normalisation=step"
+  "$bin/bct" run "$examples/default.ini" --in-process --set domain.seroma_fill=0 --set mechanics.voxel_mm=8 \
+    --set run.max_steps=25 $old --run-id old --output . > out.txt 2>&1 || fail "run: $(tail -3 out.txt)"
+  sum=$(h5dump -d /fields/strain_energy -d /fields/strain_energy_max -d /cavity/ijk -d /series/volume_mm3 old.h5 |
+        tail -n +2 | md5sum | cut -d' ' -f1)
+  echo "oldrule: md5 $sum (before the healed-breast issue: 139b22fff7ca995b5cb6d01c55294908)"
+  [ "$sum" = 139b22fff7ca995b5cb6d01c55294908 ] || fail "the old rule no longer gives the old record"
+  ;;
+alpha1)
+  # centroid x (mm) at step 40 of a coarse coupled run
+  cx() {
+    "$bin/bct" run "$examples/default.ini" --in-process --set domain.seroma_fill=0 --set mechanics.voxel_mm=6 \
+      --set mechanics.every=5 --set run.max_steps=40 --set run.seed="$1" --set healing.alpha1="$2" \
+      --run-id "a$1-$2" --output . > "out-$1-$2.txt" 2>&1 || { fail "run seed $1 alpha1 $2: $(tail -2 "out-$1-$2.txt")"; return; }
+    h5dump -d /series/centroid_mm -s "40,0" -c "1,1" "a$1-$2.h5" | awk '/\(40,0\)/ {print $2}'
+  }
+  on="" off=""
+  for seed in 1 2 3 4 5; do
+    on="$on $(cx $seed 0.05)" off="$off $(cx $seed 0)"
+  done
+  echo "alpha1: centroid x at step 40 (mm), alpha1 = 0.05:$on; alpha1 = 0:$off"
+  verdict=$(echo "$on | $off" | awk '{
+      n = 0; for (i = 1; $i != "|"; i++) { a[n++] = $i }; m = 0; for (i++; i <= NF; i++) b[m++] = $i
+      for (i = 0; i < n; i++) sa += a[i]; for (i = 0; i < m; i++) sb += b[i]; ma = sa / n; mb = sb / m
+      for (i = 0; i < n; i++) va += (a[i] - ma)^2; for (i = 0; i < m; i++) vb += (b[i] - mb)^2
+      sd = sqrt(va / (n - 1)); if (sqrt(vb / (m - 1)) > sd) sd = sqrt(vb / (m - 1))
+      printf "%.3f %.3f %.3f", ma - mb, sd, (ma - mb) / sd }')
+  set -- $verdict
+  echo "alpha1: mean shift +x $1 mm, largest seed spread (sd) $2 mm, ratio $3"
+  awk -v d="$1" -v s="$2" 'BEGIN { exit !(d > 0 && d > 2 * s) }' ||
+    fail "alpha1 > 0 moved the centroid by $1 mm, not more than twice the seed spread $2 mm in +x"
+  ;;
+*) echo "unknown case $case_" >&2; exit 2 ;;
+esac
+[ $fails = 0 ] && echo "$case_: ok" || echo "$case_: $fails failure(s)"
+exit $((fails > 0))
