@@ -143,6 +143,7 @@ static void record_seed(const char *path)
     m.plugins[BCT_ROLE_HEALING] = "ca-hcp";
     m.plugin_versions[BCT_ROLE_HEALING] = "1";
     bct_record *r = bct_record_create(path, &m, 1, &err);
+    seed_grid(); /* fills outcome[] and skin[] */
     static float v[64];
     int32_t i[3] = {1, 2, 1}, j[3] = {1, 1, 2}, k[3] = {1, 1, 1};
     for (int step = 0; r && step < 2; step++) {
@@ -153,8 +154,12 @@ static void record_seed(const char *path)
         bct_grid g = {.layout = BCT_GRID_LATTICE, .nx = 4, .ny = 4, .nz = 4, .quantity = "tgf",
                       .unit = "1", .unit_raw = "ng/ml", .max_value = 1, .values = v};
         bct_record_row row = {.step = step, .t_days = 0.5 * step, .volume_mm3 = c.volume_mm3, .cells = c.cells};
+        /* The outcome of seed_grid (two skin nodes), so the reader's outcome paths are seeded. */
+        bct_outcome o = {.n_skin = 2, .skin = skin};
+        memcpy(o.values, outcome, sizeof o.values);
         if (bct_record_cavity(r, step, &c, &err) || bct_record_field(r, "strain_energy", step, &g, &err) ||
-            bct_record_field(r, "tgf", step, &g, &err) || bct_record_step(r, &row, &err))
+            bct_record_outcome(r, step, &o, &err) || bct_record_field(r, "tgf", step, &g, &err) ||
+            bct_record_step(r, &row, &err))
             break;
     }
     if (!r || bct_record_close(r, &err)) {
