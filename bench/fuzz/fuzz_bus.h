@@ -73,8 +73,10 @@ static void fuzz_bus_drain(bct_bus *bus)
             const bct_grid *g = &v.grid;
             sink += bct_grid_digest(BCT_FNV_INIT, g) + fuzz_touch(g->quantity) + fuzz_touch(g->unit) +
                     fuzz_touch(g->unit_raw);
-            if (g->outcome && g->outcome->n_skin > 0) /* the last skin float a consumer reads */
-                sink += (size_t)g->outcome->skin[(size_t)g->outcome->n_skin * BCT_SKIN_STRIDE - 1];
+            /* The last skin float a consumer reads (compared, not converted: a
+             * negative float to size_t is undefined). */
+            if (g->outcome && g->outcome->n_skin > 0)
+                sink += g->outcome->skin[(size_t)g->outcome->n_skin * BCT_SKIN_STRIDE - 1] > 0;
         } else if (m->type == BCT_MSG_CAVITY && bct_cavity_msg_check(m->msg, &fuzz_domain, &err) == 0) {
             bct_cavity c;
             bct_cavity_view(m->msg, &c);
