@@ -384,6 +384,40 @@ gravity)
   diff=$(echo "($sum_fe - $sum_none) / 3" | bc -l)
   expect "the upward shift exceeds the no-stress drift by > 0.3 mm on average ($diff mm)" test "$(echo "$diff > 0.3" | bc)" = 1
   ;;
+outcome)
+  # The healed-breast outcome of a mechanics plugin, every other step, from
+  # the plugin over the bus to the logger's record (and in one process, and
+  # through a replay), then bct info and bct plot.
+  sed '/plugin = test-mech/a outcome = yes\nevery = 2' base.ini | sed 's/^max_steps = 40/max_steps = 6/' > oc.ini
+  outcome_of() { h5dump -g /outcome "$1" | tail -n +2 | md5sum; }
+  "$bin/bct" run oc.ini --run-id bus > out.txt 2>&1 || fail "bus run: $(tail -3 out.txt)"
+  expect "outcome steps 0, 2, 4, 6" sh -c "h5dump -d /outcome/step bus.h5 | grep -q '0, 2, 4, 6'"
+  expect "BRA of step 6 recorded (12.5 mm)" sh -c "h5dump -d /outcome/bra_mm bus.h5 | grep -q '11, 11.5, 12, 12.5'"
+  "$bin/bct" info bus.h5 > info.txt 2>&1 || fail "bct info: $(tail -3 info.txt)"
+  expect "bct info shows the last outcome" grep -q "healed breast (mechanics step 6, day 3)" info.txt
+  expect "bct info: BRA 12.5 mm" grep -q "BRA 12.5 mm, pBRA 13.5, pLBC 14.5, pUNR 15.5" info.txt
+  "$bin/bct" plot bus.h5 --out fig --what outcome > out.txt 2>&1 || fail "bct plot: $(tail -3 out.txt)"
+  expect "bct plot: a PLY of the 3 skin nodes" grep -q "element vertex 3" fig/skin_healed.ply
+  expect "bct plot: skin_distance.png" test -s fig/skin_distance.png
+  "$bin/bct" run oc.ini --run-id solo --in-process > out.txt 2>&1 || fail "in-process run: $(tail -3 out.txt)"
+  expect "the in-process record has the same outcome" test "$(outcome_of bus.h5)" = "$(outcome_of solo.h5)"
+  "$bin/bct" replay bus.h5 --run-id played > out.txt 2>&1 || fail "replay: $(tail -3 out.txt)"
+  expect "a replay records the recorded outcome" test "$(outcome_of bus.h5)" = "$(outcome_of played.h5)"
+  # Mechanics SIGKILLed and restarted from its checkpoint (which keeps the
+  # outcome of its last output): the record's outcome is the uninterrupted one's.
+  opts="--set run.max_steps=20 --set run.checkpoint_every=4 --set healing.sleep_ms=60 --set healing.shrink=3"
+  "$bin/bct" run oc.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -3 out.txt)"
+  "$bin/bct" run oc.ini --run-id kill $opts --set run.restart=yes > out-kill.txt 2>&1 &
+  lpid=$!
+  wait_for_file kill.ckpt/mechanics-000004.h5
+  sleep 0.3
+  kill -9 "$(pgrep -f "run-id kill --role mechanics")"
+  wait $lpid; rc=$?
+  expect "mechanics killed, the run completes (rc=$rc): $(tail -3 out-kill.txt | tr '\n' ' ')" test $rc = 0
+  expect "mechanics was restarted" grep -q "restarting it" out-kill.txt
+  expect "the outcome after a restart is the uninterrupted one" test "$(outcome_of ref.h5)" = "$(outcome_of kill.h5)"
+  no_orphans
+  ;;
 *)
   echo "unknown case $case_" >&2; exit 2 ;;
 esac

@@ -6,7 +6,10 @@
  * Parameters (all roles): trace = FILE (append "step S in a=b ..." lines),
  * fail_at_step = N (step() returns an error), sleep_ms = N (per step),
  * crash_at_step = N (abort() inside step: a dying process).
- * healing: shrink = sites removed per step (default 10). */
+ * healing: shrink = sites removed per step (default 10).
+ * mechanics: outcome = yes attaches a healed-breast outcome to the grid:
+ * values[q] = q + step / 4, and 3 skin nodes at x = 10, 20, 30 mm moved
+ * inward by step / 2 mm (signed distance -step / 2). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -21,6 +24,9 @@ typedef struct tp {
     int32_t n, cap;              /* healing: current empty sites */
     int32_t *i, *j, *k;
     float *values;               /* mechanics/tgf: 4x4x4 sub-box */
+    int with_outcome;            /* mechanics: attach an outcome */
+    bct_outcome outcome;
+    float skin[3 * BCT_SKIN_STRIDE];
     double sum_in;
 } tp;
 
@@ -33,7 +39,8 @@ static int create(const bct_domain *d, bct_params *p, void **self, bct_error *er
         bct_params_int(p, "fail_at_step", -1, -1, 1 << 30, &t->fail_at, err) ||
         bct_params_int(p, "crash_at_step", -1, -1, 1 << 30, &t->crash_at, err) ||
         bct_params_int(p, "sleep_ms", 0, 0, 100000, &t->sleep_ms, err) ||
-        bct_params_int(p, "shrink", 10, 1, 1 << 30, &t->shrink, err)) {
+        bct_params_int(p, "shrink", 10, 1, 1 << 30, &t->shrink, err) ||
+        (BCT_TEST_ROLE == 0 && bct_params_bool(p, "outcome", 0, &t->with_outcome, err))) {
         free(t);
         return -1;
     }
@@ -81,6 +88,22 @@ static int common_step(tp *t, const bct_inputs *in, const char *role, bct_error 
     return 0;
 }
 
+/* The outcome of step (test-mech outcome = yes), in t's own storage. */
+static const bct_outcome *make_outcome(tp *t, int32_t step)
+{
+    for (int q = 0; q < BCT_OUTCOME_N; q++)
+        t->outcome.values[q] = q + step / 4.0;
+    for (int n = 0; n < 3; n++) {
+        float *x = t->skin + n * BCT_SKIN_STRIDE;
+        float d = -0.5f * (float)step;
+        x[0] = x[3] = 10.0f * (float)(n + 1), x[1] = 50, x[2] = 0;
+        x[4] = 50 + d, x[5] = 0, x[6] = d, x[7] = 1;
+    }
+    t->outcome.n_skin = 3;
+    t->outcome.skin = t->skin;
+    return &t->outcome;
+}
+
 /* Mechanics and TGF: a 4x4x4 lattice sub-box whose first value is the step
  * (so the trace of the consumer shows which step it got). */
 static int step_field(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
@@ -92,7 +115,8 @@ static int step_field(void *self, const bct_inputs *in, bct_outputs *out, bct_er
         t->values[s] = s ? (float)((in->cavity ? in->cavity->n : 0) % 7) : (float)in->step;
     out->grid = (bct_grid){.layout = BCT_GRID_LATTICE, .offset = {1, 1, 1}, .nx = 4, .ny = 4, .nz = 4,
                            .quantity = "test", .unit = "1", .max_value = in->step, .unit_raw = "1",
-                           .values = t->values};
+                           .values = t->values,
+                           .outcome = t->with_outcome ? make_outcome(t, in->step) : NULL};
     out->metric = in->step;
     return 0;
 }
