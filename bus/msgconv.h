@@ -1,15 +1,15 @@
 /* msgconv.h - between the plugin ABI's structs and the LCM message structs.
- * The *_view functions point into the message (no copy): the result lives
- * as long as the message. The *_to_msg functions point into the plugin's
- * arrays likewise; strings are borrowed. */
+ * The *_view functions point into the message (no copy of its arrays): the
+ * result lives as long as the message. The *_to_msg functions point into
+ * the plugin's arrays likewise; strings are borrowed. */
 #ifndef BCT_MSGCONV_H
 #define BCT_MSGCONV_H
 
 #include "bus.h"
 
 /* A grid seen through its message: the grid and the storage for the
- * outcome struct it points to when the message carries one (the skin array
- * stays in the message). Owned by whoever holds the view; valid as long as
+ * outcome struct it points to when the message carries one (its values are
+ * copied in, the skin array stays in the message). Owned by whoever holds the view; valid as long as
  * the message, and it must not be copied by value (grid.outcome points
  * into it). */
 typedef struct bct_grid_msg_view {

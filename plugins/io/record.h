@@ -108,7 +108,10 @@ bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error 
 int32_t bct_record_last_step(const bct_record *r);
 /* Appends the cavity point set of a step. c->i/j/k must lie in the lattice. */
 int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_error *err);
-/* Appends the healed-breast outcome of a step (values and skin nodes). */
+/* Appends the healed-breast outcome of a step: its values and its
+ * o->n_skin skin nodes (o->skin, BCT_SKIN_STRIDE floats each; nothing of o
+ * is kept after the call). Steps need not have one; bct_record_append calls
+ * this for a strain grid that carries an outcome. */
 int bct_record_outcome(bct_record *r, int32_t step, const bct_outcome *o, bct_error *err);
 /* Appends a field of a step, unless it equals the last one stored under name
  * (then nothing is stored: readers take the latest field at or before a
