@@ -1,5 +1,6 @@
 /* record_h5.c - the HDF5 plumbing under the record writer and reader: error
- * stack to message, attributes, extendible datasets appended row by row. */
+ * stack to message, attributes, extendible datasets appended row by row,
+ * ragged tables and the /outcome datasets. */
 #include "record_h5.h"
 
 #include <stddef.h>

@@ -1,6 +1,8 @@
 /* record_h5.h - private HDF5 helpers shared by the record writer and reader:
- * turning the HDF5 error stack into a bct_error, attributes, and extendible
- * datasets that grow by whole rows. Not part of the public API. */
+ * turning the HDF5 error stack into a bct_error, attributes, extendible
+ * datasets that grow by whole rows, ragged tables indexed per entry (the
+ * cavity sites, the skin nodes) and the /outcome group's handles. Not part
+ * of the public API. */
 #ifndef BCT_RECORD_H5_H
 #define BCT_RECORD_H5_H
 
