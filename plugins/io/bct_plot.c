@@ -54,7 +54,7 @@ static void usage(FILE *f)
 {
     fputs("usage: bct-plot RECORD --out DIR [--data MEASURED.csv] [--steps S1,S2,...]\n"
           "                [--what series,sections,fields,outcome] [--force]\n"
-          "Draws the pictures of a bct run record as PNG files in DIR:\n"
+          "Draws the pictures of a bct run record as PNG files (and a PLY) in DIR:\n"
           "  series:   volume.png (cavity volume vs days), diameters.png (x, y, z diameters\n"
           "            vs days), centroid.png (centroid displacement vs days); measured\n"
           "            points from --data are overlaid (CSV with a header naming columns\n"
