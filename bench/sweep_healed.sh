@@ -13,7 +13,8 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work"
 breast_cm3=$(awk 'BEGIN { printf "%.0f", 2 / 3 * 3.14159265 * 100 * 90 * 95 / 1000 }') # phantom half-ellipsoid
-last() { h5dump -d "/outcome/$1" "$2" 2>/dev/null | awk '/\([0-9]+\)/ { sub(/.*\): */, ""); n = split($0, v, /, */); x = v[n] } END { print x }'; }
+last() { h5dump -A 0 -y -w 0 -d "/outcome/$1" "$2" 2>/dev/null |
+         awk '/DATA \{/ { on = 1; next } on && /\}/ { on = 0 } on { gsub(/,/, " "); for (i = 1; i <= NF; i++) x = $i } END { print x }'; }
 printf "%-11s %6s %7s %5s %9s %9s %10s %8s %8s %6s %6s\n" position "r mm" "cm^3" "%" contraction "dent mm" "deficit cm3" "BRA mm" "pBRA" "day" "wall s"
 for pos in lower-inner upper-outer; do
   [ $pos = lower-inner ] && tz=-25 tx=25 || tz=25 tx=-25

@@ -22,7 +22,7 @@ set_tests_properties(mechanics_plugin_refine PROPERTIES LABELS "mechanics;slow")
 
 add_executable(test_fe_healed test_fe_healed.c)
 target_link_libraries(test_fe_healed PRIVATE fetestutil)
-foreach(case growth_cube lame eshelby birth_force healed)
+foreach(case growth_cube lame eshelby birth_force healed sampling)
   add_test(NAME mechanics_healed_${case} COMMAND test_fe_healed ${case})
   set_tests_properties(mechanics_healed_${case} PROPERTIES LABELS "mechanics")
 endforeach()
@@ -36,3 +36,7 @@ add_test(NAME mechanics_coupled_alpha1
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh alpha1 ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-alpha1
                  ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(mechanics_coupled_alpha1 PROPERTIES LABELS "mechanics;slow")
+add_test(NAME mechanics_coupled_default
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh default ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-default
+                 ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(mechanics_coupled_default PROPERTIES LABELS "mechanics;slow")

@@ -12,6 +12,8 @@
 #            a Welch t above 3, against alpha1 = 0. Measured: +0.64 mm,
 #            spread 0.35 mm, t 3.7 (all five alpha1 runs beyond all five
 #            without).
+#   default  the default run ends with a dent and a volume deficit well above
+#            those of the same run under the old rule (the mesh's noise).
 set -uo pipefail
 case_=$1 bin=$2 work=$3 examples=$4
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
@@ -56,6 +58,22 @@ alpha1)
   # more than the seed spread, and not by chance (t > 3: p < 0.01 at ~6 degrees of freedom)
   awk -v d="$1" -v s="$2" -v t="$3" 'BEGIN { exit !(d > 0 && d > s && t > 3) }' ||
     fail "alpha1 > 0 moved the centroid by $1 mm in +x: not more than the seed spread $2 mm with t > 3 (t = $3)"
+  ;;
+default)
+  # The default coupled run (examples/default.ini, 5 mm voxels) against the
+  # same run under the old rule: the healed breast must keep a deformity
+  # well above the old rule's, which is the mesh's own noise.
+  last() { h5dump -A 0 -y -w 0 -d "/outcome/$1" "$2" 2>/dev/null |
+           awk '/DATA \{/ { on = 1; next } on && /\}/ { on = 0 } on { gsub(/,/, " "); for (i = 1; i <= NF; i++) x = $i } END { print x }'; }
+  old="--set mechanics.birth=reference --set mechanics.scar=no --set mechanics.contraction=0"
+  old="$old --set mechanics.strain_sampling=element --set mechanics.strain_normalisation=step --set domain.seroma_fill=0"
+  "$bin/bct" run "$examples/default.ini" --in-process --run-id new --output . > new.txt 2>&1 || fail "default run: $(tail -3 new.txt)"
+  "$bin/bct" run "$examples/default.ini" --in-process $old --run-id old --output . > old.txt 2>&1 || fail "old rule: $(tail -3 old.txt)"
+  dn=$(last dent_depth_mm new.h5) do=$(last dent_depth_mm old.h5)
+  vn=$(last volume_deficit_cm3 new.h5) vo=$(last volume_deficit_cm3 old.h5)
+  echo "default: final dent $dn mm, volume deficit $vn cm^3; old rule (the mesh's noise): dent $do mm, deficit $vo cm^3"
+  awk -v a="$dn" -v b="$do" 'BEGIN { exit !(a > 0.5 && a > 5 * b) }' || fail "dent $dn mm is not well above the noise $do mm"
+  awk -v a="$vn" -v b="$vo" 'BEGIN { exit !(a > 3 && a > 5 * (b < 0 ? -b : b)) }' || fail "deficit $vn cm^3 is not well above $vo cm^3"
   ;;
 *) echo "unknown case $case_" >&2; exit 2 ;;
 esac

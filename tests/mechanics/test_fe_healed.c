@@ -270,9 +270,9 @@ static bct_domain test_domain(void)
     return d;
 }
 
-/* Heals a 20 mm cavity in 5 steps of 8 days down to 4 mm, then closed;
- * returns the outcome of the last step. */
-static bct_outcome heal(const char *const *kv, size_t n, const bct_domain *d)
+/* Heals a cavity of radius r0 (mm) in 5 steps of 8 days down to r0/5, then
+ * closed; returns the outcome of the last step. */
+static bct_outcome heal_from(double r0, const char *const *kv, size_t n, const bct_domain *d)
 {
     bct_params *p = bct_params_create("test.conf", "mechanics", kv, n);
     void *self = NULL;
@@ -283,10 +283,9 @@ static bct_outcome heal(const char *const *kv, size_t n, const bct_domain *d)
     bct_params_destroy(p);
     if (!self)
         return res;
-    const double radii[] = {20, 16, 12, 8, 4, 0};
     for (int s = 0; s < 6; s++) {
         bct_cavity c;
-        CHECK(fe_lattice_sphere(d, NULL, radii[s], &c) == 0, "cavity");
+        CHECK(fe_lattice_sphere(d, NULL, r0 * (5 - s) / 5, &c) == 0, "cavity");
         bct_inputs in = {.step = 8 * s, .t_days = 8.0 * s, .dt_days = 1, .cavity = &c};
         bct_outputs out;
         memset(&out, 0, sizeof out);
@@ -297,6 +296,11 @@ static bct_outcome heal(const char *const *kv, size_t n, const bct_domain *d)
     }
     fe_plugin_destroy(self);
     return res;
+}
+
+static bct_outcome heal(const char *const *kv, size_t n, const bct_domain *d)
+{
+    return heal_from(20, kv, n, d);
 }
 
 static void print_outcome(const char *what, const bct_outcome *o)
@@ -325,6 +329,59 @@ static int test_healed(void)
     CHECK(o2.values[BCT_OUT_DENT_DEPTH] > o1.values[BCT_OUT_DENT_DEPTH], "contraction did not deepen the dent");
     CHECK(o2.values[BCT_OUT_VOLUME_DEFICIT] > o1.values[BCT_OUT_VOLUME_DEFICIT], "contraction did not add deficit");
     CHECK(o0.n_skin > 100, "skin nodes %d", o0.n_skin);
+    bct_outcome small = heal_from(12, contracted, 2, &d);
+    print_outcome("12 mm cavity, contraction:", &small);
+    CHECK(small.values[BCT_OUT_DENT_DEPTH] < o2.values[BCT_OUT_DENT_DEPTH], "a smaller cavity left a deeper dent");
+    CHECK(small.values[BCT_OUT_VOLUME_DEFICIT] < o2.values[BCT_OUT_VOLUME_DEFICIT], "a smaller cavity left more deficit");
+    return 0;
+}
+
+/* Active-layer sites (tissue sites next to an empty wound site) that read
+ * E = 0 at step 0: the element rule against the nodal one (issue: 20% at
+ * 5 mm voxels). */
+static int test_sampling(void)
+{
+    bct_domain d = bct_domain_cube(60, 0.5, 20);
+    d.dt_days = 0.5, d.seed = 1, d.run_id = "test";
+    static const char *const rules[2][2] = {{"strain_sampling=element", "outcome=no"},
+                                            {"strain_sampling=nodal", "outcome=no"}};
+    double zero[2] = {0, 0};
+    bct_cavity c;
+    CHECK(fe_lattice_sphere(&d, NULL, 20, &c) == 0, "cavity");
+    bct_hcp h;
+    bct_hcp_init(&h, d.nx, d.ny, d.nz, d.site_radius_mm, d.origin_mm);
+    uint8_t *empty = calloc(h.n, 1);
+    for (int32_t q = 0; q < c.n; q++)
+        empty[bct_hcp_index(&h, c.i[q], c.j[q], c.k[q])] = 1;
+    for (int r = 0; r < 2; r++) {
+        bct_params *p = bct_params_create("test.conf", "mechanics", rules[r], 2);
+        void *self = NULL;
+        bct_error err = {0};
+        CHECK(fe_plugin_create(FE_NEOHOOKEAN, &d, p, &self, &err) == 0, "create: %s", err.msg);
+        bct_params_destroy(p);
+        bct_inputs in = {.step = 0, .cavity = &c};
+        bct_outputs out;
+        memset(&out, 0, sizeof out);
+        CHECK(fe_plugin_step(self, &in, &out, &err) == 0, "step: %s", err.msg);
+        size_t layer = 0, nz = 0, nb[BCT_HCP_NB];
+        for (size_t s = 0; s < h.n; s++) {
+            int i, j, k, edge = 0;
+            if (empty[s])
+                continue;
+            bct_hcp_ijk(&h, s, &i, &j, &k);
+            int m = bct_hcp_neighbors(&h, i, j, k, nb);
+            for (int q = 0; q < m; q++)
+                edge |= empty[nb[q]];
+            if (edge)
+                layer++, nz += out.grid.values[s] == 0;
+        }
+        zero[r] = layer ? (double)nz / layer : 1;
+        printf("sampling: %s: %zu of %zu active-layer sites read E = 0 (%.1f%%)\n", rules[r][0], nz, layer, 100 * zero[r]);
+        fe_plugin_destroy(self);
+    }
+    CHECK(zero[1] == 0, "nodal sampling leaves %.1f%% of the active layer at E = 0", 100 * zero[1]);
+    CHECK(zero[0] > 0.05, "the element rule was expected to miss part of the layer (%.1f%%)", 100 * zero[0]);
+    free(empty), free(c.i);
     return 0;
 }
 
@@ -332,6 +389,6 @@ int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"growth_cube", test_growth_cube}, {"lame", test_lame},
                                          {"eshelby", test_eshelby},         {"birth_force", test_birth_force},
-                                         {"healed", test_healed}};
+                                         {"healed", test_healed},           {"sampling", test_sampling}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
