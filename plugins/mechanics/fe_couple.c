@@ -122,8 +122,13 @@ long fe_cavity_lattice(fe_model *M, const fe_map *mp, const bct_cavity *cav, uin
     return removed;
 }
 
-void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *empty,
-                       float *values, double *max)
+/* Visits every lattice site with the reference element holding its mapped
+ * point (-1 outside the mesh or at an empty cavity site); the value the
+ * visitor returns goes to out[site], their maximum to *max. */
+typedef double (*site_value_fn)(const fe_model *M, long e, const double x[3], void *ctx);
+
+static void visit_sites(const fe_model *M, const fe_map *mp, const uint8_t *empty, site_value_fn fn, void *ctx,
+                        double *out, double *max)
 {
     const bct_hcp *h = &mp->hcp;
     double mx = 0;
@@ -131,16 +136,36 @@ void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem,
         for (int j = 0; j < h->ny; j++)
             for (int i = 0; i < h->nx; i++) {
                 size_t s = bct_hcp_index(h, i, j, k);
-                double x[3], v = 0;
+                double x[3];
                 fe_map_site(mp, i, j, k, x);
                 long e = empty && empty[s] ? -1 : fe_mesh_locate(M->mesh, x);
-                if (e >= 0 && M->active[e])
-                    v = Eelem[e];
-                values[s] = (float)v;
-                mx = fmax(mx, v);
+                out[s] = fn(M, e, x, ctx);
+                mx = fmax(mx, out[s]);
             }
-    for (size_t s = 0; s < h->n && mx > 0; s++)
-        values[s] = (float)(values[s] / mx);
+    *max = mx;
+}
+
+/* The element rule: E of the present element holding the site. */
+static double element_value(const fe_model *M, long e, const double x[3], void *ctx)
+{
+    (void)x;
+    return e >= 0 && M->active[e] ? ((const double *)ctx)[e] : 0;
+}
+
+void fe_sample_lattice(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *empty,
+                       float *values, double *max)
+{
+    size_t n = mp->hcp.n;
+    double *v = malloc(n * sizeof *v), mx;
+    if (!v) { /* out of memory: no strain rather than a crash */
+        memset(values, 0, n * sizeof *values);
+        *max = 0;
+        return;
+    }
+    visit_sites(M, mp, empty, element_value, (void *)Eelem, v, &mx);
+    for (size_t s = 0; s < n; s++) /* float first, then / max: the rounding of the first version */
+        values[s] = mx > 0 ? (float)((float)v[s] / mx) : (float)v[s];
+    free(v);
     *max = mx;
 }
 
@@ -193,27 +218,25 @@ static double interpolate(const fe_mesh *m, size_t e, const double x[3], const d
     return sum > 0 ? v / sum : 0;
 }
 
+typedef struct nodal_ctx {
+    const double *En, *w;
+} nodal_ctx;
+
+static double nodal_value(const fe_model *M, long e, const double x[3], void *ctx)
+{
+    const nodal_ctx *c = ctx;
+    return e >= 0 ? interpolate(M->mesh, (size_t)e, x, c->En, c->w) : 0;
+}
+
 int fe_sample_lattice_nodal(const fe_model *M, const fe_map *mp, const double *Eelem, const uint8_t *tissue,
                             const uint8_t *empty, double *values, double *max)
 {
-    const bct_hcp *h = &mp->hcp;
-    double *w, *En = nodal_energy(M, Eelem, tissue, &w), mx = 0;
+    double *w, *En = nodal_energy(M, Eelem, tissue, &w);
     if (!En)
         return -1;
-    for (int k = 0; k < h->nz; k++)
-        for (int j = 0; j < h->ny; j++)
-            for (int i = 0; i < h->nx; i++) {
-                size_t s = bct_hcp_index(h, i, j, k);
-                double x[3], v = 0;
-                fe_map_site(mp, i, j, k, x);
-                long e = empty && empty[s] ? -1 : fe_mesh_locate(M->mesh, x);
-                if (e >= 0)
-                    v = interpolate(M->mesh, (size_t)e, x, En, w);
-                values[s] = v;
-                mx = fmax(mx, v);
-            }
+    nodal_ctx c = {En, w};
+    visit_sites(M, mp, empty, nodal_value, &c, values, max);
     free(En), free(w);
-    *max = mx;
     return 0;
 }
 

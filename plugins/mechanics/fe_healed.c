@@ -8,11 +8,6 @@
 
 #include "cavity.h"
 
-static double lame_lambda(double mu, double nu)
-{
-    return 2.0 * mu * nu / (1.0 - 2.0 * nu);
-}
-
 int fe_healed_read(fe_healed_opts *o, bct_params *p, bct_error *err)
 {
     static const char *const births[] = {"current", "reference", NULL};
@@ -115,8 +110,13 @@ static int scar_material(const fe_healed *H, fe_model *M, size_t e, double age)
     const fe_healed_opts *o = &H->o;
     double mu = o->mu_scar - (o->mu_scar - o->mu_gran) * exp(-age / o->tau_mature_days);
     int changed = !M->own[e] || M->mu_e[e] != mu;
-    M->own[e] = 1, M->mu_e[e] = mu, M->lam_e[e] = lame_lambda(mu, o->nu_scar);
+    M->own[e] = 1, M->mu_e[e] = mu, M->lam_e[e] = fe_lame_lambda(mu, o->nu_scar);
     return changed;
+}
+
+static void fluid_material(const fe_healed *H, fe_model *M, size_t e)
+{
+    M->own[e] = 1, M->mu_e[e] = H->o.mu_fluid, M->lam_e[e] = fe_lame_lambda(H->o.mu_fluid, H->o.nu_fluid);
 }
 
 /* An element of the cavity: removed, or fluid while there is seroma. */
@@ -128,9 +128,8 @@ static int cavity_element(fe_healed *H, fe_model *M, size_t e, int fluid)
     H->in_cavity[e] = H->was_cavity[e] = 1;
     H->birth_day[e] = NAN;
     M->active[e] = (uint8_t)fluid, M->fluid[e] = (uint8_t)fluid;
-    if (fluid) {
-        M->own[e] = 1, M->mu_e[e] = H->o.mu_fluid, M->lam_e[e] = lame_lambda(H->o.mu_fluid, H->o.nu_fluid);
-    }
+    if (fluid)
+        fluid_material(H, M, e);
     return changed;
 }
 
@@ -187,7 +186,7 @@ void fe_healed_after_solve(fe_healed *H, const fe_model *M)
             continue;
         H->pending[e] = 0;
         for (int a = 0; a < 4; a++)
-                for (int d = 0; d < 3; d++)
+            for (int d = 0; d < 3; d++)
                 H->xb[12 * e + 3 * a + d] =
                     M->mesh->X[3 * (size_t)M->mesh->tet[4 * e + a] + d] + M->off[12 * e + 3 * a + d];
     }
@@ -206,19 +205,33 @@ void fe_healed_volumes(const fe_healed *H, const fe_model *M, double *v_ref, dou
     }
 }
 
+/* The checkpoint's blobs: one table, so save and load cannot disagree. */
+typedef struct blob {
+    const char *name;
+    void *data;
+    size_t size;
+} blob;
+
+static size_t blobs(fe_healed *H, fe_model *M, double *sc, blob b[10])
+{
+    size_t ne = M->mesh->ne, d = sizeof(double);
+    blob t[10] = {{"healed_birth_day", H->birth_day, ne * d}, {"healed_xb", H->xb, 12 * ne * d},
+                  {"healed_in_cavity", H->in_cavity, ne},      {"healed_was_cavity", H->was_cavity, ne},
+                  {"healed_theta", H->theta, ne * d},          {"natural_off", M->off, 12 * ne * d},
+                  {"natural_dN", M->dN, 12 * ne * d},          {"natural_V0", M->V0, ne * d},
+                  {"natural_mass", M->mass, ne * d},           {"healed_scalars", sc, 3 * d}};
+    memcpy(b, t, sizeof t);
+    return 10;
+}
+
 int fe_healed_save(const fe_healed *H, const fe_model *M, bct_state_writer *w)
 {
-    size_t ne = M->mesh->ne;
     double sc[3] = {H->v_cavity0, M->p, M->v_target};
-    if (w->put(w->ctx, "healed_birth_day", H->birth_day, ne * sizeof(double)) ||
-        w->put(w->ctx, "healed_xb", H->xb, 12 * ne * sizeof(double)) ||
-        w->put(w->ctx, "healed_in_cavity", H->in_cavity, ne) || w->put(w->ctx, "healed_was_cavity", H->was_cavity, ne) ||
-        w->put(w->ctx, "healed_theta", H->theta, ne * sizeof(double)) ||
-        w->put(w->ctx, "natural_off", M->off, 12 * ne * sizeof(double)) ||
-        w->put(w->ctx, "natural_dN", M->dN, 12 * ne * sizeof(double)) ||
-        w->put(w->ctx, "natural_V0", M->V0, ne * sizeof(double)) ||
-        w->put(w->ctx, "natural_mass", M->mass, ne * sizeof(double)) || w->put(w->ctx, "healed_scalars", sc, sizeof sc))
-        return -1;
+    blob b[10];
+    size_t n = blobs((fe_healed *)H, (fe_model *)M, sc, b); /* read only here */
+    for (size_t q = 0; q < n; q++)
+        if (w->put(w->ctx, b[q].name, b[q].data, b[q].size))
+            return -1;
     return 0;
 }
 
@@ -228,21 +241,17 @@ int fe_healed_load(fe_healed *H, fe_model *M, bct_state_reader *r, double t_days
 {
     size_t ne = M->mesh->ne;
     double sc[3];
-    if (r->get(r->ctx, "healed_birth_day", H->birth_day, ne * sizeof(double)) ||
-        r->get(r->ctx, "healed_xb", H->xb, 12 * ne * sizeof(double)) ||
-        r->get(r->ctx, "healed_in_cavity", H->in_cavity, ne) || r->get(r->ctx, "healed_was_cavity", H->was_cavity, ne) ||
-        r->get(r->ctx, "healed_theta", H->theta, ne * sizeof(double)) ||
-        r->get(r->ctx, "natural_off", M->off, 12 * ne * sizeof(double)) ||
-        r->get(r->ctx, "natural_dN", M->dN, 12 * ne * sizeof(double)) ||
-        r->get(r->ctx, "natural_V0", M->V0, ne * sizeof(double)) ||
-        r->get(r->ctx, "natural_mass", M->mass, ne * sizeof(double)) || r->get(r->ctx, "healed_scalars", sc, sizeof sc))
-        return -1;
+    blob b[10];
+    size_t n = blobs(H, M, sc, b);
+    for (size_t q = 0; q < n; q++)
+        if (r->get(r->ctx, b[q].name, b[q].data, b[q].size))
+            return -1;
     H->v_cavity0 = sc[0], M->p = sc[1], M->v_target = sc[2];
     H->fraction = bct_seroma_fraction(H->dom, t_days);
     for (size_t e = 0; e < ne; e++) {
         M->fluid[e] = H->in_cavity[e] && M->v_target > 0;
         if (M->fluid[e])
-            M->own[e] = 1, M->mu_e[e] = H->o.mu_fluid, M->lam_e[e] = lame_lambda(H->o.mu_fluid, H->o.nu_fluid);
+            fluid_material(H, M, e);
         else if (!isnan(H->birth_day[e]) && H->o.scar)
             scar_material(H, M, e, t_days - H->birth_day[e]);
     }

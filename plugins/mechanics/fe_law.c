@@ -25,6 +25,11 @@ static double inv3(const double A[3][3], double B[3][3])
     return d;
 }
 
+double fe_lame_lambda(double mu, double nu)
+{
+    return 2.0 * mu * nu / (1.0 - 2.0 * nu);
+}
+
 double fe_tet_geometry(const double X[4][3], double dN[4][3])
 {
     /* M = dX/dxi (columns X_q - X_0); dN_q/dX = row q-1 of M^-1. */

@@ -10,6 +10,9 @@ enum {
     FE_LINEAR = 1      /* small strain: W = lambda/2 tr(eps)^2 + mu eps:eps */
 };
 
+/* Lame's lambda (Pa) from the shear modulus mu (Pa) and Poisson's ratio. */
+double fe_lame_lambda(double mu, double nu);
+
 /* Reference geometry of one tetrahedron: shape function gradients (1/m) and
  * volume (m^3). Returns the volume (<= 0 for an inverted element). */
 double fe_tet_geometry(const double X[4][3], double dN[4][3]);

@@ -8,12 +8,6 @@
 
 #include "fe_output.h"
 
-/* Lame lambda from shear modulus and Poisson ratio. */
-static double lame_lambda(double mu, double nu)
-{
-    return 2.0 * mu * nu / (1.0 - 2.0 * nu);
-}
-
 static int read_mesh(fe_plugin_state *st, bct_params *p, bct_error *err)
 {
     const char *file;
@@ -59,7 +53,7 @@ static int read_materials(fe_model_opts *o, bct_params *p, bct_error *err)
             bct_params_double(p, nu_key[l], 0.45, 0.0, 0.499, &nu, err))
             return -1;
         o->mat[l].mu = 1e3 * mu;
-        o->mat[l].lambda = lame_lambda(1e3 * mu, nu);
+        o->mat[l].lambda = fe_lame_lambda(1e3 * mu, nu);
         o->mat[l].rho = rho;
     }
     return 0;

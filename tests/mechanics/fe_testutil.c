@@ -3,6 +3,8 @@
 
 #include <string.h>
 
+#include "cavity.h"
+
 int check_failures;
 
 fe_mesh *fe_test_box(const int n[3], double size_mm, int lab)
@@ -29,6 +31,15 @@ fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho)
     o.tol = 1e-10;
     o.solver = FE_SOLVER_CHOLMOD;
     return o;
+}
+
+bct_domain fe_test_domain(void)
+{
+    bct_domain d = bct_domain_cube(30, 1.0, 20);
+    d.dt_days = 1;
+    d.seed = 1;
+    d.run_id = "test";
+    return d;
 }
 
 int fe_test_main(int argc, char **argv, const fe_test_case *cases, size_t n)

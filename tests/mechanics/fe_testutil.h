@@ -18,6 +18,11 @@ fe_mesh *fe_test_box(const int n[3], double size_mm, int lab);
  * tolerance 1e-10, CHOLMOD. */
 fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho);
 
+/* A healing lattice like the default one (about 60 x 52 x 48 mm) but with
+ * 2 mm spacing, its wound sphere (radius 20 mm) at the box centre; 1 day
+ * per step, seed 1. */
+bct_domain fe_test_domain(void);
+
 /* One named case of a test program. */
 typedef struct fe_test_case {
     const char *name;

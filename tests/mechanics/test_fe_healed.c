@@ -261,15 +261,6 @@ static int test_birth_force(void)
 
 /* ---- the plugin: a cavity that heals in steps on the phantom ---------- */
 
-static bct_domain test_domain(void)
-{
-    bct_domain d = bct_domain_cube(30, 1.0, 20);
-    d.dt_days = 1;
-    d.seed = 1;
-    d.run_id = "test";
-    return d;
-}
-
 /* Heals a cavity of radius r0 (mm) in 5 steps of 8 days down to r0/5, then
  * closed; returns the outcome of the last step. */
 static bct_outcome heal_from(double r0, const char *const *kv, size_t n, const bct_domain *d)
@@ -314,7 +305,7 @@ static void print_outcome(const char *what, const bct_outcome *o)
 
 static int test_healed(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     static const char *const legacy[] = {"voxel_mm=8", "birth=reference", "scar=no", "contraction=0"};
     static const char *const born[] = {"voxel_mm=8", "contraction=0"};
     static const char *const contracted[] = {"voxel_mm=8", "contraction=0.15"};

@@ -14,17 +14,6 @@
 #include "fe_plugin.h"
 #include "fe_testutil.h"
 
-/* A healing lattice like the default one (about 60 x 52 x 48 mm) but with
- * 2 mm spacing, its wound sphere (radius 20 mm) at the box centre. */
-static bct_domain test_domain(void)
-{
-    bct_domain d = bct_domain_cube(30, 1.0, 20);
-    d.dt_days = 1;
-    d.seed = 1;
-    d.run_id = "test";
-    return d;
-}
-
 /* The empty sites within radius of the wound centre (shifted along x). */
 typedef struct sphere_cavity {
     bct_cavity c;
@@ -59,7 +48,7 @@ static const char *const coarse[] = {"voxel_mm=10"};
 static int test_abi(void)
 {
     static const char *const names[] = {"neohookean", "linear-elastic"};
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     for (int q = 0; q < 2; q++) {
         char path[4096];
         snprintf(path, sizeof path, "%s/%s.so", BCT_PLUGIN_DIR, names[q]);
@@ -101,7 +90,7 @@ static int test_abi(void)
  * no solve; a smaller one re-solves from the last equilibrium. */
 static int test_cavity(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     CHECK(make(FE_NEOHOOKEAN, &d, coarse, 1, &st, &err) == 0, "%s", err.msg);
@@ -192,7 +181,7 @@ static void check_fresh(const fe_plugin_state *re, const bct_domain *d, const bc
  * reach) land on the equilibrium of a solve from zero. */
 static int test_resolve(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     CHECK(make(FE_NEOHOOKEAN, &d, as_if_always_there, 5, &st, &err) == 0, "%s", err.msg);
@@ -238,7 +227,7 @@ static int test_files(void)
     CHECK(mkdtemp(dir) != NULL, "mkdtemp");
     snprintf(kv, sizeof kv, "output_dir=%s", dir);
     const char *const p[] = {"voxel_mm=10", kv};
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     CHECK(make(FE_NEOHOOKEAN, &d, p, 2, &st, &err) == 0, "%s", err.msg);
@@ -305,7 +294,7 @@ static int get(void *ctx, const char *name, void *data, size_t size)
 
 static int test_checkpoint(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *a, *b;
     bct_error err = {0};
     CHECK(make(FE_NEOHOOKEAN, &d, coarse, 1, &a, &err) == 0 && make(FE_NEOHOOKEAN, &d, coarse, 1, &b, &err) == 0,
@@ -338,7 +327,7 @@ static int test_checkpoint(void)
 
 static void nipple_after_step(int law, const char *const *kv, size_t n, double u[3], double *Emax)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     u[0] = u[1] = u[2] = NAN;
@@ -382,7 +371,7 @@ static int test_h5(void)
         if (L->v[v] == FE_MUSCLE)
             L->v[v] = FE_AIR;
     fe_labels_write_h5(L, path, &err);
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     CHECK(make(FE_NEOHOOKEAN, &d, pf, 1, &st, &err) < 0 && strstr(err.msg, path) && strstr(err.msg, "no muscle"), "%s",
           err.msg);
@@ -396,7 +385,7 @@ static int test_h5(void)
 
 static int test_errors(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     const char *const nu[] = {"voxel_mm=10", "nu_fat=0.6"};
@@ -466,7 +455,7 @@ static double shell_mean(const fe_plugin_state *st, const bct_domain *d, const f
  * (toward the centre of the chest, thesis 5.3). See README.md. */
 static int test_direction(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
     const char *const kv[] = {"voxel_mm=6"};
@@ -517,7 +506,7 @@ static int test_refine(void)
 /* Linear elasticity against neo-Hookean under the same gravity. */
 static int test_compare(void)
 {
-    bct_domain d = test_domain();
+    bct_domain d = fe_test_domain();
     fe_plugin_state *st[2];
     bct_error err = {0};
     sphere_cavity cav;
