@@ -26,7 +26,7 @@ for pos in lower-inner upper-outer; do
         --set mechanics.tumour_center_mm_x=$tx --set mechanics.tumour_center_mm_z=$tz --set mechanics.contraction=$c \
         > "$id.txt" 2>&1 || { echo "$id: run failed: $(tail -2 "$id.txt")"; continue; }
       t1=$(date +%s.%N)
-      day=$(grep -o 'closed at step [0-9]* ([0-9.]* days)' "$id.txt" | grep -o '([0-9.]*' | tr -d '(')
+      day=$(grep -o 'step [0-9]* ([0-9.]* days)' "$id.txt" | grep -o '([0-9.]*' | tr -d '(')
       v=$(awk -v r=$r 'BEGIN { printf "%.1f", 4 / 3 * 3.14159265 * r^3 / 1000 }')
       printf "%-11s %6s %7s %5.2f %9s %9.2f %10.2f %8.2f %8.4f %6s %6.0f\n" $pos $r $v "$(echo "100 * $v / $breast_cm3" | bc -l)" \
         $c "$(last dent_depth_mm "$id.h5")" "$(last volume_deficit_cm3 "$id.h5")" "$(last bra_mm "$id.h5")" \

@@ -11,7 +11,7 @@ const char *const bct_role_names[BCT_NROLES] = {"mechanics", "tgf", "healing"};
 
 static const char *const run_keys[] = {"name", "scheme", "max_steps", "max_days", "seed", "output",
                                        "step_timeout_s", "heartbeat_timeout_s", "startup_timeout_s",
-                                       "checkpoint_every", "restart", NULL};
+                                       "checkpoint_every", "restart", "end_on_mechanics", NULL};
 static const char *const bus_keys[] = {"url", "chunk_bytes", "history", "queue_capacity",
                                        "heartbeat_ms", "pace_us", NULL};
 static const char *const domain_keys[] = {"nx", "ny", "nz", "site_radius_mm", "wound_radius_mm",
@@ -129,6 +129,7 @@ static int read_run(bct_config *c, bct_error *err)
         rc = rc || bct_params_double(p, "startup_timeout_s", 60, 0.5, 3600, &c->startup_timeout_s, err);
         rc = rc || bct_params_int(p, "checkpoint_every", -1, 0, 1000000, &c->checkpoint_every, err); /* -1: auto */
         rc = rc || bct_params_bool(p, "restart", 0, &c->restart, err);
+        rc = rc || bct_params_bool(p, "end_on_mechanics", 0, &c->end_on_mechanics, err);
     }
     for (const char *q = c->name; !rc && q && *q; q++)
         if (!g_ascii_isalnum(*q) && *q != '-' && *q != '_')

@@ -33,6 +33,7 @@ typedef struct bct_config {
     double step_timeout_s, heartbeat_timeout_s, startup_timeout_s;
     long  checkpoint_every;     /* 0 = none */
     int   restart;              /* restart a component that dies */
+    int   end_on_mechanics;     /* after closure, go on to the next mechanics step */
     /* [bus] */
     char *url;
     long  chunk_bytes, history, queue_capacity, heartbeat_ms, pace_us;

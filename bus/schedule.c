@@ -34,7 +34,14 @@ int bct_schedule_ends(const bct_config *c, int32_t n, int closed, char *why, siz
 {
     double t = n * c->domain.dt_days;
     why[0] = 0;
-    if (closed)
+    /* With end_on_mechanics the run ends on a step where mechanics computes,
+     * so the healed breast's outcome is that of the closed cavity; the
+     * closure stays (a closed cavity does not reopen), hence no state. */
+    const bct_role_cfg *m = &c->role[BCT_ROLE_MECHANICS];
+    int wait = closed && c->end_on_mechanics && m->present && n % m->every != 0;
+    if (closed && !wait && c->end_on_mechanics)
+        snprintf(why, size, "cavity closed; ended on the mechanics step %d (%.1f days)", n, t);
+    else if (closed && !wait)
         snprintf(why, size, "cavity closed at step %d (%.1f days)", n, t);
     else if (c->max_steps > 0 && n >= c->max_steps)
         snprintf(why, size, "max_steps = %ld reached (%.1f days)", c->max_steps, t);
