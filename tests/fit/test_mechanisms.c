@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "ca_run.h"
+#include "cavity.h"
 
 enum { N = 30 };
 
@@ -153,6 +154,40 @@ static void test_seroma(void)
     ca_destroy(c);
 }
 
+/* The run's seroma ([domain] seroma_*): the cavity never falls more than
+ * one step's fill below the resorbing fluid volume (while that is above a
+ * tenth of the wound), and closes once the fluid is gone. */
+static void test_run_seroma(void)
+{
+    bct_domain d = ca_run_domain(N, 10, 7);
+    d.dt_days = 0.5, d.seroma_fill = 0.8, d.seroma_tau_days = 20, d.seroma_end_fill = 0.01;
+    ca *c = ca_run_make(&d, NULL, 0);
+    bct_error err = {0};
+    double vs = bct_hcp_site_volume(&c->h), v0 = (double)c->n_wound * vs, worst = 1e300;
+    int closed_at = -1, held = 0;
+    for (int s = 1; s <= 250 && closed_at < 0; s++) {
+        double floor = bct_seroma_fraction(&d, (s - 1) * d.dt_days) * v0;
+        double before = (double)c->n_cav * vs;
+        ca_step(c, NULL, NULL, &err);
+        double v = (double)c->n_cav * vs;
+        if (floor > 0 && before <= floor) {
+            CHECK(v == before, "run seroma: step %d moved below the fluid %g -> %g (floor %g)", s, before, v, floor);
+            held++;
+        }
+        if (floor > 0.1 * v0) /* a step fills a few % of a large cavity, more of a small one */
+            worst = fmin(worst, v / floor);
+        if (c->n_cav == 0)
+            closed_at = s;
+    }
+    printf("run seroma: held at the fluid volume in %d steps, cavity / fluid >= %.3f, closed at step %d (fluid gone "
+           "at day %.1f)\n", held, worst, closed_at, d.seroma_tau_days * log(d.seroma_fill / d.seroma_end_fill));
+    CHECK(held > 10, "the fluid never held the cavity (%d steps)", held);
+    CHECK(worst > 0.85, "the cavity fell to %.3f of the fluid volume", worst);
+    CHECK(closed_at > 0 && closed_at * d.dt_days >= d.seroma_tau_days * log(d.seroma_fill / d.seroma_end_fill) - 1,
+          "closed at step %d, before the fluid was gone", closed_at);
+    ca_destroy(c);
+}
+
 static void expect_refused(const char *kv, const char *want)
 {
     bct_domain d = ca_run_domain(N, 10, 1);
@@ -172,6 +207,7 @@ int main(void)
     test_decay();
     test_contraction();
     test_seroma();
+    test_run_seroma();
     expect_refused("rt_factor=1.5", "rt_factor");
     expect_refused("rt_end_days=-1", "rt_end_days");
     expect_refused("tau_days=0.0001", "tau_days");
