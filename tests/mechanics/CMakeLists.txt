@@ -40,3 +40,7 @@ add_test(NAME mechanics_coupled_default
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh default ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-default
                  ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(mechanics_coupled_default PROPERTIES LABELS "mechanics;slow")
+add_test(NAME mechanics_coupled_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh resume ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-resume
+                 ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(mechanics_coupled_resume PROPERTIES LABELS "mechanics")

@@ -13,7 +13,10 @@
 #            spread 0.35 mm, t 3.7 (all five alpha1 runs beyond all five
 #            without).
 #   default  the default run ends with a dent and a volume deficit well above
-#            those of the same run under the old rule (the mesh's noise).
+#            those of the same run under the old rule (the mesh's noise);
+#   resume   the new physics, killed after a checkpoint and resumed, gives the
+#            cavities of an uninterrupted run bit for bit and its fields and
+#            outcome to the solver's tolerance (bus, in bct run's namespace).
 set -uo pipefail
 case_=$1 bin=$2 work=$3 examples=$4
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
@@ -74,6 +77,36 @@ default)
   echo "default: final dent $dn mm, volume deficit $vn cm^3; old rule (the mesh's noise): dent $do mm, deficit $vo cm^3"
   awk -v a="$dn" -v b="$do" 'BEGIN { exit !(a > 0.5 && a > 5 * b) }' || fail "dent $dn mm is not well above the noise $do mm"
   awk -v a="$vn" -v b="$vo" 'BEGIN { exit !(a > 3 && a > 5 * (b < 0 ? -b : b)) }' || fail "deficit $vn cm^3 is not well above $vo cm^3"
+  ;;
+resume)
+  # The new physics on the bus, SIGKILLed after a checkpoint and continued
+  # with bct run --resume (the healed state, natural shapes and seroma
+  # multiplier are in the mechanics checkpoint): the cavities are those of
+  # the uninterrupted run bit for bit, the strain fields and the outcome
+  # agree to the solver's tolerance. Not bit for bit: a re-solve is an
+  # inexact Newton preconditioned by the last factor, which is the
+  # process's history (the old rule resumes the same way).
+  printf '[run]\nname = rs\nmax_steps = 30\ncheckpoint_every = 10\nseed = 2\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\nseroma_fill = 1\nseroma_tau_days = 6\n[mechanics]\nplugin = neohookean\nevery = 5\nvoxel_mm = 8\n[tgf]\nplugin = tgf-implicit\n[healing]\nplugin = ca-hcp\nactive_layer = tgf\n' > rs.ini
+  values() { h5dump -A 0 -y -w 0 -d "$1" "$2" | awk '/DATA \{/ { on = 1; next } on && /\}/ { on = 0 } on { gsub(/,/, " "); for (i = 1; i <= NF; i++) print $i }'; }
+  maxdiff() { paste <(values "$1" ref.h5) <(values "$1" cut.h5) | awk '{ d = $1 - $2; if (d < 0) d = -d; if (d > m) m = d; n++ } END { printf "%.3g %d", m, n }'; }
+  "$bin/bct" run rs.ini --run-id ref > ref.txt 2>&1 || fail "reference run: $(tail -2 ref.txt)"
+  "$bin/bct" run rs.ini --run-id cut > cut.txt 2>&1 &
+  lpid=$!
+  for i in $(seq 600); do [ -f cut.ckpt/mechanics-000010.h5 ] && break; sleep 0.1; done
+  sleep 0.5
+  kill -9 $lpid; wait $lpid 2> /dev/null
+  sleep 1
+  "$bin/bct" run --resume cut.h5 > res.txt 2>&1 || fail "--resume: $(tail -2 res.txt)"
+  grep -q "from the checkpoint of step" res.txt || fail "did not resume from a checkpoint: $(tail -2 res.txt)"
+  cav() { h5dump -d /cavity/ijk -d /cavity/offsets "$1" | tail -n +2 | md5sum; }
+  [ "$(cav ref.h5)" = "$(cav cut.h5)" ] || fail "the resumed cavities differ from the uninterrupted ones"
+  set -- $(maxdiff /fields/strain_energy) $(maxdiff /outcome/dent_depth_mm) $(maxdiff /outcome/volume_deficit_cm3) \
+         $(maxdiff /outcome/seroma_pressure_Pa)
+  echo "resume: cavities identical; largest difference to the uninterrupted run: normalised E $1 ($2 values), dent $3 mm," \
+       "deficit $5 cm^3, seroma pressure $7 Pa ($8 mechanics steps)"
+  [ "$2" -gt 0 ] && [ "$8" -gt 0 ] || fail "nothing to compare ($2 field values, $8 outcome rows)"
+  awk -v e="$1" -v d="$3" -v v="$5" -v p="$7" 'BEGIN { exit !(e < 1e-4 && d < 1e-4 && v < 1e-3 && p < 1e-2) }' ||
+    fail "the resumed run is further from the uninterrupted one than the solver's tolerance"
   ;;
 *) echo "unknown case $case_" >&2; exit 2 ;;
 esac
