@@ -344,29 +344,37 @@ static int publish(fe_plugin_state *st, bct_outputs *out, bct_error *err)
     return 0;
 }
 
+/* Solves this step's model. The first time, the pre-op breast comes first
+ * (for the outcome): in the coupled model itself, so that the lumpectomy is
+ * a re-solve, or, under the old rule, in a model of its own. */
+static int solve(fe_plugin_state *st, bct_error *err)
+{
+    int from_zero = !st->solved;
+    if (!st->solved && st->O) {
+        if (st->H->o.birth != FE_BIRTH_CURRENT ? solve_preop(st, err) : solve_preop_inline(st, err))
+            return -1;
+        from_zero = st->H->o.birth != FE_BIRTH_CURRENT;
+    }
+    if (fe_model_solve(st->M, st->load_steps, from_zero, err))
+        return -1;
+    fe_healed_after_solve(st->H, st->M);
+    st->t_last_solve = st->M->log.t_total;
+    memcpy(st->prev_active, st->M->active, st->mesh->ne);
+    st->solved = 1;
+    return 0;
+}
+
 int fe_plugin_step(void *self, const bct_inputs *in, bct_outputs *out, bct_error *err)
 {
     fe_plugin_state *st = self;
-    int fresh = update_cavity(st, in, err);
-    if (fresh < 0)
-        return -1;
-    int inline_preop = st->O && !st->solved && st->H->o.birth == FE_BIRTH_CURRENT;
-    if (st->O && !st->solved && !inline_preop && solve_preop(st, err))
+    if (update_cavity(st, in, err) < 0)
         return -1;
     /* Without a new mask the cavity is as before; scar still ages. */
     int changed = fe_healed_update(st->H, st->M, st->cavity, in->t_days) || !st->solved;
     st->t_days = in->t_days;
     st->t_last_solve = 0;
-    if (inline_preop && solve_preop_inline(st, err))
+    if (changed && solve(st, err))
         return -1;
-    if (changed) {
-        if (fe_model_solve(st->M, st->load_steps, !st->solved && !inline_preop, err))
-            return -1;
-        fe_healed_after_solve(st->H, st->M);
-        st->t_last_solve = st->M->log.t_total;
-        memcpy(st->prev_active, st->M->active, st->mesh->ne);
-        st->solved = 1;
-    }
     if (publish(st, out, err))
         return -1;
     return write_files(st, in->step, err);
