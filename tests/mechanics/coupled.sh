@@ -22,8 +22,10 @@ case_=$1 bin=$2 work=$3 examples=$4
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fails=0
 fail() { echo "FAIL [$case_]: $*" >&2; fails=$((fails + 1)); }
-# CHOLMOD's BLAS: one thread and one kernel set, so the bits do not depend on the CPU.
-export OPENBLAS_NUM_THREADS=1 OPENBLAS_CORETYPE=Haswell
+# CHOLMOD's BLAS: one thread and one kernel set (Haswell: any AVX2 CPU), so the bits do
+# not depend on the CPU; the md5 below was measured so.
+export OPENBLAS_NUM_THREADS=1
+grep -qw avx2 /proc/cpuinfo && export OPENBLAS_CORETYPE=Haswell
 
 case $case_ in
 oldrule)
