@@ -216,9 +216,47 @@ static size_t silhouette(const skin *s, int o, int u, int v, const double c[2], 
     return k;
 }
 
+/* A dent of a millimetre vanishes in a 200 mm outline: the factor (1, 2,
+ * 5, 10, 20, ...) that makes the largest skin displacement about 4% of the
+ * breast's extent, 1 when it already is. */
+static double exaggeration(const skin *s)
+{
+    double dmax = 0, lo = INFINITY, hi = -INFINITY;
+    for (int32_t i = 0; i < s->n; i++) {
+        const float *x = node(s, i);
+        double d = 0;
+        for (int c = 0; c < 3; c++)
+            d += (x[SK_HEALED + c] - x[SK_PRE + c]) * (x[SK_HEALED + c] - x[SK_PRE + c]);
+        dmax = fmax(dmax, sqrt(d));
+        lo = fmin(lo, x[SK_PRE + 2]), hi = fmax(hi, x[SK_PRE + 2]);
+    }
+    double want = 0.04 * (hi - lo), k = 1;
+    static const double steps[] = { 1, 2, 5 };
+    for (int e = 0; dmax > 0 && k * dmax < want && e < 30; e++)
+        k = steps[e % 3] * pow(10, e / 3);
+    return k > 1 && k * dmax > want ? k : 1;
+}
+
+/* The skin with its healed positions moved k times as far from the pre-op
+ * ones (k = 1: a plain copy). Caller frees the returned copy's v. */
+static skin exaggerate(const skin *s, double k)
+{
+    skin e = *s;
+    e.v = malloc((size_t)s->n * BCT_SKIN_STRIDE * sizeof *e.v);
+    if (!e.v)
+        return e;
+    memcpy(e.v, s->v, (size_t)s->n * BCT_SKIN_STRIDE * sizeof *e.v);
+    for (int32_t i = 0; i < s->n; i++)
+        for (int c = 0; c < 3; c++) {
+            float *x = e.v + (size_t)i * BCT_SKIN_STRIDE;
+            x[SK_HEALED + c] = (float)(x[SK_PRE + c] + k * (x[SK_HEALED + c] - x[SK_PRE + c]));
+        }
+    return e;
+}
+
 /* View q (frontal or lateral): the pre-op outline against the healed one,
  * both binned around the pre-op centroid so that equal angles compare. */
-static void contour_panel(cairo_t *cr, const skin *s, int q)
+static void contour_panel(cairo_t *cr, const skin *s, int q, double gain)
 {
     const view *w = &VIEWS[q];
     double lo[2], hi[2], c[2] = { 0, 0 }, xs[SIL_BINS + 1], ys[SIL_BINS + 1];
@@ -233,8 +271,11 @@ static void contour_panel(cairo_t *cr, const skin *s, int q)
     k = silhouette(s, SK_HEALED, w->u, w->v, c, xs, ys);
     plot_line(&pn.a, xs, ys, k, plot_palette[1], 2.4, 0);
     frame_view(&pn, w);
-    char healed[64];
-    snprintf(healed, sizeof healed, "healed, day %.4g", s->day);
+    char healed[96];
+    if (gain > 1)
+        snprintf(healed, sizeof healed, "healed, day %.4g, changes x %g", s->day, gain);
+    else
+        snprintf(healed, sizeof healed, "healed, day %.4g", s->day);
     plot_legend_entry e[2] = { { "pre-operative", pre, 2.0, 1, -1 },
                                { healed, plot_palette[1], 2.4, 0, -1 } };
     plot_legend(&pn.a, e, 2, q == 1); /* lateral: the front (+y) is on the right */
@@ -249,8 +290,14 @@ static int plot_contours(const skin *s, const char *dir, int force)
     snprintf(title, sizeof title, "Breast contours, pre-operative and healed: step %d, day %.4g",
              (int)s->step, s->day);
     plot_text(cr, CONT_W / 2.0, 14, 19, 0.5, 0, 0, title);
+    double k = exaggeration(s);
+    skin e = exaggerate(s, k);
+    if (!e.v)
+        k = 1, e = *s;
     for (int q = 0; q < 2; q++)
-        contour_panel(cr, s, q);
+        contour_panel(cr, &e, q, k);
+    if (e.v != s->v)
+        free(e.v);
     cairo_destroy(cr);
     return plot_save_png(sf, dir, "contours.png", force);
 }
