@@ -69,8 +69,9 @@ static void usage(FILE *f)
           "            healed - pre-op skin on the healed skin nodes in three views, frontal\n"
           "            x-z from +y, lateral y-z from +x, top x-y from +z, nearer nodes on top,\n"
           "            blue inward / white 0 / red outward, colour bar in mm), contours.png\n"
-          "            (frontal and lateral silhouettes, pre-op grey against healed; changes too small
-            to see are multiplied by 2, 5, 10, ..., the factor in the legend),\n"
+          "            (frontal and lateral silhouettes, pre-op grey against healed; changes\n"
+          "            too small to see are multiplied by 2, 5, 10, ..., the factor in the\n"
+          "            legend),\n"
           "            outcome.png (dent depth, volume deficit and BRA over days) and\n"
           "            skin_healed.ply (ASCII PLY of the healed skin: x y z,\n"
           "            signed_distance_mm and its colour, for ParaView or CloudCompare);\n"
