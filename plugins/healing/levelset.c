@@ -21,7 +21,7 @@
 int ls_read_params(ls_params *q, const bct_domain *dom, bct_params *p, bct_error *err)
 {
     static const char *const layers[] = {"geometric", "tgf", NULL};
-    long every;
+    long every, order;
     if (bct_params_double(p, "beta0_mm_per_day", 0.37, 0, 100, &q->beta0, err) ||
         bct_params_double(p, "beta1_mm_per_day", 0.37, 0, 100, &q->beta1, err) ||
         bct_params_double(p, "curvature_mm2_per_day", 0, 0, 100, &q->eps, err) ||
@@ -29,9 +29,11 @@ int ls_read_params(ls_params *q, const bct_domain *dom, bct_params *p, bct_error
         bct_params_double(p, "c_min", 0.5, -1e300, 1e300, &q->c_min, err) ||
         bct_params_double(p, "grid_mm", 2.0 * dom->site_radius_mm, 1e-3, 1e3, &q->grid_mm, err) ||
         bct_params_double(p, "cfl", 0.5, 0.01, 1, &q->cfl, err) ||
-        bct_params_int(p, "reinit_every", 5, 1, 100000, &every, err))
+        bct_params_int(p, "reinit_every", 5, 1, 100000, &every, err) ||
+        bct_params_int(p, "order", 2, 1, 2, &order, err))
         return -1;
     q->reinit_every = (int)every;
+    q->order = (int)order;
     return 0;
 }
 
@@ -126,6 +128,7 @@ static int alloc_state(levelset *l, bct_error *err)
     l->phi = malloc(l->gn * sizeof(double));
     l->tmp = malloc(l->gn * sizeof(double));
     l->vel = malloc(l->gn * sizeof(double));
+    l->tmp2 = malloc(l->gn * sizeof(double));
     l->near = malloc(l->gn * sizeof(size_t));
     l->fix = malloc(l->gn);
     l->site_val = malloc(l->h.n * sizeof(float));
@@ -135,7 +138,7 @@ static int alloc_state(levelset *l, bct_error *err)
     l->oi = malloc(nw * sizeof(int32_t));
     l->oj = malloc(nw * sizeof(int32_t));
     l->ok = malloc(nw * sizeof(int32_t));
-    if (!l->phi || !l->tmp || !l->vel || !l->near || !l->fix || !l->site_val || !l->cav || !l->w_base ||
+    if (!l->phi || !l->tmp || !l->tmp2 || !l->vel || !l->near || !l->fix || !l->site_val || !l->cav || !l->w_base ||
         !l->w_frac || !l->oi || !l->oj || !l->ok)
         return bct_error_set(err, "levelset: out of memory for a %dx%dx%d grid", l->gx, l->gy, l->gz);
     return 0;
@@ -174,6 +177,9 @@ int ls_create(const bct_domain *dom, const ls_params *par, levelset **out, bct_e
         *g[a] = (int)n < 2 ? 2 : (int)n;
     }
     l->gn = (size_t)l->gx * (size_t)l->gy * (size_t)l->gz;
+    /* the narrow band: the ENO2 stencil plus the most the front can move
+     * between two reinitialisations (cfl * dx per substep) */
+    l->band = l->dx * (3.0 + 2.0 * par->cfl * par->reinit_every);
     if (bct_domain_wound(&l->h, dom, &l->wound_sites, &l->n_wound, err) || alloc_state(l, err)) {
         ls_destroy(l);
         return -1;
@@ -202,38 +208,35 @@ void ls_destroy(levelset *l)
 {
     if (!l)
         return;
-    free(l->phi), free(l->tmp), free(l->vel), free(l->near), free(l->fix), free(l->site_val);
+    free(l->phi), free(l->tmp), free(l->tmp2), free(l->vel), free(l->near), free(l->fix), free(l->site_val);
     free(l->wound_sites), free(l->cav), free(l->w_base), free(l->w_frac), free(l->oi), free(l->oj), free(l->ok);
     free(l);
 }
 
-/* ---- reinitialisation: fast sweeping on |grad d| = 1 ---- */
+/* ---- reinitialisation: fast sweeping on |grad d| = 1 in the band ---- */
 
-/* Distance from node s to the interface, from the sign changes to its six
- * neighbours (linear crossing along each axis, combined as for a plane);
- * BIG when no neighbour has the other sign. */
+/* Distance from node s to the interface when a neighbour has the other
+ * sign: |phi| / |grad phi|, the gradient by central differences (one-sided
+ * on the box faces). Second-order for a smooth phi, so the zero level set
+ * barely moves (a linear crossing along the axes would pull a convex front
+ * inward by O(dx^2 kappa) at every reinitialisation). BIG when no
+ * neighbour has the other sign. */
 static double interface_distance(const levelset *l, int i, int j, int k)
 {
     size_t s = node(l, i, j, k);
-    double p = l->phi[s], inv2 = 0;
-    int idx[3] = {i, j, k}, n[3] = {l->gx, l->gy, l->gz};
+    double p = l->phi[s], g2 = 0;
+    int idx[3] = {i, j, k}, n[3] = {l->gx, l->gy, l->gz}, cross = 0;
     size_t st[3] = {1, (size_t)l->gx, (size_t)l->gx * (size_t)l->gy};
     for (int a = 0; a < 3; a++) {
-        double best = BIG;
-        for (int sgn = -1; sgn <= 1; sgn += 2) {
-            int t = idx[a] + sgn;
-            if (t < 0 || t >= n[a])
-                continue;
-            double q = l->phi[sgn < 0 ? s - st[a] : s + st[a]];
-            if ((p < 0) != (q < 0)) {
-                double f = p / (p - q) * l->dx;
-                best = fmin(best, fabs(f));
-            }
-        }
-        if (best < BIG)
-            inv2 += 1.0 / fmax(best * best, 1e-24);
+        double m = idx[a] > 0 ? l->phi[s - st[a]] : p, q = idx[a] < n[a] - 1 ? l->phi[s + st[a]] : p;
+        cross |= (m < 0) != (p < 0) || (q < 0) != (p < 0);
+        int span = (idx[a] > 0) + (idx[a] < n[a] - 1);
+        double g = span ? (q - m) / (span * l->dx) : 0;
+        g2 += g * g;
     }
-    return inv2 > 0 ? 1.0 / sqrt(inv2) : BIG;
+    if (!cross)
+        return BIG;
+    return fabs(p) / fmax(sqrt(g2), 1e-6);
 }
 
 static void sort3(double *a, double *b, double *c)
@@ -267,6 +270,10 @@ void ls_reinit(levelset *l)
         for (int j = 0; j < l->gy; j++)
             for (int i = 0; i < l->gx; i++) {
                 size_t s = node(l, i, j, k);
+                if (fabs(l->phi[s]) >= l->band) { /* outside the band: kept */
+                    d[s] = fabs(l->phi[s]), l->fix[s] = 1;
+                    continue;
+                }
                 d[s] = interface_distance(l, i, j, k);
                 l->fix[s] = d[s] < BIG;
             }
@@ -330,29 +337,63 @@ static double node_speeds(levelset *l, const bct_grid *strain, const bct_grid *t
     return vmax;
 }
 
-/* One substep of phi_t = V |grad phi| + eps kappa |grad phi| (the front
- * moves inward at V + eps kappa): Godunov upwind for the first term (the
- * information comes from outside the wound), central differences for the
- * curvature term. Box faces: one-sided (zero-gradient) differences. */
-static void substep(levelset *l, double dt)
+static double minmod(double a, double b)
 {
-    const double *p = l->phi;
-    double *o = l->tmp, h = l->dx, eps = l->par.eps;
+    return a * b <= 0 ? 0 : fabs(a) < fabs(b) ? a : b;
+}
+
+/* One-sided differences of p at index i along a line of n values with
+ * stride st: first order, or ENO2 (the smaller second difference) where
+ * the stencil fits. */
+static void one_sided(const double *p, size_t s, int i, int n, size_t st, double h, int order, double *dm,
+                      double *dp)
+{
+    double c = p[s], m = i > 0 ? p[s - st] : c, q = i < n - 1 ? p[s + st] : c;
+    *dm = (c - m) / h, *dp = (q - c) / h;
+    if (order < 2 || i < 2 || i > n - 3)
+        return;
+    double d2m = c - 2 * m + p[s - 2 * st], d2c = q - 2 * c + m, d2p = p[s + 2 * st] - 2 * q + c;
+    *dm += minmod(d2m, d2c) / (2 * h);
+    *dp -= minmod(d2c, d2p) / (2 * h);
+}
+
+/* Godunov's phi_x^2 for phi_t = V |grad phi|, V >= 0 (a concave
+ * Hamiltonian): max(min(D-, 0)^2, max(D+, 0)^2). At a minimum of phi (the
+ * wound's centre) it takes the steeper side, not the sum of both, so the
+ * minimum rises at V, as the exact solution's does. */
+static double godunov2(double dm, double dp)
+{
+    double a = fmin(dm, 0), b = fmax(dp, 0);
+    return fmax(a * a, b * b);
+}
+
+/* dst = src + dt L(src), L(phi) = V |grad phi| + eps kappa |grad phi| (the
+ * front moves inward at V + eps kappa): Godunov upwind for the first term
+ * (the information comes from outside the wound), central differences for
+ * the curvature term. Box faces: one-sided (zero-gradient) differences. */
+static void advance(const levelset *l, const double *p, double *o, double dt)
+{
+    double h = l->dx, eps = l->par.eps;
+    int ord = l->par.order;
     size_t sy = (size_t)l->gx, sz = (size_t)l->gx * (size_t)l->gy;
     for (int k = 0; k < l->gz; k++)
         for (int j = 0; j < l->gy; j++)
             for (int i = 0; i < l->gx; i++) {
                 size_t s = node(l, i, j, k);
-                double c = p[s];
-                double xm = i > 0 ? p[s - 1] : c, xp = i < l->gx - 1 ? p[s + 1] : c;
-                double ym = j > 0 ? p[s - sy] : c, yp = j < l->gy - 1 ? p[s + sy] : c;
-                double zm = k > 0 ? p[s - sz] : c, zp = k < l->gz - 1 ? p[s + sz] : c;
-                double g2 = 0, t;
-                t = fmin((c - xm) / h, 0), g2 += t * t, t = fmax((xp - c) / h, 0), g2 += t * t;
-                t = fmin((c - ym) / h, 0), g2 += t * t, t = fmax((yp - c) / h, 0), g2 += t * t;
-                t = fmin((c - zm) / h, 0), g2 += t * t, t = fmax((zp - c) / h, 0), g2 += t * t;
+                double c = p[s], dm, dp, g2 = 0;
+                if (fabs(c) >= l->band) { /* a distance function far from the front */
+                    o[s] = c + dt * l->vel[s];
+                    continue;
+                }
+                one_sided(p, s, i, l->gx, 1, h, ord, &dm, &dp);
+                g2 += godunov2(dm, dp);
+                one_sided(p, s, j, l->gy, sy, h, ord, &dm, &dp);
+                g2 += godunov2(dm, dp);
+                one_sided(p, s, k, l->gz, sz, h, ord, &dm, &dp);
+                g2 += godunov2(dm, dp);
                 double rate = l->vel[s] * sqrt(g2);
                 if (eps > 0 && i > 0 && j > 0 && k > 0 && i < l->gx - 1 && j < l->gy - 1 && k < l->gz - 1) {
+                    double xm = p[s - 1], xp = p[s + 1], ym = p[s - sy], yp = p[s + sy], zm = p[s - sz], zp = p[s + sz];
                     double px = (xp - xm) / (2 * h), py = (yp - ym) / (2 * h), pz = (zp - zm) / (2 * h);
                     double pxx = (xp - 2 * c + xm) / (h * h), pyy = (yp - 2 * c + ym) / (h * h),
                            pzz = (zp - 2 * c + zm) / (h * h);
@@ -368,6 +409,18 @@ static void substep(levelset *l, double dt)
                 }
                 o[s] = c + dt * rate;
             }
+}
+
+/* One substep: forward Euler (order 1) or Heun's TVD Runge-Kutta (order 2). */
+static void substep(levelset *l, double dt)
+{
+    advance(l, l->phi, l->tmp, dt);
+    if (l->par.order >= 2) {
+        advance(l, l->tmp, l->tmp2, dt);
+        for (size_t s = 0; s < l->gn; s++)
+            l->phi[s] = 0.5 * (l->phi[s] + l->tmp2[s]);
+        return;
+    }
     double *sw = l->phi;
     l->phi = l->tmp, l->tmp = sw;
 }

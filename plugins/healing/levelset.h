@@ -27,6 +27,7 @@ typedef struct ls_params {
     double grid_mm;      /* spacing of the regular grid */
     double cfl;          /* substep = cfl * dx / Vmax (and the curvature limit) */
     int    reinit_every; /* substeps between reinitialisations */
+    int    order;        /* 1: first-order Godunov + Euler; 2: ENO2 + Heun */
 } ls_params;
 
 typedef struct levelset {
@@ -34,8 +35,9 @@ typedef struct levelset {
     bct_hcp   h;                /* the healing lattice (cavity sites) */
     int       gx, gy, gz;       /* regular grid, nodes per axis */
     double    dx, go[3];        /* spacing and origin (mm, lattice frame) */
+    double    band;             /* mm: |phi| below it is advected in full and reinitialised */
     size_t    gn;
-    double   *phi, *tmp, *vel;  /* gn each */
+    double   *phi, *tmp, *tmp2, *vel; /* gn each */
     size_t   *near;             /* gn: the HCP site nearest each node (input sampling) */
     unsigned char *fix;         /* gn: reinitialisation's interface nodes */
     float    *site_val;         /* h.n: an input sampled at the sites */
@@ -64,7 +66,8 @@ int ls_read_params(ls_params *par, const bct_domain *dom, bct_params *p, bct_err
  * substeps, then recomputes the cavity. Honours the run's seroma floor. */
 int ls_step(levelset *l, const bct_grid *strain, const bct_grid *tgf, double dt_days, bct_error *err);
 
-/* Reinitialises phi to a signed distance (fast sweeping, interface kept). */
+/* Reinitialises phi to a signed distance in the band (fast sweeping; the
+ * interface nodes get |phi| / |grad phi|; nodes outside the band are kept). */
 void ls_reinit(levelset *l);
 
 /* Recomputes cav / n_cav from phi (trilinear at the wound sites). */

@@ -51,3 +51,21 @@ if(TARGET bct AND TARGET prescribed)
   set_tests_properties(healing_bus PROPERTIES LABELS "healing" TIMEOUT 240
     ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>;BCT_SANITIZE=$<BOOL:${BCT_SANITIZE}>")
 endif()
+
+# The level-set healing model (plugin levelset): in process, then the swap
+# into a coupled run and into a replay of a ca-hcp record.
+healing_test(test_levelset)
+target_link_libraries(test_levelset PRIVATE lshealing)
+add_dependencies(test_levelset levelset)
+foreach(mode sphere halfspace resolution seroma)
+  add_test(NAME healing_levelset_${mode} COMMAND test_levelset ${mode})
+  set_tests_properties(healing_levelset_${mode} PROPERTIES LABELS "healing")
+endforeach()
+add_test(NAME healing_levelset_resume COMMAND test_levelset resume $<TARGET_FILE:levelset>)
+set_tests_properties(healing_levelset_resume PROPERTIES LABELS "healing")
+if(TARGET bct AND TARGET prescribed)
+  add_test(NAME healing_levelset_swap
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/levelset_swap.sh $<TARGET_FILE_DIR:bct> ${CMAKE_SOURCE_DIR}/examples)
+  set_tests_properties(healing_levelset_swap PROPERTIES LABELS "healing" TIMEOUT 120
+    ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>")
+endif()

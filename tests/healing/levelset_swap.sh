@@ -1,0 +1,41 @@
+#!/bin/sh
+# levelset_swap.sh - plugin levelset swapped in by one line: (1) the chapter-4
+# half-space example run in process with --set healing.plugin=levelset runs
+# to closure (exit 0) and records cavities; (2) a ca-hcp record replayed with
+# --swap healing=levelset (bct replay: the recorded mechanics republished on
+# the bus, inside the private network namespace bct sets up itself)
+# completes, closes, and its record names levelset.
+#   levelset_swap.sh BINDIR EXAMPLES_DIR     (BCT_PLUGIN_PATH set by ctest)
+bin=$1 ex=$2
+dir=$(mktemp -d /tmp/bct-ls-swap-XXXXXX)
+cd "$dir" || exit 2
+fails=0
+expect() { # message, command...
+  msg=$1; shift
+  if "$@"; then echo "ok: $msg"; else echo "FAIL: $msg"; fails=$((fails + 1)); fi
+}
+
+timeout -s INT 60 "$bin/bct" run "$ex/ca-halfspace.ini" --in-process --set healing.plugin=levelset \
+  --run-id ls --output "$dir" > run.txt 2>&1
+rc=$?
+expect "in-process run with healing.plugin=levelset exits 0 (rc=$rc)" test $rc = 0
+expect "it runs to closure: $(grep 'run ended' run.txt)" grep -q "run ended: cavity closed" run.txt
+expect "its record has cavities" test "$(h5dump -d /cavity/counts ls.h5 2>/dev/null | grep -c 'DATASPACE')" -ge 1
+expect "its record names plugin levelset" sh -c "h5dump -a /plugin_healing ls.h5 | grep -q '\"levelset\"'"
+
+printf '[run]\nname = rp\nmax_steps = 60\nseed = 4\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > rp.ini
+timeout -s INT 60 "$bin/bct" run rp.ini --in-process --run-id orig > orig.txt 2>&1
+rc=$?
+expect "ca-hcp record made (rc=$rc)" test $rc = 0
+timeout -s INT 90 "$bin/bct" replay orig.h5 --swap healing=levelset --run-id swapped > replay.txt 2>&1
+rc=$?
+expect "bct replay --swap healing=levelset exits 0 (rc=$rc): $(tail -2 replay.txt | tr '\n' ' ')" test $rc = 0
+expect "the replay closes: $(grep 'run ended' replay.txt)" grep -q "run ended: cavity closed" replay.txt
+expect "the replay's record names plugin levelset" sh -c "h5dump -a /plugin_healing swapped.h5 | grep -q '\"levelset\"'"
+expect "the replay did not re-solve mechanics" sh -c "h5dump -a /plugin_mechanics swapped.h5 | grep -q recorded-mechanics"
+expect "the replayed cavities differ from ca-hcp's" sh -c \
+  "test \"\$(h5dump -d /series/volume_mm3 orig.h5 | md5sum)\" != \"\$(h5dump -d /series/volume_mm3 swapped.h5 | md5sum)\""
+
+echo "levelset swap: $fails failure(s)"
+if [ $fails = 0 ]; then rm -rf "$dir"; else echo "kept $dir"; fi
+exit $((fails > 0))

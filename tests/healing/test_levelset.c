@@ -1,0 +1,292 @@
+/* test_levelset.c - the level-set healing model (plugin levelset), in
+ * process:
+ *  sphere      constant normal speed, no strain, no TGF cut-off, no
+ *              curvature: R(t) = R0 - V t; the radius error at three
+ *              resolutions, the observed order; the error must shrink;
+ *  halfspace   E = Emax for z < Dz/2, 0 above (chapter 4.1): the centroid
+ *              moves toward +z, as with the CA; without strain it stays;
+ *  resolution  fixed physical parameters, three resolutions: the volume
+ *              curve V(t)/V0 converges (the differences shrink);
+ *  resume      save after some steps, load into a new instance, go on:
+ *              the same cavities as the uninterrupted run;
+ *  seroma      with the run's seroma, the cavity stops at the fluid volume.
+ *   test_levelset MODE PLUGIN_SO */
+#include <dlfcn.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ca_run.h"
+#include "levelset.h"
+
+static levelset *make(const bct_domain *d, const char *const *kv, size_t nkv)
+{
+    bct_params *p = bct_params_create("test.ini", "healing", kv, nkv);
+    bct_error err = {0};
+    ls_params q;
+    levelset *l = NULL;
+    if (ls_read_params(&q, d, p, &err) || bct_params_check_unused(p, &err) || ls_create(d, &q, &l, &err)) {
+        fprintf(stderr, "levelset: %s\n", err.msg);
+        exit(2);
+    }
+    bct_params_destroy(p);
+    return l;
+}
+
+static void step(levelset *l, const bct_grid *strain, double dt)
+{
+    bct_error err = {0};
+    if (ls_step(l, strain, NULL, dt, &err)) {
+        fprintf(stderr, "ls_step: %s\n", err.msg);
+        exit(2);
+    }
+}
+
+/* A box of n sites per axis with site radius r (a cube of about the same
+ * physical size at every resolution), wound radius R at its centre. */
+static bct_domain domain(int n, double r, double R)
+{
+    bct_domain d = bct_domain_cube(n, r, R);
+    d.dt_days = 0.5;
+    d.seed = 1;
+    d.run_id = "test";
+    return d;
+}
+
+/* ---- sphere ---- */
+
+static void sphere_order(const char *order)
+{
+    const double R0 = 8, V = 1, T = 4; /* R(T) = 4 mm */
+    const double rr[3] = {0.5, 0.35, 0.25};
+    double e[3];
+    const char *const kv[] = {"beta0_mm_per_day=1", "beta1_mm_per_day=0", order};
+    for (int q = 0; q < 3; q++) {
+        int n = (int)lround(12.5 / rr[q]); /* ~25 mm box */
+        bct_domain d = domain(n, rr[q], R0);
+        levelset *l = make(&d, kv, 3);
+        e[q] = 0;
+        for (int s = 1; s * d.dt_days <= T + 1e-9; s++) {
+            step(l, NULL, d.dt_days);
+            double R = ls_radius(l, d.wound_center_mm), ex = R0 - V * s * d.dt_days;
+            e[q] = fmax(e[q], fabs(R - ex));
+        }
+        printf("sphere %s: grid %.2f mm (%dx%dx%d nodes): max |R - (R0 - V t)| over %g days = %.4f mm\n", order,
+               l->dx, l->gx, l->gy, l->gz, T, e[q]);
+        ls_destroy(l);
+    }
+    for (int q = 1; q < 3; q++)
+        printf("sphere %s: observed order %.2f (grid %.2f -> %.2f mm)\n", order,
+               log(e[q - 1] / e[q]) / log(rr[q - 1] / rr[q]), 2 * rr[q - 1], 2 * rr[q]);
+    CHECK(e[1] < e[0] && e[2] < e[1], "%s: radius error does not shrink with the grid: %g %g %g", order, e[0], e[1],
+          e[2]);
+    CHECK(e[2] < 0.25, "%s: radius error on the finest grid %g mm >= 0.25 mm", order, e[2]);
+}
+
+/* first-order Godunov + Euler, and the default ENO2 + Heun */
+static void sphere(void)
+{
+    sphere_order("order=1");
+    sphere_order("order=2");
+}
+
+/* ---- half space ---- */
+
+typedef struct trace {
+    int    closed_at, half_at;
+    double frac[401], cz[401], cx[401], cy[401];
+    double seconds;
+} trace;
+
+static void run_trace(levelset *l, const bct_grid *strain, double dt, int max_steps, trace *t)
+{
+    bct_cavity_geom g, g0;
+    bct_cavity_geometry(&l->h, l->cav, l->n_cav, &g0);
+    memset(t, 0, sizeof *t);
+    t->closed_at = t->half_at = -1;
+    t->frac[0] = 1, t->cx[0] = g0.centroid_mm[0], t->cy[0] = g0.centroid_mm[1], t->cz[0] = g0.centroid_mm[2];
+    for (int s = 1; s <= max_steps && s <= 400; s++) {
+        if (l->n_cav)
+            step(l, strain, dt);
+        bct_cavity_geometry(&l->h, l->cav, l->n_cav, &g);
+        t->frac[s] = g.volume_mm3 / g0.volume_mm3;
+        t->cx[s] = l->n_cav ? g.centroid_mm[0] : t->cx[s - 1];
+        t->cy[s] = l->n_cav ? g.centroid_mm[1] : t->cy[s - 1];
+        t->cz[s] = l->n_cav ? g.centroid_mm[2] : t->cz[s - 1];
+        if (t->half_at < 0 && t->frac[s] <= 0.5)
+            t->half_at = s;
+        if (t->closed_at < 0 && !l->n_cav)
+            t->closed_at = s;
+    }
+}
+
+static void halfspace(void)
+{
+    bct_domain d = ca_run_domain(60, 20, 1);
+    static trace th, tn;
+    levelset *l = make(&d, NULL, 0);
+    bct_grid g;
+    ca_run_halfspace(&l->h, &g);
+    run_trace(l, &g, d.dt_days, 400, &th);
+    ls_destroy(l);
+    free(g.values);
+    l = make(&d, NULL, 0);
+    run_trace(l, NULL, d.dt_days, 400, &tn);
+    ls_destroy(l);
+    int hs = th.half_at, hn = tn.half_at;
+    CHECK(hs > 0 && hn > 0 && th.closed_at > 0 && tn.closed_at > 0, "no half volume / closure (%d %d %d %d)", hs, hn,
+          th.closed_at, tn.closed_at);
+    if (hs <= 0 || hn <= 0)
+        return;
+    double dz = th.cz[hs] - th.cz[0], dxy = hypot(th.cx[hs] - th.cx[0], th.cy[hs] - th.cy[0]);
+    double dzn = tn.cz[hn] - tn.cz[0];
+    printf("halfspace: half volume at step %d, centroid shift +z %.2f mm (x/y %.2f mm); closed at step %d\n", hs, dz,
+           dxy, th.closed_at);
+    printf("no stress: half volume at step %d, centroid shift z %.3f mm; closed at step %d (ca-hcp: 108)\n", hn, dzn,
+           tn.closed_at);
+    CHECK(dz > 1, "half-space centroid shift %g mm toward +z is not > 1 mm", dz);
+    CHECK(dxy < 0.5, "half-space centroid moved %g mm sideways", dxy);
+    CHECK(fabs(dzn) < 0.5, "no-stress centroid moved %g mm in z", dzn);
+    CHECK(th.closed_at < tn.closed_at, "the half space does not close sooner (%d vs %d)", th.closed_at, tn.closed_at);
+    CHECK(abs(tn.closed_at - 108) <= 8, "no-stress closure at step %d, not within 8 steps of ca-hcp's 108",
+          tn.closed_at);
+}
+
+/* ---- resolution ---- */
+
+static void resolution(void)
+{
+    const double rr[3] = {0.5, 0.35, 0.25};
+    static trace t[3];
+    for (int q = 0; q < 3; q++) {
+        bct_domain d = domain((int)lround(12.5 / rr[q]), rr[q], 8);
+        levelset *l = make(&d, NULL, 0);
+        run_trace(l, NULL, d.dt_days, 60, &t[q]);
+        printf("resolution: r = %.2f mm: closed at step %d, V/V0 at steps 10, 20, 30: %.4f %.4f %.4f\n", rr[q],
+               t[q].closed_at, t[q].frac[10], t[q].frac[20], t[q].frac[30]);
+        ls_destroy(l);
+    }
+    double dif[2] = {0, 0};
+    for (int q = 0; q < 2; q++)
+        for (int s = 0; s <= 60; s++)
+            dif[q] = fmax(dif[q], fabs(t[q].frac[s] - t[q + 1].frac[s]));
+    printf("resolution: max |V/V0 difference| r 0.50 vs 0.35: %.4f, 0.35 vs 0.25: %.4f\n", dif[0], dif[1]);
+    CHECK(dif[1] < dif[0], "the volume curve does not converge: %g then %g", dif[0], dif[1]);
+    CHECK(dif[1] < 0.03, "finest difference %g >= 0.03", dif[1]);
+}
+
+/* ---- resume: the plugin's save / load ---- */
+
+typedef struct blob {
+    char name[32];
+    void *data;
+    size_t size;
+} blob;
+static blob store[16];
+static int nstore;
+
+static int put(void *ctx, const char *name, const void *data, size_t size)
+{
+    (void)ctx;
+    if (nstore == 16)
+        return -1;
+    blob *b = &store[nstore++];
+    snprintf(b->name, sizeof b->name, "%s", name);
+    b->data = malloc(size);
+    memcpy(b->data, data, size);
+    b->size = size;
+    return 0;
+}
+
+static int get(void *ctx, const char *name, void *data, size_t size)
+{
+    (void)ctx;
+    for (int i = 0; i < nstore; i++)
+        if (!strcmp(store[i].name, name) && store[i].size == size) {
+            memcpy(data, store[i].data, size);
+            return 0;
+        }
+    return -1;
+}
+
+static void resume(const char *so)
+{
+    void *dl = dlopen(so, RTLD_NOW | RTLD_LOCAL);
+    CHECK(dl != NULL, "dlopen %s: %s", so, dlerror());
+    if (!dl)
+        return;
+    bct_plugin_entry_fn entry = (bct_plugin_entry_fn)dlsym(dl, "bct_plugin_entry");
+    const bct_plugin *pl = entry();
+    CHECK(!strcmp(pl->name, "levelset") && !strcmp(pl->role, "healing"), "plugin %s role %s", pl->name, pl->role);
+    bct_domain d = ca_run_domain(40, 12, 1);
+    bct_error err = {0};
+    bct_params *p = bct_params_create("test.ini", "healing", NULL, 0);
+    void *a, *b;
+    CHECK(!pl->create(&d, p, &a, &err) && !pl->create(&d, p, &b, &err), "create: %s", err.msg);
+    bct_outputs oa, ob;
+    int same = 1, closed = 0;
+    for (int s = 0; s <= 80; s++) {
+        bct_inputs in = {.step = s, .t_days = s * d.dt_days, .dt_days = d.dt_days};
+        memset(&oa, 0, sizeof oa), memset(&ob, 0, sizeof ob);
+        pl->step(a, &in, &oa, &err);
+        if (s == 20) {
+            bct_state_writer w = {NULL, put};
+            bct_state_reader r = {NULL, get};
+            CHECK(!pl->save(a, &w) && !pl->load(b, &r), "save/load");
+        }
+        if (s > 20) {
+            pl->step(b, &in, &ob, &err);
+            same &= oa.cavity.n == ob.cavity.n && oa.cavity.volume_mm3 == ob.cavity.volume_mm3 &&
+                    !memcmp(oa.cavity.i, ob.cavity.i, (size_t)oa.cavity.n * 4) &&
+                    !memcmp(oa.cavity.j, ob.cavity.j, (size_t)oa.cavity.n * 4) &&
+                    !memcmp(oa.cavity.k, ob.cavity.k, (size_t)oa.cavity.n * 4);
+            closed = oa.cavity.closed;
+        }
+    }
+    printf("resume: saved at step 20, loaded into a new instance: cavities %s to step 80 (closed %d)\n",
+           same ? "identical" : "DIFFER", closed);
+    CHECK(same, "the resumed instance's cavities differ");
+    CHECK(closed, "the 12 mm wound did not close in 80 steps");
+    pl->destroy(a), pl->destroy(b);
+    bct_params_destroy(p);
+    for (int i = 0; i < nstore; i++)
+        free(store[i].data);
+    dlclose(dl);
+}
+
+/* ---- the run's seroma floor ---- */
+
+static void seroma(void)
+{
+    bct_domain d = ca_run_domain(40, 12, 1);
+    d.seroma_fill = 0.3, d.seroma_tau_days = 1e6, d.seroma_end_fill = 0.01;
+    levelset *l = make(&d, NULL, 0);
+    static trace t;
+    run_trace(l, NULL, d.dt_days, 120, &t);
+    double fmin_ = t.frac[120];
+    printf("seroma: fluid 30%% of the wound (no resorption): V/V0 stays at %.3f after 120 steps\n", fmin_);
+    CHECK(t.closed_at < 0 && fmin_ <= 0.3 && fmin_ > 0.2, "V/V0 = %g with a 0.3 seroma floor", fmin_);
+    ls_destroy(l);
+}
+
+int main(int argc, char **argv)
+{
+    const char *m = argc > 1 ? argv[1] : "";
+    if (!strcmp(m, "sphere"))
+        sphere();
+    else if (!strcmp(m, "halfspace"))
+        halfspace();
+    else if (!strcmp(m, "resolution"))
+        resolution();
+    else if (!strcmp(m, "resume") && argc > 2)
+        resume(argv[2]);
+    else if (!strcmp(m, "seroma"))
+        seroma();
+    else {
+        fprintf(stderr, "usage: %s sphere|halfspace|resolution|seroma|resume PLUGIN_SO\n", argv[0]);
+        return 2;
+    }
+    printf("levelset %s: %d failure(s)\n", m, check_failures);
+    return check_failures ? 1 : 0;
+}
