@@ -120,6 +120,9 @@ static void initial_phi(levelset *l, const bct_domain *d)
             }
     if (ell)
         ls_reinit(l);
+    else
+        for (size_t s = 0; s < l->gn; s++)
+            l->phi[s] = fmax(-l->band, fmin(l->band, l->phi[s]));
 }
 
 static int alloc_state(levelset *l, bct_error *err)
@@ -213,30 +216,35 @@ void ls_destroy(levelset *l)
     free(l);
 }
 
-/* ---- reinitialisation: fast sweeping on |grad d| = 1 in the band ---- */
+/* ---- reinitialisation: fast sweeping on |grad d| = 1, up to the band ---- */
 
 /* Distance from node s to the interface when a neighbour has the other
  * sign: |phi| / |grad phi|, the gradient by central differences (one-sided
  * on the box faces). Second-order for a smooth phi, so the zero level set
  * barely moves (a linear crossing along the axes would pull a convex front
- * inward by O(dx^2 kappa) at every reinitialisation). BIG when no
- * neighbour has the other sign. */
+ * inward by O(dx^2 kappa) at every reinitialisation), capped by that
+ * axial crossing distance. BIG when no neighbour has the other sign. */
 static double interface_distance(const levelset *l, int i, int j, int k)
 {
     size_t s = node(l, i, j, k);
-    double p = l->phi[s], g2 = 0;
-    int idx[3] = {i, j, k}, n[3] = {l->gx, l->gy, l->gz}, cross = 0;
+    double p = l->phi[s], g2 = 0, axial = BIG;
+    int idx[3] = {i, j, k}, n[3] = {l->gx, l->gy, l->gz};
     size_t st[3] = {1, (size_t)l->gx, (size_t)l->gx * (size_t)l->gy};
     for (int a = 0; a < 3; a++) {
         double m = idx[a] > 0 ? l->phi[s - st[a]] : p, q = idx[a] < n[a] - 1 ? l->phi[s + st[a]] : p;
-        cross |= (m < 0) != (p < 0) || (q < 0) != (p < 0);
+        if ((m < 0) != (p < 0))
+            axial = fmin(axial, p / (p - m) * l->dx);
+        if ((q < 0) != (p < 0))
+            axial = fmin(axial, p / (p - q) * l->dx);
         int span = (idx[a] > 0) + (idx[a] < n[a] - 1);
         double g = span ? (q - m) / (span * l->dx) : 0;
         g2 += g * g;
     }
-    if (!cross)
+    if (axial >= BIG)
         return BIG;
-    return fabs(p) / fmax(sqrt(g2), 1e-6);
+    /* the distance along an axis to the linear crossing bounds it where the
+     * central gradient cancels (a kink: the wound's medial sheet) */
+    return fmin(fabs(p) / fmax(sqrt(g2), 1e-6), fabs(axial));
 }
 
 static void sort3(double *a, double *b, double *c)
@@ -270,10 +278,6 @@ void ls_reinit(levelset *l)
         for (int j = 0; j < l->gy; j++)
             for (int i = 0; i < l->gx; i++) {
                 size_t s = node(l, i, j, k);
-                if (fabs(l->phi[s]) >= l->band) { /* outside the band: kept */
-                    d[s] = fabs(l->phi[s]), l->fix[s] = 1;
-                    continue;
-                }
                 d[s] = interface_distance(l, i, j, k);
                 l->fix[s] = d[s] < BIG;
             }
@@ -292,8 +296,8 @@ void ls_reinit(levelset *l)
                     double a = fmin(i > 0 ? d[s - 1] : BIG, i < l->gx - 1 ? d[s + 1] : BIG);
                     double b = fmin(j > 0 ? d[s - sy] : BIG, j < l->gy - 1 ? d[s + sy] : BIG);
                     double c = fmin(k > 0 ? d[s - sz] : BIG, k < l->gz - 1 ? d[s + sz] : BIG);
-                    if (a >= BIG && b >= BIG && c >= BIG)
-                        continue;
+                    if (a >= l->band && b >= l->band && c >= l->band)
+                        continue; /* stays outside the band */
                     double u = eikonal(a, b, c, l->dx);
                     if (u < d[s])
                         d[s] = u;
@@ -301,9 +305,10 @@ void ls_reinit(levelset *l)
             }
         }
     }
-    for (size_t s = 0; s < l->gn; s++)
-        if (d[s] < BIG)
-            l->phi[s] = l->phi[s] < 0 ? -d[s] : d[s];
+    for (size_t s = 0; s < l->gn; s++) {
+        double v = fmin(d[s], l->band);
+        l->phi[s] = l->phi[s] < 0 ? -v : v;
+    }
 }
 
 /* ---- advection ---- */
@@ -381,8 +386,8 @@ static void advance(const levelset *l, const double *p, double *o, double dt)
             for (int i = 0; i < l->gx; i++) {
                 size_t s = node(l, i, j, k);
                 double c = p[s], dm, dp, g2 = 0;
-                if (fabs(c) >= l->band) { /* a distance function far from the front */
-                    o[s] = c + dt * l->vel[s];
+                if (fabs(c) >= l->band) { /* outside the band: frozen at +-band */
+                    o[s] = c;
                     continue;
                 }
                 one_sided(p, s, i, l->gx, 1, h, ord, &dm, &dp);

@@ -35,7 +35,7 @@ typedef struct levelset {
     bct_hcp   h;                /* the healing lattice (cavity sites) */
     int       gx, gy, gz;       /* regular grid, nodes per axis */
     double    dx, go[3];        /* spacing and origin (mm, lattice frame) */
-    double    band;             /* mm: |phi| below it is advected in full and reinitialised */
+    double    band;             /* mm: phi is clamped to +-band; only |phi| < band moves */
     size_t    gn;
     double   *phi, *tmp, *tmp2, *vel; /* gn each */
     size_t   *near;             /* gn: the HCP site nearest each node (input sampling) */
@@ -66,8 +66,9 @@ int ls_read_params(ls_params *par, const bct_domain *dom, bct_params *p, bct_err
  * substeps, then recomputes the cavity. Honours the run's seroma floor. */
 int ls_step(levelset *l, const bct_grid *strain, const bct_grid *tgf, double dt_days, bct_error *err);
 
-/* Reinitialises phi to a signed distance in the band (fast sweeping; the
- * interface nodes get |phi| / |grad phi|; nodes outside the band are kept). */
+/* Reinitialises phi to a signed distance (fast sweeping; the interface
+ * nodes get |phi| / |grad phi|), clamped to +-band (the narrow band: nodes
+ * at +-band are frozen until the next reinitialisation). */
 void ls_reinit(levelset *l);
 
 /* Recomputes cav / n_cav from phi (trilinear at the wound sites). */

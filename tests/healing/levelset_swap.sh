@@ -20,7 +20,9 @@ timeout -s INT 60 "$bin/bct" run "$ex/ca-halfspace.ini" --in-process --set heali
 rc=$?
 expect "in-process run with healing.plugin=levelset exits 0 (rc=$rc)" test $rc = 0
 expect "it runs to closure: $(grep 'run ended' run.txt)" grep -q "run ended: cavity closed" run.txt
-expect "its record has cavities" test "$(h5dump -d /cavity/counts ls.h5 2>/dev/null | grep -c 'DATASPACE')" -ge 1
+nrec() { h5dump -H -d /cavity/counts "$1" 2>/dev/null | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1; }
+n=$(nrec ls.h5)
+expect "its record has a cavity per step ($n entries)" test "${n:-0}" -gt 10
 expect "its record names plugin levelset" sh -c "h5dump -a /plugin_healing ls.h5 | grep -q '\"levelset\"'"
 
 printf '[run]\nname = rp\nmax_steps = 60\nseed = 4\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > rp.ini

@@ -9,7 +9,10 @@
  *              curve V(t)/V0 converges (the differences shrink);
  *  resume      save after some steps, load into a new instance, go on:
  *              the same cavities as the uninterrupted run;
- *  seroma      with the run's seroma, the cavity stops at the fluid volume.
+ *  seroma      with the run's seroma, the cavity stops at the fluid volume;
+ *  curvature   mean-curvature flow alone: R^2 = R0^2 - 4 eps t;
+ *  tgf         active_layer = tgf: no front motion where TGF < c_min;
+ *  ellipsoid   the domain's ellipsoidal wound is the initial zero level set.
  *   test_levelset MODE PLUGIN_SO */
 #include <dlfcn.h>
 #include <math.h>
@@ -270,6 +273,94 @@ static void seroma(void)
     ls_destroy(l);
 }
 
+/* ---- curvature: a sphere under mean-curvature flow alone ---- */
+
+/* beta0 = beta1 = 0, epsilon = 0.5 mm^2/day: kappa = 2/R, so
+ * dR/dt = -2 eps / R and R(t)^2 = R0^2 - 4 eps t. */
+static void curvature(void)
+{
+    const double R0 = 6, eps = 0.5, T = 8;
+    static const char *const kv[] = {"beta0_mm_per_day=0", "beta1_mm_per_day=0", "curvature_mm2_per_day=0.5"};
+    bct_domain d = domain(40, 0.35, R0);
+    levelset *l = make(&d, kv, 3);
+    double e = 0;
+    for (int s = 1; s * d.dt_days <= T + 1e-9; s++) {
+        step(l, NULL, d.dt_days);
+        double ex = sqrt(R0 * R0 - 4 * eps * s * d.dt_days);
+        e = fmax(e, fabs(ls_radius(l, d.wound_center_mm) - ex));
+    }
+    printf("curvature: R0 %g mm, eps %g mm^2/day, %g days (R %g -> %.3f mm), %ld substeps: max radius error %.4f mm\n",
+           R0, eps, T, R0, sqrt(R0 * R0 - 4 * eps * T), l->substeps, e);
+    CHECK(e < 0.15, "mean-curvature flow radius error %g mm >= 0.15 mm", e);
+    ls_destroy(l);
+}
+
+/* ---- the growth-factor cut-off: F = [TGF >= c_min] ---- */
+
+static void tgf(void)
+{
+    static const char *const kv[] = {"active_layer=tgf", "c_min=0.5"};
+    bct_domain d = ca_run_domain(40, 12, 1);
+    levelset *l = make(&d, kv, 2);
+    bct_grid g; /* TGF = 1 above the wound's centre plane, 0 below */
+    ca_run_halfspace(&l->h, &g);
+    for (size_t s = 0; s < l->h.n; s++)
+        g.values[s] = 1.0f - g.values[s];
+    g.quantity = "tgf", g.unit = "1";
+    bct_cavity_geom g0, g1;
+    bct_cavity_geometry(&l->h, l->cav, l->n_cav, &g0);
+    double zmin0 = 1e30, zmin1 = 1e30, x[3];
+    for (size_t w = 0; w < l->n_cav; w++) {
+        int i, j, k;
+        bct_hcp_ijk(&l->h, l->cav[w], &i, &j, &k);
+        bct_hcp_position(&l->h, i, j, k, x);
+        zmin0 = fmin(zmin0, x[2]);
+    }
+    bct_error err = {0};
+    for (int s = 0; s < 20; s++)
+        CHECK(!ls_step(l, NULL, &g, d.dt_days, &err), "ls_step: %s", err.msg);
+    bct_cavity_geometry(&l->h, l->cav, l->n_cav, &g1);
+    for (size_t w = 0; w < l->n_cav; w++) {
+        int i, j, k;
+        bct_hcp_ijk(&l->h, l->cav[w], &i, &j, &k);
+        bct_hcp_position(&l->h, i, j, k, x);
+        zmin1 = fmin(zmin1, x[2]);
+    }
+    printf("tgf: F = 0 below the mid-plane: after 20 steps V/V0 = %.3f, lowest cavity site %.2f -> %.2f mm, "
+           "centroid z %+.2f mm\n",
+           g1.volume_mm3 / g0.volume_mm3, zmin0, zmin1, g1.centroid_mm[2] - g0.centroid_mm[2]);
+    CHECK(g1.volume_mm3 < 0.9 * g0.volume_mm3, "the cavity did not close where TGF >= c_min");
+    CHECK(zmin1 == zmin0, "the front moved where TGF < c_min (lowest site %g -> %g)", zmin0, zmin1);
+    CHECK(g1.centroid_mm[2] < g0.centroid_mm[2], "closing from above must move the centroid down");
+    CHECK(ls_step(l, NULL, NULL, d.dt_days, &err) == -1 && strstr(err.msg, "needs a TGF input"),
+          "active_layer = tgf without a TGF input: %s", err.msg);
+    free(g.values);
+    ls_destroy(l);
+}
+
+/* ---- an ellipsoidal wound: the initial level set is the domain's ---- */
+
+static void ellipsoid(void)
+{
+    bct_domain d = ca_run_domain(60, 15, 1);
+    d.wound_axes_mm[0] = 18, d.wound_axes_mm[1] = 14, d.wound_axes_mm[2] = 10;
+    levelset *l = make(&d, NULL, 0);
+    size_t same = 0;
+    for (size_t w = 0, c = 0; w < l->n_wound && c < l->n_cav; w++)
+        if (l->wound_sites[w] == l->cav[c])
+            same++, c++;
+    printf("ellipsoid 18 x 14 x 10 mm: %zu of the %zu wound sites inside the initial zero level set\n", same,
+           l->n_wound);
+    CHECK(l->n_cav == same && (double)same > 0.99 * (double)l->n_wound, "initial cavity %zu / %zu wound sites",
+          same, l->n_wound);
+    static trace t;
+    run_trace(l, NULL, d.dt_days, 200, &t);
+    printf("ellipsoid: closed at step %d (smallest semi-axis 10 mm / 0.37 mm/day = step %.0f)\n", t.closed_at,
+           10 / 0.37 / d.dt_days);
+    CHECK(t.closed_at > 0 && fabs(t.closed_at - 10 / 0.37 / d.dt_days) < 8, "ellipsoid closed at %d", t.closed_at);
+    ls_destroy(l);
+}
+
 int main(int argc, char **argv)
 {
     const char *m = argc > 1 ? argv[1] : "";
@@ -283,8 +374,14 @@ int main(int argc, char **argv)
         resume(argv[2]);
     else if (!strcmp(m, "seroma"))
         seroma();
+    else if (!strcmp(m, "curvature"))
+        curvature();
+    else if (!strcmp(m, "tgf"))
+        tgf();
+    else if (!strcmp(m, "ellipsoid"))
+        ellipsoid();
     else {
-        fprintf(stderr, "usage: %s sphere|halfspace|resolution|seroma|resume PLUGIN_SO\n", argv[0]);
+        fprintf(stderr, "usage: %s sphere|halfspace|resolution|seroma|curvature|tgf|ellipsoid|resume PLUGIN_SO\n", argv[0]);
         return 2;
     }
     printf("levelset %s: %d failure(s)\n", m, check_failures);
