@@ -1,7 +1,7 @@
 # tests/healing: the HCP lattice, cavity geometry and sampling, the CA's
 # rules, its chapter-4 checks, fast vs reference, and the prescribed plugin.
 add_library(healing_testutil STATIC ca_run.c)
-target_link_libraries(healing_testutil PUBLIC cahcp)
+target_link_libraries(healing_testutil PUBLIC cahcp ${CMAKE_DL_LIBS})
 
 function(healing_test name)
   add_executable(${name} ${name}.c)

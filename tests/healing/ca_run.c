@@ -1,6 +1,7 @@
 /* ca_run.c - helpers shared by the healing tests (see ca_run.h). */
 #include "ca_run.h"
 
+#include <dlfcn.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -90,4 +91,57 @@ void ca_run_halfspace(const bct_hcp *h, bct_grid *g)
                 bct_hcp_position(h, i, j, k, x);
                 g->values[bct_hcp_index(h, i, j, k)] = x[2] - h->origin[2] < ext[2] / 2 ? 1.0f : 0.0f;
             }
+}
+
+int ca_run_put(void *ctx, const char *name, const void *data, size_t size)
+{
+    ca_run_store *s = ctx;
+    if (s->n == (int)(sizeof s->b / sizeof s->b[0]))
+        return -1;
+    ca_run_blob *b = &s->b[s->n++];
+    snprintf(b->name, sizeof b->name, "%s", name);
+    b->data = malloc(size);
+    memcpy(b->data, data, size);
+    b->size = size;
+    return 0;
+}
+
+int ca_run_get(void *ctx, const char *name, void *data, size_t size)
+{
+    ca_run_store *s = ctx;
+    for (int i = 0; i < s->n; i++)
+        if (!strcmp(s->b[i].name, name) && s->b[i].size == size) {
+            memcpy(data, s->b[i].data, size);
+            return 0;
+        }
+    return -1;
+}
+
+void ca_run_store_free(ca_run_store *s)
+{
+    for (int i = 0; i < s->n; i++)
+        free(s->b[i].data);
+    s->n = 0;
+}
+
+const bct_plugin *ca_run_load_plugin(const char *path)
+{
+    void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
+        exit(2);
+    }
+    bct_plugin_entry_fn entry = (bct_plugin_entry_fn)dlsym(h, BCT_PLUGIN_ENTRY);
+    if (!entry) {
+        fprintf(stderr, "%s: no %s\n", path, BCT_PLUGIN_ENTRY);
+        exit(2);
+    }
+    return entry();
+}
+
+int ca_run_same_cavity(const bct_cavity *a, const bct_cavity *b)
+{
+    return a->n == b->n && a->cells == b->cells && a->volume_mm3 == b->volume_mm3 &&
+           !memcmp(a->i, b->i, (size_t)a->n * 4) && !memcmp(a->j, b->j, (size_t)a->n * 4) &&
+           !memcmp(a->k, b->k, (size_t)a->n * 4) && !memcmp(a->diameters_mm, b->diameters_mm, sizeof a->diameters_mm);
 }

@@ -33,6 +33,28 @@ void ca_run_trace(ca *c, const bct_grid *strain, int max_steps, ca_trace *t);
  * values is malloc'd (free g->values). */
 void ca_run_halfspace(const bct_hcp *h, bct_grid *g);
 
+/* An in-memory checkpoint: the blobs a plugin's save puts, for its load
+ * to get back (ca_run_put / ca_run_get as the writer's / reader's
+ * functions, ctx = the store). ca_run_store_free frees the blobs. */
+typedef struct ca_run_blob {
+    char name[32];
+    void *data;
+    size_t size;
+} ca_run_blob;
+typedef struct ca_run_store {
+    ca_run_blob b[16];
+    int n;
+} ca_run_store;
+int ca_run_put(void *ctx, const char *name, const void *data, size_t size);
+int ca_run_get(void *ctx, const char *name, void *data, size_t size);
+void ca_run_store_free(ca_run_store *s);
+
+/* The operations table of the plugin module at path; exits on failure. */
+const bct_plugin *ca_run_load_plugin(const char *path);
+
+/* 1 when two cavity messages have the same sites, cells, volume, diameters. */
+int ca_run_same_cavity(const bct_cavity *a, const bct_cavity *b);
+
 /* Test assertions that print where they failed and count failures. */
 #include "check.h"
 

@@ -234,53 +234,6 @@ static void test_tgf_layer(void)
 
 /* ---- plugin-level: through the .so's operations table ---- */
 
-typedef struct blob {
-    char name[32];
-    void *data;
-    size_t size;
-} blob;
-typedef struct store {
-    blob b[16];
-    int n;
-} store;
-
-static int put(void *ctx, const char *name, const void *data, size_t size)
-{
-    store *s = ctx;
-    blob *b = &s->b[s->n++];
-    snprintf(b->name, sizeof b->name, "%s", name);
-    b->data = malloc(size);
-    memcpy(b->data, data, size);
-    b->size = size;
-    return 0;
-}
-
-static int get(void *ctx, const char *name, void *data, size_t size)
-{
-    store *s = ctx;
-    for (int i = 0; i < s->n; i++)
-        if (!strcmp(s->b[i].name, name) && s->b[i].size == size) {
-            memcpy(data, s->b[i].data, size);
-            return 0;
-        }
-    return -1;
-}
-
-static const bct_plugin *load_plugin(const char *path)
-{
-    void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    if (!h) {
-        fprintf(stderr, "dlopen %s: %s\n", path, dlerror());
-        exit(2);
-    }
-    bct_plugin_entry_fn entry = (bct_plugin_entry_fn)dlsym(h, BCT_PLUGIN_ENTRY);
-    if (!entry) {
-        fprintf(stderr, "%s: no %s\n", path, BCT_PLUGIN_ENTRY);
-        exit(2);
-    }
-    return entry();
-}
-
 static void *make(const bct_plugin *pl, const bct_domain *d)
 {
     bct_params *p = bct_params_create("t.ini", "healing", NULL, 0);
@@ -291,17 +244,10 @@ static void *make(const bct_plugin *pl, const bct_domain *d)
     return self;
 }
 
-/* Copies the cavity sites of out (owned by the plugin) for comparison. */
-static int same_cavity(const bct_cavity *a, const bct_cavity *b)
-{
-    return a->n == b->n && a->cells == b->cells && a->volume_mm3 == b->volume_mm3 &&
-           !memcmp(a->i, b->i, (size_t)a->n * 4) && !memcmp(a->j, b->j, (size_t)a->n * 4) &&
-           !memcmp(a->k, b->k, (size_t)a->n * 4) && !memcmp(a->diameters_mm, b->diameters_mm, sizeof a->diameters_mm);
-}
 
 static void test_plugin(const char *path)
 {
-    const bct_plugin *pl = load_plugin(path);
+    const bct_plugin *pl = ca_run_load_plugin(path);
     CHECK(pl->abi == BCT_PLUGIN_ABI && !strcmp(pl->name, "ca-hcp") && !strcmp(pl->role, "healing"), "table");
     CHECK(pl->save && pl->load, "save/load present");
     for (int seed = 1; seed <= 3; seed++) {
@@ -316,9 +262,9 @@ static void test_plugin(const char *path)
         CHECK((size_t)oa.cavity.n == ca_a->n_wound && !oa.cavity.closed && ca_a->step == 0,
               "step 0 must report the initial sphere (%d sites of %zu)", oa.cavity.n, ca_a->n_wound);
         CHECK(oa.cavity.cells == (int64_t)(ca_a->h.n - ca_a->n_wound), "cells at step 0");
-        store st = {.n = 0};
-        bct_state_writer w = {&st, put};
-        bct_state_reader r = {&st, get};
+        ca_run_store st = {.n = 0};
+        bct_state_writer w = {&st, ca_run_put};
+        bct_state_reader r = {&st, ca_run_get};
         bct_cavity saved[11];
         int32_t *keep[11][3];
         for (int s = 1; s <= 10; s++) {
@@ -339,15 +285,14 @@ static void test_plugin(const char *path)
             in.step = s;
             memset(&ob, 0, sizeof ob);
             CHECK(pl->step(b, &in, &ob, &err) == 0, "restored step %d: %s", s, err.msg);
-            CHECK(same_cavity(&ob.cavity, &saved[s]), "seed %d: restored run differs at step %d", seed, s);
+            CHECK(ca_run_same_cavity(&ob.cavity, &saved[s]), "seed %d: restored run differs at step %d", seed, s);
         }
         /* a state with an emptied site outside the wound is refused */
         for (int i = 0; i < st.n; i++)
             if (!strcmp(st.b[i].name, "u"))
                 ((unsigned char *)st.b[i].data)[0] = 0;
         CHECK(pl->load(b, &r) == -1, "load accepted a state emptying a site outside the wound");
-        for (int i = 0; i < st.n; i++)
-            free(st.b[i].data);
+        ca_run_store_free(&st);
         for (int s = 1; s <= 10; s++)
             for (int q = 0; q < 3; q++)
                 free(keep[s][q]);

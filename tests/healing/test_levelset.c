@@ -14,7 +14,6 @@
  *  tgf         active_layer = tgf: no front motion where TGF < c_min;
  *  ellipsoid   the domain's ellipsoidal wound is the initial zero level set.
  *   test_levelset MODE PLUGIN_SO */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -181,69 +180,29 @@ static void resolution(void)
 
 /* ---- resume: the plugin's save / load ---- */
 
-typedef struct blob {
-    char name[32];
-    void *data;
-    size_t size;
-} blob;
-static blob store[16];
-static int nstore;
-
-static int put(void *ctx, const char *name, const void *data, size_t size)
-{
-    (void)ctx;
-    if (nstore == 16)
-        return -1;
-    blob *b = &store[nstore++];
-    snprintf(b->name, sizeof b->name, "%s", name);
-    b->data = malloc(size);
-    memcpy(b->data, data, size);
-    b->size = size;
-    return 0;
-}
-
-static int get(void *ctx, const char *name, void *data, size_t size)
-{
-    (void)ctx;
-    for (int i = 0; i < nstore; i++)
-        if (!strcmp(store[i].name, name) && store[i].size == size) {
-            memcpy(data, store[i].data, size);
-            return 0;
-        }
-    return -1;
-}
-
 static void resume(const char *so)
 {
-    void *dl = dlopen(so, RTLD_NOW | RTLD_LOCAL);
-    CHECK(dl != NULL, "dlopen %s: %s", so, dlerror());
-    if (!dl)
-        return;
-    bct_plugin_entry_fn entry = (bct_plugin_entry_fn)dlsym(dl, "bct_plugin_entry");
-    const bct_plugin *pl = entry();
+    const bct_plugin *pl = ca_run_load_plugin(so);
     CHECK(!strcmp(pl->name, "levelset") && !strcmp(pl->role, "healing"), "plugin %s role %s", pl->name, pl->role);
     bct_domain d = ca_run_domain(40, 12, 1);
     bct_error err = {0};
     bct_params *p = bct_params_create("test.ini", "healing", NULL, 0);
     void *a, *b;
     CHECK(!pl->create(&d, p, &a, &err) && !pl->create(&d, p, &b, &err), "create: %s", err.msg);
+    ca_run_store st = {.n = 0};
+    bct_state_writer w = {&st, ca_run_put};
+    bct_state_reader r = {&st, ca_run_get};
     bct_outputs oa, ob;
     int same = 1, closed = 0;
     for (int s = 0; s <= 80; s++) {
         bct_inputs in = {.step = s, .t_days = s * d.dt_days, .dt_days = d.dt_days};
         memset(&oa, 0, sizeof oa), memset(&ob, 0, sizeof ob);
         pl->step(a, &in, &oa, &err);
-        if (s == 20) {
-            bct_state_writer w = {NULL, put};
-            bct_state_reader r = {NULL, get};
+        if (s == 20)
             CHECK(!pl->save(a, &w) && !pl->load(b, &r), "save/load");
-        }
         if (s > 20) {
             pl->step(b, &in, &ob, &err);
-            same &= oa.cavity.n == ob.cavity.n && oa.cavity.volume_mm3 == ob.cavity.volume_mm3 &&
-                    !memcmp(oa.cavity.i, ob.cavity.i, (size_t)oa.cavity.n * 4) &&
-                    !memcmp(oa.cavity.j, ob.cavity.j, (size_t)oa.cavity.n * 4) &&
-                    !memcmp(oa.cavity.k, ob.cavity.k, (size_t)oa.cavity.n * 4);
+            same &= ca_run_same_cavity(&oa.cavity, &ob.cavity);
             closed = oa.cavity.closed;
         }
     }
@@ -251,11 +210,14 @@ static void resume(const char *so)
            same ? "identical" : "DIFFER", closed);
     CHECK(same, "the resumed instance's cavities differ");
     CHECK(closed, "the 12 mm wound did not close in 80 steps");
+    /* a state of another grid is refused */
+    for (int i = 0; i < st.n; i++)
+        if (!strcmp(st.b[i].name, "dims"))
+            ((int64_t *)st.b[i].data)[0]++;
+    CHECK(pl->load(b, &r) == -1, "load accepted a state of another grid");
     pl->destroy(a), pl->destroy(b);
     bct_params_destroy(p);
-    for (int i = 0; i < nstore; i++)
-        free(store[i].data);
-    dlclose(dl);
+    ca_run_store_free(&st);
 }
 
 /* ---- the run's seroma floor ---- */
