@@ -1,7 +1,7 @@
 # tests/healing: the HCP lattice, cavity geometry and sampling, the CA's
 # rules, its chapter-4 checks, fast vs reference, and the prescribed plugin.
 add_library(healing_testutil STATIC ca_run.c)
-target_link_libraries(healing_testutil PUBLIC cahcp)
+target_link_libraries(healing_testutil PUBLIC cahcp ${CMAKE_DL_LIBS})
 
 function(healing_test name)
   add_executable(${name} ${name}.c)
@@ -50,4 +50,22 @@ if(TARGET bct AND TARGET prescribed)
   add_test(NAME healing_bus COMMAND test_ca_bus $<TARGET_FILE:bct> ${CMAKE_SOURCE_DIR}/examples)
   set_tests_properties(healing_bus PROPERTIES LABELS "healing" TIMEOUT 240
     ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>;BCT_SANITIZE=$<BOOL:${BCT_SANITIZE}>")
+endif()
+
+# The level-set healing model (plugin levelset): in process, then the swap
+# into a coupled run and into a replay of a ca-hcp record.
+healing_test(test_levelset)
+target_link_libraries(test_levelset PRIVATE lshealing)
+add_dependencies(test_levelset levelset)
+foreach(mode sphere halfspace resolution seroma curvature tgf ellipsoid)
+  add_test(NAME healing_levelset_${mode} COMMAND test_levelset ${mode})
+  set_tests_properties(healing_levelset_${mode} PROPERTIES LABELS "healing")
+endforeach()
+add_test(NAME healing_levelset_resume COMMAND test_levelset resume $<TARGET_FILE:levelset>)
+set_tests_properties(healing_levelset_resume PROPERTIES LABELS "healing")
+if(TARGET bct AND TARGET prescribed)
+  add_test(NAME healing_levelset_swap
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/levelset_swap.sh $<TARGET_FILE_DIR:bct> ${CMAKE_SOURCE_DIR}/examples)
+  set_tests_properties(healing_levelset_swap PROPERTIES LABELS "healing" TIMEOUT 120
+    ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>")
 endif()
