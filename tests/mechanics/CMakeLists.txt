@@ -27,20 +27,12 @@ foreach(case growth_cube lame eshelby birth_force healed sampling)
   set_tests_properties(mechanics_healed_${case} PROPERTIES LABELS "mechanics")
 endforeach()
 
-# The plugin in the coupled run (bct run --in-process): the old rule's record, alpha1.
-add_test(NAME mechanics_coupled_oldrule
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh oldrule ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-oldrule
-                 ${PROJECT_SOURCE_DIR}/examples)
-set_tests_properties(mechanics_coupled_oldrule PROPERTIES LABELS "mechanics")
-add_test(NAME mechanics_coupled_alpha1
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh alpha1 ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-alpha1
-                 ${PROJECT_SOURCE_DIR}/examples)
-set_tests_properties(mechanics_coupled_alpha1 PROPERTIES LABELS "mechanics;slow")
-add_test(NAME mechanics_coupled_default
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh default ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-default
-                 ${PROJECT_SOURCE_DIR}/examples)
-set_tests_properties(mechanics_coupled_default PROPERTIES LABELS "mechanics;slow")
-add_test(NAME mechanics_coupled_resume
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh resume ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/coupled-resume
-                 ${PROJECT_SOURCE_DIR}/examples)
-set_tests_properties(mechanics_coupled_resume PROPERTIES LABELS "mechanics")
+# The plugin in the coupled run (bct run --in-process or on the bus): the old rule's record,
+# resume, alpha1 over 5 seeds and the default run's deformity (the last two slow).
+foreach(case oldrule resume alpha1 default)
+  add_test(NAME mechanics_coupled_${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/coupled.sh ${case} ${BCT_BIN_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/coupled-${case} ${PROJECT_SOURCE_DIR}/examples)
+  set_tests_properties(mechanics_coupled_${case} PROPERTIES LABELS "mechanics")
+endforeach()
+set_tests_properties(mechanics_coupled_alpha1 mechanics_coupled_default PROPERTIES LABELS "mechanics;slow")
