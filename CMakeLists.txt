@@ -10,7 +10,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
 set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g")
-add_compile_options(-Wall -Wextra -Werror -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Warnings are errors in CI (.ci/setup sets BCT_WERROR=ON); a user's build,
+# Release included, never fails on a warning.
+option(BCT_WERROR "treat compiler warnings as errors" OFF)
+if(BCT_WERROR)
+  add_compile_options(-Werror)
+endif()
 add_compile_definitions(_GNU_SOURCE)
 
 option(BCT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)

@@ -388,19 +388,6 @@ static double norm2(const double *x, size_t n)
     return sqrt(s);
 }
 
-/* |p| ||b||: the size of the force the seroma puts on the cavity wall. */
-static double fluid_force(fe_model *M)
-{
-    size_t n = 3 * M->mesh->nn;
-    double *b = malloc(n * sizeof *b), f = 0;
-    if (!b)
-        return 0;
-    fluid_gradient(M, b);
-    f = fabs(M->p) * norm2(b, n);
-    free(b);
-    return f;
-}
-
 /* The constraint's relative tolerance on the fluid volume. */
 static const double fluid_vol_tol = 1e-7;
 
@@ -409,15 +396,12 @@ static const double fluid_vol_tol = 1e-7;
  * f_ext - p b, b = dV/du, the linearisation K du - b dp = -R, b.du = -c
  * gives du = x1 + dp x2 with K x1 = -R (already in du) and K x2 = b, and
  * dp = -(c + b.x1) / b.x2. Two solves with one factor per iteration. */
-static int bordered(fe_model *M, double c, double eta, double *dp, bct_error *err)
+static int bordered(fe_model *M, const double *b, double c, double eta, double *dp, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
-    double *b = malloc(n * sizeof *b), *x2 = calloc(n, sizeof *x2);
-    if (!b || !x2) {
-        free(b), free(x2);
+    double *x2 = calloc(n, sizeof *x2);
+    if (!x2)
         return bct_error_set(err, "mechanics: out of memory for the seroma constraint");
-    }
-    fluid_gradient(M, b);
     int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, b, x2, eta, err)
                                : fe_sparse_solve(M->K, M->o.solver, b, x2, err);
     double bx1 = 0, bx2 = 0;
@@ -426,17 +410,17 @@ static int bordered(fe_model *M, double c, double eta, double *dp, bct_error *er
     *dp = rc || bx2 == 0 ? 0 : -(c + bx1) / bx2;
     for (size_t i = 0; i < n && !rc; i++)
         M->du[i] += *dp * x2[i];
-    free(b), free(x2);
+    free(x2);
     return rc;
 }
 
 /* Newton at load factor t from the current u, to ||R|| <= tol max(load,
  * first residual) (and the seroma volume to fluid_vol_tol); eta_max caps
  * the CG tolerance (below). */
-static int newton(fe_model *M, double t, double tol, double eta_max, int step, bct_error *err)
+static int newton_iterate(fe_model *M, double *b, double t, double tol, double eta_max, int step, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
-    int con = constrained(M);
+    int con = b != NULL;
     double ref = t * norm2(M->fext, n), r0 = 0, c = 0, dp = 0;
     for (size_t i = 0; i < n; i++)
         if (M->bc[i])
@@ -454,7 +438,8 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
         double target = tol * fmax(ref, r0);
         if (con) { /* the fluid's force p b is a load too (there may be no gravity) */
             c = fe_model_fluid_volume(M) - M->v_target;
-            target = fmax(target, tol * fluid_force(M));
+            fluid_gradient(M, b);
+            target = fmax(target, tol * fabs(M->p) * norm2(b, n));
         }
         if ((r <= target || r == 0) && (!con || fabs(c) <= fluid_vol_tol * M->v_target)) {
             M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
@@ -480,7 +465,7 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         if (!rc && con)
-            rc = bordered(M, c, eta, &dp, err);
+            rc = bordered(M, b, c, eta, &dp, err);
         if (rc)
             return -1;
         /* With the constraint the potential at fixed p is no merit function:
@@ -496,6 +481,19 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
     }
     return bct_error_set(err, "mechanics: Newton did not converge in %d iterations in load step %d (residual %g N)",
                          M->o.max_newton, step, M->log.res[M->log.n_res - 1]);
+}
+
+/* Newton with, while the seroma's constraint is on, a buffer for b =
+ * d(fluid volume)/du (recomputed each iteration, used by the tolerance and
+ * the bordered step). */
+static int newton(fe_model *M, double t, double tol, double eta_max, int step, bct_error *err)
+{
+    double *b = NULL;
+    if (constrained(M) && !(b = malloc(3 * M->mesh->nn * sizeof *b)))
+        return bct_error_set(err, "mechanics: out of memory for the seroma constraint");
+    int rc = newton_iterate(M, b, t, tol, eta_max, step, err);
+    free(b);
+    return rc;
 }
 
 static int ramp(fe_model *M, int load_steps, bct_error *err)

@@ -180,6 +180,7 @@ void fe_outcome_set_preop(fe_outcome *O, const double *u_pre)
             nv[d] /= l;
     }
     free(slot);
+    O->v_pre = fe_outcome_volume(O, u_pre);
 }
 
 double fe_outcome_volume(const fe_outcome *O, const double *u)
@@ -250,13 +251,7 @@ const bct_outcome *fe_outcome_compute(fe_outcome *O, const double *u, const uint
     v[BCT_OUT_SKIN_MEAN] = wsum > 0 ? dsum / wsum : 0;
     v[BCT_OUT_DENT_DEPTH] = -dmin;
     v[BCT_OUT_DENT_AREA] = 1e4 * dent;
-    double *u_pre = malloc(3 * m->nn * sizeof *u_pre);
-    if (u_pre) {
-        for (size_t i = 0; i < 3 * m->nn; i++)
-            u_pre[i] = O->x_pre[i] - m->X[i];
-        v[BCT_OUT_VOLUME_DEFICIT] = 1e6 * (fe_outcome_volume(O, u_pre) - fe_outcome_volume(O, u));
-        free(u_pre);
-    }
+    v[BCT_OUT_VOLUME_DEFICIT] = 1e6 * (O->v_pre - fe_outcome_volume(O, u));
     int32_t np = m->nipple;
     for (int c = 0; c < 3; c++)
         v[BCT_OUT_NIPPLE_DX + c] = np >= 0 ? 1e3 * (m->X[3 * np + c] + u[3 * np + c] - O->x_pre[3 * np + c]) : 0;

@@ -17,6 +17,7 @@ typedef struct fe_outcome {
     int32_t  n_skin;
     double  *x_pre;             /* 3 nn: pre-operative positions under gravity (m) */
     double  *normal, *area;     /* 3 n_skin, n_skin: pre-op outward normals, areas (m^2) */
+    double   v_pre;             /* m^3: enclosed volume of the pre-op breast */
     double   notch_mm[2];       /* sternal notch (x, z) in the frontal plane, mm */
     double   dent_threshold_mm; /* area beyond this inward distance counts as dent */
     float   *skin;              /* n_skin * BCT_SKIN_STRIDE, for the record */

@@ -65,7 +65,8 @@ add_test(NAME healing_levelset_resume COMMAND test_levelset resume $<TARGET_FILE
 set_tests_properties(healing_levelset_resume PROPERTIES LABELS "healing")
 if(TARGET bct AND TARGET prescribed)
   add_test(NAME healing_levelset_swap
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/levelset_swap.sh $<TARGET_FILE_DIR:bct> ${CMAKE_SOURCE_DIR}/examples)
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/levelset_swap.sh $<TARGET_FILE_DIR:bct> ${CMAKE_SOURCE_DIR}/examples
+            ${CMAKE_CURRENT_BINARY_DIR}/levelset-swap)
   set_tests_properties(healing_levelset_swap PROPERTIES LABELS "healing" TIMEOUT 120
     ENVIRONMENT "BCT_PLUGIN_PATH=$<TARGET_FILE_DIR:ca-hcp>")
 endif()

@@ -5,10 +5,10 @@
 # --swap healing=levelset (bct replay: the recorded mechanics republished on
 # the bus, inside the private network namespace bct sets up itself)
 # completes, closes, and its record names levelset.
-#   levelset_swap.sh BINDIR EXAMPLES_DIR     (BCT_PLUGIN_PATH set by ctest)
-bin=$1 ex=$2
-dir=$(mktemp -d /tmp/bct-ls-swap-XXXXXX)
-cd "$dir" || exit 2
+#   levelset_swap.sh BINDIR EXAMPLES_DIR WORKDIR   (BCT_PLUGIN_PATH set by ctest)
+# WORKDIR is made afresh and kept for a look after a failure.
+bin=$1 ex=$2 dir=$3
+rm -rf "$dir" && mkdir -p "$dir" && cd "$dir" || exit 2
 fails=0
 expect() { # message, command...
   msg=$1; shift
@@ -39,5 +39,5 @@ expect "the replayed cavities differ from ca-hcp's" sh -c \
   "test \"\$(h5dump -d /series/volume_mm3 orig.h5 | md5sum)\" != \"\$(h5dump -d /series/volume_mm3 swapped.h5 | md5sum)\""
 
 echo "levelset swap: $fails failure(s)"
-if [ $fails = 0 ]; then rm -rf "$dir"; else echo "kept $dir"; fi
+[ $fails = 0 ] || echo "work files in $dir"
 exit $((fails > 0))

@@ -295,7 +295,7 @@ static int get(void *ctx, const char *name, void *data, size_t size)
 static int test_checkpoint(void)
 {
     bct_domain d = fe_test_domain();
-    fe_plugin_state *a, *b;
+    fe_plugin_state *a = NULL, *b = NULL;
     bct_error err = {0};
     CHECK(make(FE_NEOHOOKEAN, &d, coarse, 1, &a, &err) == 0 && make(FE_NEOHOOKEAN, &d, coarse, 1, &b, &err) == 0,
           "%s", err.msg);
