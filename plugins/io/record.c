@@ -301,15 +301,30 @@ static void record_free(bct_record *r)
 
 static int write_xdmf(bct_record *r, bct_error *err);
 
+/* File space in pages of 4 KiB ("paged aggregation"): a metadata block
+ * smaller than a page never crosses a page boundary. Linux stops a write()
+ * that SIGKILL interrupts at a page boundary, so a block across one could be
+ * left half new, half old after a kill: that failed a dataset's checksum and
+ * lost the whole record (io_kill in CI; tests/io/kill_points.sh tears every
+ * write). Within one page the kernel copies it whole or not at all. */
+static hid_t paged_fcpl(void)
+{
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_file_space_strategy(fcpl, H5F_FSPACE_STRATEGY_PAGE, 0, 1);
+    H5Pset_file_space_page_size(fcpl, 4096);
+    return fcpl;
+}
+
 /* Everything up to SWMR start; -1 with err set. */
 static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_error *err)
 {
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fcpl = paged_fcpl();
     H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
-    r->file = H5Fcreate(r->path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, H5P_DEFAULT, fapl);
+    r->file = H5Fcreate(r->path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, fcpl, fapl);
     /* Quote the error stack before H5Pclose clears it. */
     int rc = r->file < 0 ? rh5_fail(err, r->path, "cannot create the record file") : 0;
     H5Pclose(fapl);
+    H5Pclose(fcpl);
     if (rc < 0)
         return -1;
     if (write_root_attrs(r->file, m) < 0)

@@ -12,6 +12,13 @@ target_link_libraries(test_kill PRIVATE iosynth)
 add_test(NAME io_kill COMMAND test_kill ${CMAKE_CURRENT_BINARY_DIR}/work_kill)
 set_tests_properties(io_kill PROPERTIES LABELS "io" TIMEOUT 120)
 
+# Every write of a short run, killed and torn at a page boundary (defines
+# pwrite, which libhdf5 then calls: -ldl for dlsym's RTLD_NEXT).
+add_executable(test_kill_points test_kill_points.c)
+target_link_libraries(test_kill_points PRIVATE iosynth ${CMAKE_DL_LIBS})
+add_test(NAME io_kill_points COMMAND test_kill_points ${CMAKE_CURRENT_BINARY_DIR}/work_kill_points)
+set_tests_properties(io_kill_points PROPERTIES LABELS "io" TIMEOUT 300)
+
 add_executable(test_tools test_tools.c)
 target_link_libraries(test_tools PRIVATE iosynth PkgConfig::CAIRO)
 add_test(NAME io_tools COMMAND test_tools $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>

@@ -163,8 +163,7 @@ int syn_write(const char *path, int nsteps, bct_error *err)
     return syn_write_with(path, nsteps, &m, syn_step, err);
 }
 
-/* The child of syn_spawn_writer: never returns. */
-static void writer_child(const char *path, int fd)
+bct_record *syn_child_create(const char *path)
 {
     bct_error err = { 0 };
     bct_record_meta m;
@@ -174,6 +173,14 @@ static void writer_child(const char *path, int fd)
         fprintf(stderr, "child: %s\n", err.msg);
         _exit(2);
     }
+    return r;
+}
+
+/* The child of syn_spawn_writer: never returns. */
+static void writer_child(const char *path, int fd)
+{
+    bct_error err = { 0 };
+    bct_record *r = syn_child_create(path);
     for (int32_t s = 0; s < 100000; s++) {
         if (syn_step(r, s, 40, &err) < 0) {
             fprintf(stderr, "child: %s\n", err.msg);

@@ -45,6 +45,10 @@ int syn_write_with(const char *path, int nsteps, const bct_record_meta *m, syn_s
 /* Writes step s (cavity, fields, row) into an open record. */
 int syn_step(bct_record *r, int step, int nsteps, bct_error *err);
 
+/* In a forked child: the synthetic record created at path (force), or the
+ * child exits with status 2 and the error on stderr. Caller owns it. */
+bct_record *syn_child_create(const char *path);
+
 /* Forks a child that writes the synthetic record (shapes of 40 steps) to
  * path step after step until it is killed, writing each finished step's
  * number to a pipe whose read end goes to *ack_fd. Returns the child's pid. */

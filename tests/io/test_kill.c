@@ -115,11 +115,7 @@ static void test_sigkill(const char *dir, int32_t until, int delay_us)
 static void full_child(const char *path)
 {
     bct_error err = { 0 };
-    bct_record_meta m;
-    syn_meta(&m);
-    bct_record *r = bct_record_create(path, &m, 1, &err);
-    if (!r)
-        _exit(2);
+    bct_record *r = syn_child_create(path);
     struct stat st;
     stat(path, &st);
     struct rlimit lim = { (rlim_t)st.st_size + 300000, (rlim_t)st.st_size + 300000 };
