@@ -19,6 +19,12 @@ const char *const cause_key[CAUSE_N] = {"", "healing.t_lag_days", "healing.tau_d
                                         "healing.contraction_mm_per_day", "healing.seroma_mm3",
                                         "healing.alpha1", "healing.rt_factor", "us_bias"};
 
+const char *fit_cause_key(const fit_family *f, int cause, int strip)
+{
+    const char *k = cause == CAUSE_STRAIN && f ? f->strain_key : cause_key[cause];
+    return strip && strchr(k, '.') ? strchr(k, '.') + 1 : k;
+}
+
 int cause_index(const char *name)
 {
     for (int c = 0; c < CAUSE_N; c++)
@@ -50,6 +56,9 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
     p->d = d;
     p->setup = *s;
     fit_setup_from_data(&p->setup, d);
+    if (!p->setup.family &&
+        !(p->setup.family = fit_family_of(s->config, s->over, s->nover, err)))
+        return -1;
     for (int q = 0; q < OBS_N; q++)
         p->use[q] = d->has[q] && (q < OBS_CX || !isnan(d->y[0][q]));
     p->train = calloc(d->n, 1);
@@ -277,7 +286,9 @@ static void search_range(search *s, const fit_result *b)
     case CAUSE_DECAY: s->lo = log(0.1 * nb), s->hi = log(20 * nb), s->logscale = 1; break;
     case CAUSE_CONTRACTION: s->lo = log(0.02 * rate), s->hi = log(2 * rate), s->logscale = 1; break;
     case CAUSE_SEROMA: s->lo = log(0.003 * v0), s->hi = log(0.5 * v0), s->logscale = 1; break;
-    case CAUSE_STRAIN: s->lo = 0.005, s->hi = 0.9, s->logscale = 0; break;
+    case CAUSE_STRAIN:
+        s->lo = s->p->setup.family->strain_lo, s->hi = s->p->setup.family->strain_hi, s->logscale = 0;
+        break;
     case CAUSE_RADIOTHERAPY: s->lo = 0, s->hi = 0.98, s->logscale = 0; break;
     default: s->lo = s->hi = 0;
     }
@@ -297,7 +308,7 @@ static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4
         snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days / dr);
         return 2;
     case CAUSE_SEROMA: snprintf(buf[0], 128, "healing.seroma_mm3=%.17g", x); return 1;
-    case CAUSE_STRAIN: snprintf(buf[0], 128, "healing.alpha1=%.17g", x); return 1;
+    case CAUSE_STRAIN: snprintf(buf[0], 128, "%s=%.17g", p->setup.family->strain_key, x); return 1;
     case CAUSE_RADIOTHERAPY:
         snprintf(buf[0], 128, "healing.rt_factor=%.17g", x);
         snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days / dr);
@@ -388,6 +399,7 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     int dof = r->nres - 2;
     double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
     double se = isnan(fa) || isnan(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
+    r->at_edge = xa < s.lo || xb > s.hi;
     /* back to physical units (log-scale variables: relative) */
     r->theta_se = s.logscale ? r->theta * se : to_physical(cause, se, r->dt);
     return 0;

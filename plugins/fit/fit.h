@@ -18,8 +18,13 @@ enum {
     CAUSE_STRAIN, CAUSE_RADIOTHERAPY, CAUSE_US_BIAS, CAUSE_N
 };
 extern const char *const cause_name[CAUSE_N];
-/* The config key of each cause's fitted parameter (physical units). */
+/* The config key of each cause's fitted parameter (physical units); the
+ * strain cause's is the family's (fit_cause_key). */
 extern const char *const cause_key[CAUSE_N];
+/* cause's key for healing family f ("healing.alpha1" or
+ * "healing.beta1_mm_per_day" for CAUSE_STRAIN); with strip, without the
+ * "healing." section. */
+const char *fit_cause_key(const fit_family *f, int cause, int strip);
 int cause_index(const char *name);
 
 typedef struct fit_problem {
@@ -42,6 +47,8 @@ typedef struct fit_result {
     double dt, dt_se;           /* days per CA step (fitting lattice) */
     double theta, theta_se;     /* the cause's parameter, physical units (cause_key) */
     double theta_model;         /* the same in model units */
+    int    at_edge;             /* 1: the best parameter is at an end of its search
+                                   range (within a quarter grid step; SE undetermined) */
     double bias;                /* us_bias (1 otherwise) */
     double chi2;
     int    nres, k;             /* residuals fitted, parameters */

@@ -49,7 +49,7 @@ static void report(const fit_problem *p, const fit_result *r)
     const bct_data *d = p->d;
     printf("cause %s: dt_days = %.5g +- %.2g", cause_name[r->cause], r->dt, r->dt_se);
     if (r->cause != CAUSE_NONE)
-        printf(", %s = %.5g +- %.2g", cause_key[r->cause], r->theta, r->theta_se);
+        printf(", %s = %.5g +- %.2g", fit_cause_key(p->setup.family, r->cause, 0), r->theta, r->theta_se);
     printf("\nchi2 = %.4g over %d residuals (%d parameters), %d ensembles of %d seeds, fitting lattice r = %.4g mm\n",
            r->chi2, r->nres, r->k, r->evaluations, r->curve.seeds, p->r_fit);
     printf("%6s %-14s %10s %10s %8s %s\n", "day", "column", "measured", "model", "z", "");

@@ -46,16 +46,59 @@ static char *fmt(const char *f, const char *k, double x)
     return strdup(buf);
 }
 
-/* The config's geometry: lattice size, wound radius and layer width in lattice steps. */
-static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, double *layer_steps, bct_error *err)
+/* ca-hcp: alpha1 of eq. 3.8 (1/step, with alpha0 = 0.05 in diagnose.ini).
+ * levelset: beta1_mm_per_day, the strain part of the front speed (its
+ * beta0 is 0.37 mm/day); the same range relative to the constant part. */
+static const fit_family families[] = {
+    {"ca-hcp", "healing.alpha1", 0.005, 0.9, "healing.alpha1=0.1", 1, 0},
+    {"levelset", "healing.beta1_mm_per_day", 0.037, 6.7, "healing.beta1_mm_per_day=0.74", 0, 1},
+};
+
+static const fit_family *family_named(const char *plugin)
+{
+    for (size_t i = 0; i < sizeof families / sizeof families[0]; i++)
+        if (plugin && !strcmp(plugin, families[i].plugin))
+            return &families[i];
+    return NULL;
+}
+
+static const fit_family *config_family(const bct_config *c, const char *config, bct_error *err)
+{
+    const char *plugin = c->role[BCT_ROLE_HEALING].plugin;
+    const fit_family *f = family_named(plugin);
+    if (!f)
+        bct_error_set(err, "%s: [healing] plugin = %s: bct fit, diagnose and synth drive ca-hcp or levelset",
+                      config, plugin ? plugin : "(none)");
+    return f;
+}
+
+const fit_family *fit_family_of(const char *config, const char *const *over, int nover, bct_error *err)
+{
+    bct_config *c = bct_config_load(config, NULL, over, nover, err);
+    if (!c)
+        return NULL;
+    const fit_family *f = config_family(c, config, err);
+    bct_config_destroy(c);
+    return f;
+}
+
+/* The config's geometry: lattice size, wound radius and layer width in
+ * lattice steps (0 for a model without one), and its healing family. */
+static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, double *layer_steps,
+                           const fit_family **fam, bct_error *err)
 {
     bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
     if (!c)
         return -1;
-    double r = c->domain.site_radius_mm, layer = 2.0;
+    double r = c->domain.site_radius_mm, layer = 0;
     *nx = c->domain.nx;
     *wound_steps = c->domain.wound_radius_mm / (2 * r);
-    bct_params *p = bct_config_params(c, BCT_ROLE_HEALING);
+    /* a family set by the caller wins: synth's --set may name the plugin */
+    if (!(*fam = s->family ? s->family : config_family(c, s->config, err))) {
+        bct_config_destroy(c);
+        return -1;
+    }
+    bct_params *p = (*fam)->layer_mm ? bct_config_params(c, BCT_ROLE_HEALING) : NULL;
     int rc = p ? bct_params_double(p, "active_layer_mm", 2.0, 0, 1e4, &layer, err) : 0;
     *layer_steps = layer / (2 * r);
     bct_params_destroy(p);
@@ -64,11 +107,12 @@ static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, dou
 }
 
 /* Geometry of the fitting lattice: N and r from the config's wound in steps. */
-static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm, bct_error *err)
+static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm, const fit_family **fam,
+                        bct_error *err)
 {
     int nx;
     double ws, ls;
-    if (config_geometry(s, &nx, &ws, &ls, err))
+    if (config_geometry(s, &nx, &ws, &ls, fam, err))
         return -1;
     *N = s->lattice > 0 ? s->lattice : nx;
     /* the wound keeps its size relative to the box, in lattice steps; the
@@ -86,14 +130,16 @@ double fit_model_site_radius(const fit_setup *s, bct_error *err)
 {
     int N;
     double r, l;
-    return fit_geometry(s, &N, &r, &l, err) ? -1 : r;
+    const fit_family *f;
+    return fit_geometry(s, &N, &r, &l, &f, err) ? -1 : r;
 }
 
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
 {
     int N;
     double r, layer_mm;
-    if (fit_geometry(s, &N, &r, &layer_mm, err))
+    const fit_family *fam;
+    if (fit_geometry(s, &N, &r, &layer_mm, &fam, err))
         return NULL;
     int m = 0, cap = s->nover + nextra + 16;
     char **v = calloc((size_t)cap, sizeof *v);
@@ -115,7 +161,8 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
             v[m++] = fmt("domain.%s=%.17g", key[a], s->axes_mm[a]);
     }
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
-    v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
+    if (fam->layer_mm)
+        v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
     v[m++] = strdup(buf);
     v[m++] = strdup("run.max_days=0");
@@ -189,6 +236,16 @@ static int run_one(const bct_config *c, run_rows *r, bct_error *err)
     return rc;
 }
 
+static int copy_rows(run_rows *dst, const run_rows *src)
+{
+    dst->o = malloc((size_t)(src->n ? src->n : 1) * sizeof *dst->o);
+    if (!dst->o)
+        return -1;
+    memcpy(dst->o, src->o, (size_t)src->n * sizeof *dst->o);
+    dst->n = dst->cap = src->n;
+    return 0;
+}
+
 static int accumulate(fit_curve *out, run_rows *runs, int S, const fit_setup *s, bct_error *err)
 {
     int n = 0;
@@ -237,9 +294,16 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
         free(runs);
         return bct_error_set(err, "fit: out of memory");
     }
+    const fit_family *fam = s->family ? s->family : fit_family_of(s->config, s->over, s->nover, err);
     char seed[64];
     all[nv] = seed;
+    rc = !fam;
     for (int k = 0; k < S && !rc; k++) {
+        if (k > 0 && fam->deterministic) { /* the same curve for every seed: spread 0 */
+            if ((rc = copy_rows(&runs[k], &runs[0])))
+                bct_error_set(err, "fit: out of memory");
+            continue;
+        }
         snprintf(seed, sizeof seed, "run.seed=%d", k + (s->seed0 > 0 ? s->seed0 : 1));
         bct_config *c = bct_config_load(s->config, NULL, (const char *const *)all, nv + 1, err);
         rc = !c || run_one(c, &runs[k], err);

@@ -12,6 +12,24 @@
 #include "bct_plugin.h"
 #include "data.h"
 
+/* What differs between the healing models the fitting layer drives (the
+ * config's [healing] plugin). Both read ca-hcp's candidate-mechanism keys
+ * (plugins/healing/mechanisms.h); they differ in the strain-driven rate,
+ * the `strain` cause's parameter, and in whether an active-layer width
+ * (ca-hcp's active_layer_mm) is rescaled to the fitting lattice. */
+typedef struct fit_family {
+    const char *plugin;         /* "ca-hcp", "levelset" */
+    const char *strain_key;     /* the strain cause's override key */
+    double strain_lo, strain_hi; /* its search range (the key's unit) */
+    const char *strain_effect;  /* bct synth's default strain effect */
+    int layer_mm;               /* 1: rescale healing.active_layer_mm */
+    int deterministic;          /* 1: no random draw; one run stands for every seed */
+} fit_family;
+
+/* The family of the config's healing plugin; NULL with err naming the
+ * config and the plugin when the fitting layer does not know it. */
+const fit_family *fit_family_of(const char *config, const char *const *over, int nover, bct_error *err);
+
 typedef struct fit_setup {
     const char *config;         /* INI path */
     const char *const *over;    /* user's "section.key=value" overrides */
@@ -23,6 +41,7 @@ typedef struct fit_setup {
     double r0_mm;               /* initial cavity radius (from the first visit) */
     double axes_mm[3];          /* its ellipsoid semi-axes, all 0 = the sphere of r0_mm */
     double v0_cm3;              /* its volume */
+    const fit_family *family;   /* the healing model's (NULL: looked up from config) */
 } fit_setup;
 
 typedef struct fit_curve {

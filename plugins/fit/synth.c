@@ -24,13 +24,28 @@ static int key_is(const char *kv, const char *key)
     return !strncmp(kv, key, n) && kv[n] == '=';
 }
 
-/* The effect's overrides: its default unless --set names the key; us_bias
- * is a measurement-model value, returned in *bias and not passed on. */
-static char **effect_overrides(const synth_opts *o, double *bias, int *n)
+/* The healing family of the config with the user's config overrides
+ * (us_bias, a measurement value, is none). */
+static const fit_family *synth_family(const synth_opts *o, bct_error *err)
+{
+    const char **kv = calloc((size_t)o->nset + 1, sizeof *kv);
+    int m = 0;
+    for (int i = 0; kv && i < o->nset; i++)
+        if (!key_is(o->set[i], "us_bias"))
+            kv[m++] = o->set[i];
+    const fit_family *f = kv ? fit_family_of(o->config, kv, m, err) : NULL;
+    free(kv);
+    return f;
+}
+
+/* The effect's overrides: its default (the family's for strain) unless
+ * --set names the key; us_bias is a measurement-model value, returned in
+ * *bias and not passed on. */
+static char **effect_overrides(const synth_opts *o, const fit_family *fam, double *bias, int *n)
 {
     char **v = calloc((size_t)o->nset + 2, sizeof *v);
     int m = 0, named = 0;
-    const char *def = synth_default_effect[o->effect];
+    const char *def = o->effect == CAUSE_STRAIN ? fam->strain_effect : synth_default_effect[o->effect];
     char key[128] = "";
     if (*def)
         snprintf(key, sizeof key, "%.*s", (int)(strchr(def, '=') - def), def);
@@ -103,10 +118,13 @@ bct_data *synth_make(const synth_opts *o, bct_error *err)
         bct_error_set(err, "synth: no days");
         return NULL;
     }
-    int n;
+    int n = 0;
     double bias;
-    char **extra = effect_overrides(o, &bias, &n);
+    const fit_family *fam = synth_family(o, err);
+    char **extra = fam ? effect_overrides(o, fam, &bias, &n) : NULL;
     double dt = extra ? config_dt(o->config, (const char *const *)extra, n, err) : -1;
+    if (fam && !extra)
+        bct_error_set(err, "synth: out of memory");
     bct_data *d = NULL;
     if (dt > 0) {
         /* the model's steps in days: dt of the config after the fitting-lattice overrides */
@@ -116,7 +134,8 @@ bct_data *synth_make(const synth_opts *o, bct_error *err)
         if (e2)
             extra = e2, extra[n++] = strdup(buf);
         fit_setup s = {.config = o->config, .lattice = o->lattice, .seeds = 1, .seed0 = (int)o->seed,
-                       .max_steps = (int)((o->days[o->ndays - 1] - o->days[0]) / dt) + 2, .v0_cm3 = o->v0_cm3};
+                       .max_steps = (int)((o->days[o->ndays - 1] - o->days[0]) / dt) + 2, .v0_cm3 = o->v0_cm3,
+                       .family = fam};
         s.r0_mm = cbrt(3 * o->v0_cm3 * 1000 / (4 * M_PI));
         fit_curve c;
         if (e2 && fit_model_run(&s, (const char *const *)extra, n, &c, err) == 0) {

@@ -23,7 +23,8 @@ typedef struct synth_opts {
     long  seed;                 /* model run seed and noise seed */
 } synth_opts;
 
-/* The default strength of each effect (used unless set names its key). */
+/* The default strength of each effect (used unless set names its key);
+ * strain's is the healing family's (fit_family.strain_effect). */
 extern const char *const synth_default_effect[];
 
 /* Makes the series; caller owns it (bct_data_destroy). */

@@ -30,7 +30,7 @@ int ls_read_params(ls_params *q, const bct_domain *dom, bct_params *p, bct_error
         bct_params_double(p, "grid_mm", 2.0 * dom->site_radius_mm, 1e-3, 1e3, &q->grid_mm, err) ||
         bct_params_double(p, "cfl", 0.5, 0.01, 1, &q->cfl, err) ||
         bct_params_int(p, "reinit_every", 5, 1, 100000, &every, err) ||
-        bct_params_int(p, "order", 2, 1, 2, &order, err))
+        bct_params_int(p, "order", 2, 1, 2, &order, err) || ca_mech_read(&q->mech, dom, p, err))
         return -1;
     q->reinit_every = (int)every;
     q->order = (int)order;
@@ -157,10 +157,7 @@ int ls_create(const bct_domain *dom, const ls_params *par, levelset **out, bct_e
     if (!l)
         return bct_error_set(err, "levelset: out of memory");
     l->par = *par;
-    l->mech.dt_days = dom->dt_days;
-    l->mech.rt_factor = 1;
-    l->mech.dom = *dom;
-    l->mech.dom.run_id = NULL;
+    l->mech = par->mech;
     if (bct_hcp_init(&l->h, dom->nx, dom->ny, dom->nz, dom->site_radius_mm, dom->origin_mm)) {
         free(l);
         return bct_error_set(err, "levelset: cannot build the HCP lattice");
@@ -313,21 +310,33 @@ void ls_reinit(levelset *l)
 
 /* ---- advection ---- */
 
-/* vel = F (beta0 + beta1 E/Emax) at every node, from the inputs at the
- * node's nearest HCP site (E/Emax and F as ca-hcp reads them). Returns the
- * largest speed, or -1 with a message. */
+/* The contraction speed of the step starting at `step`: the wall moves in
+ * at contraction_mm_per_day from t_c on, wherever it is (ca-hcp's rule
+ * fills each wall site with probability v dt / 2r, the same mean speed). */
+static double contraction_speed(const ca_mech *m, long step)
+{
+    return m->contraction_mm_per_day > 0 && (double)step * m->dt_days >= m->t_c_days
+               ? m->contraction_mm_per_day : 0;
+}
+
+/* vel = F (beta0 + beta1 E/Emax) f(t) + v_c at every node, from the inputs
+ * at the node's nearest HCP site (E/Emax and F as ca-hcp reads them; f the
+ * proliferation factor of lag, decay and radiotherapy, v_c the contraction
+ * speed). Returns the largest speed, or -1 with a message. */
 static double node_speeds(levelset *l, const bct_grid *strain, const bct_grid *tgf, bct_error *err)
 {
     const ls_params *q = &l->par;
+    double f = ca_mech_rate_factor(&l->mech, (long)l->step);
+    double b0 = q->beta0 * f, b1 = q->beta1 * f, vc = contraction_speed(&l->mech, (long)l->step);
     float emax = strain ? bct_grid_max(strain) : 0.0f;
     if (strain && emax > 0) {
         if (bct_sample_lattice(strain, &l->h, 0, l->site_val, "levelset: strain input", err))
             return -1;
         for (size_t s = 0; s < l->gn; s++)
-            l->vel[s] = q->beta0 + q->beta1 * (double)(l->site_val[l->near[s]] / emax);
+            l->vel[s] = b0 + b1 * (double)(l->site_val[l->near[s]] / emax);
     } else {
         for (size_t s = 0; s < l->gn; s++)
-            l->vel[s] = q->beta0;
+            l->vel[s] = b0;
     }
     if (q->active_layer == LS_GROWTH_TGF) {
         if (bct_sample_lattice(tgf, &l->h, 0, l->site_val, "levelset: tgf input", err))
@@ -337,8 +346,10 @@ static double node_speeds(levelset *l, const bct_grid *strain, const bct_grid *t
                 l->vel[s] = 0;
     }
     double vmax = 0;
-    for (size_t s = 0; s < l->gn; s++)
+    for (size_t s = 0; s < l->gn; s++) {
+        l->vel[s] += vc;
         vmax = fmax(vmax, l->vel[s]);
+    }
     return vmax;
 }
 

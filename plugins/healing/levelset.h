@@ -2,7 +2,10 @@
  * the wound as the zero level set of a signed distance function phi
  * (negative inside) on a regular grid over the HCP lattice box, advected
  * inward with the normal velocity of eq. 3.8's form,
- *   V = F(c) (beta0 + beta1 E/Emax) + curvature term,
+ *   V = F(c) (beta0 + beta1 E/Emax) f(t) + v_c [t >= t_c] + curvature term,
+ * with ca-hcp's candidate mechanisms (mechanisms.h, the same keys): f(t) the
+ * proliferation factor (lag, decay, radiotherapy), v_c the contraction speed
+ * of the wall (mm/day, which a front speed is), and the seroma floors,
  * and reported as the HCP wound sites where phi < 0 (the same cavity message
  * as ca-hcp). levelset.c holds the numerics, levelset_plugin.c the
  * parameters, the operations table and checkpoints. */
@@ -28,6 +31,7 @@ typedef struct ls_params {
     double cfl;          /* substep = cfl * dx / Vmax (and the curvature limit) */
     int    reinit_every; /* substeps between reinitialisations */
     int    order;        /* 1: first-order Godunov + Euler; 2: ENO2 + Heun */
+    ca_mech mech;        /* the candidate mechanisms, ca-hcp's keys (mechanisms.h) */
 } ls_params;
 
 typedef struct levelset {
@@ -46,7 +50,7 @@ typedef struct levelset {
     size_t   *w_base;           /* n_wound: grid cell of each wound site */
     float    *w_frac;           /* 3 n_wound: trilinear fractions */
     int32_t  *oi, *oj, *ok;     /* cavity message buffers */
-    ca_mech   mech;             /* only the seroma floor is used */
+    ca_mech   mech;             /* par.mech: rate factor, contraction speed, seroma floors */
     int64_t   step;
     double    metric;
     long      substeps;         /* total, for reports */

@@ -32,6 +32,20 @@ set_tests_properties(fit_hidden PROPERTIES LABELS "fit" TIMEOUT 900)
 set_tests_properties(fit_confusion_low fit_confusion_moderate PROPERTIES LABELS "fit;slow" TIMEOUT 1800)
 set_tests_properties(fit_confusion_clinic PROPERTIES LABELS "report" TIMEOUT 1800)
 
+# outside the model family: data made by the level-set model, diagnosed
+# with the CA, and the other way round (none, lag, contraction, seroma)
+add_dependencies(test_fit_hidden levelset)
+foreach(dir ls2ca ca2ls)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cross_${dir})
+endforeach()
+add_test(NAME fit_cross_ls2ca COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/cross_ls2ca cross ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini
+  none lag contraction seroma)
+add_test(NAME fit_cross_ca2ls COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/cross_ca2ls cross ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  none lag contraction seroma)
+set_tests_properties(fit_cross_ls2ca fit_cross_ca2ls PROPERTIES LABELS "fit;slow" TIMEOUT 1200)
+
 add_executable(test_fit_lattice_scale test_lattice_scale.c)
 target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)
 add_dependencies(test_fit_lattice_scale ca-hcp prescribed)

@@ -9,13 +9,17 @@
  *   test_fit_hidden CONFIG TMPDIR quick
  *   test_fit_hidden CONFIG TMPDIR confusion LEVEL...
  *   test_fit_hidden CONFIG TMPDIR case EFFECT SEED LEVEL
+ *   test_fit_hidden CONFIG TMPDIR cross GENERATOR_CONFIG EFFECT...
  * quick: none, lag, seroma, us_bias once (seed 11, low noise), strict;
  * confusion (label slow): every effect at each LEVEL, two seeds each (low:
  * 21, 22, strict: hidden == named, parameter near truth, gain; moderate:
  * 23, 24, strict but for decay <-> radiotherapy; clinic: 21, 22, reported,
  * only a gain is required), prints the
  * confusion table (plugins/fit/README.md); case: one case with the
- * diagnosis' full report.
+ * diagnosis' full report; cross: each EFFECT once (seed 11, low noise,
+ * strict), the data made by GENERATOR_CONFIG's healing model and diagnosed
+ * with CONFIG's: a generator outside the fitted model's family (the
+ * level-set model against the CA; BCT_VERBOSE=1 prints the reports).
  * BCT_SANITIZE=1: quick with none and lag only, validation on 4 seeds. */
 #include <math.h>
 #include <stdio.h>
@@ -65,11 +69,12 @@ static const noise *level(const char *name)
 
 static int verbose;
 
-static int run_case(const char *config, const char *tmp, int effect, long seed, const noise *nz, int small,
-                    int *selected)
+/* Data from gen (the generator's config), diagnosed with config. */
+static int run_case(const char *config, const char *gen, const char *tmp, int effect, long seed, const noise *nz,
+                    int small, int *selected)
 {
     static const double days[] = {0, 7, 14, 28, 42, 56};
-    synth_opts so = {.config = config, .effect = effect, .days = days, .ndays = 6, .v0_cm3 = 60,
+    synth_opts so = {.config = gen, .effect = effect, .days = days, .ndays = 6, .v0_cm3 = 60,
                      .noise_volume = nz->vol, .noise_diam_mm = nz->diam, .noise_centroid_mm = nz->cen,
                      .columns = 0x7f, .seed = seed};
     bct_error err = {0};
@@ -140,7 +145,7 @@ static void run_level(const char *config, const char *tmp, const noise *nz, int 
         all[e] = e;
         for (int k = 0; k < nz->seeds; k++) {
             int sel = -1;
-            fails += run_case(config, tmp, e, nz->seed0 + k, nz, 0, &sel) != 0;
+            fails += run_case(config, config, tmp, e, nz->seed0 + k, nz, 0, &sel) != 0;
             if (sel >= 0)
                 t[e][sel]++, table[e][sel]++;
         }
@@ -148,6 +153,26 @@ static void run_level(const char *config, const char *tmp, const noise *nz, int 
     printf("\nnoise %s (volume %g%%, diameters %g mm, centroid %g mm), %d seed(s) per effect:", nz->name,
            100 * nz->vol, nz->diam, nz->cen, nz->seeds);
     print_table(t, all, CAUSE_N);
+}
+
+/* Each effect once (seed 11, low noise, strict): data from gen, diagnosed
+ * with config; prints the table. Returns the exit code. */
+static int run_effects(const char *config, const char *gen, const char *tmp, const int *eff, int n_eff, int small,
+                       const char *what)
+{
+    int table[CAUSE_N][CAUSE_N] = {{0}};
+    for (int k = 0; k < n_eff; k++) {
+        int sel = -1;
+        fails += run_case(config, gen, tmp, eff[k], 11, &levels[0], small, &sel) != 0;
+        if (sel >= 0)
+            table[eff[k]][sel]++;
+    }
+    print_table(table, eff, n_eff);
+    if (fails)
+        printf("%s: %d case(s) failed\n", what, fails);
+    else
+        printf("%s: all cases passed\n", what);
+    return fails ? 1 : 0;
 }
 
 int main(int argc, char **argv)
@@ -158,7 +183,16 @@ int main(int argc, char **argv)
     if (!strcmp(argv[3], "case") && argc >= 7 && level(argv[6]) && cause_index(argv[4]) >= 0) {
         int sel = -1;
         verbose = 1;
-        return run_case(argv[1], argv[2], cause_index(argv[4]), atol(argv[5]), level(argv[6]), small, &sel) ? 1 : 0;
+        return run_case(argv[1], argv[1], argv[2], cause_index(argv[4]), atol(argv[5]), level(argv[6]), small, &sel) ? 1 : 0;
+    }
+    if (!strcmp(argv[3], "cross") && argc >= 6) {
+        /* data made by the model of argv[4], diagnosed with argv[1]'s */
+        int eff[CAUSE_N], n_eff = 0;
+        for (int i = 5; i < argc && n_eff < CAUSE_N; i++)
+            if ((eff[n_eff++] = cause_index(argv[i])) < 0)
+                return fprintf(stderr, "test_fit_hidden: unknown cause %s\n", argv[i]), 2;
+        verbose = getenv("BCT_VERBOSE") != NULL;
+        return run_effects(argv[1], argv[4], argv[2], eff, n_eff, small, "fit cross");
     }
     if (!strcmp(argv[3], "confusion")) {
         int table[CAUSE_N][CAUSE_N] = {{0}};
@@ -173,14 +207,5 @@ int main(int argc, char **argv)
     /* quick: four effects of different kinds (none, a rate change, a floor, a
      * measurement bias), seed 11 at low noise; under the sanitizers two */
     static const int quick[] = {CAUSE_NONE, CAUSE_LAG, CAUSE_SEROMA, CAUSE_US_BIAS};
-    int table[CAUSE_N][CAUSE_N] = {{0}}, n_eff = small ? 2 : 4;
-    for (int k = 0; k < n_eff; k++) {
-        int sel = -1;
-        fails += run_case(argv[1], argv[2], quick[k], 11, &levels[0], small, &sel) != 0;
-        if (sel >= 0)
-            table[quick[k]][sel]++;
-    }
-    print_table(table, quick, n_eff);
-    printf(fails ? "%d case(s) failed\n" : "fit hidden: all cases passed\n", fails);
-    return fails ? 1 : 0;
+    return run_effects(argv[1], argv[1], argv[2], quick, small ? 2 : 4, small, "fit hidden");
 }

@@ -12,7 +12,10 @@
  *  seroma      with the run's seroma, the cavity stops at the fluid volume;
  *  curvature   mean-curvature flow alone: R^2 = R0^2 - 4 eps t;
  *  tgf         active_layer = tgf: no front motion where TGF < c_min;
- *  ellipsoid   the domain's ellipsoidal wound is the initial zero level set.
+ *  ellipsoid   the domain's ellipsoidal wound is the initial zero level set;
+ *  mechanisms  ca-hcp's candidate mechanisms (lag, decay, radiotherapy,
+ *              contraction) on a sphere against their closed forms; at
+ *              neutral values bit for bit the model without them.
  *   test_levelset MODE PLUGIN_SO */
 #include <math.h>
 #include <stdio.h>
@@ -323,6 +326,66 @@ static void ellipsoid(void)
     ls_destroy(l);
 }
 
+/* ---- ca-hcp's candidate mechanisms (mechanisms.h) ---- */
+
+/* R after T days of a sphere (R0 = 8 mm, beta0 = 1 mm/day, dt 0.5 d, grid
+ * 0.7 mm) with one mechanism on, against the closed form of the speed that
+ * mechanism gives: the rate factor is piecewise constant over each step
+ * (evaluated at its start, as in ca-hcp), contraction adds its speed. */
+typedef struct mech_case { const char *name, *kv[3]; double T, R; } mech_case;
+
+static double mech_radius(const char *const *kv, size_t n, double T, double **phi, size_t *gn)
+{
+    bct_domain d = domain(36, 0.35, 8);
+    const char *all[6] = {"beta0_mm_per_day=1", "beta1_mm_per_day=0"};
+    for (size_t i = 0; i < n; i++)
+        all[2 + i] = kv[i];
+    levelset *l = make(&d, all, 2 + n);
+    for (int s = 1; s * d.dt_days <= T + 1e-9; s++)
+        step(l, NULL, d.dt_days);
+    double R = ls_radius(l, d.wound_center_mm);
+    *gn = l->gn;
+    *phi = malloc(l->gn * sizeof(double));
+    memcpy(*phi, l->phi, l->gn * sizeof(double));
+    ls_destroy(l);
+    return R;
+}
+
+static void mechanisms(void)
+{
+    /* decay: R0 - sum_k dt exp(-k dt / tau), k = 0..7 */
+    double decay = 0;
+    for (int k = 0; k < 8; k++)
+        decay += 0.5 * exp(-0.5 * k / 2.0);
+    const mech_case cases[] = {
+        {"none", {NULL}, 4, 8 - 4},
+        {"lag", {"t_lag_days=2"}, 4, 8 - 2},
+        {"decay", {"tau_days=2"}, 4, 8 - decay},
+        {"radiotherapy", {"rt_factor=0.2", "rt_start_days=1", "rt_end_days=3"}, 4, 8 - (1 + 0.2 * 2 + 1)},
+        {"contraction", {"contraction_mm_per_day=0.5", "t_c_days=1"}, 3, 8 - 3 - 0.5 * 2},
+    };
+    double *base = NULL, *phi = NULL;
+    size_t gn = 0, gn2 = 0;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        size_t n = 0;
+        while (n < 3 && cases[c].kv[n])
+            n++;
+        double R = mech_radius(cases[c].kv, n, cases[c].T, &phi, &gn);
+        printf("mechanisms: %-12s R(%g d) = %.3f mm, closed form %.3f mm (error %.3f mm)\n", cases[c].name,
+               cases[c].T, R, cases[c].R, R - cases[c].R);
+        CHECK(fabs(R - cases[c].R) < 0.12, "%s: R = %g mm, closed form %g mm", cases[c].name, R, cases[c].R);
+        if (c == 0)
+            base = phi;
+        else
+            free(phi);
+    }
+    /* every key at its neutral value changes nothing, bit for bit */
+    const char *neutral[] = {"t_lag_days=0", "tau_days=0", "rt_factor=1"};
+    mech_radius(neutral, 3, 4, &phi, &gn2);
+    CHECK(gn2 == gn && memcmp(phi, base, gn * sizeof(double)) == 0, "neutral mechanism keys changed phi");
+    free(phi), free(base);
+}
+
 int main(int argc, char **argv)
 {
     const char *m = argc > 1 ? argv[1] : "";
@@ -342,6 +405,8 @@ int main(int argc, char **argv)
         tgf();
     else if (!strcmp(m, "ellipsoid"))
         ellipsoid();
+    else if (!strcmp(m, "mechanisms"))
+        mechanisms();
     else {
         fprintf(stderr, "usage: %s sphere|halfspace|resolution|seroma|curvature|tgf|ellipsoid|resume PLUGIN_SO\n", argv[0]);
         return 2;
