@@ -1,7 +1,7 @@
 /* launcher.c - `bct`, the command a researcher types.
  *
  *   bct run CONFIG [--set section.key=value ...]   run a coupled simulation
- *   bct plot | info | ...                           tools on a record
+ *   bct plot | info | compare | ...                 tools on records
  *
  * `bct run` validates the whole config, creates a private network namespace
  * (DESIGN section 10: LCM multicast never leaves this machine's loopback),
@@ -64,6 +64,7 @@ static void usage_main(FILE *f)
         "                 against its recorded mechanics (see 'bct replay --help')\n"
         "  info RECORD    summary of a recorded run\n"
         "  plot RECORD    PNG figures of a recorded run\n"
+        "  compare A B    two records side by side: volume, diameters, centroid, closure\n"
         "  check CONFIG   validate a config and its plugins without running\n"
         "  help           this text\n"
         "\n"

@@ -1,6 +1,6 @@
-# plugins/io: the run record library (HDF5 + SWMR + XDMF sidecar) and the two
-# tools built on it, bct-plot (cairo PNG figures, PLY of the healed skin) and
-# bct-info (summary).
+# plugins/io: the run record library (HDF5 + SWMR + XDMF sidecar) and the
+# tools built on it, bct-plot (cairo PNG figures, PLY of the healed skin),
+# bct-info (summary) and bct-compare (two records side by side).
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctrecord PUBLIC bctplugin bctnum ${HDF5_C_LIBRARIES})
@@ -12,8 +12,13 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   # fontconfig (a dependency of cairo) only to free its caches at exit.
   pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
-  add_executable(bct-plot bct_plot.c plot_axes.c plot_outcome.c)
-  target_link_libraries(bct-plot PRIVATE bctrecord PkgConfig::CAIRO PkgConfig::FONTCONFIG m)
+  # The axes library both figure tools draw with.
+  add_library(bctplotaxes STATIC plot_axes.c)
+  target_link_libraries(bctplotaxes PUBLIC PkgConfig::CAIRO m)
+  add_executable(bct-plot bct_plot.c plot_outcome.c)
+  target_link_libraries(bct-plot PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
+  add_executable(bct-compare bct_compare.c)
+  target_link_libraries(bct-compare PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
 endif()
 
 # bct-logger: the recorder process (bus side), written with the framework.

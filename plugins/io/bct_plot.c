@@ -18,10 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
-#define SERIES_W 900
-#define SERIES_H 600
 #define PANELS_W 1500
 #define PANELS_H 580
 
@@ -86,18 +83,15 @@ static void usage(FILE *f)
 
 static int parse_steps(options *o, const char *s)
 {
-    char *end;
-    o->nsteps = 0;
-    while (*s) {
-        long v = strtol(s, &end, 10);
-        if (end == s || v < 0 || v > INT32_MAX || o->nsteps == 64)
+    double v[64];
+    int n = plot_parse_list(s, v, 64);
+    for (int i = 0; i < n; i++) {
+        if (!(v[i] >= 0 && v[i] <= INT32_MAX && v[i] == floor(v[i])))
             return -1;
-        o->steps[o->nsteps++] = (int32_t)v;
-        s = *end == ',' ? end + 1 : end;
-        if (*end && *end != ',')
-            return -1;
+        o->steps[i] = (int32_t)v[i];
     }
-    return o->nsteps ? 0 : -1;
+    o->nsteps = n > 0 ? n : 0;
+    return n > 0 ? 0 : -1;
 }
 
 static int parse_what(options *o, const char *s)
@@ -226,29 +220,6 @@ static int save_png(plot_ctx *p, cairo_surface_t *s, const char *name)
 
 /* ---- series figures ----------------------------------------------------- */
 
-/* A white series figure with its framed axes; a->cr draws on the returned
- * surface (destroy a->cr, then save_png the surface). */
-static cairo_surface_t *series_begin(plot_axes *a, double xmax, double ymin, double ymax,
-                                     const char *title, const char *ylabel)
-{
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SERIES_W, SERIES_H);
-    a->cr = cairo_create(s);
-    plot_background(a->cr, SERIES_W, SERIES_H);
-    a->x0 = 95;
-    a->y0 = 50;
-    a->w = SERIES_W - 95 - 30;
-    a->h = SERIES_H - 50 - 75;
-    a->xmin = 0;
-    a->xmax = xmax > 0 ? xmax : 1;
-    a->ymin = ymin;
-    a->ymax = ymax;
-    a->grid = 1;
-    plot_nice_range(&a->xmin, &a->xmax, 8);
-    plot_nice_range(&a->ymin, &a->ymax, 7);
-    plot_frame(a, title, "time after surgery (days)", ylabel);
-    return s;
-}
-
 static double last_day(const plot_ctx *p)
 {
     double t = p->nrows ? p->rows[p->nrows - 1].t_days : 1;
@@ -271,7 +242,7 @@ static int plot_volume(plot_ctx *p)
         if (!isnan(p->data.volume_cm3[i]))
             vmax = fmax(vmax, p->data.volume_cm3[i]);
     plot_axes a;
-    cairo_surface_t *s = series_begin(&a, last_day(p), 0, vmax * 1.05, "Cavity volume",
+    cairo_surface_t *s = plot_series_begin(&a, last_day(p), 0, vmax * 1.05, "Cavity volume",
                                       "cavity volume (cm\xc2\xb3)");
     plot_line(&a, t, v, n, plot_palette[0], 2.2, 0);
     plot_legend_entry e[2] = { { "simulation", plot_palette[0], 2.2, 0, -1 },
@@ -308,7 +279,7 @@ static int plot_diameters(plot_ctx *p)
             if (!isnan(p->data.diam_mm[a][i]))
                 dmax = fmax(dmax, p->data.diam_mm[a][i]);
     plot_axes ax;
-    cairo_surface_t *s = series_begin(&ax, last_day(p), 0, dmax * 1.05, "Cavity diameters",
+    cairo_surface_t *s = plot_series_begin(&ax, last_day(p), 0, dmax * 1.05, "Cavity diameters",
                                       "diameter (mm)");
     static const char *const names[3] = { "x diameter", "y diameter", "z diameter" };
     static const char *const mnames[3] = { "measured x", "measured y", "measured z" };
@@ -355,7 +326,7 @@ static int plot_centroid(plot_ctx *p)
     }
     double pad = fmax(0.05 * (hi - lo), 0.1);
     plot_axes ax;
-    cairo_surface_t *s = series_begin(&ax, n ? p->rows[n - 1].t_days : 1, lo - pad, hi + pad,
+    cairo_surface_t *s = plot_series_begin(&ax, n ? p->rows[n - 1].t_days : 1, lo - pad, hi + pad,
                                       "Cavity centroid displacement from day 0",
                                       "displacement (mm)");
     static const char *const names[3] = { "x", "y", "z" };
@@ -764,12 +735,7 @@ static int open_all(plot_ctx *p)
     }
     if (p->opt.data && read_measured(p->opt.data, &p->data) < 0)
         return -1;
-    if (mkdir(p->opt.out, 0755) != 0 && errno != EEXIST) {
-        fprintf(stderr, "bct-plot: %s: cannot create the output directory: %s\n", p->opt.out,
-                strerror(errno));
-        return -1;
-    }
-    return 0;
+    return plot_make_dir(p->opt.out);
 }
 
 int main(int argc, char **argv)

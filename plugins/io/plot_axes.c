@@ -1,11 +1,16 @@
 /* plot_axes.c - axes, ticks, lines, markers, legends, colour bars, image
- * panels and PNG output on cairo for bct-plot's scientific figures. */
+ * panels, series figures and PNG output on cairo for the scientific figures
+ * of bct-plot and bct-compare. */
 #include "plot_axes.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+
+const char *plot_program = "bct-plot";
 
 const plot_rgb plot_palette[6] = {
     { 0.000, 0.447, 0.698 },    /* blue */
@@ -347,15 +352,66 @@ void plot_disc(cairo_t *cr, const plot_panel *p, double u, double v, double rad)
     cairo_arc(cr, plot_px(&p->a, u), plot_py(&p->a, v), rad * p->scale, 0, 2 * M_PI);
 }
 
-int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force)
+int plot_parse_list(const char *s, double *v, int max)
 {
-    snprintf(buf, n, "%s/%s", dir, name);
-    struct stat st;
-    if (!force && stat(buf, &st) == 0) {
-        fprintf(stderr, "bct-plot: %s: exists; refusing to overwrite it without --force\n", buf);
+    int n = 0;
+    while (*s) {
+        char *end;
+        double x = strtod(s, &end);
+        if (end == s || n == max || (*end && *end != ','))
+            return -1;
+        v[n++] = x;
+        s = *end ? end + 1 : end;
+    }
+    return n ? n : -1;
+}
+
+cairo_surface_t *plot_series_begin(plot_axes *a, double xmax, double ymin, double ymax,
+                                   const char *title, const char *ylabel)
+{
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PLOT_SERIES_W, PLOT_SERIES_H);
+    a->cr = cairo_create(s);
+    plot_background(a->cr, PLOT_SERIES_W, PLOT_SERIES_H);
+    a->x0 = 95;
+    a->y0 = 50;
+    a->w = PLOT_SERIES_W - 95 - 30;
+    a->h = PLOT_SERIES_H - 50 - 75;
+    a->xmin = 0;
+    a->xmax = xmax > 0 ? xmax : 1;
+    a->ymin = ymin;
+    a->ymax = ymax;
+    a->grid = 1;
+    plot_nice_range(&a->xmin, &a->xmax, 8);
+    plot_nice_range(&a->ymin, &a->ymax, 7);
+    plot_frame(a, title, "time after surgery (days)", ylabel);
+    return s;
+}
+
+int plot_make_dir(const char *dir)
+{
+    if (mkdir(dir, 0755) != 0 && errno != EEXIST) {
+        fprintf(stderr, "%s: %s: cannot create the output directory: %s\n", plot_program, dir,
+                strerror(errno));
         return -1;
     }
     return 0;
+}
+
+int plot_may_write(const char *path, int force)
+{
+    struct stat st;
+    if (!force && stat(path, &st) == 0) {
+        fprintf(stderr, "%s: %s: exists; refusing to overwrite it without --force\n", plot_program,
+                path);
+        return -1;
+    }
+    return 0;
+}
+
+int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force)
+{
+    snprintf(buf, n, "%s/%s", dir, name);
+    return plot_may_write(buf, force);
 }
 
 int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int force)
@@ -368,7 +424,8 @@ int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int for
     cairo_status_t st = cairo_surface_write_to_png(s, path);
     cairo_surface_destroy(s);
     if (st != CAIRO_STATUS_SUCCESS) {
-        fprintf(stderr, "bct-plot: %s: cannot write: %s\n", path, cairo_status_to_string(st));
+        fprintf(stderr, "%s: %s: cannot write: %s\n", plot_program, path,
+                cairo_status_to_string(st));
         return -1;
     }
     printf("%s\n", path);

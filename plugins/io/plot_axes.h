@@ -1,6 +1,8 @@
-/* plot_axes.h - just enough of a plotting library on cairo for bct-plot:
- * a rectangular axes with "nice" ticks, labels and a title, data lines and
- * markers in data coordinates, a legend, a colour map with a colour bar. */
+/* plot_axes.h - just enough of a plotting library on cairo for bct-plot and
+ * bct-compare: a rectangular axes with "nice" ticks, labels and a title, data
+ * lines and markers in data coordinates, a legend, a colour map with a colour
+ * bar, series figures over days and PNG output that never overwrites; and
+ * the one command-line helper the two tools share. */
 #ifndef BCT_PLOT_AXES_H
 #define BCT_PLOT_AXES_H
 
@@ -79,6 +81,28 @@ void plot_panel_layout(plot_panel *p, cairo_t *cr, int q, int nslots, double wid
 /* Adds a disc of radius rad (data units) at (u, v) to cr's path. */
 void plot_disc(cairo_t *cr, const plot_panel *p, double u, double v, double rad);
 
+/* A comma-separated list of numbers ("0,40,85") into v, at most max of them:
+ * the count, or -1 when s is empty, malformed or has more (--steps, --days). */
+int plot_parse_list(const char *s, double *v, int max);
+
+/* The program named in this library's messages ("bct-plot" unless the
+ * program using it sets its own name first). */
+extern const char *plot_program;
+
+/* A series figure over days: PLOT_SERIES_W x PLOT_SERIES_H px, white, with a
+ * framed axes a over days [0, xmax] and [ymin, ymax] (both widened to nice
+ * ticks), x labelled "time after surgery (days)". a->cr draws on the returned
+ * surface, which the caller owns: cairo_destroy(a->cr), then plot_save_png it. */
+#define PLOT_SERIES_W 900
+#define PLOT_SERIES_H 600
+cairo_surface_t *plot_series_begin(plot_axes *a, double xmax, double ymin, double ymax,
+                                   const char *title, const char *ylabel);
+
+/* Creates the output directory dir unless it exists. 0, or -1 (message). */
+int plot_make_dir(const char *dir);
+/* 0 when path may be written: it does not exist, or force; -1 (message on
+ * stderr naming it) otherwise. */
+int plot_may_write(const char *path, int force);
 /* The path dir/name into buf; -1 (message on stderr) when the file exists
  * and force is 0: figures never overwrite a file unless asked. */
 int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force);

@@ -1,6 +1,6 @@
-# tests/io: the run record library and the bct-plot / bct-info tools.
+# tests/io: the run record library and the bct-plot / bct-info / bct-compare tools.
 add_library(iosynth STATIC synth.c synth_outcome.c xdmf_check.c tooltest.c)
-target_link_libraries(iosynth PUBLIC bctrecord PkgConfig::GLIB)
+target_link_libraries(iosynth PUBLIC bctrecord PkgConfig::GLIB PkgConfig::CAIRO)
 
 add_executable(test_record test_record.c)
 target_link_libraries(test_record PRIVATE iosynth PkgConfig::GLIB)
@@ -36,3 +36,9 @@ add_dependencies(test_outcome recorded-mechanics)
 add_test(NAME io_outcome COMMAND test_outcome $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
          ${CMAKE_CURRENT_BINARY_DIR}/work_outcome)
 set_tests_properties(io_outcome PROPERTIES LABELS "io" TIMEOUT 120)
+
+add_executable(test_compare test_compare.c)
+target_link_libraries(test_compare PRIVATE iosynth)
+add_test(NAME io_compare COMMAND test_compare $<TARGET_FILE:bct-compare>
+         ${CMAKE_CURRENT_BINARY_DIR}/work_compare)
+set_tests_properties(io_compare PROPERTIES LABELS "io" TIMEOUT 120)

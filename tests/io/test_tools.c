@@ -7,7 +7,6 @@
 #include "synth.h"
 #include "tooltest.h"
 
-#include <cairo.h>
 #include <hdf5.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -83,46 +82,9 @@ static void test_info_errors(void)
     CHECK(tt_run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "no argument: %s", out);
 }
 
-/* Pixels of a PNG that are close to colour (r, g, b) in 0..255; -1 if unreadable. */
-static long count_color(const char *png, int *w, int *h, int r, int g, int b)
+static const char *figpath(const char *name)
 {
-    cairo_surface_t *s = cairo_image_surface_create_from_png(png);
-    if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        cairo_surface_destroy(s);
-        return -1;
-    }
-    *w = cairo_image_surface_get_width(s);
-    *h = cairo_image_surface_get_height(s);
-    int stride = cairo_image_surface_get_stride(s);
-    const unsigned char *d = cairo_image_surface_get_data(s);
-    long n = 0;
-    for (int y = 0; y < *h; y++)
-        for (int x = 0; x < *w; x++) {
-            uint32_t px = *(const uint32_t *)(d + (size_t)y * (size_t)stride + 4 * (size_t)x);
-            int pr = (px >> 16) & 255, pg = (px >> 8) & 255, pb = px & 255;
-            n += abs(pr - r) < 6 && abs(pg - g) < 6 && abs(pb - b) < 6;
-        }
-    cairo_surface_destroy(s);
-    return n;
-}
-
-static long check_png(const char *name, int want_w, int want_h, int r, int g, int b)
-{
-    char path[1024];
-    int w = 0, h = 0;
-    snprintf(path, sizeof path, "%s/fig/%s", dir, name);
-    FILE *f = fopen(path, "rb");
-    unsigned char sig[8] = { 0 };
-    CHECK(f && fread(sig, 1, 8, f) == 8 && memcmp(sig, "\x89PNG\r\n\x1a\n", 8) == 0,
-          "%s is a PNG file", path);
-    if (f)
-        fclose(f);
-    long n = count_color(path, &w, &h, r, g, b);
-    CHECK(n >= 0 && w == want_w && h == want_h, "%s: %d x %d, want %d x %d", path, w, h, want_w,
-          want_h);
-    long white = count_color(path, &w, &h, 255, 255, 255);
-    CHECK(white < (long)w * h * 97 / 100, "%s is not blank (%ld white pixels)", path, white);
-    return n;
+    return tt_path(tt_path(dir, "fig"), name);
 }
 
 static void test_plot(const char *rec)
@@ -136,15 +98,15 @@ static void test_plot(const char *rec)
              csv);
     CHECK(tt_run(cmd, out, sizeof out) == 0, "bct-plot exit status:\n%s", out);
     /* Measured points are drawn in vermillion (213, 94, 0). */
-    CHECK(check_png("volume.png", 900, 600, 213, 94, 0) > 50, "measured points on volume.png");
-    check_png("diameters.png", 900, 600, 0, 114, 178);
-    check_png("centroid.png", 900, 600, 0, 114, 178);
+    CHECK(tt_check_png(figpath("volume.png"), 900, 600, 213, 94, 0) > 50, "measured points on volume.png");
+    tt_check_png(figpath("diameters.png"), 900, 600, 0, 114, 178);
+    tt_check_png(figpath("centroid.png"), 900, 600, 0, 114, 178);
     /* Cavity sites are drawn in (31, 64, 115): fewer at step 4 than at step 0. */
-    long c0 = check_png("sections_step0000.png", 1500, 580, 31, 64, 115);
-    long c4 = check_png("sections_step0004.png", 1500, 580, 31, 64, 115);
+    long c0 = tt_check_png(figpath("sections_step0000.png"), 1500, 580, 31, 64, 115);
+    long c4 = tt_check_png(figpath("sections_step0004.png"), 1500, 580, 31, 64, 115);
     CHECK(c0 > 1000 && c4 < c0 * 0.7, "cavity pixels shrink: step 0 %ld, step 4 %ld", c0, c4);
-    check_png("strain_energy_step0000.png", 1500, 580, 253, 231, 37);
-    check_png("tgf_step0004.png", 1500, 580, 68, 1, 84);
+    tt_check_png(figpath("strain_energy_step0000.png"), 1500, 580, 253, 231, 37);
+    tt_check_png(figpath("tgf_step0004.png"), 1500, 580, 68, 1, 84);
     tt_expect(out, "/fig/tgf_step0004.png");
 }
 
