@@ -147,26 +147,28 @@ static void residual_pattern(diag_report *rep)
         pt->centroid_drift_mm[a] = p->use[OBS_CX + a] ? d->y[last][OBS_CX + a] - fit_predict(p, b, (size_t)last, OBS_CX + a) : 0;
 }
 
-/* A candidate whose best parameter is an end of its search range is not
- * named, whatever its AICc: the data ask for less of it than the smallest
- * effect tried (lag 0.3 steps, seroma 0.3% of V0, ...), or for more than
- * the most. A small misfit of the baseline's curve shape then buys a few
- * AICc: data of the level-set model with nothing hidden, diagnosed with the
- * CA, named seroma at 0.3% of V0 (fit_cross_*). The best of the others is
- * considered instead; rep->edge records the one passed over. */
+/* A candidate whose best parameter is the weakest effect its search tries
+ * (lag 0.3 steps, seroma 0.3% of V0, tau 20 x the closure time, rt_factor
+ * 0.98, ...) is not named, whatever its AICc: the data ask for less of it
+ * than the least we try, no sign of the cause; a small misfit of the
+ * baseline's curve shape then buys a few AICc. Data of the level-set model
+ * with nothing hidden, diagnosed with the CA, named seroma at 0.3% of V0
+ * (fit_cross_ls2ca). The strongest end stays nameable: the effect is there,
+ * and stronger than the range. The best of the others is considered
+ * instead; rep->weakest records the one passed over. */
 static void select_cause(diag_report *rep, double min_delta)
 {
     double best = INFINITY, base = rep->s[CAUSE_NONE].aicc, wsum = 0, best_any = INFINITY;
     int arg = CAUSE_NONE;
-    rep->edge = CAUSE_NONE;
+    rep->weakest = CAUSE_NONE;
     for (int c = 0; c < CAUSE_N; c++) {
         if (!rep->s[c].tried || !(rep->s[c].aicc < best_any))
             continue;
         best_any = rep->s[c].aicc;
-        rep->edge = rep->s[c].r.at_edge ? c : CAUSE_NONE;
+        rep->weakest = rep->s[c].r.weakest ? c : CAUSE_NONE;
     }
     for (int c = 0; c < CAUSE_N; c++)
-        if (rep->s[c].tried && !rep->s[c].r.at_edge && rep->s[c].aicc < best)
+        if (rep->s[c].tried && !rep->s[c].r.weakest && rep->s[c].aicc < best)
             best = rep->s[c].aicc, arg = c;
     for (int c = 0; c < CAUSE_N; c++)
         if (rep->s[c].tried && !isnan(rep->s[c].aicc))

@@ -44,8 +44,8 @@ typedef struct diag_report {
     diag_score s[CAUSE_N];      /* [CAUSE_NONE] = the baseline */
     diag_pattern pattern;
     int    selected;            /* CAUSE_*; CAUSE_NONE = none */
-    int    edge;                /* the best AICc's cause when its parameter sits at an
-                                   end of its range and so was not named; else NONE */
+    int    weakest;             /* the best AICc's cause when its parameter is the
+                                   weakest effect tried and so was not named; else NONE */
     double confidence, delta_ic;
     double seconds;
 } diag_report;

@@ -22,8 +22,8 @@ static void json_score(FILE *f, const diag_report *rep, int c)
 {
     const diag_score *s = &rep->s[c];
     int q = rep->main_obs;
-    fprintf(f, "{\"cause\": \"%s\", \"at_range_end\": %s, \"params\": {\"dt_days\": ", cause_name[c],
-            s->r.at_edge ? "true" : "false");
+    fprintf(f, "{\"cause\": \"%s\", \"weakest_tried\": %s, \"params\": {\"dt_days\": ", cause_name[c],
+            s->r.weakest ? "true" : "false");
     jnum(f, s->r.dt);
     fprintf(f, ", \"dt_days_se\": ");
     jnum(f, s->r.dt_se);
@@ -92,7 +92,7 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     jnum(f, rep->confidence);
     fprintf(f, ", \"ic_delta\": ");
     jnum(f, rep->delta_ic);
-    fprintf(f, ", \"not_named_at_range_end\": \"%s\"", rep->edge != CAUSE_NONE ? cause_name[rep->edge] : "");
+    fprintf(f, ", \"not_named_weakest\": \"%s\"", rep->weakest != CAUSE_NONE ? cause_name[rep->weakest] : "");
     fprintf(f, ",\n \"gain\": {\"heldout_rmse_baseline\": ");
     jnum(f, rep->s[CAUSE_NONE].heldout_rmse[q]);
     fprintf(f, ", \"heldout_rmse_extended\": ");
@@ -156,11 +156,11 @@ void diag_print(const diag_report *rep, FILE *out)
     else
         fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
                 rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
-    if (rep->edge != CAUSE_NONE)
-        fprintf(out, "not named: %s, best by AICc, wants %s = %.3g, the end of the range it is searched over: "
-                     "no sign of that cause, a misfit of the baseline's curve shape (another model family "
-                     "would fit it)\n",
-                cause_name[rep->edge], fit_cause_key(rep->p.setup.family, rep->edge, 1), rep->s[rep->edge].r.theta);
+    if (rep->weakest != CAUSE_NONE)
+        fprintf(out, "not named: %s, best by AICc, but at %s = %.3g, the weakest effect tried: no sign of that "
+                     "cause; a misfit of the baseline's curve shape (data from another model family do this)\n",
+                cause_name[rep->weakest], fit_cause_key(rep->p.setup.family, rep->weakest, 1),
+                rep->s[rep->weakest].r.theta);
     fprintf(out, "gain: held-out RMSE %.4g -> %.4g %s (seed spread %.2g / %.2g), max %.4g -> %.4g\n",
             rep->s[0].heldout_rmse[q], rep->s[sel].heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
             rep->s[sel].heldout_rmse_sd, rep->s[0].heldout_max[q], rep->s[sel].heldout_max[q]);

@@ -399,7 +399,9 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     int dof = r->nres - 2;
     double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
     double se = isnan(fa) || isnan(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
-    r->at_edge = xa < s.lo || xb > s.hi;
+    /* the neutral end: a long tau, an rt_factor near 1; else the small end */
+    int weak_hi = cause == CAUSE_DECAY || cause == CAUSE_RADIOTHERAPY;
+    r->weakest = weak_hi ? xb > s.hi : xa < s.lo;
     /* back to physical units (log-scale variables: relative) */
     r->theta_se = s.logscale ? r->theta * se : to_physical(cause, se, r->dt);
     return 0;

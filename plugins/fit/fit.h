@@ -47,8 +47,9 @@ typedef struct fit_result {
     double dt, dt_se;           /* days per CA step (fitting lattice) */
     double theta, theta_se;     /* the cause's parameter, physical units (cause_key) */
     double theta_model;         /* the same in model units */
-    int    at_edge;             /* 1: the best parameter is at an end of its search
-                                   range (within a quarter grid step; SE undetermined) */
+    int    weakest;             /* 1: the best parameter is the weakest effect tried:
+                                   the end of the search range nearest the cause's
+                                   neutral value (within a quarter grid step) */
     double bias;                /* us_bias (1 otherwise) */
     double chi2;
     int    nres, k;             /* residuals fitted, parameters */

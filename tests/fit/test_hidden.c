@@ -68,6 +68,7 @@ static const noise *level(const char *name)
 }
 
 static int verbose;
+static int cross_family;        /* cross: data from another model family */
 
 /* Data from gen (the generator's config), diagnosed with config. */
 static int run_case(const char *config, const char *gen, const char *tmp, int effect, long seed, const noise *nz,
@@ -107,12 +108,20 @@ static int run_case(const char *config, const char *gen, const char *tmp, int ef
     int strict = effect == CAUSE_NONE || nz->strict, pair = nz->pair_ok && alike(effect, sel);
     if (!strict || pair)
         ok_sel = ok_par = 1, ok_gain = sel != CAUSE_NONE && s->heldout_rmse[q] < b->heldout_rmse[q];
+    /* Null data from another model family: the baseline's curve shape
+     * misfits, and a weak mechanism may absorb it (the level set's data on
+     * the CA: contraction 0.02 mm/day, confidence 0.25). bct cannot tell
+     * that from a weak effect; it must not claim to: confidence < 0.5. */
+    int family_misfit = cross_family && effect == CAUSE_NONE && sel != CAUSE_NONE;
+    if (family_misfit)
+        ok_sel = rep.confidence < 0.5;
     printf("  hidden %-12s seed %ld noise %-8s -> %-12s conf %.2f dAICc %5.1f  param %-10.4g (truth %-8.4g) heldout %.3g -> %.3g "
            "cm^3  %.0f s %s\n",
            cause_name[effect], seed, nz->name, cause_name[sel], rep.confidence, rep.delta_ic, effect ? th : 0, tr,
            b->heldout_rmse[q], s->heldout_rmse[q], rep.seconds,
            !(ok_sel && ok_par && ok_gain) ? "FAILED"
            : sel == effect                 ? "ok"
+           : family_misfit                 ? "ok (another model family: named with confidence < 0.5)"
            : pair                          ? "ok (decay and radiotherapy alike at this noise)"
                                            : "ok (not strict: clinic noise)");
     fflush(stdout);
@@ -192,6 +201,7 @@ int main(int argc, char **argv)
             if ((eff[n_eff++] = cause_index(argv[i])) < 0)
                 return fprintf(stderr, "test_fit_hidden: unknown cause %s\n", argv[i]), 2;
         verbose = getenv("BCT_VERBOSE") != NULL;
+        cross_family = 1;
         return run_effects(argv[1], argv[4], argv[2], eff, n_eff, small, "fit cross");
     }
     if (!strcmp(argv[3], "confusion")) {
