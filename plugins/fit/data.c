@@ -70,6 +70,9 @@ static int check_visit(const bct_data *d, size_t i, const char *where, bct_error
 {
     if (!isfinite(d->day[i]) || d->day[i] < 0)
         return bct_error_set(err, "%s: day = %g must be a number >= 0", where, d->day[i]);
+    if (d->day[i] > BCT_DATA_MAX_DAY)
+        return bct_error_set(err, "%s: day = %g is beyond %g (ten years of follow-up, the largest day read)",
+                             where, d->day[i], (double)BCT_DATA_MAX_DAY);
     if (i > 0 && !(d->day[i] > d->day[i - 1]))
         return bct_error_set(err, "%s: day %g is not after the previous visit's day %g (days must increase)",
                              where, d->day[i], d->day[i - 1]);
@@ -161,12 +164,27 @@ static int header_columns(char **f, int nf, int *col, const char *where, bct_err
     return seen_day ? 0 : bct_error_set(err, "%s: the header has no `day` column", where);
 }
 
+/* 0: a number; -1: not one; -2: nan or an infinity, which strtod reads but
+ * which would pass for "not measured" (NaN) or wreck chi^2 (inf). */
 static int parse_number(const char *s, double *v)
 {
     char *end;
     errno = 0;
     *v = strtod(s, &end);
-    return (end == s || *end || errno) ? -1 : 0;
+    if (end == s || *end)
+        return -1;
+    if (!isfinite(*v))
+        return -2;
+    return errno ? -1 : 0;
+}
+
+/* The header name of a column code, for messages. */
+static const char *col_name(int col, char *buf, size_t n)
+{
+    if (col == COL_DAY)
+        return "day";
+    snprintf(buf, n, "%s%s", col >= COL_SD ? "sd_" : "", obs_column[col >= COL_SD ? col - COL_SD : col]);
+    return buf;
 }
 
 static int parse_row(bct_data *d, size_t i, char **f, int nf, const int *col, const char *where,
@@ -182,7 +200,12 @@ static int parse_row(bct_data *d, size_t i, char **f, int nf, const int *col, co
                 return bct_error_set(err, "%s: method `%s` is not saline, us, ct or mri", where, f[c]);
             continue;
         }
-        if (*f[c] && parse_number(f[c], &v))
+        int bad = *f[c] ? parse_number(f[c], &v) : 0;
+        char name[64];
+        if (bad == -2)
+            return bct_error_set(err, "%s: %s = `%s` is not a finite number (an empty cell means not measured)",
+                                 where, col_name(col[c], name, sizeof name), f[c]);
+        if (bad)
             return bct_error_set(err, "%s: field %d (`%s`) is not a number", where, c + 1, f[c]);
         if (col[c] == COL_DAY)
             d->day[i] = v;
@@ -198,23 +221,25 @@ static int parse_row(bct_data *d, size_t i, char **f, int nf, const int *col, co
 
 enum { MAX_COLS = 64 };
 
-/* Reads every line into memory first (measured series are short). */
+/* Reads every line into memory first (measured series are short). getline,
+ * not a fixed buffer: the tail of a long comment line became a visit. */
 static int read_lines(FILE *fp, char ***lines, size_t *n)
 {
-    char buf[4096];
-    size_t cap = 0;
+    size_t cap = 0, len = 0;
+    char *buf = NULL;
     *lines = NULL, *n = 0;
-    while (fgets(buf, sizeof buf, fp)) {
+    while (getline(&buf, &len, fp) >= 0) {
         if (*n == cap) {
             char **l = realloc(*lines, (cap = cap ? 2 * cap : 64) * sizeof *l);
             if (!l)
-                return -1;
+                break;
             *lines = l;
         }
         if (!((*lines)[(*n)++] = strdup(buf)))
-            return -1;
+            break;
     }
-    return 0;
+    free(buf);
+    return feof(fp) && !ferror(fp) ? 0 : -1;
 }
 
 static void free_lines(char **lines, size_t n)
@@ -271,10 +296,11 @@ bct_data *bct_data_read_csv(const char *path, bct_error *err)
     char **lines;
     size_t nl;
     bct_data *d = NULL;
+    errno = 0;
     int rc = read_lines(fp, &lines, &nl);
     fclose(fp);
     if (rc)
-        bct_error_set(err, "%s: out of memory", path);
+        bct_error_set(err, "%s: cannot read: %s", path, errno ? strerror(errno) : "out of memory");
     else
         rc = parse_csv(&d, lines, nl, path, err);
     free_lines(lines, nl);

@@ -17,6 +17,11 @@ enum {
 };
 enum { METHOD_NONE, METHOD_SALINE, METHOD_US, METHOD_CT, METHOD_MRI, METHOD_N };
 
+/* The largest day a series may hold: ten years of follow-up. Beyond it a day
+ * is a wrong unit (seconds, a date) rather than a visit, and its step index
+ * on the fitting lattice would overflow. */
+#define BCT_DATA_MAX_DAY 3650
+
 extern const char *const obs_column[OBS_N];    /* "volume_cm3", ... */
 extern const char *const obs_unit[OBS_N];      /* "cm^3", "mm", ... */
 extern const char *const method_name[METHOD_N]; /* "", "saline", "us", ... */

@@ -206,7 +206,6 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     rep->until = o->until;
     if (!(rep->d = bct_data_read(o->data, err)) || fit_problem_init(&rep->p, rep->d, &o->setup, err))
         return -1;
-    const bct_data *d = rep->d;
     if (o->grid > 2)
         rep->p.grid = o->grid;
     if (o->refine > 0)
@@ -215,11 +214,8 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         rep->p.validate_seeds = o->validate_seeds;
     rep->p.single_pass = o->single_pass;
     rep->main_obs = rep->p.use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
-    size_t ntrain = 0;
-    for (size_t i = 1; i < d->n; i++)
-        ntrain += rep->p.train[i] = isnan(o->until) || d->day[i] <= o->until;
-    if (ntrain == 0)
-        return bct_error_set(err, "%s: no visit after the first on or before day %g to fit", o->data, o->until);
+    if (fit_problem_train_until(&rep->p, o->until, err))
+        return -1;
     diag_score *b = &rep->s[CAUSE_NONE];
     if (fit_cause(&rep->p, CAUSE_NONE, NULL, &b->r, err))
         return -1;

@@ -55,14 +55,38 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
     p->train = calloc(d->n, 1);
     if (!p->train)
         return bct_error_set(err, "fit: out of memory");
-    for (size_t i = 1; i < d->n; i++)
-        p->train[i] = 1;
+    for (size_t i = 0; i < d->n; i++) {
+        p->train[i] = i > 0;
+        p->any_method |= d->method[i] != METHOD_NONE;
+    }
     p->t_c_days = 14;
     p->grid = 7, p->refine = 8;
     p->validate_seeds = 4 * (s->seeds > 0 ? s->seeds : 1);
     if ((p->r_fit = fit_model_site_radius(&p->setup, err)) < 0)
         return -1;
     return fixed_days(p, err);
+}
+
+int fit_problem_train_until(fit_problem *p, double until, bct_error *err)
+{
+    const bct_data *d = p->d;
+    size_t ntrain = 0, nvalues = 0;
+    if (d->n < 2)
+        return bct_error_set(err, "%s: %zu visit: a fit needs at least two (the first sets the initial cavity, "
+                             "a later one the time scale dt_days)", d->file ? d->file : "data", d->n);
+    for (size_t i = 1; i < d->n; i++) {
+        ntrain += p->train[i] = isnan(until) || d->day[i] <= until;
+        for (int q = 0; q < OBS_N && p->train[i]; q++)
+            nvalues += fit_counts(p, i, q);
+    }
+    if (ntrain == 0)
+        return bct_error_set(err, "%s: no visit after the first (day %g) on or before --until %g to fit",
+                             d->file ? d->file : "data", d->day[0], until);
+    if (nvalues == 0)
+        return bct_error_set(err, "%s: the visits after the first measure nothing the fit uses "
+                             "(a volume, a diameter, or a centroid the first visit also gives)",
+                             d->file ? d->file : "data");
+    return 0;
 }
 
 void fit_problem_free(fit_problem *p)
@@ -101,13 +125,12 @@ int fit_counts(const fit_problem *p, size_t i, int q)
 }
 
 /* Which visits the ultrasound bias applies to: method us, or when the file
- * gives no method at all, every visit after the first (the thesis' table). */
-static int is_us(const bct_data *d, size_t i)
+ * gives no method at all, every visit after the first (the thesis' table).
+ * Whether it gives one is p->any_method, found once: scanning every visit
+ * here made each chi^2 quadratic in the visits (10^5 rows: hours). */
+static int is_us(const fit_problem *p, size_t i)
 {
-    int any = 0;
-    for (size_t j = 0; j < d->n; j++)
-        any |= d->method[j] != METHOD_NONE;
-    return any ? d->method[i] == METHOD_US : i > 0;
+    return p->any_method ? p->d->method[i] == METHOD_US : i > 0;
 }
 
 static double model_value(const fit_problem *p, const fit_curve *c, double dt, double bias, size_t i, int q,
@@ -115,7 +138,7 @@ static double model_value(const fit_problem *p, const fit_curve *c, double dt, d
 {
     const bct_data *d = p->d;
     double x = (d->day[i] - d->day[0]) / dt, m = fit_curve_at(c, q, x, seed);
-    if (q == OBS_VOLUME && is_us(d, i))
+    if (q == OBS_VOLUME && is_us(p, i))
         m *= bias;
     /* the diameters start from the first visit's, as the volume does (the
      * lattice's planes make the three axes of one sphere differ by a spacing) */
@@ -164,7 +187,7 @@ static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit
     if (with_bias && p->use[OBS_VOLUME]) {
         double num = 0, den = 0;
         for (size_t i = 0; i < d->n; i++) {
-            if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !is_us(d, i))
+            if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !is_us(p, i))
                 continue;
             double m = model_value(p, c, dt, 1, i, OBS_VOLUME, -1), w = 1 / pow(sigma_total(p, c, dt, i, OBS_VOLUME), 2);
             num += w * m * d->y[i][OBS_VOLUME], den += w * m * m;
@@ -482,7 +505,7 @@ static void finish(const fit_problem *p, fit_result *r)
         /* bias uncertainty: curvature of chi^2 in b at the fitted dt */
         double sum = 0;
         for (size_t i = 0; i < p->d->n; i++)
-            if (p->train[i] && is_us(p->d, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
+            if (p->train[i] && is_us(p, i) && p->use[OBS_VOLUME] && !isnan(p->d->y[i][OBS_VOLUME])) {
                 double m = model_value(p, &r->curve, r->dt, 1, i, OBS_VOLUME, -1);
                 sum += pow(m / sigma_total(p, &r->curve, r->dt, i, OBS_VOLUME), 2);
             }

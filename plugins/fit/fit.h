@@ -31,6 +31,7 @@ typedef struct fit_problem {
     double rt_start_days, rt_end_days; /* radiotherapy window (fixed, clinical) */
     double r_fit;               /* site radius of the fitting lattice, mm */
     int    has_strain;          /* the config has a mechanics role (a strain field) */
+    int    any_method;          /* some visit gives its method (else us_bias: every visit after the first) */
     double dt_ref;              /* days per step used to place fixed-day events */
     int    grid, refine;        /* parameter search: grid points, golden steps */
     int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster; default: until the fitted dt agrees) */
@@ -55,6 +56,10 @@ typedef struct fit_result {
  * first trained, search 7 + 8. train is allocated (fit_problem_free). */
 int  fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_error *err);
 void fit_problem_free(fit_problem *p);
+/* Trains on the visits after the first up to day until (NaN: all). -1 with
+ * err naming the file when nothing is left to fit: fewer than two visits,
+ * none by until, or none with a value the fit uses. */
+int  fit_problem_train_until(fit_problem *p, double until, bct_error *err);
 
 /* Fits cause (CAUSE_NONE = the baseline) given the baseline's result b
  * (NULL for the baseline itself). Caller frees r->curve (fit_result_free). */

@@ -96,9 +96,7 @@ int main(int argc, char **argv)
     bct_data *d = bct_data_read(data, &err);
     fit_problem p = {0};
     fit_result b = {0}, r = {0};
-    int rc = !d || fit_problem_init(&p, d, &s, &err);
-    for (size_t i = 1; !rc && i < d->n; i++)
-        p.train[i] = isnan(until) || d->day[i] <= until;
+    int rc = !d || fit_problem_init(&p, d, &s, &err) || fit_problem_train_until(&p, until, &err);
     rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err) ||
          (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
     if (!rc) {

@@ -255,25 +255,26 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
     return rc ? -1 : 0;
 }
 
-double fit_curve_at(const fit_curve *c, int obs, double x, int seed)
+/* Linear interpolation of rows m at fractional step x. The bounds are
+ * compared in double before the cast: (int)x of a step past INT_MAX (a day
+ * of 1e9 at dt 0.01) is undefined and indexed far outside the curve. */
+static double interpolate(double (*m)[OBS_N], int n, int obs, double x)
 {
-    double (*m)[OBS_N] = seed < 0 ? c->mean : c->seed + (size_t)seed * c->n;
-    if (x <= 0)
+    if (!(x > 0))
         return m[0][obs];
+    if (x >= n - 1)
+        return m[n - 1][obs];
     int i = (int)x;
-    if (i >= c->n - 1)
-        return m[c->n - 1][obs];
     double f = x - i;
     return (1 - f) * m[i][obs] + f * m[i + 1][obs];
 }
 
+double fit_curve_at(const fit_curve *c, int obs, double x, int seed)
+{
+    return interpolate(seed < 0 ? c->mean : c->seed + (size_t)seed * c->n, c->n, obs, x);
+}
+
 double fit_curve_sd_at(const fit_curve *c, int obs, double x)
 {
-    if (x <= 0)
-        return c->sdev[0][obs];
-    int i = (int)x;
-    if (i >= c->n - 1)
-        return c->sdev[c->n - 1][obs];
-    double f = x - i;
-    return (1 - f) * c->sdev[i][obs] + f * c->sdev[i + 1][obs];
+    return interpolate(c->sdev, c->n, obs, x);
 }

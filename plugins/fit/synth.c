@@ -108,6 +108,10 @@ bct_data *synth_make(const synth_opts *o, bct_error *err)
     char **extra = effect_overrides(o, &bias, &n);
     double dt = extra ? config_dt(o->config, (const char *const *)extra, n, err) : -1;
     bct_data *d = NULL;
+    double steps = dt > 0 ? (o->days[o->ndays - 1] - o->days[0]) / dt + 2 : 0;
+    if (steps > 1e7) /* [run] max_steps' bound; an int cast beyond INT_MAX is undefined */
+        dt = bct_error_set(err, "synth: days %g..%g are %.3g steps of %g days: more than 10^7", o->days[0],
+                           o->days[o->ndays - 1], steps, dt);
     if (dt > 0) {
         /* the model's steps in days: dt of the config after the fitting-lattice overrides */
         char buf[64];
@@ -116,7 +120,7 @@ bct_data *synth_make(const synth_opts *o, bct_error *err)
         if (e2)
             extra = e2, extra[n++] = strdup(buf);
         fit_setup s = {.config = o->config, .lattice = o->lattice, .seeds = 1, .seed0 = (int)o->seed,
-                       .max_steps = (int)((o->days[o->ndays - 1] - o->days[0]) / dt) + 2, .v0_cm3 = o->v0_cm3};
+                       .max_steps = (int)steps, .v0_cm3 = o->v0_cm3};
         s.r0_mm = cbrt(3 * o->v0_cm3 * 1000 / (4 * M_PI));
         fit_curve c;
         if (e2 && fit_model_run(&s, (const char *const *)extra, n, &c, err) == 0) {

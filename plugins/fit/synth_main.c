@@ -117,6 +117,9 @@ int main(int argc, char **argv)
     for (int i = 1; i < o.ndays; i++)
         if (!(days[i] > days[i - 1]))
             return cli_usage_error(T, "--days must increase");
+    /* the readers' bound: a series synth writes must read back */
+    if (!(days[0] >= 0) || days[o.ndays - 1] > BCT_DATA_MAX_DAY)
+        return cli_usage_error(T, "--days: from 0 to %d", BCT_DATA_MAX_DAY);
     o.days = days, o.set = set, o.nset = nset;
     bct_error err = {0};
     bct_data *d = synth_make(&o, &err);

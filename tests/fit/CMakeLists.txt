@@ -37,3 +37,17 @@ target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)
 add_dependencies(test_fit_lattice_scale ca-hcp prescribed)
 add_test(NAME fit_lattice_scale COMMAND test_fit_lattice_scale ${CMAKE_SOURCE_DIR}/examples/ca-nostress.ini)
 set_tests_properties(fit_lattice_scale PROPERTIES LABELS "fit")
+
+# 10^5 visits read and fitted in linear time (the TIMEOUT catches quadratic
+# time: hours before, about a second now)
+add_executable(test_fit_data_scale test_data_scale.c)
+target_link_libraries(test_fit_data_scale PRIVATE bctfit)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
+add_test(NAME fit_data_scale COMMAND test_fit_data_scale ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
+set_tests_properties(fit_data_scale PROPERTIES LABELS "fit" TIMEOUT 60)
+
+# bct fit / bct diagnose refuse what they cannot fit: exit code 1, file named
+add_test(NAME fit_cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh ${BCT_BIN_DIR}
+  ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
+set_tests_properties(fit_cli_errors PROPERTIES LABELS "fit" TIMEOUT 600)

@@ -181,6 +181,58 @@ static void test_initial_ellipsoid(const char *examples)
     bct_data_destroy(d);
 }
 
+
+/* Input that used to change the data instead of being refused (issue
+ * "Reliability, round two", item 4). */
+static void test_changed_data(void)
+{
+    /* A comment of 4095+ characters: its tail (`20,5`) became a visit. */
+    size_t n = 6000;
+    char *text = malloc(n + 64);
+    strcpy(text, "day,volume_cm3\n0,60\n#");
+    size_t k = strlen(text);
+    memset(text + k, 'x', 4094);
+    strcpy(text + k + 4094, "20,5\n30,10\n");
+    bct_error err = {0};
+    bct_data *d = bct_data_read(write_file("long_comment.csv", text), &err);
+    CHECK(d && d->n == 2 && d->day[1] == 30 && d->src_line[1] == 4,
+          "a 4099-character comment line: %zu visits (want 2: days 0 and 30 at line 4): %s",
+          d ? d->n : 0, d ? "" : err.msg);
+    bct_data_destroy(d);
+    free(text);
+    /* NaN and infinities are refused, named by line and column; an empty
+     * cell stays the one way to say "not measured". */
+    expect_error("nan.csv", "day,volume_cm3\n0,60\n5,nan\n10,20\n",
+                 "%s:3: volume_cm3 = `nan` is not a finite number (an empty cell means not measured)");
+    expect_error("nan2.csv", "day,volume_cm3,sd_volume_cm3\n0,60,1\n5,30,-INF\n",
+                 "%s:3: sd_volume_cm3 = `-INF` is not a finite number");
+    expect_error("nan3.csv", "day,volume_cm3\n0,60\nNaN,30\n", "%s:3: day = `NaN` is not a finite number");
+    /* A day beyond ten years: refused (it overflowed the step index). */
+    expect_error("big_day.csv", "day,volume_cm3\n0,60\n1e9,30\n",
+                 "%s:3: day = 1e+09 is beyond 3650 (ten years of follow-up, the largest day read)");
+    expect_error("big_day2.csv", "day,volume_cm3\n0,60\n3650.5,30\n", "%s:3: day = 3650.5 is beyond 3650");
+    d = bct_data_read(write_file("ten_years.csv", "day,volume_cm3\n0,60\n3650,30\n"), &err);
+    CHECK(d && d->n == 2 && d->day[1] == 3650, "day 3650 is the bound, accepted: %s", d ? "" : err.msg);
+    bct_data_destroy(d);
+    /* the same bound for HDF5 */
+    d = bct_data_alloc(2);
+    d->day[0] = 0, d->day[1] = 1e9, d->y[0][OBS_VOLUME] = 10, d->y[1][OBS_VOLUME] = 5, d->has[OBS_VOLUME] = 1;
+    char h5[512];
+    snprintf(h5, sizeof h5, "%s/big_day.h5", tmpdir);
+    CHECK(bct_data_write_h5(d, h5, &err) == 0, "%s", "");
+    bct_data *e = bct_data_read(h5, &err);
+    CHECK(!e && strstr(err.msg, "big_day.h5: row 2: day = 1e+09 is beyond 3650"), "HDF5 day 1e9: %s", err.msg);
+    bct_data_destroy(e);
+    bct_data_destroy(d);
+    /* The model's curve far beyond its end (a day of 1e9 at dt 0.01 is step
+     * 1e11, past INT_MAX): its last value, no overflow. */
+    double mean[3][OBS_N] = {{60}, {30}, {10}}, sd[3][OBS_N] = {{0}};
+    fit_curve c = {.n = 3, .mean = mean, .sdev = sd, .seeds = 1, .seed = mean};
+    CHECK(fit_curve_at(&c, OBS_VOLUME, 1e11, -1) == 10 && fit_curve_at(&c, OBS_VOLUME, 1e11, 0) == 10 &&
+          fit_curve_sd_at(&c, OBS_VOLUME, 1e11) == 0 && fit_curve_at(&c, OBS_VOLUME, 1.5, -1) == 20 &&
+          fit_curve_at(&c, OBS_VOLUME, NAN, -1) == 60, "fit_curve_at beyond the end / at NaN");
+}
+
 int main(int argc, char **argv)
 {
     tmpdir = argc > 2 ? argv[2] : "/tmp";
@@ -193,6 +245,7 @@ int main(int argc, char **argv)
     test_initial_ellipsoid(examples);
     test_full_and_h5();
     test_errors();
+    test_changed_data();
     if (check_failures)
         fprintf(stderr, "%d check(s) failed\n", check_failures);
     else
