@@ -1,11 +1,15 @@
 /* config.c - reading and validating the run configuration (see config.h). */
 #include "config.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <glib.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 const char *const bct_role_names[BCT_NROLES] = {"mechanics", "tgf", "healing"};
 
@@ -118,7 +122,7 @@ static int read_run(bct_config *c, bct_error *err)
         rc = bct_params_string(p, "name", "run", &s, err);
         c->name = strdup(s);
         rc = rc || bct_params_choice(p, "scheme", "sequential", schemes, &c->scheme, err);
-        rc = rc || bct_params_int(p, "max_steps", 200, 0, 10000000, &c->max_steps, err);
+        rc = rc || bct_params_int(p, "max_steps", 200, 1, 10000000, &c->max_steps, err);
         rc = rc || bct_params_double(p, "max_days", 0, 0, 1e6, &c->max_days, err);
         rc = rc || bct_params_int(p, "seed", 1, 0, 0x7fffffff, &c->seed, err);
         rc = rc || bct_params_string(p, "output", ".", &s, err);
@@ -338,6 +342,169 @@ static int apply_override(bct_config *c, const char *ov, bct_error *err)
     return 0;
 }
 
+/* What kind of file st is, for "is a ..., not a regular file". */
+static const char *file_kind(const struct stat *st)
+{
+    if (S_ISFIFO(st->st_mode))
+        return "FIFO";
+    if (S_ISDIR(st->st_mode))
+        return "directory";
+    if (S_ISCHR(st->st_mode) || S_ISBLK(st->st_mode))
+        return "device";
+    if (S_ISSOCK(st->st_mode))
+        return "socket";
+    return "special file";
+}
+
+/* The text of the config file path, NULL with err. Only a regular file: a
+ * FIFO blocked open() until a writer came (bct check hung), a device never
+ * ends. O_NONBLOCK makes open() return at once whatever path is, and fstat
+ * of that descriptor decides (a stat of the path first would race a
+ * rename between the two). */
+static char *read_config_file(const char *path, bct_error *err)
+{
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st;
+    if (fd < 0 || fstat(fd, &st) != 0) {
+        bct_error_set(err, "%s: cannot open: %s", path, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return NULL;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        bct_error_set(err, "%s: is a %s, not a regular file (a config must be one)", path, file_kind(&st));
+        close(fd);
+        return NULL;
+    }
+    GString *text = g_string_sized_new((gsize)st.st_size + 1);
+    char buf[65536];
+    ssize_t n;
+    while ((n = read(fd, buf, sizeof buf)) != 0) {
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n < 0) {
+            bct_error_set(err, "%s: cannot read: %s", path, strerror(errno));
+            g_string_free(text, TRUE);
+            close(fd);
+            return NULL;
+        }
+        g_string_append_len(text, buf, n);
+    }
+    close(fd);
+    return g_string_free(text, FALSE);
+}
+
+/* GKeyFile merges a repeated [section] and keeps the last value of a
+ * repeated key without a word, so a second `seed =` far down a file
+ * silently won. Both are refused, naming both lines. text has already
+ * parsed as a key file, so every non-blank, non-comment line is a
+ * [section] or a key = value inside one. */
+static int check_duplicates(const char *file, const char *text, bct_error *err)
+{
+    GHashTable *seen = g_hash_table_new_full(g_str_hash, g_str_equal, g_free, NULL);
+    char *section = NULL;
+    int line = 0, rc = 0;
+    for (const char *p = text; *p && !rc; line++) {
+        const char *e = strchr(p, '\n'), *end = e ? e : p + strlen(p);
+        while (p < end && (*p == ' ' || *p == '\t'))
+            p++;
+        const char *eq = memchr(p, '=', (size_t)(end - p)), *rb = memchr(p, ']', (size_t)(end - p));
+        char *id = NULL;
+        if (p < end && *p == '[' && rb) {
+            g_free(section);
+            section = g_strndup(p + 1, (gsize)(rb - p - 1));
+            id = g_strdup(section);
+        } else if (p < end && *p != '#' && eq && section) {
+            const char *k = eq;
+            while (k > p && (k[-1] == ' ' || k[-1] == '\t'))
+                k--;
+            id = g_strdup_printf("%s]%.*s", section, (int)(k - p), p); /* ']' cannot be in a group name */
+        }
+        gpointer first = id ? g_hash_table_lookup(seen, id) : NULL;
+        if (first && *p == '[')
+            rc = bct_error_set(err, "%s:%d: section [%s] already begins at line %d", file, line + 1, section,
+                               GPOINTER_TO_INT(first));
+        else if (first)
+            rc = bct_error_set(err, "%s:%d: key '%s' in [%s] already set at line %d", file, line + 1,
+                               strchr(id, ']') + 1, section, GPOINTER_TO_INT(first));
+        if (id && !first)
+            g_hash_table_insert(seen, id, GINT_TO_POINTER(line + 1));
+        else
+            g_free(id);
+        p = e ? e + 1 : end;
+    }
+    g_free(section);
+    g_hash_table_destroy(seen);
+    return rc;
+}
+
+/* Rough bytes per lattice site of a plugin: the growth of the peak RSS of
+ * `bct run --in-process` from 60^3 to 160^3 sites (README, Config). The FE
+ * mechanics also hold a mesh of their own size (~0.4 GB by default), not
+ * counted. A plugin not listed is taken at 16. */
+static double plugin_site_bytes(const char *plugin)
+{
+    static const struct {
+        const char *name;
+        double bytes;
+    } table[] = {{"ca-hcp", 10},     {"levelset", 30},       {"tgf-implicit", 85}, {"prescribed", 15},
+                 {"neohookean", 15}, {"linear-elastic", 15}, {NULL, 16}};
+    int i = 0;
+    while (table[i].name && strcmp(table[i].name, plugin))
+        i++;
+    return table[i].bytes;
+}
+
+double bct_config_memory_bytes(const bct_config *c)
+{
+    const bct_domain *d = &c->domain;
+    double per_site = 0;
+    for (int r = 0; r < BCT_NROLES; r++) {
+        if (!c->role[r].present)
+            continue;
+        per_site += plugin_site_bytes(c->role[r].plugin);
+        /* a grid role publishes a float per site, and its bus keeps that
+         * message and [bus] history older ones for resends */
+        if (r != BCT_ROLE_HEALING)
+            per_site += 4.0 * (double)(c->history + 1);
+    }
+    return (double)d->nx * d->ny * d->nz * per_site;
+}
+
+/* "FILE:LINE: [domain] nx, ny, nz" at the first of the three in the file,
+ * or "FILE: ... (from --set)" when all three came from overrides. */
+static int lattice_line(const bct_config *c)
+{
+    static const char *const keys[3] = {"nx", "ny", "nz"};
+    for (int a = 0; a < 3; a++) {
+        int line = line_of(c->text, "domain", keys[a]);
+        if (line)
+            return line;
+    }
+    return 0;
+}
+
+/* A lattice the machine cannot hold is refused here, where bct check sees
+ * it, instead of failing an allocation in a running component. */
+static int check_memory(const bct_config *c, bct_error *err)
+{
+    double need = bct_config_memory_bytes(c), gib = 1024.0 * 1024 * 1024;
+    long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+    double have = pages > 0 && page > 0 ? (double)pages * (double)page : INFINITY;
+    if (need <= have)
+        return 0;
+    char where[1100];
+    int line = lattice_line(c);
+    if (line)
+        snprintf(where, sizeof where, "%s:%d: [domain] nx, ny, nz", c->file, line);
+    else
+        snprintf(where, sizeof where, "%s: [domain] nx, ny, nz (from --set)", c->file);
+    return bct_error_set(err, "%s = %d x %d x %d: about %.1f GiB (%.3g sites, estimated bytes per site of "
+                         "the plugins and the bus), more than this machine's %.1f GiB of physical memory",
+                         where, c->domain.nx, c->domain.ny, c->domain.nz, need / gib,
+                         (double)c->domain.nx * c->domain.ny * c->domain.nz, have / gib);
+}
+
 bct_config *bct_config_load(const char *path, const char *text,
                             const char *const *overrides, int noverrides, bct_error *err)
 {
@@ -346,21 +513,21 @@ bct_config *bct_config_load(const char *path, const char *text,
     gchar *contents = NULL;
     c->file = strdup(path ? path : "(built-in)");
     c->kf = g_key_file_new();
-    if (path && !g_file_get_contents(path, &contents, NULL, &ge)) {
-        bct_error_set(err, "%s: %s", path, ge->message);
+    if (path && !(contents = read_config_file(path, err)))
         goto fail;
-    }
     if (!g_key_file_load_from_data(c->kf, path ? contents : text, (gsize)-1, G_KEY_FILE_NONE, &ge)) {
         bct_error_set(err, "%s: %s", c->file, ge->message);
         goto fail;
     }
+    if (check_duplicates(c->file, path ? contents : text, err))
+        goto fail;
     /* Line numbers refer to the file as written; overrides have none. */
     c->text = strdup(path ? contents : text);
     for (int i = 0; i < noverrides; i++)
         if (apply_override(c, overrides[i], err))
             goto fail;
     if (check_sections(c, err) || read_run(c, err) || read_bus(c, err) || read_logger(c, err) ||
-        read_domain(c, err) || read_roles(c, err))
+        read_domain(c, err) || read_roles(c, err) || check_memory(c, err))
         goto fail;
     g_free(contents);
     return c;

@@ -58,6 +58,12 @@ bct_params *bct_config_params(const bct_config *c, int role);
 /* The effective config (file + overrides) as INI text. Caller frees (g_free). */
 char *bct_config_to_text(const bct_config *c);
 
+/* The memory a run of c needs, roughly, bytes: sites x (the bytes per site
+ * of each role's plugin, measured; 16 for one not listed; + 4 x ([bus]
+ * history + 1) for each grid-publishing role). bct_config_load refuses a
+ * config that needs more than the machine's physical memory. */
+double bct_config_memory_bytes(const bct_config *c);
+
 /* Role index of a name, or -1. */
 int bct_role_index(const char *name);
 

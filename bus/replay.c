@@ -39,8 +39,10 @@ int bct_replay_config(const char *record, const char *swap_healing, double speed
                            ge ? ge->message : "no config attribute");
         goto done;
     }
-    if (nrows == 0) {
-        rc = bct_error_set(err, "%s: the record holds no step to replay", record);
+    /* step 0 is the initial state: a replay of it alone would be a run of
+     * max_steps = 0, which the config refuses */
+    if (nrows == 0 || rows[nrows - 1].step < 1) {
+        rc = bct_error_set(err, "%s: the record holds no step after the initial state to replay", record);
         goto done;
     }
     if (g_key_file_has_group(kf, "mechanics"))

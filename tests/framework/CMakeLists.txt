@@ -4,7 +4,8 @@ set(NETNS ${CMAKE_CURRENT_SOURCE_DIR}/netns-run)
 
 add_executable(test_config test_config.c)
 target_link_libraries(test_config PRIVATE bctbus)
-add_test(NAME framework.config COMMAND test_config)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/work_config)
+add_test(NAME framework.config COMMAND test_config ${CMAKE_CURRENT_BINARY_DIR}/work_config)
 
 add_executable(test_plugin_load test_plugin_load.c)
 target_link_libraries(test_plugin_load PRIVATE bctbus)

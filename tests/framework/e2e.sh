@@ -154,6 +154,23 @@ badconfig)
   run --set healing.colour=blue
   expect "unknown plugin key: exit 2 (rc=$rc)" test $rc = 2
   expect "unknown plugin key named" grep -q "\[healing\] colour (from --set): unknown key" out.txt
+  # bct check refuses what bct run could not run, exit 2, naming file and line
+  check() { timeout 20 "$bin/bct" check "$@" > out.txt 2>&1; rc=$?; }
+  check base.ini --set run.max_steps=0
+  expect "max_steps = 0: exit 2 (rc=$rc)" test $rc = 2
+  expect "max_steps = 0 named" grep -q "base.ini:3: \[run\] max_steps = 0 is out of range \[1, 10000000\]" out.txt
+  { cat base.ini; printf '[run]\nseed = 3\n'; } > dup.ini
+  check dup.ini
+  expect "duplicate section: exit 2 (rc=$rc)" test $rc = 2
+  expect "duplicate section: both lines" grep -q "dup.ini:20: section \[run\] already begins at line 1" out.txt
+  rm -f fifo.ini && mkfifo fifo.ini
+  check fifo.ini
+  expect "FIFO config: exit 2, no hang (rc=$rc)" test $rc = 2
+  expect "FIFO config named" grep -q "fifo.ini: is a FIFO, not a regular file" out.txt
+  check base.ini --set domain.nx=2048 --set domain.ny=2048 --set domain.nz=2048
+  expect "2048^3: exit 2 (rc=$rc)" test $rc = 2
+  expect "2048^3: the estimate against physical memory" \
+    grep -q "base.ini:7: \[domain\] nx, ny, nz = 2048 x 2048 x 2048: about .* GiB .*physical memory" out.txt
   expect "no record for a run that never started" sh -c '! ls e2e-badconfig-*.h5 2>/dev/null | grep -q .'
   no_orphans
   ;;

@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "check.h"
 
@@ -90,9 +92,99 @@ static void test_ellipsoid(void)
                  "[healing]\nplugin = x\n", NULL, "widest wound_semi_axis_mm = 30", "does not fit");
 }
 
-int main(void)
+
+/* [run] max_steps = 0 ran to closure in one process and aborted on the bus
+ * ("step 1 is not a step of this run (0..0)", then resends): refused. */
+static void test_max_steps_zero(void)
+{
+    expect_error("[run]\nmax_steps = 0\n[healing]\nplugin = x\n", NULL,
+                 "(built-in):2: [run] max_steps = 0 is out of range [1, 10000000]", NULL);
+    expect_error("[healing]\nplugin = x\n", "run.max_steps=0", "[run] max_steps (from --set) = 0 is out of range",
+                 NULL);
+}
+
+/* GKeyFile merges a repeated section and keeps the last of a repeated key,
+ * silently: both are refused, with both lines. */
+static void test_duplicates(void)
+{
+    expect_error("[run]\nseed = 4\nname = a\n\n# the same key again\nseed = 5\n[healing]\nplugin = x\n", NULL,
+                 "(built-in):6: key 'seed' in [run] already set at line 2", NULL);
+    expect_error("[run]\nseed = 4\n[healing]\nplugin = x\n[run]\nname = b\n", NULL,
+                 "(built-in):5: section [run] already begins at line 1", NULL);
+    expect_error("[healing]\nplugin = x\n  plugin=y\n", NULL, "(built-in):3: key 'plugin' in [healing] already set at line 2",
+                 NULL);
+    /* the same key in two sections, and a --set of a key the file has, are fine */
+    bct_error err = {0};
+    const char *ov[] = {"run.seed=9"};
+    bct_config *c = bct_config_load(NULL, "[run]\nseed = 4\n[domain]\nnx = 60\n[healing]\nplugin = x\nseed = 3\n",
+                                    ov, 1, &err);
+    CHECK(c && c->seed == 9, "one key per section, and an override: %s", c ? "" : err.msg);
+    bct_config_destroy(c);
+}
+
+/* A FIFO as the config blocked in open() until something wrote to it; a
+ * directory or a device is no config either. The alarm turns a hang into
+ * a failure. */
+static void test_not_regular(const char *dir)
+{
+    char fifo[600];
+    snprintf(fifo, sizeof fifo, "%s/config-fifo.ini", dir);
+    unlink(fifo);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo %s", fifo);
+    bct_error err = {0};
+    alarm(20);
+    bct_config *c = bct_config_load(fifo, NULL, NULL, 0, &err);
+    alarm(0);
+    CHECK(!c && strstr(err.msg, fifo) && strstr(err.msg, "is a FIFO, not a regular file"), "FIFO: %s", err.msg);
+    bct_config_destroy(c);
+    unlink(fifo);
+    c = bct_config_load(dir, NULL, NULL, 0, &err);
+    CHECK(!c && strstr(err.msg, dir) && strstr(err.msg, "is a directory, not a regular file"), "directory: %s",
+          err.msg);
+    bct_config_destroy(c);
+    alarm(20);
+    c = bct_config_load("/dev/zero", NULL, NULL, 0, &err);
+    alarm(0);
+    CHECK(!c && strstr(err.msg, "/dev/zero: is a device, not a regular file"), "device: %s", err.msg);
+    bct_config_destroy(c);
+}
+
+/* 2048^3 sites passed the range check of nx, ny, nz and could not be
+ * allocated: the memory estimate (sites x bytes per site of the plugins,
+ * config.h) is compared with the machine's physical memory. */
+static void test_memory(void)
+{
+    bct_error err = {0};
+    bct_config *c = bct_config_load(NULL, "[domain]\nnx = 60\nny = 50\nnz = 40\nwound_radius_mm = 10\n[healing]\nplugin = ca-hcp\n",
+                                    NULL, 0, &err);
+    CHECK(c && bct_config_memory_bytes(c) == 120000.0 * 10, "60 x 50 x 40 ca-hcp: %.0f bytes (want 1200000): %s",
+          c ? bct_config_memory_bytes(c) : -1, c ? "" : err.msg);
+    bct_config_destroy(c);
+    /* 10 (ca-hcp) + 85 (tgf-implicit) + 15 (prescribed) + 2 x 4 x (8 + 1) (two grids on the bus) */
+    c = bct_config_load(NULL, "[domain]\nnx = 60\nny = 60\nnz = 60\n[mechanics]\nplugin = prescribed\n"
+                        "[tgf]\nplugin = tgf-implicit\n[healing]\nplugin = ca-hcp\n", NULL, 0, &err);
+    CHECK(c && bct_config_memory_bytes(c) == 216000.0 * 182, "60^3 prescribed + tgf + ca: %.0f bytes (want %.0f)",
+          c ? bct_config_memory_bytes(c) : -1, 216000.0 * 182);
+    bct_config_destroy(c);
+    expect_error("[run]\nname = big\n[domain]\nnx = 2048\nny = 2048\nnz = 2048\n[tgf]\nplugin = tgf-implicit\n"
+                 "[healing]\nplugin = ca-hcp\n", NULL,
+                 "(built-in):4: [domain] nx, ny, nz = 2048 x 2048 x 2048: about 1048.0 GiB", "of physical memory");
+    expect_error("[domain]\nny = 2048\nnz = 2048\n[tgf]\nplugin = tgf-implicit\n[healing]\nplugin = ca-hcp\n",
+                 "domain.nx=2048", "(built-in):2: [domain] nx, ny, nz = 2048 x 2048 x 2048", NULL);
+    const char *ov[] = {"domain.nx=2048", "domain.ny=2048", "domain.nz=2048"};
+    c = bct_config_load(NULL, "[tgf]\nplugin = tgf-implicit\n[healing]\nplugin = ca-hcp\n", ov, 3, &err);
+    CHECK(!c && strstr(err.msg, "(built-in): [domain] nx, ny, nz (from --set) = 2048 x 2048 x 2048: about 1048.0 GiB"),
+          "2048^3 by --set: %s", c ? "accepted" : err.msg);
+    bct_config_destroy(c);
+}
+
+int main(int argc, char **argv)
 {
     test_good();
+    test_max_steps_zero();
+    test_duplicates();
+    test_not_regular(argc > 1 ? argv[1] : "/tmp");
+    test_memory();
     test_ellipsoid();
     expect_error("[run]\nmax_stepz = 3\n[healing]\nplugin = x\n", NULL, ":2: [run] max_stepz", "unknown key");
     expect_error("[run]\nmax_steps = many\n[healing]\nplugin = x\n", NULL, ":2: [run] max_steps", "not an integer");
