@@ -311,6 +311,37 @@ static int read_roles(bct_config *c, bct_error *err)
     return any ? 0 : -1;
 }
 
+/* The role of a plugin section [ROLE.PLUGIN] (e.g. [healing.levelset]), or -1. */
+static int plugin_section_role(const char *group)
+{
+    const char *dot = strchr(group, '.');
+    if (!dot || !dot[1])
+        return -1;
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (strlen(bct_role_names[r]) == (size_t)(dot - group) && !strncmp(group, bct_role_names[r], (size_t)(dot - group)))
+            return r;
+    return -1;
+}
+
+/* A key both in [ROLE] and in the running plugin's [ROLE.PLUGIN] would
+ * depend on which is read last: refused, naming both lines. */
+static int check_plugin_section(const bct_config *c, int role, bct_error *err)
+{
+    const char *sec = bct_role_names[role];
+    char *psec = g_strdup_printf("%s.%s", sec, c->role[role].plugin);
+    gchar **keys = g_key_file_get_keys(c->kf, psec, NULL, NULL);
+    int rc = 0;
+    for (int i = 0; keys && keys[i] && !rc; i++)
+        if (!strcmp(keys[i], "plugin") || !strcmp(keys[i], "every") || g_key_file_has_key(c->kf, sec, keys[i], NULL))
+            rc = bct_error_set(err, "%s:%d: [%s] %s: %s [%s] (a plugin section holds the plugin's own "
+                               "keys, once)", c->file, line_of(c->text, psec, keys[i]), psec,
+                               keys[i], g_key_file_has_key(c->kf, sec, keys[i], NULL) ? "also set in" : "belongs in",
+                               sec);
+    g_strfreev(keys);
+    g_free(psec);
+    return rc;
+}
+
 static int check_sections(bct_config *c, bct_error *err)
 {
     static const char *const known[] = {"run", "bus", "domain", "logger", "mechanics", "tgf", "healing", NULL};
@@ -318,24 +349,49 @@ static int check_sections(bct_config *c, bct_error *err)
     gchar **groups = g_key_file_get_groups(c->kf, &n);
     int rc = 0;
     for (gsize i = 0; i < n && !rc; i++) {
-        int ok = 0;
+        int ok = plugin_section_role(groups[i]) >= 0;
         for (int k = 0; known[k]; k++)
             ok |= strcmp(groups[i], known[k]) == 0;
         if (!ok)
             rc = bct_error_set(err, "%s:%d: unknown section [%s] (known: run, bus, domain, logger, "
-                               "mechanics, tgf, healing)", c->file, line_of_section(c->text, groups[i]), groups[i]);
+                               "mechanics, tgf, healing, and ROLE.PLUGIN such as [healing.levelset])", c->file,
+                               line_of_section(c->text, groups[i]), groups[i]);
     }
     g_strfreev(groups);
     return rc;
 }
 
+static int check_plugin_sections(const bct_config *c, bct_error *err)
+{
+    for (int r = 0; r < BCT_NROLES; r++)
+        if (c->role[r].present && check_plugin_section(c, r, err))
+            return -1;
+    return 0;
+}
+
+/* section.key=value; the section may hold a dot itself ([healing.levelset]):
+ * the key is what follows the last dot before '='. --set ROLE.KEY of a key
+ * the role's current plugin section holds sets it there, where the plugin
+ * reads it. */
 static int apply_override(bct_config *c, const char *ov, bct_error *err)
 {
-    const char *dot = strchr(ov, '.'), *eq = strchr(ov, '=');
+    const char *eq = strchr(ov, '='), *dot = NULL;
+    for (const char *q = ov; eq && q < eq; q++)
+        if (*q == '.')
+            dot = q;
     if (!dot || !eq || dot > eq || dot == ov || eq == dot + 1)
         return bct_error_set(err, "--set '%s': expected section.key=value", ov);
     char *sec = g_strndup(ov, (gsize)(dot - ov));
     char *key = g_strndup(dot + 1, (gsize)(eq - dot - 1));
+    gchar *plugin = bct_role_index(sec) >= 0 ? g_key_file_get_value(c->kf, sec, "plugin", NULL) : NULL;
+    if (plugin) {
+        char *psec = g_strdup_printf("%s.%s", sec, plugin);
+        if (g_key_file_has_key(c->kf, psec, key, NULL))
+            g_free(sec), sec = psec;
+        else
+            g_free(psec);
+        g_free(plugin);
+    }
     g_key_file_set_value(c->kf, sec, key, eq + 1);
     g_free(sec);
     g_free(key);
@@ -527,7 +583,7 @@ bct_config *bct_config_load(const char *path, const char *text,
         if (apply_override(c, overrides[i], err))
             goto fail;
     if (check_sections(c, err) || read_run(c, err) || read_bus(c, err) || read_logger(c, err) ||
-        read_domain(c, err) || read_roles(c, err) || check_memory(c, err))
+        read_domain(c, err) || read_roles(c, err) || check_plugin_sections(c, err) || check_memory(c, err))
         goto fail;
     g_free(contents);
     return c;
@@ -539,6 +595,10 @@ fail:
     return NULL;
 }
 
+/* [ROLE] without plugin and every, then the running plugin's own section
+ * [ROLE.PLUGIN]: a config can hold the keys of several models of a role,
+ * and `plugin =` alone picks one (the sections of the others are kept for a
+ * swap and checked by their plugin when it runs). */
 bct_params *bct_config_params(const bct_config *c, int role)
 {
     bct_params *all = section_params(c, bct_role_names[role]);
@@ -547,6 +607,16 @@ bct_params *bct_config_params(const bct_config *c, int role)
         if (strcmp(all->items[i].key, "plugin") && strcmp(all->items[i].key, "every"))
             bct_params_set(p, all->items[i].key, all->items[i].value, all->items[i].line);
     bct_params_destroy(all);
+    if (c->role[role].plugin) {
+        char *psec = g_strdup_printf("%s.%s", bct_role_names[role], c->role[role].plugin);
+        if (g_key_file_has_group(c->kf, psec)) {
+            bct_params *own = section_params(c, psec);
+            for (size_t i = 0; i < own->n; i++)
+                bct_params_set(p, own->items[i].key, own->items[i].value, own->items[i].line);
+            bct_params_destroy(own);
+        }
+        g_free(psec);
+    }
     return p;
 }
 

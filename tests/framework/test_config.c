@@ -122,6 +122,53 @@ static void test_duplicates(void)
     bct_config_destroy(c);
 }
 
+/* Value of key in the role's params, NULL when absent. */
+static const char *param_value(const bct_config *c, int role, const char *key, int *line)
+{
+    static char buf[64];
+    bct_params *p = bct_config_params(c, role);
+    const char *v = NULL;
+    for (size_t i = 0; i < p->n; i++)
+        if (!strcmp(p->items[i].key, key)) {
+            snprintf(buf, sizeof buf, "%s", p->items[i].value);
+            v = buf, *line = p->items[i].line;
+        }
+    bct_params_destroy(p);
+    return v;
+}
+
+/* [ROLE.PLUGIN] sections: the running plugin reads [ROLE] and its own
+ * section; another plugin's section is ignored until plugin = names it, so
+ * one line swaps the model; --set ROLE.KEY reaches the plugin section that
+ * holds KEY; a key in both, or plugin/every there, is refused. */
+static void test_plugin_sections(void)
+{
+    const char *text = "[healing]\nplugin = a\nshared = 1\n[healing.a]\nka = 2\n[healing.b]\nkb = 3\n";
+    bct_error err = {0};
+    int line = 0;
+    bct_config *c = bct_config_load(NULL, text, NULL, 0, &err);
+    CHECK(c != NULL, "plugin sections refused: %s", err.msg);
+    if (c) {
+        const char *ka = param_value(c, BCT_ROLE_HEALING, "ka", &line);
+        CHECK(ka && !strcmp(ka, "2") && line == 5, "plugin a reads [healing.a] ka (line %d)", line);
+        CHECK(param_value(c, BCT_ROLE_HEALING, "shared", &line) != NULL, "and [healing]");
+        CHECK(param_value(c, BCT_ROLE_HEALING, "kb", &line) == NULL, "but not [healing.b]");
+    }
+    bct_config_destroy(c);
+    const char *ov[] = {"healing.plugin=b", "healing.kb=7"};
+    c = bct_config_load(NULL, text, ov, 2, &err);
+    const char *kb = c ? param_value(c, BCT_ROLE_HEALING, "kb", &line) : NULL;
+    CHECK(kb && !strcmp(kb, "7") && c && param_value(c, BCT_ROLE_HEALING, "ka", &line) == NULL,
+          "--set healing.plugin=b swaps to [healing.b], --set healing.kb sets it there: %s", kb ? kb : err.msg);
+    bct_config_destroy(c);
+    expect_error("[healing]\nplugin = a\nka = 1\n[healing.a]\nka = 2\n", NULL,
+                 "(built-in):5: [healing.a] ka: also set in [healing]", NULL);
+    expect_error("[healing]\nplugin = a\n[healing.a]\nevery = 2\n", NULL, "[healing.a] every: belongs in [healing]",
+                 NULL);
+    expect_error("[healing]\nplugin = a\n[healing.]\nx = 1\n", NULL, "unknown section [healing.]", NULL);
+    expect_error("[healing]\nplugin = a\n[physics.a]\nx = 1\n", NULL, "unknown section [physics.a]", NULL);
+}
+
 /* A FIFO as the config blocked in open() until something wrote to it; a
  * directory or a device is no config either. The alarm turns a hang into
  * a failure. */
@@ -183,6 +230,7 @@ int main(int argc, char **argv)
     test_good();
     test_max_steps_zero();
     test_duplicates();
+    test_plugin_sections();
     test_not_regular(argc > 1 ? argv[1] : "/tmp");
     test_memory();
     test_ellipsoid();

@@ -1,5 +1,7 @@
 #!/bin/sh
-# levelset_swap.sh - plugin levelset swapped in by one line: (1) the chapter-4
+# levelset_swap.sh - plugin levelset swapped in by one line: (0) the plugin
+# line of examples/ca-nostress.ini changed, and nothing else, runs the level
+# set on the bus (in its own network namespace, set up by bct run); (1) the chapter-4
 # half-space example run in process with --set healing.plugin=levelset runs
 # to closure (exit 0) and records cavities; (2) a ca-hcp record replayed with
 # --swap healing=levelset (bct replay: the recorded mechanics republished on
@@ -23,6 +25,15 @@ timeout -s INT 60 "$bin/bct" run "$ex/ca-halfspace.ini" --in-process --set heali
 rc=$?
 expect "in-process run with healing.plugin=levelset exits 0 (rc=$rc)" test $rc = 0
 expect "it runs to closure: $(grep 'run ended' run.txt)" grep -q "run ended: cavity closed" run.txt
+# one line: examples/ca-nostress.ini holds both models' keys ([healing.ca-hcp],
+# [healing.levelset]); its plugin line changed, and nothing else, runs the level set on the bus
+sed 's/^plugin = ca-hcp$/plugin = levelset/' "$ex/ca-nostress.ini" > ls-nostress.ini
+expect "ls-nostress.ini differs from ca-nostress.ini in one line" \
+  test "$(diff "$ex/ca-nostress.ini" ls-nostress.ini | grep -c '^>')" = 1
+timeout -s INT 90 "$bin/bct" run ls-nostress.ini --run-id lsbus --output "$dir" > bus.txt 2>&1
+rc=$?
+expect "the one-line swap runs on the bus (rc=$rc): $(grep 'run ended' bus.txt)" \
+  sh -c "test $rc = 0 && grep -q 'run ended: cavity closed' bus.txt"
 nrec() { h5dump -H -d /cavity/counts "$1" 2>/dev/null | sed -n 's/.*SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -1; }
 n=$(nrec ls.h5)
 expect "its record has a cavity per step ($n entries)" test "${n:-0}" -gt 10
