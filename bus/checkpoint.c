@@ -9,6 +9,7 @@
 #include "checkpoint.h"
 
 #include <dirent.h>
+#include <errno.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
 #include <stdint.h>
@@ -161,27 +162,39 @@ static void prune(const char *dir, const char *role, int32_t keep_from)
         closedir(d);
 }
 
+/* ": <strerror>" of the system call that failed a write (HDF5 leaves its
+ * errno: "No space left on device", "File too large"), "" when none did. */
+static const char *sys_cause(char *buf, size_t n)
+{
+    snprintf(buf, n, "%s%s", errno ? ": " : "", errno ? strerror(errno) : "");
+    return buf;
+}
+
 int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
                          void *self, const bct_output_copy *out, bct_error *err)
 {
+    char why[128];
+    errno = 0; /* so that a cause reported below is this write's */
     char tmp[1200], final[1200];
     ckpt_path(tmp, sizeof tmp, dir, role, c, 1);
     ckpt_path(final, sizeof final, dir, role, c, 0);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (f < 0)
-        return bct_error_set(err, "%s: cannot create checkpoint", tmp);
+        return bct_error_set(err, "%s: cannot create checkpoint%s", tmp, sys_cause(why, sizeof why));
     H5Gclose(H5Gcreate2(f, "/state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
     int rc = H5LTset_attribute_int(f, "/", "step", &c, 1) < 0 ? -1 : 0;
     bct_state_writer w = {.ctx = &f, .put = put_blob};
     if (!rc && ops->save && ops->save(self, &w) != 0)
-        rc = bct_error_set(err, "%s: plugin %s could not save its state", tmp, ops->name);
+        rc = bct_error_set(err, "%s: plugin %s could not save its state%s", tmp, ops->name,
+                           sys_cause(why, sizeof why));
     else if (!rc && write_output(f, out) != 0)
-        rc = bct_error_set(err, "%s: cannot write the output of step %d", tmp, out->step);
+        rc = bct_error_set(err, "%s: cannot write the output of step %d%s", tmp, out->step,
+                           sys_cause(why, sizeof why));
     if (H5Fclose(f) < 0 && !rc)
-        rc = bct_error_set(err, "%s: write failed (disk full?)", tmp);
+        rc = bct_error_set(err, "%s: write failed%s", tmp, sys_cause(why, sizeof why));
     if (!rc && rename(tmp, final) != 0)
-        rc = bct_error_set(err, "%s: cannot rename to %s", tmp, final);
+        rc = bct_error_set(err, "%s: cannot rename to %s: %s", tmp, final, strerror(errno));
     if (rc) {
         unlink(tmp);
         return -1;

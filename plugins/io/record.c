@@ -255,14 +255,19 @@ static int write_lattice(bct_record *r, const bct_record_meta *m)
     hid_t sp = H5Screate_simple(2, dims, NULL);
     hid_t ds = g < 0 ? -1 : H5Dcreate2(g, "xyz", H5T_NATIVE_FLOAT, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     int rc = ds < 0 ? -1 : (int)H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz);
-    if (ds >= 0)
-        rc |= rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
+    if (ds >= 0 && rc >= 0)
+        rc = rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
+    /* Every HDF5 call clears the error stack: keep the failure's (its errno
+     * says "disk full") across the closes for the caller's rh5_fail. */
+    hid_t stack = rc < 0 ? H5Eget_current_stack() : -1;
     free(xyz);
     if (ds >= 0)
         H5Dclose(ds);
     H5Sclose(sp);
     if (g >= 0)
         H5Gclose(g);
+    if (stack >= 0)
+        H5Eset_current_stack(stack);
     return rc < 0 ? -1 : 0;
 }
 
@@ -320,7 +325,14 @@ static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_
 {
     hid_t fapl = H5Pcreate(H5P_FILE_ACCESS), fcpl = paged_fcpl();
     H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
-    r->file = H5Fcreate(r->path, force ? H5F_ACC_TRUNC : H5F_ACC_EXCL, fcpl, fapl);
+    /* Always a new file (O_EXCL): --force unlinks the old one first, so a
+     * symlink planted at path is replaced, never followed and truncated. */
+    if (force && unlink(r->path) != 0 && errno != ENOENT) {
+        H5Pclose(fapl);
+        H5Pclose(fcpl);
+        return bct_error_set(err, "%s: cannot replace it: %s", r->path, strerror(errno));
+    }
+    r->file = H5Fcreate(r->path, H5F_ACC_EXCL, fcpl, fapl);
     /* Quote the error stack before H5Pclose clears it. */
     int rc = r->file < 0 ? rh5_fail(err, r->path, "cannot create the record file") : 0;
     H5Pclose(fapl);
@@ -375,7 +387,13 @@ bct_record *bct_record_create(const char *path, const bct_record_meta *m, int fo
     }
     bct_record *r = record_alloc(path, m->dims, m->dt_days, err);
     if (r && record_build(r, m, force, err) < 0) {
+        /* A record cut short at creation (disk full) does not open: remove
+         * it if this call created it (EXCL: nobody else's file). The XDMF
+         * sidecar is written last, by rename, so none of ours is left. */
+        int created = r->file > 0;
         record_free(r);
+        if (created)
+            unlink(path);
         return NULL;
     }
     return r;

@@ -40,13 +40,26 @@ typedef struct stack_text {
     char   buf[600];
     size_t len;
     int    count;
+    int    sys_errno;       /* errno of a failed system call HDF5 reported, 0: none */
 } stack_text;
+
+/* HDF5's file drivers report a failed read/write/truncate as "..., errno = 28,
+ * error message = 'No space left on device', ...": that errno is the cause
+ * a user needs (disk full, file too large), and it is buried in a long line. */
+static void note_errno(stack_text *t, const char *desc)
+{
+    const char *e = strstr(desc, "errno = ");
+    if (!t->sys_errno && e)
+        t->sys_errno = atoi(e + 8);
+}
 
 /* Keeps the first few descriptions, innermost first (walk upward), because the
  * innermost one says what really went wrong (errno text, "truncated file"). */
 static herr_t collect(unsigned n, const H5E_error2_t *e, void *data)
 {
     stack_text *t = data;
+    if (e->desc)
+        note_errno(t, e->desc);
     if (t->count >= 3 || !e->desc || !e->desc[0])
         return 0;
     int w = snprintf(t->buf + t->len, sizeof t->buf - t->len, "%s%s",
@@ -64,10 +77,12 @@ static herr_t collect(unsigned n, const H5E_error2_t *e, void *data)
 
 int rh5_fail(bct_error *err, const char *path, const char *what)
 {
-    stack_text t = { .len = 0, .count = 0 };
+    stack_text t = { .len = 0, .count = 0, .sys_errno = 0 };
     t.buf[0] = 0;
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect, &t);
     H5Eclear2(H5E_DEFAULT);
+    if (t.sys_errno > 0)
+        return bct_error_set(err, "%s: %s: %s (HDF5: %s)", path, what, strerror(t.sys_errno), t.buf);
     if (t.count)
         return bct_error_set(err, "%s: %s (HDF5: %s)", path, what, t.buf);
     return bct_error_set(err, "%s: %s", path, what);

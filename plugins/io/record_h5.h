@@ -27,7 +27,8 @@ hid_t rh5_native(int kind);
 /* Disables HDF5's automatic error printing (process-wide). */
 void rh5_quiet(void);
 
-/* Formats "<path>: <what>: <innermost HDF5 messages>" into err; returns -1. */
+/* Formats "<path>: <what>[: <strerror of the failed system call>] (HDF5:
+ * <innermost HDF5 messages>)" into err and clears the stack; returns -1. */
 int rh5_fail(bct_error *err, const char *path, const char *what);
 
 /* Root/object attributes. Strings are fixed-length, NUL-terminated ASCII. */

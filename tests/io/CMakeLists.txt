@@ -42,3 +42,9 @@ target_link_libraries(test_compare PRIVATE iosynth)
 add_test(NAME io_compare COMMAND test_compare $<TARGET_FILE:bct-compare>
          ${CMAKE_CURRENT_BINARY_DIR}/work_compare)
 set_tests_properties(io_compare PROPERTIES LABELS "io" TIMEOUT 120)
+
+# A full disk (a file size limit) at record creation and at a checkpoint.
+add_executable(test_diskfull test_diskfull.c)
+target_link_libraries(test_diskfull PRIVATE iosynth bctckpt)
+add_test(NAME io_diskfull COMMAND test_diskfull ${CMAKE_CURRENT_BINARY_DIR}/work_diskfull)
+set_tests_properties(io_diskfull PROPERTIES LABELS "io" TIMEOUT 60)
