@@ -28,7 +28,7 @@ target_link_libraries(bct-component PRIVATE bctbus bctckpt)
 add_executable(bct-scheduler scheduler.c)
 target_link_libraries(bct-scheduler PRIVATE bctbus)
 
-add_executable(bct launcher.c solo.c replay.c)
+add_executable(bct launcher.c solo.c replay.c runlock.c runfiles.c)
 target_link_libraries(bct PRIVATE bctbus bctrunrecord bctckpt)
 
 add_executable(bct-monitor monitor.c)

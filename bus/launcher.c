@@ -28,6 +28,8 @@
 #include "plugin_load.h"
 #include "record.h"
 #include "replay.h"
+#include "runfiles.h"
+#include "runlock.h"
 #include "solo.h"
 
 #define MAX_CHILD 8
@@ -45,6 +47,20 @@ typedef struct child {
 
 static volatile sig_atomic_t got_signal;
 static char bindir[1024];
+/* The run's lock (runlock.h), owned by this process from the moment the
+ * run's paths are known until exit (release_lock, atexit), whichever of
+ * cmd_run's returns is taken. */
+static bct_runlock *run_lock;
+/* bct replay: the record played back (never an output) and the replay's
+ * config text, which cmd_run loads and writes as the new run's NAME-ID.ini. */
+static const char *replay_input;
+static char *replay_text;
+
+static void release_lock(void)
+{
+    bct_runlock_destroy(run_lock);
+    run_lock = NULL;
+}
 
 static void on_signal(int sig)
 {
@@ -86,11 +102,13 @@ static void usage_run(FILE *f)
         "\n"
         "options:\n"
         "  --set section.key=value   override a config key (repeatable)\n"
-        "  --run-id ID               run id (default: NAME-<time>-<pid>)\n"
+        "  --run-id ID               run id (default: NAME-<time>-<pid>): 1 to 100 characters\n"
+        "                            of [A-Za-z0-9._-], not starting with '.'\n"
         "  --output DIR              where the record goes (overrides [run] output)\n"
         "  --host-network            use the host network (multi-host runs) instead of\n"
         "                            a private namespace; honours LCM_DEFAULT_URL\n"
-        "  --force                   overwrite an existing record\n"
+        "  --force                   replace an existing record and config (never while\n"
+        "                            another run holds RUNID.lock beside them)\n"
         "  --resume RECORD.h5        continue a stopped or killed run from its newest\n"
         "                            checkpoint, into the same record (no CONFIG)\n"
         "  --monitor                 show the live monitor in place of the progress line\n"
@@ -382,15 +400,6 @@ static int check_plugins(const bct_config *c)
     return 0;
 }
 
-static int write_file(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return -1;
-    int ok = fputs(text, f) >= 0;
-    return fclose(f) == 0 && ok ? 0 : -1;
-}
-
 /* Starts prog with --config, the --set overrides, --run-id, [--role role]
  * and nextra extra arguments. */
 static pid_t spawn_proc(const char *prog, const run_opts *o, const char *run_id, const char *role,
@@ -425,10 +434,15 @@ static bct_config *load_run(int argc, char **argv, run_opts *o)
     memset(o, 0, sizeof *o);
     if (parse_run(argc, argv, o))
         return NULL;
-    bct_config *cfg = bct_config_load(o->config, NULL, o->sets, o->nsets, &err);
+    bct_config *cfg = replay_text ? bct_config_load(NULL, replay_text, o->sets, o->nsets, &err)
+                                  : bct_config_load(o->config, NULL, o->sets, o->nsets, &err);
     if (!cfg) {
         fprintf(stderr, "bct: %s\n", err.msg);
         return NULL;
+    }
+    if (replay_text) { /* name the replay's config after its record in messages */
+        free(cfg->file);
+        cfg->file = strdup(o->config);
     }
     if (check_plugins(cfg)) {
         bct_config_destroy(cfg);
@@ -437,26 +451,72 @@ static bct_config *load_run(int argc, char **argv, run_opts *o)
     return cfg;
 }
 
+/* The run id into id (n > NAME_MAX): the resumed record's file name, or
+ * --run-id, or NAME-<time>-<pid>; a new run's id must follow the rule of
+ * runfiles.h (it names files in the output directory). -1 after a message. */
+static int make_run_id(const run_opts *o, const bct_config *cfg, char *id, size_t n)
+{
+    bct_error err = {0};
+    if (o->resume) {
+        const char *slash = strrchr(o->resume, '/'), *name = slash ? slash + 1 : o->resume;
+        snprintf(id, n, "%.*s", (int)strlen(name) - 3, name);
+        return 0;
+    }
+    const char *candidate = o->run_id;
+    char made[256];
+    if (!candidate) {
+        time_t now = time(NULL);
+        struct tm tm;
+        char stamp[32];
+        gmtime_r(&now, &tm);
+        strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
+        snprintf(made, sizeof made, "%.200s-%s-%d", cfg->name, stamp, (int)getpid());
+        candidate = made;
+    }
+    if (bct_run_id_check(candidate, &err)) {
+        fprintf(stderr, "bct: %s%s\n", o->run_id ? "--run-id: " : "[run] name makes ", err.msg);
+        return -1;
+    }
+    snprintf(id, n, "%s", candidate);
+    return 0;
+}
+
+/* Takes the run's lock (held until exit) and refuses what would make an
+ * input an output or overwrite files without --force. 0, or -1 after a
+ * message. Nothing of the run is opened for writing before this. */
+static int claim_outputs(const run_opts *o, const char *base, const char *ini, const char *rec)
+{
+    bct_error err = {0};
+    if (!(run_lock = bct_runlock_create(base, &err))) {
+        fprintf(stderr, "bct: %s\n", err.msg);
+        return -1;
+    }
+    atexit(release_lock);
+    const char *inputs[] = {replay_input, o->resume ? NULL : o->config};
+    for (int i = 0; i < 2; i++)
+        if (inputs[i] && (bct_same_file(inputs[i], rec) || bct_same_file(inputs[i], ini))) {
+            fprintf(stderr, "bct: %s is an input of this run and would be one of its outputs (%s, %s); "
+                    "use another --run-id or --output\n", inputs[i], rec, ini);
+            return -1;
+        }
+    if (!o->force && !o->resume && (bct_path_taken(rec) || bct_path_taken(ini))) {
+        fprintf(stderr, "bct: %s exists; not overwriting it (use --force or another --run-id)\n",
+                bct_path_taken(rec) ? rec : ini);
+        return -1;
+    }
+    return 0;
+}
+
 static int cmd_run(int argc, char **argv)
 {
     run_opts o;
     bct_config *cfg = load_run(argc, argv, &o);
     if (!cfg)
         return 2;
-    char run_id[160], base[1200], ini[1300], rec[1300];
-    if (o.resume) {
-        const char *slash = strrchr(o.resume, '/');
-        snprintf(run_id, sizeof run_id, "%.*s", (int)strlen(slash ? slash + 1 : o.resume) - 3,
-                 slash ? slash + 1 : o.resume);
-    } else if (o.run_id)
-        snprintf(run_id, sizeof run_id, "%s", o.run_id);
-    else {
-        time_t now = time(NULL);
-        struct tm tm;
-        char stamp[32];
-        gmtime_r(&now, &tm);
-        strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &tm);
-        snprintf(run_id, sizeof run_id, "%s-%s-%d", cfg->name, stamp, (int)getpid());
+    char run_id[256], base[1200], ini[1300], rec[1300];
+    if (make_run_id(&o, cfg, run_id, sizeof run_id)) {
+        bct_config_destroy(cfg);
+        return 2;
     }
     char resdir[1200] = ".";
     if (o.resume && strrchr(o.resume, '/'))
@@ -467,22 +527,29 @@ static int cmd_run(int argc, char **argv)
         bct_config_destroy(cfg);
         return 2;
     }
-    snprintf(base, sizeof base, "%s/%s", outdir, run_id);
+    int len = snprintf(base, sizeof base, "%s/%s", outdir, run_id);
     snprintf(ini, sizeof ini, "%s.ini", base);
     snprintf(rec, sizeof rec, "%s.h5", base);
-    if (!o.force && !o.resume && access(rec, F_OK) == 0) {
-        fprintf(stderr, "bct: %s exists; not overwriting it (use --force or another --run-id)\n", rec);
+    if (len >= (int)sizeof base) {
+        fprintf(stderr, "bct: output path %s/%s is too long\n", outdir, run_id);
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    if (claim_outputs(&o, base, ini, rec)) {
         bct_config_destroy(cfg);
         return 2;
     }
     char *text = bct_config_to_text(cfg);
-    if (!o.resume && write_file(ini, text)) {
-        fprintf(stderr, "bct: cannot write %s: %s\n", ini, strerror(errno));
+    bct_error werr = {0};
+    if (!o.resume && bct_write_new_file(ini, text, &werr)) {
+        fprintf(stderr, "bct: %s\n", werr.msg);
         free(text);
         bct_config_destroy(cfg);
         return 2;
     }
     free(text);
+    if (replay_text)
+        o.config = ini; /* the children read the replay's config from there */
     if (o.resume && o.in_process) {
         fprintf(stderr, "bct: --resume runs on the bus, not --in-process\n");
         bct_config_destroy(cfg);
@@ -685,17 +752,21 @@ static int cmd_replay(int argc, char **argv)
         return 2;
     }
     bct_error err = {0};
-    char ini[1200];
-    snprintf(ini, sizeof ini, "%s.replay-%d.ini", record, (int)getpid());
-    if (bct_replay_config(record, swap, speed, ini, &err)) {
+    char label[1200];
+    if (!(replay_text = bct_replay_config(record, swap, speed, &err))) {
         fprintf(stderr, "bct replay: %s\n", err.msg);
         free(rest);
         return 2;
     }
-    fprintf(stderr, "bct replay: config %s\n", ini);
+    /* No file beside the input (its directory may be read-only): cmd_run
+     * writes the config as the new run's NAME-ID.ini, under its lock. */
+    replay_input = record;
+    snprintf(label, sizeof label, "%s (replay config)", record);
     memmove(rest + 1, rest, (size_t)nrest * sizeof *rest);
-    rest[0] = ini;
+    rest[0] = label;
     int rc = cmd_run(nrest + 1, rest);
+    free(replay_text);
+    replay_text = NULL;
     free(rest);
     return rc;
 }

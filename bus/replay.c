@@ -3,6 +3,7 @@
 
 #include <glib.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "record.h"
@@ -22,27 +23,26 @@ static void play_role(GKeyFile *kf, const char *role, const char *plugin, const 
     g_free(every);
 }
 
-int bct_replay_config(const char *record, const char *swap_healing, double speed,
-                      const char *ini_out, bct_error *err)
+char *bct_replay_config(const char *record, const char *swap_healing, double speed, bct_error *err)
 {
     bct_record_reader *rd = bct_record_open(record, err);
     if (!rd)
-        return -1;
+        return NULL;
     const bct_record_meta *m = bct_record_reader_meta(rd);
     size_t nrows;
     const bct_record_row *rows = bct_record_reader_rows(rd, &nrows);
     GKeyFile *kf = g_key_file_new();
     GError *ge = NULL;
-    int rc = 0;
+    char *text = NULL;
     if (!m->config_text || !g_key_file_load_from_data(kf, m->config_text, (gsize)-1, G_KEY_FILE_NONE, &ge)) {
-        rc = bct_error_set(err, "%s: the recorded config cannot be read: %s", record,
-                           ge ? ge->message : "no config attribute");
+        bct_error_set(err, "%s: the recorded config cannot be read: %s", record,
+                      ge ? ge->message : "no config attribute");
         goto done;
     }
     /* step 0 is the initial state: a replay of it alone would be a run of
      * max_steps = 0, which the config refuses */
     if (nrows == 0 || rows[nrows - 1].step < 1) {
-        rc = bct_error_set(err, "%s: the record holds no step after the initial state to replay", record);
+        bct_error_set(err, "%s: the record holds no step after the initial state to replay", record);
         goto done;
     }
     if (g_key_file_has_group(kf, "mechanics"))
@@ -65,12 +65,15 @@ int bct_replay_config(const char *record, const char *swap_healing, double speed
     g_key_file_set_value(kf, "run", "name", newname);
     g_free(name);
     g_free(newname);
-    if (!g_key_file_save_to_file(kf, ini_out, &ge))
-        rc = bct_error_set(err, "%s: %s", ini_out, ge->message);
+    gchar *data = g_key_file_to_data(kf, NULL, NULL);
+    text = data ? strdup(data) : NULL;
+    g_free(data);
+    if (!text)
+        bct_error_set(err, "%s: out of memory for the replay config", record);
 done:
     if (ge)
         g_error_free(ge);
     g_key_file_free(kf);
     bct_record_reader_close(rd);
-    return rc;
+    return text;
 }

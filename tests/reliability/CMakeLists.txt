@@ -72,3 +72,12 @@ add_test(NAME reliability.malformed
          COMMAND ${NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/malformed.sh ${BCT_BIN_DIR} $<TARGET_FILE:inject>
                  ${CMAKE_CURRENT_BINARY_DIR}/malformed)
 set_tests_properties(reliability.malformed PROPERTIES LABELS reliability TIMEOUT 120)
+
+# One writer per record (lock file), replay never into its own input; and the
+# files a run creates: exclusive creation, run id rule, replay's config.
+foreach(case writers outputs)
+  add_test(NAME reliability.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runfiles.sh ${case} ${BCT_BIN_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/runfiles-${case})
+  set_tests_properties(reliability.${case} PROPERTIES LABELS reliability TIMEOUT 120)
+endforeach()
