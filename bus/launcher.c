@@ -6,9 +6,11 @@
  * `bct run` validates the whole config, creates a private network namespace
  * (DESIGN section 10: LCM multicast never leaves this machine's loopback),
  * starts the logger, one bct-component per role and the scheduler as child
- * processes, forwards Ctrl-C/SIGTERM to the scheduler as an orderly ABORT,
- * and never leaves a child behind: children die with the launcher
- * (PR_SET_PDEATHSIG) and are killed after a grace period otherwise. */
+ * processes, forwards Ctrl-C/SIGTERM/SIGHUP to the scheduler as an orderly
+ * ABORT, watches the scheduler's heartbeat and every child's pid (a death
+ * aborts the run at once, naming it), and never leaves a child behind:
+ * children die with the launcher (PR_SET_PDEATHSIG) and are killed after a
+ * grace period otherwise. */
 #include <errno.h>
 #include <fcntl.h>
 #include <sched.h>
@@ -26,6 +28,7 @@
 #include "checkpoint.h"
 #include "config.h"
 #include "plugin_load.h"
+#include "proc.h"
 #include "record.h"
 #include "replay.h"
 #include "solo.h"
@@ -40,6 +43,7 @@ typedef struct child {
     int service;                /* runs until told to stop (lcm-logger) */
     int role;                   /* model role, -1 for the others */
     int restarts;
+    int64_t exited_us;          /* when it was reaped (bct_now_us) */
     long maxrss_kb;             /* peak resident memory (wait4) */
 } child;
 
@@ -98,7 +102,8 @@ static void usage_run(FILE *f)
         "                            (same schedule and record; for checks and debugging)\n"
         "\n"
         "exit codes: 0 run ended (closed, max_steps, max_days), 1 aborted (a component\n"
-        "failed or fell silent), 2 bad config or plugin, 130 interrupted.\n"
+        "failed, fell silent or died), 2 bad config or plugin, 3 the scheduler died or\n"
+        "fell silent, 130 interrupted (SIGINT, SIGTERM, SIGHUP).\n"
         "\n"
         "example:\n"
         "  bct run examples/ca-nostress.ini --set run.seed=3 --set domain.nx=40\n");
@@ -196,6 +201,10 @@ static pid_t spawn(const char *prog, char *const args[])
             _exit(1);
         signal(SIGINT, SIG_DFL);
         signal(SIGTERM, SIG_DFL);
+        /* Not the launcher's LCM sockets: a restarted component would hold
+         * a multicast socket nobody reads. */
+        for (int fd = 3; fd < 1024; fd++)
+            close(fd);
         execv(path, args);
         fprintf(stderr, "bct: cannot start %s: %s\n", path, strerror(errno));
         _exit(127);
@@ -235,6 +244,7 @@ static void reap(child *c, int n, int block)
             if (c[i].pid == pid) {
                 c[i].exited = 1;
                 c[i].status = st;
+                c[i].exited_us = bct_now_us();
                 if (ru.ru_maxrss > c[i].maxrss_kb)
                     c[i].maxrss_kb = ru.ru_maxrss;
             }
@@ -279,6 +289,97 @@ static int exit_code(const child *c)
     if (WIFEXITED(c->status))
         return WEXITSTATUS(c->status);
     return 128 + (WIFSIGNALED(c->status) ? WTERMSIG(c->status) : 0);
+}
+
+/* How a child ended, for messages: "signal 9" or "exit code 130". */
+static void died_how(const child *c, char *buf, size_t n)
+{
+    if (WIFSIGNALED(c->status))
+        snprintf(buf, n, "signal %d", WTERMSIG(c->status));
+    else
+        snprintf(buf, n, "exit code %d", exit_code(c));
+}
+
+/* "component 'healing' (pid 12)", "the logger (pid 13)", ... */
+static void child_name(const child *c, char *buf, size_t n)
+{
+    if (c->role >= 0)
+        snprintf(buf, n, "component '%s' (pid %d)", c->what, (int)c->pid);
+    else
+        snprintf(buf, n, "the %s (pid %d)", c->what, (int)c->pid);
+}
+
+/* What the launcher hears on the bus: the scheduler's heartbeats, because
+ * the scheduler is watched like every other process (a stopped scheduler
+ * used to hang bct run for as long as it stayed stopped), and the END or
+ * ABORT after which children are expected to exit. */
+typedef struct watch {
+    bct_bus *bus;               /* NULL when the bus could not be opened */
+    int ending;                 /* END or ABORT seen */
+    int32_t sched_step;         /* last step the scheduler finished */
+    int64_t start_us;
+} watch;
+
+static void watch_open(watch *w, const bct_config *cfg, const char *run_id)
+{
+    bct_bus_options o;
+    bct_error err = {0};
+    memset(w, 0, sizeof *w);
+    w->sched_step = -1;
+    w->start_us = bct_now_us();
+    bct_proc_bus_options(cfg, run_id, "launcher", "launcher", &o);
+    o.heartbeat_ms = 0; /* nobody watches the launcher: its children die with it */
+    w->bus = bct_bus_create(&o, &err);
+    if (!w->bus) {
+        fprintf(stderr, "bct: %s; the scheduler is watched by its pid only\n", err.msg);
+        return;
+    }
+    bct_bus_subscribe(w->bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
+    bct_bus_subscribe(w->bus, BCT_CH_STEP, BCT_MSG_STEP);
+}
+
+static void watch_drain(watch *w)
+{
+    bct_bus_msg *m;
+    while (w->bus && (m = bct_bus_next(w->bus, 0))) {
+        if (m->type == BCT_MSG_STEP) {
+            int8_t phase = ((bct_step_t *)m->msg)->phase;
+            w->ending |= phase == BCT_STEP_T_END || phase == BCT_STEP_T_ABORT;
+        } else if (m->type == BCT_MSG_HEARTBEAT && !strcmp(((bct_heartbeat_t *)m->msg)->name, "scheduler")) {
+            w->sched_step = ((bct_heartbeat_t *)m->msg)->step;
+        }
+        bct_bus_msg_destroy(m);
+    }
+}
+
+/* How long the scheduler has been silent when that is longer than its limit
+ * (startup_timeout_s before its first heartbeat, heartbeat_timeout_s after),
+ * else 0. *limit gets the limit. */
+static double sched_silent(const watch *w, const bct_config *cfg, double *limit)
+{
+    if (!w->bus)
+        return 0;
+    int64_t seen = bct_bus_last_seen(w->bus, "scheduler");
+    double silent = (double)(bct_now_us() - (seen ? seen : w->start_us)) / 1e6;
+    *limit = seen ? cfg->heartbeat_timeout_s : cfg->startup_timeout_s;
+    return silent > *limit ? silent : 0;
+}
+
+/* Sends the ABORT the scheduler would send, three times like its own: every
+ * component and the logger obey it at once (the logger closes the record),
+ * and a living scheduler aborts too, naming the reason. */
+static void watch_abort(watch *w, const char *reason)
+{
+    fprintf(stderr, "%sbct: %s; aborting the run\n", isatty(2) ? "\n" : "", reason);
+    if (!w->bus)
+        return;
+    bct_step_t m = {.step = w->sched_step + 1, .phase = BCT_STEP_T_ABORT, .reason = (char *)reason,
+                    .strain_step = -1, .tgf_step = -1, .cavity_step = -1};
+    for (int i = 0; i < 3; i++) {
+        bct_bus_publish_step(w->bus, &m);
+        usleep(20000);
+    }
+    w->ending = 1;
 }
 
 typedef struct run_opts {
@@ -417,6 +518,126 @@ static pid_t spawn_proc(const char *prog, const run_opts *o, const char *run_id,
     return spawn(prog, args);
 }
 
+/* The launcher's view of a run on the bus while the scheduler lives. */
+typedef struct supervisor {
+    child *ch;
+    int n, isched;
+    const bct_config *cfg;
+    const run_opts *o;
+    const char *run_id;
+    char **ckargs;
+    int nck;
+    watch w;
+    int acted;                  /* the run is being stopped: a signal forwarded or an abort sent */
+    int sched_killed;           /* by the watchdog */
+    int rc;
+} supervisor;
+
+/* Ctrl-C, SIGTERM or SIGHUP: the scheduler aborts the run in order. */
+static void forward_signal(supervisor *s)
+{
+    fprintf(stderr, "\nbct: %s: aborting the run\n", strsignal(got_signal));
+    kill(s->ch[s->isched].pid, SIGTERM);
+    s->acted = 1;
+}
+
+/* A child that died while the run goes on aborts it at once, naming it,
+ * instead of at the scheduler's heartbeat timeout. Its exit is believed
+ * 200 ms after it, so that an END or ABORT it obeyed has reached us too. */
+static void child_died(supervisor *s, child *c)
+{
+    /* Exit code 3: it found the scheduler silent, which check_scheduler names. */
+    if (c->service || s->w.ending || exit_code(c) == 0 || exit_code(c) == 3 || bct_now_us() - c->exited_us < 200000)
+        return;
+    char name[96], how[32], reason[192];
+    child_name(c, name, sizeof name);
+    died_how(c, how, sizeof how);
+    snprintf(reason, sizeof reason, "%s died (%s)", name, how);
+    watch_abort(&s->w, reason);
+    if (!s->w.bus)
+        kill(s->ch[s->isched].pid, SIGTERM); /* no bus: the scheduler stops on a signal instead */
+    s->acted = 1;
+    s->rc = 1;
+}
+
+/* A component that dies before the run starts (bad parameters) ends it;
+ * one that dies later is started again from its checkpoint when
+ * [run] restart = yes (the scheduler rolls every process back); any other
+ * death aborts the run. */
+static void check_children(supervisor *s)
+{
+    for (int i = 0; i < s->n && !s->acted; i++) {
+        child *c = &s->ch[i];
+        char how[32];
+        if (i == s->isched || !c->exited)
+            continue;
+        died_how(c, how, sizeof how);
+        if (exit_code(c) == 2 && !c->restarts) {
+            fprintf(stderr, "bct: %s could not start (see above); stopping the run\n", c->what);
+            kill(s->ch[s->isched].pid, SIGTERM);
+            s->acted = 1;
+            s->rc = 2;
+        } else if (s->cfg->restart && c->role >= 0 && c->restarts < 3 && exit_code(c) != 0) {
+            fprintf(stderr, "bct: %s (pid %d) died (%s); restarting it from its last checkpoint\n",
+                    c->what, (int)c->pid, how);
+            c->exited = 0;
+            c->restarts++;
+            c->pid = spawn_proc("bct-component", s->o, s->run_id, bct_role_names[c->role], s->ckargs, s->nck + 1);
+        } else {
+            child_died(s, c);
+        }
+    }
+}
+
+/* A stopped or hung scheduler can no longer end the run: abort it in its
+ * stead and kill it (SIGKILL: a stopped process takes no other signal). */
+static void check_scheduler(supervisor *s)
+{
+    child *sc = &s->ch[s->isched];
+    double limit, silent = sched_silent(&s->w, s->cfg, &limit);
+    if (sc->exited || s->sched_killed || silent == 0)
+        return;
+    char reason[192];
+    snprintf(reason, sizeof reason, "the scheduler (pid %d) silent for %.1f s (timeout %.1f s)", (int)sc->pid,
+             silent, limit);
+    watch_abort(&s->w, reason);
+    kill(sc->pid, SIGKILL);
+    s->sched_killed = s->acted = 1;
+    s->rc = 3;
+}
+
+/* The scheduler killed by a signal left the run without its ABORT. */
+static void check_sched_exit(supervisor *s)
+{
+    child *sc = &s->ch[s->isched];
+    if (s->sched_killed || !WIFSIGNALED(sc->status))
+        return;
+    char how[32], reason[192];
+    died_how(sc, how, sizeof how);
+    snprintf(reason, sizeof reason, "the scheduler (pid %d) died (%s)", (int)sc->pid, how);
+    watch_abort(&s->w, reason);
+    s->rc = 3;
+}
+
+/* Watches every child until the scheduler exits; returns the exit code the
+ * launcher decided on, 0 when the scheduler's own code stands. */
+static int supervise(supervisor *s)
+{
+    watch_open(&s->w, s->cfg, s->run_id);
+    while (!s->ch[s->isched].exited) {
+        reap(s->ch, s->n, 0);
+        watch_drain(&s->w);
+        if (got_signal && !s->acted)
+            forward_signal(s);
+        check_scheduler(s);
+        check_children(s);
+        usleep(20000);
+    }
+    check_sched_exit(s);
+    bct_bus_destroy(s->w.bus);
+    return s->rc;
+}
+
 /* Parses run's arguments, loads the config and checks its plugins: NULL
  * after printing what is wrong. */
 static bct_config *load_run(int argc, char **argv, run_opts *o)
@@ -494,6 +715,7 @@ static int cmd_run(int argc, char **argv)
         si.sa_handler = on_signal;
         sigaction(SIGINT, &si, NULL);
         sigaction(SIGTERM, &si, NULL);
+        sigaction(SIGHUP, &si, NULL);
         fprintf(stderr, "bct: run %s (in-process)\n", run_id);
         int rc = bct_solo_run(cfg, run_id, rec, o.force, &got_signal);
         if (cfg->hdf5 && access(rec, F_OK) == 0)
@@ -514,6 +736,7 @@ static int cmd_run(int argc, char **argv)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL); /* a closed terminal aborts in order too, not by the default kill */
 
     child ch[MAX_CHILD];
     int n = 0;
@@ -575,41 +798,14 @@ static int cmd_run(int argc, char **argv)
         ch[n++].pid = spawn_monitor(margs);
     }
 
-    int forwarded = 0, rc = 0;
-    while (!ch[isched].exited) {
-        reap(ch, n, 0);
-        if (got_signal && !forwarded) {
-            fprintf(stderr, "\nbct: %s: aborting the run\n", strsignal(got_signal));
-            kill(ch[isched].pid, SIGTERM);
-            forwarded = 1;
-        }
-        /* A component that dies before the run starts (bad parameters) ends it;
-         * one that dies later is started again from its checkpoint when
-         * [run] restart = yes (the scheduler rolls every process back). */
-        for (int i = 0; i < n; i++) {
-            if (i == isched || !ch[i].exited || forwarded)
-                continue;
-            if (exit_code(&ch[i]) == 2 && !ch[i].restarts) {
-                fprintf(stderr, "bct: %s could not start (see above); stopping the run\n", ch[i].what);
-                kill(ch[isched].pid, SIGTERM);
-                forwarded = 1;
-                rc = 2;
-            } else if (cfg->restart && ch[i].role >= 0 && ch[i].restarts < 3 && exit_code(&ch[i]) != 0) {
-                fprintf(stderr, "bct: %s (pid %d) died (%s %d); restarting it from its last checkpoint\n",
-                        ch[i].what, (int)ch[i].pid, WIFSIGNALED(ch[i].status) ? "signal" : "exit code",
-                        WIFSIGNALED(ch[i].status) ? WTERMSIG(ch[i].status) : exit_code(&ch[i]));
-                ch[i].exited = 0;
-                ch[i].restarts++;
-                ch[i].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[ch[i].role], ckargs, nck + 1);
-            }
-        }
-        usleep(20000);
-    }
+    supervisor sv = {.ch = ch, .n = n, .isched = isched, .cfg = cfg, .o = &o, .run_id = run_id,
+                     .ckargs = ckargs, .nck = nck};
+    int rc = supervise(&sv);
     usleep(o.monitor ? 1000000 : 200000); /* the last END reaches lcm-logger, the monitor shows it */
     for (int i = 0; i < n; i++)
         if (ch[i].service && !ch[i].exited)
             kill(ch[i].pid, SIGINT);
-    wind_down(ch, n, cfg->heartbeat_timeout_s + 3.0); /* components leave on their own after a scheduler death */
+    wind_down(ch, n, cfg->heartbeat_timeout_s + 3.0); /* after an ABORT they leave at once; this is the fallback */
     if (!rc)
         rc = exit_code(&ch[isched]);
     memory_summary(ch, n);

@@ -36,6 +36,7 @@ void bct_proc_signals(void)
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL); /* the logger closes its record on a hangup too */
     signal(SIGPIPE, SIG_IGN);
 }
 

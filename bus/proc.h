@@ -29,7 +29,7 @@ int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *
 /* Loads a->config with a->sets; NULL after printing the error as prog. */
 bct_config *bct_proc_config(const char *prog, const bct_proc_args *a);
 
-/* Set by SIGINT/SIGTERM handlers installed with bct_proc_signals. */
+/* Set by SIGINT/SIGTERM/SIGHUP handlers installed with bct_proc_signals. */
 extern volatile int bct_proc_stop;
 void bct_proc_signals(void);
 

@@ -108,6 +108,14 @@ static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
         p->pid = ((bct_heartbeat_t *)m->msg)->pid;
         p->traffic = *(bct_heartbeat_t *)m->msg;
         p->traffic.run_id = p->traffic.name = p->traffic.role = p->traffic.host = NULL;
+    } else if (m->type == BCT_MSG_STEP && ((bct_step_t *)m->msg)->phase == BCT_STEP_T_ABORT) {
+        /* Not ours (we send ABORT only on the way out): bct run saw a
+         * process of the run die, at once, by its pid. */
+        if (n >= 0)
+            snprintf(s->abort_reason, sizeof s->abort_reason, "%s during step %d", ((bct_step_t *)m->msg)->reason, n);
+        else
+            snprintf(s->abort_reason, sizeof s->abort_reason, "%s", ((bct_step_t *)m->msg)->reason);
+        return -1;
     } else if (m->type == BCT_MSG_DONE) {
         bct_step_done_t *d = m->msg;
         p = peer_named(s, d->name);
@@ -195,10 +203,10 @@ static int wait_hellos(scheduler *s)
             return -1;
         }
         bct_bus_msg *m = bct_bus_next(s->bus, 50);
-        if (m) {
-            on_message(s, m, -1);
-            bct_bus_msg_destroy(m);
-        }
+        int rc = m ? on_message(s, m, -1) : 0;
+        bct_bus_msg_destroy(m);
+        if (rc)
+            return -1;
     }
 }
 
@@ -285,10 +293,10 @@ static int32_t await_restart(scheduler *s, int k, int32_t n)
     q->hello = 0; /* the dead process says no more hellos: the next is the new one's */
     while ((double)(bct_now_us() - t0) / 1e6 < s->cfg->startup_timeout_s && !bct_proc_stop) {
         bct_bus_msg *m = bct_bus_next(s->bus, 50);
-        if (m) {
-            on_message(s, m, -2);
-            bct_bus_msg_destroy(m);
-        }
+        int rc = m ? on_message(s, m, -2) : 0;
+        bct_bus_msg_destroy(m);
+        if (rc)
+            return -1;
         if (q->hello && q->pid != dead_pid) {
             q->run_pid = q->pid;
             if (q->hello_step < 0) {
@@ -406,6 +414,7 @@ int main(int argc, char **argv)
     bct_bus_subscribe(s.bus, BCT_CH_HELLO, BCT_MSG_HELLO);
     bct_bus_subscribe(s.bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
     bct_bus_subscribe(s.bus, BCT_CH_DONE, BCT_MSG_DONE);
+    bct_bus_subscribe(s.bus, BCT_CH_STEP, BCT_MSG_STEP); /* bct run's ABORT */
     int rc = run(&s);
     bct_bus_destroy(s.bus);
     bct_config_destroy(s.cfg);

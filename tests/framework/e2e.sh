@@ -54,6 +54,22 @@ no_orphans() {
   if alive; then fail "processes of the run are still alive: $(pgrep -af "e2e-$case_-$$")"; pkill -9 -f "e2e-$case_-$$"; fi
 }
 
+start_bg() { # start_bg OUT RUNID ARGS...: bct run in the background (pid in lpid), 0.5 s into its run
+  local o=$1 id=$2; shift 2
+  "$bin/bct" run base.ini --run-id "$id" "$@" > "$o" 2>&1 &
+  lpid=$!
+  wait_for_file "$id.h5"
+  sleep 0.5
+}
+
+kill_timed() { # kill_timed SIGNAL PID: sends it, waits for bct run: rc, and dt seconds it took
+  local t0
+  t0=$(date +%s.%N)
+  kill -"$1" "$2"
+  wait $lpid; rc=$?
+  dt=$(echo "$(date +%s.%N) - $t0" | bc)
+}
+
 case $case_ in
 sequential)
   run
@@ -112,8 +128,8 @@ killed)
   wait $lpid; rc=$?
   dt=$(echo "$(date +%s.%N) - $t0" | bc)
   expect "a SIGKILLed component aborts the run with exit 1 (rc=$rc)" test $rc = 1
-  expect "detected within heartbeat timeout + 2 s (took $dt s)" test "$(echo "$dt < 3.5" | bc)" = 1
-  expect "the message names the component" grep -q "component 'healing' (pid $hpid) silent for" out.txt
+  expect "detected at once, well within the heartbeat timeout of 1.5 s (took $dt s)" test "$(echo "$dt < 1.2" | bc)" = 1
+  expect "the message names the component" grep -q "component 'healing' (pid $hpid) died (signal 9)" out.txt
   no_orphans
   ;;
 interrupted)
@@ -125,6 +141,67 @@ interrupted)
   wait $lpid; rc=$?
   expect "Ctrl-C ends the run with exit 130 (rc=$rc)" test $rc = 130
   expect "orderly abort announced" grep -q "interrupted by signal during step" out.txt
+  no_orphans
+  ;;
+schedstop)
+  # The scheduler is watched like every other process. SIGSTOPped, it used
+  # to hang bct run for as long as it stayed stopped (and, continued, it
+  # blamed "mechanics silent"); SIGKILLed, bct run waited for the components'
+  # own timeout and exited 137 without a word. Now bct run aborts the run in
+  # order within the heartbeat timeout, names the scheduler, exits 3, and
+  # the record stays readable.
+  opts="--set healing.sleep_ms=100 --set healing.shrink=1 --set run.heartbeat_timeout_s=3"
+  sched_pid() { pgrep -f "bct-scheduler --config base.ini.*--run-id $1( |\$)"; }
+  start_bg out.txt "e2e-$case_-$$" $opts
+  spid=$(sched_pid "e2e-$case_-$$")
+  t0=$(date +%s.%N)
+  kill -STOP $spid
+  for _ in $(seq 150); do kill -0 $lpid 2> /dev/null || break; sleep 0.1; done
+  if kill -0 $lpid 2> /dev/null; then
+    fail "bct run still waits 15 s after the scheduler stopped"
+    kill -CONT $spid
+  fi
+  wait $lpid; rc=$?
+  dt=$(echo "$(date +%s.%N) - $t0" | bc)
+  expect "stopped scheduler: exit 3 (rc=$rc)" test $rc = 3
+  expect "stopped scheduler: detected within the heartbeat timeout 3 s + 1.5 s (took $dt s)" test "$(echo "$dt < 4.5" | bc)" = 1
+  expect "stopped scheduler: the message names it" grep -q "the scheduler (pid $spid) silent for" out.txt
+  expect "stopped scheduler: no component is blamed" sh -c "! grep -q \"component '[a-z]*' (pid [0-9]*) silent\" out.txt"
+  expect "stopped scheduler: the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
+  no_orphans
+  start_bg out-k.txt "e2e-$case_-$$-k" $opts
+  spid=$(sched_pid "e2e-$case_-$$-k")
+  kill_timed KILL $spid
+  expect "killed scheduler: exit 3 (rc=$rc)" test $rc = 3
+  expect "killed scheduler: the message names it" grep -q "the scheduler (pid $spid) died (signal 9); aborting the run" out-k.txt
+  expect "killed scheduler: the run stops at once, not at the components' timeout of 3 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  expect "killed scheduler: the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$-k.h5 > /dev/null"
+  no_orphans
+  ;;
+hangup)
+  # SIGHUP (the terminal went away) is Ctrl-C: an orderly abort and exit
+  # 130, not the launcher's default death (exit 129) that took every child
+  # with it by PR_SET_PDEATHSIG.
+  start_bg out.txt "e2e-$case_-$$" --set healing.sleep_ms=100 --set healing.shrink=1 --set run.heartbeat_timeout_s=5
+  kill_timed HUP $lpid
+  expect "SIGHUP ends the run with exit 130 (rc=$rc)" test $rc = 130
+  expect "orderly abort announced" grep -q "interrupted by signal during step" out.txt
+  expect "the logger closed the record" sh -c "! grep -q 'bct-logger.*no heartbeat' out.txt && h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
+  expect "aborted well within the heartbeat timeout of 5 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  no_orphans
+  ;;
+sigterm)
+  # A component SIGTERMed (it leaves: exit 130) used to be noticed only at
+  # the scheduler's heartbeat timeout; bct run sees the exit by its pid and
+  # aborts the run at once, naming it.
+  start_bg out.txt "e2e-$case_-$$" --set healing.sleep_ms=100 --set healing.shrink=1 --set run.heartbeat_timeout_s=5
+  hpid=$(pgrep -f "run-id e2e-$case_-$$ --role healing")
+  kill_timed TERM $hpid
+  expect "a SIGTERMed component aborts the run with exit 1 (rc=$rc)" test $rc = 1
+  expect "the launcher names it" grep -q "component 'healing' (pid $hpid) died (exit code 130); aborting the run" out.txt
+  expect "the scheduler names it and the step" grep -q "bct-scheduler: aborting: component 'healing' (pid $hpid) died (exit code 130) during step [0-9]" out.txt
+  expect "aborted well within the heartbeat timeout of 5 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  expect "the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
   no_orphans
   ;;
 orphans)
@@ -290,7 +367,7 @@ restart)
   kill -9 $(pgrep -f "run-id norestart --role tgf")
   wait $lpid; rc=$?
   expect "restart = no: the run aborts with exit 1 (rc=$rc)" test $rc = 1
-  expect "restart = no: the message names the component" grep -q "component 'tgf' (pid [0-9]*) silent" out.txt
+  expect "restart = no: the message names the component" grep -q "component 'tgf' (pid [0-9]*) died (signal 9)" out.txt
   no_orphans
   ;;
 resume)
@@ -313,7 +390,7 @@ resume)
     wait $lpid; rc=$?
     expect "$how: the first part stops with an error code (rc=$rc)" test $rc != 0
     if [ $how = scheduler-kill ]; then
-      expect "$how: components notice the silent scheduler" grep -q "no heartbeat from the scheduler" out-$how.txt
+      expect "$how: bct run names the dead scheduler and exits 3 (rc=$rc)" sh -c "test $rc = 3 && grep -q 'the scheduler (pid [0-9]*) died (signal 9); aborting the run' out-$how.txt"
     fi
     sleep 0.5
     expect "$how: nothing left running" sh -c "! pgrep -f 'run-i[d] $how' > /dev/null"
