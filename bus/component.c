@@ -22,8 +22,6 @@ enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
 static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
 static const int in_producer[NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
 #define INBOX 6
-/* 20 requests, 0.3 s apart: 6 s of a lost input before the step fails. */
-#define MAX_REQUESTS 20
 
 typedef struct component {
     bct_config *cfg;
@@ -35,7 +33,7 @@ typedef struct component {
     bct_bus_msg *inbox[NIN][INBOX];
     int has_pending;
     bct_step_t pending;          /* strings not kept */
-    int64_t wait_since_us, last_request_us;
+    int64_t last_request_us;
     int requests;                /* resend requests for the pending step */
     int32_t producer_done[BCT_NROLES]; /* last step each role reported done */
     int32_t done_step;
@@ -182,12 +180,12 @@ static void try_compute(component *c)
              * business). Done but not here: lost on the way, ask again. */
             if (c->producer_done[in_producer[ch]] < need)
                 return;
-            if (now - c->wait_since_us > 300000 && now - c->last_request_us > 300000) {
-                if (++c->requests > MAX_REQUESTS) {
+            if (bct_proc_resend_due(now, c->last_request_us)) {
+                if (++c->requests > BCT_RESEND_MAX) {
                     /* Never compute on missing data: give up, say what is missing. */
                     char msg[256];
                     snprintf(msg, sizeof msg, "input %s of step %d still missing after %d resend requests",
-                             in_channel[ch], need, MAX_REQUESTS);
+                             in_channel[ch], need, BCT_RESEND_MAX);
                     fprintf(stderr, "%s: step %d: %s\n", c->name, c->pending.step, msg);
                     c->has_pending = 0;
                     c->done_step = c->pending.step; /* a repeated BEGIN gets this DONE again */
@@ -321,7 +319,6 @@ static int on_step(component *c, const bct_step_t *m)
         for (int ch = 0; ch < NIN; ch++)
             if (needed_step(c, m, ch) > c->floor[ch])
                 c->floor[ch] = needed_step(c, m, ch);
-        c->wait_since_us = bct_now_us();
         c->last_request_us = 0;
         c->requests = 0;
     }

@@ -40,6 +40,11 @@ void bct_proc_signals(void)
     signal(SIGPIPE, SIG_IGN);
 }
 
+int bct_proc_resend_due(int64_t now_us, int64_t last_request_us)
+{
+    return now_us - last_request_us >= BCT_RESEND_RETRY_US;
+}
+
 void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const char *version,
                     int32_t last_step)
 {

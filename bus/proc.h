@@ -33,6 +33,16 @@ bct_config *bct_proc_config(const char *prog, const bct_proc_args *a);
 extern volatile int bct_proc_stop;
 void bct_proc_signals(void);
 
+/* Resends of an input its producer has reported done. The producer
+ * published the input before its DONE and the bus delivers in order, so the
+ * input is lost: ask at once, then every BCT_RESEND_RETRY_US while the
+ * resend may be lost too (a fixed 300 ms wait before each request made 5%
+ * datagram loss cost 8x the run time); give up after BCT_RESEND_MAX
+ * requests (6 s) rather than compute on missing data. */
+#define BCT_RESEND_RETRY_US 100000
+#define BCT_RESEND_MAX 60
+int bct_proc_resend_due(int64_t now_us, int64_t last_request_us);
+
 /* Publishes hello for this process. */
 void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const char *version,
                     int32_t last_step);

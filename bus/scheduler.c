@@ -38,6 +38,7 @@ typedef struct scheduler {
     double volume_mm3, volume0_mm3;
     int tty, quiet;
     int32_t resume_from;
+    int rebegin;                /* a peer's heartbeat says it finished a step whose DONE we lack */
     int64_t t0_us;
     char abort_reason[1024];
 } scheduler;
@@ -108,6 +109,10 @@ static int on_message(scheduler *s, bct_bus_msg *m, int32_t n)
         p->pid = ((bct_heartbeat_t *)m->msg)->pid;
         p->traffic = *(bct_heartbeat_t *)m->msg;
         p->traffic.run_id = p->traffic.name = p->traffic.role = p->traffic.host = NULL;
+        /* It reports progress after its DONE, so that DONE was lost: a
+         * repeated BEGIN gets it again now, not at the next periodic one. */
+        if (n >= 0 && !p->done && p->traffic.step >= n)
+            s->rebegin = 1;
     } else if (m->type == BCT_MSG_STEP && ((bct_step_t *)m->msg)->phase == BCT_STEP_T_ABORT) {
         /* Not ours (we send ABORT only on the way out): bct run saw a
          * process of the run die, at once, by its pid. */
@@ -246,9 +251,11 @@ static int run_step(scheduler *s, int32_t n, int8_t phase)
     int64_t start = bct_now_us(), last_begin = 0;
     for (;;) {
         int64_t now = bct_now_us();
-        if (now - last_begin > 500000) { /* repeated: a lost BEGIN costs 0.5 s */
+        /* Repeated: a lost BEGIN costs 0.25 s, a lost DONE a heartbeat. */
+        if (now - last_begin > 250000 || (s->rebegin && phase == BCT_STEP_T_BEGIN && now - last_begin > 50000)) {
             bct_bus_publish_step(s->bus, &begin);
             last_begin = now;
+            s->rebegin = 0;
         }
         bct_bus_msg *m = bct_bus_next(s->bus, 20);
         if (m) {

@@ -32,7 +32,7 @@ typedef struct logger {
     bct_bus_msg *in[NIN];        /* inputs of the pending step */
     bct_step_done_t done[BCT_NROLES];
     int have_done[BCT_NROLES];
-    int64_t wait_since_us, last_request_us, last_sched_us;
+    int64_t last_request_us, last_sched_us;
     int requests;                /* resend requests for the pending step */
     int started;
     int failed;
@@ -117,12 +117,11 @@ static void try_write(logger *l)
         if (needs(l, ch) && !l->in[ch]) {
             /* Ask again only for what its producer reported done: the rest is
              * still being computed. */
-            if (l->have_done[producer[ch]] && now - l->wait_since_us > 300000 &&
-                now - l->last_request_us > 300000) {
-                if (++l->requests > 20) { /* 6 s: record nothing incomplete, say so */
+            if (l->have_done[producer[ch]] && bct_proc_resend_due(now, l->last_request_us)) {
+                if (++l->requests > BCT_RESEND_MAX) { /* record nothing incomplete, say so */
                     char msg[256];
-                    snprintf(msg, sizeof msg, "%s of step %d still missing after 20 resend requests",
-                             in_channel[ch], l->step);
+                    snprintf(msg, sizeof msg, "%s of step %d still missing after %d resend requests",
+                             in_channel[ch], l->step, BCT_RESEND_MAX);
                     fprintf(stderr, "bct-logger: %s\n", msg);
                     l->failed = 1;
                     report(l, BCT_STEP_DONE_T_ERROR, msg);
@@ -195,7 +194,6 @@ static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
         l->step = s->step;
         l->roles = s->roles;
         l->t_days = s->t_days;
-        l->wait_since_us = bct_now_us();
         l->last_request_us = 0;
         l->requests = 0;
         *done_step = s->step - 1;

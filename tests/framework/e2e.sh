@@ -413,12 +413,20 @@ loss)
   printf '[run]\nname = ls\nmax_steps = 25\nheartbeat_timeout_s = 4\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 10\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ls.ini
   dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
   netns=$(dirname "$0")/netns-run
+  t0=$(date +%s.%N)
   "$bin/bct" run ls.ini --run-id clean > out.txt 2>&1 || fail "clean run: $(tail -2 out.txt)"
+  clean_s=$(echo "$(date +%s.%N) - $t0" | bc)
   drop() { # drop PERCENT ARGS...: a bct run in a namespace losing PERCENT% of its datagrams
     local pc=$1; shift
     "$netns" sh -c "nft add table inet t && nft add chain inet t o '{ type filter hook output priority 0; }' && nft add rule inet t o udp dport 7667 numgen random mod 100 '<' $pc drop && exec \"$bin/bct\" run ls.ini --host-network \"\$@\"" sh "$@"
   }
+  t0=$(date +%s.%N)
   drop 5 --run-id lossy > out-lossy.txt 2>&1; rc=$?
+  lossy_s=$(echo "$(date +%s.%N) - $t0" | bc)
+  # A lost input is asked for as soon as its producer's DONE shows it lost,
+  # a lost DONE as soon as the peer's heartbeat does: 5% loss cost 8x the
+  # clean run's time when every request waited 300 ms and a BEGIN 500 ms.
+  expect "5% loss: at most 4x the clean run + 1 s (clean $clean_s s, lossy $lossy_s s)" test "$(echo "$lossy_s < 4 * $clean_s + 1" | bc)" = 1
   expect "5% loss: the run completes (rc=$rc): $(tail -2 out-lossy.txt | tr '\n' ' ')" test $rc = 0
   expect "5% loss: the same cavities as without loss" test "$(dump clean.h5)" = "$(dump lossy.h5)"
   lost=$(sed -n 's/.*bus: \([0-9]*\) messages lost and \([0-9]*\) resends asked.*/\1 \2/p' out-lossy.txt)
@@ -428,7 +436,7 @@ loss)
   expect "full subscription queue: the same cavities" test "$(dump clean.h5)" = "$(dump smallq.h5)"
   timeout 240 bash -c "$(declare -f drop); netns=$netns bin=$bin drop 85 --run-id hopeless" > out-h.txt 2>&1; rc=$?
   expect "85% loss: the run stops with exit 1 (rc=$rc)" test $rc = 1
-  expect "85% loss: it says why" grep -Eq "still missing after 20 resend requests|silent for|exceeded the step timeout" out-h.txt
+  expect "85% loss: it says why" grep -Eq "still missing after [0-9]+ resend requests|silent for|exceeded the step timeout" out-h.txt
   ;;
 twins)
   # Two runs on one bus at once, different run ids: neither disturbs the other.
