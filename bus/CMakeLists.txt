@@ -17,10 +17,15 @@ add_library(bctbus STATIC bus.c msgconv.c proc.c)
 target_include_directories(bctbus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bctbus PUBLIC bcthost bctmsg PkgConfig::LCM pthread)
 
+# Checksummed HDF5 datasets and their verification: checkpoints and records.
+add_library(bcth5check STATIC h5check.c)
+target_include_directories(bcth5check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bcth5check PUBLIC ${HDF5_C_LIBRARIES})
+
 # Checkpoints of components (HDF5), also read by bct run --resume.
 add_library(bctckpt STATIC checkpoint.c)
 target_include_directories(bctckpt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctckpt PUBLIC bctplugin ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
+target_link_libraries(bctckpt PUBLIC bctplugin bcth5check ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 
 add_executable(bct-component component.c)
 target_link_libraries(bct-component PRIVATE bctbus bctckpt)

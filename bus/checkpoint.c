@@ -5,10 +5,19 @@
  *   /output/outcome float64 (BCT_OUTCOME_N) and /output/skin float32
  *                   (n_skin * BCT_SKIN_STRIDE): a grid's healed-breast outcome,
  *                   absent when the grid has none
- *   attributes step and output_step on the root. */
+ *   attributes step and output_step on the root.
+ * Integrity: every dataset is chunked with a Fletcher32 checksum per chunk and
+ * the file uses the latest format (H5F_LIBVER_LATEST), whose superblock,
+ * object headers (with the attributes) and chunk indexes carry checksums
+ * too; bct_checkpoint_verify reads everything back before a checkpoint is
+ * used. */
 #include "checkpoint.h"
+#include "h5check.h"
 
 #include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <hdf5.h>
 #include <hdf5_hl.h>
 #include <stdint.h>
@@ -28,7 +37,7 @@ static int put_blob(void *ctx, const char *name, const void *data, size_t size)
     char path[256];
     hsize_t dims = size;
     snprintf(path, sizeof path, "/state/%s", name);
-    return H5LTmake_dataset(f, path, 1, &dims, H5T_NATIVE_UINT8, size ? data : "") < 0 ? -1 : 0;
+    return bct_h5_write_checked(f, path, H5T_NATIVE_UINT8, 1, &dims, data);
 }
 
 static int get_blob(void *ctx, const char *name, void *data, size_t size)
@@ -47,8 +56,8 @@ static int write_outcome(hid_t f, const bct_outcome *oc)
 {
     hsize_t nv = BCT_OUTCOME_N, ns = oc->n_skin > 0 ? (hsize_t)oc->n_skin * BCT_SKIN_STRIDE : 0;
     float none = 0;
-    int rc = H5LTmake_dataset(f, "/output/outcome", 1, &nv, H5T_NATIVE_DOUBLE, oc->values);
-    rc |= H5LTmake_dataset(f, "/output/skin", 1, &ns, H5T_NATIVE_FLOAT, ns ? oc->skin : &none);
+    int rc = bct_h5_write_checked(f, "/output/outcome", H5T_NATIVE_DOUBLE, 1, &nv, oc->values);
+    rc |= bct_h5_write_checked(f, "/output/skin", H5T_NATIVE_FLOAT, 1, &ns, ns ? oc->skin : &none);
     return rc < 0 ? -1 : 0;
 }
 
@@ -77,7 +86,13 @@ static int write_output(hid_t f, const bct_output_copy *o)
 {
     int rc = 0;
     hsize_t n;
-    H5Gclose(H5Gcreate2(f, "/output", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    /* The attributes stay in the group's object header, which has a
+     * checksum; past 8 HDF5 moves them to a fractal heap whose blocks have
+     * none (a flipped bit there changed a value unnoticed). */
+    hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+    H5Pset_attr_phase_change(gcpl, 64, 0);
+    H5Gclose(H5Gcreate2(f, "/output", H5P_DEFAULT, gcpl, H5P_DEFAULT));
+    H5Pclose(gcpl);
     rc |= H5LTset_attribute_int(f, "/", "output_step", &o->step, 1);
     rc |= H5LTset_attribute_int(f, "/output", "is_cavity", &o->is_cavity, 1);
     if (o->step < 0)
@@ -85,9 +100,9 @@ static int write_output(hid_t f, const bct_output_copy *o)
     if (o->is_cavity) {
         const bct_cavity *c = &o->cavity;
         n = (hsize_t)c->n;
-        rc |= H5LTmake_dataset(f, "/output/i", 1, &n, H5T_NATIVE_INT32, c->i);
-        rc |= H5LTmake_dataset(f, "/output/j", 1, &n, H5T_NATIVE_INT32, c->j);
-        rc |= H5LTmake_dataset(f, "/output/k", 1, &n, H5T_NATIVE_INT32, c->k);
+        rc |= bct_h5_write_checked(f, "/output/i", H5T_NATIVE_INT32, 1, &n, c->i);
+        rc |= bct_h5_write_checked(f, "/output/j", H5T_NATIVE_INT32, 1, &n, c->j);
+        rc |= bct_h5_write_checked(f, "/output/k", H5T_NATIVE_INT32, 1, &n, c->k);
         rc |= H5LTset_attribute_int(f, "/output", "dims", c->dims, 3);
         rc |= H5LTset_attribute_double(f, "/output", "site_radius_mm", &c->site_radius_mm, 1);
         rc |= H5LTset_attribute_double(f, "/output", "origin_mm", c->origin_mm, 3);
@@ -100,7 +115,7 @@ static int write_output(hid_t f, const bct_output_copy *o)
         const bct_grid *g = &o->grid;
         n = (hsize_t)g->nx * g->ny * g->nz;
         int dims[3] = {g->nx, g->ny, g->nz};
-        rc |= H5LTmake_dataset(f, "/output/values", 1, &n, H5T_NATIVE_FLOAT, g->values);
+        rc |= bct_h5_write_checked(f, "/output/values", H5T_NATIVE_FLOAT, 1, &n, g->values);
         rc |= H5LTset_attribute_int(f, "/output", "layout", &g->layout, 1);
         rc |= H5LTset_attribute_int(f, "/output", "offset", g->offset, 3);
         rc |= H5LTset_attribute_int(f, "/output", "dims", dims, 3);
@@ -144,14 +159,16 @@ static int32_t newest_below(const char *dir, const char *role, int32_t limit)
     return best;
 }
 
-/* Removes this role's checkpoints older than keep_from. */
-static void prune(const char *dir, const char *role, int32_t keep_from)
+/* Removes this role's checkpoints older than keep_from or newer than
+ * newest: those are from a run that went further before it was resumed from
+ * an earlier step, or started again; none of them belongs to this run. */
+static void prune(const char *dir, const char *role, int32_t keep_from, int32_t newest)
 {
     DIR *d = opendir(dir);
     struct dirent *e;
     while (d && (e = readdir(d))) {
         int32_t s = step_of(e->d_name, role);
-        if (s >= 0 && s < keep_from) {
+        if (s >= 0 && (s < keep_from || s > newest)) {
             char path[2048];
             snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
             unlink(path);
@@ -161,6 +178,51 @@ static void prune(const char *dir, const char *role, int32_t keep_from)
         closedir(d);
 }
 
+/* fsync of a file or directory by path: 0 or -1 with errno. */
+static int sync_path(const char *path, int flags)
+{
+    int fd = open(path, O_RDONLY | flags);
+    if (fd < 0)
+        return -1;
+    int rc = fsync(fd);
+    int e = errno;
+    close(fd);
+    errno = e;
+    return rc;
+}
+
+/* The checkpoint's content into the open file f; 0 or -1 with err set. */
+static int write_content(hid_t f, const char *tmp, int32_t c, const bct_plugin *ops, void *self,
+                         const bct_output_copy *out, bct_error *err)
+{
+    H5Gclose(H5Gcreate2(f, "/state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    if (H5LTset_attribute_int(f, "/", "step", &c, 1) < 0)
+        return bct_error_set(err, "%s: cannot write the step attribute", tmp);
+    bct_state_writer w = {.ctx = &f, .put = put_blob};
+    if (ops->save && ops->save(self, &w) != 0)
+        return bct_error_set(err, "%s: plugin %s could not save its state", tmp, ops->name);
+    if (write_output(f, out) != 0)
+        return bct_error_set(err, "%s: cannot write the output of step %d", tmp, out->step);
+    return 0;
+}
+
+/* Commit: the file's data reaches the disk before its name does, and the
+ * name before the previous checkpoint is pruned. A SIGKILL alone needs
+ * neither fsync (the page cache outlives the process, rename is atomic), but
+ * after a power loss or kernel crash a renamed, never-synced file can be
+ * empty (ext4 and XFS delay allocation), and the previous checkpoint would
+ * already be gone. One fsync each of about 1 MB per checkpoint. */
+static int commit(const char *dir, const char *tmp, const char *final, bct_error *err)
+{
+    if (sync_path(tmp, 0) != 0)
+        return bct_error_set(err, "%s: fsync failed: %s", tmp, strerror(errno));
+    if (rename(tmp, final) != 0)
+        return bct_error_set(err, "%s: cannot rename to %s: %s", tmp, final, strerror(errno));
+    if (sync_path(dir, O_DIRECTORY) != 0)
+        return bct_error_set(err, "%s: fsync of the directory failed: %s", dir, strerror(errno));
+    return 0;
+}
+
 int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct_plugin *ops,
                          void *self, const bct_output_copy *out, bct_error *err)
 {
@@ -168,28 +230,27 @@ int bct_checkpoint_write(const char *dir, const char *role, int32_t c, const bct
     ckpt_path(tmp, sizeof tmp, dir, role, c, 1);
     ckpt_path(final, sizeof final, dir, role, c, 0);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    /* The latest format: object headers (hence attributes) and chunk indexes
+     * carry checksums; with 1.8 as the lower bound chunks were indexed by v1
+     * B-trees, which have none (framework.output found flips there). */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
     if (f < 0)
         return bct_error_set(err, "%s: cannot create checkpoint", tmp);
-    H5Gclose(H5Gcreate2(f, "/state", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
-    int rc = H5LTset_attribute_int(f, "/", "step", &c, 1) < 0 ? -1 : 0;
-    bct_state_writer w = {.ctx = &f, .put = put_blob};
-    if (!rc && ops->save && ops->save(self, &w) != 0)
-        rc = bct_error_set(err, "%s: plugin %s could not save its state", tmp, ops->name);
-    else if (!rc && write_output(f, out) != 0)
-        rc = bct_error_set(err, "%s: cannot write the output of step %d", tmp, out->step);
+    int rc = write_content(f, tmp, c, ops, self, out, err);
     if (H5Fclose(f) < 0 && !rc)
         rc = bct_error_set(err, "%s: write failed (disk full?)", tmp);
-    if (!rc && rename(tmp, final) != 0)
-        rc = bct_error_set(err, "%s: cannot rename to %s", tmp, final);
+    if (!rc)
+        rc = commit(dir, tmp, final, err);
     if (rc) {
         unlink(tmp);
         return -1;
     }
     /* Keep the previous one too: the newest may be missing on another role. */
     int32_t previous = newest_below(dir, role, c);
-    if (previous >= 0)
-        prune(dir, role, previous);
+    prune(dir, role, previous >= 0 ? previous : c, c);
     return 0;
 }
 
@@ -200,9 +261,71 @@ int bct_checkpoint_exists(const char *dir, const char *role, int32_t c)
     return access(path, R_OK) == 0;
 }
 
+/* Opens checkpoint path of step c read-only: the file or -1 with err saying
+ * whether it is missing or unreadable (truncated, not HDF5, corrupt header). */
+static hid_t open_checked(const char *path, const char *role, int32_t c, bct_error *err)
+{
+    struct stat st;
+    char why[200];
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    if (stat(path, &st) != 0) {
+        bct_error_set(err, "%s: no checkpoint of step %d for %s", path, c, role);
+        return -1;
+    }
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+        bct_error_set(err, "%s: checkpoint of step %d unreadable (%lld bytes; truncated or corrupt?): %s", path,
+                      c, (long long)st.st_size, bct_h5_error(why, "not an HDF5 file"));
+    return f;
+}
+
+/* The first dataset that failed, for the message. */
+static void first_bad(const char *name, const char *why, void *ctx)
+{
+    char *out = ctx;
+    if (why && !*out)
+        snprintf(out, 300, "/%s: %s", name, why);
+}
+
+/* Checks the step attribute and reads every dataset of open checkpoint f. */
+static int verify_open(hid_t f, const char *path, int32_t c, bct_error *err)
+{
+    int32_t step = -1;
+    char bad[300] = "";
+    if (H5LTget_attribute_int(f, "/", "step", &step) < 0 || step != c)
+        return bct_error_set(err, "%s: not a checkpoint of step %d", path, c);
+    int n = bct_h5_verify(f, first_bad, bad);
+    if (n < 0)
+        return bct_error_set(err, "%s: checkpoint of step %d unreadable (its objects cannot be listed)", path, c);
+    if (n > 0)
+        return bct_error_set(err, "%s: checkpoint of step %d corrupt: %d dataset(s) do not read back, first %s",
+                             path, c, n, bad);
+    return 0;
+}
+
+int bct_checkpoint_verify(const char *dir, const char *role, int32_t c, bct_error *err)
+{
+    char path[1200];
+    ckpt_path(path, sizeof path, dir, role, c, 0);
+    hid_t f = open_checked(path, role, c, err);
+    if (f < 0)
+        return -1;
+    int rc = verify_open(f, path, c, err);
+    H5Fclose(f);
+    return rc;
+}
+
+/* Newest intact checkpoint of role: a corrupt newer one is skipped (a
+ * restarted component then rolls back further). */
 int32_t bct_checkpoint_latest(const char *dir, const char *role)
 {
-    return newest_below(dir, role, INT32_MAX);
+    bct_error err = {0};
+    int32_t s = newest_below(dir, role, INT32_MAX);
+    while (s >= 0 && bct_checkpoint_verify(dir, role, s, &err) != 0) {
+        fprintf(stderr, "bct: skipping %s\n", err.msg);
+        s = newest_below(dir, role, s);
+    }
+    return s;
 }
 
 static int read_output(hid_t f, bct_output_copy *o)
@@ -265,20 +388,18 @@ int bct_checkpoint_read(const char *dir, const char *role, int32_t c, const bct_
 {
     char path[1200];
     ckpt_path(path, sizeof path, dir, role, c, 0);
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     memset(out, 0, sizeof *out);
     out->step = -1;
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t f = open_checked(path, role, c, err);
     if (f < 0)
-        return bct_error_set(err, "%s: no checkpoint of step %d for %s", path, c, role);
-    int32_t step = -1;
-    int rc = 0;
+        return -1;
     bct_state_reader r = {.ctx = &f, .get = get_blob};
-    if (H5LTget_attribute_int(f, "/", "step", &step) < 0 || step != c)
-        rc = bct_error_set(err, "%s: not a checkpoint of step %d", path, c);
-    else if (ops->load && ops->load(self, &r) != 0)
+    /* Verified before the plugin sees any of it: a flipped value would
+     * otherwise be restored silently. */
+    int rc = verify_open(f, path, c, err);
+    if (!rc && ops->load && ops->load(self, &r) != 0)
         rc = bct_error_set(err, "%s: plugin %s could not restore its state from it", path, ops->name);
-    else if (read_output(f, out) != 0)
+    else if (!rc && read_output(f, out) != 0)
         rc = bct_error_set(err, "%s: the kept output is unreadable", path);
     H5Fclose(f);
     if (rc)

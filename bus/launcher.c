@@ -62,7 +62,7 @@ static void usage_main(FILE *f)
         "  run CONFIG     run a coupled simulation (see 'bct run --help')\n"
         "  replay RECORD  play a recorded run back, or re-run another healing model\n"
         "                 against its recorded mechanics (see 'bct replay --help')\n"
-        "  info RECORD    summary of a recorded run\n"
+        "  info RECORD    summary of a recorded run (--verify: every dataset checked)\n"
         "  plot RECORD    PNG figures of a recorded run\n"
         "  compare A B    two records side by side: volume, diameters, centroid, closure\n"
         "  check CONFIG   validate a config and its plugins without running\n"
@@ -338,29 +338,58 @@ static int parse_run(int argc, char **argv, run_opts *o)
     return 0;
 }
 
-/* The step to resume RECORD from: the newest checkpoint that every role of c
- * has, at or before the record's last step; -1 (with a message) if none. */
+/* 1 when every role of c has an intact checkpoint of step s; names each bad
+ * one (missing is not named: a role may not have reached s). */
+static int intact_everywhere(const bct_config *c, const char *ckdir, int32_t s)
+{
+    int all = 1;
+    for (int r = 0; r < BCT_NROLES; r++) {
+        bct_error err = {0};
+        if (!c->role[r].present)
+            continue;
+        if (!bct_checkpoint_exists(ckdir, bct_role_names[r], s))
+            all = 0;
+        else if (bct_checkpoint_verify(ckdir, bct_role_names[r], s, &err)) {
+            fprintf(stderr, "bct: --resume: not using %s\n", err.msg);
+            all = 0;
+        }
+    }
+    return all;
+}
+
+/* The step to resume RECORD from: the newest intact checkpoint that every
+ * role of c has, at or before the record's last step, verified before the
+ * logger truncates anything; -1 (said) when there is none: the run starts
+ * again from step 0. A record that cannot be read (a kill while the logger
+ * created it) keeps no step: it is moved aside, not overwritten. -2 when
+ * even that fails. */
 static int32_t resume_step(const bct_config *c, const char *record, const char *ckdir)
 {
     bct_error err = {0};
+    int32_t last = -1;
+    char aside[1400];
     bct_record_reader *rd = bct_record_open(record, &err);
-    if (!rd) {
-        fprintf(stderr, "bct: --resume: %s\n", err.msg);
-        return -1;
+    int readable = rd != NULL;
+    if (rd) {
+        last = bct_record_reader_last_step(rd);
+        bct_record_reader_close(rd);
+    } else if (access(record, F_OK) == 0) {
+        snprintf(aside, sizeof aside, "%s.unreadable", record);
+        if (rename(record, aside) != 0) {
+            fprintf(stderr, "bct: --resume: %s; cannot move it to %s: %s\n", err.msg, aside, strerror(errno));
+            return -2;
+        }
+        fprintf(stderr, "bct: --resume: %s; moved to %s\n", err.msg, aside);
     }
-    int32_t last = bct_record_reader_last_step(rd);
-    bct_record_reader_close(rd);
     for (int32_t s = last; c->checkpoint_every > 0 && s >= 0; s--) {
-        int all = s % c->checkpoint_every == 0;
-        for (int r = 0; r < BCT_NROLES && all; r++)
-            all = !c->role[r].present || bct_checkpoint_exists(ckdir, bct_role_names[r], s);
-        if (all) {
+        if (s % c->checkpoint_every == 0 && intact_everywhere(c, ckdir, s)) {
             fprintf(stderr, "bct: resuming %s from the checkpoint of step %d (record had %d steps)\n", record, s,
                     last + 1);
             return s;
         }
     }
-    fprintf(stderr, "bct: --resume: no checkpoint in %s that every role has at or before step %d\n", ckdir, last);
+    fprintf(stderr, "bct: --resume: no intact checkpoint in %s that every role has at or before step %d "
+            "(record %s); starting again from step 0\n", ckdir, last, readable ? "read" : "missing or unreadable");
     return -1;
 }
 
@@ -521,7 +550,7 @@ static int cmd_run(int argc, char **argv)
     char ckdir[1300], resume_arg[16];
     snprintf(ckdir, sizeof ckdir, "%s.ckpt", base);
     int32_t from = -1;
-    if (o.resume && (from = resume_step(cfg, rec, ckdir)) < 0) {
+    if (o.resume && (from = resume_step(cfg, rec, ckdir)) < -1) {
         bct_config_destroy(cfg);
         return 2;
     }
@@ -532,7 +561,8 @@ static int cmd_run(int argc, char **argv)
     if (cfg->hdf5) {
         char *extra[] = {"--out", rec, "--resume-from", resume_arg, "--force"};
         ch[n].what = "logger";
-        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, o.resume ? 4 : o.force ? 5 : 2);
+        /* Resuming with no checkpoint is a fresh run over the old record. */
+        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, from >= 0 ? 4 : o.force || o.resume ? 5 : 2);
     }
     if (cfg->checkpoint_every > 0 && mkdir(ckdir, 0777) != 0 && errno != EEXIST) {
         fprintf(stderr, "bct: cannot create %s: %s\n", ckdir, strerror(errno));

@@ -2,7 +2,9 @@
  * record: run id, plugins per role, steps, days, closure, initial and final
  * cavity volume, where the wall time went per role, and the healed-breast
  * outcome when the mechanics reported one. Exit 0 on success,
- * 1 when the record cannot be read (the message names it), 2 on bad usage. */
+ * 1 when the record cannot be read (the message names it), 2 on bad usage.
+ * --verify reads every dataset in full and prints OK or corrupt per dataset:
+ * exit 1 when one is corrupt. */
 #include "record.h"
 
 #include <stdio.h>
@@ -10,7 +12,7 @@
 
 static void usage(FILE *f)
 {
-    fputs("usage: bct-info [--config] RECORD\n"
+    fputs("usage: bct-info [--config | --verify] RECORD\n"
           "Summarises a bct run record (HDF5): run id, seed, lattice, plugins per role,\n"
           "steps and simulated days, whether and when the cavity closed, initial and\n"
           "final cavity volume, and the wall time per role (sum and mean per step).\n"
@@ -21,10 +23,14 @@ static void usage(FILE *f)
           "deficit, nipple displacement, BRA, pBRA, pLBC, pUNR, seroma, each with its\n"
           "unit) and a table of dent, deficit, BRA and seroma per mechanics step.\n"
           "--config prints only the run's configuration (the INI text it ran with).\n"
+          "--verify reads every dataset in full, so that each chunk's checksum\n"
+          "(Fletcher32) is checked, and prints OK or corrupt (and why) per dataset;\n"
+          "exit code 1 when one is corrupt or the file does not open.\n"
           "\n"
           "example:\n"
           "  bct-info runs/default-1a2b3c.h5\n"
-          "  bct-info --config runs/default-1a2b3c.h5 > rerun.ini\n", f);
+          "  bct-info --config runs/default-1a2b3c.h5 > rerun.ini\n"
+          "  bct-info --verify runs/default-1a2b3c.h5\n", f);
 }
 
 static void print_plugins(const bct_record_meta *m)
@@ -171,8 +177,35 @@ static void print_record(const char *path, const bct_record_reader *rd)
     print_outcome(rd);
 }
 
+static void print_verified(const char *name, const char *why, void *ctx)
+{
+    (void)ctx;
+    if (why)
+        printf("corrupt  /%s: %s\n", name, why);
+    else
+        printf("OK       /%s\n", name);
+}
+
+/* bct-info --verify RECORD: 0 when every dataset reads back, else 1. */
+static int verify(const char *path)
+{
+    bct_error err = { 0 };
+    int bad = bct_record_verify(path, print_verified, NULL, &err);
+    if (bad < 0) {
+        fprintf(stderr, "bct-info: %s\n", err.msg);
+        return 1;
+    }
+    if (bad)
+        fprintf(stderr, "bct-info: %s: %d dataset(s) corrupt\n", path, bad);
+    else
+        printf("%s: every dataset reads back (checksums hold)\n", path);
+    return bad ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 3 && strcmp(argv[1], "--verify") == 0 && argv[2][0] != '-')
+        return verify(argv[2]);
     int config = argc == 3 && strcmp(argv[1], "--config") == 0;
     const char *path = argv[argc - 1];
     if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {

@@ -4,6 +4,7 @@
 #include "digest.h"
 #include "record.h"
 #include "record_h5.h"
+#include "h5check.h"
 #include "hcp.h"
 
 #include <errno.h>
@@ -252,15 +253,12 @@ static int write_lattice(bct_record *r, const bct_record_meta *m)
     }
     hid_t g = H5Gcreate2(r->file, "lattice", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     hsize_t dims[2] = { h.n, 3 };
-    hid_t sp = H5Screate_simple(2, dims, NULL);
-    hid_t ds = g < 0 ? -1 : H5Dcreate2(g, "xyz", H5T_NATIVE_FLOAT, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-    int rc = ds < 0 ? -1 : (int)H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, xyz);
-    if (ds >= 0)
-        rc |= rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
+    int rc = g < 0 ? -1 : bct_h5_write_checked(g, "xyz", H5T_NATIVE_FLOAT, 2, dims, xyz);
+    hid_t ds = rc < 0 ? -1 : H5Dopen2(g, "xyz", H5P_DEFAULT);
+    rc = ds < 0 ? -1 : rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
     free(xyz);
     if (ds >= 0)
         H5Dclose(ds);
-    H5Sclose(sp);
     if (g >= 0)
         H5Gclose(g);
     return rc < 0 ? -1 : 0;
@@ -311,7 +309,7 @@ static hid_t paged_fcpl(void)
 {
     hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
     H5Pset_file_space_strategy(fcpl, H5F_FSPACE_STRATEGY_PAGE, 0, 1);
-    H5Pset_file_space_page_size(fcpl, 4096);
+    H5Pset_file_space_page_size(fcpl, RH5_PAGE);
     return fcpl;
 }
 

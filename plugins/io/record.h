@@ -157,6 +157,14 @@ typedef struct bct_record_reader bct_record_reader;
 bct_record_reader *bct_record_open(const char *path, bct_error *err);
 void bct_record_reader_close(bct_record_reader *rd);
 
+/* Reads every dataset of the record at path in full, so that each chunk's
+ * Fletcher32 checksum is checked (records from before the checksums have
+ * none: only unreadable data shows), calling each(name, why, ctx) per
+ * dataset, why NULL when it read back. Returns the number that did not, or
+ * -1 with err naming the file when it does not open (`bct info --verify`). */
+typedef void (*bct_record_verify_fn)(const char *name, const char *why, void *ctx);
+int bct_record_verify(const char *path, bct_record_verify_fn each, void *ctx, bct_error *err);
+
 /* Re-reads the series and indexes of a file that is still growing (SWMR). */
 int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err);
 

@@ -2,6 +2,7 @@
  * stack to message, attributes, extendible datasets appended row by row,
  * ragged tables and the /outcome datasets. */
 #include "record_h5.h"
+#include "h5check.h"
 
 #include <stddef.h>
 #include <stdio.h>
@@ -162,8 +163,19 @@ hid_t rh5_create_ext(hid_t loc, const char *name, hid_t type, int ntail,
                      const hsize_t *tail, hsize_t chunk_rows, int deflate)
 {
     hsize_t dims[4] = { 0 }, maxd[4] = { H5S_UNLIMITED }, chunk[4] = { chunk_rows };
-    for (int d = 0; d < ntail; d++)
+    size_t row = H5Tget_size(type);
+    for (int d = 0; d < ntail; d++) {
         dims[d + 1] = maxd[d + 1] = chunk[d + 1] = tail[d];
+        row *= tail[d];
+    }
+    /* An unfiltered chunk is rewritten in place by every append, so it must
+     * fit one file-space page with its 4-byte checksum: a SIGKILL tears a
+     * write at a page boundary, and a chunk half new, half old fails its
+     * Fletcher32 and loses the finished rows in it (io_kill_points:
+     * /series/centroid_mm, 256 rows x 24 bytes). A deflated chunk changes
+     * size as it fills, so HDF5 moves it instead of overwriting it. */
+    if (deflate <= 0 && row && chunk_rows * row + 4 > RH5_PAGE)
+        chunk[0] = (RH5_PAGE - 4) / row ? (RH5_PAGE - 4) / row : 1;
     hid_t s = H5Screate_simple(1 + ntail, dims, maxd);
     hid_t p = H5Pcreate(H5P_DATASET_CREATE);
     H5Pset_chunk(p, 1 + ntail, chunk);
@@ -171,6 +183,9 @@ hid_t rh5_create_ext(hid_t loc, const char *name, hid_t type, int ntail,
         H5Pset_shuffle(p);
         H5Pset_deflate(p, (unsigned)deflate);
     }
+    /* Last in the pipeline, so it covers the bytes as stored: a flipped bit
+     * fails the read (bct info --verify) instead of shifting a value. */
+    bct_h5_checksum(p);
     hid_t ds = H5Dcreate2(loc, name, type, s, H5P_DEFAULT, p, H5P_DEFAULT);
     H5Pclose(p);
     H5Sclose(s);

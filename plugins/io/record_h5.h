@@ -42,8 +42,13 @@ char *rh5_read_attr_string(hid_t obj, const char *name);
 /* Reads exactly n numbers of an attribute as type mem (H5T_NATIVE_*); -1 if absent. */
 int rh5_read_attr(hid_t obj, const char *name, hid_t mem, void *out, hsize_t n);
 
+/* The record's file-space page (paged aggregation, record.c). */
+#define RH5_PAGE 4096
+
 /* Creates an extendible dataset of shape (0, tail...) with chunks of
- * chunk_rows rows, deflated when deflate > 0. rank = 1 + ntail. */
+ * chunk_rows rows (fewer when an unfiltered chunk would not fit one page),
+ * deflated when deflate > 0, with a Fletcher32 checksum per chunk.
+ * rank = 1 + ntail. */
 hid_t rh5_create_ext(hid_t loc, const char *name, hid_t type, int ntail,
                      const hsize_t *tail, hsize_t chunk_rows, int deflate);
 

@@ -4,6 +4,7 @@
  * single steps on demand. Follows a growing file in SWMR read mode. */
 #include "record.h"
 #include "record_h5.h"
+#include "h5check.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -396,6 +397,21 @@ bct_record_reader *bct_record_open(const char *path, bct_error *err)
         return NULL;
     }
     return rd;
+}
+
+int bct_record_verify(const char *path, bct_record_verify_fn each, void *ctx, bct_error *err)
+{
+    rh5_quiet();
+    if (check_path(path, err) < 0)
+        return -1;
+    /* Only the file is opened: a corrupt series would fail bct_record_open
+     * before the walk could name it. */
+    bct_record_reader rd = {.path = (char *)path};
+    if (open_file(&rd, err) < 0)
+        return -1;
+    int n = bct_h5_verify(rd.file, each, ctx);
+    H5Fclose(rd.file);
+    return n < 0 ? bct_error_set(err, "%s: the record's datasets cannot be listed", path) : n;
 }
 
 static void close_all(hid_t *h, int n)

@@ -15,7 +15,12 @@ add_executable(test_bus test_bus.c)
 target_link_libraries(test_bus PRIVATE bctbus)
 add_test(NAME framework.bus COMMAND ${NETNS} $<TARGET_FILE:test_bus>)
 
-foreach(case sequential parallel multirate ends fails killed interrupted orphans badconfig multihost inprocess replay monitor restart resume loss twins diskfull gravity outcome)
+# h5flip: one bit flipped in a dataset's stored data (badckpt, io_verify).
+add_executable(h5flip h5flip.c)
+target_include_directories(h5flip PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(h5flip PRIVATE ${HDF5_C_LIBRARIES})
+
+foreach(case sequential parallel multirate ends fails killed interrupted orphans badconfig multihost inprocess replay monitor restart resume badckpt loss twins diskfull gravity outcome)
   add_test(NAME framework.e2e.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh ${case} ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${case})
 endforeach()

@@ -326,6 +326,39 @@ resume)
   expect "--resume refuses config changes (rc=$rc)" sh -c "test $rc = 2 && grep -q 'takes no CONFIG, --set' out.txt"
   no_orphans
   ;;
+badckpt)
+  # The newest checkpoint (step 30) bad on one role: a bit flipped in the
+  # TGF's kept output or in the healing plugin's state, or the mechanics'
+  # file cut in half. --resume names the file and why, falls back to the
+  # newest intact checkpoint every role has (step 20) before the record is
+  # cut, and ends with the cavities of an uninterrupted run. Before the
+  # checksums the flips were restored silently and the truncated file made
+  # every --resume fail after cutting the record.
+  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  opts="--set healing.shrink=2 --set run.max_steps=40 --set run.checkpoint_every=10 --set healing.sleep_ms=40"
+  "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
+  for how in flip-tgf flip-healing cut-mechanics; do
+    setsid "$bin/bct" run base.ini --run-id $how $opts > out-$how.txt 2>&1 &
+    lpid=$!
+    for role in mechanics tgf healing; do wait_for_file $how.ckpt/$role-000030.h5; done
+    sleep 0.15
+    kill -9 -- -$lpid
+    wait $lpid
+    sleep 0.3
+    case $how in
+      flip-tgf) bad=tgf why="corrupt: .* /output/values"; "$bin/h5flip" $how.ckpt/tgf-000030.h5 /output/values > /dev/null || fail "h5flip" ;;
+      flip-healing) bad=healing why="corrupt: .* /state/n"; "$bin/h5flip" $how.ckpt/healing-000030.h5 /state/n > /dev/null || fail "h5flip" ;;
+      cut-mechanics) bad=mechanics why="unreadable (.* bytes; truncated"
+        f=$how.ckpt/mechanics-000030.h5; truncate -s $(($(stat -c %s $f) / 2)) $f ;;
+    esac
+    "$bin/bct" run --resume $how.h5 > res-$how.txt 2>&1; rc=$?
+    expect "$how: --resume completes the run (rc=$rc): $(grep -v '^step' res-$how.txt | tail -3 | tr '\n' ' ')" test $rc = 0
+    expect "$how: names $bad-000030.h5 and why" grep -q "not using .*$how.ckpt/$bad-000030.h5: .*$why" res-$how.txt
+    expect "$how: falls back to step 20" grep -q "resuming .*$how.h5 from the checkpoint of step 20" res-$how.txt
+    expect "$how: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump $how.h5)"
+  done
+  no_orphans
+  ;;
 loss)
   # Packet loss made by the kernel in a namespace of the test's own (nftables
   # drops 5% of the bus' UDP datagrams), and a subscription queue so small

@@ -3,7 +3,11 @@
  * values and the skin (the plugin's arrays may change right after), the copy
  * points at its own storage, clear frees it (LeakSanitizer in build-asan);
  * a checkpoint written from a plugin's output reads back the identical
- * outcome, and a grid without one reads back without one.
+ * outcome, and a grid without one reads back without one. A checkpoint with
+ * one bit flipped, at every byte of the file in turn, either fails
+ * bct_checkpoint_verify (and bct_checkpoint_read) or reads back exactly what
+ * was written (the flip hit unused space): no flip changes a value, the
+ * plugin's state or an attribute silently (before the checksums most did).
  * Usage: test_output WORKDIR */
 #include "check.h"
 #include "checkpoint.h"
@@ -81,6 +85,73 @@ static void test_checkpoint(const char *dir)
     }
 }
 
+static unsigned char blob[300], blob_back[300];
+
+static int save_blob(void *self, bct_state_writer *w)
+{
+    (void)self;
+    return w->put(w->ctx, "blob", blob, sizeof blob);
+}
+
+static int load_blob(void *self, bct_state_reader *r)
+{
+    (void)self;
+    return r->get(r->ctx, "blob", blob_back, sizeof blob_back);
+}
+
+/* 1 when k holds what strain_output(1) made, at step 8, and blob_back blob. */
+static int same_as_written(const bct_output_copy *k)
+{
+    const bct_grid *g = &k->grid;
+    const bct_outcome *o = g->outcome;
+    return k->step == 8 && g->nx == 2 && g->ny == 2 && g->nz == 2 && g->layout == BCT_GRID_LATTICE &&
+           g->max_value == 3 && !memcmp(g->values, values, sizeof values) && o && o->n_skin == 2 &&
+           !memcmp(o->skin, skin, sizeof skin) && !memcmp(o->values, outcome.values, sizeof outcome.values) &&
+           !strcmp(g->quantity, "strain_energy") && !strcmp(g->unit, "1") && !strcmp(g->unit_raw, "J/m^3") &&
+           g->origin_mm[0] == 0 && g->spacing_mm[0] == 0 && !memcmp(blob, blob_back, sizeof blob);
+}
+
+static void test_checkpoint_flips(const char *dir)
+{
+    static const bct_plugin ops = {.abi = BCT_PLUGIN_ABI, .name = "test", .role = "healing",
+                                   .save = save_blob, .load = load_blob};
+    bct_error err = {0};
+    for (size_t i = 0; i < sizeof blob; i++)
+        blob[i] = (unsigned char)(i * 7 + 1);
+    bct_outputs out = strain_output(1);
+    bct_output_copy ko = {.step = 8, .grid = out.grid};
+    CHECK(bct_checkpoint_write(dir, "flip", 8, &ops, NULL, &ko, &err) == 0, "write: %s", err.msg);
+    char path[1024];
+    snprintf(path, sizeof path, "%s/flip-000008.h5", dir);
+    FILE *f = fopen(path, "rb");
+    static unsigned char file[1 << 16];
+    size_t n = f ? fread(file, 1, sizeof file, f) : 0;
+    if (f)
+        fclose(f);
+    CHECK(n > 0 && n < sizeof file, "%s: %zu bytes", path, n);
+    int undetected = 0, detected = 0;
+    for (size_t at = 0; at < n && n < sizeof file; at++) {
+        file[at] ^= 0x10;
+        f = fopen(path, "wb");
+        fwrite(file, 1, n, f);
+        fclose(f);
+        file[at] ^= 0x10;
+        bct_output_copy back;
+        memset(blob_back, 0, sizeof blob_back);
+        if (bct_checkpoint_verify(dir, "flip", 8, &err) != 0) {
+            detected++;
+            CHECK(strstr(err.msg, path) != NULL, "the message names the file: %s", err.msg);
+            CHECK(bct_checkpoint_read(dir, "flip", 8, &ops, NULL, &back, &err) != 0, "read accepts what verify refused");
+        } else if (bct_checkpoint_read(dir, "flip", 8, &ops, NULL, &back, &err) != 0 || !same_as_written(&back)) {
+            if (undetected++ < 5)
+                fprintf(stderr, "flip at byte %zu of %zu: verified, but read back different (%s)\n", at, n, err.msg);
+        }
+        bct_output_copy_clear(&back);
+    }
+    CHECK(undetected == 0, "%d of %zu flips passed verification and changed what was read", undetected, n);
+    printf("checkpoint flips: %zu bytes, %d detected, %d undetected changes\n", n, detected, undetected);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -90,6 +161,7 @@ int main(int argc, char **argv)
     mkdir(argv[1], 0755);
     test_copy();
     test_checkpoint(argv[1]);
+    test_checkpoint_flips(argv[1]);
     if (check_failures)
         return 1;
     printf("output: all checks passed\n");

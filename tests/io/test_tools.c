@@ -2,7 +2,11 @@
  * record, bct-info prints the right numbers, bct-plot writes PNGs of the
  * expected sizes whose pixels show the measured points and a cavity that
  * shrinks; bad input gives the documented exit codes and messages naming
- * the file. Usage: test_tools BCT_INFO BCT_PLOT WORKDIR */
+ * the file. bct-info --verify: every dataset OK on the record as written;
+ * one bit flipped in the stored data of a series, the cavity sites, a field
+ * or the lattice (h5flip) is reported corrupt, the others OK, exit 1 (before
+ * the checksums a flipped value read back as a wrong number).
+ * Usage: test_tools BCT_INFO BCT_PLOT H5FLIP WORKDIR */
 #include "check.h"
 #include "synth.h"
 #include "tooltest.h"
@@ -15,7 +19,7 @@
 #include <unistd.h>
 
 int check_failures = 0;
-static const char *info, *plot, *dir;
+static const char *info, *plot, *flip, *dir;
 #define NSTEPS 9
 
 
@@ -82,6 +86,37 @@ static void test_info_errors(void)
     CHECK(tt_run(cmd, out, sizeof out) == 2 && strstr(out, "usage"), "no argument: %s", out);
 }
 
+/* A copy of rec with one bit of dataset ds flipped: --verify names it. */
+static void test_verify_flip(const char *rec, const char *ds)
+{
+    char cmd[4096], out[16384], want[256];
+    const char *copy = tt_path(dir, "flipped.h5");
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s' && '%s' '%s' %s", rec, copy, flip, copy, ds);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "h5flip %s: %s", ds, out);
+    snprintf(cmd, sizeof cmd, "'%s' --verify '%s'", info, copy);
+    CHECK(tt_run(cmd, out, sizeof out) == 1, "--verify after a flip in %s: exit status:\n%s", ds, out);
+    snprintf(want, sizeof want, "corrupt  %s: data error detected by Fletcher32 checksum", ds);
+    tt_expect(out, want);
+    tt_expect(out, "1 dataset(s) corrupt");
+    tt_expect(out, strcmp(ds, "/series/step") ? "OK       /series/step\n" : "OK       /series/t_days\n");
+}
+
+static void test_verify(const char *rec)
+{
+    char cmd[2048], out[16384];
+    snprintf(cmd, sizeof cmd, "'%s' --verify '%s'", info, rec);
+    CHECK(tt_run(cmd, out, sizeof out) == 0, "--verify of an intact record: exit status:\n%s", out);
+    tt_expect(out, "OK       /series/volume_mm3\n");
+    tt_expect(out, "OK       /lattice/xyz\n");
+    tt_expect(out, "every dataset reads back");
+    CHECK(!strstr(out, "corrupt"), "--verify of an intact record: %s", out);
+    const char *flipped[] = {"/series/volume_mm3", "/cavity/ijk", "/fields/strain_energy", "/lattice/xyz"};
+    for (size_t i = 0; i < sizeof flipped / sizeof *flipped; i++)
+        test_verify_flip(rec, flipped[i]);
+    snprintf(cmd, sizeof cmd, "'%s' --verify '%s/nope.h5'", info, dir);
+    CHECK(tt_run(cmd, out, sizeof out) == 1 && strstr(out, "nope.h5"), "--verify of a missing file: %s", out);
+}
+
 static const char *figpath(const char *name)
 {
     return tt_path(tt_path(dir, "fig"), name);
@@ -138,13 +173,14 @@ static void test_plot_errors(const char *rec)
 
 int main(int argc, char **argv)
 {
-    if (argc != 4) {
-        fprintf(stderr, "usage: test_tools BCT_INFO BCT_PLOT WORKDIR\n");
+    if (argc != 5) {
+        fprintf(stderr, "usage: test_tools BCT_INFO BCT_PLOT H5FLIP WORKDIR\n");
         return 2;
     }
     info = argv[1];
     plot = argv[2];
-    dir = argv[3];
+    flip = argv[3];
+    dir = argv[4];
     mkdir(dir, 0755);
     char rec[1024];
     bct_error err = { 0 };
@@ -152,6 +188,7 @@ int main(int argc, char **argv)
     CHECK(syn_write(rec, NSTEPS, &err) == 0, "%s", err.msg);
     test_info(rec);
     test_info_errors();
+    test_verify(rec);
     test_plot(rec);
     test_plot_errors(rec);
     if (check_failures)

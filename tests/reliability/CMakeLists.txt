@@ -72,3 +72,10 @@ add_test(NAME reliability.malformed
          COMMAND ${NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/malformed.sh ${BCT_BIN_DIR} $<TARGET_FILE:inject>
                  ${CMAKE_CURRENT_BINARY_DIR}/malformed)
 set_tests_properties(reliability.malformed PROPERTIES LABELS reliability TIMEOUT 120)
+
+# A bus run SIGKILLed (process group) at 8 moments and resumed each time:
+# committed checkpoints only, none = start again from step 0 (bct run makes
+# its own namespace).
+add_test(NAME reliability.kill_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
+set_tests_properties(reliability.kill_resume PROPERTIES LABELS reliability TIMEOUT 120)
