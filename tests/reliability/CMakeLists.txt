@@ -81,3 +81,10 @@ foreach(case writers outputs)
                    ${CMAKE_CURRENT_BINARY_DIR}/runfiles-${case})
   set_tests_properties(reliability.${case} PROPERTIES LABELS reliability TIMEOUT 120)
 endforeach()
+
+# A bus run SIGKILLed (process group) at 8 moments and resumed each time:
+# committed checkpoints only, none = start again from step 0 (bct run makes
+# its own namespace).
+add_test(NAME reliability.kill_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_resume.sh ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/kill_resume)
+set_tests_properties(reliability.kill_resume PROPERTIES LABELS reliability TIMEOUT 120)
