@@ -58,7 +58,8 @@ bus_src="$src/bus/msgconv.c $src/bus/params.c $src/bus/outcome.c $(ls "$src/bus/
 data_src="$src/plugins/fit/data.c $src/bus/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
-         $src/plugins/common/sample.c $src/bus/params.c $src/bus/outcome.c $src/bus/digest.c"
+         $src/plugins/common/sample.c $src/bus/params.c $src/bus/outcome.c $src/bus/digest.c
+         $src/bus/h5check.c"
 
 # Each source is compiled once into $out/obj (the bus targets share the
 # message code), and only again when a source or header is newer.
