@@ -627,13 +627,34 @@ static void check_children(supervisor *s)
     }
 }
 
+/* 1 when pid is stopped (SIGSTOP, a debugger): state T or t in /proc/PID/stat. */
+static int proc_stopped(pid_t pid)
+{
+    char path[64], buf[512];
+    snprintf(path, sizeof path, "/proc/%d/stat", (int)pid);
+    FILE *f = fopen(path, "r");
+    size_t n = f ? fread(buf, 1, sizeof buf - 1, f) : 0;
+    if (f)
+        fclose(f);
+    buf[n] = 0;
+    const char *paren = strrchr(buf, ')'); /* the command name may hold spaces */
+    return paren && paren[1] == ' ' && (paren[2] == 'T' || paren[2] == 't');
+}
+
 /* A stopped or hung scheduler can no longer end the run: abort it in its
- * stead and kill it (SIGKILL: a stopped process takes no other signal). */
+ * stead and kill it (SIGKILL: a stopped process takes no other signal).
+ * Silence alone is not proof: heavy datagram loss (85% in framework.e2e.loss)
+ * silences a running scheduler too, and it names the loss itself when it
+ * aborts. So a stopped one is acted on at the timeout, a running one (its
+ * heartbeats come from the bus thread, whatever its main loop does) only
+ * after four timeouts. */
 static void check_scheduler(supervisor *s)
 {
     child *sc = &s->ch[s->isched];
     double limit, silent = sched_silent(&s->w, s->cfg, &limit);
     if (sc->exited || s->sched_killed || silent == 0)
+        return;
+    if (!proc_stopped(sc->pid) && silent < 4 * limit)
         return;
     char reason[192];
     snprintf(reason, sizeof reason, "the scheduler (pid %d) silent for %.1f s (timeout %.1f s)", (int)sc->pid,
