@@ -39,8 +39,8 @@ void bct_proc_signals(void);
  * resend may be lost too (a fixed 300 ms wait before each request made 5%
  * datagram loss cost 8x the run time); give up after BCT_RESEND_MAX
  * requests (6 s) rather than compute on missing data. */
-#define BCT_RESEND_RETRY_US 100000
-#define BCT_RESEND_MAX 60
+#define BCT_RESEND_RETRY_US 30000
+#define BCT_RESEND_MAX 200
 int bct_proc_resend_due(int64_t now_us, int64_t last_request_us);
 
 /* Publishes hello for this process. */

@@ -232,6 +232,13 @@ static void progress(scheduler *s, int32_t n, int final)
     }
 }
 
+/* BEGIN is repeated while a step runs: a process that lost it (or whose
+ * DONE was lost: a repeated BEGIN makes it send its DONE again) waits at
+ * most this long. At 0.25 s a 5% datagram loss cost 1.5-3x the clean run
+ * (framework.e2e.loss), nearly all of it in these waits; a BEGIN is a few
+ * dozen bytes, and a process that has it ignores the copy. */
+#define BEGIN_REPEAT_US 50000
+
 /* Runs step n to completion (phase BEGIN), or the roll-back of every
  * process to checkpoint n (phase RESTORE): 0 done, -1 abort (reason set),
  * k > 0 when peer k-1 died and is to be restarted. */
@@ -251,8 +258,8 @@ static int run_step(scheduler *s, int32_t n, int8_t phase)
     int64_t start = bct_now_us(), last_begin = 0;
     for (;;) {
         int64_t now = bct_now_us();
-        /* Repeated: a lost BEGIN costs 0.25 s, a lost DONE a heartbeat. */
-        if (now - last_begin > 250000 || (s->rebegin && phase == BCT_STEP_T_BEGIN && now - last_begin > 50000)) {
+        /* Repeated: a lost BEGIN or DONE costs BEGIN_REPEAT_US at most. */
+        if (now - last_begin > BEGIN_REPEAT_US || (s->rebegin && phase == BCT_STEP_T_BEGIN && now - last_begin > 20000)) {
             bct_bus_publish_step(s->bus, &begin);
             last_begin = now;
             s->rebegin = 0;

@@ -453,17 +453,38 @@ loss)
     local pc=$1; shift
     "$netns" sh -c "nft add table inet t && nft add chain inet t o '{ type filter hook output priority 0; }' && nft add rule inet t o udp dport 7667 numgen random mod 100 '<' $pc drop && exec \"$bin/bct\" run ls.ini --host-network \"\$@\"" sh "$@"
   }
+  # The clean time to compare with goes the same way (namespace, nftables,
+  # --host-network), with a rule that drops nothing: that path alone adds
+  # about 0.5-1 s to the run.
+  t0=$(date +%s.%N)
+  drop 0 --run-id zero > out-zero.txt 2>&1 || fail "0% loss run: $(tail -2 out-zero.txt)"
+  zero_s=$(echo "$(date +%s.%N) - $t0" | bc)
   t0=$(date +%s.%N)
   drop 5 --run-id lossy > out-lossy.txt 2>&1; rc=$?
   lossy_s=$(echo "$(date +%s.%N) - $t0" | bc)
-  # A lost input is asked for as soon as its producer's DONE shows it lost,
-  # a lost DONE as soon as the peer's heartbeat does: 5% loss cost 8x the
-  # clean run's time when every request waited 300 ms and a BEGIN 500 ms.
-  expect "5% loss: at most 4x the clean run + 1 s (clean $clean_s s, lossy $lossy_s s)" test "$(echo "$lossy_s < 4 * $clean_s + 1" | bc)" = 1
+  # A lost input is asked for as soon as its producer's DONE shows it lost
+  # (again every 30 ms), BEGIN is repeated every 50 ms (a lost BEGIN, or a
+  # lost DONE, which the repeat brings again): 5% loss cost 8x the clean
+  # run's time when every request waited 300 ms and a BEGIN 500 ms, and
+  # 2.2-2.5x with 100 ms and 250 ms. The issue's goal: 1.5x (+0.5 s for a
+  # single sample on a loaded machine).
+  expect "5% loss: at most 1.5x the 0% run + 0.5 s (0% $zero_s s, 5% $lossy_s s)" test "$(echo "$lossy_s < 1.5 * $zero_s + 0.5" | bc)" = 1
   expect "5% loss: the run completes (rc=$rc): $(tail -2 out-lossy.txt | tr '\n' ' ')" test $rc = 0
   expect "5% loss: the same cavities as without loss" test "$(dump clean.h5)" = "$(dump lossy.h5)"
   lost=$(sed -n 's/.*bus: \([0-9]*\) messages lost and \([0-9]*\) resends asked.*/\1 \2/p' out-lossy.txt)
   expect "5% loss: losses and resends are counted (lost, asked: $lost)" sh -c "test \"\$(echo $lost | cut -d' ' -f1)\" -gt 0 && test \"\$(echo $lost | cut -d' ' -f2)\" -gt 0"
+  # 30% loss: completes with the clean run's cavities, or stops with exit 1
+  # naming what it lacked (the issue's "honestly naming loss").
+  t0=$(date +%s.%N)
+  drop 30 --run-id thirty > out-30.txt 2>&1; rc=$?
+  thirty_s=$(echo "$(date +%s.%N) - $t0" | bc)
+  if [ $rc = 0 ]; then
+    expect "30% loss: completes in $thirty_s s with the same cavities as without loss" \
+      test "$(dump clean.h5)" = "$(dump thirty.h5)"
+  else
+    expect "30% loss: stops with exit 1 naming the missing input (rc=$rc, $thirty_s s)" sh -c \
+      "test $rc = 1 && grep -Eq 'still missing after [0-9]+ resend requests' out-30.txt"
+  fi
   "$bin/bct" run ls.ini --run-id smallq --set bus.queue_capacity=2 > out-q.txt 2>&1; rc=$?
   expect "full subscription queue: the run completes (rc=$rc)" test $rc = 0
   expect "full subscription queue: the same cavities" test "$(dump clean.h5)" = "$(dump smallq.h5)"
