@@ -478,9 +478,14 @@ loss)
   t0=$(date +%s.%N)
   drop 30 --run-id thirty > out-30.txt 2>&1; rc=$?
   thirty_s=$(echo "$(date +%s.%N) - $t0" | bc)
+  wall() { sed -n 's/.*run ended: .*; \([0-9.]*\) s wall.*/\1/p' "$1" | tail -1; }
   if [ $rc = 0 ]; then
     expect "30% loss: completes in $thirty_s s with the same cavities as without loss" \
       test "$(dump clean.h5)" = "$(dump thirty.h5)"
+    # the scheduler's own wall time (no process start-up): 0.54 s at 0%, 5.1 s at
+    # 30% with 50 ms BEGIN repeats and 30 ms requests; 15 s with 0.25 s and 100 ms
+    expect "30% loss: scheduler wall $(wall out-30.txt) s within 15x the 0% run's $(wall out-zero.txt) s + 2 s" \
+      test "$(echo "$(wall out-30.txt) < 15 * $(wall out-zero.txt) + 2" | bc)" = 1
   else
     expect "30% loss: stops with exit 1 naming the missing input (rc=$rc, $thirty_s s)" sh -c \
       "test $rc = 1 && grep -Eq 'still missing after [0-9]+ resend requests' out-30.txt"
