@@ -62,10 +62,19 @@ start_bg() { # start_bg OUT RUNID ARGS...: bct run in the background (pid in lpi
   sleep 0.5
 }
 
-kill_timed() { # kill_timed SIGNAL PID: sends it, waits for bct run: rc, and dt seconds it took
+# Seconds from t0 until bct run announces the abort ("aborting" in OUT), or
+# until it exits: the detection time, without the orderly shutdown after it
+# (which under the sanitizers' exit checks takes a second or two more).
+abort_seen() { # abort_seen T0 OUT: sets dd
+  while kill -0 $lpid 2> /dev/null && ! grep -q "aborting" "$2"; do sleep 0.02; done
+  dd=$(echo "$(date +%s.%N) - $1" | bc)
+}
+
+kill_timed() { # kill_timed SIGNAL PID [OUT]: sends it, waits for bct run: rc, dd seconds to the abort, dt to the exit
   local t0
   t0=$(date +%s.%N)
   kill -"$1" "$2"
+  abort_seen $t0 "${3:-out.txt}"
   wait $lpid; rc=$?
   dt=$(echo "$(date +%s.%N) - $t0" | bc)
 }
@@ -123,12 +132,10 @@ killed)
   wait_for_file "e2e-$case_-$$.ckpt/healing-000000.h5"
   sleep 1
   hpid=$(pgrep -f "run-id e2e-$case_-$$ --role healing")
-  t0=$(date +%s.%N)
-  kill -9 $hpid
-  wait $lpid; rc=$?
-  dt=$(echo "$(date +%s.%N) - $t0" | bc)
+  kill_timed 9 $hpid
   expect "a SIGKILLed component aborts the run with exit 1 (rc=$rc)" test $rc = 1
-  expect "detected at once, well within the heartbeat timeout of 1.5 s (took $dt s)" test "$(echo "$dt < 1.2" | bc)" = 1
+  expect "detected at once, well within the heartbeat timeout of 1.5 s (abort after $dd s)" test "$(echo "$dd < 1.2" | bc)" = 1
+  expect "the run has ended within the heartbeat timeout + 2 s (took $dt s)" test "$(echo "$dt < 3.5" | bc)" = 1
   expect "the message names the component" grep -q "component 'healing' (pid $hpid) died (signal 9)" out.txt
   no_orphans
   ;;
@@ -156,6 +163,7 @@ schedstop)
   spid=$(sched_pid "e2e-$case_-$$")
   t0=$(date +%s.%N)
   kill -STOP $spid
+  abort_seen $t0 out.txt
   for _ in $(seq 150); do kill -0 $lpid 2> /dev/null || break; sleep 0.1; done
   if kill -0 $lpid 2> /dev/null; then
     fail "bct run still waits 15 s after the scheduler stopped"
@@ -164,17 +172,19 @@ schedstop)
   wait $lpid; rc=$?
   dt=$(echo "$(date +%s.%N) - $t0" | bc)
   expect "stopped scheduler: exit 3 (rc=$rc)" test $rc = 3
-  expect "stopped scheduler: detected within the heartbeat timeout 3 s + 1.5 s (took $dt s)" test "$(echo "$dt < 4.5" | bc)" = 1
+  expect "stopped scheduler: detected within the heartbeat timeout 3 s + 1.5 s (abort after $dd s)" test "$(echo "$dd < 4.5" | bc)" = 1
+  expect "stopped scheduler: the run has ended within 3 s + 3 s (took $dt s)" test "$(echo "$dt < 6" | bc)" = 1
   expect "stopped scheduler: the message names it" grep -q "the scheduler (pid $spid) silent for" out.txt
   expect "stopped scheduler: no component is blamed" sh -c "! grep -q \"component '[a-z]*' (pid [0-9]*) silent\" out.txt"
   expect "stopped scheduler: the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
   no_orphans
   start_bg out-k.txt "e2e-$case_-$$-k" $opts
   spid=$(sched_pid "e2e-$case_-$$-k")
-  kill_timed KILL $spid
+  kill_timed KILL $spid out-k.txt
   expect "killed scheduler: exit 3 (rc=$rc)" test $rc = 3
   expect "killed scheduler: the message names it" grep -q "the scheduler (pid $spid) died (signal 9); aborting the run" out-k.txt
-  expect "killed scheduler: the run stops at once, not at the components' timeout of 3 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  expect "killed scheduler: the run stops at once, not at the components' timeout of 3 s (abort after $dd s, ended after $dt s)" \
+    test "$(echo "$dd < 1.5 && $dt < 3" | bc)" = 1
   expect "killed scheduler: the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$-k.h5 > /dev/null"
   no_orphans
   ;;
@@ -187,7 +197,8 @@ hangup)
   expect "SIGHUP ends the run with exit 130 (rc=$rc)" test $rc = 130
   expect "orderly abort announced" grep -q "interrupted by signal during step" out.txt
   expect "the logger closed the record" sh -c "! grep -q 'bct-logger.*no heartbeat' out.txt && h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
-  expect "aborted well within the heartbeat timeout of 5 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  expect "aborted well within the heartbeat timeout of 5 s (abort after $dd s, ended after $dt s)" \
+    test "$(echo "$dd < 1.5 && $dt < 5" | bc)" = 1
   no_orphans
   ;;
 sigterm)
@@ -200,7 +211,8 @@ sigterm)
   expect "a SIGTERMed component aborts the run with exit 1 (rc=$rc)" test $rc = 1
   expect "the launcher names it" grep -q "component 'healing' (pid $hpid) died (exit code 130); aborting the run" out.txt
   expect "the scheduler names it and the step" grep -q "bct-scheduler: aborting: component 'healing' (pid $hpid) died (exit code 130) during step [0-9]" out.txt
-  expect "aborted well within the heartbeat timeout of 5 s (took $dt s)" test "$(echo "$dt < 1.5" | bc)" = 1
+  expect "aborted well within the heartbeat timeout of 5 s (abort after $dd s, ended after $dt s)" \
+    test "$(echo "$dd < 1.5 && $dt < 5" | bc)" = 1
   expect "the record is readable" sh -c "h5dump -d /series/step e2e-$case_-$$.h5 > /dev/null"
   no_orphans
   ;;
