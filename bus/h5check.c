@@ -80,6 +80,8 @@ static herr_t read_rows(hid_t ds, hid_t type, hid_t fs, int rank, const hsize_t 
         rc = H5Dread(ds, type, ms, fs, H5P_DEFAULT, buf);
     if (rc < 0)
         bct_h5_error(why, "read failed");
+    else if (H5Tdetect_class(type, H5T_VLEN) > 0 || H5Tis_variable_str(type) > 0)
+        H5Dvlen_reclaim(type, ms, H5P_DEFAULT, buf); /* HDF5 allocated the strings */
     if (ms >= 0)
         H5Sclose(ms);
     return rc;
@@ -105,8 +107,12 @@ static const char *read_whole(hid_t ds, char *why)
         if (read_rows(ds, type, fs, rank, dims, at, n, buf, why) < 0)
             res = why;
     }
-    if (buf && !res && rank == 0 && H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
-        res = bct_h5_error(why, "read failed");
+    if (buf && !res && rank == 0) {
+        if (H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+            res = bct_h5_error(why, "read failed");
+        else if (H5Tdetect_class(type, H5T_VLEN) > 0 || H5Tis_variable_str(type) > 0)
+            H5Dvlen_reclaim(type, fs, H5P_DEFAULT, buf);
+    }
     free(buf);
     if (type >= 0)
         H5Tclose(type);
@@ -127,6 +133,8 @@ static herr_t read_attr(hid_t loc, const char *name, const H5A_info_t *info, voi
     herr_t rc = buf && H5Aread(a, type, buf) >= 0 ? 0 : -1;
     if (rc < 0)
         snprintf(why, 200, "attribute %s: %s", name, bct_h5_error((char[200]){0}, "unreadable"));
+    else if (H5Tdetect_class(type, H5T_VLEN) > 0 || H5Tis_variable_str(type) > 0)
+        H5Dvlen_reclaim(type, space, H5P_DEFAULT, buf); /* HDF5 allocated the strings: a leak per read */
     free(buf);
     if (space >= 0)
         H5Sclose(space);

@@ -29,3 +29,10 @@ target_link_libraries(test_output PRIVATE bctckpt)
 add_test(NAME framework.output COMMAND test_output ${CMAKE_CURRENT_BINARY_DIR}/work_output)
 
 set_tests_properties(framework.config framework.plugin_load framework.bus framework.output PROPERTIES LABELS framework)
+# framework.output flips every byte of a checkpoint; HDF5 1.10.8 leaks an
+# object header that fails its checksum (tests/reliability/lsan.supp,
+# leak:H5O_protect). The suppression needs the whole stack, which ASan's fast
+# unwinder loses inside libhdf5 (built without frame pointers); the other
+# options are .ci/test's. Ignored outside the sanitizer build.
+set_tests_properties(framework.output PROPERTIES
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0")

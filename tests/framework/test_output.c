@@ -13,6 +13,7 @@
 #include "checkpoint.h"
 #include "output.h"
 
+#include <hdf5.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -130,7 +131,11 @@ static void test_checkpoint_flips(const char *dir)
         fclose(f);
     CHECK(n > 0 && n < sizeof file, "%s: %zu bytes", path, n);
     int undetected = 0, detected = 0;
-    for (size_t at = 0; at < n && n < sizeof file; at++) {
+    /* Under the sanitizers (the whole stack unwound at every malloc, no
+     * HDF5 free lists: 300 s for every byte) every 3rd byte, which still
+     * crosses every structure of the file. */
+    size_t stride = getenv("BCT_SANITIZE") && !strcmp(getenv("BCT_SANITIZE"), "1") ? 3 : 1;
+    for (size_t at = 0; at < n && n < sizeof file; at += stride) {
         file[at] ^= 0x10;
         f = fopen(path, "wb");
         fwrite(file, 1, n, f);
@@ -148,8 +153,10 @@ static void test_checkpoint_flips(const char *dir)
         }
         bct_output_copy_clear(&back);
     }
-    CHECK(undetected == 0, "%d of %zu flips passed verification and changed what was read", undetected, n);
-    printf("checkpoint flips: %zu bytes, %d detected, %d undetected changes\n", n, detected, undetected);
+    CHECK(undetected == 0, "%d of %zu flips passed verification and changed what was read", undetected,
+          (n + stride - 1) / stride);
+    printf("checkpoint flips: %zu bytes, every %zu: %d detected, %d undetected changes\n", n, stride, detected,
+           undetected);
 }
 
 int main(int argc, char **argv)
@@ -159,6 +166,11 @@ int main(int argc, char **argv)
         return 2;
     }
     mkdir(argv[1], 0755);
+    /* No HDF5 free lists: every block goes back to malloc, so LeakSanitizer
+     * reports a leak with its own stack, not that of the block's first use.
+     * HDF5 1.10.8 leaks an object header that fails its checksum, which the
+     * flips below provoke thousands of times (lsan.supp: leak:H5O_protect). */
+    H5set_free_list_limits(0, 0, 0, 0, 0, 0);
     test_copy();
     test_checkpoint(argv[1]);
     test_checkpoint_flips(argv[1]);
