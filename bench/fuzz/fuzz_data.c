@@ -1,5 +1,5 @@
 /* fuzz_data.c - libFuzzer target: the measured-data reader of bct fit and
- * bct diagnose (plugins/fit/data.h) on CSV text. The input is written to a
+ * bct diagnose (plugins/io/fit/data.h) on CSV text. The input is written to a
  * temporary .csv file (the reader takes paths) and read with bct_data_read;
  * an accepted series is walked, a refused one must name the file. */
 #include <math.h>

@@ -48,18 +48,18 @@ if ! ls "$gen"/bct_*_t.c > /dev/null 2>&1; then
 fi
 
 flags="-g -O1 -std=c11 -D_GNU_SOURCE -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
-       -fno-sanitize-recover=undefined -I$src/bus -I$gen -I$src/plugins/io -I$src/plugins/common -I$src/plugins/fit
+       -fno-sanitize-recover=undefined -I$src/bus -I$src/bus/core -I$gen -I$src/plugins/io -I$src/plugins/common -I$src/plugins/io/fit
        $(pkg-config --cflags lcm glib-2.0 hdf5)"
 libs_bus="$(pkg-config --libs lcm glib-2.0) -lpthread"
 libs_h5="$(pkg-config --libs hdf5) -lm"
 # digest.c: the FNV-1a digests, split out of bus.c/msgconv.c by the framework.
 # outcome.c: the outcome names msgconv.c's checks quote (ABI 3).
-bus_src="$src/bus/msgconv.c $src/bus/params.c $src/bus/outcome.c $(ls "$src/bus/digest.c" 2> /dev/null) $gen/bct_*_t.c"
-data_src="$src/plugins/fit/data.c $src/bus/params.c"
+bus_src="$src/bus/msgconv.c $src/bus/core/params.c $src/bus/core/outcome.c $(ls "$src/bus/core/digest.c" 2> /dev/null) $gen/bct_*_t.c"
+data_src="$src/plugins/io/fit/data.c $src/bus/core/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
-         $src/plugins/common/sample.c $src/bus/params.c $src/bus/outcome.c $src/bus/digest.c
-         $src/bus/h5check.c"
+         $src/plugins/common/sample.c $src/bus/core/params.c $src/bus/core/outcome.c $src/bus/core/digest.c
+         $src/plugins/io/h5check.c"
 
 # Each source is compiled once into $out/obj (the bus targets share the
 # message code), and only again when a source or header is newer.
@@ -67,7 +67,7 @@ objflags=${flags/-fsanitize=fuzzer,/-fsanitize=fuzzer-no-link,}
 obj_of() { local b=${1##*/}; echo "$out/obj/${b%.c}.o"; }
 compile() { # compile SOURCE
   local o; o=$(obj_of "$1")
-  if [ "$o" -nt "$1" ] && [ -z "$(find "$src/bus" "$src/plugins/io" "$src/plugins/common" "$src/plugins/fit" "$here" "$gen" \
+  if [ "$o" -nt "$1" ] && [ -z "$(find "$src/bus" "$src/plugins/io" "$src/plugins/common" "$src/plugins/io/fit" "$here" "$gen" \
        \( -name '*.h' -o -name bus.c \) -newer "$o" -print -quit)" ]; then return 0; fi
   # shellcheck disable=SC2086
   "$CC" $objflags -w -c -o "$o" "$1" 2> "$o.log" || { echo "run.sh: compiling $1 failed:" >&2; cat "$o.log" >&2; rm -f "$o"; }
@@ -91,7 +91,7 @@ if [ $mode = seeds ]; then
 fi
 mkdir -p "$out/obj"
 # shellcheck disable=SC2086
-all_src=$(printf '%s\n' $here/fuzz_*.c $bus_src $src/bus/config.c $rec_src $data_src | sort -u)
+all_src=$(printf '%s\n' $here/fuzz_*.c $bus_src $src/bus/core/config.c $rec_src $data_src | sort -u)
 running=0
 for s in $all_src; do
   compile "$s" &
@@ -103,7 +103,7 @@ wait
 {
   link fuzz_msg "$here/fuzz_msg.c" $bus_src -- $libs_bus
   link fuzz_chunk "$here/fuzz_chunk.c" $bus_src -- $libs_bus
-  link fuzz_config "$here/fuzz_config.c" "$src/bus/config.c" "$src/bus/params.c" -- $libs_bus
+  link fuzz_config "$here/fuzz_config.c" "$src/bus/core/config.c" "$src/bus/core/params.c" -- $libs_bus
   link fuzz_record "$here/fuzz_record.c" $rec_src -- $libs_h5
   link fuzz_data "$here/fuzz_data.c" $data_src -- $libs_h5 -lhdf5_hl
 } || exit 1

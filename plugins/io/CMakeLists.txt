@@ -1,6 +1,20 @@
-# plugins/io: the run record library (HDF5 + SWMR + XDMF sidecar) and the
-# tools built on it, bct-plot (cairo PNG figures, PLY of the healed skin),
-# bct-info (summary) and bct-compare (two records side by side).
+# plugins/io: everything that reads and writes files around the models, with
+# no LCM: checksummed HDF5 (h5check), component checkpoints, the run record
+# library (HDF5 + SWMR + XDMF sidecar), the in-process run and the replay
+# config, the playback plugins, the tools on records, bct-plot (cairo
+# figures, PLY of the healed skin), bct-info (summary) and bct-compare (two
+# records side by side), and fit/ (measured data, calibration, diagnosis).
+
+# Checksummed HDF5 datasets and their verification: checkpoints and records.
+add_library(bcth5check STATIC h5check.c)
+target_include_directories(bcth5check PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bcth5check PUBLIC ${HDF5_C_LIBRARIES})
+
+# Checkpoints of components (HDF5), also read by bct run --resume.
+add_library(bctckpt STATIC checkpoint.c)
+target_include_directories(bctckpt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bctckpt PUBLIC bctplugin bcth5check ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
+
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_C_LIBRARIES})
@@ -21,11 +35,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   target_link_libraries(bct-compare PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
 endif()
 
-# bct-logger: the recorder process (bus side), written with the framework.
+# The record a run writes (used by bct-logger on the bus and by the
+# in-process run), and what the launcher needs without the bus: the
+# in-process run (bct run --in-process) and the replay config.
 add_library(bctrunrecord STATIC run_record.c)
 target_link_libraries(bctrunrecord PUBLIC bctrecord bcthost)
-add_executable(bct-logger logger.c)
-target_link_libraries(bct-logger PRIVATE bctrunrecord bctbus)
+add_library(bctlaunch STATIC solo.c replay.c)
+target_link_libraries(bctlaunch PUBLIC bctrunrecord PkgConfig::GLIB)
 
 # Playback plugins (bct replay): recorded-mechanics, recorded-tgf, recorded-healing.
 foreach(pair IN ITEMS "recorded-mechanics;0" "recorded-tgf;1" "recorded-healing;2")
@@ -35,3 +51,5 @@ foreach(pair IN ITEMS "recorded-mechanics;0" "recorded-tgf;1" "recorded-healing;
   target_compile_definitions(${name} PRIVATE BCT_RECORDED_ROLE=${role} BCT_RECORDED_NAME="${name}")
   target_link_libraries(${name} PRIVATE bctrecord)
 endforeach()
+
+add_subdirectory(fit)

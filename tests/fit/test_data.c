@@ -1,4 +1,4 @@
-/* test_data.c - the measured-data reader (plugins/fit/data.h): CSV and HDF5
+/* test_data.c - the measured-data reader (plugins/io/fit/data.h): CSV and HDF5
  * with the same columns, the thesis' table 4.1, and bad rows refused with
  * the file and line in the message. */
 #include <math.h>

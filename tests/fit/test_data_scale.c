@@ -1,6 +1,6 @@
 /* test_data_scale.c - 10^5 visits are read and fitted in linear time. Every
  * chi^2 asked each visit whether the file gives a method by scanning all
- * visits (is_us in plugins/fit/fit.c), so one dt profile (~100 chi^2) of
+ * visits (is_us in plugins/io/fit/fit.c), so one dt profile (~100 chi^2) of
  * 10^5 rows was ~10^12 steps: hours. The test asserts what the fit finds and
  * prints the times; ctest's TIMEOUT (60 s) is what catches quadratic time,
  * with a margin of ~100 over the linear code. bench/ holds no timing gate. */

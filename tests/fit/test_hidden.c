@@ -15,7 +15,7 @@
  * 21, 22, strict: hidden == named, parameter near truth, gain; moderate:
  * 23, 24, strict but for decay <-> radiotherapy; clinic: 21, 22, reported,
  * only a gain is required), prints the
- * confusion table (plugins/fit/README.md); case: one case with the
+ * confusion table (plugins/io/fit/README.md); case: one case with the
  * diagnosis' full report; cross: each EFFECT once (seed 11, low noise,
  * strict), the data made by GENERATOR_CONFIG's healing model and diagnosed
  * with CONFIG's: a generator outside the fitted model's family (the

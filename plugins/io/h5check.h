@@ -1,5 +1,5 @@
 /* h5check.h - checksummed HDF5 datasets and their verification, shared by
- * the checkpoints (bus/checkpoint.c) and the run record (plugins/io): every
+ * the checkpoints (plugins/io/checkpoint.c) and the run record (plugins/io): every
  * chunk carries a Fletcher32 checksum (H5Pset_fletcher32, which needs
  * chunked datasets), which HDF5 checks on every read; a full read of every
  * dataset is then a verification of the file's data. Metadata (object

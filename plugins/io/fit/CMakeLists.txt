@@ -1,4 +1,4 @@
-# plugins/fit: measured data, calibration and diagnosis of the healing model
+# plugins/io/fit: measured data, calibration and diagnosis of the healing model
 # (issue 8). Library bctfit (data reader, model runner, fitting, diagnosis)
 # and the tools bct-synth, bct-fit, bct-diagnose (run as `bct synth` ...).
 add_library(bctfit STATIC data.c model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)

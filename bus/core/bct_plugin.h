@@ -125,7 +125,7 @@ enum {
     BCT_OUT_PUNR,               /* upward nipple retraction difference / that distance, 1 */
     BCT_OUTCOME_N
 };
-/* Names (the record's dataset names) and units, by index; bus/outcome.c. */
+/* Names (the record's dataset names) and units, by index; bus/core/outcome.c. */
 extern const char *const bct_outcome_names[BCT_OUTCOME_N];
 extern const char *const bct_outcome_units[BCT_OUTCOME_N];
 

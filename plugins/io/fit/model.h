@@ -1,6 +1,6 @@
 /* model.h - the simulation as the fitting layer sees it: a config (+ the
  * user's overrides), rescaled to a lattice of N^3 sites around the measured
- * initial cavity, run in-process (bus/inproc.h) for an ensemble of seeds
+ * initial cavity, run in-process (bus/core/inproc.h) for an ensemble of seeds
  * (common random numbers: seeds 1..S every time), averaged per CA step.
  *
  * Time: the model runs with dt_days = 1, so its curve is indexed by CA step;
