@@ -36,3 +36,7 @@ set_tests_properties(framework.config framework.plugin_load framework.bus framew
 # options are .ci/test's. Ignored outside the sanitizer build.
 set_tests_properties(framework.output PROPERTIES
   ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:fast_unwind_on_malloc=0")
+
+# The directory graph has no cycle (README "Layout"): fails on the layout
+# before bus/core existed, where plugins/io/logger.c included bus headers.
+add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
