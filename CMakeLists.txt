@@ -1,7 +1,8 @@
 # bct top-level build: finds the libraries, generates the message code, builds
 # the bus, the shared numeric library, the plugins, the tools, tests and benches.
 cmake_minimum_required(VERSION 3.18)
-project(bct C)
+project(bct VERSION 0.3.0 LANGUAGES C)
+include(GNUInstallDirs)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -39,23 +40,46 @@ find_library(CHOLMOD_LIB cholmod REQUIRED)
 find_library(UMFPACK_LIB umfpack REQUIRED)
 find_library(SSCONFIG_LIB suitesparseconfig REQUIRED)
 
-# Plugins land in one directory so the build tree runs without installing.
-set(BCT_PLUGIN_DIR ${CMAKE_BINARY_DIR}/lib/bct/plugins)
-set(BCT_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_PREFIX}/lib/bct/plugins)
+# Plugins land in one directory so the build tree runs without installing;
+# bin/ and lib/bct/plugins are siblings in the build tree and in an install,
+# so the programs find the plugins beside them (bus/core/plugin_load.c).
+set(BCT_PLUGIN_SUBDIR lib/bct/plugins)
+set(BCT_PLUGIN_DIR ${CMAKE_BINARY_DIR}/${BCT_PLUGIN_SUBDIR})
+set(BCT_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_PREFIX}/${BCT_PLUGIN_SUBDIR})
 set(BCT_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${BCT_BIN_DIR})
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+# Installed programs and plugins find libbct.so relative to themselves, so
+# an install works under any prefix (cmake --install build --prefix P).
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+file(RELATIVE_PATH BCT_PLUGIN_TO_LIB /${BCT_PLUGIN_SUBDIR} /${CMAKE_INSTALL_LIBDIR})
 
 # Helper: a plugin is a MODULE named exactly as in the config (ca-hcp.so).
+# It links libbct (the SDK), exports only bct_plugin_entry (hidden
+# visibility, and the static libraries it pulls in stay hidden too), and
+# every symbol must resolve at link time (-z defs) and is bound at load
+# (-z now), so a missing symbol is an error of the build, not of step 40.
+# The same flags are what the installed SDK's bct_add_plugin uses
+# (cmake/bctConfig.cmake.in).
+set(BCT_PLUGIN_LINK_OPTIONS -Wl,-z,defs -Wl,-z,now -Wl,--exclude-libs,ALL)
 function(bct_plugin name)
   add_library(${name} MODULE ${ARGN})
-  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${BCT_PLUGIN_DIR})
+  set_target_properties(${name} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${BCT_PLUGIN_DIR}
+                                           C_VISIBILITY_PRESET hidden
+                                           INSTALL_RPATH "$ORIGIN/${BCT_PLUGIN_TO_LIB}")
   target_link_libraries(${name} PRIVATE bctplugin)
+  target_link_options(${name} PRIVATE ${BCT_PLUGIN_LINK_OPTIONS})
+  if(NOT BCT_PLUGIN_NO_INSTALL)   # set by tests/ for the plugins that test the framework
+    install(TARGETS ${name} LIBRARY DESTINATION ${BCT_PLUGIN_SUBDIR})
+  endif()
 endfunction()
 
 add_subdirectory(msgtypes)
 add_subdirectory(bus)
 add_subdirectory(plugins)
 add_subdirectory(bench)
+
+include(cmake/install.cmake)
 
 enable_testing()
 add_subdirectory(tests)

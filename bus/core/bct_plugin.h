@@ -14,6 +14,14 @@
 
 #define BCT_PLUGIN_ABI 3
 
+/* Visibility. libbct (the SDK library every plugin links) exports only what
+ * this header declares (BCT_API); a plugin is built with hidden visibility
+ * and exports only bct_plugin_entry, whose declaration at the end of this
+ * header carries BCT_PLUGIN_EXPORT, so the plugin's definition needs no
+ * attribute of its own. */
+#define BCT_API           __attribute__((visibility("default")))
+#define BCT_PLUGIN_EXPORT __attribute__((visibility("default")))
+
 /* ---- errors ---------------------------------------------------------- */
 
 typedef struct bct_error {
@@ -23,7 +31,7 @@ typedef struct bct_error {
 
 /* Formats msg into err (if err is not NULL) and returns -1, so that
  * `return bct_error_set(err, ...)` reads naturally. */
-int bct_error_set(bct_error *err, const char *fmt, ...)
+BCT_API int bct_error_set(bct_error *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
 /* ---- parameters: one config section, read by the plugin --------------- */
@@ -45,26 +53,28 @@ typedef struct bct_params {
 /* Typed getters. Each returns 0 and stores the value (or def when the key is
  * absent), or returns -1 with a message naming file, section, key and line
  * when the value has the wrong type or lies outside [lo, hi]. */
-int bct_params_double(bct_params *p, const char *key, double def,
+BCT_API int bct_params_double(bct_params *p, const char *key, double def,
                       double lo, double hi, double *out, bct_error *err);
-int bct_params_int(bct_params *p, const char *key, long def,
+BCT_API int bct_params_int(bct_params *p, const char *key, long def,
                    long lo, long hi, long *out, bct_error *err);
-int bct_params_bool(bct_params *p, const char *key, int def, int *out, bct_error *err);
-/* *out points into p (valid while p lives) or is def. */
-int bct_params_string(bct_params *p, const char *key, const char *def,
+BCT_API int bct_params_bool(bct_params *p, const char *key, int def, int *out, bct_error *err);
+/* *out points into p or is def. The host destroys p as soon as create()
+ * returns, so a string is valid only during create(): copy what you keep
+ * (strdup, or a fixed buffer in your state). */
+BCT_API int bct_params_string(bct_params *p, const char *key, const char *def,
                       const char **out, bct_error *err);
 /* Index of the value in the NULL-terminated list choices. */
-int bct_params_choice(bct_params *p, const char *key, const char *def,
+BCT_API int bct_params_choice(bct_params *p, const char *key, const char *def,
                       const char *const *choices, int *out, bct_error *err);
 /* -1 with a message naming the first key nobody read: unknown keys are errors. */
-int bct_params_check_unused(const bct_params *p, bct_error *err);
+BCT_API int bct_params_check_unused(const bct_params *p, bct_error *err);
 
 /* Builds a params set from "key=value" strings (tests, benches, replay).
  * Caller owns the result: free with bct_params_destroy. */
-bct_params *bct_params_create(const char *file, const char *section,
+BCT_API bct_params *bct_params_create(const char *file, const char *section,
                               const char *const *kv, size_t n);
-int  bct_params_set(bct_params *p, const char *key, const char *value, int line);
-void bct_params_destroy(bct_params *p);
+BCT_API int  bct_params_set(bct_params *p, const char *key, const char *value, int line);
+BCT_API void bct_params_destroy(bct_params *p);
 
 /* ---- roles ------------------------------------------------------------- */
 
@@ -126,8 +136,8 @@ enum {
     BCT_OUTCOME_N
 };
 /* Names (the record's dataset names) and units, by index; bus/core/outcome.c. */
-extern const char *const bct_outcome_names[BCT_OUTCOME_N];
-extern const char *const bct_outcome_units[BCT_OUTCOME_N];
+BCT_API extern const char *const bct_outcome_names[BCT_OUTCOME_N];
+BCT_API extern const char *const bct_outcome_units[BCT_OUTCOME_N];
 
 /* Floats per skin node in bct_outcome.skin: pre-op x y z (mm, mesh frame),
  * healed x y z (mm), signed distance (mm, + outward), node area (mm^2). */
@@ -219,5 +229,8 @@ typedef struct bct_plugin {
 
 typedef const bct_plugin *(*bct_plugin_entry_fn)(void);
 #define BCT_PLUGIN_ENTRY "bct_plugin_entry"
+
+/* The one symbol a plugin defines and exports. */
+BCT_PLUGIN_EXPORT const bct_plugin *bct_plugin_entry(void);
 
 #endif

@@ -10,8 +10,10 @@ typedef struct bct_loaded_plugin {
     char  path[1024];           /* the file that was loaded */
 } bct_loaded_plugin;
 
-/* Loads NAME from $BCT_PLUGIN_PATH (colon-separated), then the build tree's
- * plugin directory, then the install directory; checks the ABI version and,
+/* Loads NAME.so from $BCT_PLUGIN_PATH (colon-separated), then the plugin
+ * directory beside this program (../lib/bct/plugins), the build tree's and
+ * the install directory; binds every symbol at once (a missing one is an
+ * error naming it); checks the ABI version and,
  * when role is not NULL, the role. On failure returns -1 with a message that
  * names the file and the expected and found values. */
 int  bct_plugin_open(const char *name, const char *role, bct_loaded_plugin *lp, bct_error *err);

@@ -40,3 +40,10 @@ set_tests_properties(framework.output PROPERTIES
 # The directory graph has no cycle (README "Layout"): fails on the layout
 # before bus/core existed, where plugins/io/logger.c included bus headers.
 add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
+
+# The plugin SDK from an install: examples/plugin built against it and run
+# on the bus; an undefined symbol refused by bct check. Once is enough (the
+# optimised build), the sanitizers have nothing to add to a build recipe.
+add_test(NAME framework.sdk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk.sh ${CMAKE_BINARY_DIR}
+         ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work_sdk)
+set_tests_properties(framework.sdk PROPERTIES LABELS "framework;nosan" TIMEOUT 300)
