@@ -15,6 +15,7 @@
 
 #include "checkpoint.h"
 #include "msgconv.h"
+#include "output_check.h"
 #include "plugin_load.h"
 #include "proc.h"
 
@@ -215,7 +216,8 @@ static void try_compute(component *c)
     bct_error err = {0};
     memset(&out, 0, sizeof out);
     int64_t t0 = bct_now_us();
-    int rc = c->lp.ops->step(c->self, &in, &out, &err);
+    int rc = c->lp.ops->step(c->self, &in, &out, &err) ||
+             bct_output_check(c->lp.ops, &c->cfg->domain, c->role, in.step, &out, &err);
     double wall = (double)(bct_now_us() - t0) / 1e6;
     c->has_pending = 0;
     c->done_step = in.step;

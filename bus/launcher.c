@@ -27,6 +27,7 @@
 
 #include "checkpoint.h"
 #include "config.h"
+#include "inproc.h"
 #include "plugin_load.h"
 #include "proc.h"
 #include "record.h"
@@ -1046,7 +1047,17 @@ static int cmd_check(int argc, char **argv)
     bct_config *cfg = load_run(argc, argv, &o);
     if (!cfg)
         return 2;
-    printf("%s: config and plugins OK\n", o.config);
+    /* Create and destroy every plugin with the config's parameters, so a
+     * value only create() can judge is refused here, not by bct run. */
+    bct_error err = {0};
+    bct_inproc *ip = bct_inproc_create(cfg, &err);
+    if (!ip) {
+        fprintf(stderr, "bct: %s\n", err.msg);
+        bct_config_destroy(cfg);
+        return 2;
+    }
+    bct_inproc_destroy(ip);
+    printf("%s: config and plugins OK (each plugin created and destroyed)\n", o.config);
     bct_config_destroy(cfg);
     return 0;
 }

@@ -1,5 +1,6 @@
 /* msgconv.c - conversions and sanity checks between ABI and message structs. */
 #include "msgconv.h"
+#include "output_check.h"
 
 #include <math.h>
 #include <string.h>
@@ -90,66 +91,45 @@ void bct_cavity_to_msg(const bct_cavity *c, int32_t step, bct_cavity_t *m)
     m->i = c->i, m->j = c->j, m->k = c->k;
 }
 
-/* The healed-breast outcome part of a grid message: all or nothing, whole
- * skin nodes, finite numbers. */
-static int outcome_msg_check(const bct_grid3d_t *m, bct_error *err)
-{
-    if (m->n_outcome != 0 && m->n_outcome != BCT_OUTCOME_N)
-        return bct_error_set(err, "grid step %d: %d outcome values, expected 0 or %d", m->step,
-                             m->n_outcome, BCT_OUTCOME_N);
-    if (m->n_skin < 0 || m->n_skin % BCT_SKIN_STRIDE != 0)
-        return bct_error_set(err, "grid step %d: %d skin floats, not a multiple of %d per node",
-                             m->step, m->n_skin, BCT_SKIN_STRIDE);
-    if (m->n_skin > 0 && m->n_outcome == 0)
-        return bct_error_set(err, "grid step %d: %d skin nodes without outcome values", m->step,
-                             m->n_skin / BCT_SKIN_STRIDE);
-    for (int32_t i = 0; i < m->n_outcome; i++)
-        if (!isfinite(m->outcome[i]))
-            return bct_error_set(err, "grid step %d: outcome %s is not finite", m->step,
-                                 bct_outcome_names[i]);
-    for (int32_t i = 0; i < m->n_skin; i++)
-        if (!isfinite(m->skin[i]))
-            return bct_error_set(err, "grid step %d: skin node %d value %d is not finite", m->step,
-                                 i / BCT_SKIN_STRIDE, i % BCT_SKIN_STRIDE);
-    return 0;
-}
-
-int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
+/* What only a message can get wrong, before it is seen as a grid: its
+ * value count against its dims, and the outcome all or nothing in whole
+ * skin nodes (the view relies on both). */
+static int grid_msg_shape(const bct_grid3d_t *m, bct_error *err)
 {
     /* nx*ny first and compared with n, so no product overflows (fuzz_msg). */
     int64_t nxy = (int64_t)m->nx * m->ny;
     if (m->nx < 1 || m->ny < 1 || m->nz < 1 || nxy > m->n || nxy * m->nz != m->n)
-        return bct_error_set(err, "grid step %d: dims %dx%dx%d do not match %d values", m->step,
-                             m->nx, m->ny, m->nz, m->n);
-    if (m->layout == BCT_GRID3D_T_LATTICE) {
-        /* Subtracting from the lattice size keeps a hostile offset near
-         * INT_MAX from overflowing (fuzz_msg found offset + nx). */
-        if (m->offset[0] < 0 || m->offset[1] < 0 || m->offset[2] < 0 ||
-            m->nx > d->nx - m->offset[0] || m->ny > d->ny - m->offset[1] || m->nz > d->nz - m->offset[2])
-            return bct_error_set(err, "grid step %d: sub-box %d+%d, %d+%d, %d+%d outside the %dx%dx%d lattice",
-                                 m->step, m->offset[0], m->nx, m->offset[1], m->ny, m->offset[2], m->nz,
-                                 d->nx, d->ny, d->nz);
-    } else if (m->layout != BCT_GRID3D_T_REGULAR) {
-        return bct_error_set(err, "grid step %d: unknown layout %d", m->step, m->layout);
+        return bct_error_set(err, "dims %dx%dx%d do not match %d values", m->nx, m->ny, m->nz, m->n);
+    if (m->n_outcome != 0 && m->n_outcome != BCT_OUTCOME_N)
+        return bct_error_set(err, "%d outcome values, expected 0 or %d", m->n_outcome, BCT_OUTCOME_N);
+    if (m->n_skin < 0 || m->n_skin % BCT_SKIN_STRIDE != 0)
+        return bct_error_set(err, "%d skin floats, not a multiple of %d per node", m->n_skin, BCT_SKIN_STRIDE);
+    if (m->n_skin > 0 && m->n_outcome == 0)
+        return bct_error_set(err, "%d skin nodes without outcome values", m->n_skin / BCT_SKIN_STRIDE);
+    return 0;
+}
+
+/* The rest is what the host checks of a plugin's own output (bus/core/
+ * output_check.c): the same rules whether a grid was made here or arrived. */
+int bct_grid_msg_check(const bct_grid3d_t *m, const bct_domain *d, bct_error *err)
+{
+    bct_error why = {0};
+    bct_grid_msg_view v;
+    int rc = grid_msg_shape(m, &why);
+    if (!rc) {
+        bct_grid_view(m, &v);
+        rc = bct_grid_check(&v.grid, d, &why);
     }
-    for (int32_t i = 0; i < m->n; i++)
-        if (!isfinite(m->values[i]))
-            return bct_error_set(err, "grid step %d: value %d is not finite", m->step, i);
-    return outcome_msg_check(m, err);
+    return rc ? bct_error_set(err, "grid step %d: %s", m->step, why.msg) : 0;
 }
 
 int bct_cavity_msg_check(const bct_cavity_t *m, const bct_domain *d, bct_error *err)
 {
-    if (m->n < 0)
-        return bct_error_set(err, "cavity step %d: negative count %d", m->step, m->n);
-    if (m->dims[0] != d->nx || m->dims[1] != d->ny || m->dims[2] != d->nz)
-        return bct_error_set(err, "cavity step %d: lattice %dx%dx%d, this run has %dx%dx%d", m->step,
-                             m->dims[0], m->dims[1], m->dims[2], d->nx, d->ny, d->nz);
-    for (int32_t s = 0; s < m->n; s++)
-        if (m->i[s] < 0 || m->j[s] < 0 || m->k[s] < 0 || m->i[s] >= d->nx || m->j[s] >= d->ny ||
-            m->k[s] >= d->nz)
-            return bct_error_set(err, "cavity step %d: site %d (%d,%d,%d) outside the lattice", m->step,
-                                 s, m->i[s], m->j[s], m->k[s]);
+    bct_error why = {0};
+    bct_cavity c;
+    bct_cavity_view(m, &c);
+    if (bct_cavity_check(&c, d, &why))
+        return bct_error_set(err, "cavity step %d: %s", m->step, why.msg);
     return 0;
 }
 

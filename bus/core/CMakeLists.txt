@@ -11,7 +11,7 @@ target_include_directories(libbct PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURC
 target_link_options(libbct PRIVATE -Wl,-z,defs)
 add_library(bct::bct ALIAS libbct)
 
-add_library(bctplugin STATIC digest.c output.c)
+add_library(bctplugin STATIC digest.c output.c output_check.c)
 target_link_libraries(bctplugin PUBLIC libbct)
 
 add_library(bcthost STATIC config.c plugin_load.c schedule.c inproc.c)

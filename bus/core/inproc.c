@@ -1,5 +1,6 @@
 /* inproc.c - the coupled stepping of a run, all plugins in this process. */
 #include "inproc.h"
+#include "output_check.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -84,7 +85,8 @@ static int run_role(bct_inproc *ip, int r, const bct_schedule *s, bct_inproc_res
     bct_outputs out;
     memset(&out, 0, sizeof out);
     double t0 = now_s();
-    if (ip->lp[r].ops->step(ip->self[r], &in, &out, err))
+    if (ip->lp[r].ops->step(ip->self[r], &in, &out, err) ||
+        bct_output_check(ip->lp[r].ops, &ip->cfg->domain, r, s->step, &out, err))
         return -1;
     res->wall_s[r] = now_s() - t0;
     return keep(ip, r, s->step, &out, err);

@@ -126,6 +126,25 @@ fails)
   expect "the message names the component and step" grep -q "component 'healing' (pid [0-9]*) failed at step 3: test plugin healing: failing at step 3" out.txt
   no_orphans
   ;;
+badoutput)
+  # The host checks every plugin output before use (issue 17): before, a
+  # cavity with dims 0 and volume -1 ran in-process to exit 0, and on the bus
+  # mechanics rejected it 20 times and the run died naming mechanics.
+  for kind in dims:healing volume:healing site:healing closed:healing nan:healing nan:tgf dims:mechanics; do
+    bad=${kind%%:*} role=${kind##*:}
+    for mode in bus in-process; do
+      extra=""
+      [ $mode = in-process ] && extra=--in-process
+      run $extra --set $role.bad_output=$bad --set $role.bad_at_step=3
+      expect "[$mode $role $bad] a bad output stops the run with exit 1 (rc=$rc)" test $rc = 1
+      expect "[$mode $role $bad] the message names the plugin, its role and the step" \
+        grep -q "plugin 'test-$( [ $role = healing ] && echo heal || ([ $role = tgf ] && echo tgf || echo mech))' ($role) returned a bad .* at step 3" out.txt
+    done
+  done
+  run --set healing.bad_output=site --set healing.bad_at_step=3
+  expect "the reason is given" grep -q "site 0 (12,0,1) outside the lattice (12x12x12)" out.txt
+  no_orphans
+  ;;
 killed)
   "$bin/bct" run base.ini --run-id "e2e-$case_-$$" --set healing.sleep_ms=200 --set healing.shrink=1 > out.txt 2>&1 &
   lpid=$!
@@ -260,6 +279,17 @@ badconfig)
   expect "2048^3: exit 2 (rc=$rc)" test $rc = 2
   expect "2048^3: the estimate against physical memory" \
     grep -q "base.ini:7: \[domain\] nx, ny, nz = 2048 x 2048 x 2048: about .* GiB .*physical memory" out.txt
+  # bct check creates every plugin (issue 17): a value only create() judges
+  # (a plugin's range) and a key nobody reads, both refused by check as by run.
+  check base.ini --set healing.shrink=0
+  expect "plugin range at check: exit 2 (rc=$rc)" test $rc = 2
+  expect "plugin range at check: named" grep -q "\[healing\] shrink (from --set) = 0 is out of range \[1, " out.txt
+  check base.ini --set healing.shrnk=3
+  expect "plugin unknown key at check: exit 2 (rc=$rc)" test $rc = 2
+  expect "plugin unknown key at check: named" grep -q "\[healing\] shrnk (from --set): unknown key" out.txt
+  check base.ini
+  expect "a good config passes check (rc=$rc)" test $rc = 0
+  expect "check says it created the plugins" grep -q "each plugin created and destroyed" out.txt
   expect "no record for a run that never started" sh -c '! ls e2e-badconfig-*.h5 2>/dev/null | grep -q .'
   no_orphans
   ;;

@@ -5,7 +5,9 @@
  *
  * Parameters (all roles): trace = FILE (append "step S in a=b ..." lines),
  * fail_at_step = N (step() returns an error), sleep_ms = N (per step),
- * crash_at_step = N (abort() inside step: a dying process).
+ * crash_at_step = N (abort() inside step: a dying process),
+ * bad_output = dims|volume|site|closed|nan at bad_at_step = N (the output
+ * of that step is corrupted the named way: the host must refuse it).
  * healing: shrink = sites removed per step (default 10).
  * mechanics: outcome = yes attaches a healed-breast outcome to the grid:
  * values[q] = q + step / 4, and 3 skin nodes at x = 10, 20, 30 mm moved
@@ -17,10 +19,13 @@
 
 #include "bct_plugin.h"
 
+static const char *const bad_kinds[] = {"none", "dims", "volume", "site", "closed", "nan", NULL};
+
 typedef struct tp {
     bct_domain dom;
     char trace[512];
-    long fail_at, crash_at, sleep_ms, shrink;
+    long fail_at, crash_at, sleep_ms, shrink, bad_at;
+    int bad;                     /* index in bad_kinds; 0 = none */
     int32_t n, cap;              /* healing: current empty sites */
     int32_t *i, *j, *k;
     float *values;               /* mechanics/tgf: 4x4x4 sub-box */
@@ -40,6 +45,8 @@ static int create(const bct_domain *d, bct_params *p, void **self, bct_error *er
         bct_params_int(p, "crash_at_step", -1, -1, 1 << 30, &t->crash_at, err) ||
         bct_params_int(p, "sleep_ms", 0, 0, 100000, &t->sleep_ms, err) ||
         bct_params_int(p, "shrink", 10, 1, 1 << 30, &t->shrink, err) ||
+        bct_params_choice(p, "bad_output", "none", bad_kinds, &t->bad, err) ||
+        bct_params_int(p, "bad_at_step", -1, -1, 1 << 30, &t->bad_at, err) ||
         (BCT_TEST_ROLE == 0 && bct_params_bool(p, "outcome", 0, &t->with_outcome, err))) {
         free(t);
         return -1;
@@ -118,7 +125,26 @@ static int step_field(void *self, const bct_inputs *in, bct_outputs *out, bct_er
                            .values = t->values,
                            .outcome = t->with_outcome ? make_outcome(t, in->step) : NULL};
     out->metric = in->step;
+    if (in->step == t->bad_at && t->bad == 1)
+        out->grid.nx = 0;
+    if (in->step == t->bad_at && t->bad == 5)
+        t->values[5] = 0.0f / 0.0f;
     return 0;
+}
+
+/* bad_output for healing: the cavity of this step made wrong one way. */
+static void corrupt_cavity(tp *t, bct_cavity *c)
+{
+    if (t->bad == 1)
+        c->dims[0] = 0, c->volume_mm3 = -1;
+    else if (t->bad == 2)
+        c->volume_mm3 = -1;
+    else if (t->bad == 3 && c->n > 0)
+        t->i[0] = t->dom.nx;
+    else if (t->bad == 4)
+        c->closed = !c->closed;
+    else if (t->bad == 5)
+        c->centroid_mm[1] = 0.0 / 0.0;
 }
 
 /* Healing: a cavity of 100 sites that loses `shrink` sites per step. */
@@ -136,6 +162,8 @@ static int step_heal(void *self, const bct_inputs *in, bct_outputs *out, bct_err
         .cells = (int64_t)t->dom.nx * t->dom.ny * t->dom.nz - t->n, .closed = t->n == 0,
         .n = t->n, .i = t->i, .j = t->j, .k = t->k,
     };
+    if (in->step == t->bad_at)
+        corrupt_cavity(t, &out->cavity);
     return 0;
 }
 
