@@ -232,6 +232,23 @@ static void progress(scheduler *s, int32_t n, int final)
     }
 }
 
+/* While a step runs long (the first gravity solve takes seconds), say who
+ * it waits for: after 1 s, then every 5 s, so that `bct run` shows life
+ * from the first second with or without a terminal. */
+static void waiting(scheduler *s, int32_t n, double waited_s)
+{
+    char list[256] = "";
+    for (int p = 0; p <= BCT_NROLES; p++)
+        if (!s->peers[p].done)
+            snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s%s", *list ? ", " : "",
+                     s->peers[p].name,
+                     n == 0 && !strcmp(s->peers[p].name, "mechanics") ? " (the first gravity solve)" : "");
+    if (s->tty)
+        fprintf(stderr, "\rstep %4d: waiting for %s, %.0f s\033[K", n, list, waited_s);
+    else
+        fprintf(stderr, "step %d: waiting for %s, %.0f s\n", n, list, waited_s);
+}
+
 /* BEGIN is repeated while a step runs: a process that lost it (or whose
  * DONE was lost: a repeated BEGIN makes it send its DONE again) waits at
  * most this long. At 0.25 s a 5% datagram loss cost 1.5-3x the clean run
@@ -255,7 +272,7 @@ static int run_step(scheduler *s, int32_t n, int8_t phase)
     }
     for (int p = 0; p <= BCT_NROLES; p++)
         s->peers[p].done = !(s->peers[p].required && (begin.roles & (1 << p)));
-    int64_t start = bct_now_us(), last_begin = 0;
+    int64_t start = bct_now_us(), last_begin = 0, last_note = start;
     for (;;) {
         int64_t now = bct_now_us();
         /* Repeated: a lost BEGIN or DONE costs BEGIN_REPEAT_US at most. */
@@ -276,6 +293,10 @@ static int run_step(scheduler *s, int32_t n, int8_t phase)
             all &= s->peers[p].done;
         if (all)
             break;
+        if (!s->quiet && now - last_note > (last_note == start ? 1000000 : 5000000)) {
+            waiting(s, n, (double)(now - start) / 1e6);
+            last_note = now;
+        }
         if (bct_proc_stop) {
             snprintf(s->abort_reason, sizeof s->abort_reason, "interrupted by signal during step %d", n);
             return -1;

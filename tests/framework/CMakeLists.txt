@@ -20,7 +20,7 @@ add_executable(h5flip h5flip.c)
 target_include_directories(h5flip PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(h5flip PRIVATE ${HDF5_C_LIBRARIES})
 
-foreach(case sequential parallel multirate ends fails badoutput killed interrupted schedstop hangup sigterm orphans badconfig multihost inprocess replay monitor restart resume badckpt loss twins diskfull gravity outcome)
+foreach(case sequential parallel multirate ends fails badoutput progress killed interrupted schedstop hangup sigterm orphans badconfig multihost inprocess replay monitor restart resume badckpt loss twins diskfull gravity outcome)
   add_test(NAME framework.e2e.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh ${case} ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${case})
 endforeach()

@@ -126,6 +126,17 @@ fails)
   expect "the message names the component and step" grep -q "component 'healing' (pid [0-9]*) failed at step 3: test plugin healing: failing at step 3" out.txt
   no_orphans
   ;;
+progress)
+  # Without a terminal, bct run shows life from the first second (issue 17:
+  # before, nothing for the 18 s of the first gravity solve).
+  run --set mechanics.sleep_ms=2500 --set run.max_steps=1
+  expect "the slow run ends (rc=$rc)" test $rc = 0
+  expect "after 1 s it says who step 0 waits for" \
+    grep -q "^step 0: waiting for mechanics (the first gravity solve).*, 1 s$" out.txt
+  expect "the waiting line comes before step 0's progress line" \
+    awk '/^step 0: waiting/ { w = NR } /^step 0\/1/ { p = NR } END { exit !(w && p > w) }' out.txt
+  no_orphans
+  ;;
 badoutput)
   # The host checks every plugin output before use (issue 17): before, a
   # cavity with dims 0 and volume -1 ran in-process to exit 0, and on the bus
