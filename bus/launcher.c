@@ -12,6 +12,7 @@
  * children die with the launcher (PR_SET_PDEATHSIG) and are killed after a
  * grace period otherwise. */
 #include <errno.h>
+#include <glib.h>
 #include <fcntl.h>
 #include <sched.h>
 #include <signal.h>
@@ -779,148 +780,140 @@ static int claim_outputs(const run_opts *o, const char *base, const char *ini, c
     return 0;
 }
 
-static int cmd_run(int argc, char **argv)
-{
-    run_opts o;
-    bct_config *cfg = load_run(argc, argv, &o);
-    if (!cfg)
-        return 2;
-    char run_id[256], base[1200], ini[1300], rec[1300];
-    if (make_run_id(&o, cfg, run_id, sizeof run_id)) {
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    char resdir[1200] = ".";
-    if (o.resume && strrchr(o.resume, '/'))
-        snprintf(resdir, sizeof resdir, "%.*s", (int)(strrchr(o.resume, '/') - o.resume), o.resume);
-    const char *outdir = o.resume ? resdir : o.output ? o.output : cfg->output;
-    if (mkdir(outdir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "bct: [run] output = %s: %s\n", outdir, strerror(errno));
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    int len = snprintf(base, sizeof base, "%s/%s", outdir, run_id);
-    snprintf(ini, sizeof ini, "%s.ini", base);
-    snprintf(rec, sizeof rec, "%s.h5", base);
-    if (len >= (int)sizeof base) {
-        fprintf(stderr, "bct: output path %s/%s is too long\n", outdir, run_id);
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    if (claim_outputs(&o, base, ini, rec)) {
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    char *text = bct_config_to_text(cfg);
-    bct_error werr = {0};
-    if (!o.resume && bct_write_new_file(ini, text, &werr)) {
-        fprintf(stderr, "bct: %s\n", werr.msg);
-        free(text);
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    free(text);
-    if (replay_text)
-        o.config = ini; /* the children read the replay's config from there */
-    if (o.resume && o.in_process) {
-        fprintf(stderr, "bct: --resume runs on the bus, not --in-process\n");
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    if (o.in_process) {
-        struct sigaction si;
-        memset(&si, 0, sizeof si);
-        si.sa_handler = on_signal;
-        sigaction(SIGINT, &si, NULL);
-        sigaction(SIGTERM, &si, NULL);
-        sigaction(SIGHUP, &si, NULL);
-        fprintf(stderr, "bct: run %s (in-process)\n", run_id);
-        int rc = bct_solo_run(cfg, run_id, rec, o.force, &got_signal);
-        if (cfg->hdf5 && access(rec, F_OK) == 0)
-            fprintf(stderr, "bct: record %s\n", rec);
-        bct_config_destroy(cfg);
-        return rc;
-    }
-    if (!o.host_network && private_network()) {
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    fprintf(stderr, "bct: run %s%s; watch it with: bct monitor%s%.0d\n", run_id,
-            o.host_network ? " (host network)" : "", o.host_network ? "" : " --netns ",
-            o.host_network ? 0 : (int)getpid());
+/* The files of one run, all OUTPUT/ID.*. Owned strings: run_paths_clear. */
+typedef struct run_paths {
+    char *outdir, *base, *ini, *rec, *ckdir, *lcmlog;
+} run_paths;
 
+static void run_paths_clear(run_paths *p)
+{
+    g_free(p->outdir), g_free(p->base), g_free(p->ini), g_free(p->rec), g_free(p->ckdir), g_free(p->lcmlog);
+    memset(p, 0, sizeof *p);
+}
+
+/* Creates the output directory (a resumed run's is its record's) and names
+ * the run's files in it. 0, or -1 after a message. */
+static int run_paths_make(const run_opts *o, const bct_config *cfg, const char *run_id, run_paths *p)
+{
+    p->outdir = o->resume ? g_path_get_dirname(o->resume) : g_strdup(o->output ? o->output : cfg->output);
+    if (mkdir(p->outdir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "bct: [run] output = %s: %s\n", p->outdir, strerror(errno));
+        return -1;
+    }
+    p->base = g_strdup_printf("%s/%s", p->outdir, run_id);
+    p->ini = g_strdup_printf("%s.ini", p->base);
+    p->rec = g_strdup_printf("%s.h5", p->base);
+    p->ckdir = g_strdup_printf("%s.ckpt", p->base);
+    p->lcmlog = g_strdup_printf("%s.lcmlog", p->base);
+    return 0;
+}
+
+/* Everything before the first process starts: the run id, the files, the
+ * lock, the effective config beside the record. 0, or -1 after a message. */
+static int prepare_run(run_opts *o, const bct_config *cfg, char *run_id, size_t n, run_paths *p)
+{
+    if (o->resume && o->in_process) {
+        fprintf(stderr, "bct: --resume runs on the bus, not --in-process\n");
+        return -1;
+    }
+    if (make_run_id(o, cfg, run_id, n) || run_paths_make(o, cfg, run_id, p) ||
+        claim_outputs(o, p->base, p->ini, p->rec))
+        return -1;
+    if (!o->resume) {
+        char *text = bct_config_to_text(cfg);
+        bct_error err = {0};
+        int rc = bct_write_new_file(p->ini, text, &err);
+        free(text);
+        if (rc) {
+            fprintf(stderr, "bct: %s\n", err.msg);
+            return -1;
+        }
+    }
+    if (replay_text)
+        o->config = p->ini; /* the children read the replay's config from there */
+    return 0;
+}
+
+/* Ctrl-C, SIGTERM and SIGHUP set got_signal: the run stops in order (a
+ * closed terminal too, rather than by the default kill). */
+static void catch_signals(void)
+{
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
-    sigaction(SIGHUP, &sa, NULL); /* a closed terminal aborts in order too, not by the default kill */
+    sigaction(SIGHUP, &sa, NULL);
+}
 
-    child ch[MAX_CHILD];
-    int n = 0;
-    memset(ch, 0, sizeof ch);
-    char ckdir[1300], resume_arg[16];
-    snprintf(ckdir, sizeof ckdir, "%s.ckpt", base);
-    int32_t from = -1;
-    if (o.resume && (from = resume_step(cfg, rec, ckdir)) < -1) {
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    snprintf(resume_arg, sizeof resume_arg, "%d", from);
-    /* Children read the user's file and the same overrides, so that their
-     * messages name the user's lines; the .ini beside the record is the
-     * effective config for whoever re-runs it. */
-    if (cfg->hdf5) {
-        char *extra[] = {"--out", rec, "--resume-from", resume_arg, "--force"};
-        ch[n].what = "logger";
-        /* Resuming with no checkpoint is a fresh run over the old record. */
-        ch[n++].pid = spawn_proc("bct-logger", &o, run_id, NULL, extra, from >= 0 ? 4 : o.force || o.resume ? 5 : 2);
-    }
-    if (cfg->checkpoint_every > 0 && mkdir(ckdir, 0777) != 0 && errno != EEXIST) {
-        fprintf(stderr, "bct: cannot create %s: %s\n", ckdir, strerror(errno));
-        bct_config_destroy(cfg);
-        return 2;
-    }
-    char *ckargs[] = {"--checkpoint-dir", ckdir, "--restore"};
-    int nck = cfg->checkpoint_every > 0 ? 2 : 0;
+static int run_in_process(const run_opts *o, const bct_config *cfg, const char *run_id, const run_paths *p)
+{
+    catch_signals();
+    fprintf(stderr, "bct: run %s (in-process)\n", run_id);
+    int rc = bct_solo_run(cfg, run_id, p->rec, o->force, &got_signal);
+    if (cfg->hdf5 && access(p->rec, F_OK) == 0)
+        fprintf(stderr, "bct: record %s\n", p->rec);
+    return rc;
+}
+
+/* The processes of a run on the bus, in ch (MAX_CHILD): the logger, one
+ * component per role, lcm-logger, the scheduler (its index in *isched) and
+ * the monitor. Children read the user's file and the same overrides, so
+ * that their messages name the user's lines; the .ini beside the record is
+ * the effective config for whoever re-runs it. Returns the count. */
+static int spawn_run(const run_opts *o, const bct_config *cfg, const char *run_id, const run_paths *p,
+                     const char *resume_arg, char **ckargs, int nck, child *ch, int *isched)
+{
+    int n = 0, resumed = strcmp(resume_arg, "-1") != 0;
+    memset(ch, 0, MAX_CHILD * sizeof *ch);
     for (int i = 0; i < MAX_CHILD; i++)
         ch[i].role = -1;
+    if (cfg->hdf5) {
+        char *extra[] = {"--out", p->rec, "--resume-from", (char *)resume_arg, "--force"};
+        ch[n].what = "logger";
+        /* Resuming with no checkpoint is a fresh run over the old record. */
+        ch[n++].pid = spawn_proc("bct-logger", o, run_id, NULL, extra, resumed ? 4 : o->force || o->resume ? 5 : 2);
+    }
     for (int r = 0; r < BCT_NROLES; r++) {
         if (!cfg->role[r].present)
             continue;
         ch[n].what = bct_role_names[r];
         ch[n].role = r;
-        ch[n++].pid = spawn_proc("bct-component", &o, run_id, bct_role_names[r], ckargs, nck);
+        ch[n++].pid = spawn_proc("bct-component", o, run_id, bct_role_names[r], ckargs, nck);
     }
-    char lcmlog[1300], urlopt[1100];
     if (cfg->lcm_log) {
         /* LCM's own logger, so lcm-logplayer and lcm-spy work on the traffic. */
-        snprintf(lcmlog, sizeof lcmlog, "%s.lcmlog", base);
-        snprintf(urlopt, sizeof urlopt, "--lcm-url=%s", cfg->url && *cfg->url ? cfg->url :
-                 getenv("LCM_DEFAULT_URL") ? getenv("LCM_DEFAULT_URL") : "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304");
-        char *args[] = {"lcm-logger", "--quiet", "-f", urlopt, lcmlog, NULL};
+        const char *url = cfg->url && *cfg->url ? cfg->url : getenv("LCM_DEFAULT_URL") ? getenv("LCM_DEFAULT_URL")
+                        : "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304";
+        char *urlopt = g_strdup_printf("--lcm-url=%s", url);
+        char *args[] = {"lcm-logger", "--quiet", "-f", urlopt, p->lcmlog, NULL};
         ch[n].what = "lcm-logger";
         ch[n].service = 1;
         ch[n++].pid = spawn("lcm-logger", args);
+        g_free(urlopt);
     }
-    int isched = n;
+    *isched = n;
     ch[n].what = "scheduler";
-    char *sextra[] = {"--resume-from", resume_arg, "--quiet"};
-    int nse = o.resume ? 2 : 0;
-    if (o.monitor)
+    char *sextra[] = {"--resume-from", (char *)resume_arg, "--quiet"};
+    int nse = o->resume ? 2 : 0;
+    if (o->monitor)
         sextra[nse++] = "--quiet";
-    ch[n++].pid = spawn_proc("bct-scheduler", &o, run_id, NULL, sextra, nse);
-    if (o.monitor) {
-        char *margs[] = {"bct-monitor", "--run-id", run_id, "--exit-on-end", NULL};
+    ch[n++].pid = spawn_proc("bct-scheduler", o, run_id, NULL, sextra, nse);
+    if (o->monitor) {
+        char *margs[] = {"bct-monitor", "--run-id", (char *)run_id, "--exit-on-end", NULL};
         ch[n].what = "monitor";
         ch[n].service = 1;
         ch[n++].pid = spawn_monitor(margs);
     }
+    return n;
+}
 
-    supervisor sv = {.ch = ch, .n = n, .isched = isched, .cfg = cfg, .o = &o, .run_id = run_id,
-                     .ckargs = ckargs, .nck = nck};
-    int rc = supervise(&sv);
-    usleep(o.monitor ? 1000000 : 200000); /* the last END reaches lcm-logger, the monitor shows it */
+/* After the scheduler exits: stop the services, let the rest leave, and
+ * decide the exit code (the scheduler's, or 1 when another process failed). */
+static int finish_run(const run_opts *o, const bct_config *cfg, const run_paths *p, child *ch, int n,
+                      int isched, int rc)
+{
+    usleep(o->monitor ? 1000000 : 200000); /* the last END reaches lcm-logger, the monitor shows it */
     for (int i = 0; i < n; i++)
         if (ch[i].service && !ch[i].exited)
             kill(ch[i].pid, SIGINT);
@@ -933,10 +926,53 @@ static int cmd_run(int argc, char **argv)
             fprintf(stderr, "bct: %s exited with code %d\n", ch[i].what, exit_code(&ch[i]));
             rc = 1;
         }
-    if (cfg->hdf5 && access(rec, F_OK) == 0)
-        fprintf(stderr, "bct: record %s\n", rec);
-    if (cfg->lcm_log && access(lcmlog, F_OK) == 0)
-        fprintf(stderr, "bct: LCM event log %s (lcm-logplayer, lcm-spy)\n", lcmlog);
+    if (cfg->hdf5 && access(p->rec, F_OK) == 0)
+        fprintf(stderr, "bct: record %s\n", p->rec);
+    if (cfg->lcm_log && access(p->lcmlog, F_OK) == 0)
+        fprintf(stderr, "bct: LCM event log %s (lcm-logplayer, lcm-spy)\n", p->lcmlog);
+    return rc;
+}
+
+static int run_on_bus(const run_opts *o, const bct_config *cfg, const char *run_id, const run_paths *p)
+{
+    if (!o->host_network && private_network())
+        return 2;
+    int32_t from = -1;
+    if (o->resume && (from = resume_step(cfg, p->rec, p->ckdir)) < -1)
+        return 2;
+    if (cfg->checkpoint_every > 0 && mkdir(p->ckdir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "bct: cannot create %s: %s\n", p->ckdir, strerror(errno));
+        return 2;
+    }
+    fprintf(stderr, "bct: run %s%s; watch it with: bct monitor%s%.0d\n", run_id,
+            o->host_network ? " (host network)" : "", o->host_network ? "" : " --netns ",
+            o->host_network ? 0 : (int)getpid());
+    catch_signals();
+    char resume_arg[16];
+    snprintf(resume_arg, sizeof resume_arg, "%d", from);
+    char *ckargs[] = {"--checkpoint-dir", p->ckdir, "--restore"};
+    int nck = cfg->checkpoint_every > 0 ? 2 : 0, isched;
+    child ch[MAX_CHILD];
+    int n = spawn_run(o, cfg, run_id, p, resume_arg, ckargs, nck, ch, &isched);
+    supervisor sv = {.ch = ch, .n = n, .isched = isched, .cfg = cfg, .o = o, .run_id = run_id,
+                     .ckargs = ckargs, .nck = nck};
+    return finish_run(o, cfg, p, ch, n, isched, supervise(&sv));
+}
+
+/* bct run CONFIG ...: exit 0 when the run ended as configured, 1 when it
+ * failed or was stopped, 2 when it could not start. */
+static int cmd_run(int argc, char **argv)
+{
+    run_opts o;
+    bct_config *cfg = load_run(argc, argv, &o);
+    if (!cfg)
+        return 2;
+    char run_id[256];
+    run_paths p = {0};
+    int rc = prepare_run(&o, cfg, run_id, sizeof run_id, &p) ? 2
+           : o.in_process ? run_in_process(&o, cfg, run_id, &p)
+                          : run_on_bus(&o, cfg, run_id, &p);
+    run_paths_clear(&p);
     bct_config_destroy(cfg);
     return rc;
 }

@@ -54,7 +54,7 @@ libs_bus="$(pkg-config --libs lcm glib-2.0) -lpthread"
 libs_h5="$(pkg-config --libs hdf5) -lm"
 # digest.c: the FNV-1a digests, split out of bus.c/msgconv.c by the framework.
 # outcome.c: the outcome names msgconv.c's checks quote (ABI 3).
-bus_src="$src/bus/msgconv.c $src/bus/core/params.c $src/bus/core/outcome.c $(ls "$src/bus/core/digest.c" 2> /dev/null) $gen/bct_*_t.c"
+bus_src="$src/bus/msgconv.c $src/bus/core/output_check.c $src/bus/core/params.c $src/bus/core/outcome.c $(ls "$src/bus/core/digest.c" 2> /dev/null) $gen/bct_*_t.c"
 data_src="$src/plugins/io/fit/data.c $src/bus/core/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
          $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
