@@ -19,9 +19,6 @@
 #include "plugin_load.h"
 #include "proc.h"
 
-enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
-static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
-static const int in_producer[NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
 #define INBOX 6
 
 typedef struct component {
@@ -31,11 +28,10 @@ typedef struct component {
     bct_loaded_plugin lp;
     void *self;
     bct_bus *bus;
-    bct_bus_msg *inbox[NIN][INBOX];
+    bct_bus_msg *inbox[BCT_NIN][INBOX];
     int has_pending;
     bct_step_t pending;          /* strings not kept */
-    int64_t last_request_us;
-    int requests;                /* resend requests for the pending step */
+    bct_resend resend;           /* of the pending step's inputs */
     int32_t producer_done[BCT_NROLES]; /* last step each role reported done */
     int32_t done_step;
     bct_step_done_t last_done;
@@ -44,7 +40,7 @@ typedef struct component {
     int started;
     int failed;
     int32_t begun;               /* latest BEGIN seen, -1 before the first */
-    int32_t floor[NIN];          /* oldest input step the latest BEGIN named, -1 none */
+    int32_t floor[BCT_NIN];          /* oldest input step the latest BEGIN named, -1 none */
     const char *ckpt_dir;        /* NULL: no checkpoints */
     int awaiting_restore;        /* restarted: only RESTORE moves us on */
     bct_output_copy restored;    /* output of the checkpoint last loaded */
@@ -69,8 +65,8 @@ static void usage(FILE *f)
 static int32_t needed_step(const component *c, const bct_step_t *m, int ch)
 {
     if (c->role == BCT_ROLE_HEALING)
-        return ch == IN_STRAIN ? m->strain_step : ch == IN_TGF ? m->tgf_step : -1;
-    return ch == IN_CAVITY ? m->cavity_step : -1;
+        return ch == BCT_IN_STRAIN ? m->strain_step : ch == BCT_IN_TGF ? m->tgf_step : -1;
+    return ch == BCT_IN_CAVITY ? m->cavity_step : -1;
 }
 
 static bct_bus_msg *find_input(component *c, int ch, int32_t step)
@@ -123,7 +119,7 @@ static int check_input_step(const component *c, int ch, int32_t step, bct_error 
 static void on_input(component *c, bct_bus_msg *m)
 {
     bct_error err = {0};
-    int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
+    int ch = bct_in_of_msg(m);
     int bad = bct_data_msg_check(m, &c->cfg->domain, &err);
     if (!bad)
         bad = check_input_step(c, ch, ((bct_grid3d_t *)m->msg)->step, &err);
@@ -166,47 +162,39 @@ static void publish_output(component *c, int32_t step, const bct_outputs *out)
 /* Runs the pending step if every input it needs has arrived. */
 static void try_compute(component *c)
 {
-    bct_grid_msg_view views[NIN];
+    bct_grid_msg_view views[BCT_NIN];
     bct_cavity cav;
     bct_inputs in = {.step = c->pending.step, .t_days = c->pending.t_days, .dt_days = c->pending.dt_days};
     uint64_t in_digest = BCT_FNV_INIT;
-    for (int ch = 0; ch < NIN; ch++) {
+    for (int ch = 0; ch < BCT_NIN; ch++) {
         int32_t need = needed_step(c, &c->pending, ch);
         if (need < 0)
             continue;
         bct_bus_msg *m = find_input(c, ch, need);
         if (!m) {
-            int64_t now = bct_now_us();
             /* Still being computed: wait (a dead producer is the scheduler's
              * business). Done but not here: lost on the way, ask again. */
-            if (c->producer_done[in_producer[ch]] < need)
+            if (c->producer_done[bct_in_producer[ch]] < need)
                 return;
-            if (bct_proc_resend_due(now, c->last_request_us)) {
-                if (++c->requests > BCT_RESEND_MAX) {
-                    /* Never compute on missing data: give up, say what is missing. */
-                    char msg[256];
-                    snprintf(msg, sizeof msg, "input %s of step %d still missing after %d resend requests",
-                             in_channel[ch], need, BCT_RESEND_MAX);
-                    fprintf(stderr, "%s: step %d: %s\n", c->name, c->pending.step, msg);
-                    c->has_pending = 0;
-                    c->done_step = c->pending.step; /* a repeated BEGIN gets this DONE again */
-                    c->failed = 1;
-                    publish_done(c, c->pending.step, BCT_STEP_DONE_T_ERROR, msg, 0, 0, 0, NULL);
-                    return;
-                }
-                bct_bus_request(c->bus, in_channel[ch], need);
-                c->last_request_us = now;
+            char msg[256];
+            if (bct_resend_ask(c->bus, &c->resend, ch, need, msg, sizeof msg)) {
+                /* Never compute on missing data: give up, say what is missing. */
+                fprintf(stderr, "%s: step %d: %s\n", c->name, c->pending.step, msg);
+                c->has_pending = 0;
+                c->done_step = c->pending.step; /* a repeated BEGIN gets this DONE again */
+                c->failed = 1;
+                publish_done(c, c->pending.step, BCT_STEP_DONE_T_ERROR, msg, 0, 0, 0, NULL);
             }
             return;
         }
-        if (ch == IN_CAVITY) {
+        if (ch == BCT_IN_CAVITY) {
             bct_cavity_view(m->msg, &cav);
             in.cavity = &cav;
             in_digest = bct_cavity_digest(in_digest, &cav);
         } else {
             bct_grid_view(m->msg, &views[ch]);
             in_digest = bct_grid_digest(in_digest, &views[ch].grid);
-            if (ch == IN_STRAIN)
+            if (ch == BCT_IN_STRAIN)
                 in.strain = &views[ch].grid;
             else
                 in.tgf = &views[ch].grid;
@@ -258,14 +246,14 @@ static int restore(component *c, int32_t step, bct_error *err)
         out.cavity = c->restored.cavity;
         publish_output(c, c->restored.step, &out);
     }
-    for (int ch = 0; ch < NIN; ch++)
+    for (int ch = 0; ch < BCT_NIN; ch++)
         for (int s = 0; s < INBOX; s++) {
             bct_bus_msg_destroy(c->inbox[ch][s]);
             c->inbox[ch][s] = NULL;
         }
     c->has_pending = 0;
     c->done_step = step;
-    for (int ch = 0; ch < NIN; ch++)
+    for (int ch = 0; ch < BCT_NIN; ch++)
         c->floor[ch] = -1;
     bct_bus_set_progress(c->bus, step, 0);
     return 0;
@@ -318,11 +306,10 @@ static int on_step(component *c, const bct_step_t *m)
         c->pending = *m;
         c->pending.run_id = c->pending.reason = NULL;
         c->has_pending = 1;
-        for (int ch = 0; ch < NIN; ch++)
+        for (int ch = 0; ch < BCT_NIN; ch++)
             if (needed_step(c, m, ch) > c->floor[ch])
                 c->floor[ch] = needed_step(c, m, ch);
-        c->last_request_us = 0;
-        c->requests = 0;
+        bct_resend_reset(&c->resend);
     }
     return 0;
 }
@@ -444,7 +431,7 @@ static int start(component *c, const bct_proc_args *a)
 static void finish(component *c)
 {
     bct_bus_destroy(c->bus);
-    for (int ch = 0; ch < NIN; ch++)
+    for (int ch = 0; ch < BCT_NIN; ch++)
         for (int s = 0; s < INBOX; s++)
             bct_bus_msg_destroy(c->inbox[ch][s]);
     if (c->self)
@@ -461,7 +448,7 @@ int main(int argc, char **argv)
     memset(&c, 0, sizeof c);
     c.done_step = -1;
     c.begun = -1;
-    for (int ch = 0; ch < NIN; ch++)
+    for (int ch = 0; ch < BCT_NIN; ch++)
         c.floor[ch] = -1;
     c.restored.step = -1;
     if (bct_proc_parse(argc, argv, &a, usage))

@@ -16,8 +16,6 @@
 #include "proc.h"
 #include "run_record.h"
 
-enum { IN_STRAIN, IN_TGF, IN_CAVITY, NIN };
-static const char *const in_channel[NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
 
 typedef struct logger {
     bct_config *cfg;
@@ -29,11 +27,11 @@ typedef struct logger {
     int has_pending;
     int32_t step, roles;
     double t_days;
-    bct_bus_msg *in[NIN];        /* inputs of the pending step */
+    bct_bus_msg *in[BCT_NIN];        /* inputs of the pending step */
     bct_step_done_t done[BCT_NROLES];
     int have_done[BCT_NROLES];
-    int64_t last_request_us, last_sched_us;
-    int requests;                /* resend requests for the pending step */
+    int64_t last_sched_us;
+    bct_resend resend;           /* of the pending step's inputs */
     int started;
     int failed;
     int32_t last_written;        /* last step in the record, -1 = none */
@@ -61,7 +59,7 @@ static int create_record(logger *l, bct_error *err)
 
 static void clear_pending(logger *l)
 {
-    for (int ch = 0; ch < NIN; ch++) {
+    for (int ch = 0; ch < BCT_NIN; ch++) {
         bct_bus_msg_destroy(l->in[ch]);
         l->in[ch] = NULL;
     }
@@ -76,9 +74,9 @@ static void clear_pending(logger *l)
 /* Which inputs step n must bring: the cavity always, fields of active roles. */
 static int needs(const logger *l, int ch)
 {
-    if (ch == IN_CAVITY)
+    if (ch == BCT_IN_CAVITY)
         return 1;
-    int role = ch == IN_STRAIN ? BCT_ROLE_MECHANICS : BCT_ROLE_TGF;
+    int role = ch == BCT_IN_STRAIN ? BCT_ROLE_MECHANICS : BCT_ROLE_TGF;
     return (l->roles >> role) & 1;
 }
 
@@ -87,14 +85,14 @@ static int write_step(logger *l, bct_error *err)
     bct_cavity cav;
     bct_grid_msg_view g[2];
     double wall[BCT_NROLES];
-    bct_cavity_view(l->in[IN_CAVITY]->msg, &cav);
-    for (int ch = IN_STRAIN; ch <= IN_TGF; ch++)
+    bct_cavity_view(l->in[BCT_IN_CAVITY]->msg, &cav);
+    for (int ch = BCT_IN_STRAIN; ch <= BCT_IN_TGF; ch++)
         if (l->in[ch])
             bct_grid_view(l->in[ch]->msg, &g[ch]);
     for (int r = 0; r < BCT_NROLES; r++)
         wall[r] = l->have_done[r] ? l->done[r].wall_s : 0;
-    return bct_record_append(l->rec, l->step, l->t_days, &cav, l->in[IN_STRAIN] ? &g[IN_STRAIN].grid : NULL,
-                             l->in[IN_TGF] ? &g[IN_TGF].grid : NULL, wall, err);
+    return bct_record_append(l->rec, l->step, l->t_days, &cav, l->in[BCT_IN_STRAIN] ? &g[BCT_IN_STRAIN].grid : NULL,
+                             l->in[BCT_IN_TGF] ? &g[BCT_IN_TGF].grid : NULL, wall, err);
 }
 
 static void report(logger *l, int status, const char *message)
@@ -111,25 +109,16 @@ static void report(logger *l, int status, const char *message)
 
 static void try_write(logger *l)
 {
-    int64_t now = bct_now_us();
-    static const int producer[NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
-    for (int ch = 0; ch < NIN; ch++)
+    for (int ch = 0; ch < BCT_NIN; ch++)
         if (needs(l, ch) && !l->in[ch]) {
             /* Ask again only for what its producer reported done: the rest is
              * still being computed. */
-            if (l->have_done[producer[ch]] && bct_proc_resend_due(now, l->last_request_us)) {
-                if (++l->requests > BCT_RESEND_MAX) { /* record nothing incomplete, say so */
-                    char msg[256];
-                    snprintf(msg, sizeof msg, "%s of step %d still missing after %d resend requests",
-                             in_channel[ch], l->step, BCT_RESEND_MAX);
-                    fprintf(stderr, "bct-logger: %s\n", msg);
-                    l->failed = 1;
-                    report(l, BCT_STEP_DONE_T_ERROR, msg);
-                    clear_pending(l);
-                    return;
-                }
-                bct_bus_request(l->bus, in_channel[ch], l->step);
-                l->last_request_us = now;
+            char msg[256];
+            if (l->have_done[bct_in_producer[ch]] && bct_resend_ask(l->bus, &l->resend, ch, l->step, msg, sizeof msg)) {
+                fprintf(stderr, "bct-logger: %s\n", msg); /* record nothing incomplete, say so */
+                l->failed = 1;
+                report(l, BCT_STEP_DONE_T_ERROR, msg);
+                clear_pending(l);
             }
             return;
         }
@@ -194,8 +183,7 @@ static int on_step(logger *l, const bct_step_t *s, int32_t *done_step)
         l->step = s->step;
         l->roles = s->roles;
         l->t_days = s->t_days;
-        l->last_request_us = 0;
-        l->requests = 0;
+        bct_resend_reset(&l->resend);
         *done_step = s->step - 1;
     }
     return 0;
@@ -225,7 +213,7 @@ static int handle(logger *l, bct_bus_msg *m, int32_t *done_step)
         }
     } else if ((m->type == BCT_MSG_GRID || m->type == BCT_MSG_CAVITY) && l->has_pending &&
                msg_step(m) == l->step) {
-        int ch = m->type == BCT_MSG_CAVITY ? IN_CAVITY : strcmp(m->channel, BCT_CH_TGF) == 0 ? IN_TGF : IN_STRAIN;
+        int ch = bct_in_of_msg(m);
         bct_error err = {0};
         int bad = bct_data_msg_check(m, &l->cfg->domain, &err);
         if (bad) {

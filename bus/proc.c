@@ -40,9 +40,35 @@ void bct_proc_signals(void)
     signal(SIGPIPE, SIG_IGN);
 }
 
-int bct_proc_resend_due(int64_t now_us, int64_t last_request_us)
+const char *const bct_in_channel[BCT_NIN] = {BCT_CH_STRAIN, BCT_CH_TGF, BCT_CH_CAVITY};
+const int bct_in_producer[BCT_NIN] = {BCT_ROLE_MECHANICS, BCT_ROLE_TGF, BCT_ROLE_HEALING};
+
+int bct_in_of_msg(const bct_bus_msg *m)
 {
-    return now_us - last_request_us >= BCT_RESEND_RETRY_US;
+    if (m->type == BCT_MSG_CAVITY)
+        return BCT_IN_CAVITY;
+    return strcmp(m->channel, BCT_CH_TGF) == 0 ? BCT_IN_TGF : BCT_IN_STRAIN;
+}
+
+void bct_resend_reset(bct_resend *r)
+{
+    r->last_us = 0;
+    r->requests = 0;
+}
+
+int bct_resend_ask(bct_bus *bus, bct_resend *r, int ch, int32_t step, char *msg, size_t n)
+{
+    int64_t now = bct_now_us();
+    if (now - r->last_us < BCT_RESEND_RETRY_US)
+        return 0;
+    if (++r->requests > BCT_RESEND_MAX) {
+        snprintf(msg, n, "input %s of step %d still missing after %d resend requests", bct_in_channel[ch], step,
+                 BCT_RESEND_MAX);
+        return -1;
+    }
+    bct_bus_request(bus, bct_in_channel[ch], step);
+    r->last_us = now;
+    return 0;
 }
 
 void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const char *version,

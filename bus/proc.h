@@ -33,6 +33,13 @@ bct_config *bct_proc_config(const char *prog, const bct_proc_args *a);
 extern volatile int bct_proc_stop;
 void bct_proc_signals(void);
 
+/* The data inputs a step waits for, in the component and the logger alike:
+ * their channels, the role that produces each, and the input a message is. */
+enum { BCT_IN_STRAIN, BCT_IN_TGF, BCT_IN_CAVITY, BCT_NIN };
+extern const char *const bct_in_channel[BCT_NIN];
+extern const int bct_in_producer[BCT_NIN];
+int bct_in_of_msg(const bct_bus_msg *m);      /* a grid or cavity message */
+
 /* Resends of an input its producer has reported done. The producer
  * published the input before its DONE and the bus delivers in order, so the
  * input is lost: ask at once, then every BCT_RESEND_RETRY_US while the
@@ -41,7 +48,16 @@ void bct_proc_signals(void);
  * requests (6 s) rather than compute on missing data. */
 #define BCT_RESEND_RETRY_US 30000
 #define BCT_RESEND_MAX 200
-int bct_proc_resend_due(int64_t now_us, int64_t last_request_us);
+typedef struct bct_resend {
+    int64_t last_us;             /* of the last request, 0 = none yet */
+    int requests;                /* for the pending step */
+} bct_resend;
+/* A new pending step: no requests yet. */
+void bct_resend_reset(bct_resend *r);
+/* Asks for input ch of step when a request is due. 0 when asked or not yet
+ * due; -1 when BCT_RESEND_MAX requests went unanswered, with msg ("input
+ * CHANNEL of step N still missing after 200 resend requests"). */
+int bct_resend_ask(bct_bus *bus, bct_resend *r, int ch, int32_t step, char *msg, size_t n);
 
 /* Publishes hello for this process. */
 void bct_proc_hello(bct_bus *bus, const char *role, const char *plugin, const char *version,
