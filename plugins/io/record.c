@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 const char *const bct_record_role_names[BCT_ROLES] = { "mechanics", "tgf", "healing", "spare" };
-const char *const bct_record_field_names[BCT_FIELDS] = { "strain_energy", "tgf" };
 
 /* A growing list of int32 steps (and, for rows, their times) kept in memory
  * for the XDMF sidecar, which is rewritten whole. */
@@ -607,14 +606,6 @@ int bct_record_outcome(bct_record *r, int32_t step, const bct_outcome *o, bct_er
     r->nout++;
     r->unflushed = 1;
     return 0;
-}
-
-int bct_record_field_index(const char *name)
-{
-    for (int f = 0; f < BCT_FIELDS; f++)
-        if (name && strcmp(name, bct_record_field_names[f]) == 0)
-            return f;
-    return -1;
 }
 
 /* Copies the grid's sub-box into the whole-lattice buffer (0 outside it). */

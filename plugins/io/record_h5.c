@@ -1,6 +1,8 @@
-/* record_h5.c - the HDF5 plumbing under the record writer and reader: error
- * stack to message, attributes, extendible datasets appended row by row,
- * ragged tables and the /outcome datasets. */
+/* record_h5.c - what the record writer (record.c) and reader
+ * (record_read.c) share, so that neither depends on the other's file: the
+ * field names, and the HDF5 plumbing (error stack to message, attributes,
+ * extendible datasets appended row by row, ragged tables and the /outcome
+ * datasets). */
 #include "record_h5.h"
 #include "h5check.h"
 
@@ -8,6 +10,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+const char *const bct_record_field_names[BCT_FIELDS] = { "strain_energy", "tgf" };
+
+int bct_record_field_index(const char *name)
+{
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (name && strcmp(name, bct_record_field_names[f]) == 0)
+            return f;
+    return -1;
+}
 
 const rh5_series rh5_series_table[RH5_NSERIES] = {
     { "step",             RH5_I32, 1, offsetof(bct_record_row, step),         "1 (coupled step number, 0 = initial state)" },
