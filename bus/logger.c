@@ -36,7 +36,7 @@ typedef struct logger {
     int failed;
     int32_t last_written;        /* last step in the record, -1 = none */
     int last_status;             /* of the last DONE sent, repeated if it was lost */
-    char last_msg[512];
+    char last_msg[sizeof ((bct_error *)0)->msg]; /* holds any bct_error message whole */
 } logger;
 
 static void usage(FILE *f)
