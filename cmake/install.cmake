@@ -5,7 +5,7 @@
 include(CMakePackageConfigHelpers)
 
 foreach(prog bct bct-component bct-scheduler bct-logger bct-monitor bct-plot bct-info
-             bct-compare bct-fit bct-diagnose bct-synth)
+             bct-compare bct-fit bct-diagnose bct-synth bct-surface)
   if(TARGET ${prog})
     install(TARGETS ${prog} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()

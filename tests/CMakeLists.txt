@@ -5,7 +5,7 @@ set(BCT_PLUGIN_NO_INSTALL ON)
 # tests/check.h, the one CHECK of every C test.
 include_directories(${CMAKE_CURRENT_SOURCE_DIR})
 add_subdirectory(plugins)
-foreach(area framework healing tgf mechanics io reliability fit)
+foreach(area framework healing tgf mechanics io reliability fit surface)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

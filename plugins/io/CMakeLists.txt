@@ -29,6 +29,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   # The axes library both figure tools draw with.
   add_library(bctplotaxes STATIC plot_axes.c)
   target_link_libraries(bctplotaxes PUBLIC PkgConfig::CAIRO m)
+  target_include_directories(bctplotaxes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   add_executable(bct-plot bct_plot.c plot_outcome.c)
   target_link_libraries(bct-plot PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
   add_executable(bct-compare bct_compare.c)
@@ -53,3 +54,4 @@ foreach(pair IN ITEMS "recorded-mechanics;0" "recorded-tgf;1" "recorded-healing;
 endforeach()
 
 add_subdirectory(fit)
+add_subdirectory(surface)

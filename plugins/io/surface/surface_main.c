@@ -1,0 +1,231 @@
+/* surface_main.c - bct-surface (`bct surface compare`): a surface scan
+ * against the model's skin. Registers the scan without markers (principal
+ * axes, then point-to-plane ICP on FLANN's k-d tree), prints the transform,
+ * the iterations and the residual, and the signed distance of every scan
+ * point to the model along the model's normals (mean, RMS, max); draws it in
+ * three views and writes the coloured scan as PLY (ParaView, CloudCompare). */
+#include <glib.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plot_axes.h"
+#include "record.h"
+#include "register.h"
+#include "surface_plot.h"
+
+typedef struct opts {
+    char *state, *init, *out;
+    int max_iter, force;
+} opts;
+
+static const char *USAGE_EXAMPLE =
+    "MODEL is the model's skin: a bct record (.h5; the skin of its last outcome step)\n"
+    "or a point cloud; SCAN the measured surface: PLY (ASCII or binary) or XYZ text.\n"
+    "Both in mm. Example:\n"
+    "  bct surface compare out/default-1.h5 scan.ply --state preop --out out/surface";
+
+/* The skin of a record's last outcome step, healed or pre-op positions. */
+static bct_cloud *record_skin(const char *path, int preop, bct_error *err)
+{
+    bct_record_reader *rd = bct_record_open(path, err);
+    if (!rd)
+        return NULL;
+    size_t ns;
+    const int32_t *steps = bct_record_reader_outcome_steps(rd, &ns);
+    float *skin = NULL;
+    int32_t n = 0;
+    bct_cloud *c = NULL;
+    if (!ns)
+        bct_error_set(err, "%s: no outcome (the skin is written by the mechanics plugin)", path);
+    else if (bct_record_reader_outcome_skin(rd, steps[ns - 1], &skin, &n, err) == 0 &&
+             (c = bct_cloud_create((size_t)n)))
+        for (int32_t i = 0; i < n; i++)
+            for (int a = 0; a < 3; a++)
+                c->xyz[3 * i + a] = skin[(size_t)i * BCT_SKIN_STRIDE + (preop ? 0 : 3) + a];
+    if (ns)
+        fprintf(stderr, "model: %s, %s skin of step %d: %d points\n", path, preop ? "pre-operative" : "healed",
+                (int)steps[ns - 1], (int)n);
+    free(skin);
+    bct_record_reader_close(rd);
+    return c;
+}
+
+static bct_cloud *read_model(const char *path, int preop, bct_error *err)
+{
+    size_t n = strlen(path);
+    if (n > 3 && !strcmp(path + n - 3, ".h5"))
+        return record_skin(path, preop, err);
+    return bct_cloud_read(path, err);
+}
+
+static int by_value(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* The statistics of d over the scan; the colour range (a nice max |d|). */
+static double report_distance(const bct_cloud *scan, const double *d)
+{
+    double s = 0, ss = 0, mx = 0;
+    size_t at = 0;
+    double *sorted = malloc(scan->n * sizeof *sorted);
+    for (size_t i = 0; i < scan->n; i++) {
+        s += d[i], ss += d[i] * d[i];
+        if (fabs(d[i]) > mx)
+            mx = fabs(d[i]), at = i;
+        if (sorted)
+            sorted[i] = d[i];
+    }
+    printf("signed distance of the scan to the model along its normals (mm, + outward), %zu points:\n", scan->n);
+    printf("  mean %+.3f mm, RMS %.3f mm, max |d| %.3f mm (at %.1f %.1f %.1f mm, model frame)\n", s / scan->n,
+           sqrt(ss / scan->n), mx, scan->xyz[3 * at], scan->xyz[3 * at + 1], scan->xyz[3 * at + 2]);
+    if (sorted) {
+        qsort(sorted, scan->n, sizeof *sorted, by_value);
+        printf("  5th / 50th / 95th percentile %+.3f / %+.3f / %+.3f mm\n", sorted[scan->n / 20],
+               sorted[scan->n / 2], sorted[scan->n - 1 - scan->n / 20]);
+        free(sorted);
+    }
+    double lo = -fmax(mx, 1e-3), hi = fmax(mx, 1e-3);
+    plot_nice_range(&lo, &hi, 6);
+    return fmax(-lo, hi);
+}
+
+static void report_transform(const bct_icp_result *r)
+{
+    const double *R = r->T.R;
+    double ax[3] = {R[7] - R[5], R[2] - R[6], R[3] - R[1]}, l = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+    for (int a = 0; a < 3 && l > 0; a++)
+        ax[a] /= l;
+    printf("registration: point-to-plane ICP, %d iterations", r->iterations);
+    if (r->init_tried)
+        printf(" from the best of %d principal-axis starts", r->init_tried);
+    printf("\n  scan -> model: rotation %.3f deg about (%.3f, %.3f, %.3f), translation (%.3f, %.3f, %.3f) mm\n",
+           bct_rigid_angle_deg(&r->T), ax[0], ax[1], ax[2], r->T.t[0], r->T.t[1], r->T.t[2]);
+    for (int a = 0; a < 3; a++)
+        printf("  | %9.6f %9.6f %9.6f | %9.3f |\n", R[3 * a], R[3 * a + 1], R[3 * a + 2], r->T.t[a]);
+    printf("  residual %.3f mm (point-to-plane RMS of the pairs kept); %.1f%% of the scan within 10 mm\n",
+           r->rms_mm, 100 * r->overlap);
+}
+
+/* Half the median distance between neighbouring scan points: the disc size. */
+static double point_radius(const bct_cloud *scan)
+{
+    bct_error err = {0};
+    bct_kdtree *t = bct_kdtree_create(scan, &err);
+    size_t m = scan->n < 2000 ? scan->n : 2000;
+    int *idx = malloc(2 * m * sizeof *idx);
+    double *d2 = malloc(2 * m * sizeof *d2), r = 1;
+    if (t && idx && d2) {
+        bct_kdtree_knn(t, scan->xyz, m, 2, idx, d2);
+        for (size_t i = 0; i < m; i++)
+            d2[i] = sqrt(d2[2 * i + 1]);
+        qsort(d2, m, sizeof *d2, by_value);
+        r = 0.6 * d2[m / 2];
+    }
+    free(idx), free(d2);
+    bct_kdtree_destroy(t);
+    return r;
+}
+
+/* Registers, measures, draws; 0, 1 when it could not (message), 2 bad input. */
+static int compare(const char *model_path, const char *scan_path, const opts *o)
+{
+    bct_error err = {0};
+    bct_cloud *model = read_model(model_path, !strcmp(o->state, "preop"), &err), *scan = NULL;
+    bct_kdtree *tree = NULL;
+    double *normals = NULL, *d = NULL;
+    int rc = 2;
+    if (!model || !(scan = bct_cloud_read(scan_path, &err)) || !(tree = bct_kdtree_create(model, &err)) ||
+        !(normals = bct_cloud_normals(model, tree, 12))) {
+        fprintf(stderr, "bct surface: %s\n", err.msg[0] ? err.msg : "out of memory");
+        goto done;
+    }
+    fprintf(stderr, "scan: %s: %zu points\n", scan_path, scan->n);
+    bct_icp_opts io;
+    bct_icp_defaults(&io);
+    io.init = !strcmp(o->init, "none") ? BCT_INIT_NONE : BCT_INIT_PCA;
+    io.max_iter = o->max_iter;
+    bct_icp_result r;
+    if (bct_icp(model, normals, tree, scan, &io, &r, &err)) {
+        fprintf(stderr, "bct surface: %s: %s\n", scan_path, err.msg);
+        rc = 1;
+        goto done;
+    }
+    report_transform(&r);
+    d = malloc(scan->n * sizeof *d);
+    bct_cloud *moved = bct_cloud_create(scan->n);
+    if (!d || !moved) {
+        bct_cloud_destroy(moved);
+        goto done;
+    }
+    bct_signed_distance(model, normals, tree, scan, &r.T, d);
+    for (size_t i = 0; i < scan->n; i++)
+        bct_rigid_apply(&r.T, scan->xyz + 3 * i, moved->xyz + 3 * i);
+    double vmax = report_distance(scan, d);
+    char title[512], ply[4096];
+    snprintf(title, sizeof title, "Scan %s against the model %s: signed distance", scan_path, model_path);
+    rc = plot_make_dir(o->out) || surface_plot_views(moved, d, vmax, point_radius(moved), title, o->out,
+                                                     "surface_distance.png", o->force) ? 1 : 0;
+    if (!rc && plot_output_path(ply, sizeof ply, o->out, "scan_registered.ply", o->force) == 0) {
+        if (bct_cloud_write_ply(ply, moved, d, vmax, "bct surface compare: scan in the model frame, mm; "
+                                "signed distance to the model along its normals, mm (+ outward)", &err)) {
+            fprintf(stderr, "bct surface: %s\n", err.msg);
+            rc = 1;
+        } else {
+            printf("%s\n", ply);
+        }
+    } else if (!rc) {
+        rc = 1;
+    }
+    bct_cloud_destroy(moved);
+done:
+    free(d), free(normals);
+    bct_kdtree_destroy(tree);
+    bct_cloud_destroy(scan), bct_cloud_destroy(model);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    opts o = {.max_iter = 60};
+    GOptionEntry entries[] = {
+        {"state", 0, 0, G_OPTION_ARG_STRING, &o.state, "which skin of a record: healed (default) or preop", "S"},
+        {"init", 0, 0, G_OPTION_ARG_STRING, &o.init, "initial alignment: pca (default: centroids and principal axes) or none", "I"},
+        {"max-iter", 0, 0, G_OPTION_ARG_INT, &o.max_iter, "ICP iterations at most (60)", "N"},
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o.out, "directory of the figure and the coloured scan (.)", "DIR"},
+        {"force", 0, 0, G_OPTION_ARG_NONE, &o.force, "overwrite existing files", NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL}};
+    plot_program = "bct surface";
+    GOptionContext *ctx = g_option_context_new("compare MODEL SCAN - a surface scan against the model's skin");
+    g_option_context_add_main_entries(ctx, entries, NULL);
+    g_option_context_set_description(ctx, USAGE_EXAMPLE);
+    GError *ge = NULL;
+    int ok = g_option_context_parse(ctx, &argc, &argv, &ge);
+    int rc = 2;
+    if (!ok)
+        fprintf(stderr, "bct surface: %s (see bct surface --help)\n", ge->message);
+    else if (argc != 4 || strcmp(argv[1], "compare"))
+        fprintf(stderr, "usage: bct surface compare MODEL SCAN [--state healed|preop] [--init pca|none] "
+                "[--out DIR] (see --help)\n");
+    else if (o.state && strcmp(o.state, "healed") && strcmp(o.state, "preop"))
+        fprintf(stderr, "bct surface: --state %s: expected healed or preop\n", o.state);
+    else if (o.init && strcmp(o.init, "pca") && strcmp(o.init, "none"))
+        fprintf(stderr, "bct surface: --init %s: expected pca or none\n", o.init);
+    else if (o.max_iter < 1 || o.max_iter > 10000)
+        fprintf(stderr, "bct surface: --max-iter %d: expected 1..10000\n", o.max_iter);
+    else {
+        opts use = o;
+        use.state = o.state ? o.state : "healed";
+        use.init = o.init ? o.init : "pca";
+        use.out = o.out ? o.out : ".";
+        rc = compare(argv[2], argv[3], &use);
+    }
+    if (ge)
+        g_error_free(ge);
+    g_option_context_free(ctx);
+    g_free(o.state), g_free(o.init), g_free(o.out);
+    return rc;
+}
