@@ -1,7 +1,7 @@
 # bct top-level build: finds the libraries, generates the message code, builds
 # the bus, the shared numeric library, the plugins, the tools, tests and benches.
 cmake_minimum_required(VERSION 3.18)
-project(bct C)
+project(bct VERSION 0.1.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -18,6 +18,18 @@ if(BCT_WERROR)
   add_compile_options(-Werror)
 endif()
 add_compile_definitions(_GNU_SOURCE)
+
+# The version every tool prints (--version) and every record stores: the
+# project's VERSION and the commit the build was configured from, "-dirty"
+# with uncommitted changes, "unknown" outside a git checkout.
+execute_process(COMMAND git describe --always --dirty
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE BCT_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                RESULT_VARIABLE git_rc ERROR_QUIET)
+if(NOT git_rc EQUAL 0 OR BCT_GIT_COMMIT STREQUAL "")
+  set(BCT_GIT_COMMIT unknown)
+endif()
+configure_file(${CMAKE_SOURCE_DIR}/bus/core/bct_version.h.in ${CMAKE_BINARY_DIR}/generated/bct_version.h @ONLY)
 
 option(BCT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 if(BCT_SANITIZE)

@@ -7,7 +7,7 @@ add_subdirectory(core)
 
 add_library(bctbus STATIC bus.c msgconv.c proc.c)
 target_include_directories(bctbus PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bctbus PUBLIC bcthost bctmsg PkgConfig::LCM pthread)
+target_link_libraries(bctbus PUBLIC bcthost bctmsg bctcli PkgConfig::LCM pthread)
 
 add_executable(bct-component component.c)
 target_link_libraries(bct-component PRIVATE bctbus bctckpt)
@@ -16,7 +16,7 @@ add_executable(bct-scheduler scheduler.c)
 target_link_libraries(bct-scheduler PRIVATE bctbus)
 
 add_executable(bct launcher.c runlock.c runfiles.c)
-target_link_libraries(bct PRIVATE bctbus bctlaunch bctckpt)
+target_link_libraries(bct PRIVATE bctbus bctlaunch bctckpt bctcli)
 
 add_executable(bct-monitor monitor.c)
 target_link_libraries(bct-monitor PRIVATE bctbus bctrecord m)

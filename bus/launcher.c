@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "checkpoint.h"
+#include "cli_opts.h"
 #include "config.h"
 #include "plugin_load.h"
 #include "proc.h"
@@ -76,17 +77,22 @@ static void usage_main(FILE *f)
     fprintf(f,
         "bct - breast conservative therapy healing, as a co-simulation over LCM\n"
         "\n"
-        "usage: bct COMMAND [ARGS]\n"
+        "usage: bct COMMAND [ARGS]   (bct help COMMAND, or bct COMMAND --help: its usage)\n"
+        "       bct --version\n"
         "\n"
         "commands:\n"
-        "  run CONFIG     run a coupled simulation (see 'bct run --help')\n"
-        "  replay RECORD  play a recorded run back, or re-run another healing model\n"
-        "                 against its recorded mechanics (see 'bct replay --help')\n"
-        "  info RECORD    summary of a recorded run (--verify: every dataset checked)\n"
-        "  plot RECORD    PNG figures of a recorded run\n"
-        "  compare A B    two records side by side: volume, diameters, centroid, closure\n"
-        "  check CONFIG   validate a config and its plugins without running\n"
-        "  help           this text\n"
+        "  run CONFIG      run a coupled simulation\n"
+        "  replay RECORD   play a recorded run back, or re-run another healing model\n"
+        "                  against its recorded mechanics\n"
+        "  check CONFIG    validate a config and its plugins without running\n"
+        "  monitor         live view of a running coupling (or of a growing record)\n"
+        "  info RECORD     summary of a recorded run (--verify: every dataset checked)\n"
+        "  plot RECORD     figures of a recorded run (PNG, PDF or SVG)\n"
+        "  compare A B     two records side by side: volume, diameters, centroid, closure\n"
+        "  synth           a synthetic measured series with a hidden effect\n"
+        "  fit             calibrate the healing model to a measured series\n"
+        "  diagnose        name the mechanism a measured series says the model lacks\n"
+        "  help [COMMAND]  this text, or COMMAND's usage\n"
         "\n"
         "example:\n"
         "  bct run examples/default.ini --set run.seed=7\n"
@@ -408,37 +414,45 @@ typedef struct run_opts {
     char resume_ini[1200];
 } run_opts;
 
+/* The command whose options parse_run reads: bct run, or bct check
+ * (cmd_check sets them), for messages and -h. */
+static const char *run_name = "bct run";
+static void (*run_usage)(FILE *f) = usage_run;
+
+#define RUN_NOPTS 8
+
+/* run's options, storing into o (and the --set values into *sets). */
+static void run_entries(run_opts *o, char ***sets, GOptionEntry e[RUN_NOPTS + 1])
+{
+    const GOptionEntry all[RUN_NOPTS + 1] = {
+        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, sets, NULL, NULL},
+        {"run-id", 0, 0, G_OPTION_ARG_FILENAME, &o->run_id, NULL, NULL},
+        {"output", 'o', 0, G_OPTION_ARG_FILENAME, &o->output, NULL, NULL},
+        {"host-network", 0, 0, G_OPTION_ARG_NONE, &o->host_network, NULL, NULL},
+        {"force", 0, 0, G_OPTION_ARG_NONE, &o->force, NULL, NULL},
+        {"resume", 0, 0, G_OPTION_ARG_FILENAME, &o->resume, NULL, NULL},
+        {"monitor", 0, 0, G_OPTION_ARG_NONE, &o->monitor, NULL, NULL},
+        {"in-process", 0, 0, G_OPTION_ARG_NONE, &o->in_process, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    memcpy(e, all, sizeof all);
+}
+
+/* Fills o from run's (or check's) arguments; -h and --version print and
+ * exit 0. 0, or -1 after a message. */
 static int parse_run(int argc, char **argv, run_opts *o)
 {
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage_run(stdout);
-            exit(0);
-        } else if (!strcmp(argv[i], "--set") && i + 1 < argc && o->nsets < 64) {
-            o->sets[o->nsets++] = argv[++i];
-        } else if (!strncmp(argv[i], "--set=", 6) && o->nsets < 64) {
-            o->sets[o->nsets++] = argv[i] + 6;
-        } else if (!strcmp(argv[i], "--run-id") && i + 1 < argc) {
-            o->run_id = argv[++i];
-        } else if (!strcmp(argv[i], "--output") && i + 1 < argc) {
-            o->output = argv[++i];
-        } else if (!strcmp(argv[i], "--host-network")) {
-            o->host_network = 1;
-        } else if (!strcmp(argv[i], "--force")) {
-            o->force = 1;
-        } else if (!strcmp(argv[i], "--resume") && i + 1 < argc) {
-            o->resume = argv[++i];
-        } else if (!strcmp(argv[i], "--monitor")) {
-            o->monitor = 1;
-        } else if (!strcmp(argv[i], "--in-process")) {
-            o->in_process = 1;
-        } else if (argv[i][0] != '-' && !o->config) {
-            o->config = argv[i];
-        } else {
-            fprintf(stderr, "bct run: unknown argument '%s' (see bct run --help)\n", argv[i]);
-            return -1;
-        }
-    }
+    char **sets = NULL, **ops;
+    int nops;
+    GOptionEntry entries[RUN_NOPTS + 1];
+    run_entries(o, &sets, entries);
+    bct_cli cli = {.name = run_name, .usage = run_usage, .entries = entries, .max_operands = 1};
+    int rc = bct_cli_parse(&cli, argc, argv, &nops, &ops);
+    if (rc == 0)
+        exit(0);
+    if (rc > 0 || bct_cli_append(&cli, "--set", sets, o->sets, 64, &o->nsets))
+        return -1;
+    o->config = nops ? ops[0] : NULL;
     if (o->resume) {
         /* A resumed run is the recorded run: its own effective config, no changes. */
         size_t n = strlen(o->resume);
@@ -451,7 +465,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
         o->config = o->resume_ini;
     }
     if (!o->config) {
-        usage_run(stderr);
+        run_usage(stderr);
         return -1;
     }
     return 0;
@@ -958,63 +972,93 @@ static void usage_replay(FILE *f)
         "  bct replay out/default-1.h5 --swap healing=ca-hcp --set healing.alpha1=0\n");
 }
 
+/* What bct replay reads itself; run's options are handed on to cmd_run. */
+typedef struct replay_args {
+    const char *swap;           /* the healing plugin, or NULL */
+    double speed;
+    GPtrArray *rest;            /* run's options, as given, for cmd_run */
+} replay_args;
+
+static gboolean replay_swap(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    if (strncmp(value, "healing=", 8) != 0 || !value[8])
+        return bct_cli_bad_value(error, "--swap %s: only healing=PLUGIN can be swapped", value);
+    ((replay_args *)data)->swap = bct_cli_keep(value + 8);
+    return TRUE;
+}
+
+static gboolean replay_speed(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    char *end;
+    double v = strtod(value, &end);
+    if (end == value || *end || !(v >= 0))
+        return bct_cli_bad_value(error, "--speed %s: expected a factor >= 0", value);
+    ((replay_args *)data)->speed = v;
+    return TRUE;
+}
+
+/* One of run's options, kept in order for cmd_run to parse. */
+static gboolean replay_hand_on(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    replay_args *r = data;
+    g_ptr_array_add(r->rest, (char *)bct_cli_keep(name));
+    if (value)
+        g_ptr_array_add(r->rest, (char *)bct_cli_keep(value));
+    return TRUE;
+}
+
+/* replay's options: --swap, --speed and run's, which replay_hand_on keeps. */
+static void replay_entries(GOptionEntry e[RUN_NOPTS + 3])
+{
+    run_opts dummy;
+    char **sets;
+    const GOptionEntry own[2] = {
+        {"swap", 0, G_OPTION_FLAG_FILENAME, G_OPTION_ARG_CALLBACK, replay_swap, NULL, NULL},
+        {"speed", 0, 0, G_OPTION_ARG_CALLBACK, replay_speed, NULL, NULL},
+    };
+    memcpy(e, own, sizeof own);
+    run_entries(&dummy, &sets, e + 2);
+    for (int i = 2; i < RUN_NOPTS + 2; i++) {
+        e[i].flags |= e[i].arg == G_OPTION_ARG_NONE ? G_OPTION_FLAG_NO_ARG : G_OPTION_FLAG_FILENAME;
+        e[i].arg = G_OPTION_ARG_CALLBACK;
+        e[i].arg_data = (void *)replay_hand_on;
+    }
+}
+
 /* bct replay RECORD ...: writes the replay config beside the new record and
  * runs it as bct run would. */
 static int cmd_replay(int argc, char **argv)
 {
-    const char *record = NULL, *swap = NULL;
-    double speed = 0;
-    char **rest = calloc((size_t)argc + 2, sizeof *rest);
-    int nrest = 0;
-    for (int i = 0; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage_replay(stdout);
-            free(rest);
-            return 0;
-        } else if (!strcmp(argv[i], "--swap") && i + 1 < argc) {
-            swap = argv[++i];
-            if (strncmp(swap, "healing=", 8) != 0 || !swap[8]) {
-                fprintf(stderr, "bct replay: --swap %s: only healing=PLUGIN can be swapped\n", swap);
-                free(rest);
-                return 2;
-            }
-            swap += 8;
-        } else if (!strcmp(argv[i], "--speed") && i + 1 < argc) {
-            char *end;
-            speed = strtod(argv[++i], &end);
-            if (*end || speed < 0) {
-                fprintf(stderr, "bct replay: --speed %s: expected a factor >= 0\n", argv[i]);
-                free(rest);
-                return 2;
-            }
-        } else if (!record && argv[i][0] != '-') {
-            record = argv[i];
-        } else {
-            rest[nrest++] = argv[i];
-        }
+    replay_args r = {.rest = g_ptr_array_new()};
+    GOptionEntry entries[RUN_NOPTS + 3];
+    replay_entries(entries);
+    bct_cli cli = {.name = "bct replay", .usage = usage_replay, .entries = entries, .data = &r,
+                   .max_operands = 1};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc, argv, &nops, &ops);
+    if (rc < 0 && nops == 0)
+        rc = bct_cli_error(&cli, "no RECORD given");
+    if (rc >= 0) {
+        g_ptr_array_free(r.rest, TRUE);
+        return rc;
     }
-    if (!record) {
-        usage_replay(stderr);
-        free(rest);
-        return 2;
-    }
+    const char *record = ops[0];
     bct_error err = {0};
     char label[1200];
-    if (!(replay_text = bct_replay_config(record, swap, speed, &err))) {
+    if (!(replay_text = bct_replay_config(record, r.swap, r.speed, &err))) {
         fprintf(stderr, "bct replay: %s\n", err.msg);
-        free(rest);
+        g_ptr_array_free(r.rest, TRUE);
         return 2;
     }
     /* No file beside the input (its directory may be read-only): cmd_run
      * writes the config as the new run's NAME-ID.ini, under its lock. */
     replay_input = record;
     snprintf(label, sizeof label, "%s (replay config)", record);
-    memmove(rest + 1, rest, (size_t)nrest * sizeof *rest);
-    rest[0] = label;
-    int rc = cmd_run(nrest + 1, rest);
+    g_ptr_array_insert(r.rest, 0, label);
+    rc = cmd_run((int)r.rest->len, (char **)r.rest->pdata);
     free(replay_text);
     replay_text = NULL;
-    free(rest);
+    g_ptr_array_free(r.rest, TRUE);
     return rc;
 }
 
@@ -1034,14 +1078,23 @@ static int cmd_tool(const char *tool, int argc, char **argv)
     return 2;
 }
 
+static void usage_check(FILE *f)
+{
+    fprintf(f,
+        "usage: bct check CONFIG [--set section.key=value ...]\n"
+        "\n"
+        "Validates CONFIG (with the overrides) and loads its plugins, checking each\n"
+        "one's role and ABI; starts nothing. Takes the options of 'bct run'.\n"
+        "exit codes: 0 OK, 2 bad config or plugin.\n"
+        "\n"
+        "example:\n"
+        "  bct check examples/default.ini --set healing.p_edg=0.2\n");
+}
+
 static int cmd_check(int argc, char **argv)
 {
-    if (argc < 1 || !strcmp(argv[0], "--help")) {
-        printf("usage: bct check CONFIG [--set section.key=value ...]\n"
-               "Validates CONFIG and loads its plugins; starts nothing.\n"
-               "example: bct check examples/default.ini\n");
-        return argc < 1 ? 2 : 0;
-    }
+    run_name = "bct check";
+    run_usage = usage_check;
     run_opts o;
     bct_config *cfg = load_run(argc, argv, &o);
     if (!cfg)
@@ -1051,22 +1104,52 @@ static int cmd_check(int argc, char **argv)
     return 0;
 }
 
+/* bct help [COMMAND]: the general usage, or that command's own. */
+static int cmd_help(int argc, char **argv)
+{
+    if (argc == 0) {
+        usage_main(stdout);
+        return 0;
+    }
+    if (!strcmp(argv[0], "run"))
+        usage_run(stdout);
+    else if (!strcmp(argv[0], "replay"))
+        usage_replay(stdout);
+    else if (!strcmp(argv[0], "check"))
+        usage_check(stdout);
+    else if (!strcmp(argv[0], "help"))
+        usage_main(stdout);
+    else {
+        char *help[] = {"--help"};
+        return cmd_tool(argv[0], 1, help);
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (find_bindir()) {
         fprintf(stderr, "bct: cannot find my own directory\n");
         return 2;
     }
-    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
-        usage_main(argc < 2 ? stderr : stdout);
-        return argc < 2 ? 2 : 0;
+    /* bct's own options (-h, --version) stand before the command. */
+    bct_cli cli = {.name = "bct", .usage = usage_main, .max_operands = -1, .stop_at_operand = 1};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (nops == 0) {
+        usage_main(stderr);
+        return 2;
     }
-    if (!strcmp(argv[1], "run"))
-        return cmd_run(argc - 2, argv + 2);
-    if (!strcmp(argv[1], "replay"))
-        return cmd_replay(argc - 2, argv + 2);
-    if (!strcmp(argv[1], "check"))
-        return cmd_check(argc - 2, argv + 2);
-    return cmd_tool(argv[1], argc - 2, argv + 2);
+    const char *cmd = ops[0];
+    if (!strcmp(cmd, "run"))
+        return cmd_run(nops - 1, ops + 1);
+    if (!strcmp(cmd, "replay"))
+        return cmd_replay(nops - 1, ops + 1);
+    if (!strcmp(cmd, "check"))
+        return cmd_check(nops - 1, ops + 1);
+    if (!strcmp(cmd, "help"))
+        return cmd_help(nops - 1, ops + 1);
+    return cmd_tool(cmd, nops - 1, ops + 1);
 }
-

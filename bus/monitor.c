@@ -14,6 +14,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli_opts.h"
 #include "proc.h"
 #include "record.h"
 
@@ -249,26 +250,19 @@ int main(int argc, char **argv)
 {
     const char *netns = NULL, *run_id = "*", *record = NULL;
     int once = 0, exit_on_end = 0;
-    for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(argv[i], "--netns") && i + 1 < argc) {
-            netns = argv[++i];
-        } else if (!strcmp(argv[i], "--run-id") && i + 1 < argc) {
-            run_id = argv[++i];
-        } else if (!strcmp(argv[i], "--record") && i + 1 < argc) {
-            record = argv[++i];
-        } else if (!strcmp(argv[i], "--once")) {
-            once = 1;
-        } else if (!strcmp(argv[i], "--exit-on-end")) {
-            exit_on_end = 1;
-        } else {
-            fprintf(stderr, "bct monitor: unknown argument '%s'\n", argv[i]);
-            usage(stderr);
-            return 2;
-        }
-    }
+    const GOptionEntry entries[] = {
+        {"netns", 0, 0, G_OPTION_ARG_FILENAME, &netns, NULL, NULL},
+        {"run-id", 0, 0, G_OPTION_ARG_FILENAME, &run_id, NULL, NULL},
+        {"record", 0, 0, G_OPTION_ARG_FILENAME, &record, NULL, NULL},
+        {"once", 0, 0, G_OPTION_ARG_NONE, &once, NULL, NULL},
+        {"exit-on-end", 0, 0, G_OPTION_ARG_NONE, &exit_on_end, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    bct_cli cli = {.name = "bct monitor", .usage = usage, .entries = entries};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
     bct_proc_signals();
     if (record)
         return follow_record(record, once);

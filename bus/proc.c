@@ -1,6 +1,8 @@
 /* proc.c - helpers shared by bct-scheduler, bct-component and bct-logger. */
 #include "proc.h"
 
+#include "cli_opts.h"
+
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -63,39 +65,30 @@ int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *
 {
     memset(a, 0, sizeof *a);
     a->resume_from = -1;
-    for (int i = 1; i < argc; i++) {
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            usage(stdout);
-            exit(0);
-        } else if (!strcmp(argv[i], "--force")) {
-            a->force = 1;
-        } else if (!strcmp(argv[i], "--quiet")) {
-            a->quiet = 1;
-        } else if (!strcmp(argv[i], "--restore")) {
-            a->restore = 1;
-        } else if (v && !strcmp(argv[i], "--resume-from")) {
-            a->resume_from = atoi(argv[++i]);
-        } else if (v && !strcmp(argv[i], "--checkpoint-dir")) {
-            a->checkpoint_dir = argv[++i];
-        } else if (v && !strcmp(argv[i], "--config")) {
-            a->config = argv[++i];
-        } else if (v && !strcmp(argv[i], "--run-id")) {
-            a->run_id = argv[++i];
-        } else if (v && !strcmp(argv[i], "--role")) {
-            a->role = argv[++i];
-        } else if (v && !strcmp(argv[i], "--name")) {
-            a->name = argv[++i];
-        } else if (v && !strcmp(argv[i], "--out")) {
-            a->out = argv[++i];
-        } else if (v && !strcmp(argv[i], "--set") && a->nsets < 64) {
-            a->sets[a->nsets++] = argv[++i];
-        } else {
-            fprintf(stderr, "%s: unknown argument '%s'\n", argv[0], argv[i]);
-            usage(stderr);
-            return -1;
-        }
-    }
+    char **sets = NULL, **ops;
+    const GOptionEntry entries[] = {
+        {"config", 0, 0, G_OPTION_ARG_FILENAME, &a->config, NULL, NULL},
+        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, &sets, NULL, NULL},
+        {"run-id", 0, 0, G_OPTION_ARG_FILENAME, &a->run_id, NULL, NULL},
+        {"role", 0, 0, G_OPTION_ARG_FILENAME, &a->role, NULL, NULL},
+        {"name", 0, 0, G_OPTION_ARG_FILENAME, &a->name, NULL, NULL},
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &a->out, NULL, NULL},
+        {"checkpoint-dir", 0, 0, G_OPTION_ARG_FILENAME, &a->checkpoint_dir, NULL, NULL},
+        {"resume-from", 0, 0, G_OPTION_ARG_INT, &a->resume_from, NULL, NULL},
+        {"force", 0, 0, G_OPTION_ARG_NONE, &a->force, NULL, NULL},
+        {"quiet", 0, 0, G_OPTION_ARG_NONE, &a->quiet, NULL, NULL},
+        {"restore", 0, 0, G_OPTION_ARG_NONE, &a->restore, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    const char *slash = strrchr(argv[0], '/');
+    bct_cli cli = {.name = slash ? slash + 1 : argv[0], .usage = usage, .entries = entries};
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc == 0)
+        exit(0);
+    if (rc > 0)
+        return -1;
+    if (bct_cli_append(&cli, "--set", sets, a->sets, 64, &a->nsets))
+        return -1;
     if (!a->config || !a->run_id) {
         usage(stderr);
         return -1;

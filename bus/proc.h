@@ -23,8 +23,9 @@ typedef struct bct_proc_args {
     int32_t resume_from;        /* --resume-from STEP: roll back to it first, -1 none */
 } bct_proc_args;
 
-/* Parses argv; --help calls usage(stdout) and exits 0. Returns -1 (after
- * usage(stderr)) on an unknown argument or when --config/--run-id lack. */
+/* Parses argv (cli_opts.h: --opt=value too); --help calls usage(stdout) and
+ * --version prints the version, then exit 0. Returns -1 (after a message and
+ * usage(stderr)) on an unknown option or when --config/--run-id lack. */
 int bct_proc_parse(int argc, char **argv, bct_proc_args *a, void (*usage)(FILE *));
 /* Loads a->config with a->sets; NULL after printing the error as prog. */
 bct_config *bct_proc_config(const char *prog, const bct_proc_args *a);

@@ -3,7 +3,6 @@
 
 #include "model.h"
 
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -38,58 +37,33 @@ int cli_doubles(const char *list, double **out)
     return n;
 }
 
-void cli_push(const char ***v, int *n, const char *s)
+void cli_setup_entries(fit_setup *s, char ***sets, GOptionEntry *e)
 {
-    const char **w = realloc(*v, (size_t)(*n + 1) * sizeof *w);
-    if (!w)
-        abort();
-    w[(*n)++] = s;
-    *v = w;
+    const GOptionEntry setup[CLI_SETUP_NOPTS] = {
+        {"config", 'c', 0, G_OPTION_ARG_FILENAME, &s->config, NULL, NULL},
+        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, sets, NULL, NULL},
+        {"lattice", 0, 0, G_OPTION_ARG_INT, &s->lattice, NULL, NULL},
+        {"seeds", 0, 0, G_OPTION_ARG_INT, &s->seeds, NULL, NULL},
+        {"first-seed", 0, 0, G_OPTION_ARG_INT, &s->seed0, NULL, NULL},
+    };
+    memcpy(e, setup, sizeof setup);
+    if (!s->seed0)
+        s->seed0 = 1; /* what 0 means (model.h), so that a given 0 is refused */
 }
 
-int cli_usage_error(const char *tool, const char *fmt, ...)
+static int int_in(const bct_cli *cli, const char *opt, int v, int lo, int hi, int zero_ok)
 {
-    va_list ap;
-    fprintf(stderr, "%s: ", tool);
-    va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
-    va_end(ap);
-    fprintf(stderr, " (see %s --help)\n", tool);
-    return 2;
-}
-
-int cli_option(const char *tool, const char *usage, int argc, char **argv, int *i, const char **opt,
-               const char **val)
-{
-    *opt = argv[*i];
-    if (!strcmp(*opt, "--help") || !strcmp(*opt, "-h"))
-        return fputs(usage, stdout), 1;
-    if (*i + 1 >= argc)
-        return cli_usage_error(tool, "%s needs a value", *opt);
-    *val = argv[++*i];
+    if ((v < lo || v > hi) && !(zero_ok && v == 0))
+        return bct_cli_error(cli, "%s %d: an integer in %d..%d%s", opt, v, lo, hi, zero_ok ? " or 0" : "");
     return 0;
 }
 
-static int int_in(const char *tool, const char *opt, const char *val, double lo, double hi, int zero_ok, int *out)
+int cli_setup_finish(const bct_cli *cli, fit_setup *s, char **sets)
 {
-    double v;
-    if (cli_number(val, &v) || v != (double)(int64_t)v || ((v < lo || v > hi) && !(zero_ok && v == 0)))
-        return cli_usage_error(tool, "%s `%s`: an integer in %g..%g%s", opt, val, lo, hi, zero_ok ? " or 0" : "");
-    *out = (int)v;
-    return 1;
-}
-
-int cli_setup_option(const char *tool, const char *opt, const char *val, struct fit_setup *s)
-{
-    if (!strcmp(opt, "--config"))
-        return s->config = val, 1;
-    if (!strcmp(opt, "--set"))
-        return cli_push((const char ***)&s->over, &s->nover, val), 1;
-    if (!strcmp(opt, "--lattice"))
-        return int_in(tool, opt, val, 8, 1000, 1, &s->lattice);
-    if (!strcmp(opt, "--seeds"))
-        return int_in(tool, opt, val, 1, 1000, 0, &s->seeds);
-    if (!strcmp(opt, "--first-seed"))
-        return int_in(tool, opt, val, 1, 1e9, 0, &s->seed0);
-    return 0;
+    s->over = (const char *const *)sets;
+    s->nover = sets ? (int)g_strv_length(sets) : 0;
+    return int_in(cli, "--lattice", s->lattice, 8, 1000, 1) || int_in(cli, "--seeds", s->seeds, 1, 1000, 0) ||
+                   int_in(cli, "--first-seed", s->seed0, 1, 1000000000, 0)
+               ? BCT_CLI_USAGE
+               : 0;
 }

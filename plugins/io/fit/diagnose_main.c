@@ -52,42 +52,44 @@ static unsigned parse_only(const char *s)
     return m;
 }
 
+static gboolean diagnose_option(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    diag_opts *o = data;
+    if (!strcmp(name, "--until") && cli_number(value, &o->until))
+        return bct_cli_bad_value(error, "--until `%s`: a day", value);
+    if (!strcmp(name, "--only") && !(o->candidates = parse_only(value)))
+        return bct_cli_bad_value(error, "--only `%s`: causes from lag,decay,contraction,seroma,strain,"
+                                        "radiotherapy,us_bias", value);
+    return TRUE;
+}
+
 int main(int argc, char **argv)
 {
     const char *T = "bct-diagnose", *json = "diagnose.json", *png = NULL, *ext = NULL;
     diag_opts o = {.setup = {.lattice = 30, .seeds = 4}, .until = NAN};
-    for (int i = 1; i < argc; i++) {
-        const char *a, *n;
-        int rc = cli_option(T, usage, argc, argv, &i, &a, &n);
-        if (rc || (rc = cli_setup_option(T, a, n, &o.setup)) == 2)
-            return rc == 1 ? 0 : rc;
-        if (rc)
-            continue;
-        if (!strcmp(a, "--data"))
-            o.data = n;
-        else if (!strcmp(a, "--json"))
-            json = n;
-        else if (!strcmp(a, "--png"))
-            png = n;
-        else if (!strcmp(a, "--extended"))
-            ext = n;
-        else if (!strcmp(a, "--until")) {
-            if (cli_number(n, &o.until))
-                return cli_usage_error(T, "--until `%s`: a day", n);
-        } else if (!strcmp(a, "--only")) {
-            if (!(o.candidates = parse_only(n)))
-                return cli_usage_error(T, "--only `%s`: causes from lag,decay,contraction,seroma,strain,"
-                                          "radiotherapy,us_bias", n);
-        } else
-            return cli_usage_error(T, "unknown option %s", a);
-    }
+    char **sets = NULL, **ops;
+    GOptionEntry entries[CLI_SETUP_NOPTS + 7] = {
+        {"data", 'd', 0, G_OPTION_ARG_FILENAME, &o.data, NULL, NULL},
+        {"json", 'o', 0, G_OPTION_ARG_FILENAME, &json, NULL, NULL},
+        {"png", 0, 0, G_OPTION_ARG_FILENAME, &png, NULL, NULL},
+        {"extended", 0, 0, G_OPTION_ARG_FILENAME, &ext, NULL, NULL},
+        {"until", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
+        {"only", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
+    };
+    cli_setup_entries(&o.setup, &sets, entries + 6);
+    bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &o};
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (cli_setup_finish(&cli, &o.setup, sets))
+        return BCT_CLI_USAGE;
     if (!o.setup.config || !o.data)
-        return cli_usage_error(T, "--config and --data are required");
+        return bct_cli_error(&cli, "--config and --data are required");
     char *png_d = png ? NULL : beside(json, ".png"), *ext_d = ext ? NULL : beside(json, "-extended.ini");
     png = png ? png : png_d, ext = ext ? ext : ext_d;
     bct_error err = {0};
     diag_report rep;
-    int rc = diag_run(&o, &rep, &err) || diag_write_config(&rep, rep.selected, ext, &err) ||
+    rc = diag_run(&o, &rep, &err) || diag_write_config(&rep, rep.selected, ext, &err) ||
              diag_write_png(&rep, png, &err) || diag_write_json(&rep, json, ext, png, &err);
     if (rc) {
         fprintf(stderr, "%s: %s\n", T, err.msg);
@@ -96,6 +98,6 @@ int main(int argc, char **argv)
         printf("json: %s\npng: %s\nextended config: %s (bct run %s)\n", json, png, ext, ext);
     }
     diag_report_free(&rep);
-    free(png_d), free(ext_d), free((void *)o.setup.over);
+    free(png_d), free(ext_d);
     return rc ? 1 : 0;
 }

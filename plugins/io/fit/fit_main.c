@@ -64,39 +64,50 @@ static void report(const fit_problem *p, const fit_result *r)
         }
 }
 
+/* What bct fit reads besides the setup (the user_data of its callbacks). */
+typedef struct fit_args {
+    int cause;
+    double until;
+} fit_args;
+
+static gboolean fit_option(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    fit_args *f = data;
+    if (!strcmp(name, "--cause") && (f->cause = cause_index(value)) < 0)
+        return bct_cli_bad_value(error, "unknown cause `%s`", value);
+    if (!strcmp(name, "--until") && cli_number(value, &f->until))
+        return bct_cli_bad_value(error, "--until `%s`: a day", value);
+    return TRUE;
+}
+
 int main(int argc, char **argv)
 {
     const char *T = "bct-fit", *data = NULL, *curve = NULL;
     fit_setup s = {.lattice = 30, .seeds = 4};
-    double until = NAN;
-    int cause = CAUSE_NONE;
-    for (int i = 1; i < argc; i++) {
-        const char *a, *n;
-        int rc = cli_option(T, usage, argc, argv, &i, &a, &n);
-        if (rc || (rc = cli_setup_option(T, a, n, &s)) == 2)
-            return rc == 1 ? 0 : rc;
-        if (rc)
-            continue;
-        if (!strcmp(a, "--data"))
-            data = n;
-        else if (!strcmp(a, "--curve"))
-            curve = n;
-        else if (!strcmp(a, "--cause")) {
-            if ((cause = cause_index(n)) < 0)
-                return cli_usage_error(T, "unknown cause `%s`", n);
-        } else if (!strcmp(a, "--until")) {
-            if (cli_number(n, &until))
-                return cli_usage_error(T, "--until `%s`: a day", n);
-        } else
-            return cli_usage_error(T, "unknown option %s", a);
-    }
+    fit_args f = {.cause = CAUSE_NONE, .until = NAN};
+    char **sets = NULL, **ops;
+    GOptionEntry entries[CLI_SETUP_NOPTS + 5] = {
+        {"data", 'd', 0, G_OPTION_ARG_FILENAME, &data, NULL, NULL},
+        {"curve", 0, 0, G_OPTION_ARG_FILENAME, &curve, NULL, NULL},
+        {"cause", 0, 0, G_OPTION_ARG_CALLBACK, fit_option, NULL, NULL},
+        {"until", 0, 0, G_OPTION_ARG_CALLBACK, fit_option, NULL, NULL},
+    };
+    cli_setup_entries(&s, &sets, entries + 4);
+    bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &f};
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (cli_setup_finish(&cli, &s, sets))
+        return BCT_CLI_USAGE;
     if (!s.config || !data)
-        return cli_usage_error(T, "--config and --data are required");
+        return bct_cli_error(&cli, "--config and --data are required");
+    int cause = f.cause;
+    double until = f.until;
     bct_error err = {0};
     bct_data *d = bct_data_read(data, &err);
     fit_problem p = {0};
     fit_result b = {0}, r = {0};
-    int rc = !d || fit_problem_init(&p, d, &s, &err) || fit_problem_train_until(&p, until, &err);
+    rc = !d || fit_problem_init(&p, d, &s, &err) || fit_problem_train_until(&p, until, &err);
     rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err) ||
          (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
     if (!rc) {
@@ -112,6 +123,5 @@ int main(int argc, char **argv)
     fit_result_free(&b), fit_result_free(&r);
     fit_problem_free(&p);
     bct_data_destroy(d);
-    free((void *)s.over);
     return rc ? 1 : 0;
 }

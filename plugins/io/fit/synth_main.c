@@ -56,82 +56,99 @@ static int parse_columns(const char *s)
     return c;
 }
 
-/* One option of bct synth; returns 0, or 2 after printing what is wrong. */
-static int synth_option(synth_opts *o, const char *a, const char *n, double **days, const char ***set, int *nset,
-                        const char **out)
+/* What bct synth's callbacks fill: the options and the days. */
+typedef struct synth_args {
+    synth_opts o;
+    double *days;               /* malloc'd, freed by main */
+} synth_args;
+
+/* One option of bct synth with a value to check. */
+static gboolean synth_option(const gchar *a, const gchar *n, gpointer data, GError **error)
 {
-    const char *T = "bct-synth";
+    synth_opts *o = &((synth_args *)data)->o;
+    double **days = &((synth_args *)data)->days;
     double v;
-    if (!strcmp(a, "--config"))
-        o->config = n;
-    else if (!strcmp(a, "--out"))
-        *out = n;
-    else if (!strcmp(a, "--set"))
-        cli_push(set, nset, n);
-    else if (!strcmp(a, "--effect")) {
+    if (!strcmp(a, "--effect")) {
         if ((o->effect = cause_index(n)) < 0)
-            return cli_usage_error(T, "unknown effect `%s`", n);
+            return bct_cli_bad_value(error, "unknown effect `%s`", n);
     } else if (!strcmp(a, "--days")) {
         free(*days);
+        *days = NULL;
         if ((o->ndays = cli_doubles(n, days)) < 1)
-            return cli_usage_error(T, "--days `%s`: a comma-separated list of numbers", n);
+            return bct_cli_bad_value(error, "--days `%s`: a comma-separated list of numbers", n);
     } else if (!strcmp(a, "--noise")) {
         if (parse_noise(o, n))
-            return cli_usage_error(T, "--noise `%s`: volume=REL, diam=MM or centroid=MM", n);
+            return bct_cli_bad_value(error, "--noise `%s`: volume=REL, diam=MM or centroid=MM", n);
     } else if (!strcmp(a, "--seed")) {
         if (cli_number(n, &v) || v < 1 || v > 2e9)
-            return cli_usage_error(T, "--seed `%s`: a positive integer", n);
+            return bct_cli_bad_value(error, "--seed `%s`: a positive integer", n);
         o->seed = (long)v;
     } else if (!strcmp(a, "--v0-cm3")) {
         if (cli_number(n, &o->v0_cm3) || o->v0_cm3 <= 0)
-            return cli_usage_error(T, "--v0-cm3 `%s`: a volume > 0", n);
+            return bct_cli_bad_value(error, "--v0-cm3 `%s`: a volume > 0", n);
     } else if (!strcmp(a, "--lattice")) {
         if (cli_number(n, &v) || v < 8 || v > 1000)
-            return cli_usage_error(T, "--lattice `%s`: 8..1000", n);
+            return bct_cli_bad_value(error, "--lattice `%s`: 8..1000", n);
         o->lattice = (int)v;
     } else if (!strcmp(a, "--columns")) {
         if (!(o->columns = parse_columns(n)))
-            return cli_usage_error(T, "--columns `%s`: volume, diam, centroid", n);
-    } else
-        return cli_usage_error(T, "unknown option %s", a);
-    return 0;
+            return bct_cli_bad_value(error, "--columns `%s`: volume, diam, centroid", n);
+    }
+    return TRUE;
 }
 
 int main(int argc, char **argv)
 {
-    const char *T = "bct-synth", *out = NULL, **set = NULL;
-    synth_opts o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
-                    .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1};
-    double *days = NULL;
-    int nset = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a, *n;
-        int rc = cli_option(T, usage, argc, argv, &i, &a, &n);
-        if (rc)
-            return rc == 1 ? 0 : rc;
-        if (synth_option(&o, a, n, &days, &set, &nset, &out))
-            return 2;
+    const char *T = "bct-synth", *out = NULL;
+    synth_args sa = {.o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
+                           .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1}};
+    char **set = NULL, **ops;
+    const GOptionEntry entries[] = {
+        {"config", 'c', 0, G_OPTION_ARG_FILENAME, &sa.o.config, NULL, NULL},
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &out, NULL, NULL},
+        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, &set, NULL, NULL},
+        {"effect", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"days", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"noise", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"seed", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"v0-cm3", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"lattice", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {"columns", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &sa};
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0) {
+        free(sa.days);
+        return rc;
     }
+    synth_opts o = sa.o;
+    double *days = sa.days;
+    int nset = set ? (int)g_strv_length(set) : 0;
     if (!o.config || o.effect < 0 || !days || !out)
-        return cli_usage_error(T, "--config, --effect, --days and --out are required");
-    for (int i = 1; i < o.ndays; i++)
+        rc = bct_cli_error(&cli, "--config, --effect, --days and --out are required");
+    for (int i = 1; rc < 0 && i < o.ndays; i++)
         if (!(days[i] > days[i - 1]))
-            return cli_usage_error(T, "--days must increase");
+            rc = bct_cli_error(&cli, "--days must increase");
     /* the readers' bound: a series synth writes must read back */
-    if (!(days[0] >= 0) || days[o.ndays - 1] > BCT_DATA_MAX_DAY)
-        return cli_usage_error(T, "--days: from 0 to %d", BCT_DATA_MAX_DAY);
-    o.days = days, o.set = set, o.nset = nset;
+    if (rc < 0 && (!(days[0] >= 0) || days[o.ndays - 1] > BCT_DATA_MAX_DAY))
+        rc = bct_cli_error(&cli, "--days: from 0 to %d", BCT_DATA_MAX_DAY);
+    if (rc >= 0) {
+        free(days);
+        return rc;
+    }
+    o.days = days, o.set = (const char **)set, o.nset = nset;
     bct_error err = {0};
     bct_data *d = synth_make(&o, &err);
     size_t len = strlen(out);
     int h5 = len > 3 && !strcmp(out + len - 3, ".h5");
-    int rc = !d || (h5 ? bct_data_write_h5(d, out, &err)
+    rc = !d || (h5 ? bct_data_write_h5(d, out, &err)
                        : bct_data_write_csv(d, out, "synthetic cavity series (bct synth)", &err));
     if (rc)
         fprintf(stderr, "%s: %s\n", T, err.msg);
     else
         printf("%s: %zu visits -> %s\n", T, d->n, out);
     bct_data_destroy(d);
-    free(days), free(set);
+    free(days);
     return rc ? 1 : 0;
 }
