@@ -17,18 +17,18 @@ target_link_libraries(bctckpt PUBLIC bctplugin bcth5check ${HDF5_HL_LIBRARIES} $
 
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_C_LIBRARIES})
+target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_C_LIBRARIES} PRIVATE bctversion)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_info.c)
   add_executable(bct-info bct_info.c)
-  target_link_libraries(bct-info PRIVATE bctrecord)
+  target_link_libraries(bct-info PRIVATE bctrecord bctcli)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   # fontconfig (a dependency of cairo) only to free its caches at exit.
   pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
   # The axes library both figure tools draw with.
   add_library(bctplotaxes STATIC plot_axes.c)
-  target_link_libraries(bctplotaxes PUBLIC PkgConfig::CAIRO m)
+  target_link_libraries(bctplotaxes PUBLIC bctcli PkgConfig::CAIRO m)
   add_executable(bct-plot bct_plot.c plot_outcome.c)
   target_link_libraries(bct-plot PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
   add_executable(bct-compare bct_compare.c)

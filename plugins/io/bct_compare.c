@@ -70,7 +70,7 @@ typedef double (*row_value)(const side *s, size_t i, int comp);
 static void usage(FILE *f)
 {
     fputs("usage: bct-compare A.h5 B.h5 [--every N | --days D1,D2,...] [--out DIR]\n"
-          "                   [--json FILE] [--force]\n"
+          "                   [--format png|pdf|svg] [--json FILE] [--force]\n"
           "Compares two bct run records, e.g. one healing model against another on the\n"
           "same mechanics. Prints, per record, the healing plugin, rows, days, dt,\n"
           "lattice, day-0 volume and closure day (the first day the cavity is closed;\n"
@@ -88,6 +88,7 @@ static void usage(FILE *f)
           "  --days LIST    print these days instead (days outside the shared ones skipped)\n"
           "  --out DIR      write compare_volume.png, compare_diameters.png,\n"
           "                 compare_centroid.png (both records, A solid, B dashed)\n"
+          "  --format F     png (default), pdf or svg: the figures' format and extension\n"
           "  --json FILE    write the summary figures as JSON\n"
           "  --force        overwrite existing PNG and JSON files (refused otherwise)\n"
           "\n"
@@ -98,72 +99,52 @@ static void usage(FILE *f)
 
 /* ---- arguments -------------------------------------------------------------- */
 
-static int parse_days(options *o, const char *s)
+/* --days and --every, checked as they are read. */
+static gboolean compare_option(const gchar *name, const gchar *value, gpointer data, GError **error)
 {
-    o->ndays = plot_parse_list(s, o->days, MAX_DAYS);
-    for (int i = 0; i < o->ndays; i++)
-        if (!(o->days[i] >= 0))
-            return -1;
-    return o->ndays > 0 ? 0 : -1;
+    options *o = data;
+    if (!strcmp(name, "--days")) {
+        o->ndays = plot_parse_list(value, o->days, MAX_DAYS);
+        for (int i = 0; i < o->ndays; i++)
+            if (!(o->days[i] >= 0))
+                o->ndays = -1;
+        if (o->ndays <= 0)
+            return bct_cli_bad_value(error, "--days %s: days >= 0, D1,D2,... (at most %d)", value, MAX_DAYS);
+    } else if (!strcmp(name, "--every")) {
+        char *end;
+        long v = strtol(value, &end, 10);
+        if (end == value || *end || v < 1 || v > 1000000)
+            return bct_cli_bad_value(error, "--every %s: a whole number from 1 to 1000000", value);
+        o->every = (int)v;
+    }
+    return TRUE;
 }
 
-static int parse_every(options *o, const char *s)
-{
-    char *end;
-    long v = strtol(s, &end, 10);
-    if (end == s || *end || v < 1 || v > 1000000)
-        return -1;
-    o->every = (int)v;
-    return 0;
-}
-
-/* One option with a value; 0 or -1 (bad value). */
-static int parse_option(options *o, const char *a, const char *v)
-{
-    if (strcmp(a, "--out") == 0)
-        o->out = v;
-    else if (strcmp(a, "--json") == 0)
-        o->json = v;
-    else if (strcmp(a, "--every") == 0)
-        return parse_every(o, v);
-    else if (strcmp(a, "--days") == 0)
-        return parse_days(o, v);
-    else
-        return -1;
-    return 0;
-}
-
-/* 0 ok, 1 --help, -1 bad usage (message printed). */
+/* -1 to go on, else the exit code (0 after --help or --version, 2 after a
+ * usage error, message printed). */
 static int parse_args(options *o, int argc, char **argv)
 {
-    int npath = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
-            return 1;
-        if (strcmp(a, "--force") == 0) {
-            o->force = 1;
-        } else if (a[0] != '-' && npath < 2) {
-            o->path[npath++] = a;
-        } else if (a[0] != '-' || !v) {
-            fprintf(stderr, "bct-compare: unexpected argument '%s'\n", a);
-            return -1;
-        } else if (parse_option(o, a, v) < 0) {
-            fprintf(stderr, "bct-compare: bad option %s %s\n", a, v);
-            return -1;
-        } else {
-            i++;
-        }
-    }
-    if (npath < 2) {
-        fprintf(stderr, "bct-compare: two records needed, %d given\n", npath);
-        return -1;
-    }
-    if (o->every && o->ndays) {
-        fprintf(stderr, "bct-compare: --every and --days exclude each other\n");
-        return -1;
-    }
-    return 0;
+    const GOptionEntry entries[] = {
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o->out, NULL, NULL},
+        {"json", 0, 0, G_OPTION_ARG_FILENAME, &o->json, NULL, NULL},
+        {"every", 0, 0, G_OPTION_ARG_CALLBACK, compare_option, NULL, NULL},
+        {"days", 0, 0, G_OPTION_ARG_CALLBACK, compare_option, NULL, NULL},
+        {"format", 0, 0, G_OPTION_ARG_CALLBACK, plot_format_option, NULL, NULL},
+        {"force", 'f', 0, G_OPTION_ARG_NONE, &o->force, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    bct_cli cli = {.name = "bct-compare", .usage = usage, .entries = entries, .data = o, .max_operands = 2};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (nops < 2)
+        return bct_cli_error(&cli, "two records needed, %d given", nops);
+    if (o->every && o->ndays)
+        return bct_cli_error(&cli, "--every and --days exclude each other");
+    o->path[0] = ops[0];
+    o->path[1] = ops[1];
+    return -1;
 }
 
 /* ---- one record ------------------------------------------------------------- */
@@ -631,7 +612,7 @@ static int plot_pair(const cmp *c, int fig, const char *title, const char *ylabe
         fprintf(stderr, "bct-compare: out of memory drawing %s\n", FIGURES[fig]);
         return -1;
     }
-    return plot_save_png(sf, c->opt.out, FIGURES[fig], c->opt.force);
+    return plot_save_figure(sf, c->opt.out, FIGURES[fig], c->opt.force);
 }
 
 static int plot_all(const cmp *c)
@@ -690,10 +671,8 @@ int main(int argc, char **argv)
     memset(&c, 0, sizeof c);
     plot_program = "bct-compare";
     int a = parse_args(&c.opt, argc, argv);
-    if (a != 0) {
-        usage(a > 0 ? stdout : stderr);
-        return a > 0 ? 0 : 2;
-    }
+    if (a >= 0)
+        return a;
     int rc = run(&c) < 0 ? 1 : 0;
     for (int k = 0; k < 2; k++)
         bct_record_reader_close(c.s[k].rd);

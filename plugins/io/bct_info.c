@@ -5,9 +5,11 @@
  * 1 when the record cannot be read (the message names it), 2 on bad usage.
  * --verify reads every dataset in full and prints OK or corrupt per dataset:
  * exit 1 when one is corrupt. */
+#include "cli_opts.h"
 #include "record.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 static void usage(FILE *f)
@@ -142,6 +144,17 @@ static void print_outcome(const bct_record_reader *rd)
     print_outcome_table(rd, steps, n);
 }
 
+/* The bct that wrote the record; records before version 0.1.0 do not say. */
+static void print_writer(const bct_record_reader *rd)
+{
+    char *version = bct_record_reader_root_string(rd, "bct_version");
+    char *commit = bct_record_reader_root_string(rd, "bct_commit");
+    printf("written by : bct %s (commit %s)\n", version ? version : "(not recorded)",
+           commit ? commit : "(not recorded)");
+    free(version);
+    free(commit);
+}
+
 static void print_record(const char *path, const bct_record_reader *rd)
 {
     const bct_record_meta *m = bct_record_reader_meta(rd);
@@ -155,6 +168,7 @@ static void print_record(const char *path, const bct_record_reader *rd)
                                           : "NOT closed by the writer: still running or killed; "
                                             "h5dump needs `h5clear -s` on a killed one");
     printf("run id     : %s\n", m->run_id);
+    print_writer(rd);
     printf("seed       : %llu\n", (unsigned long long)m->seed);
     printf("lattice    : %d x %d x %d sites, r = %g mm, dt = %g d\n", m->dims[0], m->dims[1],
            m->dims[2], m->site_radius_mm, m->dt_days);
@@ -204,18 +218,24 @@ static int verify(const char *path)
 
 int main(int argc, char **argv)
 {
-    if (argc == 3 && strcmp(argv[1], "--verify") == 0 && argv[2][0] != '-')
-        return verify(argv[2]);
-    int config = argc == 3 && strcmp(argv[1], "--config") == 0;
-    const char *path = argv[argc - 1];
-    if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {
-        usage(stdout);
-        return 0;
-    }
-    if ((argc != 2 && !config) || path[0] == '-') {
-        usage(stderr);
-        return 2;
-    }
+    int config = 0, check = 0;
+    const GOptionEntry entries[] = {
+        {"config", 0, 0, G_OPTION_ARG_NONE, &config, NULL, NULL},
+        {"verify", 0, 0, G_OPTION_ARG_NONE, &check, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    bct_cli cli = {.name = "bct-info", .usage = usage, .entries = entries, .max_operands = 1};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (nops == 0)
+        return bct_cli_error(&cli, "no RECORD given");
+    if (config && check)
+        return bct_cli_error(&cli, "--config and --verify exclude each other");
+    const char *path = ops[0];
+    if (check)
+        return verify(path);
     bct_error err = { 0 };
     bct_record_reader *rd = bct_record_open(path, &err);
     if (!rd) {

@@ -6,6 +6,7 @@
  * and the healed breast when the mechanics reported it (plot_outcome.c).
  * Exit 0 on success, 1 on an unreadable record/CSV or a missing step, 2 on
  * bad usage. */
+#include "cli_opts.h"
 #include "plot_axes.h"
 #include "plot_outcome.h"
 #include "record.h"
@@ -50,7 +51,7 @@ typedef struct plot_ctx {
 static void usage(FILE *f)
 {
     fputs("usage: bct-plot RECORD --out DIR [--data MEASURED.csv] [--steps S1,S2,...]\n"
-          "                [--what series,sections,fields,outcome] [--force]\n"
+          "                [--what series,sections,fields,outcome] [--format png|pdf|svg] [--force]\n"
           "Draws the pictures of a bct run record as PNG files (and a PLY) in DIR:\n"
           "  series:   volume.png (cavity volume vs days), diameters.png (x, y, z diameters\n"
           "            vs days), centroid.png (centroid displacement vs days); measured\n"
@@ -74,6 +75,8 @@ static void usage(FILE *f)
           "            signed_distance_mm and its colour, for ParaView or CloudCompare);\n"
           "            nothing for a record without an outcome\n"
           "--steps picks the steps for sections and fields (default: first, middle, last).\n"
+          "--format pdf or svg writes every figure as a vector PDF or SVG instead, the\n"
+          "names ending .pdf or .svg (volume.pdf, ...).\n"
           "Existing PNG and PLY files are not overwritten unless --force is given.\n"
           "\n"
           "example:\n"
@@ -81,69 +84,58 @@ static void usage(FILE *f)
           "           --steps 0,40,85\n", f);
 }
 
-static int parse_steps(options *o, const char *s)
+/* --steps and --what, checked as they are read. */
+static gboolean plot_option(const gchar *name, const gchar *value, gpointer data, GError **error)
 {
+    options *o = data;
     double v[64];
-    int n = plot_parse_list(s, v, 64);
-    for (int i = 0; i < n; i++) {
-        if (!(v[i] >= 0 && v[i] <= INT32_MAX && v[i] == floor(v[i])))
-            return -1;
-        o->steps[i] = (int32_t)v[i];
+    if (!strcmp(name, "--steps")) {
+        int n = plot_parse_list(value, v, 64);
+        for (int i = 0; i < n; i++) {
+            if (!(v[i] >= 0 && v[i] <= INT32_MAX && v[i] == floor(v[i])))
+                n = -1;
+            else
+                o->steps[i] = (int32_t)v[i];
+        }
+        o->nsteps = n > 0 ? n : 0;
+        if (n <= 0)
+            return bct_cli_bad_value(error, "--steps %s: step numbers S1,S2,... (at most 64)", value);
+    } else if (!strcmp(name, "--what")) {
+        o->series = strstr(value, "series") != NULL;
+        o->sections = strstr(value, "sections") != NULL;
+        o->fields = strstr(value, "fields") != NULL;
+        o->outcome = strstr(value, "outcome") != NULL;
+        if (!(o->series || o->sections || o->fields || o->outcome))
+            return bct_cli_bad_value(error, "--what %s: series, sections, fields or outcome", value);
     }
-    o->nsteps = n > 0 ? n : 0;
-    return n > 0 ? 0 : -1;
+    return TRUE;
 }
 
-static int parse_what(options *o, const char *s)
-{
-    o->series = strstr(s, "series") != NULL;
-    o->sections = strstr(s, "sections") != NULL;
-    o->fields = strstr(s, "fields") != NULL;
-    o->outcome = strstr(s, "outcome") != NULL;
-    return o->series || o->sections || o->fields || o->outcome ? 0 : -1;
-}
-
-/* 0 ok, 1 --help, -1 bad usage (message printed). */
+/* -1 to go on, else the exit code (0 after --help or --version, 2 after a
+ * usage error, message printed). */
 static int parse_args(options *o, int argc, char **argv)
 {
     memset(o, 0, sizeof *o);
     o->out = ".";
     o->series = o->sections = o->fields = o->outcome = 1;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0)
-            return 1;
-        if (strcmp(a, "--force") == 0) {
-            o->force = 1;
-            continue;
-        }
-        if (a[0] != '-' && !o->record) {
-            o->record = a;
-            continue;
-        }
-        if (!v || a[0] != '-') {
-            fprintf(stderr, "bct-plot: unexpected argument '%s'\n", a);
-            return -1;
-        }
-        i++;
-        if (strcmp(a, "--out") == 0)
-            o->out = v;
-        else if (strcmp(a, "--data") == 0)
-            o->data = v;
-        else if (strcmp(a, "--steps") == 0 && parse_steps(o, v) == 0)
-            ;
-        else if (strcmp(a, "--what") == 0 && parse_what(o, v) == 0)
-            ;
-        else {
-            fprintf(stderr, "bct-plot: bad option %s %s\n", a, v);
-            return -1;
-        }
-    }
-    if (!o->record) {
-        fprintf(stderr, "bct-plot: no RECORD given\n");
-        return -1;
-    }
-    return 0;
+    const GOptionEntry entries[] = {
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o->out, NULL, NULL},
+        {"data", 'd', 0, G_OPTION_ARG_FILENAME, &o->data, NULL, NULL},
+        {"steps", 0, 0, G_OPTION_ARG_CALLBACK, plot_option, NULL, NULL},
+        {"what", 0, 0, G_OPTION_ARG_CALLBACK, plot_option, NULL, NULL},
+        {"format", 0, 0, G_OPTION_ARG_CALLBACK, plot_format_option, NULL, NULL},
+        {"force", 'f', 0, G_OPTION_ARG_NONE, &o->force, NULL, NULL},
+        {NULL, 0, 0, 0, NULL, NULL, NULL},
+    };
+    bct_cli cli = {.name = "bct-plot", .usage = usage, .entries = entries, .data = o, .max_operands = 1};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (nops == 0)
+        return bct_cli_error(&cli, "no RECORD given");
+    o->record = ops[0];
+    return -1;
 }
 
 /* ---- measured data ------------------------------------------------------ */
@@ -210,9 +202,9 @@ static int read_measured(const char *path, measured *m)
 
 /* ---- output ------------------------------------------------------------- */
 
-static int save_png(plot_ctx *p, cairo_surface_t *s, const char *name)
+static int save_figure(plot_ctx *p, cairo_surface_t *s, const char *name)
 {
-    if (plot_save_png(s, p->opt.out, name, p->opt.force) < 0)
+    if (plot_save_figure(s, p->opt.out, name, p->opt.force) < 0)
         return -1;
     p->written++;
     return 0;
@@ -252,7 +244,7 @@ static int plot_volume(plot_ctx *p)
     cairo_destroy(a.cr);
     free(t);
     free(v);
-    return save_png(p, s, "volume.png");
+    return save_figure(p, s, "volume.png");
 }
 
 /* Diameters and centroid are undefined once the cavity is empty: NaN breaks the line. */
@@ -304,7 +296,7 @@ static int plot_diameters(plot_ctx *p)
     free(t);
     for (int a = 0; a < 3; a++)
         free(d[a]);
-    return save_png(p, s, "diameters.png");
+    return save_figure(p, s, "diameters.png");
 }
 
 static int plot_centroid(plot_ctx *p)
@@ -340,7 +332,7 @@ static int plot_centroid(plot_ctx *p)
     free(t);
     for (int a = 0; a < 3; a++)
         free(d[a]);
-    return save_png(p, s, "centroid.png");
+    return save_figure(p, s, "centroid.png");
 }
 
 /* ---- planes through the lattice ----------------------------------------- */
@@ -521,7 +513,7 @@ static int plot_sections(plot_ctx *p, int32_t step)
     }
     const bct_record_row *row = row_of(p, step);
     double t = row ? row->t_days : step * p->meta->dt_days;
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PANELS_W, PANELS_H);
+    cairo_surface_t *s = plot_figure_create(PANELS_W, PANELS_H);
     cairo_t *cr = cairo_create(s);
     plot_background(cr, PANELS_W, PANELS_H);
     char title[256], name[64];
@@ -535,7 +527,7 @@ static int plot_sections(plot_ctx *p, int32_t step)
     free(mask);
     bct_record_cavity_free(&cav);
     snprintf(name, sizeof name, "sections_step%04d.png", (int)step);
-    return save_png(p, s, name);
+    return save_figure(p, s, name);
 }
 
 /* ---- field slices -------------------------------------------------------- */
@@ -641,7 +633,7 @@ static int plot_field(plot_ctx *p, const char *name, int32_t step)
     unsigned char *mask = cavity_mask(p, step, &cav, 1);
     slice_centre(p, step, c);
     value_range(p, v, c, &lo, &hi);
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PANELS_W, PANELS_H);
+    cairo_surface_t *s = plot_figure_create(PANELS_W, PANELS_H);
     cairo_t *cr = cairo_create(s);
     plot_background(cr, PANELS_W, PANELS_H);
     const bct_record_row *row = row_of(p, fs);
@@ -661,7 +653,7 @@ static int plot_field(plot_ctx *p, const char *name, int32_t step)
     free(mask);
     bct_record_cavity_free(&cav);
     snprintf(fname, sizeof fname, "%s_step%04d.png", name, (int)step);
-    return save_png(p, s, fname);
+    return save_figure(p, s, fname);
 }
 
 /* ---- driver --------------------------------------------------------------- */
@@ -743,10 +735,8 @@ int main(int argc, char **argv)
     plot_ctx p;
     memset(&p, 0, sizeof p);
     int a = parse_args(&p.opt, argc, argv);
-    if (a != 0) {
-        usage(a > 0 ? stdout : stderr);
-        return a > 0 ? 0 : 2;
-    }
+    if (a >= 0)
+        return a;
     int rc = open_all(&p) < 0 ? 1 : (run(&p) < 0 ? 1 : 0);
     bct_record_reader_close(p.rd);
     /* Free cairo's and fontconfig's caches so leak checkers see only our leaks. */

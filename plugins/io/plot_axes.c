@@ -1,8 +1,10 @@
 /* plot_axes.c - axes, ticks, lines, markers, legends, colour bars, image
- * panels, series figures and PNG output on cairo for the scientific figures
+ * panels, series figures and PNG, PDF or SVG output on cairo for the scientific figures
  * of bct-plot and bct-compare. */
 #include "plot_axes.h"
 
+#include <cairo-pdf.h>
+#include <cairo-svg.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -369,7 +371,7 @@ int plot_parse_list(const char *s, double *v, int max)
 cairo_surface_t *plot_series_begin(plot_axes *a, double xmax, double ymin, double ymax,
                                    const char *title, const char *ylabel)
 {
-    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, PLOT_SERIES_W, PLOT_SERIES_H);
+    cairo_surface_t *s = plot_figure_create(PLOT_SERIES_W, PLOT_SERIES_H);
     a->cr = cairo_create(s);
     plot_background(a->cr, PLOT_SERIES_W, PLOT_SERIES_H);
     a->x0 = 95;
@@ -408,20 +410,81 @@ int plot_may_write(const char *path, int force)
     return 0;
 }
 
+/* The format every figure is written in (--format). */
+typedef enum { FORMAT_PNG, FORMAT_PDF, FORMAT_SVG } figure_format;
+static figure_format format = FORMAT_PNG;
+static const char *const format_ext[] = { "png", "pdf", "svg" };
+
+gboolean plot_format_option(const gchar *name, const gchar *value, gpointer data, GError **error)
+{
+    for (int f = FORMAT_PNG; f <= FORMAT_SVG; f++)
+        if (strcmp(value, format_ext[f]) == 0) {
+            format = (figure_format)f;
+            return TRUE;
+        }
+    return bct_cli_bad_value(error, "--format %s: png, pdf or svg", value);
+}
+
+/* A PDF or SVG figure is written into memory as it is drawn and to its
+ * file when saved (its name is known only then): the buffer is the
+ * surface's user data. */
+static const cairo_user_data_key_t buffer_key;
+
+static cairo_status_t append(void *buffer, const unsigned char *data, unsigned int n)
+{
+    g_byte_array_append(buffer, data, n);
+    return CAIRO_STATUS_SUCCESS;
+}
+
+static void free_buffer(void *buffer)
+{
+    g_byte_array_unref(buffer);
+}
+
+cairo_surface_t *plot_figure_create(int width, int height)
+{
+    if (format == FORMAT_PNG)
+        return cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+    GByteArray *buffer = g_byte_array_new();
+    cairo_surface_t *s = format == FORMAT_PDF ? cairo_pdf_surface_create_for_stream(append, buffer, width, height)
+                                              : cairo_svg_surface_create_for_stream(append, buffer, width, height);
+    cairo_surface_set_user_data(s, &buffer_key, buffer, free_buffer);
+    return s;
+}
+
 int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force)
 {
-    snprintf(buf, n, "%s/%s", dir, name);
+    size_t len = strlen(name);
+    if (len > 4 && strcmp(name + len - 4, ".png") == 0)
+        snprintf(buf, n, "%s/%.*s.%s", dir, (int)(len - 4), name, format_ext[format]);
+    else
+        snprintf(buf, n, "%s/%s", dir, name);
     return plot_may_write(buf, force);
 }
 
-int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int force)
+/* Ends the PDF or SVG document s and writes it to path. */
+static cairo_status_t write_vector(cairo_surface_t *s, const char *path)
+{
+    cairo_surface_finish(s);
+    cairo_status_t st = cairo_surface_status(s);
+    if (st != CAIRO_STATUS_SUCCESS)
+        return st;
+    GByteArray *buffer = cairo_surface_get_user_data(s, &buffer_key);
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return CAIRO_STATUS_WRITE_ERROR;
+    size_t n = fwrite(buffer->data, 1, buffer->len, f);
+    return fclose(f) != 0 || n != buffer->len ? CAIRO_STATUS_WRITE_ERROR : CAIRO_STATUS_SUCCESS;
+}
+
+int plot_save_figure(cairo_surface_t *s, const char *dir, const char *name, int force)
 {
     char path[4096];
     if (plot_output_path(path, sizeof path, dir, name, force) < 0) {
         cairo_surface_destroy(s);
         return -1;
     }
-    cairo_status_t st = cairo_surface_write_to_png(s, path);
+    cairo_status_t st = format == FORMAT_PNG ? cairo_surface_write_to_png(s, path) : write_vector(s, path);
     cairo_surface_destroy(s);
     if (st != CAIRO_STATUS_SUCCESS) {
         fprintf(stderr, "%s: %s: cannot write: %s\n", plot_program, path,

@@ -1,13 +1,15 @@
 /* plot_axes.h - just enough of a plotting library on cairo for bct-plot and
  * bct-compare: a rectangular axes with "nice" ticks, labels and a title, data
  * lines and markers in data coordinates, a legend, a colour map with a colour
- * bar, series figures over days and PNG output that never overwrites; and
- * the one command-line helper the two tools share. */
+ * bar, series figures over days and PNG, PDF or SVG output that never
+ * overwrites; and the command-line helpers the two tools share. */
 #ifndef BCT_PLOT_AXES_H
 #define BCT_PLOT_AXES_H
 
 #include <cairo.h>
 #include <stddef.h>
+
+#include "cli_opts.h"
 
 typedef struct plot_rgb { double r, g, b; } plot_rgb;
 
@@ -89,10 +91,18 @@ int plot_parse_list(const char *s, double *v, int max);
  * program using it sets its own name first). */
 extern const char *plot_program;
 
+/* --format png|pdf|svg (a GOption callback, cli_opts.h): the format of every
+ * figure written after it; PNG when not given. */
+gboolean plot_format_option(const gchar *name, const gchar *value, gpointer data, GError **error);
+/* A blank width x height px figure to draw on in that format (caller owns
+ * it; plot_save_figure writes and destroys it): an image for PNG, a PDF or
+ * SVG document in memory otherwise. */
+cairo_surface_t *plot_figure_create(int width, int height);
+
 /* A series figure over days: PLOT_SERIES_W x PLOT_SERIES_H px, white, with a
  * framed axes a over days [0, xmax] and [ymin, ymax] (both widened to nice
  * ticks), x labelled "time after surgery (days)". a->cr draws on the returned
- * surface, which the caller owns: cairo_destroy(a->cr), then plot_save_png it. */
+ * surface, which the caller owns: cairo_destroy(a->cr), then plot_save_figure it. */
 #define PLOT_SERIES_W 900
 #define PLOT_SERIES_H 600
 cairo_surface_t *plot_series_begin(plot_axes *a, double xmax, double ymin, double ymax,
@@ -103,10 +113,12 @@ int plot_make_dir(const char *dir);
 /* 0 when path may be written: it does not exist, or force; -1 (message on
  * stderr naming it) otherwise. */
 int plot_may_write(const char *path, int force);
-/* The path dir/name into buf; -1 (message on stderr) when the file exists
- * and force is 0: figures never overwrite a file unless asked. */
+/* The path dir/name into buf, a name's .png replaced by the format's
+ * extension (.pdf, .svg); -1 (message on stderr) when the file exists and
+ * force is 0: figures never overwrite a file unless asked. */
 int plot_output_path(char *buf, size_t n, const char *dir, const char *name, int force);
-/* Writes s as dir/name (PNG), prints the path, destroys s. 0 or -1 (message). */
-int plot_save_png(cairo_surface_t *s, const char *dir, const char *name, int force);
+/* Writes the figure s (plot_figure_create) as dir/name in the format
+ * (plot_output_path's name), prints the path, destroys s. 0 or -1 (message). */
+int plot_save_figure(cairo_surface_t *s, const char *dir, const char *name, int force);
 
 #endif

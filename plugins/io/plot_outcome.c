@@ -155,7 +155,7 @@ static int distance_panel(cairo_t *cr, const skin *s, int q, double vmax)
 
 static int plot_skin_distance(const skin *s, double vmax, const char *dir, int force)
 {
-    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, VIEWS_W, VIEWS_H);
+    cairo_surface_t *sf = plot_figure_create(VIEWS_W, VIEWS_H);
     cairo_t *cr = cairo_create(sf);
     plot_background(cr, VIEWS_W, VIEWS_H);
     char title[256];
@@ -175,7 +175,7 @@ static int plot_skin_distance(const skin *s, double vmax, const char *dir, int f
         fprintf(stderr, "bct-plot: out of memory for %d skin nodes\n", (int)s->n);
         return -1;
     }
-    return plot_save_png(sf, dir, "skin_distance.png", force);
+    return plot_save_figure(sf, dir, "skin_distance.png", force);
 }
 
 /* The silhouette of the skin positions at offset o projected on (u, v): in
@@ -283,7 +283,7 @@ static void contour_panel(cairo_t *cr, const skin *s, int q, double gain)
 
 static int plot_contours(const skin *s, const char *dir, int force)
 {
-    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, CONT_W, CONT_H);
+    cairo_surface_t *sf = plot_figure_create(CONT_W, CONT_H);
     cairo_t *cr = cairo_create(sf);
     plot_background(cr, CONT_W, CONT_H);
     char title[256];
@@ -299,7 +299,7 @@ static int plot_contours(const skin *s, const char *dir, int force)
     if (e.v != s->v)
         free(e.v);
     cairo_destroy(cr);
-    return plot_save_png(sf, dir, "contours.png", force);
+    return plot_save_figure(sf, dir, "contours.png", force);
 }
 
 /* Panel k of three side by side: quantity y over days t. */
@@ -340,7 +340,7 @@ static int plot_outcome_series(bct_record_reader *rd, const int32_t *steps, size
         for (int k = 0; k < 3; k++)
             y[k * (n + 1) + e] = v[q[k]];
     }
-    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, SER_W, SER_H);
+    cairo_surface_t *sf = plot_figure_create(SER_W, SER_H);
     cairo_t *cr = cairo_create(sf);
     plot_background(cr, SER_W, SER_H);
     for (int k = 0; k < 3; k++)
@@ -348,7 +348,7 @@ static int plot_outcome_series(bct_record_reader *rd, const int32_t *steps, size
     cairo_destroy(cr);
     free(t);
     free(y);
-    return plot_save_png(sf, dir, "outcome.png", force);
+    return plot_save_figure(sf, dir, "outcome.png", force);
 }
 
 static unsigned char byte_of(double c)

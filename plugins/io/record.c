@@ -1,6 +1,7 @@
 /* record.c - writes the run record (layout in record.h): creates every
  * dataset up front, starts SWMR writing, then appends cavities, fields and
  * one row of series per step, flushing after each step. */
+#include "bct_version.h"
 #include "digest.h"
 #include "record.h"
 #include "record_h5.h"
@@ -129,6 +130,8 @@ static int write_root_attrs(hid_t f, const bct_record_meta *m)
     rc |= rh5_attr_u64(f, "seed", m->seed);
     rc |= rh5_attr_ints(f, "format_version", &fv, 1);
     rc |= rh5_attr_string(f, "creator", "bct record library (plugins/io/record.c)");
+    rc |= rh5_attr_string(f, "bct_version", BCT_VERSION); /* the build that wrote it */
+    rc |= rh5_attr_string(f, "bct_commit", BCT_GIT_COMMIT);
     for (int r = 0; r < BCT_ROLES; r++) {
         char key[64];
         if (!m->plugins[r])

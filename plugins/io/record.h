@@ -177,6 +177,9 @@ int bct_record_reader_complete(const bct_record_reader *rd);
 const char *bct_record_reader_units(const bct_record_reader *rd);
 /* The "unit" attribute of /fields/<name>, "" if unknown. Owned by rd. */
 const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char *name);
+/* The string attribute name of the root ("bct_version", "bct_commit": the
+ * build that wrote the record), malloc'd (caller frees); NULL when absent. */
+char *bct_record_reader_root_string(const bct_record_reader *rd, const char *name);
 
 /* Rows that every series holds (a kill between two series writes leaves the
  * shorter length). Owned by rd. */

@@ -501,6 +501,11 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
     return u ? u : "";
 }
 
+char *bct_record_reader_root_string(const bct_record_reader *rd, const char *name)
+{
+    return rh5_read_attr_string(rd->file, name);
+}
+
 const char *bct_record_reader_units(const bct_record_reader *rd)
 {
     return rd->strs[2] ? rd->strs[2] : "";
