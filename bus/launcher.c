@@ -1033,11 +1033,9 @@ static int cmd_replay(int argc, char **argv)
     GOptionEntry entries[RUN_NOPTS + 3];
     replay_entries(entries);
     bct_cli cli = {.name = "bct replay", .usage = usage_replay, .entries = entries, .data = &r,
-                   .max_operands = 1};
+                   .min_operands = 1, .max_operands = 1, .operands = "RECORD"};
     char **ops;
     int nops, rc = bct_cli_parse(&cli, argc, argv, &nops, &ops);
-    if (rc < 0 && nops == 0)
-        rc = bct_cli_error(&cli, "no RECORD given");
     if (rc >= 0) {
         g_ptr_array_free(r.rest, TRUE);
         return rc;

@@ -173,6 +173,8 @@ int bct_cli_parse(const bct_cli *cli, int argc, char **argv, int *nops, char ***
         bct_cli_print_version(cli->name, stdout);
         return 0;
     }
+    if (nargs - 1 < cli->min_operands)
+        return bct_cli_error(cli, "%s needed", cli->operands);
     if (cli->max_operands >= 0 && nargs - 1 > cli->max_operands)
         return bct_cli_error(cli, "unexpected argument '%s'", args[1 + cli->max_operands]);
     *nops = nargs - 1;

@@ -19,7 +19,9 @@ typedef struct bct_cli {
     const GOptionEntry *entries;    /* the tool's options, {NULL}-terminated; -h and
                                      * --version are added here */
     void *data;                     /* user_data of G_OPTION_ARG_CALLBACK entries */
+    int min_operands;               /* fewer are a usage error: "NAME: OPERANDS needed" */
     int max_operands;               /* more are a usage error; -1: any number */
+    const char *operands;           /* what they are, for that message: "RECORD" */
     int stop_at_operand;            /* options end at the first operand (bct COMMAND ...) */
 } bct_cli;
 
@@ -30,8 +32,8 @@ typedef struct bct_cli {
  * them and frees them at exit. Otherwise returns the code the tool exits
  * with: 0 after printing the usage (-h, --help) or the version (--version)
  * on stdout, BCT_CLI_USAGE after "NAME: what is wrong" and the usage on
- * stderr (an unknown option, a missing or bad value, more operands than
- * max_operands). An error a callback sets is printed as its message says. */
+ * stderr (an unknown option, a missing or bad value, fewer operands than
+ * min_operands or more than max_operands). An error a callback sets is printed as its message says. */
 int bct_cli_parse(const bct_cli *cli, int argc, char **argv, int *nops, char ***ops);
 
 /* Appends the strings of list (a repeatable option's value, may be NULL)

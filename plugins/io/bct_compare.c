@@ -133,13 +133,12 @@ static int parse_args(options *o, int argc, char **argv)
         {"force", 'f', 0, G_OPTION_ARG_NONE, &o->force, NULL, NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL},
     };
-    bct_cli cli = {.name = "bct-compare", .usage = usage, .entries = entries, .data = o, .max_operands = 2};
+    bct_cli cli = {.name = "bct-compare", .usage = usage, .entries = entries, .data = o,
+                   .min_operands = 2, .max_operands = 2, .operands = "two records, A.h5 and B.h5,"};
     char **ops;
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
     if (rc >= 0)
         return rc;
-    if (nops < 2)
-        return bct_cli_error(&cli, "two records needed, %d given", nops);
     if (o->every && o->ndays)
         return bct_cli_error(&cli, "--every and --days exclude each other");
     o->path[0] = ops[0];

@@ -224,13 +224,12 @@ int main(int argc, char **argv)
         {"verify", 0, 0, G_OPTION_ARG_NONE, &check, NULL, NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL},
     };
-    bct_cli cli = {.name = "bct-info", .usage = usage, .entries = entries, .max_operands = 1};
+    bct_cli cli = {.name = "bct-info", .usage = usage, .entries = entries,
+                   .min_operands = 1, .max_operands = 1, .operands = "RECORD"};
     char **ops;
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
     if (rc >= 0)
         return rc;
-    if (nops == 0)
-        return bct_cli_error(&cli, "no RECORD given");
     if (config && check)
         return bct_cli_error(&cli, "--config and --verify exclude each other");
     const char *path = ops[0];

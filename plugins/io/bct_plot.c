@@ -127,13 +127,12 @@ static int parse_args(options *o, int argc, char **argv)
         {"force", 'f', 0, G_OPTION_ARG_NONE, &o->force, NULL, NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL},
     };
-    bct_cli cli = {.name = "bct-plot", .usage = usage, .entries = entries, .data = o, .max_operands = 1};
+    bct_cli cli = {.name = "bct-plot", .usage = usage, .entries = entries, .data = o,
+                   .min_operands = 1, .max_operands = 1, .operands = "RECORD"};
     char **ops;
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
     if (rc >= 0)
         return rc;
-    if (nops == 0)
-        return bct_cli_error(&cli, "no RECORD given");
     o->record = ops[0];
     return -1;
 }
