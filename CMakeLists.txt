@@ -29,6 +29,15 @@ execute_process(COMMAND git describe --always --dirty
 if(NOT git_rc EQUAL 0 OR BCT_GIT_COMMIT STREQUAL "")
   set(BCT_GIT_COMMIT unknown)
 endif()
+# A new commit (or checkout) configures again, so the commit stays current.
+execute_process(COMMAND git rev-parse --git-path logs/HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE git_log OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(git_log AND NOT IS_ABSOLUTE "${git_log}")
+  set(git_log ${CMAKE_SOURCE_DIR}/${git_log})
+endif()
+if(git_log AND EXISTS "${git_log}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${git_log}")
+endif()
 configure_file(${CMAKE_SOURCE_DIR}/bus/core/bct_version.h.in ${CMAKE_BINARY_DIR}/generated/bct_version.h @ONLY)
 
 option(BCT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)

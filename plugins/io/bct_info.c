@@ -149,8 +149,10 @@ static void print_writer(const bct_record_reader *rd)
 {
     char *version = bct_record_reader_root_string(rd, "bct_version");
     char *commit = bct_record_reader_root_string(rd, "bct_commit");
-    printf("written by : bct %s (commit %s)\n", version ? version : "(not recorded)",
-           commit ? commit : "(not recorded)");
+    if (version)
+        printf("written by : bct %s (commit %s)\n", version, commit ? commit : "unknown");
+    else
+        printf("written by : not recorded (a bct before 0.1.0)\n");
     free(version);
     free(commit);
 }
