@@ -41,9 +41,12 @@ set_tests_properties(framework.output PROPERTIES
 # before bus/core existed, where plugins/io/logger.c included bus headers.
 add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
 
-# The command line of every command (issue 17): --opt=value, short options,
-# "unknown option", --version (version and commit), help, the record's
-# version attributes, plot and compare --format pdf|svg. In-process runs only.
-add_test(NAME framework.cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${BCT_BIN_DIR}
-         ${CMAKE_CURRENT_BINARY_DIR}/cli ${PROJECT_VERSION} ${BCT_GIT_COMMIT} ${CMAKE_SOURCE_DIR}/examples/diagnose.ini)
-set_tests_properties(framework.cli PROPERTIES LABELS framework TIMEOUT 300)
+# The command line of every command (issue 17), a case a finding (cli.sh):
+# --opt=value and short options, "unknown option", --version (version and
+# commit), the record's version attributes, help, plot/compare --format.
+foreach(case options unknown version record help format)
+  add_test(NAME framework.cli.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${case} ${BCT_BIN_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR}/cli-${case} ${PROJECT_VERSION} ${BCT_GIT_COMMIT}
+           ${CMAKE_SOURCE_DIR}/examples/diagnose.ini)
+  set_tests_properties(framework.cli.${case} PROPERTIES LABELS framework TIMEOUT 300)
+endforeach()
