@@ -17,7 +17,10 @@ typedef struct bct_cli {
     void (*usage)(FILE *f);         /* prints the usage, ending with an example */
     const char *usage_text;         /* or the usage as one text (when usage is NULL) */
     const GOptionEntry *entries;    /* the tool's options, {NULL}-terminated; -h and
-                                     * --version are added here */
+                                     * --version are added here. Strings are
+                                     * G_OPTION_ARG_FILENAME(_ARRAY): the bytes as
+                                     * given, no charset conversion (no tool sets a
+                                     * locale, and a path need not be UTF-8) */
     void *data;                     /* user_data of G_OPTION_ARG_CALLBACK entries */
     int min_operands;               /* fewer are a usage error: "NAME: OPERANDS needed" */
     int max_operands;               /* more are a usage error; -1: any number */
