@@ -97,16 +97,14 @@ static gboolean synth_option(const gchar *a, const gchar *n, gpointer data, GErr
     return TRUE;
 }
 
-int main(int argc, char **argv)
+/* Reads and checks bct synth's arguments into sa, *out and *set: -1 to go
+ * on, else the exit code (message printed). sa->days is malloc'd either way. */
+static int parse_args(int argc, char **argv, synth_args *sa, const char **out, char ***set)
 {
-    const char *T = "bct-synth", *out = NULL;
-    synth_args sa = {.o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
-                           .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1}};
-    char **set = NULL, **ops;
     const GOptionEntry entries[] = {
-        {"config", 'c', 0, G_OPTION_ARG_FILENAME, &sa.o.config, NULL, NULL},
-        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &out, NULL, NULL},
-        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, &set, NULL, NULL},
+        {"config", 'c', 0, G_OPTION_ARG_FILENAME, &sa->o.config, NULL, NULL},
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, out, NULL, NULL},
+        {"set", 's', 0, G_OPTION_ARG_FILENAME_ARRAY, set, NULL, NULL},
         {"effect", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
         {"days", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
         {"noise", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
@@ -116,39 +114,48 @@ int main(int argc, char **argv)
         {"columns", 0, 0, G_OPTION_ARG_CALLBACK, synth_option, NULL, NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL},
     };
-    bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &sa};
+    bct_cli cli = {.name = "bct-synth", .usage_text = usage, .entries = entries, .data = sa};
+    char **ops;
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    const synth_opts *o = &sa->o;
+    const double *days = sa->days;
+    if (!o->config || o->effect < 0 || !days || !*out)
+        return bct_cli_error(&cli, "--config, --effect, --days and --out are required");
+    for (int i = 1; i < o->ndays; i++)
+        if (!(days[i] > days[i - 1]))
+            return bct_cli_error(&cli, "--days must increase");
+    /* the readers' bound: a series synth writes must read back */
+    if (!(days[0] >= 0) || days[o->ndays - 1] > BCT_DATA_MAX_DAY)
+        return bct_cli_error(&cli, "--days: from 0 to %d", BCT_DATA_MAX_DAY);
+    return -1;
+}
+
+int main(int argc, char **argv)
+{
+    const char *T = "bct-synth", *out = NULL;
+    synth_args sa = {.o = {.effect = -1, .v0_cm3 = 60, .noise_volume = 0.05, .noise_diam_mm = 1,
+                           .noise_centroid_mm = 0.5, .columns = 0x7f, .seed = 1}};
+    char **set = NULL;
+    int rc = parse_args(argc, argv, &sa, &out, &set);
     if (rc >= 0) {
         free(sa.days);
         return rc;
     }
     synth_opts o = sa.o;
-    double *days = sa.days;
-    int nset = set ? (int)g_strv_length(set) : 0;
-    if (!o.config || o.effect < 0 || !days || !out)
-        rc = bct_cli_error(&cli, "--config, --effect, --days and --out are required");
-    for (int i = 1; rc < 0 && i < o.ndays; i++)
-        if (!(days[i] > days[i - 1]))
-            rc = bct_cli_error(&cli, "--days must increase");
-    /* the readers' bound: a series synth writes must read back */
-    if (rc < 0 && (!(days[0] >= 0) || days[o.ndays - 1] > BCT_DATA_MAX_DAY))
-        rc = bct_cli_error(&cli, "--days: from 0 to %d", BCT_DATA_MAX_DAY);
-    if (rc >= 0) {
-        free(days);
-        return rc;
-    }
-    o.days = days, o.set = (const char **)set, o.nset = nset;
+    o.days = sa.days, o.set = (const char *const *)set, o.nset = set ? (int)g_strv_length(set) : 0;
     bct_error err = {0};
     bct_data *d = synth_make(&o, &err);
     size_t len = strlen(out);
     int h5 = len > 3 && !strcmp(out + len - 3, ".h5");
     rc = !d || (h5 ? bct_data_write_h5(d, out, &err)
-                       : bct_data_write_csv(d, out, "synthetic cavity series (bct synth)", &err));
+                : bct_data_write_csv(d, out, "synthetic cavity series (bct synth)", &err));
     if (rc)
         fprintf(stderr, "%s: %s\n", T, err.msg);
     else
         printf("%s: %zu visits -> %s\n", T, d->n, out);
     bct_data_destroy(d);
-    free(days);
+    free(sa.days);
     return rc ? 1 : 0;
 }
