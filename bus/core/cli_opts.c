@@ -63,6 +63,28 @@ static void print_usage(const bct_cli *cli, FILE *f)
         fputs(cli->usage_text, f);
 }
 
+/* The usage's synopsis (its "usage:" line and the indented lines that go
+ * on with it) and where the rest is: the error stays in view above it. */
+static void print_synopsis(const bct_cli *cli, FILE *f)
+{
+    char *text = NULL;
+    size_t n = 0;
+    FILE *m = open_memstream(&text, &n);
+    if (m) {
+        print_usage(cli, m);
+        fclose(m);
+    }
+    const char *start = text ? strstr(text, "usage:") : NULL;
+    if (start) {
+        const char *end = strchr(start, '\n');
+        while (end && end[1] == ' ')
+            end = strchr(end + 1, '\n');
+        fprintf(f, "%.*s\n", end ? (int)(end - start) : (int)strlen(start), start);
+    }
+    fprintf(f, "(%s --help: all of its usage, with an example)\n", cli->name);
+    free(text);
+}
+
 int bct_cli_error(const bct_cli *cli, const char *fmt, ...)
 {
     va_list ap;
@@ -71,7 +93,7 @@ int bct_cli_error(const bct_cli *cli, const char *fmt, ...)
     vfprintf(stderr, fmt, ap);
     va_end(ap);
     fputc('\n', stderr);
-    print_usage(cli, stderr);
+    print_synopsis(cli, stderr);
     return BCT_CLI_USAGE;
 }
 

@@ -34,9 +34,10 @@ typedef struct bct_cli {
  * value is in its arg_data. Both stay valid until exit: this module owns
  * them and frees them at exit. Otherwise returns the code the tool exits
  * with: 0 after printing the usage (-h, --help) or the version (--version)
- * on stdout, BCT_CLI_USAGE after "NAME: what is wrong" and the usage on
- * stderr (an unknown option, a missing or bad value, fewer operands than
- * min_operands or more than max_operands). An error a callback sets is printed as its message says. */
+ * on stdout; BCT_CLI_USAGE after "NAME: what is wrong" and the usage's
+ * synopsis on stderr, for an unknown option, a missing or bad value, fewer
+ * operands than min_operands or more than max_operands. An error that a
+ * callback sets is printed as its message says. */
 int bct_cli_parse(const bct_cli *cli, int argc, char **argv, int *nops, char ***ops);
 
 /* Appends the strings of list (a repeatable option's value, may be NULL)
@@ -45,7 +46,8 @@ int bct_cli_parse(const bct_cli *cli, int argc, char **argv, int *nops, char ***
 int bct_cli_append(const bct_cli *cli, const char *option, char **list, const char **out, int max, int *n);
 
 /* A usage error found after parsing ("two records needed"): "NAME: message"
- * and the usage on stderr. Returns BCT_CLI_USAGE. */
+ * and the usage's synopsis (its "usage:" lines) on stderr. Returns
+ * BCT_CLI_USAGE. */
 int bct_cli_error(const bct_cli *cli, const char *fmt, ...) G_GNUC_PRINTF(2, 3);
 
 /* For a G_OPTION_ARG_CALLBACK's bad value: sets *error to the message that
