@@ -144,7 +144,7 @@ static void print_outcome(const bct_record_reader *rd)
     print_outcome_table(rd, steps, n);
 }
 
-/* The bct that wrote the record; records before version 0.1.0 do not say. */
+/* The bct that wrote the record; records older than the attributes do not say. */
 static void print_writer(const bct_record_reader *rd)
 {
     char *version = bct_record_reader_root_string(rd, "bct_version");
@@ -152,7 +152,7 @@ static void print_writer(const bct_record_reader *rd)
     if (version)
         printf("written by : bct %s (commit %s)\n", version, commit ? commit : "unknown");
     else
-        printf("written by : not recorded (a bct before 0.1.0)\n");
+        printf("written by : not recorded (a bct older than its version attributes)\n");
     free(version);
     free(commit);
 }
