@@ -20,7 +20,7 @@ add_executable(h5flip h5flip.c)
 target_include_directories(h5flip PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(h5flip PRIVATE ${HDF5_C_LIBRARIES})
 
-foreach(case sequential parallel multirate ends fails killed interrupted schedstop hangup sigterm orphans badconfig multihost inprocess replay monitor restart resume badckpt loss twins diskfull gravity outcome)
+foreach(case sequential parallel multirate ends fails badoutput progress killed interrupted schedstop hangup sigterm orphans badconfig multihost inprocess replay monitor restart resume badckpt loss twins diskfull gravity outcome)
   add_test(NAME framework.e2e.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e.sh ${case} ${BCT_BIN_DIR} ${CMAKE_CURRENT_BINARY_DIR}/e2e-${case})
 endforeach()
@@ -40,6 +40,13 @@ set_tests_properties(framework.output PROPERTIES
 # The directory graph has no cycle (README "Layout"): fails on the layout
 # before bus/core existed, where plugins/io/logger.c included bus headers.
 add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
+
+# The plugin SDK from an install: examples/plugin built against it and run
+# on the bus; an undefined symbol refused by bct check. Once is enough (the
+# optimised build), the sanitizers have nothing to add to a build recipe.
+add_test(NAME framework.sdk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk.sh ${CMAKE_BINARY_DIR}
+         ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work_sdk)
+set_tests_properties(framework.sdk PROPERTIES LABELS "framework;nosan" TIMEOUT 300)
 
 # The command line of every command (issue 17), a case a finding (cli.sh):
 # --opt=value and short options, "unknown option", --version (version and
