@@ -91,6 +91,7 @@ static void usage(FILE *f)
           "  --format F     png (default), pdf or svg: the figures' format and extension\n"
           "  --json FILE    write the summary figures as JSON\n"
           "  --force        overwrite existing PNG and JSON files (refused otherwise)\n"
+          "  -o is --out, -f --force; --opt=value works too; --version\n"
           "\n"
           "example:\n"
           "  bct replay runs/ca-1a2b.h5 --swap healing=levelset --run-id ls\n"

@@ -78,6 +78,7 @@ static void usage(FILE *f)
           "--format pdf or svg writes every figure as a vector PDF or SVG instead, the\n"
           "names ending .pdf or .svg (volume.pdf, ...).\n"
           "Existing PNG and PLY files are not overwritten unless --force is given.\n"
+          "-o is --out, -d --data, -f --force; --opt=value works too; --version.\n"
           "\n"
           "example:\n"
           "  bct-plot runs/default-1a2b3c.h5 --out figures --data shared/data/thesis_table_4_1.csv \\\n"

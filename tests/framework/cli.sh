@@ -52,6 +52,8 @@ case_options() { # each option leaves a trace that only the option makes
   run_bct plot out/a.h5 --out=fig --what=series --steps=0
   expect_rc 0 "bct plot --out=fig --what=series --steps=0"
   [ -f fig/volume.png ] || fail "bct plot --out=fig: no fig/volume.png (PNG stays the default)"
+  run_bct plot out/a.h5 -o fig --what series -f
+  expect_rc 0 "bct plot -o fig -f over the existing figures"
   run_bct compare out/a.h5 out/b.h5 --every=2 -o cmp
   expect_rc 0 "bct compare --every=2 -o cmp"
   [ -f cmp/compare_volume.png ] || fail "bct compare -o cmp: no cmp/compare_volume.png"
@@ -65,6 +67,8 @@ case_options() { # each option leaves a trace that only the option makes
     run_bct $tool --config="$diag_ini" --data=one.csv --seeds=1
     expect_rc 1 "bct $tool --data=one.csv (one visit: refused after reading it)"
     expect_in err.txt "bct-$tool: one.csv: 1 visit" "bct $tool --config=... --data=one.csv"
+    run_bct $tool -c "$diag_ini" -d one.csv -s healing.p_edg=0.2 --seeds 1
+    expect_in err.txt "bct-$tool: one.csv: 1 visit" "bct $tool -c ... -d one.csv -s ..."
   done
 }
 

@@ -20,6 +20,7 @@ static const char *usage =
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
     "  --json OUT   default diagnose.json; PNG and extended config beside it\n"
+    "  -c is --config, -d --data, -o --json, -s --set; --opt=value works too; --version\n"
     "example:\n"
     "  bct diagnose --config examples/diagnose.ini --data examples/thesis_table_4_1.csv \\\n"
     "               --until 13 --json out/thesis.json\n";

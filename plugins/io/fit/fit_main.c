@@ -20,6 +20,7 @@ static const char *usage =
     "  --curve OUT   the fitted curve (day, model mean, seed sd) as CSV; for a\n"
     "                figure: bct run the config with the printed --set values, then\n"
     "                bct plot RECORD --data D\n"
+    "  -c is --config, -d --data, -s --set; --opt=value works too; --version\n"
     "example:\n"
     "  bct fit --config examples/diagnose.ini --data examples/thesis_table_4_1.csv --until 13\n";
 

@@ -23,6 +23,7 @@ static const char *usage =
     "  --v0-cm3    initial cavity volume (default 60, the thesis' patient)\n"
     "  --lattice   N^3 sites (default: the config's)\n"
     "  --seed      model and noise seed (default 1)\n"
+    "  -c is --config, -o --out, -s --set; --opt=value works too; --version\n"
     "example:\n"
     "  bct synth --config examples/diagnose.ini --effect lag --set healing.t_lag_days=6 \\\n"
     "            --days 0,7,14,28,42,56 --noise volume=0.05 --seed 3 --out patient.csv\n";
