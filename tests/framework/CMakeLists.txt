@@ -47,3 +47,13 @@ add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.s
 add_test(NAME framework.sdk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sdk.sh ${CMAKE_BINARY_DIR}
          ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/work_sdk)
 set_tests_properties(framework.sdk PROPERTIES LABELS "framework;nosan" TIMEOUT 300)
+
+# The command line of every command (issue 17), a case a finding (cli.sh):
+# --opt=value and short options, "unknown option", --version (version and
+# commit), the record's version attributes, help, plot/compare --format.
+foreach(case options unknown version record help format)
+  add_test(NAME framework.cli.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${case} ${BCT_BIN_DIR}
+           ${CMAKE_CURRENT_BINARY_DIR}/cli-${case} ${PROJECT_VERSION} ${BCT_GIT_COMMIT}
+           ${CMAKE_SOURCE_DIR}/examples/diagnose.ini)
+  set_tests_properties(framework.cli.${case} PROPERTIES LABELS framework TIMEOUT 300)
+endforeach()

@@ -10,20 +10,21 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli_opts.h"
 #include "plot_axes.h"
 #include "record.h"
 #include "register.h"
 #include "surface_plot.h"
 
 typedef struct opts {
-    char *state, *init, *out;
+    const char *state, *init, *out; /* from the command line: owned by cli_opts until exit */
     int max_iter, force;
 } opts;
 
 static const char *USAGE_EXAMPLE =
     "MODEL is the model's skin: a bct record (.h5; the skin of its last outcome step)\n"
     "or a point cloud; SCAN the measured surface: PLY (ASCII or binary) or XYZ text.\n"
-    "Both in mm. Example:\n"
+    "Both in mm.\n\nexample:\n"
     "  bct surface compare out/default-1.h5 scan.ply --state preop --out out/surface";
 
 /* The skin of a record's last outcome step, healed or pre-op positions. */
@@ -188,44 +189,56 @@ done:
     return rc;
 }
 
+static void usage(FILE *f)
+{
+    fprintf(f, "usage: bct surface compare MODEL SCAN [--state healed|preop] [--init pca|none] [--max-iter N]\n"
+               "                           [--out DIR] [--format png|pdf|svg] [--force]\n"
+               "\n"
+               "Registers the surface scan SCAN to the model's skin MODEL without markers\n"
+               "(centroids and principal axes, then point-to-plane ICP), prints the transform,\n"
+               "the iterations and the residual, and the signed distance of every scan point\n"
+               "to the model along its normals (mean, RMS, max; + outward); writes DIR/\n"
+               "surface_distance.png (three views, colour bar in mm) and DIR/scan_registered.ply\n"
+               "(the scan in the model frame with its distance and colour).\n"
+               "\n"
+               "  --state S     which skin of a record: healed (default) or preop\n"
+               "  --init I      start: pca (default, the best of 24 principal-axis starts) or\n"
+               "                none (the clouds are already roughly aligned)\n"
+               "  --max-iter N  ICP steps at most (60)\n"
+               "  -o, --out DIR output directory (.)\n"
+               "  --format F    figure format: png (default), pdf or svg\n"
+               "  --force       overwrite existing files\n"
+               "\n%s\n", USAGE_EXAMPLE);
+}
+
 int main(int argc, char **argv)
 {
     opts o = {.max_iter = 60};
     GOptionEntry entries[] = {
-        {"state", 0, 0, G_OPTION_ARG_STRING, &o.state, "which skin of a record: healed (default) or preop", "S"},
-        {"init", 0, 0, G_OPTION_ARG_STRING, &o.init, "initial alignment: pca (default: centroids and principal axes) or none", "I"},
-        {"max-iter", 0, 0, G_OPTION_ARG_INT, &o.max_iter, "ICP iterations at most (60)", "N"},
-        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o.out, "directory of the figure and the coloured scan (.)", "DIR"},
+        {"state", 0, 0, G_OPTION_ARG_FILENAME, &o.state, "which skin of a record", "S"},
+        {"init", 0, 0, G_OPTION_ARG_FILENAME, &o.init, "initial alignment", "I"},
+        {"max-iter", 0, 0, G_OPTION_ARG_INT, &o.max_iter, "ICP steps at most", "N"},
+        {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o.out, "output directory", "DIR"},
+        {"format", 0, 0, G_OPTION_ARG_CALLBACK, (void *)plot_format_option, "figure format", "F"},
         {"force", 0, 0, G_OPTION_ARG_NONE, &o.force, "overwrite existing files", NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL}};
     plot_program = "bct surface";
-    GOptionContext *ctx = g_option_context_new("compare MODEL SCAN - a surface scan against the model's skin");
-    g_option_context_add_main_entries(ctx, entries, NULL);
-    g_option_context_set_description(ctx, USAGE_EXAMPLE);
-    GError *ge = NULL;
-    int ok = g_option_context_parse(ctx, &argc, &argv, &ge);
-    int rc = 2;
-    if (!ok)
-        fprintf(stderr, "bct surface: %s (see bct surface --help)\n", ge->message);
-    else if (argc != 4 || strcmp(argv[1], "compare"))
-        fprintf(stderr, "usage: bct surface compare MODEL SCAN [--state healed|preop] [--init pca|none] "
-                "[--out DIR] (see --help)\n");
-    else if (o.state && strcmp(o.state, "healed") && strcmp(o.state, "preop"))
-        fprintf(stderr, "bct surface: --state %s: expected healed or preop\n", o.state);
-    else if (o.init && strcmp(o.init, "pca") && strcmp(o.init, "none"))
-        fprintf(stderr, "bct surface: --init %s: expected pca or none\n", o.init);
-    else if (o.max_iter < 1 || o.max_iter > 10000)
-        fprintf(stderr, "bct surface: --max-iter %d: expected 1..10000\n", o.max_iter);
-    else {
-        opts use = o;
-        use.state = o.state ? o.state : "healed";
-        use.init = o.init ? o.init : "pca";
-        use.out = o.out ? o.out : ".";
-        rc = compare(argv[2], argv[3], &use);
-    }
-    if (ge)
-        g_error_free(ge);
-    g_option_context_free(ctx);
-    g_free(o.state), g_free(o.init), g_free(o.out);
-    return rc;
+    bct_cli cli = {.name = "bct surface", .usage = usage, .entries = entries, .min_operands = 3,
+                   .max_operands = 3, .operands = "compare MODEL SCAN"};
+    char **ops;
+    int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
+    if (rc >= 0)
+        return rc;
+    if (strcmp(ops[0], "compare"))
+        return bct_cli_error(&cli, "'%s' is not a surface command (compare)", ops[0]);
+    if (o.state && strcmp(o.state, "healed") && strcmp(o.state, "preop"))
+        return bct_cli_error(&cli, "--state %s: expected healed or preop", o.state);
+    if (o.init && strcmp(o.init, "pca") && strcmp(o.init, "none"))
+        return bct_cli_error(&cli, "--init %s: expected pca or none", o.init);
+    if (o.max_iter < 1 || o.max_iter > 10000)
+        return bct_cli_error(&cli, "--max-iter %d: expected 1..10000", o.max_iter);
+    o.state = o.state ? o.state : "healed";
+    o.init = o.init ? o.init : "pca";
+    o.out = o.out ? o.out : ".";
+    return compare(ops[1], ops[2], &o);
 }

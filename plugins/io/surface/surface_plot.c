@@ -69,7 +69,7 @@ static int view_panel(cairo_t *cr, const bct_cloud *c, const double *d, double v
 int surface_plot_views(const bct_cloud *c, const double *d, double vmax, double rad_mm, const char *title,
                        const char *dir, const char *name, int force)
 {
-    cairo_surface_t *sf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, W, H);
+    cairo_surface_t *sf = plot_figure_create(W, H);
     cairo_t *cr = cairo_create(sf);
     plot_background(cr, W, H);
     plot_text(cr, W / 2.0, 14, 19, 0.5, 0, 0, title);
@@ -86,5 +86,5 @@ int surface_plot_views(const bct_cloud *c, const double *d, double vmax, double 
         fprintf(stderr, "%s: out of memory for %zu points\n", plot_program, c->n);
         return -1;
     }
-    return plot_save_png(sf, dir, name, force);
+    return plot_save_figure(sf, dir, name, force);
 }
