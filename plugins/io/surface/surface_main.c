@@ -17,13 +17,14 @@
 #include "surface_plot.h"
 
 typedef struct opts {
-    const char *state, *init, *out; /* from the command line: owned by cli_opts until exit */
-    int max_iter, force;
+    const char *state, *scan_state, *init, *out; /* from the command line: owned by cli_opts until exit */
+    int max_iter, force, no_icp;
 } opts;
 
 static const char *USAGE_EXAMPLE =
     "MODEL is the model's skin: a bct record (.h5; the skin of its last outcome step)\n"
-    "or a point cloud; SCAN the measured surface: PLY (ASCII or binary) or XYZ text.\n"
+    "or a point cloud; SCAN the measured surface: PLY (ASCII or binary) or XYZ text,\n"
+    "or a record (a synthetic scan: its skin, --scan-state).\n"
     "Both in mm.\n\nexample:\n"
     "  bct surface compare out/default-1.h5 scan.ply --state preop --out out/surface";
 
@@ -40,13 +41,13 @@ static bct_cloud *record_skin(const char *path, int preop, bct_error *err)
     bct_cloud *c = NULL;
     if (!ns)
         bct_error_set(err, "%s: no outcome (the skin is written by the mechanics plugin)", path);
-    else if (bct_record_reader_outcome_skin(rd, steps[ns - 1], &skin, &n, err) == 0 &&
+    else if (bct_record_reader_outcome_skin(rd, steps[ns - 1], &skin, &n, err) == 1 &&
              (c = bct_cloud_create((size_t)n)))
         for (int32_t i = 0; i < n; i++)
             for (int a = 0; a < 3; a++)
                 c->xyz[3 * i + a] = skin[(size_t)i * BCT_SKIN_STRIDE + (preop ? 0 : 3) + a];
     if (ns)
-        fprintf(stderr, "model: %s, %s skin of step %d: %d points\n", path, preop ? "pre-operative" : "healed",
+        fprintf(stderr, "%s: %s skin of step %d: %d points\n", path, preop ? "pre-operative" : "healed",
                 (int)steps[ns - 1], (int)n);
     free(skin);
     bct_record_reader_close(rd);
@@ -139,7 +140,7 @@ static int compare(const char *model_path, const char *scan_path, const opts *o)
     bct_kdtree *tree = NULL;
     double *normals = NULL, *d = NULL;
     int rc = 2;
-    if (!model || !(scan = bct_cloud_read(scan_path, &err)) || !(tree = bct_kdtree_create(model, &err)) ||
+    if (!model || !(scan = read_model(scan_path, !strcmp(o->scan_state, "preop"), &err)) || !(tree = bct_kdtree_create(model, &err)) ||
         !(normals = bct_cloud_normals(model, tree, 12))) {
         fprintf(stderr, "bct surface: %s\n", err.msg[0] ? err.msg : "out of memory");
         goto done;
@@ -149,13 +150,17 @@ static int compare(const char *model_path, const char *scan_path, const opts *o)
     bct_icp_defaults(&io);
     io.init = !strcmp(o->init, "none") ? BCT_INIT_NONE : BCT_INIT_PCA;
     io.max_iter = o->max_iter;
-    bct_icp_result r;
-    if (bct_icp(model, normals, tree, scan, &io, &r, &err)) {
+    bct_icp_result r = {0};
+    bct_rigid_identity(&r.T);
+    if (o->no_icp)
+        printf("registration: none (--no-icp: the scan is in the model's frame)\n");
+    else if (bct_icp(model, normals, tree, scan, &io, &r, &err)) {
         fprintf(stderr, "bct surface: %s: %s\n", scan_path, err.msg);
         rc = 1;
         goto done;
     }
-    report_transform(&r);
+    if (!o->no_icp)
+        report_transform(&r);
     d = malloc(scan->n * sizeof *d);
     bct_cloud *moved = bct_cloud_create(scan->n);
     if (!d || !moved) {
@@ -167,7 +172,9 @@ static int compare(const char *model_path, const char *scan_path, const opts *o)
         bct_rigid_apply(&r.T, scan->xyz + 3 * i, moved->xyz + 3 * i);
     double vmax = report_distance(scan, d);
     char title[512], ply[4096];
-    snprintf(title, sizeof title, "Scan %s against the model %s: signed distance", scan_path, model_path);
+    const char *sb = strrchr(scan_path, '/'), *mb = strrchr(model_path, '/');
+    snprintf(title, sizeof title, "Scan %s against the model %s: signed distance", sb ? sb + 1 : scan_path,
+             mb ? mb + 1 : model_path);
     rc = plot_make_dir(o->out) || surface_plot_views(moved, d, vmax, point_radius(moved), title, o->out,
                                                      "surface_distance.png", o->force) ? 1 : 0;
     if (!rc && plot_output_path(ply, sizeof ply, o->out, "scan_registered.ply", o->force) == 0) {
@@ -191,8 +198,9 @@ done:
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct surface compare MODEL SCAN [--state healed|preop] [--init pca|none] [--max-iter N]\n"
-               "                           [--out DIR] [--format png|pdf|svg] [--force]\n"
+    fprintf(f, "usage: bct surface compare MODEL SCAN [--state healed|preop] [--scan-state healed|preop]\n"
+               "                           [--init pca|none] [--max-iter N] [--no-icp] [--out DIR]\n"
+               "                           [--format png|pdf|svg] [--force]\n"
                "\n"
                "Registers the surface scan SCAN to the model's skin MODEL without markers\n"
                "(centroids and principal axes, then point-to-plane ICP), prints the transform,\n"
@@ -202,9 +210,13 @@ static void usage(FILE *f)
                "(the scan in the model frame with its distance and colour).\n"
                "\n"
                "  --state S     which skin of a record: healed (default) or preop\n"
+               "  --scan-state S  the same for a record given as SCAN (a synthetic scan):\n"
+               "                healed (default) or preop\n"
                "  --init I      start: pca (default, the best of 24 principal-axis starts) or\n"
                "                none (the clouds are already roughly aligned)\n"
                "  --max-iter N  ICP steps at most (60)\n"
+               "  --no-icp      no registration: the scan is already in the model's frame (a\n"
+               "                rigid registration absorbs part of any real change of shape)\n"
                "  -o, --out DIR output directory (.)\n"
                "  --format F    figure format: png (default), pdf or svg\n"
                "  --force       overwrite existing files\n"
@@ -216,10 +228,12 @@ int main(int argc, char **argv)
     opts o = {.max_iter = 60};
     GOptionEntry entries[] = {
         {"state", 0, 0, G_OPTION_ARG_FILENAME, &o.state, "which skin of a record", "S"},
+        {"scan-state", 0, 0, G_OPTION_ARG_FILENAME, &o.scan_state, "which skin of a record as the scan", "S"},
         {"init", 0, 0, G_OPTION_ARG_FILENAME, &o.init, "initial alignment", "I"},
         {"max-iter", 0, 0, G_OPTION_ARG_INT, &o.max_iter, "ICP steps at most", "N"},
         {"out", 'o', 0, G_OPTION_ARG_FILENAME, &o.out, "output directory", "DIR"},
         {"format", 0, 0, G_OPTION_ARG_CALLBACK, (void *)plot_format_option, "figure format", "F"},
+        {"no-icp", 0, 0, G_OPTION_ARG_NONE, &o.no_icp, "no registration: the scan is in the model's frame", NULL},
         {"force", 0, 0, G_OPTION_ARG_NONE, &o.force, "overwrite existing files", NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL}};
     plot_program = "bct surface";
@@ -233,11 +247,14 @@ int main(int argc, char **argv)
         return bct_cli_error(&cli, "'%s' is not a surface command (compare)", ops[0]);
     if (o.state && strcmp(o.state, "healed") && strcmp(o.state, "preop"))
         return bct_cli_error(&cli, "--state %s: expected healed or preop", o.state);
+    if (o.scan_state && strcmp(o.scan_state, "healed") && strcmp(o.scan_state, "preop"))
+        return bct_cli_error(&cli, "--scan-state %s: expected healed or preop", o.scan_state);
     if (o.init && strcmp(o.init, "pca") && strcmp(o.init, "none"))
         return bct_cli_error(&cli, "--init %s: expected pca or none", o.init);
     if (o.max_iter < 1 || o.max_iter > 10000)
         return bct_cli_error(&cli, "--max-iter %d: expected 1..10000", o.max_iter);
     o.state = o.state ? o.state : "healed";
+    o.scan_state = o.scan_state ? o.scan_state : "healed";
     o.init = o.init ? o.init : "pca";
     o.out = o.out ? o.out : ".";
     return compare(ops[1], ops[2], &o);

@@ -10,7 +10,7 @@
 #include "plot_axes.h"
 
 #define W 1500
-#define H 580
+#define H 620
 
 static const struct { int u, v, depth; const char *title; } VIEWS[3] = {
     {0, 2, 1, "frontal (x-z), from +y"},
@@ -72,8 +72,8 @@ int surface_plot_views(const bct_cloud *c, const double *d, double vmax, double 
     cairo_surface_t *sf = plot_figure_create(W, H);
     cairo_t *cr = cairo_create(sf);
     plot_background(cr, W, H);
-    plot_text(cr, W / 2.0, 14, 19, 0.5, 0, 0, title);
-    plot_text(cr, W / 2.0, 42, 14, 0.5, 0, 0,
+    plot_text(cr, W / 2.0, 10, 19, 0.5, 0, 0, title);
+    plot_text(cr, W / 2.0, 36, 14, 0.5, 0, 0,
               "scan registered to the model (model frame); blue: scan inside the model, red: outside");
     int rc = 0;
     for (int q = 0; q < 3 && rc == 0; q++)
