@@ -22,6 +22,14 @@ for f in include/bct/bct_plugin.h lib/pkgconfig/bct.pc lib/cmake/bct/bctConfig.c
 done
 ls "$pfx"/lib/bct/plugins | grep -q '^test-' && fail "test plugins were installed"
 ls "$pfx"/lib/libbct.so* > /dev/null 2>&1 || fail "libbct.so not installed"
+# Every installed plugin exports bct_plugin_entry and nothing else (before:
+# all of libbctplugin's bct_* and the model's own functions), and is bound
+# at load (-z now).
+for so in "$pfx"/lib/bct/plugins/*.so; do
+  ex=$(nm -D --defined-only "$so" | awk '$3 !~ /^_/ {print $3}' | tr '\n' ' ')
+  [ "$ex" = "bct_plugin_entry " ] || fail "$(basename "$so") exports '$ex'"
+  readelf -d "$so" | grep -q 'BIND_NOW' || fail "$(basename "$so") is not bound at load (-z now)"
+done
 
 # 1. find_package(bct) against the installed prefix only.
 cmake -S "$src/examples/plugin" -B cm -DCMAKE_PREFIX_PATH="$pfx" > cm.log 2>&1 &&
