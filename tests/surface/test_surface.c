@@ -78,6 +78,43 @@ static void recover(const fixture *f, const char *what, double sigma, double ang
     gsl_rng_free(rng);
 }
 
+/* Random misplacements (seeded): rotations up to 90 degrees about random
+ * axes, translations up to 100 mm per axis, noise-free (within 1 degree and
+ * 1 mm, the issue's bar) and with 1.5 mm noise (within 1 degree and 2 mm:
+ * the translation is that of the frame's origin, the chest wall's centre
+ * 60-70 mm behind the scan, where a 0.7 degree rotation error alone moves
+ * 0.8 mm). */
+static void random_misplacements(const fixture *f, int count)
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 2026);
+    double worst_r[2] = {0, 0}, worst_t[2] = {0, 0};
+    for (int k = 0; k < count; k++) {
+        double axis[3], t[3];
+        for (int a = 0; a < 3; a++)
+            axis[a] = gsl_rng_uniform(rng) - 0.5, t[a] = 200 * (gsl_rng_uniform(rng) - 0.5);
+        double angle = 90 * gsl_rng_uniform(rng);
+        bct_rigid Tt;
+        rigid_from(angle, axis, t, &Tt);
+        for (int noisy = 0; noisy < 2; noisy++) {
+            bct_cloud *scan = breast_scan(rng, 10000, 60, noisy ? 1.5 : 0, NULL, &Tt);
+            bct_icp_opts o;
+            bct_icp_defaults(&o);
+            bct_icp_result r;
+            bct_error err = {0};
+            int rc = bct_icp(f->model, f->normals, f->tree, scan, &o, &r, &err);
+            double re = rotation_error_deg(&r.T, &Tt), te = translation_error(&r.T, &Tt);
+            CHECK(rc == 0 && re < 1 && te < (noisy ? 2 : 1), "misplacement %d (%.1f deg, noise %s): rotation off %.3f deg, "
+                  "translation %.3f mm: %s", k, angle, noisy ? "1.5 mm" : "none", re, te, err.msg);
+            worst_r[noisy] = fmax(worst_r[noisy], re), worst_t[noisy] = fmax(worst_t[noisy], te);
+            bct_cloud_destroy(scan);
+        }
+    }
+    printf("%d random misplacements (up to 90 deg, 100 mm): worst rotation error %.4f / %.4f deg, translation "
+           "%.4f / %.4f mm (noise-free / 1.5 mm noise)\n", count, worst_r[0], worst_r[1], worst_t[0], worst_t[1]);
+    gsl_rng_free(rng);
+}
+
 /* A 5 mm dent hidden in the scan is found: depth, place, and the rest flat. */
 static void find_dent(const fixture *f)
 {
@@ -270,6 +307,7 @@ int main(int argc, char **argv)
             (double[]){100, -80, 90}, 1, 1, 2);
     recover(&f, "noise 1 mm", 1.0, 12, axis, t, 1, 1, 4);
     recover(&f, "noise 2 mm", 2.0, 12, axis, t, 1, 1, 5);
+    random_misplacements(&f, 10);
     find_dent(&f);
     refusals(&f);
     ply_files(dir);
