@@ -15,6 +15,11 @@ add_library(bctckpt STATIC checkpoint.c)
 target_include_directories(bctckpt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctckpt PUBLIC bctplugin bcth5check ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 
+# The JSON files the tools write (bct compare --json, bct diagnose), through json-glib.
+add_library(bctjson STATIC json_out.c)
+target_include_directories(bctjson PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(bctjson PUBLIC bctplugin PkgConfig::JSONGLIB)
+
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_C_LIBRARIES})
@@ -32,7 +37,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_plot.c)
   add_executable(bct-plot bct_plot.c plot_outcome.c)
   target_link_libraries(bct-plot PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
   add_executable(bct-compare bct_compare.c)
-  target_link_libraries(bct-compare PRIVATE bctrecord bctplotaxes PkgConfig::FONTCONFIG)
+  target_link_libraries(bct-compare PRIVATE bctrecord bctplotaxes bctjson PkgConfig::FONTCONFIG)
 endif()
 
 # The record a run writes (used by bct-logger on the bus and by the

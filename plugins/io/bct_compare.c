@@ -8,6 +8,7 @@
  * --json. With --out, three PNG figures showing both records. Exit 0 on
  * success, 1 when a record cannot be read (the message names it) or an output
  * cannot be written, 2 on bad usage. */
+#include "json_out.h"
 #include "plot_axes.h"
 #include "record.h"
 
@@ -470,70 +471,47 @@ static void print_summary(const cmp *c)
 
 /* ---- JSON --------------------------------------------------------------------- */
 
-static void json_string(FILE *f, const char *s)
+static void json_side(JsonBuilder *b, const char *key, const side *s)
 {
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"' || *s == '\\')
-            fprintf(f, "\\%c", *s);
-        else if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", (unsigned)*s);
-        else
-            fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
-/* "key": value, with null for an undefined value (JSON has no NaN). */
-static void json_number(FILE *f, const char *key, double v, const char *after)
-{
-    fprintf(f, "\"%s\": ", key);
-    if (isfinite(v))
-        fprintf(f, "%.10g%s", v, after);
-    else
-        fprintf(f, "null%s", after);
-}
-
-static void json_side(FILE *f, const side *s)
-{
-    fprintf(f, "{\"path\": ");
-    json_string(f, s->path);
-    fprintf(f, ", \"healing\": ");
-    json_string(f, s->meta->plugins[BCT_ROLE_HEALING] ? s->meta->plugins[BCT_ROLE_HEALING] : "");
-    fprintf(f, ", \"rows\": %zu, \"complete\": %s, \"closed\": %s, ", s->n,
-            bct_record_reader_complete(s->rd) ? "true" : "false", s->closed ? "true" : "false");
-    json_number(f, "dt_days", s->meta->dt_days, ", ");
-    json_number(f, "v0_cm3", s->v0_cm3, ", ");
-    json_number(f, "closure_day", s->closure_day, "}");
+    json_builder_set_member_name(b, key);
+    json_builder_begin_object(b);
+    bct_json_string(b, "path", s->path);
+    bct_json_string(b, "healing", s->meta->plugins[BCT_ROLE_HEALING]);
+    bct_json_int(b, "rows", (long long)s->n);
+    bct_json_bool(b, "complete", bct_record_reader_complete(s->rd));
+    bct_json_bool(b, "closed", s->closed);
+    bct_json_number(b, "dt_days", s->meta->dt_days);
+    bct_json_number(b, "v0_cm3", s->v0_cm3);
+    bct_json_number(b, "closure_day", s->closure_day);
+    json_builder_end_object(b);
 }
 
 static int write_json(const cmp *c)
 {
     const summary *m = &c->sum;
-    FILE *f = fopen(c->opt.json, "w");
-    if (!f) {
-        fprintf(stderr, "bct-compare: %s: cannot write the JSON\n", c->opt.json);
-        return -1;
-    }
-    fprintf(f, "{\"a\": ");
-    json_side(f, &c->s[0]);
-    fprintf(f, ",\n \"b\": ");
-    json_side(f, &c->s[1]);
-    fprintf(f, ",\n \"grid\": \"union of both records' days\", \"days\": %zu, ", c->ndays);
-    json_number(f, "shared_from_day", m->lo, ", ");
-    json_number(f, "shared_to_day", m->hi, ",\n ");
-    json_number(f, "max_abs_dV_cm3", m->max_dv_cm3, ", ");
-    json_number(f, "max_abs_dV_percent_of_v0_a",
-                c->s[0].v0_cm3 > 0 ? 100 * m->max_dv_cm3 / c->s[0].v0_cm3 : NAN, ", ");
-    json_number(f, "max_abs_dV_day", m->max_dv_day, ", ");
-    json_number(f, "rms_dV_cm3", m->rms_dv_cm3, ",\n ");
-    json_number(f, "max_centroid_disp_diff_mm", m->max_ddisp_mm, ", ");
-    json_number(f, "max_centroid_disp_diff_day", m->max_ddisp_day, ",\n ");
-    json_number(f, "closure_day_diff_days", m->closure_diff_days, ", ");
-    fprintf(f, "\"both_closed\": %s}\n", c->s[0].closed && c->s[1].closed ? "true" : "false");
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad) {
-        fprintf(stderr, "bct-compare: %s: cannot write the JSON\n", c->opt.json);
+    JsonBuilder *b = json_builder_new();
+    json_builder_begin_object(b);
+    json_side(b, "a", &c->s[0]);
+    json_side(b, "b", &c->s[1]);
+    bct_json_string(b, "grid", "union of both records' days");
+    bct_json_int(b, "days", (long long)c->ndays);
+    bct_json_number(b, "shared_from_day", m->lo);
+    bct_json_number(b, "shared_to_day", m->hi);
+    bct_json_number(b, "max_abs_dV_cm3", m->max_dv_cm3);
+    bct_json_number(b, "max_abs_dV_percent_of_v0_a",
+                    c->s[0].v0_cm3 > 0 ? 100 * m->max_dv_cm3 / c->s[0].v0_cm3 : NAN);
+    bct_json_number(b, "max_abs_dV_day", m->max_dv_day);
+    bct_json_number(b, "rms_dV_cm3", m->rms_dv_cm3);
+    bct_json_number(b, "max_centroid_disp_diff_mm", m->max_ddisp_mm);
+    bct_json_number(b, "max_centroid_disp_diff_day", m->max_ddisp_day);
+    bct_json_number(b, "closure_day_diff_days", m->closure_diff_days);
+    bct_json_bool(b, "both_closed", c->s[0].closed && c->s[1].closed);
+    json_builder_end_object(b);
+    bct_error err = { 0 };
+    int rc = bct_json_write(b, c->opt.json, &err);
+    g_object_unref(b);
+    if (rc) {
+        fprintf(stderr, "bct-compare: %s\n", err.msg);
         return -1;
     }
     printf("%s\n", c->opt.json);

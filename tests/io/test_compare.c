@@ -215,13 +215,13 @@ static void test_outputs(const char *a, const char *b)
     json[n] = 0;
     if (f)
         fclose(f);
-    expect_near(json, "\"max_abs_dV_cm3\": ", 10, 1e-6);
-    expect_near(json, "\"max_abs_dV_percent_of_v0_a\": ", 25, 1e-6);
-    expect_near(json, "\"rms_dV_cm3\": ", 40 / sqrt(54.0), 1e-6);
-    expect_near(json, "\"max_centroid_disp_diff_mm\": ", sqrt(0.0125) * 5.75, 1e-6);
-    expect_near(json, "\"closure_day_diff_days\": ", -2, 1e-9);
-    tt_expect(json, "\"both_closed\": true");
-    tt_expect(json, "\"healing\": \"levelset\"");
+    expect_near(json, "\"max_abs_dV_cm3\" : ", 10, 1e-6);
+    expect_near(json, "\"max_abs_dV_percent_of_v0_a\" : ", 25, 1e-6);
+    expect_near(json, "\"rms_dV_cm3\" : ", 40 / sqrt(54.0), 1e-6);
+    expect_near(json, "\"max_centroid_disp_diff_mm\" : ", sqrt(0.0125) * 5.75, 1e-6);
+    expect_near(json, "\"closure_day_diff_days\" : ", -2, 1e-9);
+    tt_expect(json, "\"both_closed\" : true");
+    tt_expect(json, "\"healing\" : \"levelset\"");
 }
 
 static void test_refusals(const char *a, const char *b)

@@ -3,7 +3,7 @@
 # and the tools bct-synth, bct-fit, bct-diagnose (run as `bct synth` ...).
 add_library(bctfit STATIC data.c model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)
 target_include_directories(bctfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctfit PUBLIC bcthost bctplugin PkgConfig::GSL PkgConfig::CAIRO
+target_link_libraries(bctfit PUBLIC bcthost bctplugin bctjson PkgConfig::GSL PkgConfig::CAIRO
   ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
 
 add_executable(bct-synth synth_main.c)

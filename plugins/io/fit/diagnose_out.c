@@ -11,105 +11,127 @@
 #include <glib.h>
 
 #include "config.h"
+#include "json_out.h"
 
-/* JSON numbers: non-finite values become null. */
-static void jnum(FILE *f, double v)
-{
-    isfinite(v) ? fprintf(f, "%.6g", v) : fprintf(f, "null");
-}
-
-static void json_score(FILE *f, const diag_report *rep, int c)
+/* One candidate's (or the baseline's) scores as a JSON object. */
+static void json_score(JsonBuilder *b, const diag_report *rep, int c)
 {
     const diag_score *s = &rep->s[c];
     int q = rep->main_obs;
-    fprintf(f, "{\"cause\": \"%s\", \"weakest_tried\": %s, \"params\": {\"dt_days\": ", cause_name[c],
-            s->r.weakest ? "true" : "false");
-    jnum(f, s->r.dt);
-    fprintf(f, ", \"dt_days_se\": ");
-    jnum(f, s->r.dt_se);
+    json_builder_begin_object(b);
+    bct_json_string(b, "cause", cause_name[c]);
+    bct_json_bool(b, "weakest_tried", s->r.weakest);
+    json_builder_set_member_name(b, "params");
+    json_builder_begin_object(b);
+    bct_json_number(b, "dt_days", s->r.dt);
+    bct_json_number(b, "dt_days_se", s->r.dt_se);
     if (c != CAUSE_NONE) {
         const char *k = fit_cause_key(rep->p.setup.family, c, 1);
-        fprintf(f, ", \"%s\": ", k);
-        jnum(f, s->r.theta);
-        fprintf(f, ", \"%s_se\": ", k);
-        jnum(f, s->r.theta_se);
+        char se[128];
+        snprintf(se, sizeof se, "%s_se", k);
+        bct_json_number(b, k, s->r.theta);
+        bct_json_number(b, se, s->r.theta_se);
     }
-    fprintf(f, "}, \"heldout_rmse\": ");
-    jnum(f, s->heldout_rmse[q]);
-    fprintf(f, ", \"heldout_max\": ");
-    jnum(f, s->heldout_max[q]);
-    fprintf(f, ", \"heldout_rmse_seed_sd\": ");
-    jnum(f, s->heldout_rmse_sd);
-    fprintf(f, ", \"heldout_z\": ");
-    jnum(f, s->heldout_z);
-    fprintf(f, ", \"unit\": \"%s\", \"chi2\": ", obs_unit[q]);
-    jnum(f, s->r.chi2);
-    fprintf(f, ", \"n\": %d, \"k\": %d, \"ic\": ", s->r.nres, s->r.k);
-    jnum(f, s->aicc);
-    fprintf(f, ", \"weight\": ");
-    jnum(f, s->weight);
-    fprintf(f, ", \"ensembles\": %d, \"validated\": %s}", s->r.evaluations, s->r.validated ? "true" : "false");
+    json_builder_end_object(b);
+    bct_json_number(b, "heldout_rmse", s->heldout_rmse[q]);
+    bct_json_number(b, "heldout_max", s->heldout_max[q]);
+    bct_json_number(b, "heldout_rmse_seed_sd", s->heldout_rmse_sd);
+    bct_json_number(b, "heldout_z", s->heldout_z);
+    bct_json_string(b, "unit", obs_unit[q]);
+    bct_json_number(b, "chi2", s->r.chi2);
+    bct_json_int(b, "n", s->r.nres);
+    bct_json_int(b, "k", s->r.k);
+    bct_json_number(b, "ic", s->aicc);
+    bct_json_number(b, "weight", s->weight);
+    bct_json_int(b, "ensembles", s->r.evaluations);
+    bct_json_bool(b, "validated", s->r.validated);
+    json_builder_end_object(b);
+}
+
+/* Each visit: measured, baseline and extended model, fitted or held out. */
+static void json_residuals(JsonBuilder *b, const diag_report *rep)
+{
+    int q = rep->main_obs;
+    json_builder_set_member_name(b, "residuals");
+    json_builder_begin_array(b);
+    for (size_t i = 0; i < rep->d->n; i++) {
+        json_builder_begin_object(b);
+        bct_json_number(b, "day", rep->d->day[i]);
+        bct_json_number(b, "measured", rep->d->y[i][q]);
+        bct_json_number(b, "baseline", fit_predict(&rep->p, &rep->s[CAUSE_NONE].r, i, q));
+        bct_json_number(b, "extended", fit_predict(&rep->p, &rep->s[rep->selected].r, i, q));
+        bct_json_bool(b, "fitted", rep->p.train[i]);
+        json_builder_end_object(b);
+    }
+    json_builder_end_array(b);
+}
+
+static void json_pattern(JsonBuilder *b, const diag_pattern *p)
+{
+    json_builder_set_member_name(b, "pattern");
+    json_builder_begin_object(b);
+    bct_json_int(b, "sign_runs", p->sign_runs);
+    bct_json_int(b, "n", p->n_resid);
+    bct_json_number(b, "trend_z_per_day", p->trend_per_day);
+    bct_json_number(b, "anisotropy_z_minus_xy_mm", p->anisotropy_mm);
+    json_builder_set_member_name(b, "centroid_drift_mm");
+    json_builder_begin_array(b);
+    for (int a = 0; a < 3; a++)
+        isfinite(p->centroid_drift_mm[a]) ? json_builder_add_double_value(b, p->centroid_drift_mm[a])
+                                          : json_builder_add_null_value(b);
+    json_builder_end_array(b);
+    json_builder_end_object(b);
+}
+
+/* What the selected extension gains over the baseline. */
+static void json_gain(JsonBuilder *b, const diag_report *rep)
+{
+    const diag_score *base = &rep->s[CAUSE_NONE], *ext = &rep->s[rep->selected];
+    int q = rep->main_obs;
+    json_builder_set_member_name(b, "gain");
+    json_builder_begin_object(b);
+    bct_json_number(b, "heldout_rmse_baseline", base->heldout_rmse[q]);
+    bct_json_number(b, "heldout_rmse_extended", ext->heldout_rmse[q]);
+    bct_json_number(b, "heldout_max_baseline", base->heldout_max[q]);
+    bct_json_number(b, "heldout_max_extended", ext->heldout_max[q]);
+    bct_json_number(b, "seed_sd_baseline", base->heldout_rmse_sd);
+    bct_json_number(b, "seed_sd_extended", ext->heldout_rmse_sd);
+    bct_json_number(b, "ic_baseline_minus_extended", base->aicc - ext->aicc);
+    bct_json_string(b, "unit", obs_unit[q]);
+    json_builder_end_object(b);
 }
 
 int diag_write_json(const diag_report *rep, const char *path, const char *extended, const char *png,
                     bct_error *err)
 {
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return bct_error_set(err, "%s: cannot write", path);
-    const diag_pattern *p = &rep->pattern;
-    int sel = rep->selected, q = rep->main_obs;
-    fprintf(f, "{\"data\": \"%s\", \"until\": ", rep->d->file);
-    jnum(f, rep->until);
-    fprintf(f, ", \"heldout\": \"%s\", \"ic_name\": \"AICc\",\n \"baseline\": ",
-            isnan(rep->until) ? "leave-one-out" : "after until");
-    json_score(f, rep, CAUSE_NONE);
-    fprintf(f, ",\n \"residuals\": [");
-    for (size_t i = 0; i < rep->d->n; i++) {
-        double y = rep->d->y[i][q], m = fit_predict(&rep->p, &rep->s[CAUSE_NONE].r, i, q);
-        fprintf(f, "%s{\"day\": %g, \"measured\": ", i ? ", " : "", rep->d->day[i]);
-        jnum(f, y);
-        fprintf(f, ", \"baseline\": ");
-        jnum(f, m);
-        fprintf(f, ", \"extended\": ");
-        jnum(f, fit_predict(&rep->p, &rep->s[sel].r, i, q));
-        fprintf(f, ", \"fitted\": %s}", rep->p.train[i] ? "true" : "false");
-    }
-    fprintf(f, "],\n \"pattern\": {\"sign_runs\": %d, \"n\": %d, \"trend_z_per_day\": ", p->sign_runs, p->n_resid);
-    jnum(f, p->trend_per_day);
-    fprintf(f, ", \"anisotropy_z_minus_xy_mm\": ");
-    jnum(f, p->anisotropy_mm);
-    fprintf(f, ", \"centroid_drift_mm\": [%.4g, %.4g, %.4g]},\n \"candidates\": [", p->centroid_drift_mm[0],
-            p->centroid_drift_mm[1], p->centroid_drift_mm[2]);
-    int first = 1;
+    JsonBuilder *b = json_builder_new();
+    json_builder_begin_object(b);
+    bct_json_string(b, "data", rep->d->file);
+    bct_json_number(b, "until", rep->until);
+    bct_json_string(b, "heldout", isnan(rep->until) ? "leave-one-out" : "after until");
+    bct_json_string(b, "ic_name", "AICc");
+    json_builder_set_member_name(b, "baseline");
+    json_score(b, rep, CAUSE_NONE);
+    json_residuals(b, rep);
+    json_pattern(b, &rep->pattern);
+    json_builder_set_member_name(b, "candidates");
+    json_builder_begin_array(b);
     for (int c = 1; c < CAUSE_N; c++)
-        if (rep->s[c].tried) {
-            fprintf(f, first ? "\n  " : ",\n  ");
-            json_score(f, rep, c);
-            first = 0;
-        }
-    fprintf(f, "],\n \"selected\": \"%s\", \"confidence\": ", cause_name[sel]);
-    jnum(f, rep->confidence);
-    fprintf(f, ", \"ic_delta\": ");
-    jnum(f, rep->delta_ic);
-    fprintf(f, ", \"not_named_weakest\": \"%s\"", rep->weakest != CAUSE_NONE ? cause_name[rep->weakest] : "");
-    fprintf(f, ",\n \"gain\": {\"heldout_rmse_baseline\": ");
-    jnum(f, rep->s[CAUSE_NONE].heldout_rmse[q]);
-    fprintf(f, ", \"heldout_rmse_extended\": ");
-    jnum(f, rep->s[sel].heldout_rmse[q]);
-    fprintf(f, ", \"heldout_max_baseline\": ");
-    jnum(f, rep->s[CAUSE_NONE].heldout_max[q]);
-    fprintf(f, ", \"heldout_max_extended\": ");
-    jnum(f, rep->s[sel].heldout_max[q]);
-    fprintf(f, ", \"seed_sd_baseline\": ");
-    jnum(f, rep->s[CAUSE_NONE].heldout_rmse_sd);
-    fprintf(f, ", \"seed_sd_extended\": ");
-    jnum(f, rep->s[sel].heldout_rmse_sd);
-    fprintf(f, ", \"ic_baseline_minus_extended\": ");
-    jnum(f, rep->s[CAUSE_NONE].aicc - rep->s[sel].aicc);
-    fprintf(f, ", \"unit\": \"%s\"},\n \"extended_config\": \"%s\", \"png\": \"%s\", \"seconds\": %.1f}\n",
-            obs_unit[q], extended ? extended : "", png ? png : "", rep->seconds);
-    return fclose(f) ? bct_error_set(err, "%s: write failed", path) : 0;
+        if (rep->s[c].tried)
+            json_score(b, rep, c);
+    json_builder_end_array(b);
+    bct_json_string(b, "selected", cause_name[rep->selected]);
+    bct_json_number(b, "confidence", rep->confidence);
+    bct_json_number(b, "ic_delta", rep->delta_ic);
+    bct_json_string(b, "not_named_weakest", rep->weakest != CAUSE_NONE ? cause_name[rep->weakest] : "");
+    json_gain(b, rep);
+    bct_json_string(b, "extended_config", extended);
+    bct_json_string(b, "png", png);
+    bct_json_number(b, "seconds", rep->seconds);
+    json_builder_end_object(b);
+    int rc = bct_json_write(b, path, err);
+    g_object_unref(b);
+    return rc;
 }
 
 void diag_print(const diag_report *rep, FILE *out)
