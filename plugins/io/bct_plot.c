@@ -9,10 +9,10 @@
 #include "plot_axes.h"
 #include "plot_outcome.h"
 #include "record.h"
+#include "data.h"
 #include "cavity.h"
 #include "hcp.h"
 
-#include <errno.h>
 #include <fontconfig/fontconfig.h>
 #include <math.h>
 #include <stdio.h>
@@ -30,10 +30,11 @@ typedef struct options {
     int force;                   /* overwrite existing PNGs */
 } options;
 
-/* Measured points from the CSV; NaN where a column is absent. */
+/* Measured points (read by bct fit's reader, data.h); NaN where not
+ * measured. The arrays are owned by the plot_ctx: measured_free. */
 typedef struct measured {
     size_t n;
-    double day[256], volume_cm3[256], diam_mm[3][256];
+    double *day, *volume_cm3, *diam_mm[3];
 } measured;
 
 typedef struct plot_ctx {
@@ -54,9 +55,9 @@ static void usage(FILE *f)
           "Draws the pictures of a bct run record as PNG files (and a PLY) in DIR:\n"
           "  series:   volume.png (cavity volume vs days), diameters.png (x, y, z diameters\n"
           "            vs days), centroid.png (centroid displacement vs days); measured\n"
-          "            points from --data are overlaid (CSV with a header naming columns\n"
-          "            day, volume_cm3 or volume_mm3, radius_cm, diam_x_mm, diam_y_mm,\n"
-          "            diam_z_mm; any subset; lines starting with # are comments)\n"
+          "            points from --data are overlaid (the measured data of bct fit:\n"
+          "            CSV or HDF5 with day, volume_cm3, diam_x_mm, diam_y_mm, diam_z_mm;\n"
+          "            an empty cell is not measured; lines starting with # are comments)\n"
           "  sections: sections_stepN.png, tissue and cavity sites on the three central\n"
           "            planes through the initial wound centre (sites within half a layer)\n"
           "  fields:   strain_energy_stepN.png, tgf_stepN.png, slices through the cavity\n"
@@ -148,61 +149,41 @@ static int parse_args(options *o, int argc, char **argv)
 
 /* ---- measured data ------------------------------------------------------ */
 
-static int column_of(const char *name)
+static void measured_free(measured *m)
 {
-    static const char *const cols[] = { "day", "volume_cm3", "volume_mm3", "radius_cm",
-                                        "diam_x_mm", "diam_y_mm", "diam_z_mm", NULL };
-    for (int c = 0; cols[c]; c++)
-        if (strcmp(name, cols[c]) == 0)
-            return c;
-    return -1;
+    free(m->day), free(m->volume_cm3);
+    for (int a = 0; a < 3; a++)
+        free(m->diam_mm[a]);
+    memset(m, 0, sizeof *m);
 }
 
-/* Stores one parsed value of column c of point i. */
-static void put_value(measured *m, size_t i, int c, double v)
-{
-    if (c == 0)
-        m->day[i] = v;
-    else if (c == 1)
-        m->volume_cm3[i] = v;
-    else if (c == 2)
-        m->volume_cm3[i] = v / 1000;
-    else if (c == 3)                /* equivalent-sphere diameter, all axes */
-        m->diam_mm[0][i] = m->diam_mm[1][i] = m->diam_mm[2][i] = 20 * v;
-    else if (c >= 4)
-        m->diam_mm[c - 4][i] = v;
-}
-
+/* The measured series through the reader bct fit uses (data.h), so that
+ * both tools accept and refuse the same files with the same messages; the
+ * columns the figures show are copied out of it. */
 static int read_measured(const char *path, measured *m)
 {
-    FILE *f = fopen(path, "r");
-    if (!f) {
-        fprintf(stderr, "bct-plot: %s: cannot read the measured data: %s\n", path, strerror(errno));
+    bct_error err = { 0 };
+    bct_data *d = bct_data_read(path, &err);
+    if (!d) {
+        fprintf(stderr, "bct-plot: %s\n", err.msg);
         return -1;
     }
-    char line[1024];
-    int col[16], ncol = 0;
-    m->n = 0;
-    while (fgets(line, sizeof line, f) && m->n < 256) {
-        if (line[0] == '#' || line[0] == '\n' || line[0] == '\r')
-            continue;
-        line[strcspn(line, "\r\n")] = 0;
-        if (ncol == 0) {            /* the header names the columns */
-            for (char *t = strtok(line, ","); t && ncol < 16; t = strtok(NULL, ","))
-                col[ncol++] = column_of(t);
-            continue;
-        }
-        size_t i = m->n++;
-        m->day[i] = m->volume_cm3[i] = NAN;
-        m->diam_mm[0][i] = m->diam_mm[1][i] = m->diam_mm[2][i] = NAN;
-        int c = 0;
-        for (char *t = strtok(line, ","); t && c < ncol; t = strtok(NULL, ","), c++)
-            if (col[c] >= 0)
-                put_value(m, i, col[c], strtod(t, NULL));
+    size_t n = d->n, sz = n * sizeof(double);
+    m->n = n;
+    m->day = malloc(sz), m->volume_cm3 = malloc(sz);
+    for (int a = 0; a < 3; a++)
+        m->diam_mm[a] = malloc(sz);
+    int ok = m->day && m->volume_cm3 && m->diam_mm[0] && m->diam_mm[1] && m->diam_mm[2];
+    for (size_t i = 0; ok && i < n; i++) {
+        m->day[i] = d->day[i];
+        m->volume_cm3[i] = d->y[i][OBS_VOLUME];
+        for (int a = 0; a < 3; a++)
+            m->diam_mm[a][i] = d->y[i][OBS_DX + a];
     }
-    fclose(f);
-    if (ncol == 0 || column_of("day") != 0 || m->n == 0) {
-        fprintf(stderr, "bct-plot: %s: no header with a 'day' column and data rows\n", path);
+    bct_data_destroy(d);
+    if (!ok) {
+        measured_free(m);
+        fprintf(stderr, "bct-plot: %s: out of memory\n", path);
         return -1;
     }
     return 0;
@@ -749,6 +730,7 @@ int main(int argc, char **argv)
     }
     int rc = open_all(&p) < 0 ? 1 : (run(&p) < 0 ? 1 : 0);
     bct_record_reader_close(p.rd);
+    measured_free(&p.data);
     /* Free cairo's and fontconfig's caches so leak checkers see only our leaks. */
     cairo_debug_reset_static_data();
     FcFini();

@@ -22,7 +22,8 @@ set_tests_properties(io_kill_points PROPERTIES LABELS "io" TIMEOUT 300)
 add_executable(test_tools test_tools.c)
 target_link_libraries(test_tools PRIVATE iosynth PkgConfig::CAIRO)
 add_test(NAME io_tools COMMAND test_tools $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
-         $<TARGET_FILE:h5flip> ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
+         $<TARGET_FILE:h5flip> $<TARGET_FILE:bct-fit> ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+         ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
 set_tests_properties(io_tools PROPERTIES LABELS "io" TIMEOUT 120)
 
 add_executable(test_resume test_resume.c)

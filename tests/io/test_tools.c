@@ -6,7 +6,11 @@
  * one bit flipped in the stored data of a series, the cavity sites, a field
  * or the lattice (h5flip) is reported corrupt, the others OK, exit 1 (before
  * the checksums a flipped value read back as a wrong number).
- * Usage: test_tools BCT_INFO BCT_PLOT H5FLIP WORKDIR */
+ * bct-plot --data reads measured data with bct fit's reader: a file with an
+ * empty cell or a bad number is refused by both with the same message (file
+ * and line); bct-plot's own strtok reader skipped the empty cell and
+ * plotted the next column's radius as a volume.
+ * Usage: test_tools BCT_INFO BCT_PLOT H5FLIP BCT_FIT FIT_CONFIG WORKDIR */
 #include "check.h"
 #include "synth.h"
 #include "tooltest.h"
@@ -19,7 +23,7 @@
 #include <unistd.h>
 
 int check_failures = 0;
-static const char *info, *plot, *flip, *dir;
+static const char *info, *plot, *flip, *fit, *fit_config, *dir;
 #define NSTEPS 9
 
 
@@ -171,16 +175,59 @@ static void test_plot_errors(const char *rec)
     CHECK(tt_run(cmd, out, sizeof out) == 0 && strstr(out, "example"), "--help: %s", out);
 }
 
+/* The message after "TOOL: " on the first line of out ("" if none). */
+static const char *message_of(char *out, const char *tool)
+{
+    char *m = strstr(out, tool);
+    if (!m)
+        return "";
+    m += strlen(tool);
+    m[strcspn(m, "\n")] = 0;
+    return m;
+}
+
+/* CSV files bct fit refuses: bct-plot refuses them too, with fit's words. */
+static void test_plot_data_refused(const char *rec)
+{
+    static const char *const bad[][2] = {
+        /* the empty volume cell: plotted as volume 0.32 cm^3 before */
+        {"empty_cell.csv", "day,volume_cm3,radius_cm\n0,,0.32\n2,0.07,0.25\n"},
+        {"bad_number.csv", "# visits\nday,volume_cm3\n0,0.14\n2,0.1O\n"},
+        {"days_back.csv", "day,volume_cm3\n0,0.14\n4,0.1\n2,0.07\n"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        char csv[1100], cmd[4096], pout[8192], fout[8192];
+        snprintf(csv, sizeof csv, "%s/%s", dir, bad[i][0]);
+        FILE *f = fopen(csv, "w");
+        fputs(bad[i][1], f);
+        fclose(f);
+        snprintf(cmd, sizeof cmd, "'%s' '%s' --out '%s/fig3' --data '%s' --what series", plot, rec, dir, csv);
+        int prc = tt_run(cmd, pout, sizeof pout);
+        snprintf(cmd, sizeof cmd, "'%s' --config '%s' --data '%s'", fit, fit_config, csv);
+        int frc = tt_run(cmd, fout, sizeof fout);
+        const char *pm = message_of(pout, "bct-plot: "), *fm = message_of(fout, "bct-fit: ");
+        CHECK(frc == 1 && strstr(fm, csv), "bct-fit refuses %s naming it: exit %d, `%s`", bad[i][0], frc, fm);
+        CHECK(prc == 1, "bct-plot --data %s: exit %d, want 1:\n%s", bad[i][0], prc, pout);
+        CHECK(*fm && !strcmp(pm, fm), "bct-plot and bct-fit differ on %s:\n  plot: %s\n  fit:  %s", bad[i][0],
+              pm, fm);
+    }
+    char png[1100];
+    snprintf(png, sizeof png, "%s/fig3/volume.png", dir);
+    CHECK(access(png, F_OK) != 0, "refused data must leave no figure (%s)", png);
+}
+
 int main(int argc, char **argv)
 {
-    if (argc != 5) {
-        fprintf(stderr, "usage: test_tools BCT_INFO BCT_PLOT H5FLIP WORKDIR\n");
+    if (argc != 7) {
+        fprintf(stderr, "usage: test_tools BCT_INFO BCT_PLOT H5FLIP BCT_FIT FIT_CONFIG WORKDIR\n");
         return 2;
     }
     info = argv[1];
     plot = argv[2];
     flip = argv[3];
-    dir = argv[4];
+    fit = argv[4];
+    fit_config = argv[5];
+    dir = argv[6];
     mkdir(dir, 0755);
     char rec[1024];
     bct_error err = { 0 };
@@ -191,6 +238,7 @@ int main(int argc, char **argv)
     test_verify(rec);
     test_plot(rec);
     test_plot_errors(rec);
+    test_plot_data_refused(rec);
     if (check_failures)
         fprintf(stderr, "test_tools: %d failures\n", check_failures);
     else

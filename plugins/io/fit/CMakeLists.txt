@@ -1,9 +1,15 @@
 # plugins/io/fit: measured data, calibration and diagnosis of the healing model
 # (issue 8). Library bctfit (data reader, model runner, fitting, diagnosis)
 # and the tools bct-synth, bct-fit, bct-diagnose (run as `bct synth` ...).
-add_library(bctfit STATIC data.c model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)
+# The measured-data reader alone (CSV or HDF5), for every tool that reads
+# measured points: bct fit, bct diagnose and bct plot --data.
+add_library(bctdata STATIC data.c)
+target_include_directories(bctdata PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(bctdata PUBLIC bctplugin ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
+
+add_library(bctfit STATIC model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)
 target_include_directories(bctfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctfit PUBLIC bcthost bctplugin bctjson PkgConfig::GSL PkgConfig::CAIRO
+target_link_libraries(bctfit PUBLIC bctdata bcthost bctplugin bctjson PkgConfig::GSL PkgConfig::CAIRO
   ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
 
 add_executable(bct-synth synth_main.c)
