@@ -5,7 +5,13 @@
  * alive (name, role, plugin, pid, host, last heartbeat), the step, simulated
  * days, cavity volume and its trend, diameters, centroid drift, max strain
  * energy, per-process step time, message rates, losses and resends.
- * With --record it follows a growing HDF5 record instead. */
+ * With --record it follows a growing HDF5 record instead.
+ *
+ * The numbers shown are those of one step: the cavity's own step and that
+ * step's day (a cavity arrives after the BEGIN of the next step's
+ * mechanics, not with it), the percentage against that run's step-0 cavity
+ * (never a later cavity the monitor happened to see first), and what the
+ * current step still waits for. The screen is at most 80 columns wide. */
 #include <fcntl.h>
 #include <math.h>
 #include <sched.h>
@@ -29,15 +35,24 @@ typedef struct proc_view {
     double rate;                /* messages/s sent */
 } proc_view;
 
+enum { T_RING = 32 };           /* days of the last BEGINs, by step */
+
 typedef struct monitor {
     char run_id[160];
     proc_view p[MAXP];
     int np;
-    int32_t step;
-    double t_days, volume, volume0, diam[3], centroid[3], centroid0[3], strain_max;
+    int32_t step;               /* the scheduler's current step (last BEGIN) */
+    double t_days;
+    int32_t cav_step;           /* the step of the cavity shown */
+    double cav_t_days;
+    double volume, volume0, diam[3], centroid[3], centroid0[3], strain_max;
+    char strain_unit[32];
+    int32_t step_of_t[T_RING];
+    double t_of_step[T_RING];
+    int32_t roles, done;        /* bits (1 << role) computing the current step, done with it */
     double vol_hist[8], day_hist[8];
     int nhist;
-    int have_cavity, ended;
+    int have_cavity, have_v0, have_strain, began, ended;
     char end_reason[256];
     int tty;
 } monitor;
@@ -97,24 +112,73 @@ static void on_heartbeat(monitor *m, const bct_heartbeat_t *h)
     snprintf(m->run_id, sizeof m->run_id, "%s", h->run_id);
 }
 
-static void on_cavity(monitor *m, const bct_cavity_t *c)
+/* The day step ended, from its BEGIN (NaN if the monitor did not see it). */
+static double day_of(const monitor *m, int32_t step)
 {
-    if (!m->have_cavity) {
+    int k = (int)((uint32_t)step % T_RING);
+    return m->step_of_t[k] == step ? m->t_of_step[k] : NAN;
+}
+
+static void note_begin(monitor *m, int32_t step, double t_days)
+{
+    int k = (int)((uint32_t)step % T_RING);
+    m->step_of_t[k] = step;
+    m->t_of_step[k] = t_days;
+}
+
+/* A cavity of step `step` (day t): shown with that step's numbers. The
+ * initial volume is the step-0 cavity's and nothing else. */
+static void on_cavity(monitor *m, const bct_cavity_t *c, int32_t step, double t)
+{
+    if (step == 0) {
         m->volume0 = c->volume_mm3;
         memcpy(m->centroid0, c->centroid_mm, sizeof m->centroid0);
-        m->have_cavity = 1;
+        m->have_v0 = 1;
     }
+    if (!m->have_cavity && !m->have_v0)
+        memcpy(m->centroid0, c->centroid_mm, sizeof m->centroid0);
+    m->have_cavity = 1;
+    m->cav_step = step;
+    m->cav_t_days = t;
     m->volume = c->volume_mm3;
     memcpy(m->diam, c->diameters_mm, sizeof m->diam);
     if (c->n > 0)
         memcpy(m->centroid, c->centroid_mm, sizeof m->centroid);
+    if (isnan(t))
+        return;
     int k = m->nhist < 8 ? m->nhist++ : 7;
     if (k == 7 && m->nhist == 8) {
         memmove(m->vol_hist, m->vol_hist + 1, 7 * sizeof(double));
         memmove(m->day_hist, m->day_hist + 1, 7 * sizeof(double));
     }
     m->vol_hist[k] = c->volume_mm3;
-    m->day_hist[k] = m->t_days;
+    m->day_hist[k] = t;
+}
+
+static int role_bit(const char *role)
+{
+    static const char *const names[] = {"mechanics", "tgf", "healing"};
+    const int32_t bits[] = {BCT_STEP_T_ROLE_MECHANICS, BCT_STEP_T_ROLE_TGF, BCT_STEP_T_ROLE_HEALING};
+    for (int r = 0; r < 3; r++)
+        if (!strcmp(role, names[r]))
+            return bits[r];
+    return 0;
+}
+
+static void on_step(monitor *m, const bct_step_t *s)
+{
+    if (s->phase == BCT_STEP_T_BEGIN) {
+        if (s->step != m->step || !m->began)
+            m->done = 0;
+        m->began = 1;
+        m->step = s->step;
+        m->t_days = s->t_days;
+        m->roles = s->roles & (BCT_STEP_T_ROLE_MECHANICS | BCT_STEP_T_ROLE_TGF | BCT_STEP_T_ROLE_HEALING);
+        note_begin(m, s->step, s->t_days);
+    } else if (s->phase != BCT_STEP_T_RESTORE) {
+        m->ended = s->phase;
+        snprintf(m->end_reason, sizeof m->end_reason, "%s", s->reason);
+    }
 }
 
 static void on_message(monitor *m, bct_bus_msg *msg)
@@ -135,22 +199,27 @@ static void on_message(monitor *m, bct_bus_msg *msg)
         }
         break;
     }
-    case BCT_MSG_STEP: {
-        bct_step_t *s = msg->msg;
-        m->step = s->step;
-        m->t_days = s->t_days;
-        if (s->phase != BCT_STEP_T_BEGIN) {
-            m->ended = s->phase;
-            snprintf(m->end_reason, sizeof m->end_reason, "%s", s->reason);
-        }
+    case BCT_MSG_STEP:
+        on_step(m, msg->msg);
+        break;
+    case BCT_MSG_DONE: {
+        bct_step_done_t *d = msg->msg;
+        if (d->step == m->step && d->status == BCT_STEP_DONE_T_OK)
+            m->done |= role_bit(d->role);
         break;
     }
-    case BCT_MSG_CAVITY:
-        on_cavity(m, msg->msg);
+    case BCT_MSG_CAVITY: {
+        bct_cavity_t *c = msg->msg;
+        on_cavity(m, c, c->step, day_of(m, c->step));
         break;
-    case BCT_MSG_GRID:
-        m->strain_max = ((bct_grid3d_t *)msg->msg)->max_value;
+    }
+    case BCT_MSG_GRID: {
+        bct_grid3d_t *g = msg->msg;
+        m->strain_max = g->max_value;
+        snprintf(m->strain_unit, sizeof m->strain_unit, "%s", g->unit_raw);
+        m->have_strain = 1;
         break;
+    }
     default:
         break;
     }
@@ -164,31 +233,91 @@ static double trend(const monitor *m)
     return (m->vol_hist[m->nhist - 1] - m->vol_hist[0]) / (m->day_hist[m->nhist - 1] - m->day_hist[0]);
 }
 
+/* The cavity of the step shown, against the step-0 cavity. */
+static void draw_cavity(const monitor *m)
+{
+    if (!m->have_cavity) {
+        printf("step %d   cavity: waiting for healing (the initial wound)\n", m->began ? m->step : 0);
+        return;
+    }
+    char t[32] = "t = ? days", pct[32] = "initial not seen";
+    if (!isnan(m->cav_t_days))
+        snprintf(t, sizeof t, "t = %.1f days", m->cav_t_days);
+    if (m->have_v0 && m->volume0 > 0)
+        snprintf(pct, sizeof pct, "%.1f%% of initial", 100 * m->volume / m->volume0);
+    printf("step %d   %s   cavity %.1f mm^3 (%s)\n", m->cav_step, t, m->volume, pct);
+    printf("trend %+.1f mm^3/day   diameters x %.1f  y %.1f  z %.1f mm\n", trend(m), m->diam[0], m->diam[1],
+           m->diam[2]);
+    double drift = sqrt(pow(m->centroid[0] - m->centroid0[0], 2) + pow(m->centroid[1] - m->centroid0[1], 2) +
+                        pow(m->centroid[2] - m->centroid0[2], 2));
+    printf("centroid drift %.2f mm (dz %+.2f mm)", drift, m->centroid[2] - m->centroid0[2]);
+    if (m->have_strain)
+        printf("   max strain energy %.3g %s", m->strain_max, m->strain_unit);
+    printf("\n");
+}
+
+/* What the current step waits for, or how the run ended. */
+static void draw_status(const monitor *m)
+{
+    if (m->ended) {
+        printf("run %s: %.60s\n", m->ended == BCT_STEP_T_END ? "ended" : "aborted", m->end_reason);
+        return;
+    }
+    if (!m->began) {
+        printf("waiting for the scheduler to begin step 0\n");
+        return;
+    }
+    static const char *const names[] = {"mechanics", "tgf", "healing"};
+    const int32_t bits[] = {BCT_STEP_T_ROLE_MECHANICS, BCT_STEP_T_ROLE_TGF, BCT_STEP_T_ROLE_HEALING};
+    char wait[64] = "";
+    for (int r = 0; r < 3; r++)
+        if (m->roles & bits[r] & ~m->done)
+            snprintf(wait + strlen(wait), sizeof wait - strlen(wait), "%s%s", *wait ? ", " : "", names[r]);
+    int gravity = m->step == 0 && (m->roles & BCT_STEP_T_ROLE_MECHANICS & ~m->done);
+    printf("step %d: %s%s%s\n", m->step, *wait ? "waiting for " : "logging", wait,
+           gravity ? " (gravity solve)" : "");
+}
+
+/* Processes: who, where, alive; after a normal end a silent process has
+ * ended, not failed. Then their traffic. 76 and 63 columns. */
+static void draw_procs(const monitor *m, int64_t now)
+{
+    printf("%-9s %-9s %-17s %7s %-8s %7s %5s %7s\n", "process", "role", "plugin", "pid", "host", "last hb",
+           "step", "step s");
+    for (int i = 0; i < m->np; i++) {
+        const proc_view *p = &m->p[i];
+        char plugin[128], hb[16];
+        snprintf(plugin, sizeof plugin, "%s%s%s", p->plugin, p->version[0] ? " " : "", p->version);
+        double ago = p->seen_us ? (double)(now - p->seen_us) / 1e6 : -1;
+        if (ago > 3)
+            snprintf(hb, sizeof hb, "%s", m->ended == BCT_STEP_T_END ? "ended" : "SILENT");
+        else
+            snprintf(hb, sizeof hb, "%5.1f s", ago);
+        printf("%-9.9s %-9.9s %-17.17s %7d %-8.8s %7s %5d %7.3f\n", p->name, p->role, plugin, p->pid, p->host, hb,
+               p->step, p->step_wall);
+    }
+    printf("\n%-9s %7s %10s %10s %6s %7s %8s\n", "process", "msg/s", "sent", "received", "lost", "resends",
+           "rejected");
+    for (int i = 0; i < m->np; i++) {
+        const proc_view *p = &m->p[i];
+        printf("%-9.9s %7.1f %10lld %10lld %6lld %7lld %8lld\n", p->name, p->rate, (long long)p->sent,
+               (long long)p->received, (long long)p->lost, (long long)(p->asked + p->served),
+               (long long)p->rejected);
+    }
+}
+
 static void draw(monitor *m)
 {
     int64_t now = bct_now_us();
     if (m->tty)
         printf("\033[H\033[2J");
-    printf("bct monitor   run %s\n\n", m->run_id[0] ? m->run_id : "(waiting for a run)");
-    double drift = sqrt(pow(m->centroid[0] - m->centroid0[0], 2) + pow(m->centroid[1] - m->centroid0[1], 2) +
-                        pow(m->centroid[2] - m->centroid0[2], 2));
-    printf("step %d   t = %.1f days   cavity %.1f mm^3 (%.1f%% of initial)   trend %+.1f mm^3/day\n",
-           m->step, m->t_days, m->volume, m->volume0 > 0 ? 100 * m->volume / m->volume0 : 0, trend(m));
-    printf("diameters x %.1f  y %.1f  z %.1f mm   centroid drift %.2f mm (dz %+.2f mm)   max strain energy %.3g\n\n",
-           m->diam[0], m->diam[1], m->diam[2], drift, m->centroid[2] - m->centroid0[2], m->strain_max);
-    printf("%-10s %-10s %-20s %7s %-10s %8s %6s %9s %8s %6s %7s %7s\n", "process", "role", "plugin", "pid",
-           "host", "last hb", "step", "step s", "msg/s", "lost", "resend", "reject");
-    for (int i = 0; i < m->np; i++) {
-        proc_view *p = &m->p[i];
-        char plugin[64];
-        snprintf(plugin, sizeof plugin, "%s%s%s", p->plugin, p->version[0] ? " " : "", p->version);
-        double ago = p->seen_us ? (double)(now - p->seen_us) / 1e6 : -1;
-        printf("%-10s %-10s %-20s %7d %-10.10s %6.1f s %6d %9.3f %8.1f %6lld %7lld %7lld%s\n", p->name, p->role,
-               plugin, p->pid, p->host, ago, p->step, p->step_wall, p->rate, (long long)p->lost,
-               (long long)(p->asked + p->served), (long long)p->rejected, ago > 3 ? "  SILENT" : "");
+    printf("bct monitor   run %.60s\n\n", m->run_id[0] ? m->run_id : "(waiting for a run)");
+    draw_cavity(m);
+    if (m->np || m->began || m->ended) {
+        draw_status(m);
+        printf("\n");
+        draw_procs(m, now);
     }
-    if (m->ended)
-        printf("\nrun %s: %s\n", m->ended == BCT_STEP_T_END ? "ended" : "aborted", m->end_reason);
     fflush(stdout);
 }
 
@@ -227,10 +356,9 @@ static int follow_record(const char *path, int once)
             bct_cavity_t c = {.volume_mm3 = rows[i].volume_mm3, .n = rows[i].closed ? 0 : 1};
             memcpy(c.centroid_mm, rows[i].centroid_mm, sizeof c.centroid_mm);
             memcpy(c.diameters_mm, rows[i].diameters_mm, sizeof c.diameters_mm);
-            m.step = rows[i].step;
-            m.t_days = rows[i].t_days;
             m.strain_max = rows[i].strain_max;
-            on_cavity(&m, &c);
+            m.have_strain = 1;
+            on_cavity(&m, &c, rows[i].step, rows[i].t_days);
         }
         draw(&m);
         if (once || bct_record_reader_complete(rd) || bct_proc_stop)
@@ -284,6 +412,7 @@ int main(int argc, char **argv)
     bct_bus_subscribe(bus, BCT_CH_HELLO, BCT_MSG_HELLO);
     bct_bus_subscribe(bus, BCT_CH_HEARTBEAT, BCT_MSG_HEARTBEAT);
     bct_bus_subscribe(bus, BCT_CH_STEP, BCT_MSG_STEP);
+    bct_bus_subscribe(bus, BCT_CH_DONE, BCT_MSG_DONE);
     bct_bus_subscribe(bus, BCT_CH_CAVITY, BCT_MSG_CAVITY);
     bct_bus_subscribe(bus, BCT_CH_STRAIN, BCT_MSG_GRID);
     monitor m;

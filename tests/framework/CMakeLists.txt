@@ -40,3 +40,10 @@ set_tests_properties(framework.output PROPERTIES
 # The directory graph has no cycle (README "Layout"): fails on the layout
 # before bus/core existed, where plugins/io/logger.c included bus headers.
 add_test(NAME framework.layers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${CMAKE_SOURCE_DIR})
+
+# What bct monitor shows over a whole run, frame by frame, against the
+# record: the step's own numbers, % of the step-0 volume, the gravity solve
+# waited for, 80 columns, "ended" after a normal end.
+add_test(NAME framework.monitor COMMAND ${NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/monitor.sh ${BCT_BIN_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/monitor)
+set_tests_properties(framework.monitor PROPERTIES LABELS framework TIMEOUT 120)
