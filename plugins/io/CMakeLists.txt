@@ -22,7 +22,7 @@ target_link_libraries(bctjson PUBLIC bctplugin PkgConfig::JSONGLIB)
 
 add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_C_LIBRARIES})
+target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bct_info.c)
   add_executable(bct-info bct_info.c)

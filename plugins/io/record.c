@@ -4,10 +4,12 @@
 #include "digest.h"
 #include "record.h"
 #include "record_h5.h"
+#include "record_xdmf.h"
 #include "h5check.h"
 #include "hcp.h"
 
 #include <errno.h>
+#include <hdf5_hl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,7 +27,8 @@ typedef struct steplist {
 } steplist;
 
 struct bct_record {
-    char   *path, *xdmf;
+    char   *path;
+    bct_xdmf *xdmf;                 /* the XDMF 3 sidecar (record_xdmf.h) */
     hid_t   file;
     hid_t   series[RH5_NSERIES];
     hid_t   field[BCT_FIELDS], field_step[BCT_FIELDS], field_max[BCT_FIELDS];
@@ -38,7 +41,6 @@ struct bct_record {
     float  *expand;                 /* one whole-lattice field, reused */
     steplist fsteps[BCT_FIELDS], rows;
     double  dt_days;
-    int     xdmf_dirty;
     int     unflushed;              /* cavity or field appended since the last flush */
     uint64_t last_digest[BCT_FIELDS]; /* of the last stored field, to skip repeats */
     int     have_last[BCT_FIELDS];
@@ -76,21 +78,6 @@ static void steplist_free(steplist *l)
 {
     free(l->step);
     free(l->t);
-}
-
-/* "run.h5" -> "run.xdmf"; any other name gets ".xdmf" appended. Caller frees. */
-static char *xdmf_name(const char *path)
-{
-    size_t n = strlen(path);
-    char *out = malloc(n + 6);
-    if (!out)
-        return NULL;
-    memcpy(out, path, n + 1);
-    const char *dot = strrchr(path, '.');
-    if (dot && (strcmp(dot, ".h5") == 0 || strcmp(dot, ".hdf5") == 0))
-        out[dot - path] = 0;
-    strcat(out, ".xdmf");
-    return out;
 }
 
 void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d)
@@ -149,7 +136,13 @@ static int write_root_attrs(hid_t f, const bct_record_meta *m)
     return rc ? -1 : 0;
 }
 
-static int create_series(bct_record *r)
+/* Both unit attributes: `unit` (free text, format 1) and CF `units`. */
+static int attr_unit(hid_t obj, const char *text, const char *units)
+{
+    return rh5_attr_string(obj, "unit", text) < 0 || rh5_attr_units(obj, units) < 0 ? -1 : 0;
+}
+
+static int create_series(bct_record *r, const bct_record_meta *m)
 {
     hid_t g = H5Gcreate2(r->file, "series", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     if (g < 0)
@@ -157,9 +150,10 @@ static int create_series(bct_record *r)
     for (int s = 0; s < RH5_NSERIES; s++) {
         const rh5_series *d = &rh5_series_table[s];
         hsize_t tail = (hsize_t)d->cols;
+        const char *units = d->units ? d->units : m->field_raw_units[BCT_FIELD_STRAIN_ENERGY];
         r->series[s] = rh5_create_ext(g, d->name, rh5_native(d->kind), d->cols > 1 ? 1 : 0,
                                       &tail, 256, 0);
-        if (r->series[s] < 0 || rh5_attr_string(r->series[s], "unit", d->unit) < 0) {
+        if (r->series[s] < 0 || attr_unit(r->series[s], d->unit, units) < 0) {
             H5Gclose(g);
             return -1;
         }
@@ -186,9 +180,10 @@ static int create_fields(bct_record *r, const bct_record_meta *m)
         if (r->field[f] < 0 || r->field_step[f] < 0 || r->field_max[f] < 0)
             rc = -1;
         else
-            rc = rh5_attr_string(r->field[f], "unit", unit) |
-                 rh5_attr_string(r->field_max[f], "unit",
-                                 "value before normalisation, unit of the producing plugin");
+            rc = attr_unit(r->field[f], unit, unit) |
+                 attr_unit(r->field_max[f], "value before normalisation, unit of the producing plugin",
+                           m->field_raw_units[f]) |
+                 rh5_attr_units(r->field_step[f], "1");
     }
     H5Gclose(g);
     return rc;
@@ -202,7 +197,9 @@ static int create_cavity(bct_record *r)
     int rc = rh5_ragged_create(&r->cav, g, "ijk", H5T_NATIVE_INT32, 3, 4096, "offsets", "counts");
     r->cav_steps = rh5_create_ext(g, "steps", H5T_NATIVE_INT32, 0, NULL, 256, 0);
     if (rc == 0 && r->cav_steps >= 0)
-        rc = rh5_attr_string(r->cav.data, "unit", "HCP lattice indices i, j, k (eq. 3.1)");
+        rc = attr_unit(r->cav.data, "HCP lattice indices i, j, k (eq. 3.1)", "1") |
+             rh5_attr_units(r->cav.off, "1") | rh5_attr_units(r->cav.cnt, "1") |
+             rh5_attr_units(r->cav_steps, "1");
     H5Gclose(g);
     return rc || r->cav_steps < 0 ? -1 : 0;
 }
@@ -221,16 +218,87 @@ static int create_outcome(bct_record *r)
     if (g < 0)
         return -1;
     rh5_outcome *o = &r->out;
-    int rc = (o->step = rh5_create_ext(g, "step", H5T_NATIVE_INT32, 0, NULL, 256, 0)) < 0;
+    int rc = (o->step = rh5_create_ext(g, "step", H5T_NATIVE_INT32, 0, NULL, 256, 0)) < 0 ||
+             rh5_attr_units(o->step, "1") < 0;
     for (int i = 0; i < BCT_OUTCOME_N && !rc; i++) {
         o->value[i] = rh5_create_ext(g, bct_outcome_names[i], H5T_NATIVE_DOUBLE, 0, NULL, 256, 0);
-        rc = o->value[i] < 0 || rh5_attr_string(o->value[i], "unit", bct_outcome_units[i]) < 0;
+        rc = o->value[i] < 0 || attr_unit(o->value[i], bct_outcome_units[i], bct_outcome_units[i]) < 0;
     }
+    /* The skin's columns are lengths but for the node area (mm2, see unit). */
     if (!rc)
         rc = rh5_ragged_create(&o->skin, g, "skin", H5T_NATIVE_FLOAT, BCT_SKIN_STRIDE, 1024,
                                "skin_offsets", "skin_counts") ||
-             rh5_attr_string(o->skin.data, "unit", SKIN_UNIT);
+             attr_unit(o->skin.data, SKIN_UNIT, "mm") || rh5_attr_units(o->skin.off, "1") ||
+             rh5_attr_units(o->skin.cnt, "1");
     H5Gclose(g);
+    return rc ? -1 : 0;
+}
+
+/* /lattice/i, j, k: the site indices along x, y, z (0 .. n-1), the
+ * dimension scales of the fields' lattice axes. */
+static int write_axes(hid_t g, const int dims[3])
+{
+    static const char *const axis[3] = { "i", "j", "k" };
+    int max = dims[0] > dims[1] ? dims[0] : dims[1];
+    max = max > dims[2] ? max : dims[2];
+    int32_t *v = malloc((size_t)(max > 0 ? max : 1) * sizeof *v);
+    int rc = v ? 0 : -1;
+    for (int a = 0; a < 3 && rc == 0; a++) {
+        for (int n = 0; n < dims[a]; n++)
+            v[n] = n;
+        hsize_t len = (hsize_t)dims[a];
+        rc = bct_h5_write_checked(g, axis[a], H5T_NATIVE_INT32, 1, &len, v);
+        hid_t ds = rc < 0 ? -1 : H5Dopen2(g, axis[a], H5P_DEFAULT);
+        rc = ds < 0 || attr_unit(ds, "1 (lattice site index)", "1") < 0 ? -1 : 0;
+        if (ds >= 0)
+            H5Dclose(ds);
+    }
+    free(v);
+    return rc;
+}
+
+/* Makes scale the dimension scale `name` of dimension dim of each dataset. */
+static int attach(hid_t scale, const char *name, const hid_t *ds, int n, unsigned dim)
+{
+    if (H5DSis_scale(scale) <= 0 && H5DSset_scale(scale, name) < 0)
+        return -1;
+    for (int i = 0; i < n; i++)
+        if (ds[i] != scale && H5DSattach_scale(ds[i], scale, dim) < 0)
+            return -1;
+    return 0;
+}
+
+/* HDF5 dimension scales (H5DS): /series/step and t_days on the rows of
+ * every other series; <f>_step on the rows of /fields/<f> and <f>_max, /lattice/k, j, i
+ * on its z, y, x axes; /cavity/steps and /outcome/step on their entries.
+ * Before SWMR starts: attaching writes attributes. */
+static int attach_scales(bct_record *r)
+{
+    /* step and t_days are both scales of the other series (HDF5 attaches no
+     * scale to a scale). */
+    int rc = attach(r->series[0], "step", r->series + 2, RH5_NSERIES - 2, 0) |
+             attach(r->series[1], "t_days", r->series + 2, RH5_NSERIES - 2, 0);
+    static const char *const name[3] = { "i", "j", "k" };
+    hid_t g = H5Gopen2(r->file, "lattice", H5P_DEFAULT), axes[3];
+    for (int a = 0; a < 3; a++)
+        axes[a] = g < 0 ? -1 : H5Dopen2(g, name[a], H5P_DEFAULT);
+    if (g >= 0)
+        H5Gclose(g);
+    for (int f = 0; f < BCT_FIELDS; f++) {
+        hid_t rows[2] = { r->field[f], r->field_max[f] };
+        rc |= attach(r->field_step[f], "step", rows, 2, 0);
+        for (int a = 0; a < 3; a++)
+            rc |= axes[a] < 0 ? -1 : attach(axes[a], name[a], &r->field[f], 1, (unsigned)(3 - a));
+    }
+    for (int a = 0; a < 3; a++)
+        if (axes[a] >= 0)
+            H5Dclose(axes[a]);
+    hid_t cav[2] = { r->cav.off, r->cav.cnt };
+    rc |= attach(r->cav_steps, "step", cav, 2, 0);
+    hid_t out[BCT_OUTCOME_N + 2];
+    memcpy(out, r->out.value, sizeof r->out.value);
+    out[BCT_OUTCOME_N] = r->out.skin.off, out[BCT_OUTCOME_N + 1] = r->out.skin.cnt;
+    rc |= attach(r->out.step, "step", out, BCT_OUTCOME_N + 2, 0);
     return rc ? -1 : 0;
 }
 
@@ -255,7 +323,9 @@ static int write_lattice(bct_record *r, const bct_record_meta *m)
     hsize_t dims[2] = { h.n, 3 };
     int rc = g < 0 ? -1 : bct_h5_write_checked(g, "xyz", H5T_NATIVE_FLOAT, 2, dims, xyz);
     hid_t ds = rc < 0 ? -1 : H5Dopen2(g, "xyz", H5P_DEFAULT);
-    rc = ds < 0 ? -1 : rh5_attr_string(ds, "unit", "mm (site positions, lattice index order i fastest)");
+    rc = ds < 0 ? -1 : attr_unit(ds, "mm (site positions, lattice index order i fastest)", "mm");
+    if (rc == 0)
+        rc = write_axes(g, m->dims);
     /* Every HDF5 call clears the error stack: keep the failure's (its errno
      * says "disk full") across the closes for the caller's rh5_fail. */
     hid_t stack = rc < 0 ? H5Eget_current_stack() : -1;
@@ -298,11 +368,9 @@ static void record_free(bct_record *r)
     steplist_free(&r->rows);
     free(r->expand);
     free(r->path);
-    free(r->xdmf);
+    bct_xdmf_destroy(r->xdmf);
     free(r);
 }
-
-static int write_xdmf(bct_record *r, bct_error *err);
 
 /* File space in pages of 4 KiB ("paged aggregation"): a metadata block
  * smaller than a page never crosses a page boundary. Linux stops a write()
@@ -339,14 +407,17 @@ static int record_build(bct_record *r, const bct_record_meta *m, int force, bct_
         return -1;
     if (write_root_attrs(r->file, m) < 0)
         return rh5_fail(err, r->path, "cannot write the root attributes");
-    if (create_series(r) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0 ||
+    if (create_series(r, m) < 0 || create_fields(r, m) < 0 || create_cavity(r) < 0 ||
         create_outcome(r) < 0)
         return rh5_fail(err, r->path, "cannot create the record datasets");
     if (write_lattice(r, m) < 0)
         return rh5_fail(err, r->path, "cannot write /lattice/xyz");
+    if (attach_scales(r) < 0)
+        return rh5_fail(err, r->path, "cannot attach the dimension scales");
     if (H5Fstart_swmr_write(r->file) < 0)
         return rh5_fail(err, r->path, "cannot start SWMR writing");
-    return write_xdmf(r, err);
+    r->xdmf = bct_xdmf_create(r->path, r->dims, err);
+    return r->xdmf ? 0 : -1;
 }
 
 /* A writer for path with nothing open yet; NULL (err set) when out of memory.
@@ -363,9 +434,8 @@ static bct_record *record_alloc(const char *path, const int dims[3], double dt_d
     r->nsites = (size_t)dims[0] * (size_t)dims[1] * (size_t)dims[2];
     r->dt_days = dt_days;
     r->path = strdup(path);
-    r->xdmf = xdmf_name(path);
     r->expand = malloc(r->nsites * sizeof *r->expand);
-    if (!r->path || !r->xdmf || !r->expand) {
+    if (!r->path || !r->expand) {
         bct_error_set(err, "%s: out of memory", path);
         record_free(r);
         return NULL;
@@ -514,7 +584,34 @@ static int reopen_build(bct_record *r, bct_error *err)
         return rh5_fail(err, r->path, "cannot truncate the record");
     if (H5Fstart_swmr_write(r->file) < 0)
         return rh5_fail(err, r->path, "cannot start SWMR writing");
-    return write_xdmf(r, err);
+    return 0;
+}
+
+/* A fresh XDMF sidecar holding the kept rows: each one's cavity (read back
+ * through rd) and the fields stored up to it. */
+static int xdmf_replay(bct_record *r, bct_record_reader *rd, bct_error *err)
+{
+    if (!(r->xdmf = bct_xdmf_create(r->path, r->dims, err)))
+        return -1;
+    size_t k[BCT_FIELDS] = { 0 };
+    for (size_t i = 0; i < r->rows.n; i++) {
+        int32_t s = r->rows.step[i];
+        bct_cavity c;
+        int found = bct_record_reader_cavity(rd, s, &c, err);
+        if (found < 0)
+            return -1;
+        if (found)
+            bct_xdmf_cavity(r->xdmf, s, &c);
+        if (found)
+            bct_record_cavity_free(&c);
+        for (int f = 0; f < BCT_FIELDS; f++)
+            for (; k[f] < r->fsteps[f].n && r->fsteps[f].step[k[f]] <= s; k[f]++)
+                if (bct_xdmf_field(r->xdmf, f, r->fsteps[f].step[k[f]], k[f], err) < 0)
+                    return -1;
+        if (bct_xdmf_step(r->xdmf, s, r->rows.t[i], err) < 0)
+            return -1;
+    }
+    return 0;
 }
 
 bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error *err)
@@ -529,6 +626,10 @@ bct_record *bct_record_reopen(const char *path, int32_t keep_through, bct_error 
     bct_record *r = record_alloc(path, m->dims, m->dt_days, err);
     if (r && plan_keep(r, rd, keep_through) < 0) {
         bct_error_set(err, "%s: out of memory", path);
+        record_free(r);
+        r = NULL;
+    }
+    if (r && xdmf_replay(r, rd, err) < 0) {
         record_free(r);
         r = NULL;
     }
@@ -547,7 +648,7 @@ int32_t bct_record_last_step(const bct_record *r)
 
 const char *bct_record_xdmf_path(const bct_record *r)
 {
-    return r->xdmf;
+    return bct_xdmf_path(r->xdmf);
 }
 
 static int check_cavity(const bct_record *r, const bct_cavity *c, bct_error *err)
@@ -586,6 +687,7 @@ int bct_record_cavity(bct_record *r, int32_t step, const bct_cavity *c, bct_erro
     r->ncav_sites += (hsize_t)c->n;
     r->ncav++;
     r->unflushed = 1;
+    bct_xdmf_cavity(r->xdmf, step, c);
     return 0;
 }
 
@@ -667,9 +769,8 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
         return rh5_fail(err, r->path, "cannot append a field");
     if (steplist_push(&r->fsteps[f], step, 0) < 0)
         return bct_error_set(err, "%s: out of memory", r->path);
-    r->xdmf_dirty = 1;
     r->unflushed = 1;
-    return 0;
+    return bct_xdmf_field(r->xdmf, f, step, at, err);
 }
 
 /* Packs column s of one row into buf (at most 3 doubles/int64). */
@@ -706,9 +807,7 @@ int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err)
         return bct_error_set(err, "%s: out of memory", r->path);
     if (H5Fflush(r->file, H5F_SCOPE_GLOBAL) < 0)
         return rh5_fail(err, r->path, "cannot flush the record");
-    if (r->xdmf_dirty)
-        return write_xdmf(r, err);
-    return 0;
+    return bct_xdmf_step(r->xdmf, row->step, row->t_days, err);
 }
 
 int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavity *c,
@@ -744,74 +843,10 @@ int bct_record_close(bct_record *r, bct_error *err)
     if (!r)
         return 0;
     int rc = 0;
-    if (r->xdmf_dirty)
-        rc = write_xdmf(r, err);
     close_handles(r);
     if (H5Fclose(r->file) < 0 && rc == 0)
         rc = rh5_fail(err, r->path, "cannot close the record");
     r->file = 0;
     record_free(r);
-    return rc;
-}
-
-/* ---- XDMF: the union of field steps, each with its time ------------------ */
-
-static double step_time(const bct_record *r, int32_t step)
-{
-    for (size_t i = r->rows.n; i-- > 0;)
-        if (r->rows.step[i] == step)
-            return r->rows.t[i];
-    return step * r->dt_days;
-}
-
-static int cmp_i32(const void *a, const void *b)
-{
-    int32_t x = *(const int32_t *)a, y = *(const int32_t *)b;
-    return (x > y) - (x < y);
-}
-
-/* Slot of step in field f (last written wins), or (size_t)-1. */
-static size_t field_slot(const steplist *l, int32_t step)
-{
-    for (size_t i = l->n; i-- > 0;)
-        if (l->step[i] == step)
-            return i;
-    return (size_t)-1;
-}
-
-static int write_xdmf(bct_record *r, bct_error *err)
-{
-    size_t total = r->fsteps[0].n + r->fsteps[1].n, n = 0;
-    int32_t *steps = malloc((total + 1) * sizeof *steps);
-    double *times = malloc((total + 1) * sizeof *times);
-    size_t *slot[BCT_FIELDS] = { malloc((total + 1) * sizeof(size_t)),
-                                 malloc((total + 1) * sizeof(size_t)) };
-    int rc = -1;
-    if (!steps || !times || !slot[0] || !slot[1]) {
-        bct_error_set(err, "%s: out of memory", r->xdmf);
-        goto done;
-    }
-    for (int f = 0; f < BCT_FIELDS; f++)
-        for (size_t i = 0; i < r->fsteps[f].n; i++)
-            steps[n++] = r->fsteps[f].step[i];
-    qsort(steps, n, sizeof *steps, cmp_i32);
-    size_t u = 0;
-    for (size_t i = 0; i < n; i++)
-        if (u == 0 || steps[u - 1] != steps[i])
-            steps[u++] = steps[i];
-    for (size_t i = 0; i < u; i++) {
-        times[i] = step_time(r, steps[i]);
-        for (int f = 0; f < BCT_FIELDS; f++)
-            slot[f][i] = field_slot(&r->fsteps[f], steps[i]);
-    }
-    const size_t *const cslot[BCT_FIELDS] = { slot[0], slot[1] };
-    rc = bct_record_write_xdmf(r->xdmf, r->path, r->dims, u, steps, times, cslot, err);
-    if (rc == 0)
-        r->xdmf_dirty = 0;
-done:
-    free(steps);
-    free(times);
-    free(slot[0]);
-    free(slot[1]);
     return rc;
 }

@@ -1,7 +1,7 @@
 /* record.h - the run record: one HDF5 file per run holding the run's identity
  * (config, seed, plugins, lattice), one row per step of summary series, the
- * cavity point sets and the strain-energy/TGF fields, plus an XDMF sidecar so
- * ParaView opens the fields. Written in SWMR mode and flushed after every step
+ * cavity point sets and the strain-energy/TGF fields, plus an XDMF 3 sidecar
+ * (record_xdmf.h) so ParaView and meshio open the lattice, cavity and fields. Written in SWMR mode and flushed after every step
  * so a reader can follow a growing file and a SIGKILLed run keeps every step
  * that finished. DESIGN section 8.
  *
@@ -68,6 +68,10 @@ typedef struct bct_record_meta {
     double wound_axes_mm[3];    /* ellipsoid semi-axes, all 0 = sphere (bct_domain) */
     /* Unit of each field's stored values; NULL = "1" (normalised to [0,1]). */
     const char *field_units[BCT_FIELDS];
+    /* Unit of each field before normalisation (bct_grid.unit_raw: the
+     * mechanics' "J/m^3"), of /fields/<f>_max and, for the strain energy,
+     * /series/strain_max; NULL = unknown ("1"). */
+    const char *field_raw_units[BCT_FIELDS];
 } bct_record_meta;
 
 typedef struct bct_record_row {
@@ -123,7 +127,7 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
 /* Flushes the cavity and fields appended since the last row, then appends a
  * row to every series and flushes again (H5Fflush), so a row in the file
  * means its step's data is too (what bct_record_reopen relies on after a
- * kill); if a field was added since, rewrites the XDMF sidecar. Steps must increase from
+ * kill); then adds the step to the XDMF sidecar (its cavity, new fields). Steps must increase from
  * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
 /* One whole step as the coupling produced it: the cavity, the fields that
@@ -137,14 +141,6 @@ int bct_record_append(bct_record *r, int32_t step, double t_days, const bct_cavi
 int bct_record_close(bct_record *r, bct_error *err);
 /* The sidecar's path, owned by r. */
 const char *bct_record_xdmf_path(const bct_record *r);
-
-/* Writes the XDMF sidecar for a record file: a temporal collection of
- * curvilinear (3DSMesh) grids over the lattice site positions, one per field
- * step. steps/times: the union of field steps in ascending order; has[f][s]
- * tells which field exists at step s. Written to a temporary file and renamed. */
-int bct_record_write_xdmf(const char *xdmf_path, const char *h5_path, const int dims[3],
-                          size_t nsteps, const int32_t *steps, const double *times,
-                          const size_t *const slot[BCT_FIELDS], bct_error *err);
 
 /* ---- reading ------------------------------------------------------------ */
 

@@ -10,18 +10,67 @@
 #include <string.h>
 
 const rh5_series rh5_series_table[RH5_NSERIES] = {
-    { "step",             RH5_I32, 1, offsetof(bct_record_row, step),         "1 (coupled step number, 0 = initial state)" },
-    { "t_days",           RH5_F64, 1, offsetof(bct_record_row, t_days),       "d" },
-    { "volume_mm3",       RH5_F64, 1, offsetof(bct_record_row, volume_mm3),   "mm^3" },
-    { "centroid_mm",      RH5_F64, 3, offsetof(bct_record_row, centroid_mm),  "mm (x, y, z; lattice frame)" },
-    { "diameters_mm",     RH5_F64, 3, offsetof(bct_record_row, diameters_mm), "mm (extent along x, y, z through the centroid)" },
-    { "cells",            RH5_I64, 1, offsetof(bct_record_row, cells),        "1 (occupied lattice sites)" },
-    { "strain_max",       RH5_F64, 1, offsetof(bct_record_row, strain_max),   "strain energy density before normalisation, unit of the mechanics plugin" },
-    { "closed",           RH5_I32, 1, offsetof(bct_record_row, closed),       "1 (1 once the cavity is closed)" },
-    { "wall_s_mechanics", RH5_F64, 1, offsetof(bct_record_row, wall_s[0]),    "s (wall time of the mechanics step)" },
-    { "wall_s_tgf",       RH5_F64, 1, offsetof(bct_record_row, wall_s[1]),    "s (wall time of the tgf step)" },
-    { "wall_s_healing",   RH5_F64, 1, offsetof(bct_record_row, wall_s[2]),    "s (wall time of the healing step)" },
+    { "step",             RH5_I32, 1, offsetof(bct_record_row, step),         "1 (coupled step number, 0 = initial state)", "1" },
+    { "t_days",           RH5_F64, 1, offsetof(bct_record_row, t_days),       "d", "day" },
+    { "volume_mm3",       RH5_F64, 1, offsetof(bct_record_row, volume_mm3),   "mm^3", "mm3" },
+    { "centroid_mm",      RH5_F64, 3, offsetof(bct_record_row, centroid_mm),  "mm (x, y, z; lattice frame)", "mm" },
+    { "diameters_mm",     RH5_F64, 3, offsetof(bct_record_row, diameters_mm), "mm (extent along x, y, z through the centroid)", "mm" },
+    { "cells",            RH5_I64, 1, offsetof(bct_record_row, cells),        "1 (occupied lattice sites)", "1" },
+    { "strain_max",       RH5_F64, 1, offsetof(bct_record_row, strain_max),   "strain energy density before normalisation, unit of the mechanics plugin", NULL },
+    { "closed",           RH5_I32, 1, offsetof(bct_record_row, closed),       "1 (1 once the cavity is closed)", "1" },
+    { "wall_s_mechanics", RH5_F64, 1, offsetof(bct_record_row, wall_s[0]),    "s (wall time of the mechanics step)", "s" },
+    { "wall_s_tgf",       RH5_F64, 1, offsetof(bct_record_row, wall_s[1]),    "s (wall time of the tgf step)", "s" },
+    { "wall_s_healing",   RH5_F64, 1, offsetof(bct_record_row, wall_s[2]),    "s (wall time of the healing step)", "s" },
 };
+
+/* One factor "m^3" as "m3", negated after a '/': "m-3". */
+static size_t put_factor(const char *f, size_t len, int denominator, char *out, size_t n)
+{
+    const char *caret = memchr(f, '^', len);
+    size_t base = caret ? (size_t)(caret - f) : len;
+    const char *exp = caret ? caret + 1 : "1";
+    size_t elen = caret ? len - base - 1 : 1;
+    int w;
+    if (denominator)
+        w = snprintf(out, n, "%.*s-%.*s", (int)base, f, (int)elen, exp);
+    else if (caret)
+        w = snprintf(out, n, "%.*s%.*s", (int)base, f, (int)elen, exp);
+    else
+        w = snprintf(out, n, "%.*s", (int)base, f);
+    return w < 0 ? 0 : (size_t)w < n ? (size_t)w : n - 1;
+}
+
+void rh5_udunits(const char *unit, char *out, size_t n)
+{
+    if (!unit || !*unit || !strcmp(unit, "a.u.") || !strncmp(unit, "1 ", 2)) {
+        snprintf(out, n, "1");
+        return;
+    }
+    size_t at = 0;
+    int denominator = 0;
+    out[0] = 0;
+    for (const char *p = unit; *p && at + 1 < n;) {
+        size_t len = strcspn(p, "/ *");
+        if (len > 0) {
+            if (at > 0)
+                out[at++] = ' ';
+            at += put_factor(p, len, denominator, out + at, n - at);
+        }
+        p += len;
+        if (*p == '/')
+            denominator = 1;
+        if (*p)
+            p++;
+    }
+    out[at < n ? at : n - 1] = 0;
+}
+
+int rh5_attr_units(hid_t obj, const char *unit)
+{
+    char u[128];
+    rh5_udunits(unit, u, sizeof u);
+    return rh5_attr_string(obj, "units", u);
+}
 
 hid_t rh5_native(int kind)
 {

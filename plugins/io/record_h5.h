@@ -18,7 +18,8 @@ typedef struct rh5_series {
     int         kind;
     int         cols;
     size_t      offset;         /* offsetof(bct_record_row, ...) */
-    const char *unit;
+    const char *unit;           /* the free-text `unit` attribute of format 1 */
+    const char *units;          /* CF `units` (UDUNITS spelling); NULL = the raw strain unit */
 } rh5_series;
 #define RH5_NSERIES 11
 extern const rh5_series rh5_series_table[RH5_NSERIES];
@@ -30,6 +31,13 @@ void rh5_quiet(void);
 /* Formats "<path>: <what>[: <strerror of the failed system call>] (HDF5:
  * <innermost HDF5 messages>)" into err and clears the stack; returns -1. */
 int rh5_fail(bct_error *err, const char *path, const char *what);
+
+/* A unit as a plugin spells it ("J/m^3", "mm^3", "ng/ml", "a.u.") in the
+ * UDUNITS spelling CF's `units` attribute takes ("J m-3", "mm3", "ng ml-1",
+ * "1"); "" and NULL are "1". */
+void rh5_udunits(const char *unit, char *out, size_t n);
+/* Writes the CF `units` attribute of obj: rh5_udunits(unit). */
+int rh5_attr_units(hid_t obj, const char *unit);
 
 /* Root/object attributes. Strings are fixed-length, NUL-terminated ASCII. */
 int rh5_attr_string(hid_t obj, const char *name, const char *value);

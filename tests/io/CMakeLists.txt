@@ -49,3 +49,11 @@ add_executable(test_diskfull test_diskfull.c)
 target_link_libraries(test_diskfull PRIVATE iosynth bctckpt)
 add_test(NAME io_diskfull COMMAND test_diskfull ${CMAKE_CURRENT_BINARY_DIR}/work_diskfull)
 set_tests_properties(io_diskfull PROPERTIES LABELS "io" TIMEOUT 60)
+
+# The XDMF 3 sidecar read by meshio: lattice, cavity and fields of every step
+# (skipped, exit 77, without Debian's python3-meshio and python3-h5py).
+add_executable(xdmf_meshio xdmf_meshio.c)
+target_link_libraries(xdmf_meshio PRIVATE iosynth)
+add_test(NAME io_xdmf_meshio COMMAND xdmf_meshio ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_meshio.py
+         ${CMAKE_CURRENT_BINARY_DIR}/work_xdmf_meshio)
+set_tests_properties(io_xdmf_meshio PROPERTIES LABELS "io" TIMEOUT 60 SKIP_RETURN_CODE 77)

@@ -291,25 +291,26 @@ static void test_xdmf(void)
 {
     xdmf_summary x;
     xdmf_check(in_dir("syn.xdmf"), in_dir("syn.h5"), &x);
-    CHECK(x.parsed, "syn.xdmf is readable and well formed");
+    CHECK(x.parsed && x.version3, "syn.xdmf is readable, well formed and XDMF 3.0");
     CHECK(x.collection == 1 && x.grids == NSTEPS && x.times == NSTEPS && x.times_increase,
           "one temporal collection of %d grids with increasing times (got %d, %d)", NSTEPS,
           x.grids, x.times);
-    CHECK(x.topology_ok == NSTEPS && x.geometry_ok == NSTEPS, "topology/geometry per grid");
-    CHECK(x.attributes == NSTEPS + (NSTEPS + 1) / 2, "strain every step + tgf every other: %d",
-          x.attributes);
-    CHECK(x.refs == NSTEPS + x.attributes && x.refs_ok == x.refs,
-          "every HDF reference names a dataset of syn.h5 with its dimensions: %d of %d",
-          x.refs_ok, x.refs);
-    CHECK(x.values_checked == x.attributes && x.values_ok == x.attributes,
-          "every attribute's hyperslab is that step's field: %d of %d", x.values_ok,
-          x.values_checked);
+    CHECK(x.topology_ok == NSTEPS && x.geometry_ok == NSTEPS && x.cells_ok == NSTEPS,
+          "hexahedra and geometry per grid: %d %d %d", x.topology_ok, x.geometry_ok, x.cells_ok);
+    /* Every grid: its cavity, the strain energy and the latest tgf (every other step). */
+    CHECK(x.attributes == 3 * NSTEPS, "cavity, strain and tgf on every grid: %d", x.attributes);
+    CHECK(x.refs == 2 * NSTEPS + x.attributes && x.refs_ok == x.refs,
+          "every HDF reference names a dataset with its dimensions: %d of %d", x.refs_ok, x.refs);
+    CHECK(x.values_checked == 2 * NSTEPS && x.values_ok == x.values_checked,
+          "every field attribute is that step's field: %d of %d", x.values_ok, x.values_checked);
+    CHECK(x.cavities == NSTEPS && x.cavities_ok == NSTEPS, "every cavity attribute is that step's cavity: %d of %d",
+          x.cavities_ok, x.cavities);
     CHECK(x.times_ok == NSTEPS, "every grid's Time is its step's t_days: %d", x.times_ok);
     gchar *text = NULL;
-    CHECK(g_file_get_contents(in_dir("syn.xdmf"), &text, NULL, NULL) &&
-          strstr(text, "<DataItem Dimensions=\"3 4\" Format=\"XML\">4 0 0 0 1 1 1 1 1 18 22 20") &&
-          strstr(text, "Dimensions=\"4 18 22 20\""),
-          "tgf slot 2 of step 4 and the 4-row tgf dataset are referenced");
+    const char *g5 = g_file_get_contents(in_dir("syn.xdmf"), &text, NULL, NULL) ? strstr(text, "<Grid Name=\"step_5\"") : NULL;
+    const char *g6 = g5 ? strstr(g5, "<Grid Name=\"step_6\"") : NULL;
+    const char *slot = g5 ? strstr(g5, "syn.xdmf.h5:/tgf/slot_2<") : NULL;
+    CHECK(g5 && g6 && slot && slot < g6, "step 5 shows the tgf of step 4 (slot 2)");
     g_free(text);
 }
 

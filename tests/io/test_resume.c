@@ -207,19 +207,18 @@ static void check_fields(bct_record_reader *rd, const expect *x)
 static void check_xdmf(const char *h5, const char *xdmf, const expect *x)
 {
     xdmf_summary s;
-    int grids = x->last + 1, tgf = 0;
-    for (int32_t st = 0; st <= x->last; st++)
-        tgf += st > x->kept || st % 2 == 0;
+    int grids = x->last + 1;
     xdmf_check(xdmf, h5, &s);
-    CHECK(s.parsed && s.collection == 1 && s.grids == grids && s.times_ok == grids &&
+    CHECK(s.parsed && s.version3 && s.collection == 1 && s.grids == grids && s.times_ok == grids &&
           s.times_increase && s.first_step == 0 && s.last_step == x->last,
           "%s: %d grids of steps 0..%d with their times (got %d grids, %d..%d, %d times ok)",
           xdmf, grids, x->last, s.grids, s.first_step, s.last_step, s.times_ok);
-    CHECK(s.attributes == grids + tgf && s.values_ok == s.attributes &&
-          s.values_checked == s.attributes,
-          "%s: %d attributes, each the reader's field of its step (got %d, %d ok)", xdmf,
-          grids + tgf, s.attributes, s.values_ok);
-    CHECK(s.refs == grids + s.attributes && s.refs_ok == s.refs,
+    /* Each grid: its cavity, its strain energy and the latest tgf. */
+    CHECK(s.attributes == 3 * grids && s.values_ok == 2 * grids && s.values_checked == 2 * grids &&
+          s.cavities_ok == grids,
+          "%s: %d attributes, each the reader's cavity or field of its step (got %d, %d + %d ok)", xdmf,
+          3 * grids, s.attributes, s.values_ok, s.cavities_ok);
+    CHECK(s.refs == 2 * grids + s.attributes && s.refs_ok == s.refs,
           "%s: every reference names a dataset with its true dimensions (%d of %d)", xdmf,
           s.refs_ok, s.refs);
 }
