@@ -52,10 +52,19 @@ static void usage(FILE *f)
                "example: bct-logger --config run.ini --run-id demo-1 --out demo-1.h5\n");
 }
 
+/* Created with the first step to record, whose grids give the fields' raw
+ * units (J/m^3 from the mechanics), which SWMR allows no later. */
 static int create_record(logger *l, bct_error *err)
 {
+    bct_grid_msg_view g[2];
+    const bct_grid *first[BCT_FIELDS] = {NULL, NULL};
+    for (int ch = IN_STRAIN; ch <= IN_TGF; ch++)
+        if (l->in[ch]) {
+            bct_grid_view(l->in[ch]->msg, &g[ch]);
+            first[ch == IN_STRAIN ? BCT_FIELD_STRAIN_ENERGY : BCT_FIELD_TGF] = &g[ch].grid;
+        }
     l->rec = bct_run_record_create(l->cfg, l->run_id, (const char *const *)l->plugin_version, l->out,
-                                   l->force, err);
+                                   l->force, first, err);
     return l->rec ? 0 : -1;
 }
 

@@ -443,16 +443,21 @@ static bct_record *record_alloc(const char *path, const int dims[3], double dt_d
     return r;
 }
 
+int bct_record_check_path(const char *path, int force, bct_error *err)
+{
+    if (!force && access(path, F_OK) == 0)
+        return bct_error_set(err, "%s: file exists; refusing to overwrite it without --force", path);
+    return 0;
+}
+
 bct_record *bct_record_create(const char *path, const bct_record_meta *m, int force,
                               bct_error *err)
 {
     rh5_quiet();
     if (check_meta(path, m, err) < 0)
         return NULL;
-    if (!force && access(path, F_OK) == 0) {
-        bct_error_set(err, "%s: file exists; refusing to overwrite it without --force", path);
+    if (bct_record_check_path(path, force, err) < 0)
         return NULL;
-    }
     bct_record *r = record_alloc(path, m->dims, m->dt_days, err);
     if (r && record_build(r, m, force, err) < 0) {
         /* A record cut short at creation (disk full) does not open: remove

@@ -89,6 +89,9 @@ void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d);
 
 /* ---- writing ------------------------------------------------------------ */
 
+/* 0 if a record may be created at path: it does not exist, or force; else
+ * -1 with err naming it (what bct_record_create refuses first). */
+int bct_record_check_path(const char *path, int force, bct_error *err);
 /* Creates path (and its XDMF sidecar); refuses to overwrite an existing file
  * unless force. All datasets are created here, then SWMR writing starts.
  * Caller owns the result; bct_record_close flushes and frees it. NULL on error. */

@@ -6,7 +6,7 @@
 
 bct_record *bct_run_record_create(const bct_config *c, const char *run_id,
                                   const char *const versions[BCT_NROLES], const char *path,
-                                  int force, bct_error *err)
+                                  int force, const bct_grid *const first[BCT_FIELDS], bct_error *err)
 {
     bct_record_meta m;
     memset(&m, 0, sizeof m);
@@ -20,6 +20,9 @@ bct_record *bct_run_record_create(const bct_config *c, const char *run_id,
             m.plugins[r] = c->role[r].plugin;
             m.plugin_versions[r] = versions && versions[r] ? versions[r] : "";
         }
+    for (int f = 0; f < BCT_FIELDS; f++)
+        if (first && first[f])
+            m.field_raw_units[f] = first[f]->unit_raw;
     bct_record *rec = bct_record_create(path, &m, force, err);
     g_free(text);
     return rec;

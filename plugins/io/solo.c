@@ -31,8 +31,9 @@ int bct_solo_run(const bct_config *cfg, const char *run_id, const char *rec_path
     }
     const char *versions[BCT_NROLES];
     bct_inproc_versions(ip, versions);
-    bct_record *rec = cfg->hdf5 ? bct_run_record_create(cfg, run_id, versions, rec_path, force, &err) : NULL;
-    if (cfg->hdf5 && !rec) {
+    bct_record *rec = NULL;
+    /* Refused at once; created after step 0, whose fields give their raw units. */
+    if (cfg->hdf5 && bct_record_check_path(rec_path, force, &err) < 0) {
         fprintf(stderr, "bct: %s\n", err.msg);
         bct_inproc_destroy(ip);
         return 2;
@@ -44,6 +45,12 @@ int bct_solo_run(const bct_config *cfg, const char *run_id, const char *rec_path
         if (bct_inproc_step(ip, &res, &err)) {
             fprintf(stderr, "\nbct: step %d failed: %s\n", res.sched.step, err.msg);
             rc = 1;
+            break;
+        }
+        const bct_grid *first[BCT_FIELDS] = {res.strain, res.tgf};
+        if (cfg->hdf5 && !rec && !(rec = bct_run_record_create(cfg, run_id, versions, rec_path, force, first, &err))) {
+            fprintf(stderr, "\nbct: %s\n", err.msg);
+            rc = 2;
             break;
         }
         if (rec && bct_record_append(rec, res.sched.step, res.sched.t_days, res.cavity, res.strain,

@@ -57,3 +57,9 @@ target_link_libraries(xdmf_meshio PRIVATE iosynth)
 add_test(NAME io_xdmf_meshio COMMAND xdmf_meshio ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_meshio.py
          ${CMAKE_CURRENT_BINARY_DIR}/work_xdmf_meshio)
 set_tests_properties(io_xdmf_meshio PROPERTIES LABELS "io" TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# CF units on every dataset, the raw strain-energy unit, HDF5 dimension scales.
+add_executable(test_units test_units.c)
+target_link_libraries(test_units PRIVATE iosynth bctrunrecord ${HDF5_HL_LIBRARIES})
+add_test(NAME io_units COMMAND test_units ${CMAKE_CURRENT_BINARY_DIR}/work_units)
+set_tests_properties(io_units PROPERTIES LABELS "io" TIMEOUT 60)
