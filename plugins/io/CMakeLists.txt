@@ -20,7 +20,7 @@ add_library(bctjson STATIC json_out.c)
 target_include_directories(bctjson PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bctjson PUBLIC bctplugin PkgConfig::JSONGLIB)
 
-add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c)
+add_library(bctrecord STATIC record.c record_read.c record_h5.c record_xdmf.c record_snapshot.c)
 target_include_directories(bctrecord PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctrecord PUBLIC bctplugin bctnum bcth5check ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES})
 

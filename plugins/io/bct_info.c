@@ -4,7 +4,8 @@
  * outcome when the mechanics reported one. Exit 0 on success,
  * 1 when the record cannot be read (the message names it), 2 on bad usage.
  * --verify reads every dataset in full and prints OK or corrupt per dataset:
- * exit 1 when one is corrupt. */
+ * exit 1 when one is corrupt. --snapshot OUT copies a (live) record to a
+ * closed file h5dump opens. */
 #include "record.h"
 
 #include <stdio.h>
@@ -12,7 +13,7 @@
 
 static void usage(FILE *f)
 {
-    fputs("usage: bct-info [--config | --verify] RECORD\n"
+    fputs("usage: bct-info [--config | --verify | --snapshot OUT] RECORD\n"
           "Summarises a bct run record (HDF5): run id, seed, lattice, plugins per role,\n"
           "steps and simulated days, whether and when the cavity closed, initial and\n"
           "final cavity volume, and the wall time per role (sum and mean per step).\n"
@@ -26,11 +27,14 @@ static void usage(FILE *f)
           "--verify reads every dataset in full, so that each chunk's checksum\n"
           "(Fletcher32) is checked, and prints OK or corrupt (and why) per dataset;\n"
           "exit code 1 when one is corrupt or the file does not open.\n"
+          "--snapshot OUT copies the record as it stands to the new file OUT, which\n"
+          "h5dump and h5ls open: they cannot open a record while its run writes it.\n"
           "\n"
           "example:\n"
           "  bct-info runs/default-1a2b3c.h5\n"
           "  bct-info --config runs/default-1a2b3c.h5 > rerun.ini\n"
-          "  bct-info --verify runs/default-1a2b3c.h5\n", f);
+          "  bct-info --verify runs/default-1a2b3c.h5\n"
+          "  bct-info --snapshot now.h5 runs/default-1a2b3c.h5 && h5dump -d /series/step now.h5\n", f);
 }
 
 static void print_plugins(const bct_record_meta *m)
@@ -202,10 +206,24 @@ static int verify(const char *path)
     return bad ? 1 : 0;
 }
 
+/* bct-info --snapshot OUT RECORD: 0 when OUT was written, else 1. */
+static int snapshot(const char *out, const char *path)
+{
+    bct_error err = { 0 };
+    if (bct_record_snapshot(path, out, 0, &err) < 0) {
+        fprintf(stderr, "bct-info: %s\n", err.msg);
+        return 1;
+    }
+    printf("%s\n", out);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc == 3 && strcmp(argv[1], "--verify") == 0 && argv[2][0] != '-')
         return verify(argv[2]);
+    if (argc == 4 && strcmp(argv[1], "--snapshot") == 0 && argv[2][0] != '-' && argv[3][0] != '-')
+        return snapshot(argv[2], argv[3]);
     int config = argc == 3 && strcmp(argv[1], "--config") == 0;
     const char *path = argv[argc - 1];
     if (argc == 2 && (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0)) {

@@ -147,6 +147,14 @@ const char *bct_record_xdmf_path(const bct_record *r);
 
 /* ---- reading ------------------------------------------------------------ */
 
+/* Copies the record at src as it stands (read in SWMR mode if its writer is
+ * still appending) to a new, closed file dst that any HDF5 tool opens
+ * (h5dump, h5ls): the root attributes and every group. Refuses an existing
+ * dst unless force. The copy's dimension scales point nowhere (HDF5 copies
+ * no object reference between files); a series may have one row more than
+ * another when a step was being appended. 0, or -1 with err naming the file. */
+int bct_record_snapshot(const char *src, const char *dst, int force, bct_error *err);
+
 typedef struct bct_record_reader bct_record_reader;
 
 /* Opens a record for reading (SWMR read when the writer has not closed it).

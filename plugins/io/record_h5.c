@@ -72,6 +72,31 @@ int rh5_attr_units(hid_t obj, const char *unit)
     return rh5_attr_string(obj, "units", u);
 }
 
+/* SWMR reads retry a bad metadata checksum with a doubling sleep, 100 times
+ * by default: a corrupt file took over ten minutes to refuse
+ * (bench/fuzz/fuzz_record). 20 attempts wait about 1 ms in total, which
+ * covers a read torn by a writer's flush. */
+#define SWMR_READ_ATTEMPTS 20
+
+hid_t rh5_open_read(const char *path, int *complete, bct_error *err)
+{
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    *complete = f >= 0;
+    if (f >= 0)
+        return f;
+    bct_error first;
+    rh5_fail(&first, path, "cannot open the record");
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+    H5Pset_metadata_read_attempts(fapl, SWMR_READ_ATTEMPTS);
+    f = H5Fopen(path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
+    H5Pclose(fapl);
+    H5Eclear2(H5E_DEFAULT);
+    if (f < 0 && err)
+        *err = first;
+    return f;
+}
+
 hid_t rh5_native(int kind)
 {
     if (kind == RH5_I32)

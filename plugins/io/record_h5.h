@@ -39,6 +39,11 @@ void rh5_udunits(const char *unit, char *out, size_t n);
 /* Writes the CF `units` attribute of obj: rh5_udunits(unit). */
 int rh5_attr_units(hid_t obj, const char *unit);
 
+/* Opens a record read-only; a file whose writer has not closed it (running
+ * or killed) only opens in SWMR read mode, which also tells it is not
+ * complete (*complete = 0). -1 with err (may be NULL) naming the file. */
+hid_t rh5_open_read(const char *path, int *complete, bct_error *err);
+
 /* Root/object attributes. Strings are fixed-length, NUL-terminated ASCII. */
 int rh5_attr_string(hid_t obj, const char *name, const char *value);
 int rh5_attr_doubles(hid_t obj, const char *name, const double *v, hsize_t n);

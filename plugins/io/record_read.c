@@ -13,7 +13,6 @@
 #include <unistd.h>
 
 #define NSTR (4 + 2 * BCT_ROLES + BCT_FIELDS)
-#define SWMR_READ_ATTEMPTS 20
 /* Limits a hostile file cannot talk us past: [run] max_steps and [domain]
  * nx/ny/nz allow no more, so a real record never has more. */
 #define MAX_ROWS 10000000LL
@@ -53,34 +52,11 @@ struct bct_record_reader {
     size_t  nf[BCT_FIELDS];
 };
 
-/* Opens read-only; a file whose writer has not closed it (running or killed)
- * only opens in SWMR read mode, which also tells us it is not complete. */
+/* Opens read-only, in SWMR read mode when the writer has not closed it. */
 static int open_file(bct_record_reader *rd, bct_error *err)
 {
-    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (rd->file >= 0) {
-        rd->complete = 1;
-        return 0;
-    }
-    bct_error first;
-    rh5_fail(&first, rd->path, "cannot open the record");
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
-    /* SWMR reads retry a bad metadata checksum with a doubling sleep, 100
-     * times by default: a corrupt file took over ten minutes to refuse
-     * (bench/fuzz/fuzz_record). 20 attempts wait about 1 ms in total, which
-     * covers a read torn by a writer's flush. */
-    H5Pset_metadata_read_attempts(fapl, SWMR_READ_ATTEMPTS);
-    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
-    H5Pclose(fapl);
-    H5Eclear2(H5E_DEFAULT);
-    if (rd->file < 0) {
-        if (err)
-            *err = first;
-        return -1;
-    }
-    rd->complete = 0;
-    return 0;
+    rd->file = rh5_open_read(rd->path, &rd->complete, err);
+    return rd->file < 0 ? -1 : 0;
 }
 
 /* A dataset must have the rank and trailing dims the writer gives it and at

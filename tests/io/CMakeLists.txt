@@ -63,3 +63,9 @@ add_executable(test_units test_units.c)
 target_link_libraries(test_units PRIVATE iosynth bctrunrecord ${HDF5_HL_LIBRARIES})
 add_test(NAME io_units COMMAND test_units ${CMAKE_CURRENT_BINARY_DIR}/work_units)
 set_tests_properties(io_units PROPERTIES LABELS "io" TIMEOUT 60)
+
+# A live record (its writer appending): bct info, bct info --snapshot + h5dump, h5py SWMR.
+add_executable(test_live test_live.c)
+target_link_libraries(test_live PRIVATE iosynth)
+add_test(NAME io_live COMMAND test_live $<TARGET_FILE:bct-info> ${CMAKE_CURRENT_BINARY_DIR}/work_live)
+set_tests_properties(io_live PROPERTIES LABELS "io" TIMEOUT 60)
