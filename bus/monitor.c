@@ -348,6 +348,7 @@ static int follow_record(const char *path, int once)
     memset(&m, 0, sizeof m);
     m.tty = isatty(1) && !once;
     snprintf(m.run_id, sizeof m.run_id, "%s (record %s)", bct_record_reader_meta(rd)->run_id, path);
+    snprintf(m.strain_unit, sizeof m.strain_unit, "%s", bct_record_reader_field_raw_unit(rd, "strain_energy"));
     for (;;) {
         size_t n;
         const bct_record_row *rows = bct_record_reader_rows(rd, &n);

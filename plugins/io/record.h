@@ -184,6 +184,9 @@ int bct_record_reader_complete(const bct_record_reader *rd);
 const char *bct_record_reader_units(const bct_record_reader *rd);
 /* The "unit" attribute of /fields/<name>, "" if unknown. Owned by rd. */
 const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char *name);
+/* The CF units of /fields/<name>_max: the field before normalisation
+ * ("J m-3"); "" for a record from before units. Owned by rd. */
+const char *bct_record_reader_field_raw_unit(const bct_record_reader *rd, const char *name);
 
 /* Rows that every series holds (a kill between two series writes leaves the
  * shorter length). Owned by rd. */

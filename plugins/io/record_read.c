@@ -12,12 +12,13 @@
 #include <string.h>
 #include <unistd.h>
 
-#define NSTR (4 + 2 * BCT_ROLES + BCT_FIELDS)
+#define NSTR (4 + 2 * BCT_ROLES + 2 * BCT_FIELDS)
 /* Limits a hostile file cannot talk us past: [run] max_steps and [domain]
  * nx/ny/nz allow no more, so a real record never has more. */
 #define MAX_ROWS 10000000LL
 #define MAX_DIM  2048
 #define STR_FIELD_UNIT (4 + 2 * BCT_ROLES)
+#define STR_RAW_UNIT (STR_FIELD_UNIT + BCT_FIELDS)
 /* No breast mesh has more skin nodes than this. */
 #define MAX_SKIN_NODES 10000000
 
@@ -136,6 +137,7 @@ static int open_datasets(bct_record_reader *rd, bct_error *err)
             return bct_error_set(err, "%s: not a complete bct record: /fields/%s is missing",
                                  rd->path, bct_record_field_names[f]);
         rd->strs[STR_FIELD_UNIT + f] = rh5_read_attr_string(rd->field[f], "unit");
+        rd->strs[STR_RAW_UNIT + f] = rh5_read_attr_string(rd->fmax_ds[f], "units");
     }
     if (rh5_open_cavity(rd->file, &rd->cav, &rd->cav_steps) < 0)
         return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
@@ -474,6 +476,13 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
 {
     int f = bct_record_field_index(name);
     const char *u = f < 0 ? NULL : rd->strs[STR_FIELD_UNIT + f];
+    return u ? u : "";
+}
+
+const char *bct_record_reader_field_raw_unit(const bct_record_reader *rd, const char *name)
+{
+    int f = bct_record_field_index(name);
+    const char *u = f < 0 ? NULL : rd->strs[STR_RAW_UNIT + f];
     return u ? u : "";
 }
 
