@@ -99,7 +99,8 @@ static int put_dataset(hid_t loc, const char *name, hid_t type, int rank, const 
     hid_t sp = H5Screate_simple(rank, dims, NULL), dcpl = H5Pcreate(H5P_DATASET_CREATE);
     if (dims[0] > 0) {
         H5Pset_chunk(dcpl, rank, chunk);
-        H5Pset_deflate(dcpl, 4);
+        H5Pset_shuffle(dcpl); /* the cells' node numbers differ in their low bytes only */
+        H5Pset_deflate(dcpl, 6);
     }
     hid_t ds = H5Dcreate2(loc, name, type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
     int rc = ds < 0 || H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0 ? -1 : 0;

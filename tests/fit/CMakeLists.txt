@@ -69,7 +69,7 @@ set_tests_properties(fit_cli_errors PROPERTIES LABELS "fit" TIMEOUT 600)
 # bct diagnose's JSON parses, and names the data file exactly, whatever
 # characters its name holds (quote, backslash, newline, tab, UTF-8)
 add_executable(test_json_names test_json_names.c)
-target_link_libraries(test_json_names PRIVATE PkgConfig::JSONGLIB)
+target_link_libraries(test_json_names PRIVATE bcthost PkgConfig::JSONGLIB)
 add_dependencies(test_json_names bct-diagnose ca-hcp prescribed)
 add_test(NAME fit_json_names COMMAND test_json_names $<TARGET_FILE:bct-diagnose>
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/json_names)

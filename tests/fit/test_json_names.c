@@ -2,10 +2,13 @@
  * file is called: for names with a quote and a backslash (pa"t\h.csv), a
  * newline, a tab and non-ASCII letters, the file parses (json-glib's own
  * parser) and its "data" field is the name byte for byte, "png" the PNG
- * beside the JSON. Before json-glib the names were printed unescaped and
- * pa"t\h.csv gave a file no JSON parser reads.
+ * beside the JSON, and the extended config beside it still loads (the name
+ * is in its first comment line: a newline there ended the comment). Before
+ * json-glib the names were printed unescaped and pa"t\h.csv gave a file no
+ * JSON parser reads.
  * Usage: test_json_names BCT_DIAGNOSE CONFIG WORKDIR */
 #include "check.h"
+#include "config.h"
 
 #include <json-glib/json-glib.h>
 #include <stdio.h>
@@ -63,6 +66,19 @@ static void check_json(const char *json, const char *data, const char *png)
     g_object_unref(p);
 }
 
+/* nameI-extended.ini, written beside the JSON, loads as a config. */
+static void check_extended(const char *dir, size_t i)
+{
+    char name[64];
+    snprintf(name, sizeof name, "name%zu-extended.ini", i);
+    char *path = g_build_filename(dir, name, NULL);
+    bct_error err = {0};
+    bct_config *c = bct_config_load(path, NULL, NULL, 0, &err);
+    CHECK(c, "the extended config does not load: %s", err.msg);
+    bct_config_destroy(c);
+    g_free(path);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 4) {
@@ -78,8 +94,10 @@ int main(int argc, char **argv)
         char *csv = g_build_filename(argv[3], names[i], NULL), *jpath = g_build_filename(argv[3], json, NULL);
         remove(jpath);
         CHECK(write_csv(csv) == 0, "cannot write %s", csv);
-        if (diagnose(argv[1], argv[2], names[i], json, argv[3]) == 0)
+        if (diagnose(argv[1], argv[2], names[i], json, argv[3]) == 0) {
             check_json(jpath, names[i], png);
+            check_extended(argv[3], i);
+        }
         else
             CHECK(0, "bct diagnose failed on the data file `%s`", names[i]);
         g_free(csv), g_free(jpath);

@@ -267,7 +267,7 @@ multihost)
   # Reference: everything on one host.
   run --set run.seed=5
   expect "one-host run (rc=$rc)" test $rc = 0
-  ref=$(h5dump -d /series/volume_mm3 e2e-multihost-*.h5 | grep -A3 DATA | tr -d ' \n')
+  ref=$(h5dump -A 0 -d /series/volume_mm3 e2e-multihost-*.h5 | grep -A3 DATA | tr -d ' \n')
   # Two hosts: namespaces a and b joined by a veth pair, multicast routed.
   a=bcta$$ b=bctb$$
   cleanup() { ip netns del $a 2>/dev/null; ip netns del $b 2>/dev/null; }
@@ -290,14 +290,14 @@ multihost)
   timeout 60 ip netns exec $a "$bin/bct-scheduler" --config mh.ini --run-id $id 2> a2.txt; rc=$?
   wait
   expect "two-host run ends (rc=$rc): $(tail -2 a2.txt)" test $rc = 0
-  got=$(h5dump -d /series/volume_mm3 mh.h5 | grep -A3 DATA | tr -d ' \n')
+  got=$(h5dump -A 0 -d /series/volume_mm3 mh.h5 | grep -A3 DATA | tr -d ' \n')
   expect "two hosts give the same volumes as one ($got vs $ref)" test "$got" = "$ref"
   ;;
 inprocess)
   # The thesis CA driven by the chapter-4 half-space pattern, on the bus and
   # in one process: the same seed must give the same cavities bit for bit.
   printf '[run]\nname = ip\nmax_steps = 60\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ip.ini
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/centroid_mm "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/centroid_mm "$1" | tail -n +2 | md5sum; }
   for seed in 1 2; do
     "$bin/bct" run ip.ini --set run.seed=$seed --run-id bus$seed > out.txt 2>&1 || fail "bus run seed $seed: $(tail -3 out.txt)"
     "$bin/bct" run ip.ini --set run.seed=$seed --run-id solo$seed --in-process > out.txt 2>&1 || fail "in-process run seed $seed: $(tail -3 out.txt)"
@@ -307,7 +307,7 @@ inprocess)
   ;;
 replay)
   printf '[run]\nname = rp\nmax_steps = 60\nseed = 4\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > rp.ini
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
   "$bin/bct" run rp.ini --run-id orig > out.txt 2>&1 || fail "recorded run: $(tail -3 out.txt)"
   "$bin/bct" replay orig.h5 --swap healing=ca-hcp --run-id same > out.txt 2>&1 || fail "replay into ca-hcp: $(tail -3 out.txt)"
   expect "replay into the same healing plugin and seed reproduces the cavities bit for bit" test "$(dump orig.h5)" = "$(dump same.h5)"
@@ -357,7 +357,7 @@ restart)
   # restart = yes: a component SIGKILLed mid-run is restarted from its last
   # checkpoint, every process rolls back to it, and the run ends with the
   # cavities of an uninterrupted run, bit for bit.
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
   opts="--set healing.shrink=3 --set run.max_steps=30 --set run.checkpoint_every=5 --set healing.sleep_ms=60"
   "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
   for victim in healing mechanics; do
@@ -386,7 +386,7 @@ resume)
   # A run stopped three ways (launcher SIGKILLed, Ctrl-C, scheduler
   # SIGKILLed) and continued with bct run --resume ends with the cavities of
   # an uninterrupted run, bit for bit, in the same record.
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
   opts="--set healing.shrink=3 --set run.max_steps=30 --set run.checkpoint_every=5 --set healing.sleep_ms=60"
   "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
   for how in launcher-kill ctrl-c scheduler-kill; do
@@ -423,7 +423,7 @@ badckpt)
   # cut, and ends with the cavities of an uninterrupted run. Before the
   # checksums the flips were restored silently and the truncated file made
   # every --resume fail after cutting the record.
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
   opts="--set healing.shrink=2 --set run.max_steps=40 --set run.checkpoint_every=10 --set healing.sleep_ms=40"
   "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
   for how in flip-tgf flip-healing cut-mechanics; do
@@ -456,7 +456,7 @@ loss)
   # with a message instead of computing on missing data.
   command -v nft > /dev/null || { echo "nft missing (apt-get install nftables)"; exit 1; }
   printf '[run]\nname = ls\nmax_steps = 25\nheartbeat_timeout_s = 4\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 10\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > ls.ini
-  dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
   netns=$(dirname "$0")/netns-run
   t0=$(date +%s.%N)
   "$bin/bct" run ls.ini --run-id clean > out.txt 2>&1 || fail "clean run: $(tail -2 out.txt)"
@@ -513,7 +513,7 @@ twins)
   # Two runs on one bus at once, different run ids: neither disturbs the other.
   netns=$(dirname "$0")/netns-run
   printf '[run]\nname = tw\nmax_steps = 20\n[domain]\nnx = 30\nny = 30\nnz = 30\nwound_radius_mm = 8\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > tw.ini
-  dump() { h5dump -d /cavity/ijk -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
+  dump() { h5dump -A 0 -d /cavity/ijk -d /series/volume_mm3 "$1" | tail -n +2 | md5sum; }
   "$bin/bct" run tw.ini --run-id solo1 --set run.seed=1 > out.txt 2>&1 || fail "solo run 1"
   "$bin/bct" run tw.ini --run-id solo2 --set run.seed=2 > out.txt 2>&1 || fail "solo run 2"
   "$netns" sh -c "\"$bin/bct\" run tw.ini --host-network --run-id twin1 --set run.seed=1 > out1.txt 2>&1 & \"$bin/bct\" run tw.ini --host-network --run-id twin2 --set run.seed=2 > out2.txt 2>&1; wait"
@@ -562,7 +562,7 @@ outcome)
   # the plugin over the bus to the logger's record (and in one process, and
   # through a replay), then bct info and bct plot.
   sed '/plugin = test-mech/a outcome = yes\nevery = 2' base.ini | sed 's/^max_steps = 40/max_steps = 6/' > oc.ini
-  outcome_of() { h5dump -g /outcome "$1" | tail -n +2 | md5sum; }
+  outcome_of() { h5dump -A 0 -g /outcome "$1" | tail -n +2 | md5sum; }
   "$bin/bct" run oc.ini --run-id bus > out.txt 2>&1 || fail "bus run: $(tail -3 out.txt)"
   expect "outcome steps 0, 2, 4, 6" sh -c "h5dump -d /outcome/step bus.h5 | grep -q '0, 2, 4, 6'"
   expect "BRA of step 6 recorded (12.5 mm)" sh -c "h5dump -d /outcome/bra_mm bus.h5 | grep -q '11, 11.5, 12, 12.5'"

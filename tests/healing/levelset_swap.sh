@@ -50,7 +50,7 @@ expect "the replay closes: $(grep 'run ended' replay.txt)" grep -q "run ended: c
 expect "the replay's record names plugin levelset" sh -c "h5dump -a /plugin_healing swapped.h5 | grep -q '\"levelset\"'"
 expect "the replay did not re-solve mechanics" sh -c "h5dump -a /plugin_mechanics swapped.h5 | grep -q recorded-mechanics"
 expect "the replayed cavities differ from ca-hcp's" sh -c \
-  "test \"\$(h5dump -d /series/volume_mm3 orig.h5 | md5sum)\" != \"\$(h5dump -d /series/volume_mm3 swapped.h5 | md5sum)\""
+  "test \"\$(h5dump -A 0 -d /series/volume_mm3 orig.h5 | md5sum)\" != \"\$(h5dump -A 0 -d /series/volume_mm3 swapped.h5 | md5sum)\""
 
 # (3) one recorded stream, two healing models, one comparison
 timeout -s INT 90 "$bin/bct" replay orig.h5 --swap healing=ca-hcp --run-id ca > replay_ca.txt 2>&1

@@ -17,7 +17,7 @@ rm -rf "$work" && mkdir -p "$work" && cd "$work" || exit 1
 fails=0 resumed=0
 small="--set run.seed=1 --set domain.nx=40 --set domain.ny=40 --set domain.nz=40 --set domain.wound_radius_mm=13"
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-dump() { h5dump -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
+dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
 
 "$bin/bct" run "$config" --run-id ref --output . $small > ref.txt 2>&1 || { fail "reference run: $(tail -2 ref.txt)"; exit 1; }
 ref=$(dump ref.h5)

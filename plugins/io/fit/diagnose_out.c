@@ -297,10 +297,13 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
         bct_config *c = bct_config_load(rep->p.setup.config, NULL, all, nl + nr + 1, err);
         char *text = c ? bct_config_to_text(c) : NULL;
         FILE *f = text ? fopen(path, "w") : NULL;
+        /* Escaped: a newline in a file name would end the comment line. */
+        char *epath = g_strescape(path, NULL), *econf = g_strescape(rep->p.setup.config, NULL),
+             *edata = g_strescape(rep->d->file, NULL);
         if (f) {
             fprintf(f, "# %s - written by bct diagnose from %s and %s: %s%s on the fitting lattice,\n"
                        "# the measured initial cavity, dt_days fitted%s.\n",
-                    path, rep->p.setup.config, rep->d->file, cause ? "the model extended by " : "the baseline",
+                    epath, econf, edata, cause ? "the model extended by " : "the baseline",
                     cause ? cause_name[cause] : "",
                     cause == CAUSE_US_BIAS ? " (us_bias is a measurement model: no key here)" : "");
             fputs(text, f);
@@ -308,7 +311,7 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
         }
         if (c && rc)
             bct_error_set(err, "%s: cannot write", path);
-        g_free(text);
+        g_free(text), g_free(epath), g_free(econf), g_free(edata);
         bct_config_destroy(c);
     }
     fit_strv_free(lat, nl), fit_strv_free(res, nr);
