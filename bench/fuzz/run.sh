@@ -57,7 +57,7 @@ libs_h5="$(pkg-config --libs hdf5) -lm"
 bus_src="$src/bus/msgconv.c $src/bus/core/params.c $src/bus/core/outcome.c $(ls "$src/bus/core/digest.c" 2> /dev/null) $gen/bct_*_t.c"
 data_src="$src/plugins/io/fit/data.c $src/bus/core/params.c"
 rec_src="$src/plugins/io/record.c $src/plugins/io/record_read.c $src/plugins/io/record_h5.c
-         $src/plugins/io/record_xdmf.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
+         $src/plugins/io/record_xdmf.c $src/plugins/io/record_snapshot.c $src/plugins/common/hcp.c $src/plugins/common/cavity.c
          $src/plugins/common/sample.c $src/bus/core/params.c $src/bus/core/outcome.c $src/bus/core/digest.c
          $src/plugins/io/h5check.c"
 
@@ -104,7 +104,7 @@ wait
   link fuzz_msg "$here/fuzz_msg.c" $bus_src -- $libs_bus
   link fuzz_chunk "$here/fuzz_chunk.c" $bus_src -- $libs_bus
   link fuzz_config "$here/fuzz_config.c" "$src/bus/core/config.c" "$src/bus/core/params.c" -- $libs_bus
-  link fuzz_record "$here/fuzz_record.c" $rec_src -- $libs_h5
+  link fuzz_record "$here/fuzz_record.c" $rec_src -- $libs_h5 -lhdf5_hl
   link fuzz_data "$here/fuzz_data.c" $data_src -- $libs_h5 -lhdf5_hl
 } || exit 1
 for t in $targets; do [ -x "$out/$t" ] || exit 1; done

@@ -38,7 +38,7 @@ wait $pid; rc=$?
 cat inject.txt
 [ $rc = 0 ] || fail "run with injection: exit $rc: $(tail -3 run.txt)"
 [ $irc = 0 ] || fail "heartbeats did not count the rejections: $(tail -1 inject.txt)"
-vol() { h5dump -d /series/volume_mm3 "$1" | sed -n '/DATA {/,/}/p' | tr -d ' \n'; }
+vol() { h5dump -A 0 -d /series/volume_mm3 "$1" | sed -n '/DATA {/,/}/p' | tr -d ' \n'; }
 ref=$(vol ref-$$.h5) got=$(vol inj-$$.h5)
 [ -n "$ref" ] && [ "$ref" = "$got" ] || fail "volumes differ: '$got' vs '$ref'"
 expect_log() { # expect_log WHO PATTERN
