@@ -64,18 +64,23 @@ static void test_h5py(const char *live, int fd)
     char script[1024], cmd[4096], out[4096];
     snprintf(script, sizeof script, "%s/swmr.py", dir);
     FILE *f = fopen(script, "w");
-    fputs("import sys, h5py\n"
+    /* Refreshed every 0.1 s until the dataset grows (10 s at most). */
+    fputs("import sys, time, h5py\n"
           "f = h5py.File(sys.argv[1], 'r', libver='latest', swmr=True)\n"
           "d = f['series/step']\n"
-          "print(len(d), flush=True)\n"
-          "sys.stdin.readline()\n"
-          "d.refresh()\n"
-          "print(len(d), d.attrs['units'].decode() if isinstance(d.attrs['units'], bytes) else d.attrs['units'])\n",
+          "n = len(d)\n"
+          "print(n, flush=True)\n"
+          "for _ in range(100):\n"
+          "    time.sleep(0.1)\n"
+          "    d.refresh()\n"
+          "    if len(d) > n:\n"
+          "        break\n"
+          "u = d.attrs['units']\n"
+          "print(len(d), u.decode() if isinstance(u, bytes) else u)\n",
           f);
     fclose(f);
-    /* The second read comes after 20 more acknowledged steps (fed through stdin). */
     int32_t before = syn_wait_acks(fd, 0);
-    snprintf(cmd, sizeof cmd, "(sleep 0.5; echo) | /usr/bin/python3 '%s' '%s'", script, live);
+    snprintf(cmd, sizeof cmd, "/usr/bin/python3 '%s' '%s'", script, live);
     FILE *p = popen(cmd, "r");
     long n1 = -1, n2 = -1;
     char units[64] = "";

@@ -16,7 +16,8 @@ add_executable(bct-synth synth_main.c)
 target_link_libraries(bct-synth PRIVATE bctfit)
 
 add_executable(bct-diagnose diagnose_main.c)
-target_link_libraries(bct-diagnose PRIVATE bctfit)
+pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
+target_link_libraries(bct-diagnose PRIVATE bctfit PkgConfig::FONTCONFIG)
 
 add_executable(bct-fit fit_main.c)
 target_link_libraries(bct-fit PRIVATE bctfit)

@@ -5,6 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <cairo.h>
+#include <fontconfig/fontconfig.h>
+
 #include "cli.h"
 #include "diagnose.h"
 
@@ -97,5 +100,9 @@ int main(int argc, char **argv)
     }
     diag_report_free(&rep);
     free(png_d), free(ext_d), free((void *)o.setup.over);
+    /* The PNG's text loaded fonts: free cairo's and fontconfig's caches so
+     * leak checkers see only our leaks (as bct-plot does). */
+    cairo_debug_reset_static_data();
+    FcFini();
     return rc ? 1 : 0;
 }
