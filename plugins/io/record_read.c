@@ -426,7 +426,7 @@ void bct_record_reader_close(bct_record_reader *rd)
     free(rd);
 }
 
-int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
+static int refresh_once(bct_record_reader *rd, bct_error *err)
 {
     if (!rd->complete) {
         hid_t all[RH5_NSERIES + 3 * BCT_FIELDS + 4 + BCT_OUTCOME_N + 4];
@@ -455,6 +455,20 @@ int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
                 return rh5_fail(err, rd->path, "cannot refresh the growing record");
     }
     return load_all(rd, err);
+}
+
+/* A read that meets the writer's flush of a step can fail its checksums for
+ * longer than the SWMR read attempts wait (io_kill saw it in 1 of 25 runs):
+ * a growing file is tried again for about 0.1 s before it counts as
+ * unreadable. */
+int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
+{
+    for (int attempt = 0;; attempt++) {
+        int rc = refresh_once(rd, err);
+        if (rc == 0 || rd->complete || attempt == 4)
+            return rc;
+        usleep(20000);
+    }
 }
 
 const bct_record_meta *bct_record_reader_meta(const bct_record_reader *rd)
