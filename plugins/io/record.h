@@ -1,7 +1,7 @@
 /* record.h - the run record: one HDF5 file per run holding the run's identity
  * (config, seed, plugins, lattice), one row per step of summary series, the
- * cavity point sets and the strain-energy/TGF fields, plus an XDMF sidecar so
- * ParaView opens the fields. Written in SWMR mode and flushed after every step
+ * cavity point sets and the strain-energy/TGF fields, plus an XDMF 3 sidecar
+ * (record_xdmf.h) so ParaView and meshio open the lattice, cavity and fields. Written in SWMR mode and flushed after every step
  * so a reader can follow a growing file and a SIGKILLed run keeps every step
  * that finished. DESIGN section 8.
  *
@@ -68,6 +68,10 @@ typedef struct bct_record_meta {
     double wound_axes_mm[3];    /* ellipsoid semi-axes, all 0 = sphere (bct_domain) */
     /* Unit of each field's stored values; NULL = "1" (normalised to [0,1]). */
     const char *field_units[BCT_FIELDS];
+    /* Unit of each field before normalisation (bct_grid.unit_raw: the
+     * mechanics' "J/m^3"), of /fields/<f>_max and, for the strain energy,
+     * /series/strain_max; NULL = unknown ("1"). */
+    const char *field_raw_units[BCT_FIELDS];
 } bct_record_meta;
 
 typedef struct bct_record_row {
@@ -85,6 +89,9 @@ void bct_record_meta_from_domain(bct_record_meta *m, const bct_domain *d);
 
 /* ---- writing ------------------------------------------------------------ */
 
+/* 0 if a record may be created at path: it does not exist, or force; else
+ * -1 with err naming it (what bct_record_create refuses first). */
+int bct_record_check_path(const char *path, int force, bct_error *err);
 /* Creates path (and its XDMF sidecar); refuses to overwrite an existing file
  * unless force. All datasets are created here, then SWMR writing starts.
  * Caller owns the result; bct_record_close flushes and frees it. NULL on error. */
@@ -123,7 +130,7 @@ int bct_record_field(bct_record *r, const char *name, int32_t step, const bct_gr
 /* Flushes the cavity and fields appended since the last row, then appends a
  * row to every series and flushes again (H5Fflush), so a row in the file
  * means its step's data is too (what bct_record_reopen relies on after a
- * kill); if a field was added since, rewrites the XDMF sidecar. Steps must increase from
+ * kill); then adds the step to the XDMF sidecar (its cavity, new fields). Steps must increase from
  * row to row (a repeated or older step is refused). */
 int bct_record_step(bct_record *r, const bct_record_row *row, bct_error *err);
 /* One whole step as the coupling produced it: the cavity, the fields that
@@ -138,15 +145,15 @@ int bct_record_close(bct_record *r, bct_error *err);
 /* The sidecar's path, owned by r. */
 const char *bct_record_xdmf_path(const bct_record *r);
 
-/* Writes the XDMF sidecar for a record file: a temporal collection of
- * curvilinear (3DSMesh) grids over the lattice site positions, one per field
- * step. steps/times: the union of field steps in ascending order; has[f][s]
- * tells which field exists at step s. Written to a temporary file and renamed. */
-int bct_record_write_xdmf(const char *xdmf_path, const char *h5_path, const int dims[3],
-                          size_t nsteps, const int32_t *steps, const double *times,
-                          const size_t *const slot[BCT_FIELDS], bct_error *err);
-
 /* ---- reading ------------------------------------------------------------ */
+
+/* Copies the record at src as it stands (read in SWMR mode if its writer is
+ * still appending) to a new, closed file dst that any HDF5 tool opens
+ * (h5dump, h5ls): the root attributes and every group. Refuses an existing
+ * dst unless force. The copy's dimension scales point nowhere (HDF5 copies
+ * no object reference between files); a series may have one row more than
+ * another when a step was being appended. 0, or -1 with err naming the file. */
+int bct_record_snapshot(const char *src, const char *dst, int force, bct_error *err);
 
 typedef struct bct_record_reader bct_record_reader;
 
@@ -180,6 +187,10 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
 /* The string attribute name of the root ("bct_version", "bct_commit": the
  * build that wrote the record), malloc'd (caller frees); NULL when absent. */
 char *bct_record_reader_root_string(const bct_record_reader *rd, const char *name);
+
+/* The CF units of /fields/<name>_max: the field before normalisation
+ * ("J m-3"); "" for a record from before units. Owned by rd. */
+const char *bct_record_reader_field_raw_unit(const bct_record_reader *rd, const char *name);
 
 /* Rows that every series holds (a kill between two series writes leaves the
  * shorter length). Owned by rd. */

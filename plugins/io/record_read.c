@@ -12,13 +12,13 @@
 #include <string.h>
 #include <unistd.h>
 
-#define NSTR (4 + 2 * BCT_ROLES + BCT_FIELDS)
-#define SWMR_READ_ATTEMPTS 20
+#define NSTR (4 + 2 * BCT_ROLES + 2 * BCT_FIELDS)
 /* Limits a hostile file cannot talk us past: [run] max_steps and [domain]
  * nx/ny/nz allow no more, so a real record never has more. */
 #define MAX_ROWS 10000000LL
 #define MAX_DIM  2048
 #define STR_FIELD_UNIT (4 + 2 * BCT_ROLES)
+#define STR_RAW_UNIT (STR_FIELD_UNIT + BCT_FIELDS)
 /* No breast mesh has more skin nodes than this. */
 #define MAX_SKIN_NODES 10000000
 
@@ -53,34 +53,11 @@ struct bct_record_reader {
     size_t  nf[BCT_FIELDS];
 };
 
-/* Opens read-only; a file whose writer has not closed it (running or killed)
- * only opens in SWMR read mode, which also tells us it is not complete. */
+/* Opens read-only, in SWMR read mode when the writer has not closed it. */
 static int open_file(bct_record_reader *rd, bct_error *err)
 {
-    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (rd->file >= 0) {
-        rd->complete = 1;
-        return 0;
-    }
-    bct_error first;
-    rh5_fail(&first, rd->path, "cannot open the record");
-    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
-    H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
-    /* SWMR reads retry a bad metadata checksum with a doubling sleep, 100
-     * times by default: a corrupt file took over ten minutes to refuse
-     * (bench/fuzz/fuzz_record). 20 attempts wait about 1 ms in total, which
-     * covers a read torn by a writer's flush. */
-    H5Pset_metadata_read_attempts(fapl, SWMR_READ_ATTEMPTS);
-    rd->file = H5Fopen(rd->path, H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl);
-    H5Pclose(fapl);
-    H5Eclear2(H5E_DEFAULT);
-    if (rd->file < 0) {
-        if (err)
-            *err = first;
-        return -1;
-    }
-    rd->complete = 0;
-    return 0;
+    rd->file = rh5_open_read(rd->path, &rd->complete, err);
+    return rd->file < 0 ? -1 : 0;
 }
 
 /* A dataset must have the rank and trailing dims the writer gives it and at
@@ -160,6 +137,7 @@ static int open_datasets(bct_record_reader *rd, bct_error *err)
             return bct_error_set(err, "%s: not a complete bct record: /fields/%s is missing",
                                  rd->path, bct_record_field_names[f]);
         rd->strs[STR_FIELD_UNIT + f] = rh5_read_attr_string(rd->field[f], "unit");
+        rd->strs[STR_RAW_UNIT + f] = rh5_read_attr_string(rd->fmax_ds[f], "units");
     }
     if (rh5_open_cavity(rd->file, &rd->cav, &rd->cav_steps) < 0)
         return bct_error_set(err, "%s: not a complete bct record: /cavity is missing", rd->path);
@@ -448,7 +426,7 @@ void bct_record_reader_close(bct_record_reader *rd)
     free(rd);
 }
 
-int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
+static int refresh_once(bct_record_reader *rd, bct_error *err)
 {
     if (!rd->complete) {
         hid_t all[RH5_NSERIES + 3 * BCT_FIELDS + 4 + BCT_OUTCOME_N + 4];
@@ -479,6 +457,20 @@ int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
     return load_all(rd, err);
 }
 
+/* A read that meets the writer's flush of a step can fail its checksums for
+ * longer than the SWMR read attempts wait (io_kill saw it in 1 of 25 runs):
+ * a growing file is tried again for about 0.1 s before it counts as
+ * unreadable. */
+int bct_record_reader_refresh(bct_record_reader *rd, bct_error *err)
+{
+    for (int attempt = 0;; attempt++) {
+        int rc = refresh_once(rd, err);
+        if (rc == 0 || rd->complete || attempt == 4)
+            return rc;
+        usleep(20000);
+    }
+}
+
 const bct_record_meta *bct_record_reader_meta(const bct_record_reader *rd)
 {
     return &rd->meta;
@@ -504,6 +496,13 @@ const char *bct_record_reader_field_unit(const bct_record_reader *rd, const char
 char *bct_record_reader_root_string(const bct_record_reader *rd, const char *name)
 {
     return rh5_read_attr_string(rd->file, name);
+}
+
+const char *bct_record_reader_field_raw_unit(const bct_record_reader *rd, const char *name)
+{
+    int f = bct_record_field_index(name);
+    const char *u = f < 0 ? NULL : rd->strs[STR_RAW_UNIT + f];
+    return u ? u : "";
 }
 
 const char *bct_record_reader_units(const bct_record_reader *rd)

@@ -57,3 +57,10 @@ foreach(case options unknown version record help format)
            ${CMAKE_SOURCE_DIR}/examples/diagnose.ini)
   set_tests_properties(framework.cli.${case} PROPERTIES LABELS framework TIMEOUT 300)
 endforeach()
+
+# What bct monitor shows over a whole run, frame by frame, against the
+# record: the step's own numbers, % of the step-0 volume, the gravity solve
+# waited for, 80 columns, "ended" after a normal end.
+add_test(NAME framework.monitor COMMAND ${NETNS} bash ${CMAKE_CURRENT_SOURCE_DIR}/monitor.sh ${BCT_BIN_DIR}
+         ${CMAKE_CURRENT_BINARY_DIR}/monitor)
+set_tests_properties(framework.monitor PROPERTIES LABELS framework TIMEOUT 120)

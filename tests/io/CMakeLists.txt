@@ -22,7 +22,8 @@ set_tests_properties(io_kill_points PROPERTIES LABELS "io" TIMEOUT 300)
 add_executable(test_tools test_tools.c)
 target_link_libraries(test_tools PRIVATE iosynth PkgConfig::CAIRO)
 add_test(NAME io_tools COMMAND test_tools $<TARGET_FILE:bct-info> $<TARGET_FILE:bct-plot>
-         $<TARGET_FILE:h5flip> ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
+         $<TARGET_FILE:h5flip> $<TARGET_FILE:bct-fit> ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+         ${CMAKE_CURRENT_BINARY_DIR}/work_tools)
 set_tests_properties(io_tools PROPERTIES LABELS "io" TIMEOUT 120)
 
 add_executable(test_resume test_resume.c)
@@ -48,3 +49,23 @@ add_executable(test_diskfull test_diskfull.c)
 target_link_libraries(test_diskfull PRIVATE iosynth bctckpt)
 add_test(NAME io_diskfull COMMAND test_diskfull ${CMAKE_CURRENT_BINARY_DIR}/work_diskfull)
 set_tests_properties(io_diskfull PROPERTIES LABELS "io" TIMEOUT 60)
+
+# The XDMF 3 sidecar read by meshio: lattice, cavity and fields of every step
+# (skipped, exit 77, without Debian's python3-meshio and python3-h5py).
+add_executable(xdmf_meshio xdmf_meshio.c)
+target_link_libraries(xdmf_meshio PRIVATE iosynth)
+add_test(NAME io_xdmf_meshio COMMAND xdmf_meshio ${CMAKE_CURRENT_SOURCE_DIR}/xdmf_meshio.py
+         ${CMAKE_CURRENT_BINARY_DIR}/work_xdmf_meshio)
+set_tests_properties(io_xdmf_meshio PROPERTIES LABELS "io" TIMEOUT 60 SKIP_RETURN_CODE 77)
+
+# CF units on every dataset, the raw strain-energy unit, HDF5 dimension scales.
+add_executable(test_units test_units.c)
+target_link_libraries(test_units PRIVATE iosynth bctrunrecord ${HDF5_HL_LIBRARIES})
+add_test(NAME io_units COMMAND test_units ${CMAKE_CURRENT_BINARY_DIR}/work_units)
+set_tests_properties(io_units PROPERTIES LABELS "io" TIMEOUT 60)
+
+# A live record (its writer appending): bct info, bct info --snapshot + h5dump, h5py SWMR.
+add_executable(test_live test_live.c)
+target_link_libraries(test_live PRIVATE iosynth)
+add_test(NAME io_live COMMAND test_live $<TARGET_FILE:bct-info> ${CMAKE_CURRENT_BINARY_DIR}/work_live)
+set_tests_properties(io_live PROPERTIES LABELS "io" TIMEOUT 60)
