@@ -386,6 +386,15 @@ static int run(scheduler *s)
         }
         fprintf(stderr, "bct-scheduler: resumed from the checkpoint of step %d\n", s->resume_from);
         n0 = s->resume_from + 1;
+        /* A run killed after its last step but before it closed: the newest
+         * checkpoint is that last step, and there is nothing to run. */
+        bct_schedule_ends(s->cfg, s->resume_from, s->closed, reason, sizeof reason);
+        if (reason[0]) {
+            publish_phase(s, s->resume_from, BCT_STEP_T_END, reason);
+            fprintf(stderr, "bct-scheduler: run ended: %s, at the checkpoint resumed from\n", reason);
+            traffic_summary(s);
+            return 0;
+        }
     }
     for (int32_t n = n0;; n++) {
         int rc = run_step(s, n, BCT_STEP_T_BEGIN);

@@ -452,6 +452,15 @@ resume)
     expect "$how: resumed from a checkpoint" grep -q "resuming .*$how.h5 from the checkpoint of step" res-$how.txt
     expect "$how: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump $how.h5)"
   done
+  # A run that had reached its last step (the newest checkpoint is it):
+  # --resume ends at once (before: it began step max_steps + 1, which the
+  # components refused as not a step of the run, 200 times, and failed).
+  "$bin/bct" run base.ini --run-id fin --set run.max_steps=20 --set run.checkpoint_every=10 \
+    --set healing.shrink=1 > out.txt 2>&1 || fail "run to max_steps: $(tail -2 out.txt)"
+  "$bin/bct" run --resume fin.h5 > out.txt 2>&1; rc=$?
+  expect "--resume of a run at max_steps exits 0 (rc=$rc): $(tail -3 out.txt | tr '\n' ' ')" test $rc = 0
+  expect "--resume of a run at max_steps ends at the checkpoint" grep -q "run ended: max_steps = 20 reached .*at the checkpoint resumed from" out.txt
+  expect "its record keeps steps 0 to 20" sh -c "h5dump -d /series/step fin.h5 | grep -q '( 21 )'"
   "$bin/bct" run --resume ref.h5 --set run.seed=3 > out.txt 2>&1; rc=$?
   expect "--resume refuses config changes (rc=$rc)" sh -c "test $rc = 2 && grep -q 'takes no CONFIG, --set' out.txt"
   no_orphans
@@ -465,7 +474,10 @@ badckpt)
   # checksums the flips were restored silently and the truncated file made
   # every --resume fail after cutting the record.
   dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
-  opts="--set healing.shrink=2 --set run.max_steps=40 --set run.checkpoint_every=10 --set healing.sleep_ms=40"
+  # 100 ms a step: the kill after step 30's checkpoints must land before
+  # step 40 even on a loaded machine (with 40 ms the runs of a CI run under
+  # load had ended, and so resumed from step 40, before the kill).
+  opts="--set healing.shrink=2 --set run.max_steps=40 --set run.checkpoint_every=10 --set healing.sleep_ms=100"
   "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
   for how in flip-tgf flip-healing cut-mechanics; do
     setsid "$bin/bct" run base.ini --run-id $how $opts > out-$how.txt 2>&1 &
