@@ -48,7 +48,7 @@ if ! ls "$gen"/bct_*_t.c > /dev/null 2>&1; then
 fi
 
 flags="-g -O1 -std=c11 -D_GNU_SOURCE -fno-omit-frame-pointer -fsanitize=fuzzer,address,undefined
-       -fno-sanitize-recover=undefined -I$src/bus -I$src/bus/core -I$gen -I$src/plugins/io -I$src/plugins/common -I$src/plugins/io/fit
+       -fno-sanitize-recover=undefined -I$src/bus -I$src/bus/core -I$gen -I$build/generated -I$src/plugins/io -I$src/plugins/common -I$src/plugins/io/fit
        $(pkg-config --cflags lcm glib-2.0 hdf5)"
 libs_bus="$(pkg-config --libs lcm glib-2.0) -lpthread"
 libs_h5="$(pkg-config --libs hdf5) -lm"
