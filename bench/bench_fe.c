@@ -5,7 +5,9 @@
  * (linear-elastic vs neohookean). Prints; never fails on time.
  * Usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)]
  *        bench_fe resolve [voxel_mm (3.6)]: the gravity solve and the
- *        re-solve only (a few minutes less). */
+ *        re-solve only (a few minutes less).
+ *        bench_fe limits | gravity V [auto|direct|mg] [key=value] |
+ *        agree V | scale [mg|direct] | why V: mechanics at scale (fe_scale.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +15,7 @@
 
 #include "cavity.h"
 #include "fe_plugin.h"
+#include "fe_scale.h"
 
 /* The healing side's default domain: 60^3 sites of radius 0.5 mm, wound
  * sphere of 20 mm at the box centre. */
@@ -30,13 +33,18 @@ static void cavity(const bct_domain *d, double radius, bct_cavity *c)
         fprintf(stderr, "bench_fe: out of memory\n");
 }
 
-static fe_plugin_state *make(int law, const char *voxel, const char *solver)
+/* The plugin at voxel mm with linear_solver = solver and up to 4 more
+ * key=value pairs (NULL-terminated). */
+static fe_plugin_state *make_kv(int law, const char *voxel, const char *solver, const char *const *more)
 {
     char v[64], s[64];
     snprintf(v, sizeof v, "voxel_mm=%s", voxel);
     snprintf(s, sizeof s, "linear_solver=%s", solver);
-    const char *kv[] = {v, s};
-    bct_params *p = bct_params_create("bench", "mechanics", kv, 2);
+    const char *kv[6] = {v, s};
+    int n = 2;
+    while (more && more[n - 2] && n < 6)
+        kv[n] = more[n - 2], n++;
+    bct_params *p = bct_params_create("bench", "mechanics", kv, n);
     bct_domain d = domain();
     bct_error err = {0};
     void *self = NULL;
@@ -44,6 +52,13 @@ static fe_plugin_state *make(int law, const char *voxel, const char *solver)
         fprintf(stderr, "bench_fe: %s\n", err.msg);
     bct_params_destroy(p);
     return self;
+}
+
+/* The plugin as it always was here: the direct solver. */
+static fe_plugin_state *make(int law, const char *voxel, const char *solver)
+{
+    const char *const more[] = {"solver=direct", NULL};
+    return make_kv(law, voxel, solver, more);
 }
 
 /* Figures of one solve: the sparse statistics accumulate over the run, so
@@ -193,9 +208,44 @@ static void laws(const char *voxel)
     fe_plugin_destroy(st[0]), fe_plugin_destroy(st[1]);
 }
 
+/* The phantom against the same phantom with skin as soft as fat: Newton
+ * iterations, fill and time (why the phantom costs more than a block). */
+static void why(const char *voxel)
+{
+    fe_scale_limits();
+    fe_scale_gravity(voxel, "direct", NULL, NULL);
+    fe_scale_gravity(voxel, "direct", "mu_skin_kPa=1", NULL);
+    fe_scale_gravity(voxel, "mg", NULL, NULL);
+    fe_scale_gravity(voxel, "mg", "mu_skin_kPa=1", NULL);
+}
+
+/* bench_fe's modes for mechanics at scale; 1 when argv named none. */
+static int scale_modes(int argc, char **argv)
+{
+    static const char *const sizes[] = {"3.6", "2.5", "1.8"};
+    const char *v = argc > 2 ? argv[2] : "3.6";
+    if (!strcmp(argv[1], "limits"))
+        fe_scale_limits();
+    else if (!strcmp(argv[1], "gravity")) {
+        fe_scale_limits();
+        double t = fe_scale_gravity(v, argc > 3 ? argv[3] : "auto", argc > 4 ? argv[4] : NULL, NULL);
+        printf("  goals: 128k DOF gravity solve <= 10 s, 1M DOF <= 60 s; this one %.2f s\n", t);
+    } else if (!strcmp(argv[1], "agree"))
+        fe_scale_agree(v);
+    else if (!strcmp(argv[1], "scale"))
+        fe_scale_sizes(argv[0], 3, sizes, argc > 2 ? argv[2] : "mg");
+    else if (!strcmp(argv[1], "why"))
+        why(v);
+    else
+        return 1;
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     setvbuf(stdout, NULL, _IOLBF, 0); /* figures appear as they are measured */
+    if (argc > 1 && scale_modes(argc, argv) == 0)
+        return 0;
     if (argc > 1 && !strcmp(argv[1], "resolve")) {
         coupled(argc > 2 ? argv[2] : "3.6", 1);
         return 0;

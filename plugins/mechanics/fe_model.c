@@ -55,6 +55,23 @@ static int geometry(fe_model *M, bct_error *err)
     return 0;
 }
 
+/* The voxel-corner indices of the nodes, which the multigrid coarsens
+ * (FE_SOLVER_MG); nothing for a mesh without a voxel grid. */
+static int set_grid(fe_model *M)
+{
+    const fe_mesh *m = M->mesh;
+    if (!(m->h_m[0] > 0 && m->h_m[1] > 0 && m->h_m[2] > 0))
+        return 0;
+    int32_t *ijk = malloc(3 * m->nn * sizeof *ijk);
+    if (!ijk)
+        return -1;
+    for (size_t q = 0; q < 3 * m->nn; q++)
+        ijk[q] = (int32_t)lround((m->X[q] - m->origin_m[q % 3]) / m->h_m[q % 3]);
+    int rc = fe_sparse_set_grid(M->K, ijk);
+    free(ijk);
+    return rc;
+}
+
 fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error *err)
 {
     fe_model *M = calloc(1, sizeof *M);
@@ -98,7 +115,9 @@ fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error
         M->mass[e] = o->mat[mesh->label[e]].rho * M->V0[e];
     }
     M->K = fe_sparse_create(nn, ne, mesh->tet, err);
-    if (!M->K) {
+    if (!M->K || set_grid(M)) {
+        if (M->K)
+            bct_error_set(err, "model: out of memory for the lattice of %zu nodes", nn);
         fe_model_destroy(M);
         return NULL;
     }
@@ -353,7 +372,8 @@ static double potential(const fe_model *M, const double *u, double t)
 static double line_search(fe_model *M, double t, int near)
 {
     size_t n = 3 * M->mesh->nn;
-    double slope = 0, alpha = 1.0;
+    double slope = 0, alpha = 1.0, t0 = now();
+    int found = 0;
     for (size_t i = 0; i < n; i++)
         slope += M->R[i] * M->du[i];
     double E0 = potential(M, M->u, t);
@@ -363,10 +383,11 @@ static double line_search(fe_model *M, double t, int near)
         double E = potential(M, M->ut, t);
         if (isinf(E))
             continue;
-        if (near || slope >= 0 || E <= E0 + 1e-4 * alpha * slope)
-            return alpha;
+        if ((found = near || slope >= 0 || E <= E0 + 1e-4 * alpha * slope))
+            break;
     }
-    return 0;
+    M->log.t_line += now() - t0;
+    return found ? alpha : 0;
 }
 
 /* The seroma's volume constraint is on: fluid elements present and a target. */
@@ -388,6 +409,16 @@ static double norm2(const double *x, size_t n)
     return sqrt(s);
 }
 
+/* K x = b to the relative tolerance eta when the solver is iterative (CG
+ * on an earlier factor, or the multigrid, which always is), else exactly. */
+static int linear_solve(fe_model *M, const double *b, double *x, double eta, bct_error *err)
+{
+    if (M->o.solver == FE_SOLVER_MG)
+        return fe_sparse_solve_mg(M->K, b, x, eta, err);
+    return M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, b, x, eta, err)
+                             : fe_sparse_solve(M->K, M->o.solver, b, x, err);
+}
+
 /* The constraint's relative tolerance on the fluid volume. */
 static const double fluid_vol_tol = 1e-7;
 
@@ -402,8 +433,7 @@ static int bordered(fe_model *M, const double *b, double c, double eta, double *
     double *x2 = calloc(n, sizeof *x2);
     if (!x2)
         return bct_error_set(err, "mechanics: out of memory for the seroma constraint");
-    int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, b, x2, eta, err)
-                               : fe_sparse_solve(M->K, M->o.solver, b, x2, err);
+    int rc = linear_solve(M, b, x2, eta, err);
     double bx1 = 0, bx2 = 0;
     for (size_t i = 0; i < n && !rc; i++)
         bx1 += b[i] * M->du[i], bx2 += b[i] * x2[i];
@@ -460,8 +490,7 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
         double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
         if (con)
             eta = fmin(eta, 1e-3); /* the multiplier needs a good b.x1 */
-        int rc = M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, M->R, M->du, eta, err)
-                                   : fe_sparse_solve(M->K, M->o.solver, M->R, M->du, err);
+        int rc = linear_solve(M, M->R, M->du, eta, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         if (!rc && con)
@@ -544,7 +573,7 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
     double t0 = now();
     if (load_steps < 1)
         load_steps = 1;
-    M->log.t_assemble = 0;
+    M->log.t_assemble = M->log.t_line = 0;
     update_active_nodes(M, !from_zero);
     fe_model_give_birth(M);
     external_force(M);

@@ -33,7 +33,7 @@ typedef struct fe_solve_log {
     int    iters[FE_MAX_LOG];         /* Newton iterations per load step */
     int    n_res;                     /* residual norms of the last load step */
     double res[FE_MAX_LOG];
-    double t_assemble, t_total;       /* s */
+    double t_assemble, t_line, t_total; /* s: assembly, line search (its energies), all */
 } fe_solve_log;
 
 typedef struct fe_model {

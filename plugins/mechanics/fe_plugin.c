@@ -59,12 +59,36 @@ static int read_materials(fe_model_opts *o, bct_params *p, bct_error *err)
     return 0;
 }
 
+enum { SOLVER_AUTO, SOLVER_DIRECT, SOLVER_MG };
+
+static int read_solver_kind(bct_params *p, int *kind, bct_error *err)
+{
+    static const char *const kinds[] = {"auto", "direct", "mg", NULL};
+    return bct_params_choice(p, "solver", "auto", kinds, kind, err);
+}
+
+/* auto: the multigrid from FE_MG_AUTO_DOFS unknowns, the direct solver
+ * (linear_solver) below, where CHOLMOD's factor is cheap and its re-solve
+ * after a healing step needs no factorisation (near block). The figures
+ * behind the threshold: README, Solver. Printed, so a run says what it used. */
+#define FE_MG_AUTO_DOFS 60000
+
+static void choose_solver(fe_model_opts *o, int kind, size_t dofs)
+{
+    int mg = kind == SOLVER_MG || (kind == SOLVER_AUTO && dofs >= FE_MG_AUTO_DOFS);
+    if (mg)
+        o->solver = FE_SOLVER_MG;
+    fprintf(stderr, "mechanics: %zu DOFs, linear solver %s (solver = %s)\n", dofs,
+            mg ? "CG + voxel multigrid" : o->solver == FE_SOLVER_UMFPACK ? "UMFPACK" : "CHOLMOD",
+            kind == SOLVER_AUTO ? "auto" : kind == SOLVER_DIRECT ? "direct" : "mg");
+}
+
 static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, double *band_mm, bct_error *err)
 {
     static const char *const dirs[] = {"standing", "supine", "prone", NULL};
     static const char *const solvers[] = {"cholmod", "umfpack", NULL};
     double g;
-    int dir;
+    int dir, kind;
     long steps, maxit;
     if (bct_params_double(p, "gravity_m_s2", 9.81, 0, 100, &g, err) ||
         bct_params_choice(p, "gravity_dir", "standing", dirs, &dir, err) ||
@@ -74,6 +98,7 @@ static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, dou
         bct_params_double(p, "resolve_tol", 1e-6, 1e-14, 1e-2, &o->resolve_tol, err) ||
         bct_params_choice(p, "linear_solver", "cholmod", solvers, &o->solver, err) ||
         bct_params_bool(p, "reuse_factor", 1, &o->reuse_factor, err) ||
+        read_solver_kind(p, &kind, err) ||
         bct_params_double(p, "skin_fix_band_mm", 10, 0, 500, band_mm, err))
         return -1;
     /* resolve_tol: a re-solve follows every healing step; 1e-6 of the load
@@ -87,6 +112,7 @@ static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, dou
     memcpy(o->gravity, gv[dir], sizeof o->gravity);
     o->max_newton = (int)maxit;
     st->load_steps = (int)steps;
+    choose_solver(o, kind, 3 * st->mesh->nn);
     return 0;
 }
 

@@ -4,7 +4,9 @@
 #include "fe_sparse.h"
 
 #include <cholmod.h>
+#include "fe_mg.h"
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -60,6 +62,15 @@ struct fe_sparse {
     double  *fx;
     void    *sym, *num;
     double   umf_control[UMFPACK_CONTROL];
+    /* FE_SOLVER_MG: the full matrix in rows (= columns: symmetric), its
+     * values gathered from A through full_map, and the hierarchy */
+    int32_t *grid;              /* 3 per node; NULL: no multigrid */
+    fe_csr   full;
+    int64_t *full_map;          /* full entry -> entry of A */
+    fe_mg   *mg;
+    int      mg_valid;          /* hierarchy of some earlier values */
+    double   mg_rate0;          /* log of CG's residual reduction per iteration right after the setup */
+    double   relres;            /* relative residual of the last CG */
     fe_sparse_stats st;
 };
 
@@ -210,6 +221,8 @@ void fe_sparse_destroy(fe_sparse *S)
         umfpack_dl_free_numeric(&S->num);
     if (S->sym)
         umfpack_dl_free_symbolic(&S->sym);
+    fe_mg_destroy(S->mg), fe_csr_free(&S->full);
+    free(S->grid), free(S->full_map);
     free(S->fp), free(S->fi), free(S->fmap), free(S->fx), free(S->w);
     free(S->nlow), free(S->cstart), free(S->low), free(S->lowptr), free(S->rank);
     free(S);
@@ -520,38 +533,65 @@ static int cholmod_path(fe_sparse *S, const double *b, double *x)
 
 /* ---- UMFPACK ----------------------------------------------------------- */
 
-/* The full matrix from the upper triangle; fmap[k] = upper index of full
- * entry k. Rows come out ascending per column (see the loop order). */
-static int build_full(fe_sparse *S)
+/* The full matrix (both triangles) from the upper one, as compressed
+ * columns, which are its rows too; map[k] = upper index of full entry k.
+ * Rows come out ascending per column (see the loop order). */
+static int full_pattern(const fe_sparse *S, fe_csr *F, int64_t **map)
 {
     const int *Ap = S->A->p, *Ai = S->A->i;
     size_t n = S->n, nu = (size_t)Ap[n], nf = 2 * nu - n;
-    S->fp = calloc(n + 1, sizeof *S->fp);
-    S->fi = malloc(nf * sizeof *S->fi);
-    S->fmap = malloc(nf * sizeof *S->fmap);
-    S->fx = malloc(nf * sizeof *S->fx);
-    SuiteSparse_long *cur = malloc(n * sizeof *cur);
-    if (!S->fp || !S->fi || !S->fmap || !S->fx || !cur) {
-        free(cur);
+    F->n = F->ncol = n;
+    F->p = calloc(n + 1, sizeof *F->p);
+    F->j = malloc(nf * sizeof *F->j);
+    F->x = malloc(nf * sizeof *F->x);
+    *map = malloc(nf * sizeof **map);
+    int64_t *cur = malloc(n * sizeof *cur);
+    if (!F->p || !F->j || !F->x || !*map || !cur) {
+        free(cur), free(*map), fe_csr_free(F);
+        *map = NULL;
         return -1;
     }
     for (size_t col = 0; col < n; col++)
         for (int p = Ap[col]; p < Ap[col + 1]; p++) {
-            S->fp[col + 1]++;
+            F->p[col + 1]++;
             if ((size_t)Ai[p] != col)
-                S->fp[Ai[p] + 1]++;
+                F->p[Ai[p] + 1]++;
         }
     for (size_t col = 0; col < n; col++)
-        S->fp[col + 1] += S->fp[col], cur[col] = S->fp[col];
+        F->p[col + 1] += F->p[col], cur[col] = F->p[col];
     for (size_t col = 0; col < n; col++)
         for (int p = Ap[col]; p < Ap[col + 1]; p++) {
             size_t row = (size_t)Ai[p];
-            S->fi[cur[col]] = (SuiteSparse_long)row, S->fmap[cur[col]++] = p;
+            F->j[cur[col]] = (int32_t)row, (*map)[cur[col]++] = p;
             if (row != col)
-                S->fi[cur[row]] = (SuiteSparse_long)col, S->fmap[cur[row]++] = p;
+                F->j[cur[row]] = (int32_t)col, (*map)[cur[row]++] = p;
         }
     free(cur);
     return 0;
+}
+
+/* UMFPACK's copy of the full matrix (its long indices). */
+static int build_full(fe_sparse *S)
+{
+    fe_csr F;
+    int64_t *map = NULL;
+    memset(&F, 0, sizeof F);
+    if (full_pattern(S, &F, &map))
+        return -1;
+    size_t n = S->n, nf = (size_t)F.p[n];
+    S->fp = malloc((n + 1) * sizeof *S->fp);
+    S->fi = malloc(nf * sizeof *S->fi);
+    S->fmap = malloc(nf * sizeof *S->fmap);
+    S->fx = F.x;
+    F.x = NULL;
+    if (S->fp && S->fi && S->fmap) {
+        for (size_t k = 0; k <= n; k++)
+            S->fp[k] = (SuiteSparse_long)F.p[k];
+        for (size_t k = 0; k < nf; k++)
+            S->fi[k] = F.j[k], S->fmap[k] = (int32_t)map[k];
+    }
+    free(map), fe_csr_free(&F);
+    return S->fp && S->fi && S->fmap ? 0 : -1;
 }
 
 /* UMFPACK status, UMFPACK_OK (0) when solved. */
@@ -596,44 +636,66 @@ static double dot(const double *a, const double *b, size_t n)
     return s;
 }
 
-/* The earlier factor, its near block corrected when that is on. */
-static int precondition(fe_sparse *S, const double *r, double *z)
+/* The preconditioner: the multigrid V-cycle, or the earlier factor with
+ * its near block corrected when that is on. */
+static int precondition(fe_sparse *S, int mg, const double *r, double *z)
 {
+    if (mg)
+        return fe_mg_apply(S->mg, r, z), 0;
     return S->nb.on ? near_solve(S, r, z) : factor_solve(S, r, z);
 }
 
-/* Conjugate gradients on the current values, preconditioned by the factor
- * of earlier values (the tangent of an earlier Newton iteration or of the
- * last equilibrium): when the tangent changed little, a few triangular
- * solves replace a factorisation. Returns iterations, or -1 when
- * ||A x - b|| <= tol ||b|| is not reached in maxit (or A is not SPD). */
-static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
+/* The multigrid path multiplies with the full matrix in rows (threads) and
+ * sums in fixed blocks; the factor's path keeps the serial upper-triangle
+ * product and sums of before, so its results stay bit for bit. */
+static void pcg_multiply(const fe_sparse *S, int mg, const double *p, double *q)
+{
+    if (mg)
+        fe_csr_multiply(&S->full, p, q);
+    else
+        fe_sparse_multiply(S, p, q);
+}
+
+static double pcg_dot(int mg, const double *a, const double *b, size_t n)
+{
+    return mg ? fe_mg_dot(a, b, n) : dot(a, b, n);
+}
+
+/* Conjugate gradients on the current values, preconditioned by the
+ * multigrid (mg) or by the factor of earlier values (the tangent of an
+ * earlier Newton iteration or of the last equilibrium): when the tangent
+ * changed little, a few triangular solves replace a factorisation. Returns
+ * iterations, or -1 when ||A x - b|| <= tol ||b|| is not reached in maxit
+ * (or A is not SPD). S->relres: the relative residual reached. */
+static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int maxit)
 {
     size_t n = S->n;
     if (!S->w && !(S->w = malloc(4 * n * sizeof(double))))
         return -1;
-    double *r = S->w, *z = r + n, *p = z + n, *q = p + n, bn = sqrt(dot(b, b, n));
+    double *r = S->w, *z = r + n, *p = z + n, *q = p + n, bn = sqrt(pcg_dot(mg, b, b, n));
     memset(x, 0, n * sizeof *x);
+    S->relres = 0;
     if (bn == 0)
         return 0;
     memcpy(r, b, n * sizeof *r);
-    if (precondition(S, r, z))
+    if (precondition(S, mg, r, z))
         return -1;
     memcpy(p, z, n * sizeof *p);
-    double rz = dot(r, z, n);
+    double rz = pcg_dot(mg, r, z, n);
     for (int it = 1; it <= maxit; it++) {
-        fe_sparse_multiply(S, p, q);
-        double pq = dot(p, q, n);
+        pcg_multiply(S, mg, p, q);
+        double pq = pcg_dot(mg, p, q, n);
         if (!(pq > 0))
             return -1;
         double a = rz / pq;
         for (size_t i = 0; i < n; i++)
             x[i] += a * p[i], r[i] -= a * q[i];
-        if (sqrt(dot(r, r, n)) <= tol * bn)
+        S->relres = sqrt(pcg_dot(mg, r, r, n)) / bn;
+        if (S->relres <= tol)
             return it;
-        if (precondition(S, r, z))
+        if (precondition(S, mg, r, z))
             return -1;
-        double rz1 = dot(r, z, n);
+        double rz1 = pcg_dot(mg, r, z, n);
         for (size_t i = 0; i < n; i++)
             p[i] = z[i] + rz1 / rz * p[i];
         rz = rz1;
@@ -641,8 +703,90 @@ static int pcg(fe_sparse *S, const double *b, double *x, double tol, int maxit)
     return -1;
 }
 
+/* ---- multigrid ---------------------------------------------------------- */
+
+int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk)
+{
+    free(S->grid);
+    S->grid = malloc(3 * S->nn * sizeof *S->grid);
+    if (!S->grid)
+        return -1;
+    memcpy(S->grid, ijk, 3 * S->nn * sizeof *ijk);
+    return 0;
+}
+
+/* The full matrix's values from A, and, when the hierarchy is stale, its
+ * setup. Unknowns whose rows are diagonal are masked (Dirichlet, orphan):
+ * the multigrid does not interpolate them. */
+static int mg_prepare(fe_sparse *S)
+{
+    if (!S->full.p && full_pattern(S, &S->full, &S->full_map))
+        return -1;
+    const double *Ax = S->A->x;
+    long nf = (long)S->full.p[S->n];
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < nf; k++)
+        S->full.x[k] = Ax[S->full_map[k]];
+    if (S->mg_valid)
+        return 0;
+    double t = now();
+    uint8_t *mask = malloc(S->n);
+    if (!S->mg)
+        S->mg = fe_mg_create(S->nn, S->grid);
+    if (!mask || !S->mg) {
+        free(mask);
+        return -1;
+    }
+    for (size_t i = 0; i < S->n; i++) {
+        mask[i] = 1;
+        for (int64_t q = S->full.p[i]; q < S->full.p[i + 1] && mask[i]; q++)
+            mask[i] = (size_t)S->full.j[q] == i || S->full.x[q] == 0;
+    }
+    int rc = fe_mg_setup(S->mg, &S->full, mask);
+    free(mask);
+    const fe_mg_info *in = fe_mg_get_info(S->mg);
+    S->st.mg_setups++, S->st.t_mg_setup += now() - t;
+    S->st.mg_levels = in->levels, S->st.mg_complexity = in->complexity, S->st.mg_coarsest = in->n[in->levels - 1];
+    S->mg_valid = rc == 0;
+    S->mg_rate0 = 0;
+    return rc;
+}
+
+/* CG with the multigrid to tol. The hierarchy of earlier values is kept
+ * while CG converges at least 0.6 times as fast per iteration (in log of the
+ * residual) as right after its setup; slower, the next solve sets it up
+ * anew. Returns 0, or -1 when CG fails with a fresh hierarchy. */
+static int mg_path(fe_sparse *S, const double *b, double *x, double tol)
+{
+    for (int attempt = 0; attempt < 2; attempt++) {
+        int fresh = !S->mg_valid;
+        if (mg_prepare(S))
+            return -1;
+        double t = now();
+        int it = pcg(S, 1, b, x, tol, 400);
+        S->st.t_mg_solve += now() - t;
+        if (getenv("FE_MG_DEBUG"))
+            fprintf(stderr, "mg: fresh %d it %d relres %g tol %g\n", fresh, it, S->relres, tol);
+        if (it >= 0) {
+            double rate = it > 0 && S->relres > 0 ? log(S->relres) / it : 0;
+            if (fresh || S->mg_rate0 == 0)
+                S->mg_rate0 = rate;
+            else if (rate > 0.6 * S->mg_rate0)
+                S->mg_valid = 0;
+            S->st.mg_solves++, S->st.mg_iters += it;
+            return 0;
+        }
+        if (fresh)
+            return -1;
+        S->mg_valid = 0; /* an old hierarchy failed: once more with a new one */
+    }
+    return -1;
+}
+
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err)
 {
+    if (solver == FE_SOLVER_MG)
+        return fe_sparse_solve_mg(S, b, x, tol, err);
     /* At most 30 CG iterations (about the cost of one factorisation at 1e5
      * unknowns); a solve that needed more than 15 marks the factor as aged,
      * so the next one refactorises. In the benchmark this fixed rule beat a
@@ -656,7 +800,7 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
         }
         S->nb.stale = 0;
         double t = now();
-        int it = pcg(S, b, x, tol, 30);
+        int it = pcg(S, 0, b, x, tol, 30);
         S->st.t_solve += now() - t;
         if (it >= 0) {
             S->st.pcg_solves++, S->st.pcg_iters += it;
@@ -668,8 +812,20 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
     return fe_sparse_solve(S, solver, b, x, err);
 }
 
+/* CG with the multigrid; when that fails (no grid, an indefinite tangent,
+ * out of memory), CHOLMOD with its UMFPACK fallback. */
+int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, bct_error *err)
+{
+    if (S->grid && mg_path(S, b, x, tol) == 0)
+        return 0;
+    S->st.mg_fallbacks++;
+    return fe_sparse_solve(S, FE_SOLVER_CHOLMOD, b, x, err);
+}
+
 int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_error *err)
 {
+    if (solver == FE_SOLVER_MG)
+        return fe_sparse_solve_mg(S, b, x, 1e-10, err);
     if (solver == FE_SOLVER_CHOLMOD) {
         int rc = cholmod_path(S, b, x);
         if (rc == 0)
@@ -690,4 +846,14 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S)
 {
     return &S->st;
+}
+
+const fe_csr *fe_sparse_full(const fe_sparse *S)
+{
+    return S->full.p ? &S->full : NULL;
+}
+
+fe_mg *fe_sparse_mg(const fe_sparse *S)
+{
+    return S->mg_valid ? S->mg : NULL;
 }

@@ -16,7 +16,10 @@
 
 #include "bct_plugin.h"
 
-enum { FE_SOLVER_CHOLMOD = 0, FE_SOLVER_UMFPACK = 1 };
+/* FE_SOLVER_MG: CG preconditioned by the voxel-hierarchy multigrid
+ * (fe_mg.h); needs fe_sparse_set_grid, and falls back to CHOLMOD when CG
+ * fails (an indefinite tangent). */
+enum { FE_SOLVER_CHOLMOD = 0, FE_SOLVER_UMFPACK = 1, FE_SOLVER_MG = 2 };
 
 typedef struct fe_sparse fe_sparse;
 
@@ -28,6 +31,12 @@ typedef struct fe_sparse_stats {
     size_t m_near;          /* unknowns of the near block (ordered last), 0: none */
     int    near_updates;    /* near-block refactorisations (fe_sparse_mark_changed) */
     double t_analyse, t_factor, t_solve, t_near; /* seconds, accumulated */
+    /* multigrid */
+    int    mg_setups, mg_solves, mg_iters, mg_fallbacks;
+    double t_mg_setup, t_mg_solve; /* seconds, accumulated; t_mg_solve includes CG */
+    int    mg_levels;
+    double mg_complexity;   /* stored entries of all levels / of the finest */
+    size_t mg_coarsest;     /* unknowns of the coarsest (dense) level */
 } fe_sparse_stats;
 
 /* Pattern of 3 unknowns per node for all ne tetrahedra (4 nodes each; the
@@ -54,6 +63,11 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
  * factorises only when that fails or the factor is missing or has aged. */
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err);
 
+/* CG preconditioned by the multigrid to ||A x - b|| <= tol ||b||, its
+ * hierarchy kept over solves while CG converges well with it; CHOLMOD when
+ * CG fails. */
+int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, bct_error *err);
+
 /* The near block: unknowns (near[dof] != 0) whose rows and columns may
  * change a lot between solves, the nodes of the elements a cavity removed.
  * Must come before the first CHOLMOD factorisation, which then orders them
@@ -67,6 +81,15 @@ void fe_sparse_set_near(fe_sparse *S, const uint8_t *near);
  * the current values before its CG. */
 void fe_sparse_mark_changed(fe_sparse *S);
 
+/* Lattice coordinates of the nodes (3 per node, voxel-corner indices),
+ * copied: what FE_SOLVER_MG coarsens. Returns 0 or -1 (out of memory). */
+int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk);
+
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
+
+/* For benchmarks: the full matrix the multigrid path multiplies with and
+ * its hierarchy (NULL before the first multigrid solve); borrowed. */
+const struct fe_csr *fe_sparse_full(const fe_sparse *S);
+struct fe_mg *fe_sparse_mg(const fe_sparse *S);
 
 #endif

@@ -1,0 +1,515 @@
+/* fe_mg.c - the voxel-hierarchy multigrid preconditioner (fe_mg.h):
+ * trilinear prolongation, Galerkin coarse operators, Chebyshev smoothing,
+ * a dense coarsest solve. */
+#include "fe_mg.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* LAPACK (OpenBLAS in practice) for the coarsest level. */
+void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
+void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda, double *b,
+             const int *ldb, int *info);
+
+#define MG_MAX_LEVELS 16
+/* The coarsest level is solved densely: 2500 unknowns is a 50 MB factor
+ * and 5 GFlop once per setup, 12 MFlop per V-cycle. */
+#define MG_COARSEST 2500
+/* Chebyshev on D^-1 A: degree 3 over [lmax / 30, lmax], the usual choice for
+ * elasticity smoothers (Adams, Brezina, Hu & Tuminaro, J. Comput. Phys. 188
+ * (2003) 593: ratio 30). */
+#define MG_CHEB_DEGREE 3
+#define MG_CHEB_RATIO 30.0
+
+typedef struct mg_level {
+    fe_csr   A;           /* level 0: the caller's (borrowed arrays); coarser: owned */
+    fe_csr   P, R;        /* prolongation from the next level to this one, and P' */
+    double  *dinv;        /* inverse diagonal */
+    double   lmax;        /* upper bound of the spectrum of D^-1 A */
+    int32_t *ijk;         /* 3 per unknown: lattice coordinates of its node on this level */
+    int8_t  *comp;        /* per unknown: displacement component */
+    double  *b, *x, *t, *d; /* right-hand side, solution, residual, Chebyshev direction */
+} mg_level;
+
+struct fe_mg {
+    int        nlev;
+    mg_level   L[MG_MAX_LEVELS];
+    double    *dense;     /* coarsest operator's Cholesky factor, column-major lower */
+    int        ndense;
+    fe_mg_info info;
+};
+
+/* ---- compressed rows ---------------------------------------------------- */
+
+void fe_csr_free(fe_csr *A)
+{
+    free(A->p), free(A->j), free(A->x);
+    memset(A, 0, sizeof *A);
+}
+
+void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
+{
+    const int64_t *p = A->p;
+    const int32_t *j = A->j;
+    const double *v = A->x;
+    long n = (long)A->n;
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; i++) {
+        double s = 0;
+        for (int64_t q = p[i]; q < p[i + 1]; q++)
+            s += v[q] * x[j[q]];
+        y[i] = s;
+    }
+}
+
+/* One row of C = A B (Gustavson): columns in order of first appearance,
+ * each sum in the order of A's row then B's rows, so the result does not
+ * depend on the thread that computes it. mark[k]: position of column k in
+ * the row being built, or -1; left at -1. Count only when cj is NULL. */
+static int64_t matmul_row(const fe_csr *A, const fe_csr *B, size_t i, int64_t *mark, int32_t *cj, double *cx)
+{
+    int64_t len = 0;
+    for (int64_t qa = A->p[i]; qa < A->p[i + 1]; qa++) {
+        int32_t k = A->j[qa];
+        double a = A->x[qa];
+        for (int64_t qb = B->p[k]; qb < B->p[k + 1]; qb++) {
+            int32_t c = B->j[qb];
+            if (mark[c] < 0) {
+                mark[c] = len;
+                if (cj)
+                    cj[len] = c, cx[len] = 0;
+                len++;
+            }
+            if (cj)
+                cx[mark[c]] += a * B->x[qb];
+        }
+    }
+    for (int64_t q = 0; cj && q < len; q++)
+        mark[cj[q]] = -1;
+    return len;
+}
+
+/* Counting pass without the values: clears mark by a second sweep. */
+static int64_t matmul_count(const fe_csr *A, const fe_csr *B, size_t i, int64_t *mark)
+{
+    int64_t len = matmul_row(A, B, i, mark, NULL, NULL);
+    for (int64_t qa = A->p[i]; qa < A->p[i + 1]; qa++)
+        for (int64_t qb = B->p[A->j[qa]]; qb < B->p[A->j[qa] + 1]; qb++)
+            mark[B->j[qb]] = -1;
+    return len;
+}
+
+/* C = A B. Returns 0 or -1 (out of memory). */
+static int csr_matmul(const fe_csr *A, const fe_csr *B, fe_csr *C)
+{
+    long n = (long)A->n;
+    int fail = 0;
+    C->n = A->n, C->ncol = B->ncol;
+    C->p = calloc(A->n + 1, sizeof *C->p);
+    if (!C->p)
+        return -1;
+#pragma omp parallel reduction(| : fail)
+    {
+        int64_t *mark = malloc(B->ncol * sizeof *mark);
+        fail = !mark;
+        for (size_t k = 0; mark && k < B->ncol; k++)
+            mark[k] = -1;
+#pragma omp for schedule(static)
+        for (long i = 0; i < n; i++)
+            if (mark)
+                C->p[i + 1] = matmul_count(A, B, (size_t)i, mark);
+        free(mark);
+    }
+    for (size_t i = 0; i < A->n; i++)
+        C->p[i + 1] += C->p[i];
+    C->j = malloc((size_t)(C->p[A->n] ? C->p[A->n] : 1) * sizeof *C->j);
+    C->x = malloc((size_t)(C->p[A->n] ? C->p[A->n] : 1) * sizeof *C->x);
+    if (fail || !C->j || !C->x)
+        return fe_csr_free(C), -1;
+#pragma omp parallel reduction(| : fail)
+    {
+        int64_t *mark = malloc(B->ncol * sizeof *mark);
+        fail = !mark;
+        for (size_t k = 0; mark && k < B->ncol; k++)
+            mark[k] = -1;
+#pragma omp for schedule(static)
+        for (long i = 0; i < n; i++)
+            if (mark)
+                matmul_row(A, B, (size_t)i, mark, C->j + C->p[i], C->x + C->p[i]);
+        free(mark);
+    }
+    return fail ? (fe_csr_free(C), -1) : 0;
+}
+
+/* T = A' (counting sort: rows of T in ascending column order of A). */
+static int csr_transpose(const fe_csr *A, fe_csr *T)
+{
+    T->n = A->ncol, T->ncol = A->n;
+    T->p = calloc(T->n + 1, sizeof *T->p);
+    int64_t nz = A->p[A->n], *cur = malloc((T->n + 1) * sizeof *cur);
+    T->j = malloc((size_t)(nz ? nz : 1) * sizeof *T->j);
+    T->x = malloc((size_t)(nz ? nz : 1) * sizeof *T->x);
+    if (!T->p || !cur || !T->j || !T->x) {
+        free(cur);
+        return fe_csr_free(T), -1;
+    }
+    for (int64_t q = 0; q < nz; q++)
+        T->p[A->j[q] + 1]++;
+    for (size_t c = 0; c < T->n; c++)
+        T->p[c + 1] += T->p[c];
+    memcpy(cur, T->p, (T->n + 1) * sizeof *cur);
+    for (size_t i = 0; i < A->n; i++)
+        for (int64_t q = A->p[i]; q < A->p[i + 1]; q++) {
+            int64_t w = cur[A->j[q]]++;
+            T->j[w] = (int32_t)i, T->x[w] = A->x[q];
+        }
+    free(cur);
+    return 0;
+}
+
+/* ---- vectors: fixed blocks, so sums do not depend on the thread count -- */
+
+#define MG_BLOCK 4096
+
+static double dot(const double *a, const double *b, size_t n)
+{
+    long nb = (long)((n + MG_BLOCK - 1) / MG_BLOCK);
+    double *part = malloc((size_t)(nb ? nb : 1) * sizeof *part), s = 0;
+    if (!part) { /* serial, the same order as the blocks below */
+        for (size_t i = 0; i < n; i++)
+            s += a[i] * b[i];
+        return s;
+    }
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < nb; k++) {
+        size_t i1 = (size_t)(k + 1) * MG_BLOCK < n ? (size_t)(k + 1) * MG_BLOCK : n;
+        double t = 0;
+        for (size_t i = (size_t)k * MG_BLOCK; i < i1; i++)
+            t += a[i] * b[i];
+        part[k] = t;
+    }
+    for (long k = 0; k < nb; k++)
+        s += part[k];
+    free(part);
+    return s;
+}
+
+/* ---- the hierarchy ---------------------------------------------------- */
+
+fe_mg *fe_mg_create(size_t nn, const int32_t *ijk)
+{
+    fe_mg *G = calloc(1, sizeof *G);
+    mg_level *l = G ? &G->L[0] : NULL;
+    if (!G)
+        return NULL;
+    l->ijk = malloc(9 * nn * sizeof *l->ijk), l->comp = malloc(3 * nn);
+    if (!l->ijk || !l->comp) {
+        fe_mg_destroy(G);
+        return NULL;
+    }
+    for (size_t q = 0; q < 3 * nn; q++) {
+        memcpy(l->ijk + 3 * q, ijk + 3 * (q / 3), 3 * sizeof *ijk);
+        l->comp[q] = (int8_t)(q % 3);
+    }
+    l->A.n = 3 * nn;
+    return G;
+}
+
+static void level_free(mg_level *l, int own_A)
+{
+    if (own_A)
+        fe_csr_free(&l->A);
+    fe_csr_free(&l->P), fe_csr_free(&l->R);
+    free(l->dinv), free(l->b), free(l->x), free(l->t), free(l->d);
+    l->dinv = l->b = l->x = l->t = l->d = NULL;
+}
+
+void fe_mg_destroy(fe_mg *G)
+{
+    if (!G)
+        return;
+    for (int k = 0; k < MG_MAX_LEVELS; k++) {
+        level_free(&G->L[k], k > 0);
+        free(G->L[k].ijk), free(G->L[k].comp);
+    }
+    free(G->dense);
+    free(G);
+}
+
+/* The coarse points of fine coordinate i: i/2 (weight 1) when even, the two
+ * neighbours (1/2 each) when odd. Returns their count. */
+static int parents(int32_t i, int32_t c[2], double w[2])
+{
+    if (i % 2 == 0)
+        return c[0] = i / 2, w[0] = 1, 1;
+    return c[0] = (i - 1) / 2, c[1] = (i + 1) / 2, w[0] = w[1] = 0.5, 2;
+}
+
+/* Coarse unknowns: the unmasked fine unknowns at even lattice points (every
+ * second node along each axis), numbered in lattice order; slot[] maps the
+ * coarse lattice (x fastest, then component) to them, -1 where there is
+ * none. Being fine unknowns themselves, they make P contain the identity
+ * on them, so P has full rank and P' A P stays positive definite. */
+static int32_t *coarse_slots(const mg_level *f, const uint8_t *mask, int32_t dim[3], size_t *nc)
+{
+    dim[0] = dim[1] = dim[2] = 1;
+    for (size_t q = 0; q < f->A.n; q++)
+        for (int a = 0; a < 3; a++)
+            if (f->ijk[3 * q + a] / 2 + 2 > dim[a])
+                dim[a] = f->ijk[3 * q + a] / 2 + 2;
+    size_t ns = 3 * (size_t)dim[0] * dim[1] * dim[2];
+    int32_t *slot = malloc(ns * sizeof *slot);
+    if (!slot)
+        return NULL;
+    for (size_t s = 0; s < ns; s++)
+        slot[s] = -1;
+    for (size_t q = 0; q < f->A.n; q++) {
+        const int32_t *c = f->ijk + 3 * q;
+        if ((mask && mask[q]) || c[0] % 2 || c[1] % 2 || c[2] % 2)
+            continue;
+        slot[3 * (c[0] / 2 + (size_t)dim[0] * (c[1] / 2 + (size_t)dim[1] * (c[2] / 2))) + f->comp[q]] = 0;
+    }
+    *nc = 0;
+    for (size_t s = 0; s < ns; s++)
+        if (slot[s] == 0)
+            slot[s] = (int32_t)(*nc)++;
+    return slot;
+}
+
+/* The coarse level's coordinates and components from its slots. */
+static int coarse_coords(mg_level *c, const int32_t *slot, const int32_t dim[3], size_t nc)
+{
+    free(c->ijk), free(c->comp);
+    c->ijk = malloc(3 * (nc ? nc : 1) * sizeof *c->ijk), c->comp = malloc(nc ? nc : 1);
+    if (!c->ijk || !c->comp)
+        return -1;
+    size_t ns = 3 * (size_t)dim[0] * dim[1] * dim[2];
+    for (size_t s = 0; s < ns; s++) {
+        if (slot[s] < 0)
+            continue;
+        size_t node = s / 3, q = (size_t)slot[s];
+        c->ijk[3 * q] = (int32_t)(node % (size_t)dim[0]);
+        c->ijk[3 * q + 1] = (int32_t)(node / (size_t)dim[0] % (size_t)dim[1]);
+        c->ijk[3 * q + 2] = (int32_t)(node / ((size_t)dim[0] * dim[1]));
+        c->comp[q] = (int8_t)(s % 3);
+    }
+    return 0;
+}
+
+/* P (fine x coarse): trilinear weights, none for masked fine unknowns. */
+static int build_prolongation(mg_level *f, mg_level *c, const uint8_t *mask)
+{
+    int32_t dim[3];
+    size_t nc = 0;
+    int32_t *slot = coarse_slots(f, mask, dim, &nc);
+    fe_csr *P = &f->P;
+    P->n = f->A.n, P->ncol = nc;
+    P->p = malloc((P->n + 1) * sizeof *P->p);
+    P->j = malloc(8 * (P->n ? P->n : 1) * sizeof *P->j);
+    P->x = malloc(8 * (P->n ? P->n : 1) * sizeof *P->x);
+    if (!slot || !P->p || !P->j || !P->x || coarse_coords(c, slot, dim, nc)) {
+        free(slot);
+        return -1;
+    }
+    int64_t k = 0;
+    P->p[0] = 0;
+    for (size_t q = 0; q < P->n; q++) {
+        int64_t k0 = k;
+        double wsum = 0;
+        int32_t cc[3][2];
+        double w[3][2];
+        int m[3];
+        for (int a = 0; a < 3; a++)
+            m[a] = parents(f->ijk[3 * q + a], cc[a], w[a]);
+        for (int x = 0; x < m[0] && !(mask && mask[q]); x++)
+            for (int y = 0; y < m[1]; y++)
+                for (int z = 0; z < m[2]; z++) {
+                    size_t node = cc[0][x] + (size_t)dim[0] * (cc[1][y] + (size_t)dim[1] * cc[2][z]);
+                    int32_t cq = slot[3 * node + f->comp[q]];
+                    if (cq >= 0)
+                        P->j[k] = cq, P->x[k] = w[0][x] * w[1][y] * w[2][z], wsum += P->x[k++];
+                }
+        /* Parents missing (outside the tissue, or fixed): the present ones
+         * share the weight, so constants are still interpolated exactly. */
+        for (int64_t t = k0; t < k; t++)
+            P->x[t] /= wsum;
+        P->p[q + 1] = k;
+    }
+    free(slot);
+    c->A.n = nc;
+    return 0;
+}
+
+/* dinv and work vectors of a level whose A is set. */
+static int level_vectors(mg_level *l)
+{
+    size_t n = l->A.n ? l->A.n : 1;
+    free(l->dinv), free(l->b), free(l->x), free(l->t), free(l->d);
+    l->dinv = malloc(n * sizeof(double)), l->b = malloc(n * sizeof(double)), l->x = malloc(n * sizeof(double));
+    l->t = malloc(n * sizeof(double)), l->d = malloc(n * sizeof(double));
+    if (!l->dinv || !l->b || !l->x || !l->t || !l->d)
+        return -1;
+    for (size_t i = 0; i < l->A.n; i++) {
+        double dg = 0;
+        for (int64_t q = l->A.p[i]; q < l->A.p[i + 1]; q++)
+            if ((size_t)l->A.j[q] == i)
+                dg += l->A.x[q];
+        l->dinv[i] = dg > 0 ? 1.0 / dg : 0.0;
+    }
+    return 0;
+}
+
+/* The largest eigenvalue of D^-1 A by 15 power iterations from a fixed
+ * start (the Rayleigh quotient in the D inner product, a lower bound),
+ * raised by 10% for safety. */
+static void estimate_lmax(mg_level *l)
+{
+    size_t n = l->A.n;
+    double *v = l->t, *w = l->d, lam = 1;
+    for (size_t i = 0; i < n; i++)
+        v[i] = 1.0 + (double)(i % 7) / 7.0;
+    for (int it = 0; it < 15; it++) {
+        fe_csr_multiply(&l->A, v, w);
+        for (size_t i = 0; i < n; i++)
+            w[i] *= l->dinv[i];
+        double num = 0, den = 0;
+        for (size_t i = 0; i < n; i++) { /* D-weighted: v' A v / v' D v */
+            double dg = l->dinv[i] > 0 ? 1.0 / l->dinv[i] : 0;
+            num += dg * v[i] * w[i], den += dg * v[i] * v[i];
+        }
+        lam = den > 0 ? num / den : 1;
+        double nw = sqrt(dot(w, w, n));
+        for (size_t i = 0; i < n && nw > 0; i++)
+            v[i] = w[i] / nw;
+    }
+    l->lmax = 1.1 * lam;
+}
+
+/* The coarsest operator densely factorised. */
+static int dense_setup(fe_mg *G, const mg_level *l)
+{
+    int n = (int)l->A.n, info = 0;
+    free(G->dense);
+    G->dense = calloc((size_t)n * (size_t)(n ? n : 1), sizeof(double));
+    if (!G->dense)
+        return -1;
+    for (int i = 0; i < n; i++)
+        for (int64_t q = l->A.p[i]; q < l->A.p[i + 1]; q++)
+            G->dense[(size_t)i + (size_t)l->A.j[q] * (size_t)n] += l->A.x[q];
+    G->ndense = n;
+    if (n > 0)
+        dpotrf_("L", &n, G->dense, &n, &info);
+    return info == 0 ? 0 : -1;
+}
+
+/* Level k + 1 from level k: P, R = P', A_c = R (A P). */
+static int coarsen(fe_mg *G, int k, const uint8_t *mask)
+{
+    mg_level *f = &G->L[k], *c = &G->L[k + 1];
+    fe_csr AP;
+    memset(&AP, 0, sizeof AP);
+    if (build_prolongation(f, c, mask) || csr_transpose(&f->P, &f->R) || csr_matmul(&f->A, &f->P, &AP))
+        return -1;
+    int rc = csr_matmul(&f->R, &AP, &c->A);
+    fe_csr_free(&AP);
+    return rc;
+}
+
+int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask)
+{
+    for (int k = 0; k < MG_MAX_LEVELS; k++)
+        level_free(&G->L[k], k > 0);
+    G->L[0].A = *A;
+    G->nlev = 1;
+    double nnz0 = (double)A->p[A->n], nnz = nnz0;
+    while (G->nlev < MG_MAX_LEVELS && G->L[G->nlev - 1].A.n > MG_COARSEST) {
+        int k = G->nlev - 1;
+        if (coarsen(G, k, k == 0 ? mask : NULL))
+            return -1;
+        G->nlev++;
+        nnz += (double)G->L[k + 1].A.p[G->L[k + 1].A.n];
+        if (G->L[k + 1].A.n > 0.7 * G->L[k].A.n) /* no longer coarsening */
+            break;
+    }
+    for (int k = 0; k < G->nlev; k++) {
+        if (level_vectors(&G->L[k]))
+            return -1;
+        if (k < G->nlev - 1)
+            estimate_lmax(&G->L[k]);
+        G->info.n[k] = G->L[k].A.n, G->info.nnz[k] = (size_t)G->L[k].A.p[G->L[k].A.n];
+    }
+    G->info.levels = G->nlev, G->info.complexity = nnz / nnz0;
+    return dense_setup(G, &G->L[G->nlev - 1]);
+}
+
+/* Chebyshev smoothing of A x = b on level l (Saad, Iterative methods, alg.
+ * 12.1, on D^-1 A over [lmax / ratio, lmax]); x = 0 on entry when zero. */
+static void chebyshev(mg_level *l, int zero)
+{
+    size_t n = l->A.n;
+    double b_ = l->lmax, a_ = b_ / MG_CHEB_RATIO, theta = 0.5 * (b_ + a_), delta = 0.5 * (b_ - a_);
+    double sigma = theta / delta, rho = 1 / sigma;
+    double *x = l->x, *r = l->t, *d = l->d;
+    for (int k = 0; k < MG_CHEB_DEGREE; k++) {
+        if (zero && k == 0)
+            memcpy(r, l->b, n * sizeof *r);
+        else {
+            fe_csr_multiply(&l->A, x, r);
+            for (size_t i = 0; i < n; i++)
+                r[i] = l->b[i] - r[i];
+        }
+        if (k == 0) {
+            for (size_t i = 0; i < n; i++)
+                d[i] = l->dinv[i] * r[i] / theta, x[i] = (zero ? 0 : x[i]) + d[i];
+            continue;
+        }
+        double rho1 = 1 / (2 * sigma - rho);
+        for (size_t i = 0; i < n; i++)
+            d[i] = rho1 * rho * d[i] + 2 * rho1 / delta * l->dinv[i] * r[i], x[i] += d[i];
+        rho = rho1;
+    }
+}
+
+/* l->x = V-cycle(l->b). */
+static void vcycle(fe_mg *G, int k)
+{
+    mg_level *l = &G->L[k];
+    size_t n = l->A.n;
+    if (k == G->nlev - 1) {
+        int m = G->ndense, one = 1, info = 0;
+        memcpy(l->x, l->b, n * sizeof *l->x);
+        if (m > 0)
+            dpotrs_("L", &m, &one, G->dense, &m, l->x, &m, &info);
+        return;
+    }
+    mg_level *c = &G->L[k + 1];
+    chebyshev(l, 1);
+    fe_csr_multiply(&l->A, l->x, l->t);
+    for (size_t i = 0; i < n; i++)
+        l->t[i] = l->b[i] - l->t[i];
+    fe_csr_multiply(&l->R, l->t, c->b);
+    vcycle(G, k + 1);
+    fe_csr_multiply(&l->P, c->x, l->t);
+    for (size_t i = 0; i < n; i++)
+        l->x[i] += l->t[i];
+    chebyshev(l, 0);
+}
+
+void fe_mg_apply(fe_mg *G, const double *r, double *z)
+{
+    mg_level *l = &G->L[0];
+    memcpy(l->b, r, l->A.n * sizeof *r);
+    vcycle(G, 0);
+    memcpy(z, l->x, l->A.n * sizeof *z);
+}
+
+const fe_mg_info *fe_mg_get_info(const fe_mg *G)
+{
+    return &G->info;
+}
+
+double fe_mg_dot(const double *a, const double *b, size_t n)
+{
+    return dot(a, b, n);
+}
