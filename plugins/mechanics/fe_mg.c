@@ -13,9 +13,10 @@ void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a, c
              const int *ldb, int *info);
 
 #define MG_MAX_LEVELS 16
-/* The coarsest level is solved densely: 2500 unknowns is a 50 MB factor
- * and 5 GFlop once per setup, 12 MFlop per V-cycle. */
-#define MG_COARSEST 2500
+/* The coarsest level is solved densely once it has at most 1000 unknowns
+ * (8 MB, read twice per V-cycle: at 1833 unknowns, 27 MB, the dense solve
+ * cost as much as a product with the 128k-DOF tangent). */
+#define MG_COARSEST 1000
 /* Chebyshev on D^-1 A: degree 3 over [lmax / 30, lmax], the usual choice for
  * elasticity smoothers (Adams, Brezina, Hu & Tuminaro, J. Comput. Phys. 188
  * (2003) 593: ratio 30). */
@@ -403,14 +404,17 @@ static int dense_setup(fe_mg *G, const mg_level *l)
     return info == 0 ? 0 : -1;
 }
 
-/* Level k + 1 from level k: P, R = P', A_c = R (A P). */
+/* Level k + 1 from level k: P, R = P', A_c = R (A P). Smoothing P by a
+ * damped Jacobi step (smoothed aggregation) was tried: at 128k DOF it took
+ * CG from 222 to 199 iterations but the setup from 2 to 31 s (operator
+ * complexity 1.23 -> 1.96). */
 static int coarsen(fe_mg *G, int k, const uint8_t *mask)
 {
     mg_level *f = &G->L[k], *c = &G->L[k + 1];
     fe_csr AP;
     memset(&AP, 0, sizeof AP);
     if (build_prolongation(f, c, mask) || csr_transpose(&f->P, &f->R) || csr_matmul(&f->A, &f->P, &AP))
-        return -1;
+        return fe_csr_free(&AP), -1;
     int rc = csr_matmul(&f->R, &AP, &c->A);
     fe_csr_free(&AP);
     return rc;
@@ -423,22 +427,21 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask)
     G->L[0].A = *A;
     G->nlev = 1;
     double nnz0 = (double)A->p[A->n], nnz = nnz0;
-    while (G->nlev < MG_MAX_LEVELS && G->L[G->nlev - 1].A.n > MG_COARSEST) {
+    for (;;) {
         int k = G->nlev - 1;
+        mg_level *l = &G->L[k];
+        if (level_vectors(l))
+            return -1;
+        G->info.n[k] = l->A.n, G->info.nnz[k] = (size_t)l->A.p[l->A.n];
+        if (G->nlev == MG_MAX_LEVELS || l->A.n <= MG_COARSEST || (k > 0 && l->A.n > 0.7 * G->L[k - 1].A.n))
+            break; /* coarse enough, or no longer coarsening */
         if (coarsen(G, k, k == 0 ? mask : NULL))
             return -1;
         G->nlev++;
         nnz += (double)G->L[k + 1].A.p[G->L[k + 1].A.n];
-        if (G->L[k + 1].A.n > 0.7 * G->L[k].A.n) /* no longer coarsening */
-            break;
     }
-    for (int k = 0; k < G->nlev; k++) {
-        if (level_vectors(&G->L[k]))
-            return -1;
-        if (k < G->nlev - 1)
-            estimate_lmax(&G->L[k]);
-        G->info.n[k] = G->L[k].A.n, G->info.nnz[k] = (size_t)G->L[k].A.p[G->L[k].A.n];
-    }
+    for (int k = 0; k < G->nlev - 1; k++)
+        estimate_lmax(&G->L[k]);
     G->info.levels = G->nlev, G->info.complexity = nnz / nnz0;
     return dense_setup(G, &G->L[G->nlev - 1]);
 }

@@ -3,6 +3,7 @@
 #include "fe_model.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -38,6 +39,10 @@ static double pressure(const fe_model *M, size_t e)
 {
     return M->fluid[e] && M->v_target > 0 ? M->p : 0.0;
 }
+
+/* Elements per batch of the threaded assembly: 4096 element matrices are
+ * 4.7 MB, about the size of the caches. */
+#define FE_BATCH 4096
 
 static int geometry(fe_model *M, bct_error *err)
 {
@@ -99,7 +104,9 @@ fe_model *fe_model_create(const fe_mesh *mesh, const fe_model_opts *o, bct_error
     M->mu_e = calloc(ne, sizeof(double));
     M->lam_e = calloc(ne, sizeof(double));
     M->fluid = calloc(ne, 1);
-    if (!M->dN || !M->V0 || !M->active || !M->bc || !M->mask || !M->node_on || !M->u_bc || !M->u || !M->fext ||
+    M->kbuf = malloc(144 * FE_BATCH * sizeof(double)), M->fbuf = malloc(12 * FE_BATCH * sizeof(double));
+    M->ebuf = malloc(FE_BATCH * sizeof(double));
+    if (!M->kbuf || !M->fbuf || !M->ebuf ||!M->dN || !M->V0 || !M->active || !M->bc || !M->mask || !M->node_on || !M->u_bc || !M->u || !M->fext ||
         !M->R || !M->du || !M->ut || !M->off || !M->Vref || !M->mass || !M->born || !M->own || !M->mu_e ||
         !M->lam_e || !M->fluid) {
         fe_model_destroy(M);
@@ -132,7 +139,7 @@ void fe_model_destroy(fe_model *M)
     free(M->dN), free(M->V0), free(M->active), free(M->bc), free(M->mask), free(M->node_on);
     free(M->u_bc), free(M->u), free(M->fext), free(M->R), free(M->du), free(M->ut);
     free(M->off), free(M->Vref), free(M->mass), free(M->born), free(M->own), free(M->mu_e), free(M->lam_e);
-    free(M->fluid);
+    free(M->fluid), free(M->kbuf), free(M->fbuf), free(M->ebuf), free(M->x2);
     free(M);
 }
 
@@ -303,31 +310,70 @@ static void update_active_nodes(fe_model *M, int extend)
         M->mask[i] = M->bc[i] || !M->node_on[i / 3];
 }
 
+/* Force (and tangent when Ke) of element e at u into fe, Ke: -1 inverted. */
+static int element_force(const fe_model *M, const double *u, size_t e, double *fe, double *Ke)
+{
+    double mu, lam, rho, ue[12];
+    fe_model_material(M, e, &mu, &lam, &rho);
+    gather(M, u, e, ue);
+    return fe_tet_force_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
+                          (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe, Ke, NULL);
+}
+
+/* Element forces and tangents of the batch e0 .. e0 + nb in parallel (each
+ * element's numbers do not depend on the thread); 1 when one is inverted. */
+static int batch_forces(fe_model *M, size_t e0, long nb, int with_K)
+{
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+    for (long k = 0; k < nb; k++)
+        if (M->active[e0 + (size_t)k])
+            bad |= element_force(M, M->u, e0 + (size_t)k, M->fbuf + 12 * k, with_K ? M->kbuf + 144 * k : NULL) != 0;
+    return bad;
+}
+
+/* Adds the batch to R and K: each thread owns the nodes of its part
+ * (fe_sparse_node_part) and adds, in element order, what falls on them, so
+ * every entry is summed in element order whatever the number of threads:
+ * the same bits as one thread. */
+static void batch_scatter(fe_model *M, size_t e0, long nb, int with_K)
+{
+    const int32_t *tet = M->mesh->tet;
+#pragma omp parallel
+    {
+        int part = omp_get_thread_num(), nparts = omp_get_num_threads();
+        for (long k = 0; k < nb; k++) {
+            size_t e = e0 + (size_t)k;
+            if (!M->active[e])
+                continue;
+            for (int a = 0; a < 4; a++) {
+                int32_t node = tet[4 * e + a];
+                for (int d = 0; d < 3 && fe_sparse_node_part(node, nparts) == part; d++)
+                    M->R[3 * node + d] += M->fbuf[12 * k + 3 * a + d];
+            }
+            if (with_K)
+                fe_sparse_add_element_part(M->K, e, M->kbuf + 144 * k, M->mask, part, nparts);
+        }
+    }
+}
+
 /* R = f_int(u) - t f_ext with masked dofs zeroed, and K when with_K. The
  * masked dofs get a unit-scaled identity so the system stays regular.
- * Returns -1 when an element is inverted. */
+ * Returns -1 when an element is inverted. Batches of FE_BATCH elements,
+ * computed and added by all threads (batch_forces, batch_scatter). */
 static int assemble(fe_model *M, double t, int with_K)
 {
     const fe_mesh *m = M->mesh;
-    double t0 = now(), Ke[144], fe[12], ue[12];
+    double t0 = now();
     for (size_t i = 0; i < 3 * m->nn; i++)
         M->R[i] = -t * M->fext[i];
     if (with_K)
         fe_sparse_zero(M->K);
-    for (size_t e = 0; e < m->ne; e++) {
-        if (!M->active[e])
-            continue;
-        double mu, lam, rho;
-        fe_model_material(M, e, &mu, &lam, &rho);
-        gather(M, M->u, e, ue);
-        if (fe_tet_force_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
-                           (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe, with_K ? Ke : NULL, NULL))
+    for (size_t e0 = 0; e0 < m->ne; e0 += FE_BATCH) {
+        long nb = (long)(m->ne - e0 < FE_BATCH ? m->ne - e0 : FE_BATCH);
+        if (batch_forces(M, e0, nb, with_K))
             return -1;
-        for (int a = 0; a < 4; a++)
-            for (int d = 0; d < 3; d++)
-                M->R[3 * m->tet[4 * e + a] + d] += fe[3 * a + d];
-        if (with_K)
-            fe_sparse_add_element(M->K, e, Ke, M->mask);
+        batch_scatter(M, e0, nb, with_K);
     }
     double dsum = 0;
     size_t nfree = 0;
@@ -344,20 +390,40 @@ static int assemble(fe_model *M, double t, int with_K)
     return 0;
 }
 
-/* Total potential energy at u: sum V0 W - t f_ext . u; +inf when inverted. */
-static double potential(const fe_model *M, const double *u, double t)
+int fe_model_assemble(fe_model *M, double t)
+{
+    update_active_nodes(M, 0);
+    external_force(M);
+    return assemble(M, t, 1);
+}
+
+/* Total potential energy at u: sum V0 W - t f_ext . u; +inf when inverted.
+ * Element energies in parallel, summed in element order (each is added to
+ * 0 first, exactly itself, so the sum has the bits of a serial one). */
+static double potential(fe_model *M, const double *u, double t)
 {
     const fe_mesh *m = M->mesh;
-    double E = 0, ue[12];
-    for (size_t e = 0; e < m->ne; e++) {
-        if (!M->active[e])
-            continue;
-        double mu, lam, rho;
-        fe_model_material(M, e, &mu, &lam, &rho);
-        gather(M, u, e, ue);
-        if (fe_tet_energy_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
-                            (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, &E))
+    double E = 0;
+    for (size_t e0 = 0; e0 < m->ne; e0 += FE_BATCH) {
+        long nb = (long)(m->ne - e0 < FE_BATCH ? m->ne - e0 : FE_BATCH);
+        int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad)
+        for (long k = 0; k < nb; k++) {
+            size_t e = e0 + (size_t)k;
+            double mu, lam, rho, ue[12];
+            M->ebuf[k] = 0;
+            if (!M->active[e])
+                continue;
+            fe_model_material(M, e, &mu, &lam, &rho);
+            gather(M, u, e, ue);
+            bad |= fe_tet_energy_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
+                                   (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, &M->ebuf[k]) != 0;
+        }
+        if (bad)
             return INFINITY;
+        for (long k = 0; k < nb; k++)
+            if (M->active[e0 + (size_t)k])
+                E += M->ebuf[k];
     }
     for (size_t i = 0; i < 3 * m->nn; i++)
         if (!M->mask[i])
@@ -411,10 +477,10 @@ static double norm2(const double *x, size_t n)
 
 /* K x = b to the relative tolerance eta when the solver is iterative (CG
  * on an earlier factor, or the multigrid, which always is), else exactly. */
-static int linear_solve(fe_model *M, const double *b, double *x, double eta, bct_error *err)
+static int linear_solve(fe_model *M, const double *b, double *x, double eta, int warm, bct_error *err)
 {
     if (M->o.solver == FE_SOLVER_MG)
-        return fe_sparse_solve_mg(M->K, b, x, eta, err);
+        return fe_sparse_solve_mg(M->K, b, x, eta, warm, err);
     return M->o.reuse_factor ? fe_sparse_solve_reuse(M->K, M->o.solver, b, x, eta, err)
                              : fe_sparse_solve(M->K, M->o.solver, b, x, err);
 }
@@ -430,17 +496,18 @@ static const double fluid_vol_tol = 1e-7;
 static int bordered(fe_model *M, const double *b, double c, double eta, double *dp, bct_error *err)
 {
     size_t n = 3 * M->mesh->nn;
-    double *x2 = calloc(n, sizeof *x2);
-    if (!x2)
+    if (!M->x2 && !(M->x2 = calloc(n, sizeof *M->x2)))
         return bct_error_set(err, "mechanics: out of memory for the seroma constraint");
-    int rc = linear_solve(M, b, x2, eta, err);
+    /* K x2 = b changes little from one iteration to the next: an iterative
+     * solver starts from the last x2. */
+    double *x2 = M->x2;
+    int rc = linear_solve(M, b, x2, eta, 1, err);
     double bx1 = 0, bx2 = 0;
     for (size_t i = 0; i < n && !rc; i++)
         bx1 += b[i] * M->du[i], bx2 += b[i] * x2[i];
     *dp = rc || bx2 == 0 ? 0 : -(c + bx1) / bx2;
     for (size_t i = 0; i < n && !rc; i++)
         M->du[i] += *dp * x2[i];
-    free(x2);
     return rc;
 }
 
@@ -490,7 +557,7 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
         double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
         if (con)
             eta = fmin(eta, 1e-3); /* the multiplier needs a good b.x1 */
-        int rc = linear_solve(M, M->R, M->du, eta, err);
+        int rc = linear_solve(M, M->R, M->du, eta, 0, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         if (!rc && con)

@@ -67,6 +67,10 @@ typedef struct fe_model {
     double   p;                       /* Pa, gauge; the multiplier */
     double   v_target;                /* m^3; <= 0: no fluid constraint */
     int      near_set;                /* the near block was chosen (fe_model_set_near) */
+    /* Threaded assembly: element matrices, forces and energies of one batch
+     * of FE_BATCH elements, computed in parallel and added in element order. */
+    double  *kbuf, *fbuf, *ebuf;
+    double  *x2;                      /* 3 nn: the bordered step's K^-1 b, kept as the next first guess */
 } fe_model;
 
 /* Reference geometry of every element; -1 naming the first inverted (or
@@ -114,6 +118,10 @@ double fe_model_element_energy(const fe_model *M, size_t e);
 
 /* Material of element e after the skin scale. */
 void fe_model_material(const fe_model *M, size_t e, double *mu, double *lambda, double *rho);
+
+/* R and the tangent K at load factor t, from the current u, on the current
+ * active set (tests: threaded against one thread). 0, or -1 (inverted). */
+int fe_model_assemble(fe_model *M, double t);
 
 /* Internal force minus load at full load, fixed dofs zeroed (tests). */
 double fe_model_residual_norm(fe_model *M);

@@ -233,14 +233,15 @@ void fe_sparse_zero(fe_sparse *S)
     memset(S->A->x, 0, (size_t)S->cstart[S->nn] * sizeof(double));
 }
 
-void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed)
+void fe_sparse_add_element_part(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed, int part,
+                                int nparts)
 {
     double *x = S->A->x;
     const int32_t *t = &S->tet[4 * e];
     for (int a = 0; a < 4; a++)
         for (int b = 0; b < 4; b++) {
             int32_t rk = S->rank[16 * e + 4 * a + b], j = t[b];
-            if (rk < 0)
+            if (rk < 0 || fe_sparse_node_part(j, nparts) != part)
                 continue;
             for (int c = 0; c < 3; c++) {
                 if (fixed && fixed[3 * j + c])
@@ -251,6 +252,17 @@ void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8
                         x[p + r] += Ke[(3 * a + r) * 12 + 3 * b + c];
             }
         }
+}
+
+void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed)
+{
+    fe_sparse_add_element_part(S, e, Ke, fixed, 0, 1);
+}
+
+const double *fe_sparse_values(const fe_sparse *S, size_t *nnz)
+{
+    *nnz = S->st.nnz;
+    return S->A->x;
 }
 
 static int diag_pos(const fe_sparse *S, size_t dof)
@@ -667,17 +679,25 @@ static double pcg_dot(int mg, const double *a, const double *b, size_t n)
  * changed little, a few triangular solves replace a factorisation. Returns
  * iterations, or -1 when ||A x - b|| <= tol ||b|| is not reached in maxit
  * (or A is not SPD). S->relres: the relative residual reached. */
-static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int maxit)
+static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int maxit, int warm)
 {
     size_t n = S->n;
     if (!S->w && !(S->w = malloc(4 * n * sizeof(double))))
         return -1;
     double *r = S->w, *z = r + n, *p = z + n, *q = p + n, bn = sqrt(pcg_dot(mg, b, b, n));
-    memset(x, 0, n * sizeof *x);
     S->relres = 0;
+    if (!warm || bn == 0)
+        memset(x, 0, n * sizeof *x);
     if (bn == 0)
         return 0;
     memcpy(r, b, n * sizeof *r);
+    if (warm) { /* r = b - A x0 */
+        pcg_multiply(S, mg, x, q);
+        for (size_t i = 0; i < n; i++)
+            r[i] -= q[i];
+        if ((S->relres = sqrt(pcg_dot(mg, r, r, n)) / bn) <= tol)
+            return 0;
+    }
     if (precondition(S, mg, r, z))
         return -1;
     memcpy(p, z, n * sizeof *p);
@@ -756,14 +776,14 @@ static int mg_prepare(fe_sparse *S)
  * while CG converges at least 0.6 times as fast per iteration (in log of the
  * residual) as right after its setup; slower, the next solve sets it up
  * anew. Returns 0, or -1 when CG fails with a fresh hierarchy. */
-static int mg_path(fe_sparse *S, const double *b, double *x, double tol)
+static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int warm)
 {
     for (int attempt = 0; attempt < 2; attempt++) {
         int fresh = !S->mg_valid;
         if (mg_prepare(S))
             return -1;
         double t = now();
-        int it = pcg(S, 1, b, x, tol, 400);
+        int it = pcg(S, 1, b, x, tol, 400, warm && attempt == 0);
         S->st.t_mg_solve += now() - t;
         if (getenv("FE_MG_DEBUG"))
             fprintf(stderr, "mg: fresh %d it %d relres %g tol %g\n", fresh, it, S->relres, tol);
@@ -786,7 +806,7 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol)
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err)
 {
     if (solver == FE_SOLVER_MG)
-        return fe_sparse_solve_mg(S, b, x, tol, err);
+        return fe_sparse_solve_mg(S, b, x, tol, 0, err);
     /* At most 30 CG iterations (about the cost of one factorisation at 1e5
      * unknowns); a solve that needed more than 15 marks the factor as aged,
      * so the next one refactorises. In the benchmark this fixed rule beat a
@@ -800,7 +820,7 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
         }
         S->nb.stale = 0;
         double t = now();
-        int it = pcg(S, 0, b, x, tol, 30);
+        int it = pcg(S, 0, b, x, tol, 30, 0);
         S->st.t_solve += now() - t;
         if (it >= 0) {
             S->st.pcg_solves++, S->st.pcg_iters += it;
@@ -814,9 +834,9 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
 
 /* CG with the multigrid; when that fails (no grid, an indefinite tangent,
  * out of memory), CHOLMOD with its UMFPACK fallback. */
-int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, bct_error *err)
+int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, int warm, bct_error *err)
 {
-    if (S->grid && mg_path(S, b, x, tol) == 0)
+    if (S->grid && mg_path(S, b, x, tol, warm) == 0)
         return 0;
     S->st.mg_fallbacks++;
     return fe_sparse_solve(S, FE_SOLVER_CHOLMOD, b, x, err);
@@ -825,7 +845,7 @@ int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, bct
 int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_error *err)
 {
     if (solver == FE_SOLVER_MG)
-        return fe_sparse_solve_mg(S, b, x, 1e-10, err);
+        return fe_sparse_solve_mg(S, b, x, 1e-10, 0, err);
     if (solver == FE_SOLVER_CHOLMOD) {
         int rc = cholmod_path(S, b, x);
         if (rc == 0)

@@ -48,6 +48,19 @@ void fe_sparse_zero(fe_sparse *S);
 /* Adds the 12x12 element matrix Ke of element e, skipping rows and columns
  * whose dof is fixed (fixed[dof] != 0; may be NULL). */
 void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed);
+/* The same restricted to the columns of the nodes of part (of nparts, see
+ * fe_sparse_node_part): threads that each own a part and add the elements
+ * in the same order fill every entry in that order, as one thread would. */
+void fe_sparse_add_element_part(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed, int part,
+                                int nparts);
+/* The part owning node j: blocks of 64 nodes dealt round, so that the
+ * nodes of a run of consecutive elements spread over all the parts. */
+static inline int fe_sparse_node_part(int32_t j, int nparts)
+{
+    return (int)(((uint32_t)j >> 6) % (uint32_t)nparts);
+}
+/* The stored values (upper triangle, CHOLMOD's order; tests). */
+const double *fe_sparse_values(const fe_sparse *S, size_t *nnz);
 void fe_sparse_add_diag(fe_sparse *S, size_t dof, double v);
 double fe_sparse_diag(const fe_sparse *S, size_t dof);
 /* y = A x for the stored symmetric matrix (tests). */
@@ -65,8 +78,8 @@ int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, 
 
 /* CG preconditioned by the multigrid to ||A x - b|| <= tol ||b||, its
  * hierarchy kept over solves while CG converges well with it; CHOLMOD when
- * CG fails. */
-int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, bct_error *err);
+ * CG fails. warm: x holds the first guess (else CG starts from 0). */
+int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, int warm, bct_error *err);
 
 /* The near block: unknowns (near[dof] != 0) whose rows and columns may
  * change a lot between solves, the nodes of the elements a cavity removed.
