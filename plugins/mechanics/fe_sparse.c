@@ -764,6 +764,8 @@ static int mg_prepare(fe_sparse *S)
     }
     int rc = fe_mg_setup(S->mg, &S->full, mask);
     free(mask);
+    if (getenv("FE_MG_DEBUG"))
+        fprintf(stderr, "mg: setup rc %d levels %d coarsest %zu\n", rc, fe_mg_get_info(S->mg)->levels, fe_mg_get_info(S->mg)->n[fe_mg_get_info(S->mg)->levels - 1]);
     const fe_mg_info *in = fe_mg_get_info(S->mg);
     S->st.mg_setups++, S->st.t_mg_setup += now() - t;
     S->st.mg_levels = in->levels, S->st.mg_complexity = in->complexity, S->st.mg_coarsest = in->n[in->levels - 1];

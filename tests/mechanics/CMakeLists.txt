@@ -9,6 +9,14 @@ foreach(case uniaxial patch column newton rotation energy bad_input solvers)
   set_tests_properties(mechanics_${case} PROPERTIES LABELS "mechanics")
 endforeach()
 
+# Mechanics at scale: threaded assembly bit for bit, multigrid against CHOLMOD.
+add_executable(test_fe_scale test_fe_scale.c)
+target_link_libraries(test_fe_scale PRIVATE fetestutil)
+foreach(case threads mg_uniaxial mg_patch mg_column mg_phantom)
+  add_test(NAME mechanics_scale_${case} COMMAND test_fe_scale ${case})
+  set_tests_properties(mechanics_scale_${case} PROPERTIES LABELS "mechanics")
+endforeach()
+
 add_executable(test_fe_plugin test_fe_plugin.c)
 target_link_libraries(test_fe_plugin PRIVATE fetestutil ${CMAKE_DL_LIBS})
 target_compile_definitions(test_fe_plugin PRIVATE BCT_PLUGIN_DIR="${BCT_PLUGIN_DIR}")
