@@ -45,7 +45,8 @@ static fe_plugin_state *make_kv(int law, const char *voxel, const char *solver, 
     while (more && more[n - 2] && n < 6)
         kv[n] = more[n - 2], n++;
     bct_params *p = bct_params_create("bench", "mechanics", kv, n);
-    bct_domain d = domain();
+    static bct_domain d; /* the plugin keeps a pointer to it (it was a local: garbage seroma settings) */
+    d = domain();
     bct_error err = {0};
     void *self = NULL;
     if (fe_plugin_create(law, &d, p, &self, &err))

@@ -101,7 +101,8 @@ static fe_plugin_state *plugin(const char *voxel, const char *kind, const char *
     snprintf(s, sizeof s, "solver=%s", kind);
     const char *kv[4] = {v, s, "outcome=no", extra};
     bct_params *p = bct_params_create("bench", "mechanics", kv, extra ? 4 : 3);
-    bct_domain d = bct_domain_cube(60, 0.5, 20);
+    static bct_domain d; /* the plugin keeps a pointer to it */
+    d = bct_domain_cube(60, 0.5, 20);
     d.run_id = "bench";
     bct_error err = {0};
     void *self = NULL;
