@@ -7,7 +7,8 @@
  *        bench_fe resolve [voxel_mm (3.6)]: the gravity solve and the
  *        re-solve only (a few minutes less).
  *        bench_fe limits | gravity V [auto|direct|mg] [key=value] |
- *        agree V | scale [mg|direct] | why V: mechanics at scale (fe_scale.c). */
+ *        agree V | scale [mg|direct] | why V | block V [direct|mg] [file]:
+ *        mechanics at scale (fe_scale.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -237,6 +238,10 @@ static int scale_modes(int argc, char **argv)
         fe_scale_sizes(argv[0], 3, sizes, argc > 2 ? argv[2] : "mg");
     else if (!strcmp(argv[1], "why"))
         why(v);
+    else if (!strcmp(argv[1], "block")) {
+        fe_scale_limits();
+        fe_scale_block(v, argc > 3 ? argv[3] : "direct", argc > 4 ? argv[4] : NULL);
+    }
     else
         return 1;
     return 0;

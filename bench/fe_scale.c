@@ -139,9 +139,8 @@ static void mg_rates(const fe_sparse *K)
 }
 
 /* Where the time of the last solve went, and each phase against its limit. */
-static void phases(const fe_plugin_state *st, double wall)
+static void phases(const fe_model *M, double wall)
 {
-    const fe_model *M = st->M;
     const fe_sparse_stats *ss = fe_sparse_get_stats(M->K);
     int newton = 0;
     for (int s = 0; s < M->log.load_steps && s < FE_MAX_LOG; s++)
@@ -197,7 +196,7 @@ double fe_scale_gravity(const char *voxel, const char *kind, const char *extra, 
         fe_plugin_destroy(st);
         return -1;
     }
-    phases(st, wall);
+    phases(st->M, wall);
     double u[3];
     fe_plugin_nipple(st, u);
     printf("  nipple displacement (%.4f, %.4f, %.4f) mm; peak memory %.0f MB (%.2f kB per DOF)\n", 1e3 * u[0],
@@ -241,4 +240,69 @@ void fe_scale_sizes(const char *self, int n, const char *const *voxels, const ch
         if (pid > 0)
             waitpid(pid, &status, 0);
     }
+}
+
+/* The peer's block (bench/fenics_block.py): 100 x 60 x 100 mm of one
+ * neo-Hookean material, mu = 1 kPa, nu = 0.45, rho = 1000 kg/m^3, gravity
+ * -z, the chest wall y = 0 and the faces z = 0 and z = 100 mm fixed, two
+ * load steps, Newton to 1e-8. Caller destroys both. */
+static fe_model *block_model(double h_mm, int solver, fe_mesh **mesh)
+{
+    int n[3] = {(int)lround(100 / h_mm), (int)lround(60 / h_mm), (int)lround(100 / h_mm)};
+    double h[3] = {h_mm, h_mm, h_mm};
+    fe_labels *L = fe_labels_create(n, h, NULL);
+    bct_error err = {0};
+    if (!L)
+        return NULL;
+    memset(L->v, FE_FAT, (size_t)n[0] * n[1] * n[2]);
+    *mesh = fe_mesh_from_labels(L, 1.0, &err);
+    fe_labels_destroy(L);
+    fe_model_opts o;
+    memset(&o, 0, sizeof o);
+    o.law = FE_NEOHOOKEAN;
+    for (int l = 0; l < FE_NLABEL; l++)
+        o.mat[l].mu = 1e3, o.mat[l].lambda = fe_lame_lambda(1e3, 0.45), o.mat[l].rho = 1000;
+    o.gravity[2] = -9.81, o.max_newton = 30, o.tol = 1e-8, o.solver = solver, o.reuse_factor = 1;
+    fe_model *M = *mesh ? fe_model_create(*mesh, &o, &err) : NULL;
+    for (size_t a = 0; M && a < (*mesh)->nn; a++) {
+        const double *x = &(*mesh)->X[3 * a];
+        if (x[1] < 1e-9 || x[2] < 1e-9 || x[2] > 0.1 - 1e-9)
+            for (int d = 0; d < 3; d++)
+                fe_model_fix(M, a, d, 0);
+    }
+    return M;
+}
+
+/* The block solved; its node positions and displacements (mm) written to
+ * path when given, for the peer to compare. */
+void fe_scale_block(const char *voxel, const char *kind, const char *path)
+{
+    fe_mesh *m = NULL;
+    int solver = !strcmp(kind, "mg") ? FE_SOLVER_MG : FE_SOLVER_CHOLMOD;
+    double t0 = now();
+    fe_model *M = block_model(atof(voxel), solver, &m);
+    bct_error err = {0};
+    if (!M) {
+        printf("block: cannot build the model\n");
+        return;
+    }
+    double t1 = now();
+    int rc = fe_model_solve(M, 2, 1, &err);
+    double wall = now() - t1;
+    printf("block 100 x 60 x 100 mm, voxel %s mm, %s: %zu DOFs (mesh and model %.2f s)\n", voxel,
+           solver == FE_SOLVER_MG ? "multigrid" : "CHOLMOD", 3 * m->nn, t1 - t0);
+    if (rc)
+        printf("  failed: %s\n", err.msg);
+    else
+        phases(M, wall);
+    FILE *f = path && !rc ? fopen(path, "w") : NULL;
+    if (f) {
+        fprintf(f, "# bct block voxel %s mm: solve %.3f s; x y z ux uy uz (mm)\n", voxel, wall);
+        for (size_t a = 0; a < m->nn; a++)
+            fprintf(f, "%.6f %.6f %.6f %.9e %.9e %.9e\n", 1e3 * m->X[3 * a], 1e3 * m->X[3 * a + 1],
+                    1e3 * m->X[3 * a + 2], 1e3 * M->u[3 * a], 1e3 * M->u[3 * a + 1], 1e3 * M->u[3 * a + 2]);
+        fclose(f);
+    }
+    fe_model_destroy(M);
+    fe_mesh_destroy(m);
 }

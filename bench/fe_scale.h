@@ -17,4 +17,8 @@ void fe_scale_agree(const char *voxel);
 /* bench_fe gravity V kind for each voxel size, each in a process of its own. */
 void fe_scale_sizes(const char *self, int n, const char *const *voxels, const char *kind);
 
+/* The FEniCS peer's block (bench/fenics_block.py) at voxel mm with kind
+ * direct or mg; writes x y z ux uy uz (mm) per node to path (may be NULL). */
+void fe_scale_block(const char *voxel, const char *kind, const char *path);
+
 #endif
