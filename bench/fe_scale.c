@@ -160,10 +160,10 @@ static void phases(const fe_model *M, double wall)
     }
     if (ss->mg_setups)
         printf("  multigrid: %d levels (coarsest %zu unknowns, operator complexity %.2f); %d setups %.2f s; %d CG "
-               "solves %.2f s, %d iterations (%.1f per solve); fallbacks to CHOLMOD %d\n",
+               "solves %.2f s, %d iterations (%.1f per solve); stopped at negative curvature %d; fallbacks to CHOLMOD %d\n",
                ss->mg_levels, ss->mg_coarsest, ss->mg_complexity, ss->mg_setups, ss->t_mg_setup, ss->mg_solves,
                ss->t_mg_solve, ss->mg_iters, ss->mg_solves ? (double)ss->mg_iters / ss->mg_solves : 0,
-               ss->mg_fallbacks);
+               ss->mg_truncated, ss->mg_fallbacks);
     mg_rates(M->K);
 }
 

@@ -71,6 +71,7 @@ struct fe_sparse {
     int      mg_valid;          /* hierarchy of some earlier values */
     double   mg_rate0;          /* log of CG's residual reduction per iteration right after the setup */
     double   relres;            /* relative residual of the last CG */
+    int      truncated;         /* the last CG stopped at negative curvature */
     fe_sparse_stats st;
 };
 
@@ -685,7 +686,7 @@ static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int
     if (!S->w && !(S->w = malloc(4 * n * sizeof(double))))
         return -1;
     double *r = S->w, *z = r + n, *p = z + n, *q = p + n, bn = sqrt(pcg_dot(mg, b, b, n));
-    S->relres = 0;
+    S->relres = 0, S->truncated = 0;
     if (!warm || bn == 0)
         memset(x, 0, n * sizeof *x);
     if (bn == 0)
@@ -705,6 +706,17 @@ static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int
     for (int it = 1; it <= maxit; it++) {
         pcg_multiply(S, mg, p, q);
         double pq = pcg_dot(mg, p, q, n);
+        if (!(pq > 0) && mg && isfinite(pq)) {
+            /* Negative curvature: the tangent is indefinite here (far from
+             * equilibrium). Truncated Newton-CG (Steihaug; Nocedal & Wright,
+             * Numerical optimization, alg. 7.1): the iterate so far, a
+             * descent direction, or on the first iteration the
+             * preconditioned residual; the line search takes it from there. */
+            if (it == 1)
+                memcpy(x, z, n * sizeof *x);
+            S->truncated = 1;
+            return it;
+        }
         if (!(pq > 0))
             return -1;
         double a = rz / pq;
@@ -789,6 +801,10 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int war
         S->st.t_mg_solve += now() - t;
         if (getenv("FE_MG_DEBUG"))
             fprintf(stderr, "mg: fresh %d it %d relres %g tol %g\n", fresh, it, S->relres, tol);
+        if (it >= 0 && S->truncated) {
+            S->st.mg_solves++, S->st.mg_iters += it, S->st.mg_truncated++;
+            return 0;
+        }
         if (it >= 0) {
             double rate = it > 0 && S->relres > 0 ? log(S->relres) / it : 0;
             if (fresh || S->mg_rate0 == 0)

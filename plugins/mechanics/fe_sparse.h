@@ -33,6 +33,7 @@ typedef struct fe_sparse_stats {
     double t_analyse, t_factor, t_solve, t_near; /* seconds, accumulated */
     /* multigrid */
     int    mg_setups, mg_solves, mg_iters, mg_fallbacks;
+    int    mg_truncated;    /* CG solves stopped at negative curvature (an indefinite tangent) */
     double t_mg_setup, t_mg_solve; /* seconds, accumulated; t_mg_solve includes CG */
     int    mg_levels;
     double mg_complexity;   /* stored entries of all levels / of the finest */
@@ -77,8 +78,10 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err);
 
 /* CG preconditioned by the multigrid to ||A x - b|| <= tol ||b||, its
- * hierarchy kept over solves while CG converges well with it; CHOLMOD when
- * CG fails. warm: x holds the first guess (else CG starts from 0). */
+ * hierarchy kept over solves while CG converges well with it. Where the
+ * tangent is indefinite CG stops at the negative curvature and returns the
+ * descent direction it has (truncated Newton); CHOLMOD when CG fails
+ * otherwise (no convergence, no hierarchy). warm: x holds the first guess (else CG starts from 0). */
 int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, int warm, bct_error *err);
 
 /* The near block: unknowns (near[dof] != 0) whose rows and columns may
