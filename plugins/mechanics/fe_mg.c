@@ -11,6 +11,10 @@
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
 void dpotrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda, double *b,
              const int *ldb, int *info);
+void dsyev_(const char *jobz, const char *uplo, const int *n, double *a, const int *lda, double *w, double *work,
+            const int *lwork, int *info);
+void dgemv_(const char *trans, const int *m, const int *n, const double *alpha, const double *a, const int *lda,
+            const double *x, const int *incx, const double *beta, double *y, const int *incy);
 
 #define MG_MAX_LEVELS 16
 /* The coarsest level is solved densely once it has at most 1000 unknowns
@@ -36,7 +40,9 @@ typedef struct mg_level {
 struct fe_mg {
     int        nlev;
     mg_level   L[MG_MAX_LEVELS];
-    double    *dense;     /* coarsest operator's Cholesky factor, column-major lower */
+    double    *dense;     /* coarsest operator's Cholesky factor, column-major lower, or its
+                           * eigenvectors when it is indefinite (eig != NULL) */
+    double    *eig;       /* 1 / |eigenvalue| of an indefinite coarsest operator */
     int        ndense;
     fe_mg_info info;
 };
@@ -234,7 +240,7 @@ void fe_mg_destroy(fe_mg *G)
         level_free(&G->L[k], k > 0);
         free(G->L[k].ijk), free(G->L[k].comp);
     }
-    free(G->dense);
+    free(G->dense), free(G->eig);
     free(G);
 }
 
@@ -387,21 +393,71 @@ static void estimate_lmax(mg_level *l)
     l->lmax = 1.1 * lam;
 }
 
-/* The coarsest operator densely factorised. */
+/* An indefinite coarsest operator (the tangent far from equilibrium):
+ * V |L| V', SPD, so the V-cycle stays a CG preconditioner; eigenvalues
+ * below 1e-12 of the largest are dropped. */
+static int dense_indefinite(fe_mg *G, int n)
+{
+    int info = 0, lwork = -1;
+    double wq = 0;
+    G->eig = malloc((size_t)n * sizeof *G->eig);
+    if (!G->eig)
+        return -1;
+    dsyev_("V", "L", &n, G->dense, &n, G->eig, &wq, &lwork, &info);
+    lwork = (int)wq;
+    double *work = malloc((size_t)(lwork > 1 ? lwork : 1) * sizeof *work), big = 0;
+    if (!work)
+        return -1;
+    dsyev_("V", "L", &n, G->dense, &n, G->eig, work, &lwork, &info);
+    free(work);
+    for (int i = 0; i < n; i++)
+        big = fmax(big, fabs(G->eig[i]));
+    for (int i = 0; i < n; i++)
+        G->eig[i] = fabs(G->eig[i]) > 1e-12 * big ? 1 / fabs(G->eig[i]) : 0;
+    return info == 0 ? 0 : -1;
+}
+
+/* The coarsest operator densely factorised (Cholesky, or the eigenvalue
+ * decomposition when it is not positive definite). */
 static int dense_setup(fe_mg *G, const mg_level *l)
 {
     int n = (int)l->A.n, info = 0;
-    free(G->dense);
+    free(G->dense), free(G->eig);
+    G->eig = NULL;
+    G->ndense = n;
     G->dense = calloc((size_t)n * (size_t)(n ? n : 1), sizeof(double));
     if (!G->dense)
         return -1;
-    for (int i = 0; i < n; i++)
-        for (int64_t q = l->A.p[i]; q < l->A.p[i + 1]; q++)
-            G->dense[(size_t)i + (size_t)l->A.j[q] * (size_t)n] += l->A.x[q];
-    G->ndense = n;
-    if (n > 0)
-        dpotrf_("L", &n, G->dense, &n, &info);
-    return info == 0 ? 0 : -1;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 0; i < n; i++)
+            for (int64_t q = l->A.p[i]; q < l->A.p[i + 1]; q++)
+                G->dense[(size_t)i + (size_t)l->A.j[q] * (size_t)n] += l->A.x[q];
+        if (pass == 1)
+            return dense_indefinite(G, n);
+        if (n > 0)
+            dpotrf_("L", &n, G->dense, &n, &info);
+        if (info == 0)
+            return 0;
+        memset(G->dense, 0, (size_t)n * (size_t)n * sizeof(double));
+    }
+    return -1;
+}
+
+/* x = the coarsest operator's inverse (or |.| inverse) applied to x. */
+static void dense_solve(const fe_mg *G, double *x, double *t)
+{
+    int m = G->ndense, one = 1, info = 0;
+    double d1 = 1, d0 = 0;
+    if (m == 0)
+        return;
+    if (!G->eig) {
+        dpotrs_("L", &m, &one, G->dense, &m, x, &m, &info);
+        return;
+    }
+    dgemv_("T", &m, &m, &d1, G->dense, &m, x, &one, &d0, t, &one);
+    for (int i = 0; i < m; i++)
+        t[i] *= G->eig[i];
+    dgemv_("N", &m, &m, &d1, G->dense, &m, t, &one, &d0, x, &one);
 }
 
 /* Level k + 1 from level k: P, R = P', A_c = R (A P). Smoothing P by a
@@ -480,10 +536,8 @@ static void vcycle(fe_mg *G, int k)
     mg_level *l = &G->L[k];
     size_t n = l->A.n;
     if (k == G->nlev - 1) {
-        int m = G->ndense, one = 1, info = 0;
         memcpy(l->x, l->b, n * sizeof *l->x);
-        if (m > 0)
-            dpotrs_("L", &m, &one, G->dense, &m, l->x, &m, &info);
+        dense_solve(G, l->x, l->t);
         return;
     }
     mg_level *c = &G->L[k + 1];

@@ -5,7 +5,8 @@
  * x), and the coarse operators are Galerkin products P' A P, so the skin,
  * the cavity and the Dirichlet nodes are seen by every level through A
  * itself. Chebyshev smoothing (point Jacobi), a dense Cholesky on the
- * coarsest level. One V-cycle is symmetric positive definite: a CG
+ * coarsest level (|eigen|-decomposition where that is indefinite). One
+ * V-cycle is symmetric (positive definite where the tangent is): a CG
  * preconditioner. Deterministic for any number of threads (rows are
  * independent; no reductions across threads). */
 #ifndef FE_MG_H
@@ -46,8 +47,7 @@ void   fe_mg_destroy(fe_mg *G);
 /* Builds the coarse operators of the fine matrix A (borrowed; it must stay
  * valid while the hierarchy is applied). Unknowns with mask[dof] != 0 are
  * not interpolated (Dirichlet or orphan: their rows in A are diagonal).
- * Returns 0, or -1 (out of memory, or the coarsest operator is not positive
- * definite). */
+ * Returns 0, or -1 (out of memory). */
 int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask);
 
 /* z = one V-cycle applied to r (z = B r, B symmetric positive definite). */

@@ -88,14 +88,14 @@ static void check_mg_used(const fe_model *M, const char *what)
           "%s: the multigrid path was not what solved", what);
 }
 
-/* Uniaxial stretch 1.4 of a neo-Hookean cube (12^3 voxels, symmetry
+/* Uniaxial stretch 1.4 of a neo-Hookean cube (10^3 voxels, symmetry
  * planes): the stress against the analytic one, and the two paths. */
 static int test_mg_uniaxial(void)
 {
-    double mu = 1000, lambda = 9000, l1 = 1.4, L = 0.01, u[2][3 * 13 * 13 * 13], s11 = 0;
-    int n[3] = {12, 12, 12};
+    double mu = 1000, lambda = 9000, l1 = 1.4, L = 0.01, u[2][3 * 11 * 11 * 11], s11 = 0;
+    int n[3] = {10, 10, 10};
     for (int q = 0; q < 2; q++) {
-        fe_mesh *m = fe_test_box(n, 10.0 / 12, FE_FAT);
+        fe_mesh *m = fe_test_box(n, 10.0 / 10, FE_FAT);
         fe_model_opts o = fe_test_opts(FE_NEOHOOKEAN, mu, lambda, 0);
         o.solver = q ? FE_SOLVER_MG : FE_SOLVER_CHOLMOD;
         bct_error err = {0};
@@ -108,10 +108,10 @@ static int test_mg_uniaxial(void)
                 if (d == 0 && fabs(x - L) < 1e-12)
                     fe_model_fix(M, a, 0, (l1 - 1) * L);
             }
-        /* 10 load steps: with fewer, the first iterate of a step (only the
-         * end face moved) makes the tangent indefinite and both paths go
-         * to UMFPACK. */
-        CHECK(fe_model_solve(M, 10, 1, &err) == 0, "%s", err.msg);
+        /* 8 load steps: with 4, the first iterate of a step (only the end
+         * face moved) has an indefinite tangent, CHOLMOD hands it to
+         * UMFPACK and the multigrid's CG stops at the negative curvature. */
+        CHECK(fe_model_solve(M, 8, 1, &err) == 0, "%s", err.msg);
         double worst = 0, s[3][3], eps[3][3];
         fe_model_stress_strain(M, 0, s, eps);
         s11 = s[0][0];
@@ -127,7 +127,7 @@ static int test_mg_uniaxial(void)
         fe_model_destroy(M);
         fe_mesh_destroy(m);
     }
-    double umax, d = max_diff(u[0], u[1], 3 * 13 * 13 * 13, &umax);
+    double umax, d = max_diff(u[0], u[1], 3 * 11 * 11 * 11, &umax);
     printf("mg_uniaxial: multigrid vs CHOLMOD largest displacement difference %.2e mm of %.3f mm\n", 1e3 * d,
            1e3 * umax);
     CHECK(d < 1e-7 * umax, "paths disagree by %g m", d);
