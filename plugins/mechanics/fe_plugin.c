@@ -68,10 +68,14 @@ static int read_solver_kind(bct_params *p, int *kind, bct_error *err)
 }
 
 /* auto: the multigrid from FE_MG_AUTO_DOFS unknowns, the direct solver
- * (linear_solver) below, where CHOLMOD's factor is cheap and its re-solve
- * after a healing step needs no factorisation (near block). The figures
- * behind the threshold: README, Solver. Printed, so a run says what it used. */
-#define FE_MG_AUTO_DOFS 60000
+ * (linear_solver) below. Measured (README, Mechanics at scale): at 50k DOFs
+ * (the default 5 mm phantom) the whole default coupled run took 49.5 s with
+ * the multigrid against 94.8 s with CHOLMOD (step 0: 7.4 against 33.7 s), at
+ * 128k the gravity solve 19.8 against 73.3 s, same answer to 1e-9 mm. Below
+ * 40k, the tests' meshes (8 mm: 13k DOFs, 6 mm: 29k) keep CHOLMOD and its
+ * near-block re-solve, whose records they pin. Printed, so a run says what
+ * it used. */
+#define FE_MG_AUTO_DOFS 40000
 
 static void choose_solver(fe_model_opts *o, int kind, size_t dofs)
 {
