@@ -107,15 +107,13 @@ static int64_t matmul_count(const fe_csr *A, const fe_csr *B, size_t i, int64_t 
     return len;
 }
 
-/* C = A B. Returns 0 or -1 (out of memory). */
-static int csr_matmul(const fe_csr *A, const fe_csr *B, fe_csr *C)
+/* One pass of C = A B over all rows, each thread with its own marks:
+ * counts into C->p[i + 1], or (fill) the entries at C->p[i]. 1 when out of
+ * memory. */
+static int matmul_pass(const fe_csr *A, const fe_csr *B, fe_csr *C, int fill)
 {
     long n = (long)A->n;
     int fail = 0;
-    C->n = A->n, C->ncol = B->ncol;
-    C->p = calloc(A->n + 1, sizeof *C->p);
-    if (!C->p)
-        return -1;
 #pragma omp parallel reduction(| : fail)
     {
         int64_t *mark = malloc(B->ncol * sizeof *mark);
@@ -123,30 +121,31 @@ static int csr_matmul(const fe_csr *A, const fe_csr *B, fe_csr *C)
         for (size_t k = 0; mark && k < B->ncol; k++)
             mark[k] = -1;
 #pragma omp for schedule(static)
-        for (long i = 0; i < n; i++)
-            if (mark)
+        for (long i = 0; i < n; i++) {
+            if (mark && fill)
+                matmul_row(A, B, (size_t)i, mark, C->j + C->p[i], C->x + C->p[i]);
+            else if (mark)
                 C->p[i + 1] = matmul_count(A, B, (size_t)i, mark);
+        }
         free(mark);
     }
+    return fail;
+}
+
+/* C = A B. Returns 0 or -1 (out of memory). */
+static int csr_matmul(const fe_csr *A, const fe_csr *B, fe_csr *C)
+{
+    C->n = A->n, C->ncol = B->ncol;
+    C->p = calloc(A->n + 1, sizeof *C->p);
+    if (!C->p || matmul_pass(A, B, C, 0))
+        return fe_csr_free(C), -1;
     for (size_t i = 0; i < A->n; i++)
         C->p[i + 1] += C->p[i];
     C->j = malloc((size_t)(C->p[A->n] ? C->p[A->n] : 1) * sizeof *C->j);
     C->x = malloc((size_t)(C->p[A->n] ? C->p[A->n] : 1) * sizeof *C->x);
-    if (fail || !C->j || !C->x)
+    if (!C->j || !C->x || matmul_pass(A, B, C, 1))
         return fe_csr_free(C), -1;
-#pragma omp parallel reduction(| : fail)
-    {
-        int64_t *mark = malloc(B->ncol * sizeof *mark);
-        fail = !mark;
-        for (size_t k = 0; mark && k < B->ncol; k++)
-            mark[k] = -1;
-#pragma omp for schedule(static)
-        for (long i = 0; i < n; i++)
-            if (mark)
-                matmul_row(A, B, (size_t)i, mark, C->j + C->p[i], C->x + C->p[i]);
-        free(mark);
-    }
-    return fail ? (fe_csr_free(C), -1) : 0;
+    return 0;
 }
 
 /* T = A' (counting sort: rows of T in ascending column order of A). */

@@ -1,6 +1,7 @@
 /* fe_testutil.c - small meshes and options for the mechanics tests. */
 #include "fe_testutil.h"
 
+#include <math.h>
 #include <string.h>
 
 #include "cavity.h"
@@ -18,6 +19,19 @@ fe_mesh *fe_test_box(const int n[3], double size_mm, int lab)
         fprintf(stderr, "fe_test_box: %s\n", err.msg);
     fe_labels_destroy(L);
     return m;
+}
+
+void fe_test_fix_symmetry(fe_model *M, double L, double ux)
+{
+    const fe_mesh *m = M->mesh;
+    for (size_t a = 0; a < m->nn; a++)
+        for (int d = 0; d < 3; d++) {
+            double x = m->X[3 * a + d];
+            if (fabs(x) < 1e-12)
+                fe_model_fix(M, a, d, 0.0);
+            if (d == 0 && fabs(x - L) < 1e-12)
+                fe_model_fix(M, a, 0, ux);
+        }
 }
 
 fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho)

@@ -14,6 +14,11 @@
  * at the origin. Caller owns. */
 fe_mesh *fe_test_box(const int n[3], double size_mm, int lab);
 
+/* Uniaxial stretch of a box from the origin to x = L: each coordinate
+ * plane through the origin fixes its normal component (symmetry), the face
+ * x = L moves by ux along x. */
+void fe_test_fix_symmetry(fe_model *M, double L, double ux);
+
 /* Options: one law, all tissue labels with (mu, lambda, rho), no gravity,
  * tolerance 1e-10, CHOLMOD. */
 fe_model_opts fe_test_opts(int law, double mu, double lambda, double rho);

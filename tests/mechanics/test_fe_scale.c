@@ -100,14 +100,7 @@ static int test_mg_uniaxial(void)
         o.solver = q ? FE_SOLVER_MG : FE_SOLVER_CHOLMOD;
         bct_error err = {0};
         fe_model *M = fe_model_create(m, &o, &err);
-        for (size_t a = 0; a < m->nn; a++)
-            for (int d = 0; d < 3; d++) {
-                double x = m->X[3 * a + d];
-                if (fabs(x) < 1e-12)
-                    fe_model_fix(M, a, d, 0.0);
-                if (d == 0 && fabs(x - L) < 1e-12)
-                    fe_model_fix(M, a, 0, (l1 - 1) * L);
-            }
+        fe_test_fix_symmetry(M, L, (l1 - 1) * L);
         /* 8 load steps: with 4, the first iterate of a step (only the end
          * face moved) has an indefinite tangent, CHOLMOD hands it to
          * UMFPACK and the multigrid's CG stops at the negative curvature. */

@@ -23,19 +23,6 @@ static double uniaxial_l2(double mu, double lambda, double l1)
     return l2;
 }
 
-static void fix_symmetry(fe_model *M, double L, double ux)
-{
-    const fe_mesh *m = M->mesh;
-    for (size_t a = 0; a < m->nn; a++)
-        for (int d = 0; d < 3; d++) {
-            double x = m->X[3 * a + d];
-            if (fabs(x) < 1e-12)
-                fe_model_fix(M, a, d, 0.0);
-            if (d == 0 && fabs(x - L) < 1e-12)
-                fe_model_fix(M, a, 0, ux);
-        }
-}
-
 static int test_uniaxial(void)
 {
     double mu = 1000, lambda = 9000, l1 = 1.4, L = 0.01;
@@ -44,7 +31,7 @@ static int test_uniaxial(void)
     fe_model_opts o = fe_test_opts(FE_NEOHOOKEAN, mu, lambda, 0);
     bct_error err = {0};
     fe_model *M = fe_model_create(m, &o, &err);
-    fix_symmetry(M, L, (l1 - 1) * L);
+    fe_test_fix_symmetry(M, L, (l1 - 1) * L);
     CHECK(fe_model_solve(M, 4, 1, &err) == 0, "%s", err.msg);
     double l2 = uniaxial_l2(mu, lambda, l1), J = l1 * l2 * l2;
     double s11 = (mu * (l1 * l1 - 1) + lambda * log(J)) / J;
