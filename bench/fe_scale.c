@@ -84,10 +84,26 @@ static double measure_triad(void)
     return r > 0 ? 24.0 * n / best / 1e9 : 0;
 }
 
+/* Measured in a child process, so that the 480 MB of the triad do not
+ * count in the peak memory printed for the solves. */
 void fe_scale_limits(void)
 {
-    g_gflops = measure_dgemm();
-    g_gbs = measure_triad();
+    int fd[2];
+    double v[2] = {0, 0};
+    if (pipe(fd) == 0) {
+        fflush(stdout);
+        pid_t pid = fork();
+        if (pid == 0) {
+            v[0] = measure_dgemm(), v[1] = measure_triad();
+            _exit(write(fd[1], v, sizeof v) == sizeof v ? 0 : 1);
+        }
+        if (pid > 0 && read(fd[0], v, sizeof v) != sizeof v)
+            v[0] = v[1] = 0;
+        if (pid > 0)
+            waitpid(pid, NULL, 0);
+        close(fd[0]), close(fd[1]);
+    }
+    g_gflops = v[0], g_gbs = v[1];
     printf("machine limits (this run): DGEMM %.1f GFLOP/s (OpenBLAS, n = 2000), STREAM triad %.1f GB/s\n", g_gflops,
            g_gbs);
 }
