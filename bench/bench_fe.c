@@ -7,7 +7,8 @@
  *        bench_fe resolve [voxel_mm (3.6)]: the gravity solve and the
  *        re-solve only (a few minutes less).
  *        bench_fe limits | gravity V [auto|direct|mg] [key=value] |
- *        agree V | scale [mg|direct] | why V | block V [direct|mg] [file]:
+ *        agree V | scale [mg|direct] | why V | block V [direct|mg] [file] |
+ *        labels V FILE (the phantom as an HDF5 label file):
  *        mechanics at scale (fe_scale.c). */
 #include <math.h>
 #include <stdio.h>
@@ -238,6 +239,8 @@ static int scale_modes(int argc, char **argv)
         fe_scale_sizes(argv[0], 3, sizes, argc > 2 ? argv[2] : "mg");
     else if (!strcmp(argv[1], "why"))
         why(v);
+    else if (!strcmp(argv[1], "labels") && argc > 3)
+        fe_scale_write_labels(v, argv[3]);
     else if (!strcmp(argv[1], "block")) {
         fe_scale_limits();
         fe_scale_block(v, argc > 3 ? argv[3] : "direct", argc > 4 ? argv[4] : NULL);

@@ -322,3 +322,19 @@ void fe_scale_block(const char *voxel, const char *kind, const char *path)
     fe_model_destroy(M);
     fe_mesh_destroy(m);
 }
+
+/* The phantom at voxel mm written as a label file (labels_file), for a run
+ * from a file of patient-resolution size. */
+void fe_scale_write_labels(const char *voxel, const char *path)
+{
+    fe_phantom ph = {{100, 90, 95}, 2, 0.6, atof(voxel)};
+    double skin_scale;
+    bct_error err = {0};
+    fe_labels *L = fe_labels_phantom(&ph, &skin_scale, &err);
+    if (!L || fe_labels_write_h5(L, path, &err))
+        printf("labels: %s\n", err.msg);
+    else
+        printf("labels: %s: %d x %d x %d voxels of %s mm (the default phantom; a file's skin is not rescaled)\n",
+               path, L->n[0], L->n[1], L->n[2], voxel);
+    fe_labels_destroy(L);
+}

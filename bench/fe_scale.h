@@ -21,4 +21,7 @@ void fe_scale_sizes(const char *self, int n, const char *const *voxels, const ch
  * direct or mg; writes x y z ux uy uz (mm) per node to path (may be NULL). */
 void fe_scale_block(const char *voxel, const char *kind, const char *path);
 
+/* The default phantom at voxel mm written to the HDF5 label file path. */
+void fe_scale_write_labels(const char *voxel, const char *path);
+
 #endif

@@ -51,7 +51,7 @@ struct fe_mg {
 
 void fe_csr_free(fe_csr *A)
 {
-    free(A->p), free(A->j), free(A->x);
+    free(A->p), free(A->j), free(A->x), free(A->xf);
     memset(A, 0, sizeof *A);
 }
 
@@ -68,6 +68,35 @@ void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
             s += v[q] * x[j[q]];
         y[i] = s;
     }
+}
+
+/* y = A x with the single-precision values: the V-cycle is a
+ * preconditioner, and its products move 8 bytes an entry instead of 12. */
+static void csr_multiply_f(const fe_csr *A, const double *x, double *y)
+{
+    const int64_t *p = A->p;
+    const int32_t *j = A->j;
+    const float *v = A->xf;
+    long n = (long)A->n;
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; i++) {
+        double s = 0;
+        for (int64_t q = p[i]; q < p[i + 1]; q++)
+            s += (double)v[q] * x[j[q]];
+        y[i] = s;
+    }
+}
+
+/* A->xf = A->x rounded to single precision (allocated on first use). */
+static int csr_single(fe_csr *A)
+{
+    long nz = (long)A->p[A->n];
+    if (!A->xf && !(A->xf = malloc((size_t)(nz ? nz : 1) * sizeof *A->xf)))
+        return -1;
+#pragma omp parallel for schedule(static)
+    for (long q = 0; q < nz; q++)
+        A->xf[q] = (float)A->x[q];
+    return 0;
 }
 
 /* One row of C = A B (Gustavson): columns in order of first appearance,
@@ -226,6 +255,8 @@ static void level_free(mg_level *l, int own_A)
 {
     if (own_A)
         fe_csr_free(&l->A);
+    else
+        free(l->A.xf), l->A.xf = NULL; /* the caller's matrix, the hierarchy's single copy */
     fe_csr_free(&l->P), fe_csr_free(&l->R);
     free(l->dinv), free(l->b), free(l->x), free(l->t), free(l->d);
     l->dinv = l->b = l->x = l->t = l->d = NULL;
@@ -480,6 +511,7 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask)
     for (int k = 0; k < MG_MAX_LEVELS; k++)
         level_free(&G->L[k], k > 0);
     G->L[0].A = *A;
+    G->L[0].A.xf = NULL;
     G->nlev = 1;
     double nnz0 = (double)A->p[A->n], nnz = nnz0;
     for (;;) {
@@ -495,8 +527,11 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask)
         G->nlev++;
         nnz += (double)G->L[k + 1].A.p[G->L[k + 1].A.n];
     }
-    for (int k = 0; k < G->nlev - 1; k++)
+    for (int k = 0; k < G->nlev - 1; k++) {
         estimate_lmax(&G->L[k]);
+        if (csr_single(&G->L[k].A) || csr_single(&G->L[k].P) || csr_single(&G->L[k].R))
+            return -1;
+    }
     G->info.levels = G->nlev, G->info.complexity = nnz / nnz0;
     return dense_setup(G, &G->L[G->nlev - 1]);
 }
@@ -513,7 +548,7 @@ static void chebyshev(mg_level *l, int zero)
         if (zero && k == 0)
             memcpy(r, l->b, n * sizeof *r);
         else {
-            fe_csr_multiply(&l->A, x, r);
+            csr_multiply_f(&l->A, x, r);
             for (size_t i = 0; i < n; i++)
                 r[i] = l->b[i] - r[i];
         }
@@ -541,15 +576,21 @@ static void vcycle(fe_mg *G, int k)
     }
     mg_level *c = &G->L[k + 1];
     chebyshev(l, 1);
-    fe_csr_multiply(&l->A, l->x, l->t);
+    csr_multiply_f(&l->A, l->x, l->t);
     for (size_t i = 0; i < n; i++)
         l->t[i] = l->b[i] - l->t[i];
-    fe_csr_multiply(&l->R, l->t, c->b);
+    csr_multiply_f(&l->R, l->t, c->b);
     vcycle(G, k + 1);
-    fe_csr_multiply(&l->P, c->x, l->t);
+    csr_multiply_f(&l->P, c->x, l->t);
     for (size_t i = 0; i < n; i++)
         l->x[i] += l->t[i];
     chebyshev(l, 0);
+}
+
+void fe_mg_refresh(fe_mg *G)
+{
+    if (G->nlev > 1)
+        csr_single(&G->L[0].A);
 }
 
 void fe_mg_apply(fe_mg *G, const double *r, double *z)

@@ -23,6 +23,7 @@ typedef struct fe_csr {
     int32_t *j;         /* p[n] column indices */
     double  *x;         /* p[n] values */
     size_t   ncol;      /* columns (n for a square one) */
+    float   *xf;        /* the values in single precision (the V-cycle's), or NULL */
 } fe_csr;
 
 /* y = A x, rows split across threads. */
@@ -49,6 +50,10 @@ void   fe_mg_destroy(fe_mg *G);
  * not interpolated (Dirichlet or orphan: their rows in A are diagonal).
  * Returns 0, or -1 (out of memory). */
 int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask);
+
+/* The finest level's single-precision values from A's current ones (after
+ * A was refilled; the coarser levels keep those of the setup). */
+void fe_mg_refresh(fe_mg *G);
 
 /* z = one V-cycle applied to r (z = B r, B symmetric positive definite). */
 void fe_mg_apply(fe_mg *G, const double *r, double *z);

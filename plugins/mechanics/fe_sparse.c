@@ -759,8 +759,10 @@ static int mg_prepare(fe_sparse *S)
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < nf; k++)
         S->full.x[k] = Ax[S->full_map[k]];
-    if (S->mg_valid)
+    if (S->mg_valid) {
+        fe_mg_refresh(S->mg); /* its finest level smooths with the current values */
         return 0;
+    }
     double t = now();
     uint8_t *mask = malloc(S->n);
     if (!S->mg)
