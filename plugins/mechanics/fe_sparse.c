@@ -6,7 +6,6 @@
 #include <cholmod.h>
 #include "fe_mg.h"
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -778,8 +777,6 @@ static int mg_prepare(fe_sparse *S)
     }
     int rc = fe_mg_setup(S->mg, &S->full, mask);
     free(mask);
-    if (getenv("FE_MG_DEBUG"))
-        fprintf(stderr, "mg: setup rc %d levels %d coarsest %zu\n", rc, fe_mg_get_info(S->mg)->levels, fe_mg_get_info(S->mg)->n[fe_mg_get_info(S->mg)->levels - 1]);
     const fe_mg_info *in = fe_mg_get_info(S->mg);
     S->st.mg_setups++, S->st.t_mg_setup += now() - t;
     S->st.mg_levels = in->levels, S->st.mg_complexity = in->complexity, S->st.mg_coarsest = in->n[in->levels - 1];
@@ -801,8 +798,6 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int war
         double t = now();
         int it = pcg(S, 1, b, x, tol, 400, warm && attempt == 0);
         S->st.t_mg_solve += now() - t;
-        if (getenv("FE_MG_DEBUG"))
-            fprintf(stderr, "mg: fresh %d it %d relres %g tol %g\n", fresh, it, S->relres, tol);
         if (it >= 0 && S->truncated) {
             S->st.mg_solves++, S->st.mg_iters += it, S->st.mg_truncated++;
             return 0;
