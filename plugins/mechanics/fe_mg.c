@@ -35,6 +35,11 @@ typedef struct mg_level {
     int32_t *ijk;         /* 3 per unknown: lattice coordinates of its node on this level */
     int8_t  *comp;        /* per unknown: displacement component */
     double  *b, *x, *t, *d; /* right-hand side, solution, residual, Chebyshev direction */
+    /* Dirichlet ghosts: the fixed unknowns (level 0) and those of them at
+     * the even points of each coarser lattice: parents of value 0. */
+    int32_t *gijk;        /* 3 per ghost */
+    int8_t  *gcomp;
+    size_t   ng;
 } mg_level;
 
 struct fe_mg {
@@ -268,7 +273,7 @@ void fe_mg_destroy(fe_mg *G)
         return;
     for (int k = 0; k < MG_MAX_LEVELS; k++) {
         level_free(&G->L[k], k > 0);
-        free(G->L[k].ijk), free(G->L[k].comp);
+        free(G->L[k].ijk), free(G->L[k].comp), free(G->L[k].gijk), free(G->L[k].gcomp);
     }
     free(G->dense), free(G->eig);
     free(G);
@@ -283,18 +288,34 @@ static int parents(int32_t i, int32_t c[2], double w[2])
     return c[0] = (i - 1) / 2, c[1] = (i + 1) / 2, w[0] = w[1] = 0.5, 2;
 }
 
+/* Slot of lattice point c (coarse coordinates), component comp. */
+static size_t slot_index(const int32_t dim[3], int32_t i, int32_t j, int32_t k, int comp)
+{
+    return 3 * ((size_t)i + (size_t)dim[0] * ((size_t)j + (size_t)dim[1] * (size_t)k)) + (size_t)comp;
+}
+
+static int all_even(const int32_t *c)
+{
+    return c[0] % 2 == 0 && c[1] % 2 == 0 && c[2] % 2 == 0;
+}
+
 /* Coarse unknowns: the unmasked fine unknowns at even lattice points (every
  * second node along each axis), numbered in lattice order; slot[] maps the
- * coarse lattice (x fastest, then component) to them, -1 where there is
- * none. Being fine unknowns themselves, they make P contain the identity
- * on them, so P has full rank and P' A P stays positive definite. */
+ * coarse lattice (x fastest, then component) to them, SLOT_FIXED where a
+ * Dirichlet ghost sits, -1 where there is nothing. Being fine unknowns
+ * themselves, they make P contain the identity on them, so P has full rank
+ * and P' A P stays positive definite. */
+enum { SLOT_FIXED = -2 };
+
 static int32_t *coarse_slots(const mg_level *f, const uint8_t *mask, int32_t dim[3], size_t *nc)
 {
     dim[0] = dim[1] = dim[2] = 1;
-    for (size_t q = 0; q < f->A.n; q++)
-        for (int a = 0; a < 3; a++)
-            if (f->ijk[3 * q + a] / 2 + 2 > dim[a])
-                dim[a] = f->ijk[3 * q + a] / 2 + 2;
+    for (size_t q = 0; q < f->A.n + f->ng; q++)
+        for (int a = 0; a < 3; a++) {
+            int32_t c = q < f->A.n ? f->ijk[3 * q + a] : f->gijk[3 * (q - f->A.n) + a];
+            if (c / 2 + 2 > dim[a])
+                dim[a] = c / 2 + 2;
+        }
     size_t ns = 3 * (size_t)dim[0] * dim[1] * dim[2];
     int32_t *slot = malloc(ns * sizeof *slot);
     if (!slot)
@@ -303,15 +324,37 @@ static int32_t *coarse_slots(const mg_level *f, const uint8_t *mask, int32_t dim
         slot[s] = -1;
     for (size_t q = 0; q < f->A.n; q++) {
         const int32_t *c = f->ijk + 3 * q;
-        if ((mask && mask[q]) || c[0] % 2 || c[1] % 2 || c[2] % 2)
-            continue;
-        slot[3 * (c[0] / 2 + (size_t)dim[0] * (c[1] / 2 + (size_t)dim[1] * (c[2] / 2))) + f->comp[q]] = 0;
+        if (!(mask && mask[q]) && all_even(c))
+            slot[slot_index(dim, c[0] / 2, c[1] / 2, c[2] / 2, f->comp[q])] = 0;
+    }
+    for (size_t g = 0; g < f->ng; g++) {
+        const int32_t *c = f->gijk + 3 * g;
+        if (all_even(c))
+            slot[slot_index(dim, c[0] / 2, c[1] / 2, c[2] / 2, f->gcomp[g])] = SLOT_FIXED;
     }
     *nc = 0;
     for (size_t s = 0; s < ns; s++)
         if (slot[s] == 0)
             slot[s] = (int32_t)(*nc)++;
     return slot;
+}
+
+/* The coarse level's ghosts: the fine ones at even points, halved. */
+static int coarse_ghosts(const mg_level *f, mg_level *c)
+{
+    size_t ng = 0;
+    free(c->gijk), free(c->gcomp);
+    c->gijk = malloc(3 * (f->ng ? f->ng : 1) * sizeof *c->gijk), c->gcomp = malloc(f->ng ? f->ng : 1);
+    if (!c->gijk || !c->gcomp)
+        return -1;
+    for (size_t g = 0; g < f->ng; g++)
+        if (all_even(f->gijk + 3 * g)) {
+            for (int a = 0; a < 3; a++)
+                c->gijk[3 * ng + a] = f->gijk[3 * g + a] / 2;
+            c->gcomp[ng++] = f->gcomp[g];
+        }
+    c->ng = ng;
+    return 0;
 }
 
 /* The coarse level's coordinates and components from its slots. */
@@ -334,7 +377,14 @@ static int coarse_coords(mg_level *c, const int32_t *slot, const int32_t dim[3],
     return 0;
 }
 
-/* P (fine x coarse): trilinear weights, none for masked fine unknowns. */
+/* P (fine x coarse): trilinear weights, none for masked fine unknowns.
+ * Parents that are Dirichlet ghosts take their weight as the value 0 (the
+ * interpolant falls to 0 at a fixed face); parents that do not exist
+ * (outside the tissue, in the cavity) give theirs to the present ones, so
+ * that constants (and rigid motions away from the edges) stay exact. With
+ * the first rule for missing parents too, the block's fixed faces were
+ * fine; with the second for fixed ones, CG on the block needed 160
+ * iterations a solve instead of about 10. */
 static int build_prolongation(mg_level *f, mg_level *c, const uint8_t *mask)
 {
     int32_t dim[3];
@@ -345,7 +395,7 @@ static int build_prolongation(mg_level *f, mg_level *c, const uint8_t *mask)
     P->p = malloc((P->n + 1) * sizeof *P->p);
     P->j = malloc(8 * (P->n ? P->n : 1) * sizeof *P->j);
     P->x = malloc(8 * (P->n ? P->n : 1) * sizeof *P->x);
-    if (!slot || !P->p || !P->j || !P->x || coarse_coords(c, slot, dim, nc)) {
+    if (!slot || !P->p || !P->j || !P->x || coarse_coords(c, slot, dim, nc) || coarse_ghosts(f, c)) {
         free(slot);
         return -1;
     }
@@ -362,13 +412,13 @@ static int build_prolongation(mg_level *f, mg_level *c, const uint8_t *mask)
         for (int x = 0; x < m[0] && !(mask && mask[q]); x++)
             for (int y = 0; y < m[1]; y++)
                 for (int z = 0; z < m[2]; z++) {
-                    size_t node = cc[0][x] + (size_t)dim[0] * (cc[1][y] + (size_t)dim[1] * cc[2][z]);
-                    int32_t cq = slot[3 * node + f->comp[q]];
+                    int32_t cq = slot[slot_index(dim, cc[0][x], cc[1][y], cc[2][z], f->comp[q])];
+                    double wt = w[0][x] * w[1][y] * w[2][z];
                     if (cq >= 0)
-                        P->j[k] = cq, P->x[k] = w[0][x] * w[1][y] * w[2][z], wsum += P->x[k++];
+                        P->j[k] = cq, P->x[k++] = wt;
+                    if (cq >= 0 || cq == SLOT_FIXED)
+                        wsum += wt;
                 }
-        /* Parents missing (outside the tissue, or fixed): the present ones
-         * share the weight, so constants are still interpolated exactly. */
         for (int64_t t = k0; t < k; t++)
             P->x[t] /= wsum;
         P->p[q + 1] = k;
@@ -397,16 +447,27 @@ static int level_vectors(mg_level *l)
     return 0;
 }
 
-/* The largest eigenvalue of D^-1 A by 15 power iterations from a fixed
- * start (the Rayleigh quotient in the D inner product, a lower bound),
- * raised by 10% for safety. */
+/* The largest eigenvalue of D^-1 A: 30 power iterations from a
+ * pseudo-random start (a fixed sequence, so deterministic; a smooth start
+ * has too little of the top of the spectrum, and the estimate fell short
+ * on finer meshes: Chebyshev then amplifies what lies above it, and CG on
+ * the 126k-DOF block took 134 iterations a solve instead of 4), the Rayleigh
+ * quotient in the D inner product raised by 20%, and never above the
+ * Gershgorin bound max_i sum_j |a_ij| / a_ii. */
 static void estimate_lmax(mg_level *l)
 {
     size_t n = l->A.n;
-    double *v = l->t, *w = l->d, lam = 1;
-    for (size_t i = 0; i < n; i++)
-        v[i] = 1.0 + (double)(i % 7) / 7.0;
-    for (int it = 0; it < 15; it++) {
+    double *v = l->t, *w = l->d, lam = 1, gersh = 0;
+    uint64_t r = 88172645463325252ULL;
+    for (size_t i = 0; i < n; i++) {
+        r ^= r << 13, r ^= r >> 7, r ^= r << 17; /* xorshift64 */
+        v[i] = (double)(r >> 11) / 9007199254740992.0 - 0.5;
+        double row = 0;
+        for (int64_t q = l->A.p[i]; q < l->A.p[i + 1]; q++)
+            row += fabs(l->A.x[q]);
+        gersh = fmax(gersh, row * l->dinv[i]);
+    }
+    for (int it = 0; it < 30; it++) {
         fe_csr_multiply(&l->A, v, w);
         for (size_t i = 0; i < n; i++)
             w[i] *= l->dinv[i];
@@ -420,7 +481,7 @@ static void estimate_lmax(mg_level *l)
         for (size_t i = 0; i < n && nw > 0; i++)
             v[i] = w[i] / nw;
     }
-    l->lmax = 1.1 * lam;
+    l->lmax = fmin(1.2 * lam, gersh > 0 ? gersh : 1.2 * lam);
 }
 
 /* An indefinite coarsest operator (the tangent far from equilibrium):
@@ -506,10 +567,32 @@ static int coarsen(fe_mg *G, int k, const uint8_t *mask)
     return rc;
 }
 
-int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask)
+/* Level 0's ghosts: its fixed unknowns. */
+static int fine_ghosts(mg_level *l, const uint8_t *fixed)
+{
+    size_t ng = 0;
+    for (size_t q = 0; fixed && q < l->A.n; q++)
+        ng += fixed[q] != 0;
+    free(l->gijk), free(l->gcomp);
+    l->gijk = malloc(3 * (ng ? ng : 1) * sizeof *l->gijk), l->gcomp = malloc(ng ? ng : 1);
+    if (!l->gijk || !l->gcomp)
+        return -1;
+    l->ng = 0;
+    for (size_t q = 0; fixed && q < l->A.n; q++)
+        if (fixed[q]) {
+            memcpy(l->gijk + 3 * l->ng, l->ijk + 3 * q, 3 * sizeof *l->gijk);
+            l->gcomp[l->ng++] = l->comp[q];
+        }
+    return 0;
+}
+
+int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask, const uint8_t *fixed)
 {
     for (int k = 0; k < MG_MAX_LEVELS; k++)
         level_free(&G->L[k], k > 0);
+    G->L[0].A.n = A->n;
+    if (fine_ghosts(&G->L[0], fixed))
+        return -1;
     G->L[0].A = *A;
     G->L[0].A.xf = NULL;
     G->nlev = 1;

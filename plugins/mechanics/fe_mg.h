@@ -47,9 +47,11 @@ void   fe_mg_destroy(fe_mg *G);
 
 /* Builds the coarse operators of the fine matrix A (borrowed; it must stay
  * valid while the hierarchy is applied). Unknowns with mask[dof] != 0 are
- * not interpolated (Dirichlet or orphan: their rows in A are diagonal).
+ * not interpolated (Dirichlet or orphan: their rows in A are diagonal);
+ * those with fixed[dof] != 0 (may be NULL) are Dirichlet: interpolation
+ * falls to 0 towards them, while it extrapolates past missing ones.
  * Returns 0, or -1 (out of memory). */
-int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask);
+int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask, const uint8_t *fixed);
 
 /* The finest level's single-precision values from A's current ones (after
  * A was refilled; the coarser levels keep those of the setup). */

@@ -72,7 +72,7 @@ static int set_grid(fe_model *M)
         return -1;
     for (size_t q = 0; q < 3 * m->nn; q++)
         ijk[q] = (int32_t)lround((m->X[q] - m->origin_m[q % 3]) / m->h_m[q % 3]);
-    int rc = fe_sparse_set_grid(M->K, ijk);
+    int rc = fe_sparse_set_grid(M->K, ijk, M->bc);
     free(ijk);
     return rc;
 }

@@ -64,6 +64,7 @@ struct fe_sparse {
     /* FE_SOLVER_MG: the full matrix in rows (= columns: symmetric), its
      * values gathered from A through full_map, and the hierarchy */
     int32_t *grid;              /* 3 per node; NULL: no multigrid */
+    const uint8_t *dirichlet;   /* n, borrowed (fe_sparse_set_grid): prescribed unknowns */
     fe_csr   full;
     int64_t *full_map;          /* full entry -> entry of A */
     fe_mg   *mg;
@@ -736,8 +737,9 @@ static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int
 
 /* ---- multigrid ---------------------------------------------------------- */
 
-int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk)
+int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk, const uint8_t *dirichlet)
 {
+    S->dirichlet = dirichlet;
     free(S->grid);
     S->grid = malloc(3 * S->nn * sizeof *S->grid);
     if (!S->grid)
@@ -775,7 +777,7 @@ static int mg_prepare(fe_sparse *S)
         for (int64_t q = S->full.p[i]; q < S->full.p[i + 1] && mask[i]; q++)
             mask[i] = (size_t)S->full.j[q] == i || S->full.x[q] == 0;
     }
-    int rc = fe_mg_setup(S->mg, &S->full, mask);
+    int rc = fe_mg_setup(S->mg, &S->full, mask, S->dirichlet);
     free(mask);
     const fe_mg_info *in = fe_mg_get_info(S->mg);
     S->st.mg_setups++, S->st.t_mg_setup += now() - t;

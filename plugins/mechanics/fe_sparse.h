@@ -98,8 +98,10 @@ void fe_sparse_set_near(fe_sparse *S, const uint8_t *near);
 void fe_sparse_mark_changed(fe_sparse *S);
 
 /* Lattice coordinates of the nodes (3 per node, voxel-corner indices),
- * copied: what FE_SOLVER_MG coarsens. Returns 0 or -1 (out of memory). */
-int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk);
+ * copied: what FE_SOLVER_MG coarsens; dirichlet (3 per node, borrowed, read
+ * at each multigrid setup; may be NULL): the prescribed unknowns. Returns
+ * 0 or -1 (out of memory). */
+int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk, const uint8_t *dirichlet);
 
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
 
