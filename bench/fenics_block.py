@@ -12,9 +12,10 @@ faces z = 0 and z = 100 mm fixed; two equal load steps; Newton to a relative
 residual of 1e-8. dolfin's BoxMesh cuts each cube into 6 tetrahedra around
 its (0,0,0)-(1,1,1) diagonal, as bct's Kuhn split does.
 
-Usage: fenics_block.py VOXEL_MM [BCT_FILE]   (BCT_FILE: x y z ux uy uz in mm
-per node, written by bench_fe block VOXEL direct BCT_FILE). Exits 0 with a
-message when dolfin is not installed (an optional bench dependency).
+Usage: fenics_block.py VOXEL_MM [BCT_FILE...]   (each BCT_FILE: x y z ux uy
+uz in mm per node, written by bench_fe block VOXEL direct|mg BCT_FILE).
+Exits 0 with a message when dolfin is not installed (an optional bench
+dependency).
 """
 import glob
 import sys
@@ -102,10 +103,10 @@ def main():
     mesh, u, t, dofs = solve(df, h)
     print("FEniCS %s block, voxel %g mm: %d DOFs, solve %.2f s (P1, Newton, MUMPS, 2 load steps)" %
           (df.__version__, h, dofs, t))
-    if len(sys.argv) > 2:
-        dmax, umax, t_bct = compare(df, mesh, u, sys.argv[2])
-        print("bct block solve %.2f s; FEniCS / bct %.1fx; largest nodal displacement difference %.2e mm "
-              "(largest displacement %.3f mm)" % (t_bct, t / t_bct, dmax, umax))
+    for path in sys.argv[2:]:
+        dmax, umax, t_bct = compare(df, mesh, u, path)
+        print("%s: bct block solve %.2f s; FEniCS / bct %.1fx; largest nodal displacement difference %.2e mm "
+              "(largest displacement %.3f mm)" % (path.split("/")[-1], t_bct, t / t_bct, dmax, umax))
     return 0
 
 

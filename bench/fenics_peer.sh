@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # bench/fenics_peer.sh - bct against FEniCS on the same block and mesh (issue
-# 15), one after the other: bench_fe block V (CHOLMOD and multigrid), then
-# bench/fenics_block.py V on bct's CHOLMOD answer. Optional: skips FEniCS
+# 15), one after the other: bench_fe block V (multigrid and CHOLMOD), then
+# bench/fenics_block.py V against both answers. Optional: skips FEniCS
 # with a message when python3-dolfin is absent. Prints; never fails on time.
 # Usage: bench/fenics_peer.sh [BUILD_DIR (build)] [VOXEL_MM (5 2.5)...]
 set -euo pipefail
@@ -13,7 +13,7 @@ py=${PYTHON:-/usr/bin/python3} # Debian's, which has python3-dolfin (not a pyenv
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for v in $voxels; do
-  "$build/bin/bench_fe" block "$v" mg
-  "$build/bin/bench_fe" block "$v" direct "$tmp/u_$v.txt"
-  "$py" bench/fenics_block.py "$v" "$tmp/u_$v.txt"
+  "$build/bin/bench_fe" block "$v" mg "$tmp/mg_$v.txt"
+  "$build/bin/bench_fe" block "$v" direct "$tmp/direct_$v.txt"
+  "$py" bench/fenics_block.py "$v" "$tmp/direct_$v.txt" "$tmp/mg_$v.txt"
 done
