@@ -17,6 +17,11 @@ void dgemv_(const char *trans, const int *m, const int *n, const double *alpha, 
             const double *x, const int *incx, const double *beta, double *y, const int *incy);
 
 #define MG_MAX_LEVELS 16
+/* Loops shorter than this run on one thread: under load, a parallel region
+ * on a few thousand rows costs more in waiting for the other thread than it
+ * saves (mechanics_scale_mg_uniaxial, 2187 DOFs: 14 s wall for 5 s of CPU).
+ * The results do not depend on it (rows are independent, sums in blocks). */
+#define MG_THREADS_FROM 20000
 /* The coarsest level is solved densely once it has at most 1000 unknowns
  * (8 MB, read twice per V-cycle: at 1833 unknowns, 27 MB, the dense solve
  * cost as much as a product with the 128k-DOF tangent). */
@@ -66,7 +71,7 @@ void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
     const int32_t *j = A->j;
     const double *v = A->x;
     long n = (long)A->n;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
     for (long i = 0; i < n; i++) {
         double s = 0;
         for (int64_t q = p[i]; q < p[i + 1]; q++)
@@ -83,7 +88,7 @@ static void csr_multiply_f(const fe_csr *A, const double *x, double *y)
     const int32_t *j = A->j;
     const float *v = A->xf;
     long n = (long)A->n;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
     for (long i = 0; i < n; i++) {
         double s = 0;
         for (int64_t q = p[i]; q < p[i + 1]; q++)
@@ -98,7 +103,7 @@ static int csr_single(fe_csr *A)
     long nz = (long)A->p[A->n];
     if (!A->xf && !(A->xf = malloc((size_t)(nz ? nz : 1) * sizeof *A->xf)))
         return -1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nz > MG_THREADS_FROM)
     for (long q = 0; q < nz; q++)
         A->xf[q] = (float)A->x[q];
     return 0;
@@ -148,7 +153,7 @@ static int matmul_pass(const fe_csr *A, const fe_csr *B, fe_csr *C, int fill)
 {
     long n = (long)A->n;
     int fail = 0;
-#pragma omp parallel reduction(| : fail)
+#pragma omp parallel reduction(| : fail) if (n > MG_THREADS_FROM)
     {
         int64_t *mark = malloc(B->ncol * sizeof *mark);
         fail = !mark;
@@ -221,7 +226,7 @@ static double dot(const double *a, const double *b, size_t n)
             s += a[i] * b[i];
         return s;
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
     for (long k = 0; k < nb; k++) {
         size_t i1 = (size_t)(k + 1) * MG_BLOCK < n ? (size_t)(k + 1) * MG_BLOCK : n;
         double t = 0;

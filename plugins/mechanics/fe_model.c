@@ -325,7 +325,7 @@ static int element_force(const fe_model *M, const double *u, size_t e, double *f
 static int batch_forces(fe_model *M, size_t e0, long nb, int with_K)
 {
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(| : bad) if (M->mesh->ne > FE_THREADS_FROM)
     for (long k = 0; k < nb; k++)
         if (M->active[e0 + (size_t)k])
             bad |= element_force(M, M->u, e0 + (size_t)k, M->fbuf + 12 * k, with_K ? M->kbuf + 144 * k : NULL) != 0;
@@ -339,7 +339,7 @@ static int batch_forces(fe_model *M, size_t e0, long nb, int with_K)
 static void batch_scatter(fe_model *M, size_t e0, long nb, int with_K)
 {
     const int32_t *tet = M->mesh->tet;
-#pragma omp parallel
+#pragma omp parallel if (M->mesh->ne > FE_THREADS_FROM)
     {
         int part = omp_get_thread_num(), nparts = omp_get_num_threads();
         for (long k = 0; k < nb; k++) {
@@ -407,7 +407,7 @@ static double potential(fe_model *M, const double *u, double t)
     for (size_t e0 = 0; e0 < m->ne; e0 += FE_BATCH) {
         long nb = (long)(m->ne - e0 < FE_BATCH ? m->ne - e0 : FE_BATCH);
         int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(| : bad) if (m->ne > FE_THREADS_FROM)
         for (long k = 0; k < nb; k++) {
             size_t e = e0 + (size_t)k;
             double mu, lam, rho, ue[12];

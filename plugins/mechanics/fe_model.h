@@ -10,6 +10,9 @@
 #include "fe_sparse.h"
 
 #define FE_MAX_LOG 64
+/* Meshes of fewer elements assemble on one thread (the waits of a parallel
+ * region cost more there, under load); the bits are the same either way. */
+#define FE_THREADS_FROM 20000
 
 typedef struct fe_material {
     double mu, lambda;      /* Pa */

@@ -757,7 +757,7 @@ static int mg_prepare(fe_sparse *S)
         return -1;
     const double *Ax = S->A->x;
     long nf = (long)S->full.p[S->n];
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (nf > 200000)
     for (long k = 0; k < nf; k++)
         S->full.x[k] = Ax[S->full_map[k]];
     if (S->mg_valid) {

@@ -33,15 +33,17 @@ static fe_model *phantom_model(double voxel, int solver, fe_mesh **mesh)
     return M;
 }
 
-/* The tangent and residual at a deformed state (the equilibrium under
- * gravity) assembled with 1, 2 and 3 threads: memcmp-identical. */
+/* The tangent and residual at a deformed state (a fixed pattern of up to
+ * 0.1 mm on a 4 mm phantom, above the size from which assembly uses
+ * threads) assembled with 1, 2 and 3 threads: memcmp-identical. */
 static int test_threads(void)
 {
     fe_mesh *m;
-    fe_model *M = phantom_model(6, FE_SOLVER_CHOLMOD, &m);
-    bct_error err = {0};
-    CHECK(fe_model_solve(M, 1, 1, &err) == 0, "%s", err.msg);
+    fe_model *M = phantom_model(4, FE_SOLVER_CHOLMOD, &m);
     size_t nnz, n = 3 * m->nn;
+    CHECK(m->ne > FE_THREADS_FROM, "%zu elements: assembly would not use threads", m->ne);
+    for (size_t i = 0; i < n; i++)
+        M->u[i] = 1e-4 * sin(0.37 * (double)i);
     double *K1 = NULL, *R1 = malloc(n * sizeof *R1);
     int max_threads = omp_get_max_threads();
     for (int nt = 1; nt <= 3; nt++) {
@@ -57,14 +59,35 @@ static int test_threads(void)
         double rn = 0;
         for (size_t i = 0; i < n; i++)
             rn += M->R[i] * M->R[i];
-        printf("threads: %d threads against 1: tangent (%zu entries) %s, residual (%zu, norm %.3e N) %s\n", nt,
-               nnz, same_K ? "bit-identical" : "DIFFERS", n, sqrt(rn), same_R ? "bit-identical" : "DIFFERS");
+        printf("threads: %d threads against 1 (%zu elements): tangent (%zu entries) %s, residual (%zu, norm %.3e N) "
+               "%s\n", nt, m->ne, nnz, same_K ? "bit-identical" : "DIFFERS", n, sqrt(rn),
+               same_R ? "bit-identical" : "DIFFERS");
         CHECK(same_K && same_R, "threaded assembly differs from one thread");
     }
     omp_set_num_threads(max_threads);
     free(K1), free(R1);
     fe_model_destroy(M);
     fe_mesh_destroy(m);
+    /* The multigrid path: the same gravity solve with 1 and 2 threads. */
+    double *u1 = NULL;
+    for (int nt = 1; nt <= 2; nt++) {
+        omp_set_num_threads(nt);
+        M = phantom_model(4, FE_SOLVER_MG, &m);
+        bct_error err = {0};
+        CHECK(fe_model_solve(M, 1, 1, &err) == 0, "%s", err.msg);
+        if (nt == 1)
+            u1 = malloc(n * sizeof *u1), memcpy(u1, M->u, n * sizeof *u1);
+        else {
+            int same = memcmp(u1, M->u, n * sizeof *u1) == 0;
+            printf("threads: multigrid gravity solve (%zu DOFs), 2 threads against 1: displacements %s\n", n,
+                   same ? "bit-identical" : "DIFFER");
+            CHECK(same, "the multigrid path depends on the number of threads");
+        }
+        fe_model_destroy(M);
+        fe_mesh_destroy(m);
+    }
+    omp_set_num_threads(max_threads);
+    free(u1);
     return 0;
 }
 
@@ -88,14 +111,14 @@ static void check_mg_used(const fe_model *M, const char *what)
           "%s: the multigrid path was not what solved", what);
 }
 
-/* Uniaxial stretch 1.4 of a neo-Hookean cube (10^3 voxels, symmetry
+/* Uniaxial stretch 1.4 of a neo-Hookean cube (8^3 voxels, symmetry
  * planes): the stress against the analytic one, and the two paths. */
 static int test_mg_uniaxial(void)
 {
-    double mu = 1000, lambda = 9000, l1 = 1.4, L = 0.01, u[2][3 * 11 * 11 * 11], s11 = 0;
-    int n[3] = {10, 10, 10};
+    double mu = 1000, lambda = 9000, l1 = 1.4, L = 0.01, u[2][3 * 9 * 9 * 9], s11 = 0;
+    int n[3] = {8, 8, 8};
     for (int q = 0; q < 2; q++) {
-        fe_mesh *m = fe_test_box(n, 10.0 / 10, FE_FAT);
+        fe_mesh *m = fe_test_box(n, 10.0 / 8, FE_FAT);
         fe_model_opts o = fe_test_opts(FE_NEOHOOKEAN, mu, lambda, 0);
         o.solver = q ? FE_SOLVER_MG : FE_SOLVER_CHOLMOD;
         bct_error err = {0};
@@ -120,7 +143,7 @@ static int test_mg_uniaxial(void)
         fe_model_destroy(M);
         fe_mesh_destroy(m);
     }
-    double umax, d = max_diff(u[0], u[1], 3 * 11 * 11 * 11, &umax);
+    double umax, d = max_diff(u[0], u[1], 3 * 9 * 9 * 9, &umax);
     printf("mg_uniaxial: multigrid vs CHOLMOD largest displacement difference %.2e mm of %.3f mm\n", 1e3 * d,
            1e3 * umax);
     CHECK(d < 1e-7 * umax, "paths disagree by %g m", d);
