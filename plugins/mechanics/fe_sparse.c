@@ -804,12 +804,14 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int war
             S->st.mg_solves++, S->st.mg_iters += it, S->st.mg_truncated++;
             return 0;
         }
-        if (it >= 0) {
-            double rate = it > 0 && S->relres > 0 ? log(S->relres) / it : 0;
+        if (it > 0 && S->relres > 0) { /* a warm start may need none: no rate then */
+            double rate = log(S->relres) / it;
             if (fresh || S->mg_rate0 == 0)
                 S->mg_rate0 = rate;
             else if (rate > 0.6 * S->mg_rate0)
                 S->mg_valid = 0;
+        }
+        if (it >= 0) {
             S->st.mg_solves++, S->st.mg_iters += it;
             return 0;
         }
