@@ -519,8 +519,10 @@ static int dense_setup(fe_mg *G, const mg_level *l)
 {
     int n = (int)l->A.n, info = 0;
     free(G->dense), free(G->eig);
-    G->eig = NULL;
+    G->eig = NULL, G->dense = NULL;
     G->ndense = n;
+    if (l->A.n > 8 * MG_COARSEST) /* coarsening stalled: no 100 MB+ dense matrix; the caller falls back */
+        return -1;
     G->dense = calloc((size_t)n * (size_t)(n ? n : 1), sizeof(double));
     if (!G->dense)
         return -1;
