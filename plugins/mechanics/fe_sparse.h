@@ -16,7 +16,10 @@
 
 #include "bct_plugin.h"
 
-enum { FE_SOLVER_CHOLMOD = 0, FE_SOLVER_UMFPACK = 1 };
+/* FE_SOLVER_MG: CG preconditioned by the voxel-hierarchy multigrid
+ * (fe_mg.h); needs fe_sparse_set_grid, and falls back to CHOLMOD when CG
+ * fails (an indefinite tangent). */
+enum { FE_SOLVER_CHOLMOD = 0, FE_SOLVER_UMFPACK = 1, FE_SOLVER_MG = 2 };
 
 typedef struct fe_sparse fe_sparse;
 
@@ -28,6 +31,13 @@ typedef struct fe_sparse_stats {
     size_t m_near;          /* unknowns of the near block (ordered last), 0: none */
     int    near_updates;    /* near-block refactorisations (fe_sparse_mark_changed) */
     double t_analyse, t_factor, t_solve, t_near; /* seconds, accumulated */
+    /* multigrid */
+    int    mg_setups, mg_solves, mg_iters, mg_fallbacks;
+    int    mg_truncated;    /* CG solves stopped at negative curvature (an indefinite tangent) */
+    double t_mg_setup, t_mg_solve; /* seconds, accumulated; t_mg_solve includes CG */
+    int    mg_levels;
+    double mg_complexity;   /* stored entries of all levels / of the finest */
+    size_t mg_coarsest;     /* unknowns of the coarsest (dense) level */
 } fe_sparse_stats;
 
 /* Pattern of 3 unknowns per node for all ne tetrahedra (4 nodes each; the
@@ -39,6 +49,19 @@ void fe_sparse_zero(fe_sparse *S);
 /* Adds the 12x12 element matrix Ke of element e, skipping rows and columns
  * whose dof is fixed (fixed[dof] != 0; may be NULL). */
 void fe_sparse_add_element(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed);
+/* The same restricted to the columns of the nodes of part (of nparts, see
+ * fe_sparse_node_part): threads that each own a part and add the elements
+ * in the same order fill every entry in that order, as one thread would. */
+void fe_sparse_add_element_part(fe_sparse *S, size_t e, const double *Ke, const uint8_t *fixed, int part,
+                                int nparts);
+/* The part owning node j: blocks of 64 nodes dealt round, so that the
+ * nodes of a run of consecutive elements spread over all the parts. */
+static inline int fe_sparse_node_part(int32_t j, int nparts)
+{
+    return (int)(((uint32_t)j >> 6) % (uint32_t)nparts);
+}
+/* The stored values (upper triangle, CHOLMOD's order; tests). */
+const double *fe_sparse_values(const fe_sparse *S, size_t *nnz);
 void fe_sparse_add_diag(fe_sparse *S, size_t dof, double v);
 double fe_sparse_diag(const fe_sparse *S, size_t dof);
 /* y = A x for the stored symmetric matrix (tests). */
@@ -54,6 +77,13 @@ int fe_sparse_solve(fe_sparse *S, int solver, const double *b, double *x, bct_er
  * factorises only when that fails or the factor is missing or has aged. */
 int fe_sparse_solve_reuse(fe_sparse *S, int solver, const double *b, double *x, double tol, bct_error *err);
 
+/* CG preconditioned by the multigrid to ||A x - b|| <= tol ||b||, its
+ * hierarchy kept over solves while CG converges well with it. Where the
+ * tangent is indefinite CG stops at the negative curvature and returns the
+ * descent direction it has (truncated Newton); CHOLMOD when CG fails
+ * otherwise (no convergence, no hierarchy). warm: x holds the first guess (else CG starts from 0). */
+int fe_sparse_solve_mg(fe_sparse *S, const double *b, double *x, double tol, int warm, bct_error *err);
+
 /* The near block: unknowns (near[dof] != 0) whose rows and columns may
  * change a lot between solves, the nodes of the elements a cavity removed.
  * Must come before the first CHOLMOD factorisation, which then orders them
@@ -67,6 +97,17 @@ void fe_sparse_set_near(fe_sparse *S, const uint8_t *near);
  * the current values before its CG. */
 void fe_sparse_mark_changed(fe_sparse *S);
 
+/* Lattice coordinates of the nodes (3 per node, voxel-corner indices),
+ * copied: what FE_SOLVER_MG coarsens; dirichlet (3 per node, borrowed, read
+ * at each multigrid setup; may be NULL): the prescribed unknowns. Returns
+ * 0 or -1 (out of memory). */
+int fe_sparse_set_grid(fe_sparse *S, const int32_t *ijk, const uint8_t *dirichlet);
+
 const fe_sparse_stats *fe_sparse_get_stats(const fe_sparse *S);
+
+/* For benchmarks: the full matrix the multigrid path multiplies with and
+ * its hierarchy (NULL before the first multigrid solve); borrowed. */
+const struct fe_csr *fe_sparse_full(const fe_sparse *S);
+struct fe_mg *fe_sparse_mg(const fe_sparse *S);
 
 #endif
