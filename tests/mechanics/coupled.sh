@@ -33,10 +33,13 @@ oldrule)
   old="$old --set mechanics.strain_sampling=element --set mechanics.strain_normalisation=step"
   "$bin/bct" run "$examples/default.ini" --in-process --set domain.seroma_fill=0 --set mechanics.voxel_mm=8 \
     --set run.max_steps=25 $old --run-id old --output . > out.txt 2>&1 || fail "run: $(tail -3 out.txt)"
-  sum=$(h5dump -d /fields/strain_energy -d /fields/strain_energy_max -d /cavity/ijk -d /series/volume_mm3 old.h5 |
+  # The data only (-A 0): the record's attributes now hold CF units and
+  # dimension scales (file addresses). f11a2512... is the data of the record
+  # whose whole dump was 139b22ff..., the md5 of commit 67d1086's record.
+  sum=$(h5dump -A 0 -d /fields/strain_energy -d /fields/strain_energy_max -d /cavity/ijk -d /series/volume_mm3 old.h5 |
         tail -n +2 | md5sum | cut -d' ' -f1)
-  echo "oldrule: md5 $sum (before the healed-breast issue: 139b22fff7ca995b5cb6d01c55294908)"
-  [ "$sum" = 139b22fff7ca995b5cb6d01c55294908 ] || fail "the old rule no longer gives the old record"
+  echo "oldrule: md5 of the data $sum (before the healed-breast issue: f11a2512487b176d58c5cae28790fead)"
+  [ "$sum" = f11a2512487b176d58c5cae28790fead ] || fail "the old rule no longer gives the old record"
   ;;
 alpha1)
   # centroid x (mm) at step 40 of a coarse coupled run
@@ -100,7 +103,7 @@ resume)
   sleep 1
   "$bin/bct" run --resume cut.h5 > res.txt 2>&1 || fail "--resume: $(tail -2 res.txt)"
   grep -q "from the checkpoint of step" res.txt || fail "did not resume from a checkpoint: $(tail -2 res.txt)"
-  cav() { h5dump -d /cavity/ijk -d /cavity/offsets "$1" | tail -n +2 | md5sum; }
+  cav() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets "$1" | tail -n +2 | md5sum; }
   [ "$(cav ref.h5)" = "$(cav cut.h5)" ] || fail "the resumed cavities differ from the uninterrupted ones"
   set -- $(maxdiff /fields/strain_energy) $(maxdiff /outcome/dent_depth_mm) $(maxdiff /outcome/volume_deficit_cm3) \
          $(maxdiff /outcome/seroma_pressure_Pa)
