@@ -11,4 +11,4 @@ target_include_directories(bctsurface PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${FLANN
 target_link_libraries(bctsurface PUBLIC bctplugin bctplotaxes ${FLANN_LIB} PkgConfig::GSL m)
 
 add_executable(bct-surface surface_main.c)
-target_link_libraries(bct-surface PRIVATE bctsurface bctrecord PkgConfig::GLIB)
+target_link_libraries(bct-surface PRIVATE bctsurface bctrecord PkgConfig::GLIB PkgConfig::FONTCONFIG)

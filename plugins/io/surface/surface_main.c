@@ -4,6 +4,8 @@
  * the iterations and the residual, and the signed distance of every scan
  * point to the model along the model's normals (mean, RMS, max); draws it in
  * three views and writes the coloured scan as PLY (ParaView, CloudCompare). */
+#include <cairo.h>
+#include <fontconfig/fontconfig.h>
 #include <glib.h>
 #include <math.h>
 #include <stdio.h>
@@ -257,5 +259,10 @@ int main(int argc, char **argv)
     o.scan_state = o.scan_state ? o.scan_state : "healed";
     o.init = o.init ? o.init : "pca";
     o.out = o.out ? o.out : ".";
-    return compare(ops[1], ops[2], &o);
+    rc = compare(ops[1], ops[2], &o);
+    /* The figure's text loaded fonts: free cairo's and fontconfig's caches
+     * so that leak checkers see only our own leaks (as bct-plot does). */
+    cairo_debug_reset_static_data();
+    FcFini();
+    return rc;
 }
