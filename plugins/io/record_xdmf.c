@@ -1,5 +1,5 @@
 /* record_xdmf.c - the XDMF 3 sidecar of a record (record_xdmf.h): the data
- * file run.xdmf.h5 (cells, cavity masks, virtual field slices) and the XML
+ * file run.xdmf.hdf5 (cells, cavity masks, virtual field slices) and the XML
  * run.xdmf, a temporal collection of one Uniform grid per recorded step. */
 #include "record_xdmf.h"
 #include "record_h5.h"
@@ -334,12 +334,13 @@ bct_xdmf *bct_xdmf_create(const char *h5_path, const int dims[3], bct_error *err
 {
     bct_xdmf *x = calloc(1, sizeof *x);
     if (!x || !(x->h5 = strdup(h5_path)) || !(x->xml = xml_name(h5_path)) ||
-        !(x->data = malloc(strlen(x->xml) + 4))) {
+        !(x->data = malloc(strlen(x->xml) + 6))) {
         bct_error_set(err, "%s: out of memory", h5_path);
         bct_xdmf_destroy(x);
         return NULL;
     }
-    sprintf(x->data, "%s.h5", x->xml);
+    /* .hdf5, not .h5: a glob for the records (default-*.h5) must not catch it. */
+    sprintf(x->data, "%s.hdf5", x->xml);
     memcpy(x->dims, dims, sizeof x->dims);
     x->nsites = (size_t)dims[0] * (size_t)dims[1] * (size_t)dims[2];
     int thin = dims[0] < 2 || dims[1] < 2 || dims[2] < 2;

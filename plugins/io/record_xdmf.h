@@ -1,6 +1,6 @@
 /* record_xdmf.h - the XDMF 3 sidecar of a record (private to the record
  * writer, record.c): run.xdmf, the XML that ParaView's XDMF 3 reader and
- * meshio open, and run.xdmf.h5, the data the XML points to that the record
+ * meshio open, and run.xdmf.hdf5, the data the XML points to that the record
  * itself cannot hold in the form those readers take:
  *   /cells              int32 (cells x 8): the lattice as hexahedra between
  *                       neighbouring sites (HCP rows are shifted by r, which
@@ -25,7 +25,7 @@
 typedef struct bct_xdmf bct_xdmf;
 
 /* A fresh sidecar pair for the record h5_path (run.h5 -> run.xdmf and
- * run.xdmf.h5; any other name gets .xdmf appended): creates the data file
+ * run.xdmf.hdf5; any other name gets .xdmf appended): creates the data file
  * with /cells and writes the XML with the bare lattice. Caller owns the
  * result (bct_xdmf_destroy). NULL with err set on failure. */
 bct_xdmf *bct_xdmf_create(const char *h5_path, const int dims[3], bct_error *err);

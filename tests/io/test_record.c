@@ -309,7 +309,7 @@ static void test_xdmf(void)
     gchar *text = NULL;
     const char *g5 = g_file_get_contents(in_dir("syn.xdmf"), &text, NULL, NULL) ? strstr(text, "<Grid Name=\"step_5\"") : NULL;
     const char *g6 = g5 ? strstr(g5, "<Grid Name=\"step_6\"") : NULL;
-    const char *slot = g5 ? strstr(g5, "syn.xdmf.h5:/tgf/slot_2<") : NULL;
+    const char *slot = g5 ? strstr(g5, "syn.xdmf.hdf5:/tgf/slot_2<") : NULL;
     CHECK(g5 && g6 && slot && slot < g6, "step 5 shows the tgf of step 4 (slot 2)");
     g_free(text);
 }

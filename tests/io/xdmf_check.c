@@ -178,7 +178,7 @@ static void on_text(GMarkupParseContext *ctx, const char *text, gsize len, gpoin
     }
 }
 
-/* "syn.h5:/lattice/xyz" or "syn.xdmf.h5:/cavity/step_3": relative file names,
+/* "syn.h5:/lattice/xyz" or "syn.xdmf.hdf5:/cavity/step_3": relative file names,
  * the dataset must exist with the declared shape. */
 static void on_reference(xdmf_scan *x)
 {
@@ -226,7 +226,7 @@ void xdmf_check(const char *xdmf, const char *h5, xdmf_summary *s)
         return;
     const char *slash = strrchr(h5, '/');
     xdmf_scan x = { .s = s, .h5 = h5, .base = slash ? slash + 1 : h5, .rd = bct_record_open(h5, NULL) };
-    x.data = g_strdup_printf("%s.h5", xdmf);
+    x.data = g_strdup_printf("%s.hdf5", xdmf);
     x.data_base = g_path_get_basename(x.data);
     GMarkupParser p = { on_start, on_end, on_text, NULL, NULL };
     GMarkupParseContext *ctx = g_markup_parse_context_new(&p, 0, &x, NULL);

@@ -1,7 +1,7 @@
 /* xdmf_check.h - resolves a record's XDMF 3 sidecar the way an XDMF reader
  * (ParaView, meshio) would, for the io tests: parses it with GLib's GMarkup,
  * checks the version and every referenced HDF5 dataset (in the record or in
- * the sidecar's data file run.xdmf.h5) exists with the declared dimensions,
+ * the sidecar's data file run.xdmf.hdf5) exists with the declared dimensions,
  * the cells are the lattice's hexahedra, and compares every attribute with
  * the record reader's cavity or field of that grid's step. Records of
  * synth.h only (t = step * SYN_DT). */

@@ -143,7 +143,7 @@ outputs)
   expect "replay of a record in a read-only directory runs (rc=$rc): $(tail -n 1 out.txt)" test $rc = 0
   expect "nothing new beside the input: $(ls ro)" test "$(ls ro)" = in.h5
   expect "the replay's config is beside its record" test -f pl/played.ini
-  expect "and no temporary or lock file is left there: $(ls pl)" sh -c "! ls pl | grep -Eqv '^played\.(h5|ini|xdmf|xdmf\.h5)$'"
+  expect "and no temporary or lock file is left there: $(ls pl)" sh -c "! ls pl | grep -Eqv '^played\.(h5|ini|xdmf|xdmf\.hdf5)$'"
   chmod u+w ro
   ;;
 *)
