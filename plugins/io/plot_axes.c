@@ -494,3 +494,8 @@ int plot_save_figure(cairo_surface_t *s, const char *dir, const char *name, int 
     printf("%s\n", path);
     return 0;
 }
+
+unsigned char plot_byte(double c)
+{
+    return (unsigned char)lround(255 * fmin(fmax(c, 0), 1));
+}

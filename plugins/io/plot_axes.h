@@ -63,6 +63,8 @@ plot_rgb plot_colormap(double t);
 /* Diverging map of t in [0, 1]: blue at 0, white at 0.5, red at 1 (for signed
  * values, t = 0.5 + v / (2 max|v|), so 0 is white). */
 plot_rgb plot_diverging(double t);
+/* A colour channel in [0, 1] as the byte a PLY or PNG stores (clamped). */
+unsigned char plot_byte(double c);
 /* Vertical colour bar at (x, y) of size w x h for [vmin, vmax] with ticks and
  * label, in viridis (plot_colorbar) or in a given map of [0, 1]. */
 void plot_colorbar(cairo_t *cr, double x, double y, double w, double h, double vmin,

@@ -351,11 +351,6 @@ static int plot_outcome_series(bct_record_reader *rd, const int32_t *steps, size
     return plot_save_figure(sf, dir, "outcome.png", force);
 }
 
-static unsigned char byte_of(double c)
-{
-    return (unsigned char)lround(255 * fmin(fmax(c, 0), 1));
-}
-
 /* skin_healed.ply: the healed nodes with their distance and its colour. */
 static int write_ply(const skin *s, double vmax, const char *dir, int force)
 {
@@ -377,7 +372,7 @@ static int write_ply(const skin *s, double vmax, const char *dir, int force)
         const float *x = node(s, i);
         plot_rgb c = distance_colour(x[SK_DIST], vmax);
         fprintf(f, "%.9g %.9g %.9g %.9g %u %u %u\n", x[SK_HEALED], x[SK_HEALED + 1],
-                x[SK_HEALED + 2], x[SK_DIST], byte_of(c.r), byte_of(c.g), byte_of(c.b));
+                x[SK_HEALED + 2], x[SK_DIST], plot_byte(c.r), plot_byte(c.g), plot_byte(c.b));
     }
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) {

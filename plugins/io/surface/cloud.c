@@ -309,11 +309,6 @@ bct_cloud *bct_cloud_read(const char *path, bct_error *err)
 
 /* ---- writing ------------------------------------------------------------- */
 
-static unsigned char byte_of(double c)
-{
-    return (unsigned char)lround(255 * fmin(fmax(c, 0), 1));
-}
-
 int bct_cloud_write_ply(const char *path, const bct_cloud *c, const double *value, double vmax,
                         const char *comment, bct_error *err)
 {
@@ -331,7 +326,7 @@ int bct_cloud_write_ply(const char *path, const bct_cloud *c, const double *valu
         fprintf(f, "%.9g %.9g %.9g", x[0], x[1], x[2]);
         if (value) {
             plot_rgb col = plot_diverging(0.5 + value[i] / (2 * vmax));
-            fprintf(f, " %.9g %u %u %u", value[i], byte_of(col.r), byte_of(col.g), byte_of(col.b));
+            fprintf(f, " %.9g %u %u %u", value[i], plot_byte(col.r), plot_byte(col.g), plot_byte(col.b));
         }
         fputc('\n', f);
     }
