@@ -247,67 +247,183 @@ static double tet_volume6(const double *X, const int32_t *t)
     return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
 }
 
-/* Numbers the corners used by tissue voxels; corner_node[c] = node or -1. */
-static size_t number_nodes(const fe_labels *L, int32_t *corner_node)
+/* ---- the mesh, a slab of voxels at a time ------------------------------
+ *
+ * Nodes are the voxel corners that tissue voxels use, numbered in the order
+ * the voxels (z slowest, x fastest) first touch them, corner c = dx + 2 dy +
+ * 4 dz of a voxel before c + 1. The voxels of slab k touch only the corner
+ * planes k and k+1, so the numbering needs two planes of corners, not the
+ * whole corner lattice (4 bytes a corner beside the label volume's 1 byte a
+ * voxel: at a 0.5 mm MRI, 1.1 GB). Plane k is final once slab k is
+ * numbered: its chest-wall and skin-surface flags are set then, from the
+ * voxels of slabs k-1 and k. */
+
+typedef struct corner_slab {
+    int      nx1, ny1;        /* corners per row, rows per plane */
+    int      k;               /* lo is corner plane k, hi plane k + 1 */
+    int32_t *lo, *hi;         /* node of each corner of the plane, or -1 */
+} corner_slab;
+
+static int slab_init(corner_slab *s, const int n[3])
+{
+    s->nx1 = n[0] + 1, s->ny1 = n[1] + 1, s->k = 0;
+    size_t np = (size_t)s->nx1 * s->ny1;
+    s->lo = malloc(np * sizeof *s->lo);
+    s->hi = malloc(np * sizeof *s->hi);
+    if (!s->lo || !s->hi)
+        return -1;
+    for (size_t c = 0; c < np; c++)
+        s->lo[c] = s->hi[c] = -1;
+    return 0;
+}
+
+static void slab_free(corner_slab *s)
+{
+    free(s->lo);
+    free(s->hi);
+}
+
+/* Moves up one plane: hi becomes lo, and the new hi is unnumbered. */
+static void slab_advance(corner_slab *s)
+{
+    int32_t *t = s->lo;
+    s->lo = s->hi, s->hi = t;
+    for (size_t c = 0; c < (size_t)s->nx1 * s->ny1; c++)
+        s->hi[c] = -1;
+    s->k++;
+}
+
+/* The node slot of corner (i, j) of corner plane p (k or k + 1). */
+static int32_t *slab_corner(const corner_slab *s, int i, int j, int p)
+{
+    return (p == s->k ? s->lo : s->hi) + i + (size_t)s->nx1 * j;
+}
+
+/* Numbers the corners of voxel (i,j,k) (in slab k), filling in positions
+ * when m is given. */
+static void number_voxel(const fe_labels *L, corner_slab *s, int i, int j, int k, size_t *nn, fe_mesh *m)
+{
+    for (int c = 0; c < 8; c++) {
+        int ijk[3] = {i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2)};
+        int32_t *cp = slab_corner(s, ijk[0], ijk[1], ijk[2]);
+        if (*cp >= 0)
+            continue;
+        *cp = (int32_t)(*nn)++;
+        for (int d = 0; m && d < 3; d++)
+            m->X[3 * (size_t)*cp + d] = 1e-3 * (L->origin_mm[d] + ijk[d] * L->h_mm[d]);
+    }
+}
+
+/* The 6 Kuhn tetrahedra of tissue voxel (i,j,k), elements e .. e+5. */
+static void voxel_elements(const fe_labels *L, const corner_slab *s, int i, int j, int k, size_t e, fe_mesh *m)
+{
+    uint8_t lab = L->v[vox(L->n, i, j, k)];
+    for (int t = 0; t < 6; t++, e++) {
+        int32_t *tt = &m->tet[4 * e];
+        for (int q = 0; q < 4; q++) {
+            int c = kuhn[t][q];
+            tt[q] = *slab_corner(s, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2));
+        }
+        if (tet_volume6(m->X, tt) < 0) { /* odd permutations: flip */
+            int32_t sw = tt[1];
+            tt[1] = tt[2], tt[2] = sw;
+        }
+        m->label[e] = lab;
+    }
+}
+
+/* Sets flag[] of the corner (i+o[0], j+o[1], k+o[2]) when it lies on plane p. */
+static void flag_corner(const corner_slab *s, int i, int j, int k, const int o[3], int p, uint8_t *flag)
+{
+    if (k + o[2] != p)
+        return;
+    int32_t nd = *slab_corner(s, i + o[0], j + o[1], p);
+    if (nd >= 0)
+        flag[nd] = 1;
+}
+
+/* Chest wall: the corners of muscle voxels. Skin surface: the corners of
+ * the faces between tissue and air. Only corners on plane p are flagged. */
+static void flag_voxel(const fe_labels *L, const corner_slab *s, int i, int j, int k, int p, fe_mesh *m)
+{
+    static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const int *n = L->n;
+    uint8_t v = L->v[vox(n, i, j, k)];
+    if (v == FE_MUSCLE)
+        for (int c = 0; c < 8; c++) {
+            int o[3] = {c & 1, (c >> 1) & 1, c >> 2};
+            flag_corner(s, i, j, k, o, p, m->chest);
+        }
+    if (!is_tissue(v))
+        return;
+    for (int f = 0; f < 6; f++) {
+        int a = i + d[f][0], b = j + d[f][1], c = k + d[f][2];
+        int out = a < 0 || b < 0 || c < 0 || a >= n[0] || b >= n[1] || c >= n[2];
+        if (!out && L->v[vox(n, a, b, c)] != FE_AIR)
+            continue;
+        /* The 4 corners of face f: fixed coordinate on that side. */
+        int ax = f / 2, side = d[f][ax] > 0;
+        for (int q = 0; q < 4; q++) {
+            int o[3], u = 0;
+            for (int e = 0; e < 3; e++)
+                o[e] = e == ax ? side : (q >> u++) & 1;
+            flag_corner(s, i, j, k, o, p, m->surface);
+        }
+    }
+}
+
+/* Flags the corners of plane p from the voxels of slabs p-1 and p. */
+static void flag_plane(const fe_labels *L, const corner_slab *s, int p, fe_mesh *m)
+{
+    for (int k = p - 1; k <= p; k++)
+        if (k >= 0 && k < L->n[2])
+            for (int j = 0; j < L->n[1]; j++)
+                for (int i = 0; i < L->n[0]; i++)
+                    flag_voxel(L, s, i, j, k, p, m);
+}
+
+/* The point-location index of tissue voxel (i,j,k) whose elements start at e. */
+static void index_voxel(fe_mesh *m, int i, int j, int k, size_t e)
+{
+    size_t row = (size_t)j + (size_t)m->g[1] * k;
+    if (m->row_elem[row] < 0)
+        m->row_elem[row] = (int32_t)e;
+    m->tissue_bits[row * m->row_words + i / 64] |= 1ULL << (i % 64);
+}
+
+/* One walk over the slabs: counts the nodes (m NULL), or numbers them the
+ * same way and fills the mesh. -1 when out of memory. */
+static int mesh_walk(const fe_labels *L, size_t *nn, fe_mesh *m)
 {
     const int *n = L->n;
-    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
-    size_t nn = 0;
-    for (int k = 0; k < n[2]; k++)
+    corner_slab s;
+    size_t e = 0;
+    *nn = 0;
+    if (slab_init(&s, n)) {
+        slab_free(&s);
+        return -1;
+    }
+    for (int k = 0; k < n[2]; k++) {
+        if (k > 0)
+            slab_advance(&s);
         for (int j = 0; j < n[1]; j++)
             for (int i = 0; i < n[0]; i++) {
                 if (!is_tissue(L->v[vox(n, i, j, k)]))
                     continue;
-                for (int c = 0; c < 8; c++) {
-                    int32_t *cp = &corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
-                    if (*cp < 0)
-                        *cp = (int32_t)nn++;
-                }
-            }
-    return nn;
-}
-
-static void mark_corners(const fe_labels *L, const int32_t *corner_node, int i, int j, int k, uint8_t *flag)
-{
-    int cn[3] = {L->n[0] + 1, L->n[1] + 1, L->n[2] + 1};
-    for (int c = 0; c < 8; c++) {
-        int32_t nd = corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
-        if (nd >= 0)
-            flag[nd] = 1;
-    }
-}
-
-/* Chest wall: corners of muscle voxels. Skin surface: the corners of the
- * faces between tissue and air. */
-static void mark_boundaries(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
-{
-    const int *n = L->n;
-    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
-    static const int d[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-    for (int k = 0; k < n[2]; k++)
-        for (int j = 0; j < n[1]; j++)
-            for (int i = 0; i < n[0]; i++) {
-                uint8_t v = L->v[vox(n, i, j, k)];
-                if (v == FE_MUSCLE)
-                    mark_corners(L, corner_node, i, j, k, m->chest);
-                if (!is_tissue(v))
+                number_voxel(L, &s, i, j, k, nn, m);
+                if (!m)
                     continue;
-                for (int f = 0; f < 6; f++) {
-                    int a = i + d[f][0], b = j + d[f][1], c = k + d[f][2];
-                    int out = a < 0 || b < 0 || c < 0 || a >= n[0] || b >= n[1] || c >= n[2];
-                    if (!out && L->v[vox(n, a, b, c)] != FE_AIR)
-                        continue;
-                    /* The 4 corners of face f: fixed coordinate on that side. */
-                    int ax = f / 2, side = d[f][ax] > 0;
-                    for (int q = 0; q < 4; q++) {
-                        int o[3], u = 0;
-                        for (int e = 0; e < 3; e++)
-                            o[e] = e == ax ? side : (q >> u++) & 1;
-                        int32_t nd = corner_node[vox(cn, i + o[0], j + o[1], k + o[2])];
-                        m->surface[nd] = 1;
-                    }
-                }
+                voxel_elements(L, &s, i, j, k, e, m);
+                index_voxel(m, i, j, k, e);
+                e += 6;
             }
+        if (m)
+            flag_plane(L, &s, k, m);
+    }
+    if (m)
+        flag_plane(L, &s, n[2], m);
+    slab_free(&s);
+    return 0;
 }
 
 /* The nipple: the most anterior (max y) surface node; among ties the one
@@ -330,66 +446,28 @@ static void find_nipple(fe_mesh *m)
     }
 }
 
-static fe_mesh *mesh_alloc(size_t nn, size_t ne, size_t nvox)
+static fe_mesh *mesh_alloc(size_t nn, size_t ne, const int n[3])
 {
     fe_mesh *m = calloc(1, sizeof *m);
     if (!m)
         return NULL;
+    size_t rows = (size_t)n[1] * n[2];
     m->nn = nn, m->ne = ne;
+    m->row_words = (n[0] + 63) / 64;
     m->X = malloc(3 * nn * sizeof *m->X);
     m->tet = malloc(4 * ne * sizeof *m->tet);
     m->label = malloc(ne);
     m->chest = calloc(nn, 1);
     m->surface = calloc(nn, 1);
-    m->vox_elem = malloc(nvox * sizeof *m->vox_elem);
-    if (!m->X || !m->tet || !m->label || !m->chest || !m->surface || !m->vox_elem) {
+    m->row_elem = malloc(rows * sizeof *m->row_elem);
+    m->tissue_bits = calloc(rows * m->row_words, sizeof *m->tissue_bits);
+    if (!m->X || !m->tet || !m->label || !m->chest || !m->surface || !m->row_elem || !m->tissue_bits) {
         fe_mesh_destroy(m);
         return NULL;
     }
+    for (size_t r = 0; r < rows; r++)
+        m->row_elem[r] = -1;
     return m;
-}
-
-static void fill_nodes(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
-{
-    int cn[3] = {L->n[0] + 1, L->n[1] + 1, L->n[2] + 1};
-    for (int k = 0; k < cn[2]; k++)
-        for (int j = 0; j < cn[1]; j++)
-            for (int i = 0; i < cn[0]; i++) {
-                int32_t nd = corner_node[vox(cn, i, j, k)];
-                if (nd < 0)
-                    continue;
-                int ijk[3] = {i, j, k};
-                for (int d = 0; d < 3; d++)
-                    m->X[3 * nd + d] = 1e-3 * (L->origin_mm[d] + ijk[d] * L->h_mm[d]);
-            }
-}
-
-static void fill_elements(const fe_labels *L, const int32_t *corner_node, fe_mesh *m)
-{
-    const int *n = L->n;
-    int cn[3] = {n[0] + 1, n[1] + 1, n[2] + 1};
-    size_t e = 0;
-    for (int k = 0; k < n[2]; k++)
-        for (int j = 0; j < n[1]; j++)
-            for (int i = 0; i < n[0]; i++) {
-                size_t v = vox(n, i, j, k);
-                m->vox_elem[v] = -1;
-                if (!is_tissue(L->v[v]))
-                    continue;
-                m->vox_elem[v] = (int32_t)e;
-                for (int t = 0; t < 6; t++, e++) {
-                    int32_t *tt = &m->tet[4 * e];
-                    for (int q = 0; q < 4; q++) {
-                        int c = kuhn[t][q];
-                        tt[q] = corner_node[vox(cn, i + (c & 1), j + ((c >> 1) & 1), k + (c >> 2))];
-                    }
-                    if (tet_volume6(m->X, tt) < 0) { /* odd permutations: flip */
-                        int32_t s = tt[1];
-                        tt[1] = tt[2], tt[2] = s;
-                    }
-                    m->label[e] = L->v[v];
-                }
-            }
 }
 
 int fe_labels_check_anatomy(const fe_labels *L, bct_error *err)
@@ -397,32 +475,30 @@ int fe_labels_check_anatomy(const fe_labels *L, bct_error *err)
     return check_labels(L, 1, err);
 }
 
+/* Element indices are int32 (the tangent's pattern and CHOLMOD's int
+ * interface): at most 2^31 - 1 tetrahedra, 357M tissue voxels. */
 fe_mesh *fe_mesh_from_labels(const fe_labels *L, double skin_scale, bct_error *err)
 {
     if (check_labels(L, 0, err))
         return NULL;
     const int *n = L->n;
-    size_t nvox = (size_t)n[0] * n[1] * n[2], ncorner = (size_t)(n[0] + 1) * (n[1] + 1) * (n[2] + 1), nt = 0;
+    size_t nvox = (size_t)n[0] * n[1] * n[2], nt = 0, nn = 0, nn2 = 0;
     for (size_t v = 0; v < nvox; v++)
         nt += is_tissue(L->v[v]);
-    int32_t *corner_node = malloc(ncorner * sizeof *corner_node);
-    if (!corner_node)
+    if (6 * nt > INT32_MAX)
+        return bct_error_set(err, "mesh: %zu tissue voxels make more than 2^31 tetrahedra", nt), NULL;
+    if (mesh_walk(L, &nn, NULL))
         return bct_error_set(err, "mesh: out of memory"), NULL;
-    for (size_t c = 0; c < ncorner; c++)
-        corner_node[c] = -1;
-    size_t nn = number_nodes(L, corner_node);
-    fe_mesh *m = mesh_alloc(nn, 6 * nt, nvox);
-    if (!m) {
-        free(corner_node);
+    fe_mesh *m = mesh_alloc(nn, 6 * nt, n);
+    if (!m)
         return bct_error_set(err, "mesh: out of memory for %zu nodes", nn), NULL;
-    }
     for (int d = 0; d < 3; d++)
         m->g[d] = n[d], m->h_m[d] = 1e-3 * L->h_mm[d], m->origin_m[d] = 1e-3 * L->origin_mm[d];
     m->skin_scale = skin_scale;
-    fill_nodes(L, corner_node, m);
-    fill_elements(L, corner_node, m);
-    mark_boundaries(L, corner_node, m);
-    free(corner_node);
+    if (mesh_walk(L, &nn2, m)) {
+        fe_mesh_destroy(m);
+        return bct_error_set(err, "mesh: out of memory"), NULL;
+    }
     find_nipple(m);
     return m;
 }
@@ -436,7 +512,8 @@ void fe_mesh_destroy(fe_mesh *m)
     free(m->label);
     free(m->chest);
     free(m->surface);
-    free(m->vox_elem);
+    free(m->row_elem);
+    free(m->tissue_bits);
     free(m);
 }
 
@@ -467,6 +544,21 @@ static int tet_contains(const fe_mesh *m, size_t e, const double x[3])
     return 1;
 }
 
+/* The first element of voxel (i,j,k): the row's first tissue element plus 6
+ * per tissue voxel before i in the row; -1 when the voxel is not tissue. */
+static long voxel_first_element(const fe_mesh *m, int i, int j, int k)
+{
+    size_t row = (size_t)j + (size_t)m->g[1] * k;
+    const uint64_t *w = m->tissue_bits + row * m->row_words;
+    if (!(w[i / 64] >> (i % 64) & 1))
+        return -1;
+    long before = 0;
+    for (int q = 0; q < i / 64; q++)
+        before += __builtin_popcountll(w[q]);
+    before += __builtin_popcountll(w[i / 64] & ((1ULL << (i % 64)) - 1));
+    return (long)m->row_elem[row] + 6 * before;
+}
+
 long fe_mesh_locate(const fe_mesh *m, const double x[3])
 {
     int ijk[3];
@@ -476,7 +568,7 @@ long fe_mesh_locate(const fe_mesh *m, const double x[3])
             return -1;
         ijk[d] = (int)f;
     }
-    int32_t e0 = m->vox_elem[vox(m->g, ijk[0], ijk[1], ijk[2])];
+    long e0 = voxel_first_element(m, ijk[0], ijk[1], ijk[2]);
     if (e0 < 0)
         return -1;
     for (int t = 0; t < 6; t++)

@@ -40,11 +40,16 @@ typedef struct fe_mesh {
     uint8_t *chest;         /* nn: 1 at a corner of a muscle voxel (chest wall) */
     uint8_t *surface;       /* nn: 1 on a tissue face that borders air (skin surface) */
     int32_t  nipple;        /* most anterior surface node nearest the tissue axis */
-    /* The voxel grid the mesh came from, for locating points. Elements of
-     * voxel v are vox_elem[v] .. vox_elem[v]+5, or vox_elem[v] = -1. */
+    /* The voxel grid the mesh came from, for locating points: bit i of row
+     * (j,k) of tissue_bits is set when voxel (i,j,k) is tissue (row_words
+     * 64-bit words a row), and row_elem[j + g[1] k] is the first element of
+     * the row's first tissue voxel (-1: none). A voxel's 6 elements follow
+     * each other, in x order within a row. 1/8 byte a voxel in all. */
     int      g[3];
     double   h_m[3], origin_m[3];
-    int32_t *vox_elem;
+    int      row_words;
+    uint64_t *tissue_bits;
+    int32_t  *row_elem;
     double   skin_scale;    /* stiffness scale of the skin layer (see fe_labels_phantom) */
 } fe_mesh;
 

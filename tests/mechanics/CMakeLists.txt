@@ -9,6 +9,14 @@ foreach(case uniaxial patch column newton rotation energy bad_input solvers)
   set_tests_properties(mechanics_${case} PROPERTIES LABELS "mechanics")
 endforeach()
 
+# The mesher slab by slab against its oracle (the whole corner lattice).
+add_executable(test_fe_mesh test_fe_mesh.c mesh_reference.c)
+target_link_libraries(test_fe_mesh PRIVATE fetestutil PkgConfig::GSL)
+foreach(case phantom random sparse)
+  add_test(NAME mechanics_mesh_${case} COMMAND test_fe_mesh ${case})
+  set_tests_properties(mechanics_mesh_${case} PROPERTIES LABELS "mechanics")
+endforeach()
+
 # Mechanics at scale: threaded assembly bit for bit, multigrid against CHOLMOD.
 add_executable(test_fe_scale test_fe_scale.c)
 target_link_libraries(test_fe_scale PRIVATE fetestutil)
