@@ -184,8 +184,17 @@ def sagittal_contour_mm(sl, y0, z0, h, nip, fold):
 
 def measure(path):
     """The anthropometry of a label volume (mm, ml), as README lists it."""
-    with h5py.File(path, "r") as f:
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        sys.exit(f"breast.py: {path}: cannot open as HDF5 ({e})")
+    with f:
+        if "labels" not in f:
+            sys.exit(f"breast.py: {path}: no dataset \"labels\"")
         d = f["labels"]
+        for key in ("voxel_mm", "origin_mm", "sternal_notch_mm", "midline_x_mm", "subcut_mm"):
+            if key not in d.attrs:
+                sys.exit(f"breast.py: {path}: labels has no attribute \"{key}\" (not written by breast.py labels)")
         lab = d[...]
         h = float(d.attrs["voxel_mm"][0])
         org = np.array(d.attrs["origin_mm"], float)
@@ -196,8 +205,7 @@ def measure(path):
     yc = org[1] + (np.arange(ny) + 0.5) * h
     tissue = (lab == FAT) | (lab == GLAND) | (lab == SKIN)
     mound = tissue & (yc[None, :, None] > subcut)
-    k, j, i = np.nonzero(tissue)
-    jt = j.max()
+    jt = np.nonzero(tissue.any(axis=(0, 2)))[0].max()   # the most anterior tissue layer
     top = np.nonzero(tissue[:, jt, :])
     kn, inn = int(round(top[0].mean())), int(round(top[1].mean()))
     nip = org + (np.array([inn, jt, kn]) + 0.5) * h
@@ -227,9 +235,6 @@ def measure(path):
         "mound_volume_ml": round(float(vol), 1),
         "gland_volume_ml": round(float(gland), 1),
     }
-
-
-UNITS = {"voxel_mm": "mm", "nipple_mm": "mm", "mound_volume_ml": "ml", "gland_volume_ml": "ml"}
 
 
 def print_measures(m):
@@ -355,8 +360,9 @@ def main():
     m.add_argument("--json", action="store_true", help="JSON instead of a table")
     s = sub.add_parser("scan", help="a synthetic surface scan from a record's skin")
     s.add_argument("record", help="bct record (.h5) with an outcome")
-    s.add_argument("--state", choices=["preop", "healed"], default="preop")
-    s.add_argument("--front-mm", type=float, default=20.0, help="keep skin points with y above this, mm (20)")
+    s.add_argument("--state", choices=["preop", "healed"], default="preop", help="which skin of the record (preop)")
+    s.add_argument("--front-mm", type=float, default=5.0,
+                   help="keep skin points with y above this, mm (5: the breast and the torso skin, not the chest wall)")
     s.add_argument("--edge-mm", type=float, default=15.0,
                    help="drop points this close to the skin's x and z extent (the torso's cut faces), mm (15)")
     s.add_argument("--rot-deg", type=float, default=8.0, help="rigid misplacement: rotation, deg (8)")
@@ -364,7 +370,7 @@ def main():
     s.add_argument("--noise-mm", type=float, default=1.5, help="sensor noise, sd per axis, mm (1.5)")
     s.add_argument("--seed", type=int, default=1, help="GSL seed (1)")
     s.add_argument("--out", required=True, help="PLY to write")
-    s.add_argument("--force", action="store_true")
+    s.add_argument("--force", action="store_true", help="replace an existing file")
     e = sub.add_parser("regerr", help="registration error of a compare against a scan's misplacement")
     e.add_argument("json", help="the scan's .json (written beside its PLY)")
     e.add_argument("compare", help="the text bct surface compare printed")
@@ -384,8 +390,9 @@ def main():
         if not os.path.exists(args.file):
             sys.exit(f"breast.py: {args.file}: no such file")
         mm = measure(args.file)
-        print(json.dumps(mm, indent=1) if args.json else "", end="")
-        if not args.json:
+        if args.json:
+            print(json.dumps(mm, indent=1))
+        else:
             print_measures(mm)
     elif args.cmd == "regerr":
         regerr(args)
