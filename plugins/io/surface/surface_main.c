@@ -172,7 +172,7 @@ static int compare(const char *model_path, const char *scan_path, const opts *o)
     bct_signed_distance(model, normals, tree, scan, &r.T, d);
     for (size_t i = 0; i < scan->n; i++)
         bct_rigid_apply(&r.T, scan->xyz + 3 * i, moved->xyz + 3 * i);
-    double vmax = report_distance(scan, d);
+    double vmax = report_distance(moved, d); /* the place of the largest |d| in the model frame */
     char title[512], ply[4096];
     const char *sb = strrchr(scan_path, '/'), *mb = strrchr(model_path, '/');
     snprintf(title, sizeof title, "Scan %s against the model %s: signed distance", sb ? sb + 1 : scan_path,
