@@ -107,6 +107,27 @@ def grid(p, h):
     return n, lo
 
 
+def face_connected(mask, seed):
+    """The voxels of mask joined to the seed voxel through faces. Tissue that
+    touches the body only along an edge or at a corner (the lower pole's
+    voxels at the fold) would hang on a hinge of the Kuhn tetrahedra, a
+    mechanism without stiffness: the generator drops it."""
+    reach = np.zeros_like(mask)
+    reach[seed] = mask[seed]
+    while True:
+        g = reach.copy()
+        g[1:, :, :] |= reach[:-1, :, :]
+        g[:-1, :, :] |= reach[1:, :, :]
+        g[:, 1:, :] |= reach[:, :-1, :]
+        g[:, :-1, :] |= reach[:, 1:, :]
+        g[:, :, 1:] |= reach[:, :, :-1]
+        g[:, :, :-1] |= reach[:, :, 1:]
+        g &= mask
+        if (g == reach).all():
+            return reach
+        reach = g
+
+
 def labels(p, h):
     """uint8 [nz][ny][nx] label volume and its origin (mm)."""
     n, org = grid(p, h)
@@ -114,10 +135,11 @@ def labels(p, h):
     x, y, z = org[0] + (i + 0.5) * h, org[1] + (j + 0.5) * h, org[2] + (k + 0.5) * h
     inside, gland = mound(p, x, y, z)
     lab = np.full(x.shape, AIR, np.uint8)
-    lab[(y > 0) & (y < p["subcut_mm"])] = FAT
+    lab[(y > 0) & (y <= p["subcut_mm"])] = FAT
     lab[inside] = FAT
     lab[gland] = GLAND
     lab[y < 0] = MUSCLE
+    lab[(lab != AIR) & ~face_connected(lab != AIR, (0, 0, 0))] = AIR
     # skin: tissue within skin_mm of air, and always the outermost layer; the
     # cut faces of the torso are not skin (the body goes on there)
     tissue = (lab == FAT) | (lab == GLAND)
@@ -272,6 +294,19 @@ def record_skin(path, state):
         return np.array(f["outcome/skin"][o:o + n, col:col + 3], float)
 
 
+def visible(pts, r):
+    """Which points a camera in front (looking along -y) sees: those with no
+    other point within r mm of their line of sight and more than r mm nearer
+    the camera (the underside of the lower pole hides behind its front)."""
+    keep = np.ones(len(pts), bool)
+    xz = pts[:, [0, 2]]
+    for lo in range(0, len(pts), 512):
+        d2 = ((xz[lo:lo + 512, None, :] - xz[None, :, :]) ** 2).sum(-1)
+        ahead = pts[None, :, 1] > pts[lo:lo + 512, None, 1] + r
+        keep[lo:lo + 512] = ~((d2 < r * r) & ahead).any(axis=1)
+    return keep
+
+
 def rotation(axis, deg):
     a = np.asarray(axis, float) / np.linalg.norm(axis)
     c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
@@ -288,6 +323,8 @@ def scan(args):
     for a in (0, 2):
         front &= (pts[:, a] > lo[a] + args.edge_mm) & (pts[:, a] < hi[a] - args.edge_mm)
     pts = pts[front]
+    if args.occlude_mm > 0:
+        pts = pts[visible(pts, args.occlude_mm)]
     if len(pts) < 100:
         sys.exit(f"breast.py: {args.record}: only {len(pts)} skin points in front of y = {args.front_mm} mm")
     g = gsl()
@@ -306,7 +343,8 @@ def scan(args):
     with open(args.out, "w") as f:
         f.write("ply\nformat ascii 1.0\n")
         f.write(f"comment synthetic scan of {os.path.basename(args.record)} ({args.state} skin), "
-                f"y > {args.front_mm} mm, {args.edge_mm} mm in from the edges, rotation {args.rot_deg} deg, shift {args.shift_mm} mm, "
+                f"y > {args.front_mm} mm, {args.edge_mm} mm in from the edges, "
+                f"occlusion {args.occlude_mm} mm, rotation {args.rot_deg} deg, shift {args.shift_mm} mm, "
                 f"noise {args.noise_mm} mm, GSL mt19937 seed {args.seed}\n")
         f.write(f"element vertex {len(out)}\nproperty float x\nproperty float y\nproperty float z\nend_header\n")
         for p in out:
@@ -314,7 +352,7 @@ def scan(args):
     with open(os.path.splitext(args.out)[0] + ".json", "w") as f:
         json.dump({"rotation": R.tolist(), "centre_mm": c.tolist(), "shift_mm": t.tolist(),
                    "noise_mm": args.noise_mm, "seed": args.seed}, f, indent=1)
-    print(f"scan: {len(out)} of {len(front)} skin points (y > {args.front_mm} mm), "
+    print(f"scan: {len(out)} of {len(front)} skin points (y > {args.front_mm} mm, seen from the front), "
           f"rotation {args.rot_deg} deg about ({R[2,1]-R[1,2]:.3f}, {R[0,2]-R[2,0]:.3f}, {R[1,0]-R[0,1]:.3f}) "
           f"through the centroid, shift ({t[0]:.2f}, {t[1]:.2f}, {t[2]:.2f}) mm, noise {args.noise_mm} mm "
           f"per axis -> {args.out}")
@@ -363,6 +401,9 @@ def main():
     s.add_argument("--state", choices=["preop", "healed"], default="preop", help="which skin of the record (preop)")
     s.add_argument("--front-mm", type=float, default=5.0,
                    help="keep skin points with y above this, mm (5: the breast and the torso skin, not the chest wall)")
+    s.add_argument("--occlude-mm", type=float, default=3.0,
+                   help="hide points behind others as seen from the front, within this line-of-sight radius, mm "
+                        "(3; 0: off)")
     s.add_argument("--edge-mm", type=float, default=15.0,
                    help="drop points this close to the skin's x and z extent (the torso's cut faces), mm (15)")
     s.add_argument("--rot-deg", type=float, default=8.0, help="rigid misplacement: rotation, deg (8)")

@@ -45,6 +45,11 @@ $gen labels --voxel-mm 2 --out "$work/b2.h5" > /dev/null && $gen measure "$work/
 check "$work/m2.json" sternal_notch_nipple_mm 194 202
 check "$work/m2.json" nipple_fold_skin_mm 70 80
 check "$work/m2.json" mound_volume_ml 395 425
+# 4 mm: voxel centres on the top of the subcutaneous layer (y = 10 mm) once left an air
+# gap under the mound, which then floated free of the chest
+$gen labels --voxel-mm 4 --out "$work/b4.h5" > /dev/null && $gen measure "$work/b4.h5" --json > "$work/m4.json"
+check "$work/m4.json" mound_volume_ml 370 430
+check "$work/m4.json" gland_volume_ml 75 100
 $gen labels --voxel-mm 5 --posture prone-coil --out "$work/prone.h5" > /dev/null && $gen measure "$work/prone.h5" --json > "$work/mp.json"
 check "$work/mp.json" ptosis_nipple_below_fold_mm -70 -50
 check "$work/mp.json" mound_volume_ml 385 435
@@ -79,11 +84,24 @@ grep -q 'mechanics: 30255 DOFs' "$work/example.txt" || fail "not the 5 mm mesh: 
 grep -q 'nipple displacement' "$work/info.txt" || fail "no outcome in the record"
 
 # the synthetic scan: reproducible from its seed; ICP recovers its misplacement
-$gen scan "$work/coarse.h5" --seed 3 --noise-mm 0 --edge-mm 5 --out "$work/s1.ply" > /dev/null || fail "scan exited $?"
-$gen scan "$work/coarse.h5" --seed 3 --noise-mm 0 --edge-mm 5 --out "$work/s2.ply" > /dev/null
-$gen scan "$work/coarse.h5" --seed 4 --noise-mm 0 --edge-mm 5 --out "$work/s3.ply" > /dev/null
+# (no occlusion: on a staircase skin without its risers ICP can settle one voxel off, README)
+$gen scan "$work/coarse.h5" --seed 3 --noise-mm 0 --edge-mm 5 --occlude-mm 0 --out "$work/s1.ply" > /dev/null || fail "scan exited $?"
+$gen scan "$work/coarse.h5" --seed 3 --noise-mm 0 --edge-mm 5 --occlude-mm 0 --out "$work/s2.ply" > /dev/null
+$gen scan "$work/coarse.h5" --seed 4 --noise-mm 0 --edge-mm 5 --occlude-mm 0 --out "$work/s3.ply" > /dev/null
 cmp -s "$work/s1.ply" "$work/s2.ply" || fail "the same seed gave two scans"
 cmp -s "$work/s1.ply" "$work/s3.ply" && fail "seeds 3 and 4 gave the same scan"
+# occlusion: a front camera does not see a point with another one 3 mm nearer on its line of sight
+$gen scan "$work/coarse.h5" --seed 3 --noise-mm 0 --rot-deg 0 --shift-mm 0 --out "$work/occ.ply" > /dev/null
+$py - "$work/occ.ply" "$work/s1.ply" << 'PY' || fail "occlusion: a hidden point was kept, or none was hidden"
+import sys, numpy as np
+lines = open(sys.argv[1]).read().splitlines()
+a = np.loadtxt(lines[lines.index("end_header") + 1:])
+n1 = int([l for l in open(sys.argv[2]) if l.startswith("element vertex")][0].split()[2])
+d2 = ((a[:, None, [0, 2]] - a[None, :, [0, 2]]) ** 2).sum(-1)
+hidden = ((d2 < 9) & (a[None, :, 1] > a[:, None, 1] + 3)).any(axis=1).sum()
+print(f"occluded scan {len(a)} points of {n1}, hidden kept {hidden}")
+sys.exit(0 if hidden == 0 and len(a) < n1 else 1)
+PY
 "$bin/bct" surface compare "$work/coarse.h5" "$work/s1.ply" --state preop --out "$work/cmp" > "$work/cmp.txt" 2> /dev/null ||
     fail "bct surface compare exited $?"
 err=$($gen regerr "$work/s1.json" "$work/cmp.txt")
