@@ -86,7 +86,10 @@ def mound(p, x, y, z):
     a = np.where(x0 < 0, p["lateral_mm"], p["medial_mm"])
     b = np.where(z0 > 0, p["upper_mm"], p["lower_mm"])
     r2 = (x0 / a) ** 2 + (z0 / b) ** 2
-    ex = np.where(z0 > 0, p["upper_exp"], p["lower_exp"])
+    # the profile's exponent goes smoothly from the lower to the upper pole
+    # (a jump at z0 = 0 would be a cliff in the surface at the sides)
+    u = np.clip(0.5 + z0 / (0.6 * b), 0, 1)
+    ex = p["lower_exp"] + (p["upper_exp"] - p["lower_exp"]) * u * u * (3 - 2 * u)
     h = p["height_mm"] * np.clip(1 - r2, 0, None) ** ex
     inside = (yy > 0) & (r2 < 1) & (yy <= h)
     g = p["gland_fraction"]
@@ -265,6 +268,69 @@ def print_measures(m):
         print(f"{key:30s} {v} {unit}")
 
 
+# ---- figure of the sections -------------------------------------------------
+
+COLOURS = {AIR: (255, 255, 255), FAT: (246, 214, 120), GLAND: (226, 122, 150), SKIN: (150, 95, 60),
+           MUSCLE: (170, 40, 40)}
+
+
+def sections(args):
+    """PNG of three sections through the nipple (sagittal, axial, frontal at
+    mid-height of the mound), 2 px per mm, with a 50 mm bar and a legend."""
+    try:
+        from PIL import Image, ImageDraw
+    except ImportError:
+        sys.exit("breast.py: sections needs python3-pil (apt-get install python3-pil)")
+    with h5py.File(args.file, "r") as f:
+        lab = f["labels"][...]
+        h = float(f["labels"].attrs["voxel_mm"][0])
+        subcut = float(f["labels"].attrs.get("subcut_mm", 10.0))
+        org = np.array(f["labels"].attrs["origin_mm"], float)
+    tissue = lab != AIR
+    jt = np.nonzero((tissue & (lab != MUSCLE)).any(axis=(0, 2)))[0].max()
+    kn, inn = [int(round(v.mean())) for v in np.nonzero(tissue[:, jt, :])]
+    jm = int((subcut + 20 - org[1]) / h)
+    base = np.nonzero((tissue & (lab != MUSCLE))[:, int((subcut + 0.5 * h - org[1]) / h) + 1, :].any(axis=1))[0]
+    kb = int(round(base.mean()))                    # the middle of the mound's base
+    views = [("sagittal (x = nipple): y right, z up", lab[:, :, inn][::-1, :]),
+             (f"axial (z = {org[2] + (kb + 0.5) * h:.0f} mm): x right, y up", lab[kb, :, :][::-1, :]),
+             (f"frontal (y = {org[1] + (jm + 0.5) * h:.0f} mm): x right, z up", lab[:, jm, :][::-1, :])]
+    px = 2.0 / 1.0                                  # pixels per mm
+    tiles = []
+    for title, sl in views:
+        rgb = np.zeros(sl.shape + (3,), np.uint8)
+        for v, c in COLOURS.items():
+            rgb[sl == v] = c
+        im = Image.fromarray(rgb).resize((int(sl.shape[1] * h * px), int(sl.shape[0] * h * px)), Image.NEAREST)
+        tiles.append((title, im))
+    W = sum(im.width for _, im in tiles) + 40 * (len(tiles) + 1)
+    H = max(im.height for _, im in tiles) + 110
+    out = Image.new("RGB", (W, H), (255, 255, 255))
+    d = ImageDraw.Draw(out)
+    x0 = 40
+    for title, im in tiles:
+        out.paste(im, (x0, 40))
+        d.rectangle([x0 - 1, 39, x0 + im.width, 40 + im.height], outline=(0, 0, 0))
+        name, axes = title.split(": ")
+        d.text((x0, 8), name, fill=(0, 0, 0))
+        d.text((x0, 22), axes, fill=(0, 0, 0))
+        x0 += im.width + 40
+    y = H - 50
+    d.line([40, y, 40 + int(50 * px), y], fill=(0, 0, 0), width=3)
+    d.text((40, y + 8), "50 mm", fill=(0, 0, 0))
+    lx = 200
+    for name, v in (("fat", FAT), ("gland", GLAND), ("skin", SKIN), ("muscle", MUSCLE)):
+        d.rectangle([lx, y - 6, lx + 14, y + 8], fill=COLOURS[v], outline=(0, 0, 0))
+        d.text((lx + 20, y - 4), name, fill=(0, 0, 0))
+        lx += 90
+    d.text((lx + 20, y - 4), f"{os.path.basename(args.file)}: {h:g} mm voxels; parametric, not imaged",
+           fill=(0, 0, 0))
+    if os.path.exists(args.out) and not args.force:
+        sys.exit(f"breast.py: {args.out} exists (--force replaces it)")
+    out.save(args.out, optimize=True)
+    print(f"{args.out}: {W} x {H} px, 2 px per mm")
+
+
 # ---- synthetic scan ---------------------------------------------------------
 
 def gsl():
@@ -412,6 +478,10 @@ def main():
     s.add_argument("--seed", type=int, default=1, help="GSL seed (1)")
     s.add_argument("--out", required=True, help="PLY to write")
     s.add_argument("--force", action="store_true", help="replace an existing file")
+    f = sub.add_parser("sections", help="PNG of three label sections through the nipple (python3-pil)")
+    f.add_argument("file")
+    f.add_argument("--out", required=True, help="PNG to write")
+    f.add_argument("--force", action="store_true", help="replace an existing file")
     e = sub.add_parser("regerr", help="registration error of a compare against a scan's misplacement")
     e.add_argument("json", help="the scan's .json (written beside its PLY)")
     e.add_argument("compare", help="the text bct surface compare printed")
@@ -435,6 +505,8 @@ def main():
             print(json.dumps(mm, indent=1))
         else:
             print_measures(mm)
+    elif args.cmd == "sections":
+        sections(args)
     elif args.cmd == "regerr":
         regerr(args)
     else:

@@ -46,7 +46,7 @@ endforeach()
 set_tests_properties(mechanics_coupled_alpha1 mechanics_coupled_default PROPERTIES LABELS "mechanics;slow")
 
 # The shipped parametric breast (examples/breast): generator, anthropometry, a 10 mm gravity
-# solve, the example config in one process, the synthetic scan (about 25 s).
+# solve, the example config in one process, the synthetic scan (28 s at load 2, 50-75 s at load 9).
 add_test(NAME mechanics_breast COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/breast.sh ${BCT_BIN_DIR}
          ${CMAKE_CURRENT_BINARY_DIR}/breast ${PROJECT_SOURCE_DIR})
 set_tests_properties(mechanics_breast PROPERTIES LABELS "mechanics" TIMEOUT 300)

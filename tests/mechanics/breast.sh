@@ -35,7 +35,7 @@ check() { # check FILE KEY LO HI
 $gen measure "$src/examples/breast/breast_5mm.h5" --json > "$work/m5.json" || fail "measure exited $?"
 check "$work/m5.json" sternal_notch_nipple_mm 190 206
 check "$work/m5.json" nipple_midline_mm 96 108
-check "$work/m5.json" nipple_fold_skin_mm 65 85
+check "$work/m5.json" nipple_fold_skin_mm 65 92   # the staircase lengthens it: 73.3 mm at 1 mm voxels, 86.7 at 5
 check "$work/m5.json" ptosis_nipple_below_fold_mm 0 15
 check "$work/m5.json" lower_pole_below_fold_mm 10 30
 check "$work/m5.json" base_width_mm 128 145
@@ -49,7 +49,7 @@ check "$work/m2.json" mound_volume_ml 395 425
 # gap under the mound, which then floated free of the chest
 $gen labels --voxel-mm 4 --out "$work/b4.h5" > /dev/null && $gen measure "$work/b4.h5" --json > "$work/m4.json"
 check "$work/m4.json" mound_volume_ml 370 430
-check "$work/m4.json" gland_volume_ml 75 100
+check "$work/m4.json" gland_volume_ml 70 100
 $gen labels --voxel-mm 5 --posture prone-coil --out "$work/prone.h5" > /dev/null && $gen measure "$work/prone.h5" --json > "$work/mp.json"
 check "$work/mp.json" ptosis_nipple_below_fold_mm -70 -50
 check "$work/mp.json" mound_volume_ml 385 435
@@ -79,7 +79,7 @@ cat "$work/sag.txt"
     --output "$work" --run-id example) > "$work/example.txt" 2>&1
 rc=$?
 [ $rc = 0 ] || fail "bct run --in-process examples/breast/breast.ini exited $rc: $(tail -3 "$work/example.txt")"
-grep -q 'mechanics: 30255 DOFs' "$work/example.txt" || fail "not the 5 mm mesh: $(grep DOFs "$work/example.txt")"
+grep -q 'mechanics: 30213 DOFs' "$work/example.txt" || fail "not the 5 mm mesh: $(grep DOFs "$work/example.txt")"
 "$bin/bct" info "$work/example.h5" > "$work/info.txt" 2>&1 || fail "bct info exited $?"
 grep -q 'nipple displacement' "$work/info.txt" || fail "no outcome in the record"
 
