@@ -3,13 +3,16 @@
 # shipped breast, one factor switched at a time (examples/breast/README.md).
 # The truth: the standing shape with "patient" moduli (half the average ones)
 # under standing gravity, scanned from the front (the breast and the torso
-# skin around it, not the chest wall behind), rigidly misplaced (8 deg, 20 mm,
+# skin around it, not the chest wall behind; hidden points dropped), rigidly misplaced (8 deg, 20 mm,
 # GSL seed $SEED), with 1.5 mm noise. The models: the average moduli and/or
 # the prone-coil shape (what the MRI shows) as the reference. Prints one row
 # per case: RMS after ICP (noisy, noise-free scan), RMS without registration
 # (the scan in the true frame), and ICP's error against the misplacement.
 # Run from the repository root after the build; about 2 minutes.
+# Environment: SEED (GSL seed of the scan, 1), FRONT_MM (the scan keeps y above it, 5),
+# BCT (the bct binary, build/bin/bct), RERUN (set: solve again even if a record exists).
 set -euo pipefail
+case ${1:-} in -h|--help) sed -n '2,/^set -euo/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;; -*) echo "fig45.sh: unknown option $1 (--help)" >&2; exit 2 ;; esac
 out=${1:-out/breast-fig45}
 bct=${BCT:-build/bin/bct}
 py=examples/breast/breast.py
