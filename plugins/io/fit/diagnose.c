@@ -103,8 +103,8 @@ static void score_heldout(diag_report *rep, diag_score *s)
                 continue;
             memcpy(mask, rep->p.train, d->n);
             mask[j] = 0;
-            fit_result loo = s->r; /* shares the curve: only dt, bias, chi2 change */
-            fit_refit_time(&rep->p, mask, &loo);
+            fit_result loo; /* shares s->r's tried curves */
+            fit_refit_all(&rep->p, mask, &s->r, &loo);
             acc_add(&a, &rep->p, &loo, j);
             held[j] = 1;
         }
@@ -147,6 +147,22 @@ static void residual_pattern(diag_report *rep)
         pt->centroid_drift_mm[a] = p->use[OBS_CX + a] ? d->y[last][OBS_CX + a] - fit_predict(p, b, (size_t)last, OBS_CX + a) : 0;
 }
 
+/* Why cause c, best by AICc beyond the margin, is still not named (NULL:
+ * it is). Held-out errors NaN (nothing held out): AICc alone. Found on
+ * null data from other model families: `decay` named with its held-out
+ * RMSE worse than the baseline's (the old rule compared standardised
+ * residuals only, whose sigma includes the candidate's own seed spread). */
+static const char *why_not(const diag_report *rep, int c)
+{
+    const diag_score *s = &rep->s[c], *b = &rep->s[CAUSE_NONE];
+    int q = rep->main_obs;
+    if (s->heldout_rmse[q] >= b->heldout_rmse[q] || s->heldout_z >= b->heldout_z)
+        return "its held-out error is not below the baseline's";
+    if (!(s->prof.delta_weakest > 3.84))
+        return "its profile does not exclude the weakest effect tried (Delta chi^2 <= 3.84)";
+    return NULL;
+}
+
 /* A candidate whose best parameter is the weakest effect its search tries
  * (lag 0.3 steps, seroma 0.3% of V0, tau 20 x the closure time, rt_factor
  * 0.98, ...) is not named, whatever its AICc: the data ask for less of it
@@ -180,8 +196,11 @@ static void select_cause(diag_report *rep, double min_delta)
         return;
     }
     rep->delta_ic = base - best;
-    int better = !(rep->s[arg].heldout_z >= rep->s[CAUSE_NONE].heldout_z); /* NaN (nothing held out): AICc alone */
-    rep->selected = arg != CAUSE_NONE && rep->delta_ic > min_delta && better ? arg : CAUSE_NONE;
+    rep->selected = arg != CAUSE_NONE && rep->delta_ic > min_delta ? arg : CAUSE_NONE;
+    rep->why_none = rep->selected == CAUSE_NONE ? NULL : why_not(rep, arg);
+    rep->refused = rep->why_none ? arg : CAUSE_NONE;
+    if (rep->why_none)
+        rep->selected = CAUSE_NONE;
     rep->confidence = rep->s[rep->selected].weight;
 }
 
@@ -236,6 +255,7 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     if (fit_cause(&rep->p, CAUSE_NONE, NULL, &b->r, err))
         return -1;
     b->tried = 1;
+    fit_estimate_noise(&rep->p, &b->r);
     fit_problem search = rep->p;
     search.validate_seeds = 0; /* validated below, the promising ones only */
     for (int c = 1; c < CAUSE_N; c++) {
@@ -251,6 +271,8 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         if (rep->s[c].tried) {
             rep->s[c].aicc = aicc(&rep->s[c].r);
             score_heldout(rep, &rep->s[c]);
+            if (c != CAUSE_NONE)
+                fit_profile_param(&rep->p, &rep->s[c].r, &rep->s[c].prof);
         }
     residual_pattern(rep);
     select_cause(rep, o->min_delta > 0 ? o->min_delta : 4);

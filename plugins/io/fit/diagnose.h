@@ -4,13 +4,20 @@
  *
  * 1. fit the baseline (dt only); residuals and their pattern;
  * 2. fit every candidate (dt + its parameter);
+ *    The measurement noise is estimated from the baseline's residuals
+ *    (fit_estimate_noise), never read from the file;
  * 3. held-out error: with `until`, the visits after it; otherwise
- *    leave-one-out (the left-out visit's time refitted on the candidate's
- *    ensemble, its mechanism parameter kept at the full-data estimate);
- * 4. select: the lowest AICc, if it beats the baseline's by more than
+ *    leave-one-out (every parameter refitted without the left-out visit:
+ *    dt profiled on each ensemble the search ran, the mechanism parameter
+ *    the best of them);
+ * 4. what the data identify: the profile of chi^2 over each cause's
+ *    parameter (fit_profile_param);
+ * 5. select: the lowest AICc, if it beats the baseline's by more than
  *    `min_delta` (default 4: a margin for the ensemble noise and the fitting
  *    lattice's own model error, measured on null data) AND predicts the
- *    held-out visits better; otherwise `none`.
+ *    held-out visits better (RMSE of the main column and standardised) AND
+ *    its profile excludes the weakest effect tried (Delta chi^2 > 3.84);
+ *    otherwise `none`, with the reason (why_none).
  *    Confidence: the Akaike weight of the answer among baseline + candidates. */
 #ifndef BCT_FIT_DIAGNOSE_H
 #define BCT_FIT_DIAGNOSE_H
@@ -27,6 +34,7 @@ typedef struct diag_score {
     double heldout_rmse_sd;     /* spread of the main column's held-out RMSE over seeds */
     int    n_heldout;
     double aicc, weight;
+    fit_profile prof;           /* causes other than the baseline */
 } diag_score;
 
 typedef struct diag_pattern {
@@ -47,6 +55,8 @@ typedef struct diag_report {
     int    weakest;             /* the best AICc's cause when its parameter is the
                                    weakest effect tried and so was not named; else NONE */
     double confidence, delta_ic;
+    const char *why_none;       /* why `refused`, best by AICc, was not named (NULL: named, or none better) */
+    int    refused;
     double seconds;
 } diag_report;
 

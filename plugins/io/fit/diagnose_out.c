@@ -13,6 +13,17 @@
 #include "config.h"
 #include "json_out.h"
 
+/* What the data identify: each cause's 95% profile interval, one-sided or
+ * flat ("not identifiable from these data"). */
+static const char *identifiable(const fit_profile *pr)
+{
+    if (pr->bounded_lo && pr->bounded_hi)
+        return "identified";
+    if (pr->bounded_lo || pr->bounded_hi)
+        return "one-sided";
+    return "not identifiable from these data";
+}
+
 /* One candidate's (or the baseline's) scores as a JSON object. */
 static void json_score(JsonBuilder *b, const diag_report *rep, int c)
 {
@@ -45,6 +56,17 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     bct_json_number(b, "weight", s->weight);
     bct_json_int(b, "ensembles", s->r.evaluations);
     bct_json_bool(b, "validated", s->r.validated);
+    if (c != CAUSE_NONE) {
+        json_builder_set_member_name(b, "profile");
+        json_builder_begin_object(b);
+        bct_json_number(b, "lo", s->prof.lo);
+        bct_json_number(b, "hi", s->prof.hi);
+        bct_json_bool(b, "bounded_lo", s->prof.bounded_lo);
+        bct_json_bool(b, "bounded_hi", s->prof.bounded_hi);
+        bct_json_number(b, "delta_chi2_weakest", s->prof.delta_weakest);
+        bct_json_string(b, "identifiable", identifiable(&s->prof));
+        json_builder_end_object(b);
+    }
     json_builder_end_object(b);
 }
 
@@ -124,6 +146,17 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     bct_json_number(b, "confidence", rep->confidence);
     bct_json_number(b, "ic_delta", rep->delta_ic);
     bct_json_string(b, "not_named_weakest", rep->weakest != CAUSE_NONE ? cause_name[rep->weakest] : "");
+    bct_json_string(b, "not_named", rep->why_none ? cause_name[rep->refused] : "");
+    bct_json_string(b, "not_named_because", rep->why_none ? rep->why_none : "");
+    json_builder_set_member_name(b, "noise");
+    json_builder_begin_object(b);
+    bct_json_string(b, "source", "estimated from the baseline's residuals (prior shape x kappa)");
+    bct_json_number(b, "kappa_volume", rep->p.use[OBS_VOLUME] ? rep->p.kappa[OBS_VOLUME] : NAN);
+    bct_json_number(b, "kappa_diameters", rep->p.use[OBS_DX] ? rep->p.kappa[OBS_DX] : NAN);
+    bct_json_number(b, "kappa_centroids", rep->p.use[OBS_CX] ? rep->p.kappa[OBS_CX] : NAN);
+    bct_json_int(b, "dof_volume", rep->p.noise_dof[OBS_VOLUME]);
+    bct_json_bool(b, "file_sd_ignored", rep->p.sd_ignored);
+    json_builder_end_object(b);
     json_gain(b, rep);
     bct_json_string(b, "extended_config", extended);
     bct_json_string(b, "png", png);
@@ -132,6 +165,20 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     int rc = bct_json_write(b, path, err);
     g_object_unref(b);
     return rc;
+}
+
+static void print_profiles(const diag_report *rep, FILE *out)
+{
+    fprintf(out, "\n  what these data identify (profile of chi^2, 95%%: Delta chi^2 <= 3.84, dt refitted at each point):\n");
+    for (int c = 1; c < CAUSE_N; c++) {
+        const fit_profile *pr = &rep->s[c].prof;
+        if (!rep->s[c].tried)
+            continue;
+        fprintf(out, "  %-13s %-32s %s = [%.3g, %.3g]%s%s, Delta chi^2 at the weakest effect %.3g\n",
+                cause_name[c], identifiable(pr), fit_cause_key(rep->p.setup.family, c, 1), pr->lo, pr->hi,
+                pr->bounded_lo ? "" : " (lower end: the search's)", pr->bounded_hi ? "" : " (upper end: the search's)",
+                pr->delta_weakest);
+    }
 }
 
 void diag_print(const diag_report *rep, FILE *out)
@@ -153,6 +200,8 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %s\n", i == 0 ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
     }
     const diag_pattern *p = &rep->pattern;
+    fprintf(out, "  ");
+    fit_print_noise(&rep->p, out);
     fprintf(out, "  pattern: %d sign runs in %d residuals, trend %+.3g z/day, diam_z - diam_x,y %+.2g mm, "
             "centroid drift (%+.2g, %+.2g, %+.2g) mm\n",
             p->sign_runs, p->n_resid, p->trend_per_day, p->anisotropy_mm, p->centroid_drift_mm[0],
@@ -172,12 +221,16 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f\n", cause_name[c], par, s->heldout_rmse[q],
                 s->heldout_max[q], s->heldout_z, s->aicc, s->weight);
     }
+    print_profiles(rep, out);
     if (isnan(rep->confidence))
         fprintf(out, "\nselected: none - the fitted visits cannot pay for a parameter (AICc needs n > k + 1): "
                      "the data cannot decide between the causes\n");
     else
         fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
                 rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
+    if (rep->why_none)
+        fprintf(out, "not named: %s, best by AICc (%+.2f), but %s\n", cause_name[rep->refused], rep->delta_ic,
+                rep->why_none);
     if (rep->weakest != CAUSE_NONE)
         fprintf(out, "not named: %s, best by AICc, but at %s = %.3g, the weakest effect tried: no sign of that "
                      "cause; a misfit of the baseline's curve shape (data from another model family do this)\n",

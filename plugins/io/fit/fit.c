@@ -12,6 +12,7 @@
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_min.h>
+#include <gsl/gsl_roots.h>
 
 const char *const cause_name[CAUSE_N] = {"none", "lag", "decay", "contraction", "seroma",
                                          "strain", "radiotherapy", "us_bias"};
@@ -67,7 +68,11 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
     for (size_t i = 0; i < d->n; i++) {
         p->train[i] = i > 0;
         p->any_method |= d->method[i] != METHOD_NONE;
+        for (int q = 0; q < OBS_N; q++)
+            p->sd_ignored |= !isnan(d->sd[i][q]);
     }
+    for (int q = 0; q < OBS_N; q++)
+        p->kappa[q] = 1;
     p->t_c_days = 14;
     p->grid = 7, p->refine = 8;
     p->validate_seeds = 4 * (s->seeds > 0 ? s->seeds : 1);
@@ -107,18 +112,42 @@ void fit_problem_free(fit_problem *p)
 void fit_result_free(fit_result *r)
 {
     fit_curve_free(&r->curve);
+    for (int k = 0; k < r->ntried; k++)
+        fit_curve_free(&r->tried[k]);
+    free(r->tried), free(r->tried_x);
+    r->tried = NULL, r->tried_x = NULL, r->ntried = 0;
 }
 
-/* Measurement uncertainty: the file's sd_ column, else a default that says
- * how well a clinic measures (ultrasound volumes ~10%, diameters ~1 mm). */
-double fit_sigma(const bct_data *d, size_t i, int q)
+/* Keeps a copy of curve c, tried at model parameter x, in r's list. */
+static int keep_tried(fit_result *r, const fit_curve *c, double x)
 {
-    double s = d->sd[i][q], y = fabs(d->y[i][q]);
-    if (!isnan(s))
-        return s;
+    fit_curve *t = realloc(r->tried, (size_t)(r->ntried + 1) * sizeof *t);
+    if (t)
+        r->tried = t;
+    double *tx = t ? realloc(r->tried_x, (size_t)(r->ntried + 1) * sizeof *tx) : NULL;
+    if (tx)
+        r->tried_x = tx;
+    if (!t || !tx || fit_curve_copy(&r->tried[r->ntried], c))
+        return -1;
+    r->tried_x[r->ntried++] = x;
+    return 0;
+}
+
+/* The shape of the measurement uncertainty (how it grows with the value):
+ * ultrasound volumes ~10% + 0.1 cm^3, diameters 1 mm + 5%, centroids 1 mm.
+ * Only the shape is assumed; its scale kappa is estimated from the data
+ * (fit_estimate_noise). The file's sd_ columns are ignored. */
+static double prior_sigma(const bct_data *d, size_t i, int q)
+{
+    double y = fabs(d->y[i][q]);
     if (q == OBS_VOLUME)
         return 0.1 * y + 0.1;
     return q <= OBS_DZ ? 1.0 + 0.05 * y : 1.0;
+}
+
+double fit_sigma(const fit_problem *p, size_t i, int q)
+{
+    return p->kappa[q] * prior_sigma(p->d, i, q);
 }
 
 int fit_counts(const fit_problem *p, size_t i, int q)
@@ -163,12 +192,20 @@ static double model_value(const fit_problem *p, const fit_curve *c, double dt, d
  * it). */
 static const double process_floor_mm[OBS_N] = {0, 1, 1, 1, 0.5, 0.5, 0.5};
 
-static double sigma_total(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
+/* The model's part of a residual's variance: its seed spread (with the
+ * floor) and, for diameters, the lattice's resolution (2r)^2/12. */
+static double model_var(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
 {
-    double s = fit_sigma(p->d, i, q), m = fit_curve_sd_at(c, q, (p->d->day[i] - p->d->day[0]) / dt);
+    double m = fit_curve_sd_at(c, q, (p->d->day[i] - p->d->day[0]) / dt);
     m = fmax(m, process_floor_mm[q]);
     double res = q >= OBS_DX && q <= OBS_DZ ? 4 * p->r_fit * p->r_fit / 12 : 0;
-    return sqrt(s * s + m * m + res);
+    return m * m + res;
+}
+
+static double sigma_total(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
+{
+    double s = fit_sigma(p, i, q);
+    return sqrt(s * s + model_var(p, c, dt, i, q));
 }
 
 double fit_sigma_total(const fit_problem *p, const fit_result *r, size_t i, int q)
@@ -295,6 +332,7 @@ typedef struct search {
     double r0_steps_rate;       /* baseline: mm of radius closed per step */
     double nb;                  /* baseline steps to closure */
     fit_curve best;             /* the best ensemble so far */
+    fit_result *keep;           /* every ensemble run goes to keep->tried */
     double best_chi2, best_dt, best_x;
     int evaluations;
     bct_error *err;
@@ -357,6 +395,12 @@ static double search_obj(double x, void *ctx)
     }
     s->evaluations++;
     double v = profile_time(s->p, s->p->train, &c, 0, &dt, &bias, NULL);
+    if (s->keep && keep_tried(s->keep, &c, mx)) {
+        fit_curve_free(&c);
+        bct_error_set(s->err, "fit: out of memory");
+        s->failed = 1;
+        return INFINITY;
+    }
     if (v < s->best_chi2) {
         fit_curve_free(&s->best);
         s->best = c, s->best_chi2 = v, s->best_dt = dt, s->best_x = x;
@@ -388,7 +432,7 @@ static double curvature_se(double fm, double fa, double fb, double h, double sca
 
 static int search_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
-    search s = {.p = p, .cause = cause, .best_chi2 = INFINITY, .err = err};
+    search s = {.p = p, .cause = cause, .best_chi2 = INFINITY, .err = err, .keep = r};
     s.nb = b->curve.n > 1 ? b->curve.n - 1 : 1;
     search_range(&s, b);
     int G = p->grid > 2 ? p->grid : 3, ib = 0;
@@ -404,6 +448,7 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     free(f);
     if (s.failed) {
         fit_curve_free(&s.best);
+        fit_result_free(r);
         return -1;
     }
     r->curve = s.best;
@@ -534,6 +579,10 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
     if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
         if (fit_model_run(&p->setup, NULL, 0, &r->curve, err))
             return -1;
+        if (keep_tried(r, &r->curve, 0)) {
+            fit_result_free(r);
+            return bct_error_set(err, "fit: out of memory");
+        }
         r->evaluations = 1;
         r->chi2 = profile_time(p, p->train, &r->curve, cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
         r->theta = r->theta_model = r->bias;
@@ -561,6 +610,216 @@ int fit_validate(const fit_problem *p, fit_result *r, bct_error *err)
     r->validated = 1;
     finish(p, r);
     return 0;
+}
+
+void fit_rescore(const fit_problem *p, fit_result *r)
+{
+    fit_refit_time(p, p->train, r);
+    finish(p, r);
+}
+
+/* ---- the noise level, estimated from the baseline's residuals ---- */
+
+/* The residuals of one column group (volume; diameters; centroids) under
+ * the baseline b: e^2, the prior shape a^2 and the model's variance m^2. */
+typedef struct noise_fn {
+    int n;
+    double *e2, *a2, *m2;       /* room for every residual (3 per visit per group) */
+    double dof;
+} noise_fn;
+
+static double noise_obj(double logk, void *ctx)
+{
+    noise_fn *f = ctx;
+    double k2 = exp(2 * logk), sum = 0;
+    for (int j = 0; j < f->n; j++)
+        sum += f->e2[j] / (k2 * f->a2[j] + f->m2[j]);
+    return sum - f->dof;
+}
+
+static void noise_collect(const fit_problem *p, const fit_result *b, int q0, int q1, noise_fn *f)
+{
+    f->n = 0;
+    for (size_t i = 0; i < p->d->n; i++)
+        for (int q = q0; q <= q1; q++) {
+            if (!p->train[i] || !fit_counts(p, i, q))
+                continue;
+            double e = p->d->y[i][q] - fit_predict(p, b, i, q);
+            f->e2[f->n] = e * e;
+            f->a2[f->n] = pow(prior_sigma(p->d, i, q), 2);
+            f->m2[f->n++] = model_var(p, &b->curve, b->dt, i, q);
+        }
+}
+
+/* kappa with sum e^2 / (kappa^2 a^2 + m^2) = dof (a moment estimate: the
+ * standardised residuals' mean square equals one per degree of freedom),
+ * by GSL's Brent root finder on log kappa in [0.02, 50]; at a bound when
+ * the residuals are smaller (larger) than even that scale explains. */
+static double noise_solve(noise_fn *f)
+{
+    double lo = log(0.02), hi = log(50);
+    if (noise_obj(lo, f) <= 0)
+        return exp(lo);
+    if (noise_obj(hi, f) >= 0)
+        return exp(hi);
+    gsl_function F = {noise_obj, f};
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    double x = 0.5 * (lo + hi);
+    if (s && gsl_root_fsolver_set(s, &F, lo, hi) == GSL_SUCCESS)
+        for (int it = 0; it < 100; it++) {
+            if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS)
+                break;
+            x = gsl_root_fsolver_root(s);
+            if (gsl_root_test_interval(gsl_root_fsolver_x_lower(s), gsl_root_fsolver_x_upper(s), 1e-6, 0) ==
+                GSL_SUCCESS)
+                break;
+        }
+    gsl_set_error_handler(old);
+    gsl_root_fsolver_free(s);
+    return exp(x);
+}
+
+/* One estimate of every group's kappa: a group with at least two degrees
+ * of freedom (its share of n - k) gets its own; the others the pooled one;
+ * with no degree of freedom at all, the prior (kappa 1). */
+static void noise_once(fit_problem *p, const fit_result *b)
+{
+    static const int g0[3] = {OBS_VOLUME, OBS_DX, OBS_CX}, g1[3] = {OBS_VOLUME, OBS_DZ, OBS_CZ};
+    size_t cap = p->d->n * OBS_N + 1;
+    double *buf = malloc(3 * cap * sizeof *buf), kg[3] = {1, 1, 1};
+    if (!buf)
+        return; /* out of memory: the prior stays */
+    noise_fn f = {0, buf, buf + cap, buf + 2 * cap, 0}, all = f;
+    int own[3] = {0}, dof[3] = {0}, n = 0;
+    for (int g = 0; g < 3; g++) {
+        noise_collect(p, b, g0[g], g1[g], &f);
+        n += f.n;
+    }
+    for (int g = 0; g < 3; g++) {
+        noise_collect(p, b, g0[g], g1[g], &f);
+        f.dof = n > 0 ? f.n * (double)(n - b->k) / n : 0;
+        if (f.dof >= 2)
+            kg[g] = noise_solve(&f), own[g] = 1, dof[g] = (int)lround(f.dof);
+    }
+    noise_collect(p, b, OBS_VOLUME, OBS_CZ, &all);
+    all.dof = n - b->k;
+    double pooled = all.dof >= 1 ? noise_solve(&all) : 1;
+    for (int g = 0; g < 3; g++)
+        for (int q = g0[g]; q <= g1[g]; q++) {
+            p->kappa[q] = own[g] ? kg[g] : pooled;
+            p->noise_dof[q] = own[g] ? dof[g] : all.dof >= 1 ? (int)all.dof : 0;
+            p->noise_pooled[q] = !own[g];
+        }
+    free(buf);
+}
+
+void fit_print_noise(const fit_problem *p, FILE *out)
+{
+    static const char *const what[3] = {"volume 10% + 0.1 cm^3", "diameters 1 mm + 5%", "centroids 1 mm"};
+    static const int q0[3] = {OBS_VOLUME, OBS_DX, OBS_CX};
+    fprintf(out, "noise (estimated from the baseline's residuals, prior shape x kappa):");
+    for (int g = 0, sep = 0; g < 3; g++) {
+        int q = q0[g];
+        if (!p->use[q])
+            continue;
+        fprintf(out, "%s %s x %.3g", sep++ ? ";" : "", what[g], p->kappa[q]);
+        if (p->noise_dof[q] == 0)
+            fprintf(out, " (no degree of freedom: the prior, an assumption)");
+        else
+            fprintf(out, " (%s%d dof)", p->noise_pooled[q] ? "pooled, " : "", p->noise_dof[q]);
+    }
+    fprintf(out, "\n");
+    if (p->sd_ignored)
+        fprintf(out, "note: %s gives sd_ columns; the fit ignores them (the noise is estimated from the data)\n",
+                p->d->file ? p->d->file : "the data");
+}
+
+void fit_estimate_noise(fit_problem *p, fit_result *b)
+{
+    for (int pass = 0; pass < 2; pass++) {
+        noise_once(p, b);
+        fit_rescore(p, b);
+    }
+}
+
+/* ---- the leave-one-out refit and the profile, on the tried ensembles ---- */
+
+void fit_refit_all(const fit_problem *p, const unsigned char *mask, const fit_result *r, fit_result *out)
+{
+    *out = *r;
+    if (r->ntried == 0) {
+        fit_refit_time(p, mask, out);
+        return;
+    }
+    int us = r->cause == CAUSE_US_BIAS;
+    double best = INFINITY;
+    for (int k = 0; k < r->ntried; k++) {
+        double dt, bias;
+        int n;
+        double c2 = profile_time(p, mask, &r->tried[k], us, &dt, &bias, &n);
+        if (!(c2 < best))
+            continue;
+        best = c2;
+        out->curve = r->tried[k], out->dt = dt, out->bias = bias, out->chi2 = c2, out->nres = n;
+        out->theta_model = us ? bias : r->tried_x[k];
+        out->theta = us ? bias : to_physical(r->cause, r->tried_x[k], dt);
+    }
+}
+
+/* us_bias: chi^2 is quadratic in the bias at fixed dt, so the interval is
+ * +-1.96 se and "no effect" is the bias 1 with dt refitted. */
+static void profile_bias(const fit_problem *p, const fit_result *r, fit_profile *pr)
+{
+    double dt, bias;
+    pr->lo = r->theta - 1.96 * r->theta_se, pr->hi = r->theta + 1.96 * r->theta_se;
+    pr->bounded_lo = pr->bounded_hi = isfinite(r->theta_se);
+    pr->delta_weakest = profile_time(p, p->train, &r->curve, 0, &dt, &bias, NULL) - r->chi2;
+    pr->points = 0;
+}
+
+void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *pr)
+{
+    memset(pr, 0, sizeof *pr);
+    pr->lo = pr->hi = pr->delta_weakest = NAN;
+    if (r->cause == CAUSE_US_BIAS) {
+        profile_bias(p, r, pr);
+        return;
+    }
+    int n = r->ntried, kb = -1, kw = -1, weak_hi = r->cause == CAUSE_DECAY || r->cause == CAUSE_RADIOTHERAPY;
+    double *c2 = malloc(sizeof(double) * (size_t)(n ? n : 1)), *dt = malloc(sizeof(double) * (size_t)(n ? n : 1));
+    if (!c2 || !dt || n < 2) {
+        free(c2), free(dt);
+        return;
+    }
+    for (int k = 0; k < n; k++) {
+        double bias;
+        c2[k] = profile_time(p, p->train, &r->tried[k], 0, &dt[k], &bias, NULL);
+        if (kb < 0 || c2[k] < c2[kb])
+            kb = k;
+        if (kw < 0 || (weak_hi ? r->tried_x[k] > r->tried_x[kw] : r->tried_x[k] < r->tried_x[kw]))
+            kw = k;
+    }
+    /* the 95% set: every tried point within 3.84 of the best; bounded on a
+     * side when some point beyond it on that side is outside the set */
+    double xlo = r->tried_x[kb], xhi = xlo;
+    int klo = kb, khi = kb;
+    for (int k = 0; k < n; k++)
+        if (c2[k] - c2[kb] <= 3.84) {
+            if (r->tried_x[k] < xlo)
+                xlo = r->tried_x[k], klo = k;
+            if (r->tried_x[k] > xhi)
+                xhi = r->tried_x[k], khi = k;
+        }
+    for (int k = 0; k < n; k++)
+        if (c2[k] - c2[kb] > 3.84) {
+            pr->bounded_lo |= r->tried_x[k] < xlo;
+            pr->bounded_hi |= r->tried_x[k] > xhi;
+        }
+    pr->lo = to_physical(r->cause, xlo, dt[klo]), pr->hi = to_physical(r->cause, xhi, dt[khi]);
+    pr->delta_weakest = c2[kw] - c2[kb];
+    pr->points = n;
+    free(c2), free(dt);
 }
 
 char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n)

@@ -10,6 +10,8 @@
 #ifndef BCT_FIT_FIT_H
 #define BCT_FIT_FIT_H
 
+#include <stdio.h>
+
 #include "data.h"
 #include "model.h"
 
@@ -41,6 +43,14 @@ typedef struct fit_problem {
     int    grid, refine;        /* parameter search: grid points, golden steps */
     int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster; default: until the fitted dt agrees) */
     int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 4S) */
+    /* Measurement noise: sd = kappa[q] x the prior's shape (fit_sigma).
+     * kappa is 1 until fit_estimate_noise sets it from the baseline's
+     * residuals; the file's sd_ columns are never used (a generator wrote
+     * them in every synthetic series). */
+    double kappa[OBS_N];
+    int    noise_dof[OBS_N];    /* degrees of freedom behind kappa[q] (0 = the prior) */
+    int    noise_pooled[OBS_N]; /* 1: too few values in q's group, the pooled estimate */
+    int    sd_ignored;          /* the file gives sd_ columns, which the fit ignores */
 } fit_problem;
 
 typedef struct fit_result {
@@ -58,7 +68,25 @@ typedef struct fit_result {
     int    evaluations;         /* ensembles run */
     int    validated;           /* chi2 and curve from the fresh validation seed set */
     fit_curve curve;            /* the best ensemble (owned) */
+    /* Every ensemble the search ran (owned), at model parameter tried_x[k]:
+     * the leave-one-out refits the parameter over them without the
+     * held-out visit, and the profile of chi^2 is read from them. */
+    fit_curve *tried;
+    double *tried_x;
+    int    ntried;
 } fit_result;
+
+/* The profile of chi^2 over a cause's parameter (dt profiled at each point)
+ * on the search's ensembles: its 95% interval (Delta chi^2 <= 3.84, one
+ * parameter) in physical units, whether the data bound it inside the
+ * searched range on each side, and Delta chi^2 at the weakest effect tried
+ * (the neutral end): below 3.84 the data cannot exclude "no effect". */
+typedef struct fit_profile {
+    double lo, hi;              /* physical units (cause_key) */
+    int    bounded_lo, bounded_hi;
+    double delta_weakest;       /* chi^2(weakest tried) - chi^2(best) */
+    int    points;
+} fit_profile;
 
 /* Fills the default problem: every present column, every visit but the
  * first trained, search 7 + 8. train is allocated (fit_problem_free). */
@@ -87,8 +115,24 @@ double fit_predict_seed(const fit_problem *p, const fit_result *r, size_t i, int
 /* 1 when visit i, column q enters chi^2 and held-out scores (measured, used,
  * and no centroid of a cavity below 5% of its initial volume). */
 int fit_counts(const fit_problem *p, size_t i, int q);
-/* The measurement uncertainty of visit i, column q. */
-double fit_sigma(const bct_data *d, size_t i, int q);
+/* The measurement uncertainty of visit i, column q: kappa[q] x the prior's
+ * shape (volumes 10% + 0.1 cm^3, diameters 1 mm + 5%, centroids 1 mm). */
+double fit_sigma(const fit_problem *p, size_t i, int q);
+/* Estimates kappa (volume, diameter and centroid groups) from the
+ * baseline's residuals b with a degrees-of-freedom correction, then refits
+ * b's dt with those weights; twice (the weights move dt). */
+void fit_estimate_noise(fit_problem *p, fit_result *b);
+/* One line: the noise estimate (kappa, its degrees of freedom) and, when
+ * the file gives sd_ columns, that they are ignored. */
+void fit_print_noise(const fit_problem *p, FILE *out);
+/* chi^2, dt (and bias) of r refitted at the current weights. */
+void fit_rescore(const fit_problem *p, fit_result *r);
+/* r refitted on the visits of mask only, its parameter included: the best of
+ * r's tried ensembles, each with its dt (and bias) profiled. *out shares r's
+ * curves (do not free it). */
+void fit_refit_all(const fit_problem *p, const unsigned char *mask, const fit_result *r, fit_result *out);
+/* The profile of r's parameter (a cause other than the baseline). */
+void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *pr);
 /* What weights a residual: the measurement uncertainty, the model's own
  * scatter (one patient is one realisation: the ensemble's seed spread at
  * that time) and, for diameters, the fitting lattice's resolution (2r)^2/12. */

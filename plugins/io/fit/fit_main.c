@@ -109,8 +109,12 @@ int main(int argc, char **argv)
     fit_problem p = {0};
     fit_result b = {0}, r = {0};
     rc = !d || fit_problem_init(&p, d, &s, &err) || fit_problem_train_until(&p, until, &err);
-    rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err) ||
-         (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
+    rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err);
+    if (!rc) {
+        fit_estimate_noise(&p, &b);
+        fit_print_noise(&p, stdout);
+    }
+    rc = rc || (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
     if (!rc) {
         const fit_result *best = cause != CAUSE_NONE ? &r : &b;
         report(&p, best);

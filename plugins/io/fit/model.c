@@ -184,6 +184,24 @@ void fit_curve_free(fit_curve *c)
     memset(c, 0, sizeof *c);
 }
 
+int fit_curve_copy(fit_curve *dst, const fit_curve *src)
+{
+    size_t n = (size_t)(src->n > 0 ? src->n : 1), S = (size_t)(src->seeds > 0 ? src->seeds : 1);
+    *dst = *src;
+    dst->mean = malloc(n * sizeof *dst->mean);
+    dst->sdev = malloc(n * sizeof *dst->sdev);
+    dst->seed = malloc(n * S * sizeof *dst->seed);
+    if (!dst->mean || !dst->sdev || !dst->seed) {
+        fit_curve_free(dst);
+        return -1;
+    }
+    memcpy(dst->mean, src->mean, (size_t)src->n * sizeof *dst->mean);
+    memcpy(dst->sdev, src->sdev, (size_t)src->n * sizeof *dst->sdev);
+    if (src->seed)
+        memcpy(dst->seed, src->seed, (size_t)src->n * S * sizeof *dst->seed);
+    return 0;
+}
+
 typedef struct run_rows {
     int n, cap;
     double (*o)[OBS_N];

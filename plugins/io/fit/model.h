@@ -67,6 +67,8 @@ double fit_model_site_radius(const fit_setup *s, bct_error *err);
  * (caller frees with fit_curve_free). */
 int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_curve *out, bct_error *err);
 void fit_curve_free(fit_curve *c);
+/* A deep copy of src into *dst (caller frees with fit_curve_free); -1 out of memory. */
+int  fit_curve_copy(fit_curve *dst, const fit_curve *src);
 
 /* The curve at fractional step x (linear; beyond the end, the last value);
  * seed < 0: the mean, else that seed's run. */
