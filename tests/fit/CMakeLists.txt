@@ -14,37 +14,31 @@ add_test(NAME fit_mechanisms COMMAND test_fit_mechanisms)
 set_tests_properties(fit_mechanisms PROPERTIES LABELS "fit")
 
 # hidden effects: synth (60^3) -> diagnose blind (30^3) -> the hidden cause
-add_executable(test_fit_hidden test_hidden.c)
+add_executable(test_fit_hidden test_hidden.c diag_testsize.c)
 target_link_libraries(test_fit_hidden PRIVATE bctfit)
 add_dependencies(test_fit_hidden ca-hcp prescribed)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick ${CMAKE_CURRENT_BINARY_DIR}/hidden_low
   ${CMAKE_CURRENT_BINARY_DIR}/hidden_moderate ${CMAKE_CURRENT_BINARY_DIR}/hidden_clinic)
 add_test(NAME fit_hidden COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
   ${CMAKE_CURRENT_BINARY_DIR}/hidden_quick quick)
-# the confusion table: two strict halves that ctest -j2 runs side by side
-# (about 5 min CPU each), and clinic noise, reported only and kept out of
-# the fit and slow labels for time (ctest -L report)
-foreach(level low moderate clinic)
-  add_test(NAME fit_confusion_${level} COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-    ${CMAKE_CURRENT_BINARY_DIR}/hidden_${level} confusion ${level})
-endforeach()
-set_tests_properties(fit_hidden PROPERTIES LABELS "fit" TIMEOUT 900)
-set_tests_properties(fit_confusion_low fit_confusion_moderate PROPERTIES LABELS "fit;slow" TIMEOUT 1800)
-set_tests_properties(fit_confusion_clinic PROPERTIES LABELS "report" TIMEOUT 1800)
-
-# outside the model family: data made by the level-set model, diagnosed
-# with the CA, and the other way round (none, lag, contraction, seroma)
+# The full confusion tables (in-family, every effect at three noise levels;
+# the level set against the CA both ways; outside the model family) are a
+# bench, not a test: bench/fit_confusion.sh prints them for the README
+# (about 25 min of CPU; they were 13 min of CI's CPU). CI keeps fit_hidden
+# above and fit_outside below, which assert the key numbers.
 add_dependencies(test_fit_hidden levelset)
-foreach(dir ls2ca ca2ls)
-  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/cross_${dir})
-endforeach()
-add_test(NAME fit_cross_ls2ca COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/cross_ls2ca cross ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini
-  none lag contraction seroma)
-add_test(NAME fit_cross_ca2ls COMMAND test_fit_hidden ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/cross_ca2ls cross ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  none lag contraction seroma)
-set_tests_properties(fit_cross_ls2ca fit_cross_ca2ls PROPERTIES LABELS "fit;slow" TIMEOUT 1200)
+
+# outside the model family: an analytic law and the level-set model make
+# the data (3-4 visits, volume or diameters only, log-normal noise and an
+# outlier), the CA diagnoses them: `none` on null data at every noise level,
+# a strong seroma named
+add_executable(test_fit_outside test_outside.c diag_testsize.c)
+target_link_libraries(test_fit_outside PRIVATE bctfit)
+add_dependencies(test_fit_outside ca-hcp prescribed levelset)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/outside)
+add_test(NAME fit_outside COMMAND test_fit_outside ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini ${CMAKE_CURRENT_BINARY_DIR}/outside ci)
+set_tests_properties(fit_outside PROPERTIES LABELS "fit;slow" TIMEOUT 900)
 
 add_executable(test_fit_lattice_scale test_lattice_scale.c)
 target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)

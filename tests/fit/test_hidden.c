@@ -10,8 +10,9 @@
  *   test_fit_hidden CONFIG TMPDIR confusion LEVEL...
  *   test_fit_hidden CONFIG TMPDIR case EFFECT SEED LEVEL
  *   test_fit_hidden CONFIG TMPDIR cross GENERATOR_CONFIG EFFECT...
- * quick: none, lag, seroma, us_bias once (seed 11, low noise), strict;
- * confusion (label slow): every effect at each LEVEL, two seeds each (low:
+ * quick (ctest fit_hidden): none, lag, seroma, us_bias once (seed 11, low
+ * noise), strict; confusion and cross are run by bench/fit_confusion.sh,
+ * not by ctest (13 min of CI's CPU). confusion: every effect at each LEVEL, two seeds each (low:
  * 21, 22, strict: hidden == named, parameter near truth, gain; moderate:
  * 23, 24, strict but for decay <-> radiotherapy; clinic: 21, 22, reported,
  * only a gain is required), prints the
@@ -26,7 +27,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "diagnose.h"
+#include "diag_testsize.h"
 #include "synth.h"
 
 static int fails;
@@ -88,18 +89,13 @@ static int run_case(const char *config, const char *gen, const char *tmp, int ef
         return -1;
     }
     bct_data_destroy(d);
-    /* test-sized search: 5 grid points + 5 golden steps on 2 seeds; the
-     * validation ensemble has the tool's default size (16 seeds) */
-    diag_opts o = {.setup = {.config = config, .lattice = 30, .seeds = 2}, .data = path,
-                   .until = NAN, .grid = 5, .refine = 5, .single_pass = 1, .validate_seeds = small ? 4 : 16};
+    /* test-sized search; the validation ensemble has the tool's default
+     * size (16 seeds) */
     diag_report rep;
-    if (diag_run(&o, &rep, &err)) {
-        fprintf(stderr, "diagnose: %s\n", err.msg);
+    if (diag_testsize_run(config, path, small ? 4 : 16, verbose, &rep)) {
         diag_report_free(&rep);
         return -1;
     }
-    if (verbose)
-        diag_print(&rep, stdout);
     int sel = *selected = rep.selected, q = rep.main_obs;
     const diag_score *s = &rep.s[sel], *b = &rep.s[CAUSE_NONE];
     double th = s->r.theta, tr = truth(effect, 60);

@@ -1,0 +1,275 @@
+/* test_outside.c - hidden effects in data made outside the fitter's model
+ * family (issue 16, part 4), diagnosed blind with the CA.
+ *
+ * Two generators, neither of them the fitter's forward model:
+ *  - `analytic`: a law written for this test, V(t) = V0 (a e^(-t/tau1) +
+ *    (1 - a) e^(-t/tau2)), a = 0.5, tau1 = 12 d, tau2 = 40 d (an assumption:
+ *    shaped near the thesis' table 4.1, 53% left at day 13, 18% at day 43),
+ *    with the effect applied to the law: lag (V = V0 until 10 d, then the
+ *    law of t - 10 d), seroma (V = Vf + (V0 - Vf) law/V0, Vf = 15% of V0),
+ *    us_bias (every volume after the first x 0.7), both lag and seroma;
+ *  - `levelset`: the level-set healing model (plugins/healing/levelset*.c)
+ *    through bct synth without noise, effects lag 7 d, seroma 12% of V0, both.
+ * Designs of 3-4 visits on irregular clinic days, volume only or diameters
+ * only (a sphere's diameter from the analytic volume); log-normal noise
+ * (relative sd 3%, 8%, 15%) and an outlier level (8% and one visit after
+ * the first x 1.6 in volume, x 1.6^(1/3) in diameters). The fitter is told
+ * nothing of the noise: the file has no sd_ column.
+ *
+ *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR ci
+ *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR table [GEN...]
+ *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR case GEN EFFECT DESIGN LEVEL SEED
+ * ci: null data from both generators give `none` at every noise level (the
+ * requirement), and a strong effect (analytic seroma, diameters) is named;
+ * table: the confusion table (bench/fit_confusion.sh, README: designs vol4
+ * and diam4 at low, clinic and outlier noise, seed 31); case: one
+ * case with the full diagnosis report. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "diag_testsize.h"
+#include "synth.h"
+
+enum { E_NONE, E_LAG, E_SEROMA, E_BIAS, E_BOTH, E_N };
+static const char *const effect_name[E_N] = {"none", "lag", "seroma", "us_bias", "lag+seroma"};
+enum { VOL = 1 << OBS_VOLUME, DIAM = 1 << OBS_DX | 1 << OBS_DY | 1 << OBS_DZ };
+
+typedef struct design { const char *name; double days[4]; int ndays, columns; } design;
+static const design designs[] = {{"vol4", {0, 9, 23, 47}, 4, VOL},
+                                 {"diam4", {0, 11, 26, 52}, 4, DIAM},
+                                 {"vol3", {0, 13, 43}, 3, VOL}};
+enum { N_DESIGNS = 3 };
+
+typedef struct level { const char *name; double rel; int outlier; } level;
+static const level levels[] = {{"low", 0.03, 0}, {"moderate", 0.08, 0}, {"clinic", 0.15, 0}, {"outlier", 0.08, 1}};
+enum { N_LEVELS = 4 };
+
+static const double V0 = 60; /* cm^3, the thesis' patient */
+
+/* The analytic law's volume at day t with effect e (cm^3, before the
+ * measurement's bias). */
+static double analytic_volume(int e, double t)
+{
+    double lag = e == E_LAG || e == E_BOTH ? 10 : 0, tt = t > lag ? t - lag : 0;
+    double v = V0 * (0.5 * exp(-tt / 12) + 0.5 * exp(-tt / 40));
+    if (e == E_SEROMA || e == E_BOTH)
+        v = 0.15 * V0 + 0.85 * v;
+    return v;
+}
+
+static double sphere_diam_mm(double v_cm3)
+{
+    return 2 * cbrt(3 * v_cm3 * 1000 / (4 * M_PI));
+}
+
+static bct_data *make_analytic(int e, const design *ds)
+{
+    bct_data *d = bct_data_alloc((size_t)ds->ndays);
+    for (int i = 0; d && i < ds->ndays; i++) {
+        double v = analytic_volume(e, ds->days[i]);
+        d->day[i] = ds->days[i];
+        d->method[i] = i == 0 ? METHOD_SALINE : METHOD_US;
+        if (ds->columns & VOL)
+            d->y[i][OBS_VOLUME] = v * (e == E_BIAS && i > 0 ? 0.7 : 1), d->has[OBS_VOLUME] = 1;
+        for (int q = OBS_DX; q <= OBS_DZ && (ds->columns & DIAM); q++)
+            d->y[i][q] = sphere_diam_mm(v), d->has[q] = 1;
+    }
+    return d;
+}
+
+/* The level-set model's series without noise (bct synth, 60^3). */
+static bct_data *make_levelset(const char *lsconfig, int e, const design *ds, long seed)
+{
+    static const char *const seroma[] = {"healing.seroma_mm3=7200"};
+    int cause = e == E_LAG || e == E_BOTH ? CAUSE_LAG : e == E_SEROMA ? CAUSE_SEROMA
+              : e == E_BIAS ? CAUSE_US_BIAS : CAUSE_NONE;
+    synth_opts so = {.config = lsconfig, .effect = cause, .set = e == E_BOTH ? seroma : NULL,
+                     .nset = e == E_BOTH, .days = ds->days, .ndays = ds->ndays, .v0_cm3 = V0,
+                     .columns = ds->columns, .seed = seed};
+    bct_error err = {0};
+    bct_data *d = synth_make(&so, &err);
+    if (!d)
+        fprintf(stderr, "synth levelset %s: %s\n", effect_name[e], err.msg);
+    return d;
+}
+
+/* Log-normal measurement noise on every value but the first visit's volume
+ * (the saline fill); at the outlier level one later visit is off by x 1.6
+ * in volume. No sd is written. */
+static void add_noise(bct_data *d, const level *lv, long seed)
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, (unsigned long)seed * 104729UL + 3);
+    size_t out = d->n > 1 ? 1 + gsl_rng_uniform_int(rng, d->n - 1) : 0;
+    for (size_t i = 0; i < d->n; i++)
+        for (int q = 0; q <= OBS_DZ; q++) {
+            d->sd[i][q] = NAN;
+            if (isnan(d->y[i][q]) || (i == 0 && q == OBS_VOLUME))
+                continue;
+            d->y[i][q] *= exp(gsl_ran_gaussian(rng, lv->rel));
+            if (lv->outlier && i == out)
+                d->y[i][q] *= q == OBS_VOLUME ? 1.6 : cbrt(1.6);
+        }
+    gsl_rng_free(rng);
+}
+
+/* Which named causes count as finding effect e (the dominant one, or
+ * either of two; us_bias only where volumes are measured). */
+static int found(int e, int sel)
+{
+    switch (e) {
+    case E_NONE: return sel == CAUSE_NONE;
+    case E_LAG: return sel == CAUSE_LAG;
+    case E_SEROMA: return sel == CAUSE_SEROMA;
+    case E_BIAS: return sel == CAUSE_US_BIAS;
+    default: return sel == CAUSE_LAG || sel == CAUSE_SEROMA;
+    }
+}
+
+static int verbose;
+
+/* One case: generate, diagnose blind on the 30^3 fitting lattice with the
+ * test-sized search of test_hidden.c; returns the named cause (-1: error). */
+static int run_case(const char *config, const char *lsconfig, const char *tmp, int gen, int e, const design *ds,
+                    const level *lv, long seed)
+{
+    bct_error err = {0};
+    char path[1024];
+    snprintf(path, sizeof path, "%s/series.csv", tmp);
+    bct_data *d = gen ? make_levelset(lsconfig, e, ds, seed) : make_analytic(e, ds);
+    if (!d)
+        return -1;
+    add_noise(d, lv, seed);
+    if (bct_data_write_csv(d, path, "cavity series", &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        bct_data_destroy(d);
+        return -1;
+    }
+    bct_data_destroy(d);
+    diag_report rep;
+    if (diag_testsize_run(config, path, 16, verbose, &rep)) {
+        diag_report_free(&rep);
+        return -1;
+    }
+    int sel = rep.selected, q = rep.main_obs;
+    printf("| %s | %s | %s | %s | %ld | %s | %s | %.3g | %.3g -> %.3g %s | %.0f s |\n", gen ? "levelset" : "analytic",
+           effect_name[e], ds->name, lv->name, seed, cause_name[sel],
+           rep.why_none ? cause_name[rep.refused] : "-", rep.p.kappa[q], rep.s[0].heldout_rmse[q],
+           rep.s[sel].heldout_rmse[q], obs_unit[q], rep.seconds);
+    fflush(stdout);
+    diag_report_free(&rep);
+    return sel;
+}
+
+static void header(void)
+{
+    printf("| generator | hidden | design | noise | seed | named | refused | kappa | held-out RMSE baseline -> named | time |\n"
+           "|---|---|---|---|---|---|---|---|---|---|\n");
+}
+
+static int design_of(const char *s)
+{
+    for (int k = 0; k < N_DESIGNS; k++)
+        if (!strcmp(s, designs[k].name))
+            return k;
+    return -1;
+}
+
+static int level_of(const char *s)
+{
+    for (int k = 0; k < N_LEVELS; k++)
+        if (!strcmp(s, levels[k].name))
+            return k;
+    return -1;
+}
+
+/* What CI asserts: `none` on null data at every noise level (both
+ * generators; diameters, where AICc can pay for a parameter, and volumes),
+ * and the strong seroma floor of the analytic law named from diameters. */
+static int ci(const char *config, const char *ls, const char *tmp)
+{
+    static const struct { int gen, e, design, level; } cases[] = {
+        {0, E_NONE, 1, 0}, {0, E_NONE, 1, 1}, {0, E_NONE, 1, 2}, {0, E_NONE, 1, 3},
+        {0, E_NONE, 0, 2}, {1, E_NONE, 1, 1}, {1, E_NONE, 0, 3}, {0, E_SEROMA, 1, 0}};
+    int fails = 0;
+    header();
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        int sel = run_case(config, ls, tmp, cases[k].gen, cases[k].e, &designs[cases[k].design],
+                           &levels[cases[k].level], 31);
+        if (sel < 0 || !found(cases[k].e, sel)) {
+            printf("FAILED: %s expected, %s named\n", effect_name[cases[k].e], sel < 0 ? "error" : cause_name[sel]);
+            fails++;
+        }
+    }
+    printf(fails ? "fit outside: %d case(s) failed\n" : "fit outside: all cases passed\n", fails);
+    return fails ? 1 : 0;
+}
+
+/* The confusion table: every effect x design x noise level of each
+ * generator named (default both), seed 31. */
+static void table(const char *config, const char *ls, const char *tmp, int ngen, char **gens)
+{
+    int count[2][E_N][CAUSE_N] = {{{0}}};
+    header();
+    for (int g = 0; g < 2; g++) {
+        int on = ngen == 0;
+        for (int k = 0; k < ngen; k++)
+            on |= !strcmp(gens[k], g ? "levelset" : "analytic");
+        /* vol4 and diam4 at low, clinic and outlier noise: vol3 (the thesis'
+         * design) cannot pay for a parameter (AICc needs n > k + 1) */
+        static const int tds[] = {0, 1}, tlv[] = {0, 2, 3};
+        for (int e = 0; on && e < E_N; e++)
+            for (int i = 0; i < 2; i++)
+                for (int j = 0; j < 3; j++) {
+                    int ds = tds[i], lv = tlv[j];
+                    if (e == E_BIAS && !(designs[ds].columns & VOL))
+                        continue; /* a volume bias is invisible in diameters */
+                    int sel = run_case(config, ls, tmp, g, e, &designs[ds], &levels[lv], 31);
+                    if (sel >= 0)
+                        count[g][e][sel]++;
+                }
+    }
+    for (int g = 0; g < 2; g++) {
+        printf("\n%s | hidden \\ named |", g ? "levelset" : "analytic");
+        for (int c = 0; c < CAUSE_N; c++)
+            printf(" %s |", cause_name[c]);
+        printf("\n");
+        for (int e = 0; e < E_N; e++) {
+            printf("| %s |", effect_name[e]);
+            for (int c = 0; c < CAUSE_N; c++)
+                printf(" %d |", count[g][e][c]);
+            printf("\n");
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 5)
+        return fprintf(stderr, "usage: test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR ci|table [GEN...]|case GEN "
+                               "EFFECT DESIGN LEVEL SEED\n"), 2;
+    if (!strcmp(argv[4], "ci"))
+        return ci(argv[1], argv[2], argv[3]);
+    if (!strcmp(argv[4], "table")) {
+        table(argv[1], argv[2], argv[3], argc - 5, argv + 5);
+        return 0;
+    }
+    if (!strcmp(argv[4], "case") && argc >= 10) {
+        int e = -1, ds = design_of(argv[7]), lv = level_of(argv[8]);
+        for (int k = 0; k < E_N; k++)
+            e = !strcmp(argv[6], effect_name[k]) ? k : e;
+        if (e < 0 || ds < 0 || lv < 0)
+            return fprintf(stderr, "test_fit_outside: unknown effect, design or level\n"), 2;
+        verbose = 1;
+        header();
+        int sel = run_case(argv[1], argv[2], argv[3], !strcmp(argv[5], "levelset"), e, &designs[ds], &levels[lv],
+                           atol(argv[9]));
+        return sel < 0 ? 1 : found(e, sel) ? 0 : 1;
+    }
+    return fprintf(stderr, "test_fit_outside: unknown mode %s\n", argv[4]), 2;
+}
