@@ -6,7 +6,10 @@
  *    (1 - a) e^(-t/tau2)), a = 0.5, tau1 = 12 d, tau2 = 40 d (an assumption:
  *    shaped near the thesis' table 4.1, 53% left at day 13, 18% at day 43),
  *    with the effect applied to the law: lag (V = V0 until 10 d, then the
- *    law of t - 10 d), seroma (V = Vf + (V0 - Vf) law/V0, Vf = 15% of V0),
+ *    law of t - 10 d), seroma (V = max(law, Vf), Vf = 30% of V0, reached
+ *    near day 27: only the last of 4 visits sees it; an asymptote
+ *    Vf + (V0 - Vf) law/V0 with Vf = 15% was tried first and is never
+ *    reached by day 52, so it only looked like a slower late phase),
  *    us_bias (every volume after the first x 0.7), both lag and seroma;
  *  - `levelset`: the level-set healing model (plugins/healing/levelset*.c)
  *    through bct synth without noise, effects lag 7 d, seroma 12% of V0, both.
@@ -21,8 +24,8 @@
  *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR case GEN EFFECT DESIGN LEVEL SEED
  * ci: null data from both generators give `none` at every noise level (the
  * requirement), and a strong effect (analytic seroma, diameters) is named;
- * table: the confusion table (bench/fit_confusion.sh, README: designs vol4
- * and diam4 at low, clinic and outlier noise, seed 31); case: one
+ * table: the confusion table (bench/fit_confusion.sh, README: diam4 at low,
+ * clinic and outlier noise, seed 31); case: one
  * case with the full diagnosis report. */
 #include <math.h>
 #include <stdio.h>
@@ -58,7 +61,7 @@ static double analytic_volume(int e, double t)
     double lag = e == E_LAG || e == E_BOTH ? 10 : 0, tt = t > lag ? t - lag : 0;
     double v = V0 * (0.5 * exp(-tt / 12) + 0.5 * exp(-tt / 40));
     if (e == E_SEROMA || e == E_BOTH)
-        v = 0.15 * V0 + 0.85 * v;
+        v = fmax(v, 0.3 * V0);
     return v;
 }
 
@@ -220,19 +223,17 @@ static void table(const char *config, const char *ls, const char *tmp, int ngen,
         int on = ngen == 0;
         for (int k = 0; k < ngen; k++)
             on |= !strcmp(gens[k], g ? "levelset" : "analytic");
-        /* vol4 and diam4 at low, clinic and outlier noise: vol3 (the thesis'
-         * design) cannot pay for a parameter (AICc needs n > k + 1) */
-        static const int tds[] = {0, 1}, tlv[] = {0, 2, 3};
+        /* diam4 at low, clinic and outlier noise. Volume-only designs of 3-4
+         * visits (vol4, vol3) fit 2-3 values: a cause's AICc is undefined
+         * (n <= k + 1) and the answer is always `none, cannot decide`
+         * (fit_outside asserts one); us_bias is invisible in diameters. */
+        static const int tlv[] = {0, 2, 3};
         for (int e = 0; on && e < E_N; e++)
-            for (int i = 0; i < 2; i++)
-                for (int j = 0; j < 3; j++) {
-                    int ds = tds[i], lv = tlv[j];
-                    if (e == E_BIAS && !(designs[ds].columns & VOL))
-                        continue; /* a volume bias is invisible in diameters */
-                    int sel = run_case(config, ls, tmp, g, e, &designs[ds], &levels[lv], 31);
-                    if (sel >= 0)
-                        count[g][e][sel]++;
-                }
+            for (int j = 0; j < 3 && e != E_BIAS; j++) {
+                int sel = run_case(config, ls, tmp, g, e, &designs[1], &levels[tlv[j]], 31);
+                if (sel >= 0)
+                    count[g][e][sel]++;
+            }
     }
     for (int g = 0; g < 2; g++) {
         printf("\n%s | hidden \\ named |", g ? "levelset" : "analytic");

@@ -29,11 +29,15 @@ static int applies(const diag_report *rep, const diag_opts *o, int c)
     return 1;
 }
 
-static double aicc(const fit_result *r)
+/* AICc with the noise estimated by each model for itself (fit_nll): the
+ * parameters are dt, the cause's and one noise scale per column group.
+ * Undefined (NaN) when the data cannot pay for them. */
+static double aicc(const fit_problem *p, const fit_result *r)
 {
-    int n = r->nres, k = r->k;
-    /* undefined (NaN) when the data cannot pay for the parameters */
-    return n - k - 1 > 0 ? r->chi2 + 2 * k + 2.0 * k * (k + 1) / (n - k - 1) : NAN;
+    int g, n = r->nres;
+    double nll = fit_nll(p, r, &g);
+    int k = r->k + g;
+    return n - k - 1 > 0 ? nll + 2 * k + 2.0 * k * (k + 1) / (n - k - 1) : NAN;
 }
 
 typedef struct heldout_acc {
@@ -160,6 +164,15 @@ static const char *why_not(const diag_report *rep, int c)
         return "its held-out error is not below the baseline's";
     if (!(s->prof.delta_weakest > 3.84))
         return "its profile does not exclude the weakest effect tried (Delta chi^2 <= 3.84)";
+    /* An evidence ratio of 9 against all the others together (a choice:
+     * Akaike weight 0.9). Below it several causes describe the data alike:
+     * the analytic bi-exponential law with nothing hidden, diagnosed from
+     * four diameter visits at 3% noise, gave decay 0.73 and radiotherapy
+     * 0.23, both "a slower late phase" than the CA's own curve: a
+     * model-form difference that bct cannot tell from a mechanism. */
+    if (!(s->weight >= 0.9))
+        return "the data do not single it out (Akaike weight below 0.9): "
+               "the causes with weight in the table describe these data alike";
     return NULL;
 }
 
@@ -215,21 +228,21 @@ enum { VALIDATE_MARGIN = 20 };
 
 static int validate_promising(diag_report *rep, bct_error *err)
 {
-    double best = aicc(&rep->s[CAUSE_NONE].r);
+    double best = aicc(&rep->p, &rep->s[CAUSE_NONE].r);
     for (;;) {
         int next = -1;
         for (int c = 1; c < CAUSE_N; c++)
             if (rep->s[c].tried && !rep->s[c].r.validated &&
-                (next < 0 || aicc(&rep->s[c].r) < aicc(&rep->s[next].r)))
+                (next < 0 || aicc(&rep->p, &rep->s[c].r) < aicc(&rep->p, &rep->s[next].r)))
                 next = c;
         if (next < 0)
             return 0;
-        double a = aicc(&rep->s[next].r);
+        double a = aicc(&rep->p, &rep->s[next].r);
         if (a > best + VALIDATE_MARGIN)
             return 0; /* the rest are worse still */
         if (fit_validate(&rep->p, &rep->s[next].r, err))
             return -1;
-        a = aicc(&rep->s[next].r);
+        a = aicc(&rep->p, &rep->s[next].r);
         best = isnan(best) || a < best ? a : best;
     }
 }
@@ -269,7 +282,7 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         return -1;
     for (int c = 0; c < CAUSE_N; c++)
         if (rep->s[c].tried) {
-            rep->s[c].aicc = aicc(&rep->s[c].r);
+            rep->s[c].aicc = aicc(&rep->p, &rep->s[c].r);
             score_heldout(rep, &rep->s[c]);
             if (c != CAUSE_NONE)
                 fit_profile_param(&rep->p, &rep->s[c].r, &rep->s[c].prof);

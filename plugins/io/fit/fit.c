@@ -735,6 +735,31 @@ void fit_print_noise(const fit_problem *p, FILE *out)
                 p->d->file ? p->d->file : "the data");
 }
 
+double fit_nll(const fit_problem *p, const fit_result *r, int *groups)
+{
+    static const int g0[3] = {OBS_VOLUME, OBS_DX, OBS_CX}, g1[3] = {OBS_VOLUME, OBS_DZ, OBS_CZ};
+    size_t cap = p->d->n * OBS_N + 1;
+    double *buf = malloc(3 * cap * sizeof *buf), nll = 0;
+    *groups = 0;
+    if (!buf)
+        return NAN;
+    noise_fn f = {0, buf, buf + cap, buf + 2 * cap, 0};
+    for (int g = 0; g < 3; g++) {
+        noise_collect(p, r, g0[g], g1[g], &f);
+        if (f.n == 0)
+            continue;
+        f.dof = f.n; /* maximum likelihood: one per residual */
+        double k2 = pow(noise_solve(&f), 2);
+        for (int j = 0; j < f.n; j++) {
+            double v = k2 * f.a2[j] + f.m2[j];
+            nll += log(v) + f.e2[j] / v;
+        }
+        ++*groups;
+    }
+    free(buf);
+    return nll;
+}
+
 void fit_estimate_noise(fit_problem *p, fit_result *b)
 {
     for (int pass = 0; pass < 2; pass++) {

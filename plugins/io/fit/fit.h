@@ -125,6 +125,13 @@ void fit_estimate_noise(fit_problem *p, fit_result *b);
 /* One line: the noise estimate (kappa, its degrees of freedom) and, when
  * the file gives sd_ columns, that they are ignored. */
 void fit_print_noise(const fit_problem *p, FILE *out);
+/* -2 log likelihood (without the 2 pi constant) of r's fitted residuals
+ * with the noise scale kappa of each column group at its maximum for r
+ * itself: every model pays for its own noise estimate (*groups: how many
+ * scales were estimated, to count as parameters). Model comparison uses
+ * this, not chi^2 at the baseline's kappa: a baseline that misfits would
+ * otherwise inflate the noise every candidate is judged against. */
+double fit_nll(const fit_problem *p, const fit_result *r, int *groups);
 /* chi^2, dt (and bias) of r refitted at the current weights. */
 void fit_rescore(const fit_problem *p, fit_result *r);
 /* r refitted on the visits of mask only, its parameter included: the best of
