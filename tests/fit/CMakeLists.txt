@@ -55,6 +55,14 @@ add_test(NAME fit_data_scale COMMAND test_fit_data_scale ${CMAKE_SOURCE_DIR}/exa
   ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
 set_tests_properties(fit_data_scale PROPERTIES LABELS "fit" TIMEOUT 60)
 
+# the noise is estimated from the data, the file's sd_ column ignored
+add_executable(test_fit_noise test_noise.c)
+target_link_libraries(test_fit_noise PRIVATE bctfit)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/noise)
+add_test(NAME fit_noise COMMAND test_fit_noise ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/noise)
+set_tests_properties(fit_noise PROPERTIES LABELS "fit" TIMEOUT 60)
+
 # bct fit / bct diagnose refuse what they cannot fit: exit code 1, file named
 add_test(NAME fit_cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh ${BCT_BIN_DIR}
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)
