@@ -48,7 +48,7 @@ set_tests_properties(fit_lattice_scale PROPERTIES LABELS "fit")
 
 # 10^5 visits read and fitted in linear time (the TIMEOUT catches quadratic
 # time: hours before, about a second now)
-add_executable(test_fit_data_scale test_data_scale.c)
+add_executable(test_fit_data_scale test_data_scale.c exp_curve.c)
 target_link_libraries(test_fit_data_scale PRIVATE bctfit)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
 add_test(NAME fit_data_scale COMMAND test_fit_data_scale ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
@@ -56,7 +56,7 @@ add_test(NAME fit_data_scale COMMAND test_fit_data_scale ${CMAKE_SOURCE_DIR}/exa
 set_tests_properties(fit_data_scale PROPERTIES LABELS "fit" TIMEOUT 60)
 
 # the noise is estimated from the data, the file's sd_ column ignored
-add_executable(test_fit_noise test_noise.c)
+add_executable(test_fit_noise test_noise.c exp_curve.c)
 target_link_libraries(test_fit_noise PRIVATE bctfit)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/noise)
 add_test(NAME fit_noise COMMAND test_fit_noise ${CMAKE_SOURCE_DIR}/examples/diagnose.ini

@@ -13,6 +13,7 @@
 #include "check.h"
 
 #include "data.h"
+#include "exp_curve.h"
 #include "fit.h"
 
 int check_failures;
@@ -60,13 +61,7 @@ int main(int argc, char **argv)
     fit_problem p;
     CHECK(fit_problem_init(&p, d, &s, &err) == 0, "fit_problem_init: %s", err.msg);
     /* the model's curve, made here: the same exponential per step */
-    fit_result r = {.cause = CAUSE_NONE, .bias = 1, .k = 1};
-    r.curve.n = STEPS, r.curve.seeds = 1;
-    r.curve.mean = calloc(STEPS, sizeof *r.curve.mean);
-    r.curve.sdev = calloc(STEPS, sizeof *r.curve.sdev);
-    r.curve.seed = calloc(STEPS, sizeof *r.curve.seed);
-    for (int t = 0; t < STEPS; t++)
-        r.curve.mean[t][OBS_VOLUME] = r.curve.seed[t][OBS_VOLUME] = 60 * exp(-t / TAU);
+    fit_result r = exp_curve_result(STEPS, TAU);
     t0 = now_s();
     fit_refit_time(&p, p.train, &r);
     double t_fit = now_s() - t0;

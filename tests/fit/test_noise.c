@@ -16,6 +16,7 @@
 #include "check.h"
 
 #include "data.h"
+#include "exp_curve.h"
 #include "fit.h"
 
 int check_failures;
@@ -59,13 +60,7 @@ int main(int argc, char **argv)
     CHECK(p.sd_ignored == 1 && p.kappa[OBS_VOLUME] == 1, "sd_ignored %d, kappa before %g", p.sd_ignored,
           p.kappa[OBS_VOLUME]);
     /* the model's curve, made here, without seed spread */
-    fit_result r = {.cause = CAUSE_NONE, .bias = 1, .k = 1};
-    r.curve.n = STEPS, r.curve.seeds = 1;
-    r.curve.mean = calloc(STEPS, sizeof *r.curve.mean);
-    r.curve.sdev = calloc(STEPS, sizeof *r.curve.sdev);
-    r.curve.seed = calloc(STEPS, sizeof *r.curve.seed);
-    for (int t = 0; t < STEPS; t++)
-        r.curve.mean[t][OBS_VOLUME] = r.curve.seed[t][OBS_VOLUME] = 60 * exp(-t / TAU);
+    fit_result r = exp_curve_result(STEPS, TAU);
     fit_rescore(&p, &r);
     fit_estimate_noise(&p, &r);
     double k = p.kappa[OBS_VOLUME], se = S / sqrt(2.0 * (ROWS - 2));
