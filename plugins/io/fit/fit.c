@@ -637,7 +637,8 @@ static double noise_obj(double logk, void *ctx)
     return sum - f->dof;
 }
 
-static void noise_collect(const fit_problem *p, const fit_result *b, int q0, int q1, noise_fn *f)
+/* with_kappa: the shape times the current kappa (fit_sigma), else the prior's shape. */
+static void noise_collect(const fit_problem *p, const fit_result *b, int q0, int q1, int with_kappa, noise_fn *f)
 {
     f->n = 0;
     for (size_t i = 0; i < p->d->n; i++)
@@ -646,7 +647,7 @@ static void noise_collect(const fit_problem *p, const fit_result *b, int q0, int
                 continue;
             double e = p->d->y[i][q] - fit_predict(p, b, i, q);
             f->e2[f->n] = e * e;
-            f->a2[f->n] = pow(prior_sigma(p->d, i, q), 2);
+            f->a2[f->n] = pow(with_kappa ? fit_sigma(p, i, q) : prior_sigma(p->d, i, q), 2);
             f->m2[f->n++] = model_var(p, &b->curve, b->dt, i, q);
         }
 }
@@ -693,16 +694,16 @@ static void noise_once(fit_problem *p, const fit_result *b)
     noise_fn f = {0, buf, buf + cap, buf + 2 * cap, 0}, all = f;
     int own[3] = {0}, dof[3] = {0}, n = 0;
     for (int g = 0; g < 3; g++) {
-        noise_collect(p, b, g0[g], g1[g], &f);
+        noise_collect(p, b, g0[g], g1[g], 0, &f);
         n += f.n;
     }
     for (int g = 0; g < 3; g++) {
-        noise_collect(p, b, g0[g], g1[g], &f);
+        noise_collect(p, b, g0[g], g1[g], 0, &f);
         f.dof = n > 0 ? f.n * (double)(n - b->k) / n : 0;
         if (f.dof >= 2)
             kg[g] = noise_solve(&f), own[g] = 1, dof[g] = (int)lround(f.dof);
     }
-    noise_collect(p, b, OBS_VOLUME, OBS_CZ, &all);
+    noise_collect(p, b, OBS_VOLUME, OBS_CZ, 0, &all);
     all.dof = n - b->k;
     double pooled = all.dof >= 1 ? noise_solve(&all) : 1;
     for (int g = 0; g < 3; g++)
@@ -737,24 +738,24 @@ void fit_print_noise(const fit_problem *p, FILE *out)
 
 double fit_nll(const fit_problem *p, const fit_result *r, int *groups)
 {
-    static const int g0[3] = {OBS_VOLUME, OBS_DX, OBS_CX}, g1[3] = {OBS_VOLUME, OBS_DZ, OBS_CZ};
     size_t cap = p->d->n * OBS_N + 1;
     double *buf = malloc(3 * cap * sizeof *buf), nll = 0;
     *groups = 0;
     if (!buf)
         return NAN;
+    /* one scale over every column, times the baseline's kappa per group
+     * (their relative sizes): a scale per group on 5-15 residuals let a model that fits one
+     * group closely (kappa at its floor) buy tens of log-likelihood units */
     noise_fn f = {0, buf, buf + cap, buf + 2 * cap, 0};
-    for (int g = 0; g < 3; g++) {
-        noise_collect(p, r, g0[g], g1[g], &f);
-        if (f.n == 0)
-            continue;
+    noise_collect(p, r, OBS_VOLUME, OBS_CZ, 1, &f);
+    if (f.n > 0) {
         f.dof = f.n; /* maximum likelihood: one per residual */
         double k2 = pow(noise_solve(&f), 2);
         for (int j = 0; j < f.n; j++) {
             double v = k2 * f.a2[j] + f.m2[j];
             nll += log(v) + f.e2[j] / v;
         }
-        ++*groups;
+        *groups = 1;
     }
     free(buf);
     return nll;

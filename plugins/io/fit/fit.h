@@ -126,9 +126,9 @@ void fit_estimate_noise(fit_problem *p, fit_result *b);
  * the file gives sd_ columns, that they are ignored. */
 void fit_print_noise(const fit_problem *p, FILE *out);
 /* -2 log likelihood (without the 2 pi constant) of r's fitted residuals
- * with the noise scale kappa of each column group at its maximum for r
- * itself: every model pays for its own noise estimate (*groups: how many
- * scales were estimated, to count as parameters). Model comparison uses
+ * with one noise scale (times the weights' per-column shape and kappa)
+ * at its maximum for r itself: every model pays for its own noise
+ * estimate (*groups: scales estimated, 1 or 0, counted as parameters). Model comparison uses
  * this, not chi^2 at the baseline's kappa: a baseline that misfits would
  * otherwise inflate the noise every candidate is judged against. */
 double fit_nll(const fit_problem *p, const fit_result *r, int *groups);
