@@ -30,8 +30,8 @@ static int applies(const diag_report *rep, const diag_opts *o, int c)
 }
 
 /* AICc with the noise estimated by each model for itself (fit_nll): the
- * parameters are dt, the cause's and one noise scale per column group.
- * Undefined (NaN) when the data cannot pay for them. */
+ * parameters are dt, the cause's and the noise scale. Undefined (NaN)
+ * when the data cannot pay for them. */
 static double aicc(const fit_problem *p, const fit_result *r)
 {
     int g, n = r->nres;
