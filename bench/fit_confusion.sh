@@ -5,11 +5,11 @@
 # CI keeps fit_hidden and fit_outside, which assert the key numbers.
 # PARTs (default all):
 #   infamily  every effect hidden by the CA itself, 2 seeds at low,
-#             moderate and clinic noise, 6 visits x 7 columns (~12 min CPU)
-#   cross     level set -> CA and CA -> level set, low noise (~3 min CPU)
+#             moderate and clinic noise, 6 visits x 7 columns (15 min CPU)
+#   cross     level set -> CA and CA -> level set, low noise (~2.5 min CPU)
 #   outside   an analytic law and the level set, 3-4 visits, volume or
-#             diameters only, log-normal noise and an outlier (~20 min CPU)
-#   analytic  the analytic law's part of `outside` only (~10 min CPU)
+#             diameters only, log-normal noise and an outlier (7 min CPU)
+#   analytic  the analytic law's part of `outside` only (3.7 min CPU)
 # Progress: one table row per case as it finishes, with its seconds.
 set -uo pipefail
 case " $* " in *" --help "*|*" -h "*) sed -n '2,13p' "$0"; exit 0;; esac
