@@ -15,7 +15,8 @@ static const char *usage =
     "cavity on an N^3 fitting lattice, averaged over S seeds with common random\n"
     "numbers) to the data: dt_days, and with --cause the mechanism's parameter\n"
     "(lag decay contraction seroma strain radiotherapy us_bias). Prints the\n"
-    "estimates with standard errors, the residuals and the fitted curve.\n"
+    "estimates with standard errors, the residuals and the fitted curve. The weights'\n"
+    "noise scale is estimated from the baseline's residuals (sd_ columns ignored).\n"
     "  --until DAY   fit the visits up to DAY only (the thesis: --until 13)\n"
     "  --curve OUT   the fitted curve (day, model mean, seed sd) as CSV; for a\n"
     "                figure: bct run the config with the printed --set values, then\n"
@@ -109,8 +110,12 @@ int main(int argc, char **argv)
     fit_problem p = {0};
     fit_result b = {0}, r = {0};
     rc = !d || fit_problem_init(&p, d, &s, &err) || fit_problem_train_until(&p, until, &err);
-    rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err) ||
-         (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
+    rc = rc || fit_cause(&p, CAUSE_NONE, NULL, &b, &err);
+    if (!rc) {
+        fit_estimate_noise(&p, &b);
+        fit_print_noise(&p, stdout);
+    }
+    rc = rc || (cause != CAUSE_NONE && fit_cause(&p, cause, &b, &r, &err));
     if (!rc) {
         const fit_result *best = cause != CAUSE_NONE ? &r : &b;
         report(&p, best);
