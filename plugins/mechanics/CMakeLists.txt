@@ -7,7 +7,7 @@ find_library(FE_LAPACK_LIB lapack REQUIRED)
 find_library(FE_BLAS_LIB blas REQUIRED)
 # OpenMP: threaded assembly and multigrid (deterministic: see fe_model.c, fe_mg.c).
 find_package(OpenMP REQUIRED COMPONENTS C)
-add_library(bctfe STATIC fe_mesh.c fe_law.c fe_sparse.c fe_mg.c fe_model.c fe_couple.c fe_healed.c fe_outcome.c fe_output.c fe_plugin.c)
+add_library(bctfe STATIC fe_mesh.c fe_law.c fe_sparse.c fe_mg.c fe_model.c fe_couple.c fe_healed.c fe_outcome.c fe_output.c fe_unload.c fe_plugin.c)
 target_include_directories(bctfe PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${SUITESPARSE_INCLUDE} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctfe PUBLIC bctplugin bctnum PkgConfig::GSL ${HDF5_C_LIBRARIES}
   ${CHOLMOD_LIB} ${UMFPACK_LIB} ${SSCONFIG_LIB} ${FE_LAPACK_LIB} ${FE_BLAS_LIB} OpenMP::OpenMP_C m)

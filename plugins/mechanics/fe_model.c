@@ -138,6 +138,7 @@ void fe_model_destroy(fe_model *M)
     fe_sparse_destroy(M->K);
     free(M->dN), free(M->V0), free(M->active), free(M->bc), free(M->mask), free(M->node_on);
     free(M->u_bc), free(M->u), free(M->fext), free(M->R), free(M->du), free(M->ut);
+    free(M->u_rest);
     free(M->off), free(M->Vref), free(M->mass), free(M->born), free(M->own), free(M->mu_e), free(M->lam_e);
     free(M->fluid), free(M->kbuf), free(M->fbuf), free(M->ebuf), free(M->x2);
     free(M);
@@ -202,6 +203,26 @@ int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double ma
     for (int a = 0; a < 4; a++)
         for (int d = 0; d < 3; d++)
             M->off[12 * e + 3 * a + d] = Xn[a][d] - M->mesh->X[3 * (size_t)M->mesh->tet[4 * e + a] + d];
+    return 0;
+}
+
+int fe_model_set_reference_offset(fe_model *M, const double *D, bct_error *err)
+{
+    size_t nn = M->mesh->nn, ne = M->mesh->ne;
+    if (!M->u_rest && !(M->u_rest = malloc(3 * nn * sizeof *M->u_rest)))
+        return bct_error_set(err, "mechanics: out of memory for the reference offset");
+    for (size_t e = 0; e < ne; e++) {
+        double Xn[4][3], dN[4][3], mu, lam, rho;
+        for (int a = 0; a < 4; a++)
+            for (int d = 0; d < 3; d++) {
+                size_t i = 3 * (size_t)M->mesh->tet[4 * e + a] + d;
+                Xn[a][d] = M->mesh->X[i] + D[i];
+            }
+        fe_model_material(M, e, &mu, &lam, &rho);
+        if (fe_model_set_natural(M, e, Xn, rho * fe_tet_geometry(Xn, dN)))
+            return bct_error_set(err, "mechanics: the moved reference inverts element %zu", e);
+    }
+    memcpy(M->u_rest, D, 3 * nn * sizeof *D);
     return 0;
 }
 
@@ -594,7 +615,12 @@ static int newton(fe_model *M, double t, double tol, double eta_max, int step, b
 
 static int ramp(fe_model *M, int load_steps, bct_error *err)
 {
-    memset(M->u, 0, 3 * M->mesh->nn * sizeof(double));
+    /* At zero load the equilibrium is the rest state: u = 0, or the offset
+     * of a reference that was moved (fe_model_set_reference_offset). */
+    if (M->u_rest)
+        memcpy(M->u, M->u_rest, 3 * M->mesh->nn * sizeof(double));
+    else
+        memset(M->u, 0, 3 * M->mesh->nn * sizeof(double));
     M->log.load_steps = load_steps;
     for (int s = 1; s <= load_steps; s++)
         if (newton(M, (double)s / load_steps, M->o.tol, 1e-2, s - 1, err))

@@ -74,6 +74,8 @@ typedef struct fe_model {
      * of FE_BATCH elements, computed in parallel and added in element order. */
     double  *kbuf, *fbuf, *ebuf;
     double  *x2;                      /* 3 nn: the bordered step's K^-1 b, kept as the next first guess */
+    double  *u_rest;                  /* 3 nn or NULL: the displacement at zero load, the
+                                       * offset of a moved reference (fe_unload.h) */
 } fe_model;
 
 /* Reference geometry of every element; -1 naming the first inverted (or
@@ -99,6 +101,14 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err);
 /* Gives element e the natural shape with node positions Xn (m) and the mass
  * mass_kg. -1 (nothing changed) when that shape is inverted or flat. */
 int fe_model_set_natural(fe_model *M, size_t e, const double Xn[4][3], double mass_kg);
+/* Moves the reference: every element's natural (stress-free) shape becomes
+ * its nodes at X + D (D: 3 nn, m), with the mass rho V of that shape, and
+ * the load ramp of a solve from zero starts at u = D (the rest state). The
+ * mesh keeps its nodes at X, so u stays the displacement from the mesh:
+ * the deformed positions are X + u as before. -1 (the model half changed:
+ * set it again or destroy it) when D inverts an element. */
+int fe_model_set_reference_offset(fe_model *M, const double *D, bct_error *err);
+
 /* Elements marked born take their current node positions as their natural
  * shape, and the mass rho V of it; born is cleared. fe_model_solve does this
  * after extending u onto nodes that rejoined. */

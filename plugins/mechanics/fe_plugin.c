@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "fe_output.h"
+#include "fe_unload.h"
 
 static int read_mesh(fe_plugin_state *st, bct_params *p, bct_error *err)
 {
@@ -87,6 +88,51 @@ static void choose_solver(fe_model_opts *o, int kind, size_t dofs)
             kind == SOLVER_AUTO ? "auto" : kind == SOLVER_DIRECT ? "direct" : "mg");
 }
 
+/* Standing: gravity toward the feet (-z); supine (on the back): toward
+ * the back (-y); prone (face down): away from the chest (+y). */
+static void gravity_vector(int dir, double g, double out[3])
+{
+    double gv[3][3] = {{0, 0, -g}, {0, -g, 0}, {0, g, 0}};
+    memcpy(out, gv[dir], 3 * sizeof *out);
+}
+
+/* imaged_posture: the posture the geometry (phantom or labels_file) was
+ * imaged in, under gravity; none: it is the unloaded shape (the rule before
+ * the surface issue). Otherwise the reference is moved to the unloaded
+ * shape (fe_unload.h) before the first solve. */
+static int read_imaged(fe_plugin_state *st, bct_params *p, double g, bct_error *err)
+{
+    static const char *const postures[] = {"none", "standing", "supine", "prone", NULL};
+    int which;
+    long it;
+    if (bct_params_choice(p, "imaged_posture", "none", postures, &which, err) ||
+        bct_params_int(p, "unload_max_iter", 40, 1, 1000, &it, err) ||
+        bct_params_double(p, "unload_tol_mm", 0.01, 1e-6, 10, &st->unload_tol_mm, err))
+        return -1;
+    st->imaged = which > 0;
+    st->unload_max_iter = (int)it;
+    if (st->imaged)
+        gravity_vector(which - 1, g, st->g_imaged);
+    return 0;
+}
+
+/* The unloaded shape when the geometry was imaged under load, printed. */
+static int unload(fe_plugin_state *st, bct_error *err)
+{
+    if (!st->imaged)
+        return 0;
+    if (!(st->ref_offset = malloc(3 * st->mesh->nn * sizeof *st->ref_offset)))
+        return bct_error_set(err, "mechanics: out of memory");
+    fe_unload_log lg;
+    if (fe_unload(st->M, st->g_imaged, st->load_steps, st->unload_max_iter, 1e-3 * st->unload_tol_mm,
+                  st->ref_offset, &lg, err))
+        return -1;
+    fprintf(stderr, "mechanics: unloaded shape: %d solves, %.2f s; the imaging load moved the skin %.2f mm, "
+            "the reference moved %.2f mm at most, misfit %.4f mm\n", lg.iterations, lg.seconds, lg.first_mm,
+            lg.max_offset_mm, lg.misfit_mm);
+    return 0;
+}
+
 static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, double *band_mm, bct_error *err)
 {
     static const char *const dirs[] = {"standing", "supine", "prone", NULL};
@@ -110,10 +156,9 @@ static int read_solver(fe_plugin_state *st, fe_model_opts *o, bct_params *p, dou
      * from a solve from zero to newton_tol (the next Newton correction is
      * 50-110 mm per N of residual there; mechanics_plugin_resolve measures
      * 2e-6 mm and asserts < 1e-4 mm). */
-    /* Standing: gravity toward the feet (-z); supine (on the back): toward
-     * the back (-y); prone (face down): away from the chest (+y). */
-    double gv[3][3] = {{0, 0, -g}, {0, -g, 0}, {0, g, 0}};
-    memcpy(o->gravity, gv[dir], sizeof o->gravity);
+    gravity_vector(dir, g, o->gravity);
+    if (read_imaged(st, p, g, err))
+        return -1;
     o->max_newton = (int)maxit;
     st->load_steps = (int)steps;
     choose_solver(o, kind, 3 * st->mesh->nn);
@@ -191,6 +236,10 @@ int fe_plugin_create(int law, const bct_domain *dom, bct_params *p, void **self,
     fe_model_fix_anatomy(st->M, 1e-3 * st->band_mm);
     for (size_t i = 0; i < 3 * st->mesh->nn; i++)
         st->fixed_node[i / 3] |= st->M->bc[i];
+    if (unload(st, err)) {
+        fe_plugin_destroy(st);
+        return -1;
+    }
     *self = st;
     return 0;
 }
@@ -205,7 +254,7 @@ void fe_plugin_destroy(void *self)
     fe_outcome_destroy(st->O);
     fe_mesh_destroy(st->mesh);
     free(st->output_dir), free(st->E), free(st->values), free(st->empty), free(st->prev_active);
-    free(st->cavity), free(st->tissue), free(st->fixed_node), free(st->raw);
+    free(st->cavity), free(st->tissue), free(st->fixed_node), free(st->raw), free(st->ref_offset);
     free(st);
 }
 
@@ -240,7 +289,8 @@ static int solve_preop(fe_plugin_state *st, bct_error *err)
     if (!P)
         return -1;
     fe_model_fix_anatomy(P, 1e-3 * st->band_mm);
-    int rc = fe_model_solve(P, st->load_steps, 1, err);
+    int rc = st->ref_offset ? fe_model_set_reference_offset(P, st->ref_offset, err) : 0;
+    rc = rc ? rc : fe_model_solve(P, st->load_steps, 1, err);
     if (!rc)
         fe_outcome_set_preop(st->O, P->u);
     fe_model_destroy(P);

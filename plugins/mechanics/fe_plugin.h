@@ -39,6 +39,12 @@ typedef struct fe_plugin_state {
     fe_model_opts mopts;            /* for the pre-op solve */
     double    band_mm;
     double    t_days;               /* of the last step */
+    /* The geometry imaged under load (imaged_posture, fe_unload.h). */
+    int       imaged;               /* 0: the geometry is the unloaded shape */
+    double    g_imaged[3];          /* m/s^2: the imaging posture's gravity */
+    int       unload_max_iter;
+    double    unload_tol_mm;
+    double   *ref_offset;           /* 3 nn, m: unloaded minus imaged shape, or NULL */
 } fe_plugin_state;
 
 /* Reads every parameter (see README.md), builds the mesh and the model.

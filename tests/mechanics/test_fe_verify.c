@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "fe_testutil.h"
+#include "fe_unload.h"
 
 /* Compressible neo-Hookean under uniaxial stretch l1 with free sides:
  * tau22 = mu (l2^2 - 1) + lambda ln(l1 l2^2) = 0 fixes l2 (scalar Newton);
@@ -362,10 +363,57 @@ static int test_solvers(void)
     return 0;
 }
 
+/* The moved reference and the unloaded shape (fe_unload.h) on a coarse
+ * phantom imaged prone: the reference moved by D is stress-free at zero
+ * load (the hook); the unloaded shape found by the fixed point, loaded
+ * prone again in a fresh model, comes back onto the imaged mesh within the
+ * tolerance; and it is not the imaged shape (it moved by about the sag). */
+static int test_unload(void)
+{
+    fe_phantom ph = {{60, 55, 60}, 2, 0.6, 8};
+    double skin_scale;
+    bct_error err = {0};
+    fe_labels *L = fe_labels_phantom(&ph, &skin_scale, &err);
+    fe_mesh *m = fe_mesh_from_labels(L, skin_scale, &err);
+    fe_labels_destroy(L);
+    fe_model_opts o = fe_test_opts(FE_NEOHOOKEAN, 1000, 9000, 1000);
+    o.mat[FE_SKIN].mu = 30e3, o.mat[FE_SKIN].lambda = 270e3;
+    o.tol = 1e-8;
+    o.reuse_factor = 1;
+    fe_model *M = fe_model_create(m, &o, &err), *M2 = fe_model_create(m, &o, &err);
+    fe_model_fix_anatomy(M, 10e-3), fe_model_fix_anatomy(M2, 10e-3);
+    size_t n = 3 * m->nn;
+    double *D = malloc(n * sizeof *D), prone[3] = {0, 9.81, 0};
+    fe_unload_log lg;
+    int rc = fe_unload(M, prone, 2, 40, 1e-5, D, &lg, &err);
+    CHECK(rc == 0, "fe_unload: %s", err.msg);
+    printf("unload: %d solves, sag %.3f mm, offset %.3f mm, misfit %.5f mm, %.2f s\n", lg.iterations, lg.first_mm,
+           lg.max_offset_mm, lg.misfit_mm, lg.seconds);
+    CHECK(lg.first_mm > 1 && lg.max_offset_mm > 0.5 * lg.first_mm && lg.max_offset_mm < 2 * lg.first_mm,
+          "sag %.3f mm, offset %.3f mm", lg.first_mm, lg.max_offset_mm);
+    /* The hook alone: at zero load the moved reference is the equilibrium. */
+    CHECK(fe_model_set_reference_offset(M2, D, &err) == 0, "%s", err.msg);
+    memcpy(M2->u, D, n * sizeof *D);
+    double r0 = fe_model_residual_norm(M2);
+    CHECK(r0 < 1e-12, "rest state of the moved reference: residual %g N", r0);
+    /* Loaded prone again, from the rest state: the imaged mesh. */
+    memcpy(M2->o.gravity, prone, sizeof prone);
+    CHECK(fe_model_solve(M2, 2, 1, &err) == 0, "%s", err.msg);
+    double worst = 0;
+    for (size_t i = 0; i < n; i++)
+        worst = fmax(worst, fabs(M2->u[i]));
+    printf("unload: loaded prone again, largest |x - x_imaged| %.5f mm\n", 1e3 * worst);
+    CHECK(worst < 2e-5, "the unloaded shape loaded prone is %.5f mm off the imaged one", 1e3 * worst);
+    free(D);
+    fe_model_destroy(M), fe_model_destroy(M2);
+    fe_mesh_destroy(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"uniaxial", test_uniaxial}, {"patch", test_patch},       {"column", test_column},
                  {"newton", test_newton},     {"rotation", test_rotation}, {"energy", test_energy_formula},
-                 {"bad_input", test_bad_input}, {"solvers", test_solvers}};
+                 {"bad_input", test_bad_input}, {"solvers", test_solvers}, {"unload", test_unload}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
