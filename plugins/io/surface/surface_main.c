@@ -16,7 +16,9 @@
 #include "plot_axes.h"
 #include "record.h"
 #include "register.h"
+#include "surface_diagnose.h"
 #include "surface_plot.h"
+#include "surface_synth.h"
 
 typedef struct opts {
     const char *state, *scan_state, *init, *out; /* from the command line: owned by cli_opts until exit */
@@ -239,6 +241,10 @@ int main(int argc, char **argv)
         {"force", 0, 0, G_OPTION_ARG_NONE, &o.force, "overwrite existing files", NULL},
         {NULL, 0, 0, 0, NULL, NULL, NULL}};
     plot_program = "bct surface";
+    if (argc > 1 && !strcmp(argv[1], "diagnose"))
+        return surface_diagnose_main(argc - 1, argv + 1);
+    if (argc > 1 && !strcmp(argv[1], "synth"))
+        return surface_synth_main(argc - 1, argv + 1);
     bct_cli cli = {.name = "bct surface", .usage = usage, .entries = entries, .min_operands = 3,
                    .max_operands = 3, .operands = "compare MODEL SCAN"};
     char **ops;
@@ -246,7 +252,7 @@ int main(int argc, char **argv)
     if (rc >= 0)
         return rc;
     if (strcmp(ops[0], "compare"))
-        return bct_cli_error(&cli, "'%s' is not a surface command (compare)", ops[0]);
+        return bct_cli_error(&cli, "'%s' is not a surface command (compare, synth, diagnose)", ops[0]);
     if (o.state && strcmp(o.state, "healed") && strcmp(o.state, "preop"))
         return bct_cli_error(&cli, "--state %s: expected healed or preop", o.state);
     if (o.scan_state && strcmp(o.scan_state, "healed") && strcmp(o.scan_state, "preop"))
