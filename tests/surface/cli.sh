@@ -4,9 +4,9 @@
 # the transform (12 deg; translation 12 -8 20 mm), the residual and the RMS
 # distance ~1 mm (the noise), the figure and the coloured PLY; and the refusals: an unreadable scan (exit 2, naming the
 # file and line), a scan too far away without a start (exit 1), an unknown
-# option (exit 2).
+# option (exit 2); synth and diagnose: --help, and bad input (exit 2).
 set -uo pipefail
-bin=$1 work=$2
+bin=$1 work=$2 cfg=$(cd "$(dirname "$0")" && pwd)/small.ini
 rm -rf "$work" && mkdir -p "$work" && cd "$work"
 fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
@@ -43,4 +43,18 @@ grep -q 'too far apart to register' err.txt || fail "too far apart not said: $(c
 
 "$bin/bct" surface compare model.xyz scan.ply --bogus > /dev/null 2> err.txt
 [ $? = 2 ] && grep -q 'bogus' err.txt || fail "an unknown option is not refused by name: $(cat err.txt)"
+
+# synth and diagnose: help, and bad input refused with exit 2 before any FE run.
+"$bin/bct" surface diagnose --help > help.txt 2>&1
+[ $? = 0 ] && grep -q 'held-out' help.txt || fail "diagnose --help"
+"$bin/bct" surface synth --help > help.txt 2>&1
+[ $? = 0 ] && grep -q 'hidden cause' help.txt || fail "synth --help"
+"$bin/bct" surface diagnose short.xyz --config "$cfg" > /dev/null 2> err.txt
+[ $? = 2 ] && grep -q 'short.xyz:2' err.txt || fail "diagnose: a bad scan is not refused with 2: $(cat err.txt)"
+"$bin/bct" surface diagnose scan.ply --config nosuch.ini > /dev/null 2> err.txt
+[ $? = 2 ] && grep -q 'nosuch.ini' err.txt || fail "diagnose: a missing config is not refused with 2: $(cat err.txt)"
+"$bin/bct" surface diagnose scan.ply --config "$cfg" --candidates stiffness,bogus > /dev/null 2> err.txt
+[ $? = 2 ] && grep -q 'bogus' err.txt || fail "diagnose: an unknown candidate is not refused: $(cat err.txt)"
+"$bin/bct" surface synth s.ply --config "$cfg" --cause bogus > /dev/null 2> err.txt
+[ $? = 2 ] && grep -q 'bogus' err.txt || fail "synth: an unknown cause is not refused: $(cat err.txt)"
 exit $((fails > 0))
