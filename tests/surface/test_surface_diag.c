@@ -41,11 +41,11 @@ static void residual_motion(const bct_rigid *A, const bct_rigid *B, double *deg,
  * point moved by (recovered o applied) and itself, over the scan's extent.
  * Reported with the transform's own translation, which for a rotation
  * about a distant origin mixes in the angle. */
-static int test_icp(const char *config)
+static int icp_case(const char *config, double noise, double max_deg, double max_mm)
 {
     surface_synth_opts o;
     surface_synth_defaults(&o);
-    o.config = config, o.noise_mm = 0, o.rotate_deg = 15, o.shift_mm = 25, o.seed = 11, o.points = 0;
+    o.config = config, o.noise_mm = noise, o.rotate_deg = 15, o.shift_mm = 25, o.seed = 11, o.points = 0;
     bct_error err = {0};
     bct_rigid M;
     bct_cloud *scan = surface_synth(&o, &M, NULL, &err), *skin = surface_fe_skin(config, NULL, 0, NULL, &err);
@@ -73,14 +73,24 @@ static int test_icp(const char *config)
         worst = fmax(worst, sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
                                  (p[2] - q[2]) * (p[2] - q[2])));
     }
-    printf("icp: %zu scan points, %d iterations, residual %.4f mm; recovered o applied: %.4f deg, %.4f mm; "
-           "largest point error %.4f mm\n", scan->n, r.iterations, r.rms_mm, deg, mm, worst);
-    CHECK(deg < 1, "rotation off by %.3f deg", deg);
-    CHECK(mm < 1 && worst < 1, "translation off by %.3f mm (points by up to %.3f mm)", mm, worst);
+    printf("icp, noise %.1f mm: %zu scan points, %d iterations, residual %.4f mm; recovered o applied: %.4f deg, "
+           "%.4f mm; largest point error %.4f mm\n", noise, scan->n, r.iterations, r.rms_mm, deg, mm, worst);
+    CHECK(deg < max_deg, "rotation off by %.3f deg", deg);
+    CHECK(mm < max_mm && worst < max_mm, "translation off by %.3f mm (points by up to %.3f mm)", mm, worst);
     free(nrm);
     bct_kdtree_destroy(t);
     bct_cloud_destroy(scan), bct_cloud_destroy(skin);
     return 0;
+}
+
+/* Noise-free: within 1 deg and 1 mm (the issue's bar; the scan's points
+ * are model nodes, so ICP finds the transform to round-off). With 1.5 mm
+ * of noise on only 425 points (8 mm voxels): within 2 deg and 2 mm
+ * (measured 1.04 deg, 0.24 mm at the origin, 1.53 mm at the farthest scan
+ * point, seed 11). */
+static int test_icp(const char *config)
+{
+    return icp_case(config, 0, 1, 1) | icp_case(config, 1.5, 2, 2);
 }
 
 /* Hidden cause, its parameter; the named cause and the estimate. */

@@ -345,6 +345,7 @@ static int baseline(surf_ctx *x, surf_eval *base)
         fprintf(stderr, "baseline: %zu skin nodes, the scan registered in %d ICP steps: RMS %.3f mm (%.1f s)\n",
                 skin->n, x->rep->icp_iterations, sqrt(base->fit[SURF_FOLDS]), cost.seconds);
         c->best = *base;
+        c->se_theta = NAN;
         memcpy(c->fold_held, base->held, sizeof c->fold_held);
         snprintf(c->value, sizeof c->value, "-");
     }
