@@ -21,6 +21,9 @@ typedef struct surf_ctx {
     int *sector;                /* per point, 0 .. SURF_FOLDS-1 */
     bct_cloud *sub[SURF_FOLDS + 1]; /* fitting points of fold f; [SURF_FOLDS]: all */
     bct_rigid T0;
+    bct_rigid T_best;           /* the registration of the best model so far */
+    double fit_best;
+    int have_best;
     surf_report *rep;
     surf_cand *cur;             /* the candidate being fitted: runs and seconds */
     const char *base_over[4];   /* the candidate's fixed overrides (voxel) */
@@ -41,6 +44,10 @@ static int reg(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const
 {
     bct_icp_opts io;
     bct_icp_defaults(&io);
+    /* The phantom is nearly a body of revolution about y: the rotation
+     * about it converges slowly, and a stop at 60 steps left the RMS
+     * 0.1 mm above its minimum in some runs. */
+    io.max_iter = 200;
     io.init = pca ? BCT_INIT_PCA : BCT_INIT_GIVEN;
     if (T0)
         io.T0 = *T0;
@@ -61,24 +68,35 @@ static int score(surf_ctx *x, const bct_cloud *skin, surf_eval *ev)
     double *nrm = t ? bct_cloud_normals(skin, t, 12) : NULL, *d = malloc(x->scan->n * sizeof *d);
     int rc = nrm && d ? 0 : -1;
     for (int f = 0; f <= SURF_FOLDS && !rc; f++) {
-        bct_rigid T;
-        if ((rc = reg(skin, nrm, t, x->sub[f], &x->T0, 0, &T, NULL, x->err)))
-            break;
-        bct_signed_distance(skin, nrm, t, x->scan, &T, d);
-        double sf = 0, sh = 0;
-        size_t nf = 0, nh = 0;
-        for (size_t i = 0; i < x->scan->n; i++) {
-            if (f < SURF_FOLDS && x->sector[i] == f)
-                sh += d[i] * d[i], nh++;
+        ev->fit[f] = INFINITY;
+        /* Two starts, the lower fitting error kept: the baseline's
+         * transform and the best model's so far. ICP from one start only
+         * landed in either of two nearby minima, 0.1 mm of RMS apart, and
+         * made the objective jump under Brent. */
+        for (int s = 0; s < 1 + x->have_best && !rc; s++) {
+            bct_rigid T;
+            if ((rc = reg(skin, nrm, t, x->sub[f], s ? &x->T_best : &x->T0, 0, &T, NULL, x->err)))
+                break;
+            bct_signed_distance(skin, nrm, t, x->scan, &T, d);
+            double sf = 0, sh = 0;
+            size_t nf = 0, nh = 0;
+            for (size_t i = 0; i < x->scan->n; i++) {
+                if (f < SURF_FOLDS && x->sector[i] == f)
+                    sh += d[i] * d[i], nh++;
+                else
+                    sf += d[i] * d[i], nf++;
+            }
+            if (!(sf / (nf ? nf : 1) < ev->fit[f]))
+                continue;
+            ev->fit[f] = sf / (nf ? nf : 1);
+            if (f < SURF_FOLDS)
+                ev->held[f] = nh ? sh / nh : NAN;
             else
-                sf += d[i] * d[i], nf++;
+                ev->T = T;
         }
-        ev->fit[f] = sf / (nf ? nf : 1);
-        if (f < SURF_FOLDS)
-            ev->held[f] = nh ? sh / nh : NAN;
-        else
-            ev->T = T;
     }
+    if (!rc && (!x->have_best || ev->fit[SURF_FOLDS] < x->fit_best))
+        x->T_best = ev->T, x->fit_best = ev->fit[SURF_FOLDS], x->have_best = 1;
     free(nrm), free(d);
     bct_kdtree_destroy(t);
     return rc;
