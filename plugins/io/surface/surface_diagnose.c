@@ -6,6 +6,7 @@
 #include "config.h"
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
 #include <gsl/gsl_min.h>
 #include <math.h>
 #include <stdlib.h>
@@ -60,6 +61,78 @@ static int reg(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const
     return 0;
 }
 
+/* R = the rotation by the vector w (its length the angle, rad): Rodrigues. */
+static void rotation_vector(const double w[3], double R[9])
+{
+    double a = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    double k[3] = {0, 0, 0}, s = sin(a), c = 1 - cos(a);
+    for (int i = 0; i < 3 && a > 0; i++)
+        k[i] = w[i] / a;
+    double K[9] = {0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0};
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double K2 = 0;
+            for (int l = 0; l < 3; l++)
+                K2 += K[3 * i + l] * K[3 * l + j];
+            R[3 * i + j] = (i == j) + s * K[3 * i + j] + c * K2;
+        }
+}
+
+/* One Gauss-Newton step on the sum of squared signed distances of every
+ * point of q (no gate) to the model; the step's size (rad as 100 mm, + mm). */
+static double ls_step(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const bct_cloud *q, bct_rigid *T,
+                      double *y, int *idx, double *d2)
+{
+    double A[36] = {0}, b[6] = {0};
+    for (size_t i = 0; i < q->n; i++)
+        bct_rigid_apply(T, q->xyz + 3 * i, y + 3 * i);
+    bct_kdtree_knn(t, y, q->n, 1, idx, d2);
+    for (size_t i = 0; i < q->n; i++) {
+        const double *p = y + 3 * i, *c = m->xyz + 3 * idx[i], *nv = nrm + 3 * idx[i];
+        double d = (p[0] - c[0]) * nv[0] + (p[1] - c[1]) * nv[1] + (p[2] - c[2]) * nv[2];
+        double J[6] = {p[1] * nv[2] - p[2] * nv[1], p[2] * nv[0] - p[0] * nv[2], p[0] * nv[1] - p[1] * nv[0],
+                       nv[0], nv[1], nv[2]};
+        for (int r = 0; r < 6; r++) {
+            b[r] -= J[r] * d;
+            for (int k = 0; k < 6; k++)
+                A[6 * r + k] += J[r] * J[k];
+        }
+    }
+    gsl_matrix_view Am = gsl_matrix_view_array(A, 6, 6);
+    gsl_vector_view bv = gsl_vector_view_array(b, 6);
+    if (gsl_linalg_cholesky_decomp1(&Am.matrix) || gsl_linalg_cholesky_svx(&Am.matrix, &bv.vector))
+        return 0;
+    double Rw[9], R[9], tt[3];
+    rotation_vector(b, Rw);
+    for (int i = 0; i < 3; i++) {
+        tt[i] = b[3 + i];
+        for (int j = 0; j < 3; j++) {
+            R[3 * i + j] = 0;
+            for (int l = 0; l < 3; l++)
+                R[3 * i + j] += Rw[3 * i + l] * T->R[3 * l + j];
+            tt[i] += Rw[3 * i + j] * T->t[j];
+        }
+    }
+    memcpy(T->R, R, sizeof R), memcpy(T->t, tt, sizeof tt);
+    return 100 * sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]) + sqrt(b[3] * b[3] + b[4] * b[4] + b[5] * b[5]);
+}
+
+/* After ICP: the transform that minimises what the diagnosis scores, the
+ * RMS signed distance of all the points. ICP's gates leave points out,
+ * and which ones changes in jumps from one model to the next: the RMS of
+ * all points then jumped by 0.1-0.4 mm between neighbouring stiffnesses
+ * (2 mm noise, 425 points) and Brent followed the jumps. */
+static void refine_all(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const bct_cloud *q, bct_rigid *T)
+{
+    double *y = malloc(3 * q->n * sizeof *y), *d2 = malloc(q->n * sizeof *d2);
+    int *idx = malloc(q->n * sizeof *idx);
+    gsl_set_error_handler_off();
+    for (int it = 0; it < 30 && y && d2 && idx; it++)
+        if (ls_step(m, nrm, t, q, T, y, idx, d2) < 1e-4)
+            break;
+    free(y), free(d2), free(idx);
+}
+
 /* Scores skin: for every fold the registration refitted on its fitting
  * points, the mean square distance there and on the held-out sector. */
 static int score(surf_ctx *x, const bct_cloud *skin, surf_eval *ev)
@@ -77,6 +150,7 @@ static int score(surf_ctx *x, const bct_cloud *skin, surf_eval *ev)
             bct_rigid T;
             if ((rc = reg(skin, nrm, t, x->sub[f], s ? &x->T_best : &x->T0, 0, &T, NULL, x->err)))
                 break;
+            refine_all(skin, nrm, t, x->sub[f], &T);
             bct_signed_distance(skin, nrm, t, x->scan, &T, d);
             double sf = 0, sh = 0;
             size_t nf = 0, nh = 0;
