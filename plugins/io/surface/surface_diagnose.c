@@ -23,6 +23,8 @@ typedef struct surf_ctx {
     bct_cloud *sub[SURF_FOLDS + 1]; /* fitting points of fold f; [SURF_FOLDS]: all */
     bct_rigid T0;
     bct_rigid T_best;           /* the registration of the best model so far */
+    double center[3];           /* centroid of the scan registered by T0, model frame */
+    bct_cloud *base_skin;       /* the baseline's skin, scored again at the end */
     double fit_best;
     int have_best;
     surf_report *rep;
@@ -45,10 +47,6 @@ static int reg(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const
 {
     bct_icp_opts io;
     bct_icp_defaults(&io);
-    /* The phantom is nearly a body of revolution about y: the rotation
-     * about it converges slowly, and a stop at 60 steps left the RMS
-     * 0.1 mm above its minimum in some runs. */
-    io.max_iter = 200;
     io.init = pca ? BCT_INIT_PCA : BCT_INIT_GIVEN;
     if (T0)
         io.T0 = *T0;
@@ -133,6 +131,32 @@ static void refine_all(const bct_cloud *m, const double *nrm, const bct_kdtree *
     free(y), free(d2), free(idx);
 }
 
+#define SURF_STARTS 4
+/* Start s: 0 the best model's transform, 1 the baseline's, 2-3 the
+ * baseline's followed by a turn of -15, 15 deg about the y axis through
+ * the registered scan's centroid. */
+static void start_of(const surf_ctx *x, int s, bct_rigid *T)
+{
+    static const double deg[2] = {-15, 15};
+    if (s < 2) {
+        *T = s ? x->T0 : x->T_best;
+        return;
+    }
+    double a = deg[s - 2] * M_PI / 180, w[3] = {0, a, 0}, Ry[9];
+    rotation_vector(w, Ry);
+    const double *c = x->center;
+    T->t[0] = T->t[1] = T->t[2] = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            T->R[3 * i + j] = 0;
+            for (int l = 0; l < 3; l++)
+                T->R[3 * i + j] += Ry[3 * i + l] * x->T0.R[3 * l + j];
+            T->t[i] += Ry[3 * i + j] * (x->T0.t[j] - c[j]);
+        }
+    for (int i = 0; i < 3; i++)
+        T->t[i] += c[i];
+}
+
 /* Scores skin: for every fold the registration refitted on its fitting
  * points, the mean square distance there and on the held-out sector. */
 static int score(surf_ctx *x, const bct_cloud *skin, surf_eval *ev)
@@ -142,13 +166,18 @@ static int score(surf_ctx *x, const bct_cloud *skin, surf_eval *ev)
     int rc = nrm && d ? 0 : -1;
     for (int f = 0; f <= SURF_FOLDS && !rc; f++) {
         ev->fit[f] = INFINITY;
-        /* Two starts, the lower fitting error kept: the baseline's
-         * transform and the best model's so far. ICP from one start only
-         * landed in either of two nearby minima, 0.1 mm of RMS apart, and
-         * made the objective jump under Brent. */
-        for (int s = 0; s < 1 + x->have_best && !rc; s++) {
+        /* Several starts, the lowest fitting error kept: the best model's
+         * transform so far, the baseline's, and the baseline's turned by
+         * +-15 deg about the anterior axis, each ICP then Gauss-Newton. The phantom is nearly
+         * a body of revolution about it; from one start the registration
+         * landed in minima up to 0.4 mm of RMS apart and the objective
+         * jumped under Brent. */
+        for (int s = 0; s < SURF_STARTS && !rc; s++) {
             bct_rigid T;
-            if ((rc = reg(skin, nrm, t, x->sub[f], s ? &x->T_best : &x->T0, 0, &T, NULL, x->err)))
+            if (s == 0 && !x->have_best)
+                continue;
+            start_of(x, s, &T);
+            if ((rc = reg(skin, nrm, t, x->sub[f], &T, 0, &T, NULL, x->err)))
                 break;
             refine_all(skin, nrm, t, x->sub[f], &T);
             bct_signed_distance(skin, nrm, t, x->scan, &T, d);
@@ -265,24 +294,32 @@ static double stiff_brent(stiff_state *s, double lo, double mid, double hi)
     return best;
 }
 
+/* The best run of column col and its nearest runs below and above in
+ * theta (-1 where none); 1 when both exist. */
+static int neighbours(const stiff_state *s, int col, int *l, int *b, int *r)
+{
+    *b = 0;
+    for (int i = 1; i < s->n; i++)
+        if (s->ev[i].fit[col] < s->ev[*b].fit[col])
+            *b = i;
+    *l = *r = -1;
+    for (int i = 0; i < s->n; i++) {
+        double t = s->ev[i].theta, tb = s->ev[*b].theta;
+        if (t < tb && (*l < 0 || t > s->ev[*l].theta))
+            *l = i;
+        if (t > tb && (*r < 0 || t < s->ev[*r].theta))
+            *r = i;
+    }
+    return *l >= 0 && *r >= 0;
+}
+
 /* The vertex of the parabola through the three evaluations nearest the
  * best one of fold f (column col of fit), clamped to their span. */
 static double vertex(const stiff_state *s, int col, double *curv)
 {
-    int b = 0;
-    for (int i = 1; i < s->n; i++)
-        if (s->ev[i].fit[col] < s->ev[b].fit[col])
-            b = i;
-    int l = -1, r = -1;
-    for (int i = 0; i < s->n; i++) {
-        double t = s->ev[i].theta, tb = s->ev[b].theta;
-        if (t < tb && (l < 0 || t > s->ev[l].theta))
-            l = i;
-        if (t > tb && (r < 0 || t < s->ev[r].theta))
-            r = i;
-    }
+    int l, b, r;
     *curv = NAN;
-    if (l < 0 || r < 0)
+    if (!neighbours(s, col, &l, &b, &r))
         return s->ev[b].theta;
     double x0 = s->ev[l].theta, x1 = s->ev[b].theta, x2 = s->ev[r].theta;
     double y0 = s->ev[l].fit[col], y1 = s->ev[b].fit[col], y2 = s->ev[r].fit[col];
@@ -310,12 +347,16 @@ static int fit_stiffness(surf_ctx *x, surf_cand *c, const surf_eval *base)
         stiff_f(grid[i], s);
     int rc = -1;
     if (!s->failed) {
-        double curv, t = vertex(s, SURF_FOLDS, &curv);
-        double lo = fmax(t - log(2), -log(4)), hi = fmin(t + log(2), log(4));
-        if (t > lo + 1e-6 && t < hi - 1e-6 && stiff_f(t, s) < fmin(stiff_f(lo, s), stiff_f(hi, s)))
-            t = stiff_brent(s, lo, t, hi);
-        surf_eval *e;
-        if (!s->failed && !stiff_eval(s, t, &e)) {
+        /* Brent between the neighbours of the best run (they are higher, as
+         * it needs); the estimate is the best run of all. */
+        double curv;
+        int lo, b, hi;
+        if (neighbours(s, SURF_FOLDS, &lo, &b, &hi))
+            stiff_brent(s, s->ev[lo].theta, s->ev[b].theta, s->ev[hi].theta);
+        neighbours(s, SURF_FOLDS, &lo, &b, &hi);
+        surf_eval *e = &s->ev[b];
+        double t = e->theta;
+        if (!s->failed) {
             c->theta = t, c->best = *e;
             vertex(s, SURF_FOLDS, &curv);
             double mse = e->fit[SURF_FOLDS];
@@ -389,6 +430,7 @@ static void sectors(surf_ctx *x, const bct_rigid *T)
     for (size_t i = 0; i < n; i++) {
         bct_rigid_apply(T, x->scan->xyz + 3 * i, p);
         double ang = atan2(p[2] - c[2], p[0] - c[0]) + M_PI;
+        memcpy(x->center, c, sizeof c);
         int s = (int)(ang / (2 * M_PI) * SURF_FOLDS);
         x->sector[i] = s < 0 ? 0 : s >= SURF_FOLDS ? SURF_FOLDS - 1 : s;
         x->rep->sector_n[x->sector[i]]++;
@@ -436,6 +478,8 @@ static int baseline(surf_ctx *x, surf_eval *base)
         x->T0 = base->T;
         fprintf(stderr, "baseline: %zu skin nodes, the scan registered in %d ICP steps: RMS %.3f mm (%.1f s)\n",
                 skin->n, x->rep->icp_iterations, sqrt(base->fit[SURF_FOLDS]), cost.seconds);
+        x->base_skin = skin;
+        skin = NULL;
         c->best = *base;
         c->se_theta = NAN;
         memcpy(c->fold_held, base->held, sizeof c->fold_held);
@@ -513,6 +557,33 @@ static void ctx_free(surf_ctx *x)
         bct_cloud_destroy(x->sub[f]);
     free(x->sector);
     bct_cloud_destroy(x->scan);
+    bct_cloud_destroy(x->base_skin);
+}
+
+/* The baseline scored again with the starts the candidates had (the best
+ * transform found by any of them among them), so that it is registered as
+ * well as they are: otherwise a poor baseline registration counts as a
+ * gain of every candidate. */
+static int rescore_baseline(surf_ctx *x)
+{
+    surf_eval ev;
+    surf_cand *c = &x->rep->c[SURF_CAUSE_NONE];
+    if (score(x, x->base_skin, &ev))
+        return -1;
+    for (int f = 0; f < SURF_FOLDS; f++)
+        if (ev.fit[f] < c->best.fit[f])
+            c->fold_held[f] = ev.held[f], c->best.fit[f] = ev.fit[f], c->best.held[f] = ev.held[f];
+    if (ev.fit[SURF_FOLDS] < c->best.fit[SURF_FOLDS])
+        c->best.fit[SURF_FOLDS] = ev.fit[SURF_FOLDS], c->best.T = ev.T;
+    fprintf(stderr, "baseline scored again from the candidates' best transform: RMS %.3f mm\n",
+            sqrt(c->best.fit[SURF_FOLDS]));
+    /* A posture fit that kept the config's own posture is the baseline. */
+    surf_cand *p = &x->rep->c[SURF_CAUSE_POSTURE];
+    if (p->tried && !strcmp(p->value, x->rep->posture)) {
+        p->best = c->best;
+        memcpy(p->fold_held, c->fold_held, sizeof p->fold_held);
+    }
+    return 0;
 }
 
 int surface_diagnose_run(const surf_opts *o, surf_report *rep, bct_error *err)
@@ -563,6 +634,8 @@ int surface_diagnose_run(const surf_opts *o, surf_report *rep, bct_error *err)
             fprintf(stderr, "candidate %s: %s, RMS %.3f mm; %d FE runs, %.1f s\n", surface_cause_name[k], c->value,
                     sqrt(c->best.fit[SURF_FOLDS]), c->runs, c->seconds);
     }
+    if (!rc)
+        rc = rescore_baseline(&x);
     if (!rc)
         select_cause(rep);
     rep->seconds = surface_fe_now() - t0;
