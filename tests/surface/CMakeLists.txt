@@ -10,8 +10,8 @@ add_test(NAME surface_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli.sh ${BCT_
 set_tests_properties(surface_cli PROPERTIES LABELS "io" TIMEOUT 300)
 
 # Scans made by the FE model with a hidden cause (tests/surface/small.ini,
-# 8 mm voxels): ICP recovers the misplacement (2 s); diagnose names each
-# hidden cause (35-65 s each on a loaded 2-core machine: slow).
+# 8 mm voxels): ICP recovers the misplacement (2-18 s); diagnose names each
+# hidden cause (21-120 s each on a loaded 2-core machine: slow).
 add_executable(test_surface_diag test_surface_diag.c)
 target_include_directories(test_surface_diag PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_surface_diag PRIVATE bctsurface PkgConfig::GSL PkgConfig::GLIB)

@@ -121,8 +121,9 @@ static int test_cause(const char *config, const char *work, int cause)
      * of the 1 mm drawn (425 points: its own sampling error is 3.4%). */
     CHECK(fabs(rep.noise_mm - 1) < 0.1, "noise estimate %.3f mm for 1 mm", rep.noise_mm);
     if (cause == SURF_CAUSE_STIFFNESS) {
-        /* 10%: three times the white-noise standard error bct prints (1.3%)
-         * plus the bias of the 8 mm skin's few nodes, measured 5% at seed 5
+        /* 10%: about three times the white-noise standard error bct prints
+         * (2%), which understates the error of correlated residuals; measured
+         * 5.5% off at seed 5, 0.8-7% over the bench's seeds at 1.5 mm noise
          * (README, Surface validation). */
         double s = exp(c->theta);
         CHECK(fabs(s / 0.5 - 1) < 0.1, "stiffness scale %.4f for 0.5", s);
