@@ -2,7 +2,7 @@
  * that hide an effect), on tests/surface/small.ini (8 mm voxels):
  *   icp        a noise-free front-only scan, rigidly misplaced by 15 deg and
  *              25 mm: ICP recovers the transform within 1 deg and 1 mm;
- *   none, stiffness, posture, unloaded
+ *   none, stiffness, skin, posture, unloaded
  *              a scan with that hidden cause, 1 mm noise, misplaced by 10 deg
  *              and 20 mm: diagnose names it and recovers its parameter.
  * Run as: test_surface_diag CONFIG WORKDIR CASE. */
@@ -99,7 +99,9 @@ static int test_cause(const char *config, const char *work, int cause)
     surface_synth_opts o;
     surface_synth_defaults(&o);
     o.config = config, o.cause = cause, o.noise_mm = 1, o.seed = 5;
-    o.scale = 0.5, o.posture = cause == SURF_CAUSE_UNLOADED ? "prone" : "supine";
+    /* The skin: a stiffer one (x2), whose effect on the sag at these 8 mm
+     * voxels (the layer's modulus scaled by 2/8) stands above 1 mm noise. */
+    o.scale = cause == SURF_CAUSE_SKIN ? 2.0 : 0.5, o.posture = cause == SURF_CAUSE_UNLOADED ? "prone" : "supine";
     bct_error err = {0};
     bct_cloud *scan = surface_synth(&o, NULL, NULL, &err);
     CHECK(scan, "%s", err.msg);
@@ -120,13 +122,21 @@ static int test_cause(const char *config, const char *work, int cause)
     /* The noise is estimated, not read: the named model's RMS, within 10%
      * of the 1 mm drawn (425 points: its own sampling error is 3.4%). */
     CHECK(fabs(rep.noise_mm - 1) < 0.1, "noise estimate %.3f mm for 1 mm", rep.noise_mm);
-    if (cause == SURF_CAUSE_STIFFNESS) {
+    if (cause == SURF_CAUSE_STIFFNESS || cause == SURF_CAUSE_SKIN) {
         /* 10%: about three times the white-noise standard error bct prints
          * (2%), which understates the error of correlated residuals; measured
          * 5.5% off at seed 5, 0.8-7% over the bench's seeds at 1.5 mm noise
          * (README, Surface validation). */
-        double s = exp(c->theta);
-        CHECK(fabs(s / 0.5 - 1) < 0.1, "stiffness scale %.4f for 0.5", s);
+        /* The skin's: 20%. Measured 14% off for x2 hidden here (2.283,
+         * white-noise SE 1.8%) and 16% for x0.5 (0.579, SE 5.4%): a stiffer
+         * skin and stiffer fat and gland lower the sag alike (stiffness
+         * x1.485 fits this scan to 1.007 mm against the skin's 0.986), so
+         * part of the skin's effect goes to the wrong modulus and to the
+         * registration, and the skin modulus is the less well told of the
+         * two. */
+        double s = exp(c->theta), tol = cause == SURF_CAUSE_SKIN ? 0.2 : 0.1;
+        CHECK(fabs(s / o.scale - 1) < tol, "%s scale %.4f for %.2f (tolerance %.0f%%)", surface_cause_name[cause], s,
+              o.scale, 100 * tol);
     }
     if (cause == SURF_CAUSE_POSTURE || cause == SURF_CAUSE_UNLOADED)
         CHECK(!strcmp(c->value, o.posture), "posture %s for %s", c->value, o.posture);
@@ -152,7 +162,7 @@ static int test_cause(const char *config, const char *work, int cause)
 int main(int argc, char **argv)
 {
     if (argc != 4) {
-        fprintf(stderr, "usage: test_surface_diag CONFIG WORKDIR icp|none|stiffness|posture|unloaded\n");
+        fprintf(stderr, "usage: test_surface_diag CONFIG WORKDIR icp|none|stiffness|skin|posture|unloaded\n");
         return 2;
     }
     g_mkdir_with_parents(argv[2], 0755);

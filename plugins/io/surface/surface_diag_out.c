@@ -35,6 +35,8 @@ void surface_diagnose_print(const surf_report *rep, FILE *out)
     if (rep->selected == SURF_CAUSE_STIFFNESS)
         fprintf(out, " (mu_fat_kPa and mu_gland_kPa x %s, +- %.2g%% white-noise standard error)", s->value,
                 100 * s->se_theta);
+    else if (rep->selected == SURF_CAUSE_SKIN)
+        fprintf(out, " (mu_skin_kPa x %s, +- %.2g%% white-noise standard error)", s->value, 100 * s->se_theta);
     else if (rep->selected)
         fprintf(out, " (%s = %s)", rep->selected == SURF_CAUSE_POSTURE ? "gravity_dir" : "imaged_posture",
                 s->value);
@@ -55,6 +57,7 @@ static void json_cand(JsonBuilder *jb, const surf_report *rep, int k)
     bct_json_string(jb, "cause", surface_cause_name[k]);
     bct_json_string(jb, "value", c->value);
     bct_json_number(jb, "stiffness_scale", k == SURF_CAUSE_STIFFNESS ? exp(c->theta) : NAN);
+    bct_json_number(jb, "skin_scale", k == SURF_CAUSE_SKIN ? exp(c->theta) : NAN);
     bct_json_number(jb, "se_ln_scale", c->se_theta);
     bct_json_int(jb, "parameters", c->k);
     bct_json_number(jb, "rms_mm", c->rms_mm);
@@ -143,6 +146,7 @@ static void usage(FILE *f)
                "(principal axes, point-to-plane ICP) and fits each candidate with the FE solve\n"
                "in the loop:\n"
                "  stiffness  one scale on mu_fat_kPa and mu_gland_kPa (GSL Brent on its log)\n"
+               "  skin       a scale on mu_skin_kPa (the same)\n"
                "  posture    gravity_dir (standing, supine, prone)\n"
                "  unloaded   the geometry was imaged under load: imaged_posture (the mechanics\n"
                "             computes the unloaded shape by inverse iteration, then loads it\n"
@@ -154,7 +158,7 @@ static void usage(FILE *f)
                "Prints progress, every FE run, the cost per candidate and the table.\n"
                "\n"
                "  --config FILE     mechanics config (examples/default.ini)\n"
-               "  --candidates L    comma-separated subset of stiffness,posture,unloaded (all)\n"
+               "  --candidates L    comma-separated subset of stiffness,skin,posture,unloaded (all)\n"
                "  --voxel-mm V      voxel_mm for every FE run (the config's; coarser is faster)\n"
                "  --min-delta D     AICc margin a candidate must earn (4)\n"
                "  --json FILE       the report as JSON\n"
@@ -202,7 +206,7 @@ int surface_diagnose_main(int argc, char **argv)
     if (rc >= 0)
         return rc;
     if (cands && parse_candidates(cands, &o.candidates))
-        return bct_cli_error(&cli, "--candidates %s: expected a list of stiffness, posture, unloaded", cands);
+        return bct_cli_error(&cli, "--candidates %s: expected a list of stiffness, skin, posture, unloaded", cands);
     char *end;
     if (voxel && !(strtod(voxel, &end) >= 0.5 && !*end))
         return bct_cli_error(&cli, "--voxel-mm %s: expected a number >= 0.5", voxel);

@@ -232,6 +232,7 @@ static int evaluate(surf_ctx *x, char over[][128], int n, double theta, surf_eva
 
 typedef struct stiff_state {
     surf_ctx *x;
+    int cause;                  /* SURF_CAUSE_STIFFNESS or SURF_CAUSE_SKIN: which moduli theta scales */
     surf_eval ev[SURF_MAX_EVAL];
     int n, failed;
 } stiff_state;
@@ -252,9 +253,9 @@ static int stiff_eval_near(stiff_state *s, double theta, double near, surf_eval 
             return 0;
         }
     if (s->n == SURF_MAX_EVAL)
-        return bct_error_set(s->x->err, "stiffness: more than %d FE runs", SURF_MAX_EVAL);
+        return bct_error_set(s->x->err, "%s: more than %d FE runs", surface_cause_name[s->cause], SURF_MAX_EVAL);
     char buf[4][128];
-    int n = surface_cause_overrides(s->x->o->config, SURF_CAUSE_STIFFNESS, exp(theta), NULL, buf, s->x->err);
+    int n = surface_cause_overrides(s->x->o->config, s->cause, exp(theta), NULL, buf, s->x->err);
     if (n < 0 || evaluate(s->x, buf, n, theta, &s->ev[s->n]))
         return -1;
     *out = &s->ev[s->n++];
@@ -332,12 +333,13 @@ static double vertex(const stiff_state *s, int col, double *curv)
     return fmin(fmax(v, x0), x2);
 }
 
-static int fit_stiffness(surf_ctx *x, surf_cand *c, const surf_eval *base)
+/* A modulus scale (cause stiffness or skin): theta its logarithm. */
+static int fit_stiffness(surf_ctx *x, surf_cand *c, int cause, const surf_eval *base)
 {
     stiff_state *s = calloc(1, sizeof *s);
     if (!s)
         return bct_error_set(x->err, "out of memory");
-    s->x = x;
+    s->x = x, s->cause = cause;
     s->ev[s->n++] = *base; /* theta = 0: the baseline itself */
     s->ev[0].theta = 0;
     /* A coarse grid over 1/4 .. 4 times the moduli, then Brent between the
@@ -374,7 +376,7 @@ static int fit_stiffness(surf_ctx *x, surf_cand *c, const surf_eval *base)
     }
     if (!rc) {
         snprintf(c->value, sizeof c->value, "%.4g", exp(c->theta));
-        c->nover = surface_cause_overrides(x->o->config, SURF_CAUSE_STIFFNESS, exp(c->theta), NULL, c->over, x->err);
+        c->nover = surface_cause_overrides(x->o->config, cause, exp(c->theta), NULL, c->over, x->err);
         rc = c->nover < 0 ? -1 : 0;
     }
     free(s);
@@ -629,7 +631,8 @@ int surface_diagnose_run(const surf_opts *o, surf_report *rep, bct_error *err)
         x.cur = c;
         c->tried = 1, c->k = 1;
         fprintf(stderr, "candidate %s:\n", surface_cause_name[k]);
-        rc = k == SURF_CAUSE_STIFFNESS ? fit_stiffness(&x, c, &base) : fit_choice(&x, c, k, &base);
+        rc = k == SURF_CAUSE_STIFFNESS || k == SURF_CAUSE_SKIN ? fit_stiffness(&x, c, k, &base)
+                                                              : fit_choice(&x, c, k, &base);
         if (!rc)
             fprintf(stderr, "candidate %s: %s, RMS %.3f mm; %d FE runs, %.1f s\n", surface_cause_name[k], c->value,
                     sqrt(c->best.fit[SURF_FOLDS]), c->runs, c->seconds);

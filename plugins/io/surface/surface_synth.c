@@ -12,7 +12,7 @@
 
 #include "cli_opts.h"
 
-const char *const surface_cause_name[SURF_CAUSE_N] = {"none", "stiffness", "posture", "unloaded"};
+const char *const surface_cause_name[SURF_CAUSE_N] = {"none", "stiffness", "posture", "unloaded", "skin"};
 
 int surface_cause_index(const char *name)
 {
@@ -40,6 +40,7 @@ void surface_synth_defaults(surface_synth_opts *o)
  * read_materials), for configs that do not set them. */
 #define SURF_MU_FAT_KPA 1.0
 #define SURF_MU_GLAND_KPA 1.5
+#define SURF_MU_SKIN_KPA 30.0
 
 int surface_cause_overrides(const char *config, int cause, double scale, const char *posture, char buf[][128],
                             bct_error *err)
@@ -52,6 +53,13 @@ int surface_cause_overrides(const char *config, int cause, double scale, const c
         snprintf(buf[0], 128, "mechanics.mu_fat_kPa=%.9g", scale * fat);
         snprintf(buf[1], 128, "mechanics.mu_gland_kPa=%.9g", scale * gland);
         return 2;
+    }
+    if (cause == SURF_CAUSE_SKIN) {
+        double skin;
+        if (surface_fe_param(config, NULL, 0, "mu_skin_kPa", SURF_MU_SKIN_KPA, &skin, err))
+            return -1;
+        snprintf(buf[0], 128, "mechanics.mu_skin_kPa=%.9g", scale * skin);
+        return 1;
     }
     if (cause == SURF_CAUSE_POSTURE || cause == SURF_CAUSE_UNLOADED) {
         snprintf(buf[0], 128, "mechanics.%s=%s", cause == SURF_CAUSE_POSTURE ? "gravity_dir" : "imaged_posture",
@@ -150,14 +158,15 @@ bct_cloud *surface_synth(const surface_synth_opts *o, bct_rigid *T, surface_fe_c
 
 static void usage(FILE *f)
 {
-    fprintf(f, "usage: bct surface synth OUT.ply [--config FILE] [--cause none|stiffness|posture|unloaded]\n"
+    fprintf(f, "usage: bct surface synth OUT.ply [--config FILE] [--cause none|stiffness|skin|posture|unloaded]\n"
                "                         [--scale S] [--posture standing|supine|prone] [--seed N]\n"
                "                         [--noise-mm SD] [--min-y-mm Y] [--points N] [--rotate-deg A]\n"
                "                         [--shift-mm D] [--force]\n"
                "\n"
                "A synthetic surface scan of the pre-operative breast made by the FE model of\n"
                "FILE's [mechanics] section with a hidden cause: stiffness (mu_fat_kPa and\n"
-               "mu_gland_kPa times S), posture (the scan taken with gravity_dir = P), unloaded\n"
+               "mu_gland_kPa times S), skin (mu_skin_kPa times S), posture (the scan taken\n"
+               "with gravity_dir = P), unloaded\n"
                "(the geometry was imaged under load in posture P: imaged_posture = P, then\n"
                "loaded in the config's posture) or none. Only the front is seen (y >= Y mm,\n"
                "not the chest wall), N skin nodes drawn without replacement, each moved along\n"
@@ -167,7 +176,7 @@ static void usage(FILE *f)
                "\n"
                "  --config FILE  mechanics config (examples/default.ini)\n"
                "  --cause C      the hidden cause (none)\n"
-               "  --scale S      stiffness factor (2)\n"
+               "  --scale S      stiffness or skin modulus factor (2)\n"
                "  --posture P    posture of the cause (supine for posture, prone for unloaded)\n"
                "  --seed N       generator seed (1)\n"
                "  --noise-mm SD  sensor noise along the normal, mm (1.5)\n"
@@ -208,7 +217,7 @@ int surface_synth_main(int argc, char **argv)
         return rc;
     o.cause = cause ? surface_cause_index(cause) : SURF_CAUSE_NONE;
     if (o.cause < 0)
-        return bct_cli_error(&cli, "--cause %s: expected none, stiffness, posture or unloaded", cause);
+        return bct_cli_error(&cli, "--cause %s: expected none, stiffness, skin, posture or unloaded", cause);
     posture = posture ? posture : o.cause == SURF_CAUSE_UNLOADED ? "prone" : "supine";
     if (strcmp(posture, "standing") && strcmp(posture, "supine") && strcmp(posture, "prone"))
         return bct_cli_error(&cli, "--posture %s: expected standing, supine or prone", posture);

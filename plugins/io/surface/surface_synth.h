@@ -10,7 +10,11 @@
 #include "register.h"
 #include "surface_fe.h"
 
-enum { SURF_CAUSE_NONE = 0, SURF_CAUSE_STIFFNESS, SURF_CAUSE_POSTURE, SURF_CAUSE_UNLOADED, SURF_CAUSE_N };
+/* stiffness: one scale on the fat and gland moduli; skin: a scale on the
+ * skin modulus (the skin layer carries the breast's shape in the thesis'
+ * model, section 3.1, and its modulus is the least known: 30 kPa is an
+ * assumption of the mechanics plugin). */
+enum { SURF_CAUSE_NONE = 0, SURF_CAUSE_STIFFNESS, SURF_CAUSE_POSTURE, SURF_CAUSE_UNLOADED, SURF_CAUSE_SKIN, SURF_CAUSE_N };
 extern const char *const surface_cause_name[SURF_CAUSE_N];
 /* Index of a cause name, or -1. */
 int surface_cause_index(const char *name);
@@ -18,7 +22,7 @@ int surface_cause_index(const char *name);
 typedef struct surface_synth_opts {
     const char *config;
     int    cause;               /* SURF_CAUSE_* */
-    double scale;               /* stiffness: factor on mu_fat_kPa and mu_gland_kPa */
+    double scale;               /* stiffness: factor on mu_fat_kPa and mu_gland_kPa; skin: on mu_skin_kPa */
     const char *posture;        /* posture: gravity_dir of the scan; unloaded: imaged_posture */
     unsigned long seed;
     double noise_mm;            /* sd of the noise along the skin normal */
