@@ -155,8 +155,7 @@ double bct_rigid_angle_deg(const bct_rigid *T)
     return acos(fmax(-1, fmin(1, c))) * 180 / M_PI;
 }
 
-/* The rotation by the vector w (axis w/|w|, angle |w|): Rodrigues. */
-static void rotation_of(const double w[3], double R[9])
+void bct_rotation_of(const double w[3], double R[9])
 {
     double th = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
     double k[3] = {0, 0, 0};
@@ -271,7 +270,7 @@ static double icp_step(icp_work *w, bct_rigid *T, const icp_gate *g, double *ste
     if (gsl_linalg_cholesky_decomp1(&M.matrix) || gsl_linalg_cholesky_svx(&M.matrix, &B.vector))
         return sqrt(ss / used);
     double S[9];
-    rotation_of(b, S);
+    bct_rotation_of(b, S);
     compose(S, b + 3, T);
     /* Radians weighed as 100 mm: a rotation's displacement at the breast's scale. */
     *step = sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]) * 100 + sqrt(b[3] * b[3] + b[4] * b[4] + b[5] * b[5]);

@@ -30,6 +30,8 @@ typedef struct bct_rigid {
 void bct_rigid_identity(bct_rigid *T);
 void bct_rigid_apply(const bct_rigid *T, const double *x, double *y);
 double bct_rigid_angle_deg(const bct_rigid *T);     /* of R */
+/* R = the rotation by the vector w (axis w/|w|, angle |w| in rad): Rodrigues. */
+void bct_rotation_of(const double w[3], double R[9]);
 
 enum { BCT_INIT_PCA = 0, BCT_INIT_NONE = 1, BCT_INIT_GIVEN = 2 };
 

@@ -59,23 +59,6 @@ static int reg(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const
     return 0;
 }
 
-/* R = the rotation by the vector w (its length the angle, rad): Rodrigues. */
-static void rotation_vector(const double w[3], double R[9])
-{
-    double a = sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
-    double k[3] = {0, 0, 0}, s = sin(a), c = 1 - cos(a);
-    for (int i = 0; i < 3 && a > 0; i++)
-        k[i] = w[i] / a;
-    double K[9] = {0, -k[2], k[1], k[2], 0, -k[0], -k[1], k[0], 0};
-    for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-            double K2 = 0;
-            for (int l = 0; l < 3; l++)
-                K2 += K[3 * i + l] * K[3 * l + j];
-            R[3 * i + j] = (i == j) + s * K[3 * i + j] + c * K2;
-        }
-}
-
 /* One Gauss-Newton step on the sum of squared signed distances of every
  * point of q (no gate) to the model; the step's size (rad as 100 mm, + mm). */
 static double ls_step(const bct_cloud *m, const double *nrm, const bct_kdtree *t, const bct_cloud *q, bct_rigid *T,
@@ -101,7 +84,7 @@ static double ls_step(const bct_cloud *m, const double *nrm, const bct_kdtree *t
     if (gsl_linalg_cholesky_decomp1(&Am.matrix) || gsl_linalg_cholesky_svx(&Am.matrix, &bv.vector))
         return 0;
     double Rw[9], R[9], tt[3];
-    rotation_vector(b, Rw);
+    bct_rotation_of(b, Rw);
     for (int i = 0; i < 3; i++) {
         tt[i] = b[3 + i];
         for (int j = 0; j < 3; j++) {
@@ -143,7 +126,7 @@ static void start_of(const surf_ctx *x, int s, bct_rigid *T)
         return;
     }
     double a = deg[s - 2] * M_PI / 180, w[3] = {0, a, 0}, Ry[9];
-    rotation_vector(w, Ry);
+    bct_rotation_of(w, Ry);
     const double *c = x->center;
     T->t[0] = T->t[1] = T->t[2] = 0;
     for (int i = 0; i < 3; i++)

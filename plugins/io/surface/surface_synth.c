@@ -81,11 +81,8 @@ static void random_rigid(gsl_rng *r, double angle_deg, double shift_mm, const do
     double ax[3], dir[3];
     gsl_ran_dir_3d(r, &ax[0], &ax[1], &ax[2]);
     gsl_ran_dir_3d(r, &dir[0], &dir[1], &dir[2]);
-    double a = angle_deg * M_PI / 180, co = cos(a), s = sin(a), C = 1 - co;
-    double x = ax[0], y = ax[1], z = ax[2];
-    double R[9] = {co + x * x * C,     x * y * C - z * s, x * z * C + y * s, y * x * C + z * s, co + y * y * C,
-                   y * z * C - x * s, z * x * C - y * s, z * y * C + x * s, co + z * z * C};
-    memcpy(T->R, R, sizeof R);
+    double a = angle_deg * M_PI / 180, w[3] = {a * ax[0], a * ax[1], a * ax[2]}, *R = T->R;
+    bct_rotation_of(w, R);
     for (int i = 0; i < 3; i++)
         T->t[i] = c[i] + shift_mm * dir[i] - (R[3 * i] * c[0] + R[3 * i + 1] * c[1] + R[3 * i + 2] * c[2]);
 }
