@@ -1,7 +1,7 @@
 /* bench_surface_diag.c - the confusion table of `bct surface diagnose`
  * (issue 12): synthetic scans made by the FE model with a hidden cause
  * (none; stiffness x 0.5, 0.7, 1.6; posture supine, prone; imaged prone or
- * supine), seen from the front only, with sensor noise and a random rigid
+ * supine; skin modulus x 0.5, 0.7, 1.6), seen from the front only, with sensor noise and a random rigid
  * misplacement, each diagnosed from scratch. Prints per scan the named
  * cause, its estimate, the RMS before and after and the cost; then the
  * table hidden x named. Never fails.
@@ -59,7 +59,7 @@ int main(int argc, char **argv)
             int runs = 0;
             for (int k = 0; k < SURF_CAUSE_N; k++)
                 runs += rep.c[k].runs;
-            if (cause == SURF_CAUSE_STIFFNESS)
+            if (cause == SURF_CAUSE_STIFFNESS || cause == SURF_CAUSE_SKIN)
                 snprintf(val, sizeof val, "%.2f", o.scale);
             else
                 snprintf(val, sizeof val, "%s", cause ? o.posture : "-");

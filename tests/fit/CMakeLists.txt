@@ -63,6 +63,15 @@ add_test(NAME fit_noise COMMAND test_fit_noise ${CMAKE_SOURCE_DIR}/examples/diag
   ${CMAKE_CURRENT_BINARY_DIR}/noise)
 set_tests_properties(fit_noise PROPERTIES LABELS "fit" TIMEOUT 60)
 
+# a series that starts weeks after surgery: the initial volume is fitted
+# (--from-surgery), given noise (--volume-error), refusals named
+add_executable(test_fit_from_surgery test_from_surgery.c exp_curve.c)
+target_link_libraries(test_fit_from_surgery PRIVATE bctfit)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/from_surgery)
+add_test(NAME fit_from_surgery COMMAND test_fit_from_surgery ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/from_surgery)
+set_tests_properties(fit_from_surgery PROPERTIES LABELS "fit" TIMEOUT 60)
+
 # bct fit / bct diagnose refuse what they cannot fit: exit code 1, file named
 add_test(NAME fit_cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh ${BCT_BIN_DIR}
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)

@@ -45,6 +45,8 @@ void cli_setup_entries(fit_setup *s, char ***sets, GOptionEntry *e)
         {"lattice", 0, 0, G_OPTION_ARG_INT, &s->lattice, NULL, NULL},
         {"seeds", 0, 0, G_OPTION_ARG_INT, &s->seeds, NULL, NULL},
         {"first-seed", 0, 0, G_OPTION_ARG_INT, &s->seed0, NULL, NULL},
+        {"from-surgery", 0, 0, G_OPTION_ARG_NONE, &s->from_surgery, NULL, NULL},
+        {"volume-error", 0, 0, G_OPTION_ARG_DOUBLE, &s->volume_error, NULL, NULL},
     };
     memcpy(e, setup, sizeof setup);
     if (!s->seed0)
@@ -62,6 +64,9 @@ int cli_setup_finish(const bct_cli *cli, fit_setup *s, char **sets)
 {
     s->over = (const char *const *)sets;
     s->nover = sets ? (int)g_strv_length(sets) : 0;
+    if (s->volume_error < 0 || s->volume_error > 1)
+        return bct_cli_error(cli, "--volume-error %g: a fraction of the volume in (0, 1] (0.12 = 12%%)",
+                             s->volume_error);
     return int_in(cli, "--lattice", s->lattice, 8, 1000, 1) || int_in(cli, "--seeds", s->seeds, 1, 1000, 0) ||
                    int_in(cli, "--first-seed", s->seed0, 1, 1000000000, 0)
                ? BCT_CLI_USAGE

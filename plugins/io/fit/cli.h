@@ -12,10 +12,20 @@ int cli_number(const char *s, double *v);
 
 struct fit_setup;
 /* The options of the model setup shared by bct fit and bct diagnose, as
- * e[0 .. CLI_SETUP_NOPTS-1]: --config/-c and --lattice, --seeds, --first-seed
- * into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
+ * e[0 .. CLI_SETUP_NOPTS-1]: --config/-c and --lattice, --seeds, --first-seed,
+ * --from-surgery, --volume-error into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
  * it means, so that --first-seed 0 is refused. */
-#define CLI_SETUP_NOPTS 5
+#define CLI_SETUP_NOPTS 7
+/* The --help lines of --from-surgery and --volume-error, which bct fit
+ * and bct diagnose share (a string literal, for their usage texts). */
+#define CLI_SURGERY_HELP \
+    "  --from-surgery   days count from surgery and the first visit is weeks\n" \
+    "                   after it (a planning CT): the initial volume is fitted\n" \
+    "                   too (volumes only; no contraction, seroma or us_bias)\n" \
+    "  --volume-error F the volumes' measurement sd is F x the volume, a\n" \
+    "                   published error (0.12: CT contouring, Yang et al. 2010),\n" \
+    "                   instead of the estimate from the residuals\n"
+
 void cli_setup_entries(struct fit_setup *s, char ***sets, GOptionEntry *e);
 /* After parsing: checks the ranges of s's numbers and points s at the --set
  * list sets (owned by cli_opts). 0, or BCT_CLI_USAGE after a message. */

@@ -24,6 +24,8 @@ static int applies(const diag_report *rep, const diag_opts *o, int c)
         return rep->p.has_strain;
     if (c == CAUSE_RADIOTHERAPY)
         return rep->p.rt_end_days > rep->p.rt_start_days;
+    if (!fit_cause_fits_from_surgery(&rep->p, c))
+        return 0;
     if (c == CAUSE_US_BIAS)
         return rep->p.use[OBS_VOLUME];
     return 1;
@@ -97,12 +99,12 @@ static void score_heldout(diag_report *rep, diag_score *s)
         return;
     }
     if (!isnan(rep->until)) {
-        for (size_t i = 1; i < d->n; i++)
+        for (size_t i = rep->p.first; i < d->n; i++)
             if ((held[i] = d->day[i] > rep->until))
                 acc_add(&a, &rep->p, &s->r, i);
         s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
     } else {
-        for (size_t j = 1; j < d->n; j++) {
+        for (size_t j = rep->p.first; j < d->n; j++) {
             if (!rep->p.train[j])
                 continue;
             memcpy(mask, rep->p.train, d->n);
@@ -127,7 +129,7 @@ static void residual_pattern(diag_report *rep)
     int q = rep->main_obs, last = 0;
     double st = 0, sz = 0, stt = 0, stz = 0, n = 0, aniso = 0, na = 0;
     memset(pt, 0, sizeof *pt);
-    for (size_t i = 1; i < d->n; i++) {
+    for (size_t i = p->first; i < d->n; i++) {
         if (isnan(d->y[i][q]))
             continue;
         double z = (d->y[i][q] - fit_predict(p, b, i, q)) / fit_sigma_total(p, b, i, q), t = d->day[i];

@@ -14,6 +14,7 @@
 static const char *usage =
     "usage: bct diagnose --config C --data D [--json OUT] [--until DAY] [--set section.key=value ...]\n"
     "                    [--lattice N] [--seeds S] [--png P] [--extended X.ini] [--only cause,...]\n"
+    "                    [--from-surgery] [--volume-error F]\n"
     "Fits the baseline (dt_days), shows its residuals and their pattern, fits every\n"
     "candidate mechanism (lag decay contraction seroma strain radiotherapy us_bias),\n"
     "selects by held-out prediction and AICc (or `none`), writes the extended config,\n"
@@ -24,6 +25,7 @@ static const char *usage =
     "               (without it: leave-one-out)\n"
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
+    CLI_SURGERY_HELP
     "  --json OUT   default diagnose.json; PNG and extended config beside it\n"
     "  -c is --config, -d --data, -o --json, -s --set; --opt=value works too; --version\n"
     "example:\n"

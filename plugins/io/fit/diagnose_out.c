@@ -36,6 +36,8 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     json_builder_begin_object(b);
     bct_json_number(b, "dt_days", s->r.dt);
     bct_json_number(b, "dt_days_se", s->r.dt_se);
+    if (rep->p.setup.from_surgery)
+        bct_json_number(b, "v0_cm3", fit_initial_volume(&rep->p, &s->r)); /* the fitted volume at surgery */
     if (c != CAUSE_NONE) {
         const char *k = fit_cause_key(rep->p.setup.family, c, 1);
         char se[128];
@@ -150,7 +152,10 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     bct_json_string(b, "not_named_because", rep->why_none ? rep->why_none : "");
     json_builder_set_member_name(b, "noise");
     json_builder_begin_object(b);
-    bct_json_string(b, "source", "estimated from the baseline's residuals (prior shape x kappa)");
+    bct_json_string(b, "source", rep->p.setup.volume_error > 0
+                                     ? "volumes: given (--volume-error, a published error); others estimated"
+                                     : "estimated from the baseline's residuals (prior shape x kappa)");
+    bct_json_number(b, "volume_error_given", rep->p.setup.volume_error > 0 ? rep->p.setup.volume_error : NAN);
     bct_json_number(b, "kappa_volume", rep->p.use[OBS_VOLUME] ? rep->p.kappa[OBS_VOLUME] : NAN);
     bct_json_number(b, "kappa_diameters", rep->p.use[OBS_DX] ? rep->p.kappa[OBS_DX] : NAN);
     bct_json_number(b, "kappa_centroids", rep->p.use[OBS_CX] ? rep->p.kappa[OBS_CX] : NAN);
@@ -197,7 +202,7 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %6g %10.4g %10.4g %+9.3g %+7.2f", d->day[i], y, m, y - m, (y - m) / fit_sigma_total(&rep->p, &rep->s[0].r, i, q));
         if (sel)
             fprintf(out, " %10.4g", fit_predict(&rep->p, &rep->s[sel].r, i, q));
-        fprintf(out, "  %s\n", i == 0 ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
+        fprintf(out, "  %s\n", i < rep->p.first ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
     }
     const diag_pattern *p = &rep->pattern;
     fprintf(out, "  ");
@@ -213,7 +218,9 @@ void diag_print(const diag_report *rep, FILE *out)
         if (!s->tried)
             continue;
         char par[96];
-        if (c == CAUSE_NONE)
+        if (c == CAUSE_NONE && rep->p.setup.from_surgery)
+            snprintf(par, sizeof par, "dt_days = %.3g, V0 = %.3g cm^3", s->r.dt, fit_initial_volume(&rep->p, &s->r));
+        else if (c == CAUSE_NONE)
             snprintf(par, sizeof par, "dt_days = %.3g", s->r.dt);
         else
             snprintf(par, sizeof par, "%s = %.3g +- %.2g", fit_cause_key(rep->p.setup.family, c, 1),
@@ -254,11 +261,12 @@ static double fy(const frame *f, double y) { return f->y0 + f->h * (1 - (y - f->
 
 static void curve(cairo_t *cr, const frame *f, const diag_report *rep, const fit_result *r)
 {
-    const bct_data *d = rep->d;
     int q = rep->main_obs;
     for (int k = 0; k <= 200; k++) {
-        double day = d->day[0] + (f->xmax - d->day[0]) * k / 200;
-        double m = fit_curve_at(&r->curve, q, (day - d->day[0]) / r->dt, -1);
+        double t0 = rep->p.t0, day = t0 + (f->xmax - t0) * k / 200;
+        double m = fit_curve_at(&r->curve, q, (day - t0) / r->dt, -1);
+        if (q == OBS_VOLUME && rep->p.setup.from_surgery)
+            m *= r->bias; /* the fitted initial volume */
         k ? cairo_line_to(cr, fx(f, day), fy(f, m)) : cairo_move_to(cr, fx(f, day), fy(f, m));
     }
     cairo_stroke(cr);
@@ -323,7 +331,7 @@ int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
             z = fmax(-4, fmin(4, z));
             m ? cairo_set_source_rgb(cr, 0.85, 0.1, 0.1) : cairo_set_source_rgb(cr, 0.1, 0.3, 0.9);
             cairo_arc(cr, fx(&bot, d->day[i]) + 4 * m, fy(&bot, z), 4, 0, 2 * M_PI);
-            rep->p.train[i] || i == 0 ? cairo_fill(cr) : cairo_stroke(cr);
+            rep->p.train[i] || i < rep->p.first ? cairo_fill(cr) : cairo_stroke(cr);
         }
     }
     cairo_destroy(cr);
@@ -335,7 +343,10 @@ int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
 int diag_write_config(const diag_report *rep, int cause, const char *path, bct_error *err)
 {
     int nl, nr;
-    char **lat = fit_model_overrides(&rep->p.setup, NULL, 0, &nl, err);
+    fit_setup s = rep->p.setup;
+    if (s.from_surgery)
+        fit_setup_scale_volume(&s, rep->s[cause].r.bias); /* the cavity at surgery */
+    char **lat = fit_model_overrides(&s, NULL, 0, &nl, err);
     char **res = fit_result_overrides(&rep->p, &rep->s[cause].r, &nr);
     const char **all = lat && res ? malloc((size_t)(nl + nr + 1) * sizeof *all) : NULL;
     int rc = -1;
@@ -345,7 +356,7 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
         for (int i = 0; i < nr; i++)
             all[nl + i] = res[i];
         char maxd[64];
-        snprintf(maxd, sizeof maxd, "run.max_days=%.6g", rep->d->day[rep->d->n - 1] - rep->d->day[0] + 30);
+        snprintf(maxd, sizeof maxd, "run.max_days=%.6g", rep->d->day[rep->d->n - 1] - rep->p.t0 + 30);
         all[nl + nr] = maxd;
         bct_config *c = bct_config_load(rep->p.setup.config, NULL, all, nl + nr + 1, err);
         char *text = c ? bct_config_to_text(c) : NULL;
@@ -355,9 +366,10 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
              *edata = g_strescape(rep->d->file, NULL);
         if (f) {
             fprintf(f, "# %s - written by bct diagnose from %s and %s: %s%s on the fitting lattice,\n"
-                       "# the measured initial cavity, dt_days fitted%s.\n",
+                       "# %s, dt_days fitted%s.\n",
                     epath, econf, edata, cause ? "the model extended by " : "the baseline",
                     cause ? cause_name[cause] : "",
+                    rep->p.setup.from_surgery ? "the fitted initial cavity at surgery" : "the measured initial cavity",
                     cause == CAUSE_US_BIAS ? " (us_bias is a measurement model: no key here)" : "");
             fputs(text, f);
             rc = fclose(f) ? -1 : 0;

@@ -62,11 +62,21 @@ int fit_problem_init(fit_problem *p, const bct_data *d, const fit_setup *s, bct_
         return -1;
     for (int q = 0; q < OBS_N; q++)
         p->use[q] = d->has[q] && (q < OBS_CX || !isnan(d->y[0][q]));
+    if (s->from_surgery && (!d->has[OBS_VOLUME] || isnan(d->y[0][OBS_VOLUME])))
+        return bct_error_set(err, "%s: --from-surgery fits volumes: the file needs volume_cm3, the first "
+                             "visit's too", d->file ? d->file : "data");
+    for (int q = OBS_VOLUME + 1; s->from_surgery && q < OBS_N; q++)
+        if (p->use[q])
+            return bct_error_set(err, "%s: --from-surgery fits volumes only (a diameter's or a centroid's "
+                                 "scale at surgery is unknown too); the file gives %s", d->file ? d->file : "data",
+                                 obs_column[q]);
     p->train = calloc(d->n, 1);
     if (!p->train)
         return bct_error_set(err, "fit: out of memory");
+    p->first = s->from_surgery ? 0 : 1;
+    p->t0 = s->from_surgery ? 0 : d->day[0];
     for (size_t i = 0; i < d->n; i++) {
-        p->train[i] = i > 0;
+        p->train[i] = i >= p->first;
         p->any_method |= d->method[i] != METHOD_NONE;
         for (int q = 0; q < OBS_N; q++)
             p->sd_ignored |= !isnan(d->sd[i][q]);
@@ -88,7 +98,10 @@ int fit_problem_train_until(fit_problem *p, double until, bct_error *err)
     if (d->n < 2)
         return bct_error_set(err, "%s: %zu visit: a fit needs at least two (the first sets the initial cavity, "
                              "a later one the time scale dt_days)", d->file ? d->file : "data", d->n);
-    for (size_t i = 1; i < d->n; i++) {
+    if (p->setup.from_surgery && d->n < 3)
+        return bct_error_set(err, "%s: %zu visits: --from-surgery fits the initial volume and dt_days, so it "
+                             "needs at least three", d->file ? d->file : "data", d->n);
+    for (size_t i = p->first; i < d->n; i++) {
         ntrain += p->train[i] = isnan(until) || d->day[i] <= until;
         for (int q = 0; q < OBS_N && p->train[i]; q++)
             nvalues += fit_counts(p, i, q);
@@ -137,9 +150,11 @@ static int keep_tried(fit_result *r, const fit_curve *c, double x)
  * ultrasound volumes ~10% + 0.1 cm^3, diameters 1 mm + 5%, centroids 1 mm.
  * Only the shape is assumed; its scale kappa is estimated from the data
  * (fit_estimate_noise). The file's sd_ columns are ignored. */
-static double prior_sigma(const bct_data *d, size_t i, int q)
+static double prior_sigma(const fit_problem *p, size_t i, int q)
 {
-    double y = fabs(d->y[i][q]);
+    double y = fabs(p->d->y[i][q]);
+    if (q == OBS_VOLUME && p->setup.volume_error > 0)
+        return p->setup.volume_error * y; /* given: a published error */
     if (q == OBS_VOLUME)
         return 0.1 * y + 0.1;
     return q <= OBS_DZ ? 1.0 + 0.05 * y : 1.0;
@@ -147,7 +162,7 @@ static double prior_sigma(const bct_data *d, size_t i, int q)
 
 double fit_sigma(const fit_problem *p, size_t i, int q)
 {
-    return p->kappa[q] * prior_sigma(p->d, i, q);
+    return p->kappa[q] * prior_sigma(p, i, q);
 }
 
 int fit_counts(const fit_problem *p, size_t i, int q)
@@ -171,12 +186,19 @@ static int is_us(const fit_problem *p, size_t i)
     return p->any_method ? p->d->method[i] == METHOD_US : i > 0;
 }
 
+/* Which volumes the fitted scale multiplies: the ultrasound ones (us_bias),
+ * or with from_surgery all of them (the unknown initial volume). */
+static int scaled(const fit_problem *p, size_t i)
+{
+    return p->setup.from_surgery || is_us(p, i);
+}
+
 static double model_value(const fit_problem *p, const fit_curve *c, double dt, double bias, size_t i, int q,
                           int seed)
 {
     const bct_data *d = p->d;
-    double x = (d->day[i] - d->day[0]) / dt, m = fit_curve_at(c, q, x, seed);
-    if (q == OBS_VOLUME && is_us(p, i))
+    double x = (d->day[i] - p->t0) / dt, m = fit_curve_at(c, q, x, seed);
+    if (q == OBS_VOLUME && scaled(p, i))
         m *= bias;
     /* the diameters start from the first visit's, as the volume does (the
      * lattice's planes make the three axes of one sphere differ by a spacing) */
@@ -196,7 +218,7 @@ static const double process_floor_mm[OBS_N] = {0, 1, 1, 1, 0.5, 0.5, 0.5};
  * floor) and, for diameters, the lattice's resolution (2r)^2/12. */
 static double model_var(const fit_problem *p, const fit_curve *c, double dt, size_t i, int q)
 {
-    double m = fit_curve_sd_at(c, q, (p->d->day[i] - p->d->day[0]) / dt);
+    double m = fit_curve_sd_at(c, q, (p->d->day[i] - p->t0) / dt);
     m = fmax(m, process_floor_mm[q]);
     double res = q >= OBS_DX && q <= OBS_DZ ? 4 * p->r_fit * p->r_fit / 12 : 0;
     return m * m + res;
@@ -211,6 +233,19 @@ static double sigma_total(const fit_problem *p, const fit_curve *c, double dt, s
 double fit_sigma_total(const fit_problem *p, const fit_result *r, size_t i, int q)
 {
     return sigma_total(p, &r->curve, r->dt, i, q);
+}
+
+int fit_cause_fits_from_surgery(const fit_problem *p, int cause)
+{
+    return !p->setup.from_surgery ||
+           (cause != CAUSE_US_BIAS && cause != CAUSE_CONTRACTION && cause != CAUSE_SEROMA);
+}
+
+double fit_initial_volume(const fit_problem *p, const fit_result *r)
+{
+    if (!p->setup.from_surgery || r->curve.n < 1)
+        return NAN;
+    return r->bias * r->curve.mean[0][OBS_VOLUME];
 }
 
 double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q)
@@ -230,16 +265,19 @@ static double chi2_at(const fit_problem *p, const unsigned char *mask, const fit
 {
     const bct_data *d = p->d;
     double b = 1, sum = 0;
-    if (with_bias && p->use[OBS_VOLUME]) {
+    if ((with_bias || p->setup.from_surgery) && p->use[OBS_VOLUME]) {
         double num = 0, den = 0;
         for (size_t i = 0; i < d->n; i++) {
-            if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !is_us(p, i))
+            if (!mask[i] || isnan(d->y[i][OBS_VOLUME]) || !scaled(p, i))
                 continue;
             double m = model_value(p, c, dt, 1, i, OBS_VOLUME, -1), w = 1 / pow(sigma_total(p, c, dt, i, OBS_VOLUME), 2);
             num += w * m * d->y[i][OBS_VOLUME], den += w * m * m;
         }
+        /* an ultrasound bias in 0.2..5; an initial volume up to 20 times
+         * the first visit's (weeks after surgery most of it has healed) */
+        double hi = p->setup.from_surgery ? 20 : 5;
         b = den > 0 ? num / den : 1;
-        b = b < 0.2 ? 0.2 : b > 5 ? 5 : b;
+        b = b < 0.2 ? 0.2 : b > hi ? hi : b;
     }
     int n = 0;
     for (size_t i = 0; i < d->n; i++)
@@ -524,12 +562,14 @@ static double pre_event_dt(const fit_problem *p, int cause, const fit_result *b)
     double start = cause == CAUSE_CONTRACTION ? p->t_c_days : p->rt_start_days, dt, bias;
     unsigned char *mask = calloc(d->n, 1);
     int n = 0, q = p->use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
-    for (size_t i = 1; mask && i < d->n; i++)
-        n += mask[i] = p->train[i] && d->day[i] - d->day[0] <= start && fit_counts(p, i, q);
-    if (n > 0)
+    for (size_t i = p->first; mask && i < d->n; i++)
+        n += mask[i] = p->train[i] && d->day[i] - p->t0 <= start && fit_counts(p, i, q);
+    /* with from_surgery one visit is matched by the initial volume at any dt */
+    int enough = n > (p->setup.from_surgery ? 1 : 0);
+    if (enough)
         profile_time(p, mask, &b->curve, 0, &dt, &bias, NULL);
     free(mask);
-    return n > 0 ? dt : b->dt;
+    return enough ? dt : b->dt;
 }
 
 /* The search for a fixed-day cause, repeated until the fitted dt agrees
@@ -541,7 +581,7 @@ static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_
     for (int k = 1; k < 4 && fabs(r->dt / q->dt_ref - 1) > 0.03; k++) {
         fit_result r2;
         memset(&r2, 0, sizeof r2);
-        r2.cause = cause, r2.bias = 1, r2.k = 2;
+        r2.cause = cause, r2.bias = 1, r2.k = 2 + q->setup.from_surgery;
         q->dt_ref = sqrt(q->dt_ref * r->dt);
         if (search_cause(q, cause, b, &r2, err)) {
             fit_result_free(r);
@@ -575,7 +615,11 @@ static void finish(const fit_problem *p, fit_result *r)
 int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
     memset(r, 0, sizeof *r);
-    r->cause = cause, r->bias = 1, r->k = cause == CAUSE_NONE ? 1 : 2;
+    r->cause = cause, r->bias = 1, r->k = (cause == CAUSE_NONE ? 1 : 2) + p->setup.from_surgery;
+    if (!fit_cause_fits_from_surgery(p, cause))
+        return bct_error_set(err, "cause %s cannot be fitted with --from-surgery: %s", cause_name[cause],
+                             cause == CAUSE_US_BIAS ? "a bias on every volume is the fitted initial volume"
+                                                    : "it needs the cavity's size in mm at surgery, unknown");
     if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
         if (fit_model_run(&p->setup, NULL, 0, &r->curve, err))
             return -1;
@@ -647,7 +691,7 @@ static void noise_collect(const fit_problem *p, const fit_result *b, int q0, int
                 continue;
             double e = p->d->y[i][q] - fit_predict(p, b, i, q);
             f->e2[f->n] = e * e;
-            f->a2[f->n] = pow(with_kappa ? fit_sigma(p, i, q) : prior_sigma(p->d, i, q), 2);
+            f->a2[f->n] = pow(with_kappa ? fit_sigma(p, i, q) : prior_sigma(p, i, q), 2);
             f->m2[f->n++] = model_var(p, &b->curve, b->dt, i, q);
         }
 }
@@ -719,11 +763,17 @@ void fit_print_noise(const fit_problem *p, FILE *out)
 {
     static const char *const what[3] = {"volume 10% + 0.1 cm^3", "diameters 1 mm + 5%", "centroids 1 mm"};
     static const int q0[3] = {OBS_VOLUME, OBS_DX, OBS_CX};
-    fprintf(out, "noise (estimated from the baseline's residuals, prior shape x kappa):");
+    fprintf(out, "noise (%s):", p->setup.volume_error > 0 ? "volumes given; any other column estimated"
+                                                           : "estimated from the baseline's residuals, prior shape x kappa");
     for (int g = 0, sep = 0; g < 3; g++) {
         int q = q0[g];
         if (!p->use[q])
             continue;
+        if (p->noise_dof[q] < 0) {
+            fprintf(out, "%s volume %.3g%% (given: --volume-error, a published error)", sep++ ? ";" : "",
+                    100 * p->setup.volume_error);
+            continue;
+        }
         fprintf(out, "%s %s x %.3g", sep++ ? ";" : "", what[g], p->kappa[q]);
         if (p->noise_dof[q] == 0)
             fprintf(out, " (no degree of freedom: the prior, an assumption)");
@@ -765,6 +815,8 @@ void fit_estimate_noise(fit_problem *p, fit_result *b)
 {
     for (int pass = 0; pass < 2; pass++) {
         noise_once(p, b);
+        if (p->setup.volume_error > 0) /* given, not estimated */
+            p->kappa[OBS_VOLUME] = 1, p->noise_dof[OBS_VOLUME] = -1, p->noise_pooled[OBS_VOLUME] = 0;
         fit_rescore(p, b);
     }
 }

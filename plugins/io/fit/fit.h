@@ -33,7 +33,11 @@ typedef struct fit_problem {
     const bct_data *d;
     fit_setup setup;
     int    use[OBS_N];          /* columns fitted */
-    unsigned char *train;       /* per visit: 1 = in the fit (visit 0 never: it is the initial cavity) */
+    unsigned char *train;       /* per visit: 1 = in the fit (visit 0 only with from_surgery:
+                                   otherwise it is the initial cavity) */
+    size_t first;               /* the first visit that can be fitted: 1, or 0 with from_surgery */
+    double t0;                  /* the model's t = 0 in the data's days: the first visit's day,
+                                   or 0 (surgery) with from_surgery */
     double t_c_days;            /* contraction onset (fixed, default 14) */
     double rt_start_days, rt_end_days; /* radiotherapy window (fixed, clinical) */
     double r_fit;               /* site radius of the fitting lattice, mm */
@@ -61,7 +65,8 @@ typedef struct fit_result {
     int    weakest;             /* 1: the best parameter is the weakest effect tried:
                                    the end of the search range nearest the cause's
                                    neutral value (within a quarter grid step) */
-    double bias;                /* us_bias (1 otherwise) */
+    double bias;                /* us_bias; with from_surgery the fitted initial volume over
+                                   the first visit's (the scale of every volume); 1 otherwise */
     double chi2;
     int    nres, k;             /* residuals fitted, parameters */
     double aic;                 /* chi2 + 2k */
@@ -107,6 +112,14 @@ void fit_result_free(fit_result *r);
  * fit_cause does this itself unless validate_seeds is 0. */
 int  fit_validate(const fit_problem *p, fit_result *r, bct_error *err);
 
+/* 0 when cause cannot be fitted with from_surgery: an ultrasound bias on
+ * every volume is the same scale as the unknown initial volume, and a wall
+ * speed (mm/day) or a seroma floor (mm^3) needs the cavity's size in mm,
+ * which the lattice only has up to that scale. 1 otherwise. */
+int fit_cause_fits_from_surgery(const fit_problem *p, int cause);
+/* With from_surgery, the fitted volume at surgery (day 0), cm^3: the
+ * model's initial volume times r's fitted scale; NaN otherwise. */
+double fit_initial_volume(const fit_problem *p, const fit_result *r);
 /* The model's value for visit i, column q under result r (NaN when the column
  * cannot be predicted: a centroid without the first visit's centroid). */
 double fit_predict(const fit_problem *p, const fit_result *r, size_t i, int q);

@@ -11,6 +11,7 @@
 static const char *usage =
     "usage: bct fit --config C --data D [--cause NAME] [--until DAY] [--set section.key=value ...]\n"
     "               [--lattice N] [--seeds S] [--first-seed K] [--curve OUT.csv]\n"
+    "               [--from-surgery] [--volume-error F]\n"
     "Weighted least squares of the model (config C, rescaled to the first visit's\n"
     "cavity on an N^3 fitting lattice, averaged over S seeds with common random\n"
     "numbers) to the data: dt_days, and with --cause the mechanism's parameter\n"
@@ -18,6 +19,7 @@ static const char *usage =
     "estimates with standard errors, the residuals and the fitted curve. The weights'\n"
     "noise scale is estimated from the baseline's residuals (sd_ columns ignored).\n"
     "  --until DAY   fit the visits up to DAY only (the thesis: --until 13)\n"
+    CLI_SURGERY_HELP
     "  --curve OUT   the fitted curve (day, model mean, seed sd) as CSV; for a\n"
     "                figure: bct run the config with the printed --set values, then\n"
     "                bct plot RECORD --data D\n"
@@ -36,11 +38,14 @@ static int write_curve(const fit_problem *p, const fit_result *r, const char *pa
             fprintf(f, ",%s,sd_%s", obs_column[q], obs_column[q]);
     fprintf(f, "\n");
     for (int t = 0; t < r->curve.n; t++) {
-        fprintf(f, "%.6g", p->d->day[0] + t * r->dt);
-        for (int q = 0; q < OBS_N; q++)
+        fprintf(f, "%.6g", p->t0 + t * r->dt);
+        for (int q = 0; q < OBS_N; q++) {
+            /* from surgery every volume scales with the fitted initial one */
+            double s = q == OBS_VOLUME && p->setup.from_surgery ? r->bias : 1;
             if (p->use[q])
-                fprintf(f, ",%.6g,%.4g", r->curve.mean[t][q] + (q >= OBS_CX ? p->d->y[0][q] : 0),
-                        r->curve.sdev[t][q]);
+                fprintf(f, ",%.6g,%.4g", s * r->curve.mean[t][q] + (q >= OBS_CX ? p->d->y[0][q] : 0),
+                        s * r->curve.sdev[t][q]);
+        }
         fprintf(f, "\n");
     }
     return fclose(f);
@@ -52,6 +57,8 @@ static void report(const fit_problem *p, const fit_result *r)
     printf("cause %s: dt_days = %.5g +- %.2g", cause_name[r->cause], r->dt, r->dt_se);
     if (r->cause != CAUSE_NONE)
         printf(", %s = %.5g +- %.2g", fit_cause_key(p->setup.family, r->cause, 0), r->theta, r->theta_se);
+    if (p->setup.from_surgery)
+        printf("\ninitial volume (at surgery, fitted) V0 = %.4g cm^3", fit_initial_volume(p, r));
     printf("\nchi2 = %.4g over %d residuals (%d parameters), %d ensembles of %d seeds, fitting lattice r = %.4g mm\n",
            r->chi2, r->nres, r->k, r->evaluations, r->curve.seeds, p->r_fit);
     printf("%6s %-14s %10s %10s %8s %s\n", "day", "column", "measured", "model", "z", "");
@@ -62,7 +69,7 @@ static void report(const fit_problem *p, const fit_result *r)
             double m = fit_predict(p, r, i, q);
             printf("%6g %-14s %10.4g %10.4g %+8.2f %s\n", d->day[i], obs_column[q], d->y[i][q], m,
                    (d->y[i][q] - m) / fit_sigma_total(p, r, i, q),
-                   i == 0 ? "(initial cavity)" : p->train[i] ? "fitted" : "predicted");
+                   i < p->first ? "(initial cavity)" : p->train[i] ? "fitted" : "predicted");
         }
 }
 

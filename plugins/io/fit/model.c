@@ -32,6 +32,14 @@ void fit_setup_from_data(fit_setup *s, const bct_data *d)
     s->r0_mm = cbrt(3 * v * 1000 / (4 * M_PI));
 }
 
+void fit_setup_scale_volume(fit_setup *s, double factor)
+{
+    double l = cbrt(factor);
+    s->v0_cm3 *= factor, s->r0_mm *= l;
+    for (int a = 0; a < 3; a++)
+        s->axes_mm[a] *= l;
+}
+
 void fit_strv_free(char **v, int n)
 {
     for (int i = 0; v && i < n; i++)

@@ -42,6 +42,10 @@ typedef struct fit_setup {
     double axes_mm[3];          /* its ellipsoid semi-axes, all 0 = the sphere of r0_mm */
     double v0_cm3;              /* its volume */
     const fit_family *family;   /* the healing model's (NULL: looked up from config) */
+    int   from_surgery;         /* 1: days count from surgery, the first visit is not the
+                                   initial cavity and the initial volume is fitted (fit.h) */
+    double volume_error;        /* > 0: the volumes' measurement sd as a fraction of the value,
+                                   given (a published error) instead of estimated */
 } fit_setup;
 
 typedef struct fit_curve {
@@ -81,5 +85,8 @@ double fit_curve_sd_at(const fit_curve *c, int obs, double x);
  * else the three diameters -> the ellipsoid with those axes (r0_mm is then
  * the radius of the sphere of its volume). */
 void fit_setup_from_data(fit_setup *s, const bct_data *d);
+/* Scales s's initial cavity by factor in volume (its lengths by the cube
+ * root): from surgery, the fitted initial volume over the first visit's. */
+void fit_setup_scale_volume(fit_setup *s, double factor);
 
 #endif
