@@ -3,7 +3,7 @@
  * as the model's t = 0 and fits the unknown initial volume with dt. The
  * data are a made-up exponential closure V0 exp(-day / (DT TAU)) with V0 =
  * 90 cm^3, seen at days 20, 35, 50 and 70 only: noise-free, the fit must
- * return V0 and dt to 0.1%; with 8% Gaussian errors (seeded GSL) and the
+ * return V0, dt and the half-volume time DT TAU ln 2 to 0.1%; with 8% Gaussian errors (seeded GSL) and the
  * error given (volume_error 0.08), dt within three of its own standard
  * errors and V0 within 25%. Without from_surgery the first visit is the
  * initial cavity (not fitted, t = 0 at day 20); with it, two visits are refused and
@@ -79,6 +79,8 @@ int main(int argc, char **argv)
     CHECK(fabs(v0 / V0 - 1) < 1e-3 && fabs(r.dt / DT - 1) < 1e-3,
           "noise-free: V0 %.5g cm^3 (want %g), dt %.5g (want %g)", v0, V0, r.dt, DT);
     CHECK(p.train[0] == 1 && p.first == 0 && p.t0 == 0, "the first visit is fitted, t0 = 0");
+    double th = fit_half_volume_days(&r), want = DT * TAU * log(2);
+    CHECK(fabs(th / want - 1) < 1e-3, "half-volume time %.5g d (want %.5g)", th, want);
     printf("noise-free, from surgery: V0 %.5g cm^3 (true %g), dt %.5g d/step (true %g)\n", v0, V0, r.dt, DT);
     fit_result_free(&r), fit_problem_free(&p), bct_data_destroy(d);
 

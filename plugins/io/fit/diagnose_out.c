@@ -38,6 +38,9 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     bct_json_number(b, "dt_days_se", s->r.dt_se);
     if (rep->p.setup.from_surgery)
         bct_json_number(b, "v0_cm3", fit_initial_volume(&rep->p, &s->r)); /* the fitted volume at surgery */
+    double th = fit_half_volume_days(&s->r);
+    bct_json_number(b, "half_volume_days", th);
+    bct_json_number(b, "half_volume_days_se", th * s->r.dt_se / s->r.dt);
     if (c != CAUSE_NONE) {
         const char *k = fit_cause_key(rep->p.setup.family, c, 1);
         char se[128];
@@ -204,6 +207,10 @@ void diag_print(const diag_report *rep, FILE *out)
             fprintf(out, " %10.4g", fit_predict(&rep->p, &rep->s[sel].r, i, q));
         fprintf(out, "  %s\n", i < rep->p.first ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
     }
+    double th = fit_half_volume_days(&rep->s[0].r);
+    fprintf(out, "  half the initial volume at day %.3g +- %.2g (the model starts at %s, day %g)\n", rep->p.t0 + th,
+            th * rep->s[0].r.dt_se / rep->s[0].r.dt, rep->p.setup.from_surgery ? "surgery" : "the first visit",
+            rep->p.t0);
     const diag_pattern *p = &rep->pattern;
     fprintf(out, "  ");
     fit_print_noise(&rep->p, out);
@@ -303,6 +310,8 @@ int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
     frame top = {70, 40, 660, 330, d->day[d->n - 1] * 1.05 + 1, 0, 0};
     for (size_t i = 0; i < d->n; i++)
         top.ymax = fmax(top.ymax, d->y[i][q] * 1.15);
+    for (int m = 0; q == OBS_VOLUME && rep->p.setup.from_surgery && m < 2; m++) /* the fitted V0s */
+        top.ymax = fmax(top.ymax, 1.05 * fit_initial_volume(&rep->p, &rep->s[m ? sel : 0].r));
     top.ymax = top.ymax > 0 ? top.ymax : 1;
     char label[160];
     snprintf(label, sizeof label, "%s [%s] vs day: data (dots), baseline (blue), %s (red)", obs_column[q],

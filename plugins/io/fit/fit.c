@@ -241,6 +241,18 @@ int fit_cause_fits_from_surgery(const fit_problem *p, int cause)
            (cause != CAUSE_US_BIAS && cause != CAUSE_CONTRACTION && cause != CAUSE_SEROMA);
 }
 
+double fit_half_volume_days(const fit_result *r)
+{
+    const fit_curve *c = &r->curve;
+    double v0 = c->n > 0 ? c->mean[0][OBS_VOLUME] : NAN;
+    for (int t = 1; t < c->n; t++) {
+        double a = c->mean[t - 1][OBS_VOLUME], b = c->mean[t][OBS_VOLUME];
+        if (b <= 0.5 * v0)
+            return r->dt * (t - 1 + (a - 0.5 * v0) / (a - b));
+    }
+    return NAN;
+}
+
 double fit_initial_volume(const fit_problem *p, const fit_result *r)
 {
     if (!p->setup.from_surgery || r->curve.n < 1)

@@ -117,6 +117,12 @@ int  fit_validate(const fit_problem *p, fit_result *r, bct_error *err);
  * speed (mm/day) or a seroma floor (mm^3) needs the cavity's size in mm,
  * which the lattice only has up to that scale. 1 otherwise. */
 int fit_cause_fits_from_surgery(const fit_problem *p, int cause);
+/* The days from the model's t = 0 (surgery with from_surgery, else the
+ * first visit) until r's mean volume is half its initial one: a time
+ * scale in days that does not depend on the fitting lattice (dt absorbs
+ * the lattice, fit_lattice_scale). NaN when the curve never gets there.
+ * Its standard error is r->dt_se / r->dt of it (the curve's shape fixed). */
+double fit_half_volume_days(const fit_result *r);
 /* With from_surgery, the fitted volume at surgery (day 0), cm^3: the
  * model's initial volume times r's fitted scale; NaN otherwise. */
 double fit_initial_volume(const fit_problem *p, const fit_result *r);
