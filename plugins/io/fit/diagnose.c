@@ -89,19 +89,72 @@ static double seed_spread(const diag_report *rep, const fit_result *r, const uns
 }
 
 /* Held-out scores: the visits after `until`, or leave-one-out. */
-static void score_heldout(diag_report *rep, diag_score *s)
+/* Cause c fitted from scratch on the visits of mask only: the noise
+ * estimated on the fold's baseline, then the cause's whole search (its
+ * grid, golden steps and fixed-day passes placed by these visits alone).
+ * *q is the fold's problem (its weights), *out the fold's result; the
+ * caller frees out. Costs one diagnosis of cause c. */
+static int fold_fit(const diag_report *rep, int c, unsigned char *mask, fit_problem *q, fit_result *out,
+                    bct_error *err)
 {
+    *q = rep->p; /* shares the data and setup; its own weights and mask */
+    q->train = mask, q->validate_seeds = 0;
+    fit_result b;
+    if (fit_cause(q, CAUSE_NONE, NULL, &b, err))
+        return -1;
+    fit_estimate_noise(q, &b);
+    if (c == CAUSE_NONE) {
+        *out = b;
+        return 0;
+    }
+    int rc = fit_cause(q, c, &b, out, err);
+    fit_result_free(&b);
+    return rc;
+}
+
+/* Strict leave-one-out of cause c: every fitted number refitted without
+ * the left-out visit (fold_fit), which is scored with the fold's own
+ * weights. */
+static int strict_loo(diag_report *rep, int c, heldout_acc *a, unsigned char *held, unsigned char *mask,
+                      bct_error *err)
+{
+    const bct_data *d = rep->d;
+    for (size_t j = rep->p.first; j < d->n; j++) {
+        if (!rep->p.train[j])
+            continue;
+        memcpy(mask, rep->p.train, d->n);
+        mask[j] = 0;
+        fit_problem q;
+        fit_result r;
+        if (fold_fit(rep, c, mask, &q, &r, err))
+            return -1;
+        acc_add(a, &q, &r, j);
+        held[j] = 1;
+        fit_result_free(&r);
+    }
+    return 0;
+}
+
+static int score_heldout(diag_report *rep, int c, bct_error *err)
+{
+    diag_score *s = &rep->s[c];
     const bct_data *d = rep->d;
     heldout_acc a = {0};
     unsigned char *held = calloc(d->n, 1), *mask = malloc(d->n);
     if (!held || !mask) {
         free(held), free(mask);
-        return;
+        return bct_error_set(err, "diagnose: out of memory");
     }
     if (!isnan(rep->until)) {
         for (size_t i = rep->p.first; i < d->n; i++)
             if ((held[i] = d->day[i] > rep->until))
                 acc_add(&a, &rep->p, &s->r, i);
+        s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
+    } else if (rep->strict_loo) {
+        if (strict_loo(rep, c, &a, held, mask, err)) {
+            free(held), free(mask);
+            return -1;
+        }
         s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
     } else {
         for (size_t j = rep->p.first; j < d->n; j++) {
@@ -118,6 +171,7 @@ static void score_heldout(diag_report *rep, diag_score *s)
     }
     acc_store(&a, s);
     free(held), free(mask);
+    return 0;
 }
 
 static void residual_pattern(diag_report *rep)
@@ -263,6 +317,7 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     if (o->validate_seeds > 0)
         rep->p.validate_seeds = o->validate_seeds;
     rep->p.single_pass = o->single_pass;
+    rep->strict_loo = o->strict_loo;
     rep->main_obs = rep->p.use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
     if (fit_problem_train_until(&rep->p, o->until, err))
         return -1;
@@ -285,7 +340,8 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     for (int c = 0; c < CAUSE_N; c++)
         if (rep->s[c].tried) {
             rep->s[c].aicc = aicc(&rep->p, &rep->s[c].r);
-            score_heldout(rep, &rep->s[c]);
+            if (score_heldout(rep, c, err))
+                return -1;
             if (c != CAUSE_NONE)
                 fit_profile_param(&rep->p, &rep->s[c].r, &rep->s[c].prof);
         }

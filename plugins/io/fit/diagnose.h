@@ -58,6 +58,7 @@ typedef struct diag_report {
     const char *why_none;       /* why `refused`, best by AICc, was not named (NULL: named, or none better) */
     int    refused;
     double seconds;
+    int    strict_loo;          /* diag_opts' */
 } diag_report;
 
 typedef struct diag_opts {
@@ -69,6 +70,8 @@ typedef struct diag_opts {
     int    grid, refine;        /* parameter search (0 = fit.h defaults 7, 8) */
     int    validate_seeds;      /* 0 = 4 x seeds */
     int    single_pass;         /* see fit_problem */
+    int    strict_loo;          /* 1: leave-one-out reruns every search without the left-out
+                                   visit (noise, dt, the parameter; x visits the cost) */
 } diag_opts;
 
 /* Runs the whole diagnosis. Caller frees with diag_report_free. */

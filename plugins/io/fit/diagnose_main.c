@@ -14,7 +14,7 @@
 static const char *usage =
     "usage: bct diagnose --config C --data D [--json OUT] [--until DAY] [--set section.key=value ...]\n"
     "                    [--lattice N] [--seeds S] [--png P] [--extended X.ini] [--only cause,...]\n"
-    "                    [--from-surgery] [--volume-error F]\n"
+    "                    [--strict-loo] [--from-surgery] [--volume-error F]\n"
     "Fits the baseline (dt_days), shows its residuals and their pattern, fits every\n"
     "candidate mechanism (lag decay contraction seroma strain radiotherapy us_bias),\n"
     "selects by held-out prediction and AICc (or `none`), writes the extended config,\n"
@@ -23,6 +23,9 @@ static const char *usage =
     "every parameter; the profile of each cause's parameter says what the data identify.\n"
     "  --until DAY  fit visits up to DAY only; held out = the later visits\n"
     "               (without it: leave-one-out)\n"
+    "  --strict-loo leave-one-out reruns every search without the left-out visit\n"
+    "               (noise, dt, the parameter: x visits the cost); default: the\n"
+    "               parameter refitted over the search's own ensembles\n"
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
     CLI_SURGERY_HELP
@@ -76,15 +79,16 @@ int main(int argc, char **argv)
     const char *T = "bct-diagnose", *json = "diagnose.json", *png = NULL, *ext = NULL;
     diag_opts o = {.setup = {.lattice = 30, .seeds = 4}, .until = NAN};
     char **sets = NULL, **ops;
-    GOptionEntry entries[CLI_SETUP_NOPTS + 7] = {
+    GOptionEntry entries[CLI_SETUP_NOPTS + 8] = {
         {"data", 'd', 0, G_OPTION_ARG_FILENAME, &o.data, NULL, NULL},
         {"json", 'o', 0, G_OPTION_ARG_FILENAME, &json, NULL, NULL},
         {"png", 0, 0, G_OPTION_ARG_FILENAME, &png, NULL, NULL},
         {"extended", 0, 0, G_OPTION_ARG_FILENAME, &ext, NULL, NULL},
         {"until", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
         {"only", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
+        {"strict-loo", 0, 0, G_OPTION_ARG_NONE, &o.strict_loo, NULL, NULL},
     };
-    cli_setup_entries(&o.setup, &sets, entries + 6);
+    cli_setup_entries(&o.setup, &sets, entries + 7);
     bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &o};
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
     if (rc >= 0)

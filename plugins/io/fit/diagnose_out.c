@@ -135,7 +135,9 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     json_builder_begin_object(b);
     bct_json_string(b, "data", rep->d->file);
     bct_json_number(b, "until", rep->until);
-    bct_json_string(b, "heldout", isnan(rep->until) ? "leave-one-out" : "after until");
+    bct_json_string(b, "heldout", !isnan(rep->until) ? "after until"
+                                  : rep->strict_loo    ? "leave-one-out, strict (every search rerun)"
+                                                       : "leave-one-out");
     bct_json_string(b, "ic_name", "AICc");
     json_builder_set_member_name(b, "baseline");
     json_score(b, rep, CAUSE_NONE);
@@ -195,7 +197,9 @@ void diag_print(const diag_report *rep, FILE *out)
     int q = rep->main_obs, sel = rep->selected;
     fprintf(out, "data: %s (%zu visits), fitted on %s, held out: %s\n", d->file, d->n,
             isnan(rep->until) ? "all visits" : "visits up to the until day",
-            isnan(rep->until) ? "leave-one-out" : "the visits after it");
+            !isnan(rep->until) ? "the visits after it"
+            : rep->strict_loo  ? "leave-one-out, strict (every search rerun without the visit)"
+                               : "leave-one-out");
     fprintf(out, "\nbaseline (dt = %.4g +- %.2g days per step) against %s [%s]:\n", rep->s[0].r.dt,
             rep->s[0].r.dt_se, obs_column[q], obs_unit[q]);
     fprintf(out, "  %6s %10s %10s %9s %7s %10s  %s\n", "day", "measured", "baseline", "residual", "z",
