@@ -14,11 +14,13 @@
 #include <gsl/gsl_rng.h>
 
 #include "bct_plugin.h"
+#include "ca_kinetics.h"
 #include "hcp.h"
 #include "mechanisms.h"
 
 enum { CA_LAYER_GEOMETRIC = 0, CA_LAYER_TGF = 1 };
 enum { CA_IMPL_FAST = 0, CA_IMPL_REFERENCE = 1 };
+enum { CA_KINETICS_LATTICE = 0, CA_KINETICS_PHYSICAL = 1 };
 
 typedef struct ca_params {
     double p_edge;              /* alg. 3.1 */
@@ -33,6 +35,8 @@ typedef struct ca_params {
     int    redistribution_band; /* 0 = exact; else diffusion band cap, sites */
     double noise;               /* alg. 3.3 noise amplitude (1e-3) */
     int    impl;                /* CA_IMPL_* */
+    int    kinetics;            /* CA_KINETICS_*: which keys gave the rates */
+    ca_kinetics kin;            /* physical: the rates given (ca_kinetics.h) */
     uint64_t seed;
 } ca_params;
 

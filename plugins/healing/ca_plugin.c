@@ -17,6 +17,67 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* The key of p named key, or NULL when the config does not set it. */
+static const bct_param *param_set(const bct_params *p, const char *key)
+{
+    for (size_t i = 0; i < p->n; i++)
+        if (!strcmp(p->items[i].key, key))
+            return &p->items[i];
+    return NULL;
+}
+
+/* kinetics = physical: the rates in physical units (ca_kinetics.h), turned
+ * into the lattice parameters for this domain's r and dt. The lattice keys
+ * they replace are refused, so a config says each rate once. */
+static int read_physical(ca_params *q, const bct_domain *dom, bct_params *p, bct_error *err)
+{
+    static const char *const lattice_keys[] = {"p_edge", "alpha0", "alpha1", "redistribution_steps", NULL};
+    for (int i = 0; lattice_keys[i]; i++) {
+        const bct_param *it = param_set(p, lattice_keys[i]);
+        if (it)
+            return bct_error_set(err, "%s:%d: [%s] %s is a lattice parameter: with kinetics = physical give "
+                                 "the rate (front_mm_per_day, mitosis_per_day, mitosis_strain_per_day, "
+                                 "redistribution_mm; mobility as mobility_steps or mobility_mm2_per_day)",
+                                 p->file ? p->file : "config", it->line, p->section, lattice_keys[i]);
+    }
+    /* Mobility: mobility_steps (default 4, per step whatever r: the lattice-scale
+     * smoothing that sets the edge's roughness, so the edge front converges) or
+     * mobility_mm2_per_day (a curvature coefficient D, N_d ~ dt/r^2: converges
+     * only once sqrt(N_d lambda/6) 2r is well above 2r; README, "Physical kinetics"). */
+    const bct_param *steps = param_set(p, "mobility_steps"), *diff = param_set(p, "mobility_mm2_per_day");
+    if (steps && diff)
+        return bct_error_set(err, "%s:%d: [%s] mobility_mm2_per_day and mobility_steps both given: choose one",
+                             p->file ? p->file : "config", diff->line, p->section);
+    long nd = 4;
+    ca_kinetics k = ca_kinetics_default();
+    if (bct_params_int(p, "mobility_steps", 4, 0, 10000, &nd, err) ||
+        bct_params_double(p, "front_mm_per_day", k.front_mm_per_day, 0, 1e3, &k.front_mm_per_day, err) ||
+        bct_params_double(p, "mitosis_per_day", k.mitosis_per_day, 0, 1e3, &k.mitosis_per_day, err) ||
+        bct_params_double(p, "mitosis_strain_per_day", k.mitosis_strain_per_day, 0, 1e3,
+                          &k.mitosis_strain_per_day, err) ||
+        bct_params_double(p, "mobility_mm2_per_day", k.mobility_mm2_per_day, 0, 1e4, &k.mobility_mm2_per_day,
+                          err) ||
+        bct_params_double(p, "redistribution_mm", k.redistribution_mm, 0, 1e4, &k.redistribution_mm, err))
+        return -1;
+    /* the step the rates are converted at: the run's, unless the fitter runs
+     * its model in steps (dt_days = 1) of a config whose step is another */
+    double dt;
+    if (bct_params_double(p, "kinetics_dt_days", dom->dt_days > 0 ? dom->dt_days : 1, 1e-6, 1e4, &dt, err))
+        return -1;
+    if (!diff)
+        k.mobility_mm2_per_day = 0; /* given in steps: nothing to convert */
+    ca_lattice_rates L;
+    char why[512];
+    if (ca_kinetics_to_lattice(&k, dom->site_radius_mm, dt, q->lambda, &L, why, sizeof why))
+        return bct_error_set(err, "[%s] kinetics = physical: %s", p->section, why);
+    q->kin = k;
+    q->p_edge = L.p_edge, q->alpha0 = L.alpha0, q->alpha1 = L.alpha1;
+    q->mobility_steps = diff ? L.mobility_steps : (int)nd;
+    q->redistribution_steps = L.redistribution_steps;
+    q->kin.mobility_mm2_per_day = diff ? L.mobility_mm2_per_day : -1; /* -1: given in steps */
+    return 0;
+}
+
 /* Parameters (section [healing]); defaults are the thesis' values, and the
  * two free ones (mobility_steps, active_layer_mm) are calibrated so that the
  * 60^3 / radius-20 no-stress cavity is "almost closed" at step 85. */
@@ -24,16 +85,23 @@ static int read_params(ca_params *q, const bct_domain *dom, bct_params *p, bct_e
 {
     static const char *const layers[] = {"geometric", "tgf", NULL};
     static const char *const impls[] = {"fast", "reference", NULL};
-    long nd, nr, band, seed_offset;
-    if (bct_params_double(p, "p_edge", 0.05, 0, 1, &q->p_edge, err) ||
-        bct_params_double(p, "lambda", 0.5, 1e-6, 1, &q->lambda, err) ||
-        bct_params_int(p, "mobility_steps", 4, 0, 10000, &nd, err) ||
-        bct_params_double(p, "alpha0", 0.05, 0, 1, &q->alpha0, err) ||
-        bct_params_double(p, "alpha1", 0.05, 0, 1, &q->alpha1, err) ||
-        bct_params_choice(p, "active_layer", "geometric", layers, &q->active_layer, err) ||
+    static const char *const kinetics[] = {"lattice", "physical", NULL};
+    long nd = 0, nr = 0, band, seed_offset;
+    if (bct_params_choice(p, "kinetics", "lattice", kinetics, &q->kinetics, err) ||
+        bct_params_double(p, "lambda", 0.5, 1e-6, 1, &q->lambda, err))
+        return -1;
+    if (q->kinetics == CA_KINETICS_PHYSICAL) {
+        if (read_physical(q, dom, p, err))
+            return -1;
+    } else if (bct_params_double(p, "p_edge", 0.05, 0, 1, &q->p_edge, err) ||
+               bct_params_int(p, "mobility_steps", 4, 0, 10000, &nd, err) ||
+               bct_params_double(p, "alpha0", 0.05, 0, 1, &q->alpha0, err) ||
+               bct_params_double(p, "alpha1", 0.05, 0, 1, &q->alpha1, err) ||
+               bct_params_int(p, "redistribution_steps", dom->nx / 2, 0, 100000, &nr, err))
+        return -1;
+    if (bct_params_choice(p, "active_layer", "geometric", layers, &q->active_layer, err) ||
         bct_params_double(p, "active_layer_mm", 2.0, 0, 1e4, &q->active_layer_mm, err) ||
         bct_params_double(p, "c_min", 0.5, -1e300, 1e300, &q->c_min, err) ||
-        bct_params_int(p, "redistribution_steps", dom->nx / 2, 0, 100000, &nr, err) ||
         bct_params_int(p, "redistribution_band_sites", 0, 0, 100000, &band, err) ||
         bct_params_double(p, "noise", 1e-3, 0, 1, &q->noise, err) ||
         bct_params_int(p, "seed_offset", 0, 0, 2147483647L, &seed_offset, err) ||
@@ -42,8 +110,10 @@ static int read_params(ca_params *q, const bct_domain *dom, bct_params *p, bct_e
     if (q->alpha0 + q->alpha1 > 1)
         return bct_error_set(err, "[%s] alpha0 + alpha1 = %g must be <= 1 (a probability, eq. 3.8)",
                              p->section, q->alpha0 + q->alpha1);
-    q->mobility_steps = (int)nd;
-    q->redistribution_steps = (int)nr;
+    if (q->kinetics == CA_KINETICS_LATTICE) {
+        q->mobility_steps = (int)nd;
+        q->redistribution_steps = (int)nr;
+    }
     q->redistribution_band = (int)band;
     /* Geometric active layer: cells within active_layer_mm, counted in
      * lattice steps of 2r (graph distance through cells from the cavity). */
@@ -52,6 +122,12 @@ static int read_params(ca_params *q, const bct_domain *dom, bct_params *p, bct_e
         return bct_error_set(err, "[%s] active_layer_mm = %g is more than 254 lattice steps",
                              p->section, q->active_layer_mm);
     q->layer_sites = (int)(steps + 1e-9);
+    /* physical rates on a lattice too coarse for the layer: no silent zero */
+    if (q->kinetics == CA_KINETICS_PHYSICAL && q->active_layer == CA_LAYER_GEOMETRIC && q->layer_sites == 0 &&
+        q->alpha0 + q->alpha1 > 0)
+        return bct_error_set(err, "[%s] kinetics = physical: active_layer_mm = %g is thinner than one lattice "
+                             "step (2r = %g mm): the lattice is too coarse for the layer's mitosis",
+                             p->section, q->active_layer_mm, 2.0 * dom->site_radius_mm);
     q->seed = dom->seed * 0x9e3779b97f4a7c15ULL + 0x6865616cULL + (uint64_t)seed_offset;
     return 0;
 }

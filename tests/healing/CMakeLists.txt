@@ -12,6 +12,7 @@ healing_test(test_lattice)
 healing_test(test_ca_rules)
 healing_test(test_ca_chapter4)
 healing_test(test_ca_reference)
+healing_test(test_kinetics)
 
 add_test(NAME healing_lattice COMMAND test_lattice)
 add_test(NAME healing_rules COMMAND test_ca_rules $<TARGET_FILE:ca-hcp>)
@@ -19,10 +20,24 @@ add_test(NAME healing_nostress COMMAND test_ca_chapter4 nostress)
 add_test(NAME healing_halfspace COMMAND test_ca_chapter4 halfspace)
 add_test(NAME healing_calibration COMMAND test_ca_chapter4 calibration)
 add_test(NAME healing_reference COMMAND test_ca_reference)
+add_test(NAME healing_kinetics COMMAND test_kinetics)
+set_tests_properties(healing_kinetics PROPERTIES LABELS "healing")
 set_tests_properties(healing_lattice healing_rules healing_nostress healing_halfspace
   healing_calibration healing_reference PROPERTIES LABELS "healing")
 set_tests_properties(healing_reference healing_halfspace PROPERTIES LABELS "healing;slow")
 add_dependencies(test_ca_rules ca-hcp)
+
+# The fitted physical rate on the 30^3 and 60^3 fitting lattices (needs the
+# fitting layer and the in-process prescribed mechanics).
+if(TARGET bctfit AND TARGET prescribed)
+  add_executable(test_kinetics_fit test_kinetics_fit.c)
+  target_include_directories(test_kinetics_fit PRIVATE ${CMAKE_SOURCE_DIR}/tests)
+  target_link_libraries(test_kinetics_fit PRIVATE bctfit)
+  add_dependencies(test_kinetics_fit ca-hcp prescribed)
+  add_test(NAME healing_kinetics_fit COMMAND test_kinetics_fit ${CMAKE_CURRENT_SOURCE_DIR}/kinetics.ini
+    ${CMAKE_CURRENT_SOURCE_DIR}/kinetics_lattice.ini ${CMAKE_CURRENT_SOURCE_DIR}/kinetics_data.csv)
+  set_tests_properties(healing_kinetics_fit PROPERTIES LABELS "healing;fit")
+endif()
 
 # prescribed lives in plugins/mechanics; skip its test if that tree lacks it
 if(TARGET prescribed)
@@ -39,6 +54,7 @@ endif()
 if(BCT_SANITIZE)
   set_tests_properties(healing_nostress healing_halfspace healing_calibration healing_reference
     PROPERTIES ENVIRONMENT "BCT_SANITIZE=1")
+  set_tests_properties(healing_kinetics PROPERTIES ENVIRONMENT "BCT_SANITIZE=1")
 endif()
 
 # End to end on the bus (needs the framework's launcher and processes).

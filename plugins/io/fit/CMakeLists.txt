@@ -7,9 +7,10 @@ add_library(bctdata STATIC data.c)
 target_include_directories(bctdata PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(bctdata PUBLIC bctplugin ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
 
-add_library(bctfit STATIC model.c fit.c synth.c cli.c diagnose.c diagnose_out.c)
+add_library(bctfit STATIC model.c fit.c synth.c cli.c diagnose.c diagnose_out.c kinetics.c)
 target_include_directories(bctfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(bctfit PUBLIC bctdata bcthost bctplugin bctcli bctjson PkgConfig::GSL PkgConfig::CAIRO
+# kinetics.c reads ca-hcp's physical rates (plugins/healing/ca_kinetics.h)
+target_link_libraries(bctfit PUBLIC cahcp bctdata bcthost bctplugin bctcli bctjson PkgConfig::GSL PkgConfig::CAIRO
   ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES} m)
 
 add_executable(bct-synth synth_main.c)

@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "fit.h"
+#include "kinetics.h"
 
 static const char *usage =
     "usage: bct fit --config C --data D [--cause NAME] [--until DAY] [--set section.key=value ...]\n"
@@ -54,6 +55,9 @@ static void report(const fit_problem *p, const fit_result *r)
         printf(", %s = %.5g +- %.2g", fit_cause_key(p->setup.family, r->cause, 0), r->theta, r->theta_se);
     printf("\nchi2 = %.4g over %d residuals (%d parameters), %d ensembles of %d seeds, fitting lattice r = %.4g mm\n",
            r->chi2, r->nres, r->k, r->evaluations, r->curve.seeds, p->r_fit);
+    bct_error err = {0}; /* the config was read before: no error expected */
+    if (fit_kinetics_report(stdout, p->setup.config, p->setup.over, p->setup.nover, r->dt, r->dt_se, &err))
+        fprintf(stderr, "bct fit: %s\n", err.msg);
     printf("%6s %-14s %10s %10s %8s %s\n", "day", "column", "measured", "model", "z", "");
     for (size_t i = 0; i < d->n; i++)
         for (int q = 0; q < OBS_N; q++) {

@@ -9,6 +9,7 @@
 
 #include "config.h"
 #include "inproc.h"
+#include "kinetics.h"
 
 static double now_s(void)
 {
@@ -83,7 +84,9 @@ const fit_family *fit_family_of(const char *config, const char *const *over, int
 }
 
 /* The config's geometry: lattice size, wound radius and layer width in
- * lattice steps (0 for a model without one), and its healing family. */
+ * lattice steps (0 for a model without one; negative: -(its width in mm),
+ * kept in mm because the config's rates are physical, fit_kinetics_physical),
+ * and its healing family. */
 static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, double *layer_steps,
                            const fit_family **fam, bct_error *err)
 {
@@ -101,6 +104,8 @@ static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, dou
     bct_params *p = (*fam)->layer_mm ? bct_config_params(c, BCT_ROLE_HEALING) : NULL;
     int rc = p ? bct_params_double(p, "active_layer_mm", 2.0, 0, 1e4, &layer, err) : 0;
     *layer_steps = layer / (2 * r);
+    if (!rc && p && fit_kinetics_physical(c))
+        *layer_steps = -layer;
     bct_params_destroy(p);
     bct_config_destroy(c);
     return rc;
@@ -122,7 +127,7 @@ static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm,
     for (int a = 0; a < 3; a++)
         widest = fmax(widest, s->axes_mm[a]);
     *r = widest / (2 * wound_steps);
-    *layer_mm = ls * 2 * *r * *N / nx;
+    *layer_mm = ls < 0 ? -ls : ls * 2 * *r * *N / nx;
     return 0;
 }
 
@@ -161,6 +166,13 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
             v[m++] = fmt("domain.%s=%.17g", key[a], s->axes_mm[a]);
     }
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
+    double kdt = fit_kinetics_step_days(s->config, s->over, s->nover, err);
+    if (kdt < 0) {
+        fit_strv_free(v, m);
+        return NULL;
+    }
+    if (kdt > 0) /* physical rates: converted at the config's step (kinetics.h) */
+        v[m++] = fmt("healing.%s=%.17g", "kinetics_dt_days", kdt);
     if (fam->layer_mm)
         v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
