@@ -143,13 +143,13 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_kinetics: seeds 1..%d, wound > 0 mm, 0 < dt <= 1 day\n", MAX_SEEDS);
         return 2;
     }
-    if (!lattice)
-        kv[nkv++] = "kinetics=physical";
     static curve cv[NRES];
     printf("ca-hcp convergence: wound %g mm, dt %g d, %d seeds, %s kinetics", wound, dt, S,
            lattice ? "lattice (old keys)" : "physical");
     for (size_t i = 0; i < nkv; i++)
         printf(" %s", kv[i]);
+    if (!lattice)
+        kv[nkv++] = "kinetics=physical";
     printf("\n");
     for (int q = 0; q < NRES; q++) {
         run_radius(radii[q], wound, dt, S, kv, nkv, &cv[q]);

@@ -3,6 +3,8 @@
  * domain, runs one CA step per scheduled step and reports the cavity. */
 #include "ca.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -26,6 +28,17 @@ static const bct_param *param_set(const bct_params *p, const char *key)
     return NULL;
 }
 
+/* "file:line: " of a key, or "" when it came from --set (line 0). */
+static const char *where(const bct_params *p, const bct_param *it)
+{
+    static char buf[512];
+    if (it->line > 0)
+        snprintf(buf, sizeof buf, "%s:%d: ", p->file ? p->file : "config", it->line);
+    else
+        buf[0] = 0;
+    return buf;
+}
+
 /* kinetics = physical: the rates in physical units (ca_kinetics.h), turned
  * into the lattice parameters for this domain's r and dt. The lattice keys
  * they replace are refused, so a config says each rate once. */
@@ -35,10 +48,10 @@ static int read_physical(ca_params *q, const bct_domain *dom, bct_params *p, bct
     for (int i = 0; lattice_keys[i]; i++) {
         const bct_param *it = param_set(p, lattice_keys[i]);
         if (it)
-            return bct_error_set(err, "%s:%d: [%s] %s is a lattice parameter: with kinetics = physical give "
+            return bct_error_set(err, "%s[%s] %s is a lattice parameter: with kinetics = physical give "
                                  "the rate (front_mm_per_day, mitosis_per_day, mitosis_strain_per_day, "
                                  "redistribution_mm; mobility as mobility_steps or mobility_mm2_per_day)",
-                                 p->file ? p->file : "config", it->line, p->section, lattice_keys[i]);
+                                 where(p, it), p->section, lattice_keys[i]);
     }
     /* Mobility: mobility_steps (default 4, per step whatever r: the lattice-scale
      * smoothing that sets the edge's roughness, so the edge front converges) or
@@ -46,8 +59,8 @@ static int read_physical(ca_params *q, const bct_domain *dom, bct_params *p, bct
      * only once sqrt(N_d lambda/6) 2r is well above 2r; README, "Physical kinetics"). */
     const bct_param *steps = param_set(p, "mobility_steps"), *diff = param_set(p, "mobility_mm2_per_day");
     if (steps && diff)
-        return bct_error_set(err, "%s:%d: [%s] mobility_mm2_per_day and mobility_steps both given: choose one",
-                             p->file ? p->file : "config", diff->line, p->section);
+        return bct_error_set(err, "%s[%s] mobility_mm2_per_day and mobility_steps both given: choose one",
+                             where(p, diff), p->section);
     long nd = 4;
     ca_kinetics k = ca_kinetics_default();
     if (bct_params_int(p, "mobility_steps", 4, 0, 10000, &nd, err) ||
@@ -121,7 +134,9 @@ static int read_params(ca_params *q, const bct_domain *dom, bct_params *p, bct_e
     if (steps > 254)
         return bct_error_set(err, "[%s] active_layer_mm = %g is more than 254 lattice steps",
                              p->section, q->active_layer_mm);
-    q->layer_sites = (int)(steps + 1e-9);
+    /* physical: the nearest whole number of steps (error <= r, not 2r); the
+     * old keys keep the floor, so existing configs run as before */
+    q->layer_sites = q->kinetics == CA_KINETICS_PHYSICAL ? (int)floor(steps + 0.5) : (int)(steps + 1e-9);
     /* physical rates on a lattice too coarse for the layer: no silent zero */
     if (q->kinetics == CA_KINETICS_PHYSICAL && q->active_layer == CA_LAYER_GEOMETRIC && q->layer_sites == 0 &&
         q->alpha0 + q->alpha1 > 0)

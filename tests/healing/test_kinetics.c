@@ -77,7 +77,7 @@ static void errors(void)
     CHECK(strstr(create_error(12, 0.5, a, 2), "p_edge is a lattice parameter") != NULL, "message: %s", create_error(12, 0.5, a, 2));
     const char *b[] = {"kinetics=physical", "mobility_steps=4", "mobility_mm2_per_day=1"};
     CHECK(strstr(create_error(12, 0.5, b, 3), "both given") != NULL, "message: %s", create_error(12, 0.5, b, 3));
-    const char *c[] = {"kinetics=physical", "active_layer_mm=0.5"};
+    const char *c[] = {"kinetics=physical", "active_layer_mm=0.4"};
     CHECK(strstr(create_error(12, 0.5, c, 2), "too coarse for the layer") != NULL, "message: %s", create_error(12, 0.5, c, 2));
     const char *d[] = {"kinetics=physical", "front_mm_per_day=50"};
     CHECK(strstr(create_error(12, 0.5, d, 2), "p_edge = ") != NULL, "message: %s", create_error(12, 0.5, d, 2));
@@ -126,6 +126,25 @@ static double max_diff(const double *a, const double *sa, const double *b, const
     return m;
 }
 
+/* At r = 0.5 mm and dt = 0.5 d the default physical rates are the thesis'
+ * lattice defaults: the same cavities, step for step. */
+static void same_as_thesis(void)
+{
+    bct_domain d = bct_domain_cube(40, 0.5, 10);
+    d.dt_days = 0.5, d.seed = 3;
+    const char *phys[] = {"kinetics=physical"}, *lat[] = {"redistribution_steps=30"}; /* Dx/2 of 60^3 */
+    ca *a = ca_run_make(&d, phys, 1), *b = ca_run_make(&d, lat, 1);
+    bct_error err = {0};
+    int same = 1, t;
+    for (t = 0; t < 40 && same && a->n_cav > 0; t++) {
+        ca_step(a, NULL, NULL, &err), ca_step(b, NULL, NULL, &err);
+        same = a->n_cav == b->n_cav && !memcmp(a->u, b->u, a->h.n);
+    }
+    CHECK(same, "physical defaults and lattice defaults differ at step %d", t);
+    printf("physical defaults = thesis lattice defaults for %d steps (40^3, 10 mm wound)\n", t);
+    ca_destroy(a), ca_destroy(b);
+}
+
 static void convergence(int S)
 {
     enum { DAYS = 60 };
@@ -150,6 +169,7 @@ int main(void)
 {
     conversion();
     errors();
+    same_as_thesis();
     convergence(ca_run_sanitized() ? 2 : 4);
     printf(fails || check_failures ? "kinetics: FAILED\n" : "kinetics: ok\n");
     return fails || check_failures ? 1 : 0;
