@@ -54,6 +54,11 @@ static const fit_family families[] = {
     {"ca-hcp", "healing.alpha1", 0.005, 0.9, "healing.alpha1=0.1", 1, 0},
     {"levelset", "healing.beta1_mm_per_day", 0.037, 6.7, "healing.beta1_mm_per_day=0.74", 0, 1},
 };
+/* ca-hcp with kinetics = physical (kinetics.h): the strain part as a rate,
+ * per day of the config's time scale (alpha1 = rate x the config's dt, the
+ * same range as alpha1 at dt = 0.5 d). */
+static const fit_family physical_family = {
+    "ca-hcp", "healing.mitosis_strain_per_day", 0.01, 1.8, "healing.mitosis_strain_per_day=0.2", 1, 0};
 
 static const fit_family *family_named(const char *plugin)
 {
@@ -66,7 +71,7 @@ static const fit_family *family_named(const char *plugin)
 static const fit_family *config_family(const bct_config *c, const char *config, bct_error *err)
 {
     const char *plugin = c->role[BCT_ROLE_HEALING].plugin;
-    const fit_family *f = family_named(plugin);
+    const fit_family *f = fit_kinetics_physical(c) ? &physical_family : family_named(plugin);
     if (!f)
         bct_error_set(err, "%s: [healing] plugin = %s: bct fit, diagnose and synth drive ca-hcp or levelset",
                       config, plugin ? plugin : "(none)");
