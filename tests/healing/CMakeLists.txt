@@ -37,6 +37,9 @@ if(TARGET bctfit AND TARGET prescribed)
   add_test(NAME healing_kinetics_fit COMMAND test_kinetics_fit ${CMAKE_CURRENT_SOURCE_DIR}/kinetics.ini
     ${CMAKE_CURRENT_SOURCE_DIR}/kinetics_lattice.ini ${CMAKE_CURRENT_SOURCE_DIR}/kinetics_data.csv)
   set_tests_properties(healing_kinetics_fit PROPERTIES LABELS "healing;fit")
+  if(BCT_SANITIZE)
+    set_tests_properties(healing_kinetics_fit PROPERTIES ENVIRONMENT "BCT_SANITIZE=1")
+  endif()
 endif()
 
 # prescribed lives in plugins/mechanics; skip its test if that tree lacks it
