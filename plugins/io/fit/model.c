@@ -9,6 +9,7 @@
 
 #include "config.h"
 #include "inproc.h"
+#include "kinetics.h"
 
 static double now_s(void)
 {
@@ -61,6 +62,11 @@ static const fit_family families[] = {
     {"ca-hcp", "healing.alpha1", 0.005, 0.9, "healing.alpha1=0.1", 1, 0},
     {"levelset", "healing.beta1_mm_per_day", 0.037, 6.7, "healing.beta1_mm_per_day=0.74", 0, 1},
 };
+/* ca-hcp with kinetics = physical (kinetics.h): the strain part as a rate,
+ * per day of the config's time scale (alpha1 = rate x the config's dt, the
+ * same range as alpha1 at dt = 0.5 d). */
+static const fit_family physical_family = {
+    "ca-hcp", "healing.mitosis_strain_per_day", 0.01, 1.8, "healing.mitosis_strain_per_day=0.2", 1, 0};
 
 static const fit_family *family_named(const char *plugin)
 {
@@ -73,7 +79,7 @@ static const fit_family *family_named(const char *plugin)
 static const fit_family *config_family(const bct_config *c, const char *config, bct_error *err)
 {
     const char *plugin = c->role[BCT_ROLE_HEALING].plugin;
-    const fit_family *f = family_named(plugin);
+    const fit_family *f = fit_kinetics_physical(c) ? &physical_family : family_named(plugin);
     if (!f)
         bct_error_set(err, "%s: [healing] plugin = %s: bct fit, diagnose and synth drive ca-hcp or levelset",
                       config, plugin ? plugin : "(none)");
@@ -91,7 +97,9 @@ const fit_family *fit_family_of(const char *config, const char *const *over, int
 }
 
 /* The config's geometry: lattice size, wound radius and layer width in
- * lattice steps (0 for a model without one), and its healing family. */
+ * lattice steps (0 for a model without one; negative: -(its width in mm),
+ * kept in mm because the config's rates are physical, fit_kinetics_physical),
+ * and its healing family. */
 static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, double *layer_steps,
                            const fit_family **fam, bct_error *err)
 {
@@ -109,6 +117,8 @@ static int config_geometry(const fit_setup *s, int *nx, double *wound_steps, dou
     bct_params *p = (*fam)->layer_mm ? bct_config_params(c, BCT_ROLE_HEALING) : NULL;
     int rc = p ? bct_params_double(p, "active_layer_mm", 2.0, 0, 1e4, &layer, err) : 0;
     *layer_steps = layer / (2 * r);
+    if (!rc && p && fit_kinetics_physical(c))
+        *layer_steps = -layer;
     bct_params_destroy(p);
     bct_config_destroy(c);
     return rc;
@@ -130,7 +140,7 @@ static int fit_geometry(const fit_setup *s, int *N, double *r, double *layer_mm,
     for (int a = 0; a < 3; a++)
         widest = fmax(widest, s->axes_mm[a]);
     *r = widest / (2 * wound_steps);
-    *layer_mm = ls * 2 * *r * *N / nx;
+    *layer_mm = ls < 0 ? -ls : ls * 2 * *r * *N / nx;
     return 0;
 }
 
@@ -169,6 +179,13 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
             v[m++] = fmt("domain.%s=%.17g", key[a], s->axes_mm[a]);
     }
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
+    double kdt = fit_kinetics_step_days(s->config, s->over, s->nover, err);
+    if (kdt < 0) {
+        fit_strv_free(v, m);
+        return NULL;
+    }
+    if (kdt > 0) /* physical rates: converted at the config's step (kinetics.h) */
+        v[m++] = fmt("healing.%s=%.17g", "kinetics_dt_days", kdt);
     if (fam->layer_mm)
         v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
