@@ -15,9 +15,23 @@ target_link_libraries(bctfit PUBLIC bctdata bcthost bctplugin bctcli bctjson Pkg
 add_executable(bct-synth synth_main.c)
 target_link_libraries(bct-synth PRIVATE bctfit)
 
-add_executable(bct-diagnose diagnose_main.c)
+add_executable(bct-diagnose diagnose_main.c cohort.c cohort_serial.c)
 pkg_check_modules(FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 target_link_libraries(bct-diagnose PRIVATE bctfit PkgConfig::FONTCONFIG)
+
+# bct diagnose --cohort on MPI ranks (issue 16): the same main and cohort
+# code with cohort_mpi.c as the engine. Open MPI from Debian (libopenmpi-dev,
+# openmpi-bin: .ci/setup installs them); -DBCT_MPI=OFF builds without it
+# (the serial cohort stays, --ranks N > 1 then says what is missing).
+# bct-mpi-local runs N local ranks in a private network namespace.
+option(BCT_MPI "build bct-diagnose-mpi (needs an MPI library: Open MPI)" ON)
+if(BCT_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  add_executable(bct-diagnose-mpi diagnose_main.c cohort.c cohort_mpi.c)
+  target_link_libraries(bct-diagnose-mpi PRIVATE bctfit PkgConfig::FONTCONFIG MPI::MPI_C)
+  configure_file(bct-mpi-local.sh ${BCT_BIN_DIR}/bct-mpi-local COPYONLY
+    FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+endif()
 
 add_executable(bct-fit fit_main.c)
 target_link_libraries(bct-fit PRIVATE bctfit)

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# bct-mpi-local N PROGRAM ARGS... - runs PROGRAM on N Open MPI ranks of this
+# machine without touching its network: inside a private network namespace
+# holding only loopback (as tests/framework/netns-run), with the transports
+# restricted to shared memory and loopback. `bct diagnose --cohort DIR
+# --ranks N` runs through it (installed as build/bin/bct-mpi-local).
+#
+# Open MPI 4.1 (Debian 12) names: btl self,vader (vader = shared memory),
+# pml ob1 (no UCX/OFI probing), btl_tcp_if_include and oob_tcp_if_include
+# lo (the launcher's out-of-band channel on loopback). --oversubscribe: N may
+# exceed the cores (this 2-core machine). As root (CI) Open MPI refuses to
+# start without --allow-run-as-root.
+#
+# On a cluster this script is not used: run the same program under the
+# site's launcher, which knows the hosts and the network, e.g.
+#   mpirun -n 64 --hostfile hosts build/bin/bct-diagnose-mpi --config C --cohort DIR --out OUT
+#   srun -n 64 build/bin/bct-diagnose-mpi --config C --cohort DIR --out OUT
+set -euo pipefail
+if [ $# -lt 2 ] || ! [[ $1 =~ ^[1-9][0-9]*$ ]]; then
+  echo "usage: bct-mpi-local N PROGRAM [ARGS...]  (N ranks, private network namespace)" >&2
+  exit 2
+fi
+if [ "${BCT_IN_NETNS:-}" != 1 ]; then
+  if [ "$(id -u)" = 0 ]; then
+    exec unshare -n env BCT_IN_NETNS=1 "$0" "$@"
+  else
+    exec unshare -rn env BCT_IN_NETNS=1 "$0" "$@"
+  fi
+fi
+ip link set lo up
+n=$1; shift
+root=()
+[ "$(id -u)" = 0 ] && root=(--allow-run-as-root)
+exec mpirun "${root[@]}" -n "$n" --oversubscribe --bind-to none \
+  --mca pml ob1 --mca btl self,vader --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo \
+  "$@"
