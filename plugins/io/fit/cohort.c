@@ -247,6 +247,7 @@ static void run_patient(const cohort_opts *o, int i, const char *name, const cha
     bct_error err = {0};
     memset(r, 0, sizeof *r);
     r->index = (uint32_t)i, r->rank = (uint32_t)rank;
+    r->confidence = r->ic_delta = r->rmse_base = r->rmse_ext = NAN;
     d.data = path;
     if (diag_run(&d, &rep, &err) || write_outputs(&rep, o, stem, tmp, r, &err)) {
         r->error = error_naming(path, err.msg);
@@ -397,26 +398,110 @@ static int keep(const cohort_opts *o, char **names, int n, result *r, result *re
     return rc;
 }
 
-/* Rank 0 receives the results of every other rank's patients (i mod size). */
-static int gather(const cohort_opts *o, char **names, int n, int size, result *res)
+/* ---- who diagnoses which patient ----
+ * Self-scheduling: a rank asks rank 0 for the next patient when it is
+ * free, so a rank that drew a long diagnosis takes fewer patients. Which
+ * rank runs a patient changes nothing in its result (same options, same
+ * seeds), so the bytes are the serial run's whatever the rank count and the
+ * order. Rank 0 diagnoses too, on a second thread (MPI FUNNELED: only the
+ * main thread talks to the other ranks and writes files). */
+
+enum { TAG_READY = 1, TAG_RESULT = 2, TAG_WORK = 3 };
+
+typedef struct sched {
+    const cohort_opts *o;
+    char **names;
+    const char *tmp;
+    int n, next, size;
+    GMutex lock;
+    GAsyncQueue *done;          /* results of rank 0's own patients (result *) */
+} sched;
+
+/* The next patient's index, or -1 when all are handed out. */
+static int take_next(sched *s)
 {
-    int rc = 0;
-    for (int src = 1; src < size; src++)
-        for (int i = src; i < n; i += size) {
+    g_mutex_lock(&s->lock);
+    int i = s->next < s->n ? s->next++ : -1;
+    g_mutex_unlock(&s->lock);
+    return i;
+}
+
+static void diagnose_one(sched *s, int i, int rank, result *r)
+{
+    run_patient(s->o, i, s->names[i], s->tmp, rank, r);
+    fprintf(stderr, "bct-diagnose: patient %d/%d %s (rank %d of %d): %s, %.1f s\n", i + 1, s->n, s->names[i],
+            rank, s->size, r->ok ? r->selected : "failed", r->seconds);
+}
+
+/* Rank 0's own diagnoses (the thread's body). */
+static gpointer local_worker(gpointer data)
+{
+    sched *s = data;
+    for (int i; (i = take_next(s)) >= 0;) {
+        result *r = g_new(result, 1);
+        diagnose_one(s, i, 0, r);
+        g_async_queue_push(s->done, r);
+    }
+    return NULL;
+}
+
+/* Ranks other than 0: ask, diagnose, send, until told -1. */
+static int remote_worker(sched *s, int rank)
+{
+    int rc = cohort_par_send(0, "", 0, TAG_READY);
+    for (;;) {
+        void *buf;
+        size_t len;
+        int tag, i = -1;
+        if (rc || cohort_par_recv(0, &buf, &len, &tag))
+            return -1;
+        if (len == sizeof i)
+            memcpy(&i, buf, sizeof i);
+        free(buf);
+        if (i < 0 || i >= s->n)
+            return rc;
+        result r;
+        diagnose_one(s, i, rank, &r);
+        GByteArray *b = result_pack(&r);
+        rc = cohort_par_send(0, b->data, b->len, TAG_RESULT);
+        g_byte_array_unref(b);
+        result_clear(&r);
+    }
+}
+
+/* Rank 0's main thread: hands out patients, keeps every result. */
+static int master(sched *s, result *res)
+{
+    int received = 0, stopped = 0, rc = 0;
+    GThread *t = g_thread_new("cohort-rank0", local_worker, s);
+    while (received < s->n || stopped < s->size - 1) {
+        int busy = 0, src, tag;
+        size_t len;
+        for (result *r; (r = g_async_queue_try_pop(s->done)); g_free(r))
+            rc |= keep(s->o, s->names, s->n, r, res), received++, busy = 1;
+        if (cohort_par_probe(&src, &tag, &len)) {
             void *buf;
-            size_t len;
-            int tag;
             result r;
             if (cohort_par_recv(src, &buf, &len, &tag))
-                return -1;
-            if (result_unpack(buf, len, &r) || (int)r.index != tag) {
-                fprintf(stderr, "bct-diagnose: rank %d sent a truncated result\n", src);
-                result_clear(&r), rc = -1;
-            } else {
-                rc |= keep(o, names, n, &r, res);
+                return cohort_par_abort(COHORT_ERROR), -1;
+            if (tag == TAG_RESULT) {
+                if (result_unpack(buf, len, &r)) {
+                    fprintf(stderr, "bct-diagnose: rank %d sent a truncated result\n", src);
+                    cohort_par_abort(COHORT_ERROR);
+                }
+                rc |= keep(s->o, s->names, s->n, &r, res), received++;
             }
             free(buf);
+            int i = take_next(s);
+            stopped += i < 0;
+            if (cohort_par_send(src, &i, sizeof i, TAG_WORK))
+                cohort_par_abort(COHORT_ERROR);
+            busy = 1;
         }
+        if (!busy)
+            cohort_par_nap();
+    }
+    g_thread_join(t);
     return rc;
 }
 
@@ -440,27 +525,25 @@ int cohort_run(const cohort_opts *o, int rank, int size)
         fprintf(stderr, "bct-diagnose: no temporary directory or memory\n");
         cohort_par_abort(COHORT_ERROR);
     }
-    for (int i = 0; rank == 0 && i < n; i++)
-        res[i].rank = UINT32_MAX; /* not yet received */
-    for (int i = rank; i < n; i += size) {
-        result r;
-        run_patient(o, i, names[i], tmp, rank, &r);
-        fprintf(stderr, "bct-diagnose: patient %d/%d %s (rank %d of %d): %s, %.1f s\n", i + 1, n, names[i],
-                rank, size, r.ok ? r.selected : "failed", r.seconds);
-        if (rank == 0) {
-            rc |= keep(o, names, n, &r, res);
+    sched s = {.o = o, .names = names, .tmp = tmp, .n = n, .size = size};
+    g_mutex_init(&s.lock);
+    int code;
+    if (rank) {
+        code = remote_worker(&s, rank) ? COHORT_ERROR : COHORT_OK;
+    } else {
+        for (int i = 0; i < n; i++)
+            res[i].rank = UINT32_MAX; /* not yet received */
+        if (size == 1) {
+            for (int i; (i = take_next(&s)) >= 0;) {
+                result r;
+                diagnose_one(&s, i, 0, &r);
+                rc |= keep(o, names, n, &r, res);
+            }
         } else {
-            GByteArray *b = result_pack(&r);
-            rc |= cohort_par_send(b->data, b->len, i);
-            g_byte_array_unref(b);
-            result_clear(&r);
+            s.done = g_async_queue_new();
+            rc |= master(&s, res);
+            g_async_queue_unref(s.done);
         }
-    }
-    g_rmdir(tmp);
-    g_free(tmp);
-    int code = rc ? COHORT_ERROR : COHORT_OK;
-    if (rank == 0) {
-        rc |= gather(o, names, n, size, res);
         rc |= write_summary(o, names, res, n, size, now_s() - t0);
         int failed = 0;
         for (int i = 0; i < n; i++)
@@ -468,6 +551,9 @@ int cohort_run(const cohort_opts *o, int rank, int size)
         free(res);
         code = rc ? COHORT_ERROR : failed ? COHORT_SOME_FAILED : COHORT_OK;
     }
+    g_mutex_clear(&s.lock);
+    g_rmdir(tmp);
+    g_free(tmp);
     g_strfreev(names);
     return code;
 }

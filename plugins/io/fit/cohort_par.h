@@ -3,8 +3,12 @@
  * process (cohort_serial.c). cohort.c calls only these; which file is
  * linked decides the binary: bct-diagnose (serial) or bct-diagnose-mpi.
  *
- * Only rank 0 writes files; every other rank sends its patients' results
- * to rank 0 as one byte buffer each (cohort.c packs them). */
+ * Only rank 0's main thread calls these after init (MPI_THREAD_FUNNELED):
+ * rank 0 hands out patients and writes every file, the other ranks ask for
+ * work and send their results as byte buffers (cohort.c packs them).
+ * Every wait tests and sleeps: Open MPI's blocking calls poll a core at
+ * 100%, and a waiting rank would take the core another rank computes on
+ * when ranks outnumber cores (this 2-core machine under load). */
 #ifndef BCT_FIT_COHORT_PAR_H
 #define BCT_FIT_COHORT_PAR_H
 
@@ -14,13 +18,15 @@
 int  cohort_par_init(int *argc, char ***argv, int *rank, int *size);
 /* 1 in the MPI binary, 0 in the serial one. */
 int  cohort_par_is_mpi(void);
-/* A worker's result for rank 0 (tag: the patient's index). Blocks until
- * rank 0 has it, sleeping between checks so that a waiting rank does not
- * spin on a core another rank needs. 0, or -1. */
-int  cohort_par_send(const void *buf, size_t n, int tag);
-/* On rank 0: the next message from rank src; *buf malloc'd (caller frees),
- * *tag its patient. 0, or -1. */
+/* Sends n bytes to rank dest with tag; returns when buf may be reused. 0, or -1. */
+int  cohort_par_send(int dest, const void *buf, size_t n, int tag);
+/* 1 when a message waits (its source, tag and size in *src, *tag, *n), 0 when none. */
+int  cohort_par_probe(int *src, int *tag, size_t *n);
+/* The next message from src (any tag), waiting for it; *buf malloc'd
+ * (caller frees), *tag its tag. 0, or -1. */
 int  cohort_par_recv(int src, void **buf, size_t *n, int *tag);
+/* Sleeps a little: what a rank does between probes. */
+void cohort_par_nap(void);
 /* Ends every rank with code (rank 0 cannot write: nobody would receive). */
 void cohort_par_abort(int code);
 void cohort_par_finish(void);

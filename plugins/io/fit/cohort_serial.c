@@ -13,11 +13,17 @@ int cohort_par_init(int *argc, char ***argv, int *rank, int *size)
 
 int cohort_par_is_mpi(void) { return 0; }
 
-/* Never called with one rank. */
-int cohort_par_send(const void *buf, size_t n, int tag)
+/* With one rank there is nobody to talk to: never called. */
+int cohort_par_send(int dest, const void *buf, size_t n, int tag)
 {
-    (void)buf, (void)n, (void)tag;
+    (void)dest, (void)buf, (void)n, (void)tag;
     return -1;
+}
+
+int cohort_par_probe(int *src, int *tag, size_t *n)
+{
+    (void)src, (void)tag, (void)n;
+    return 0;
 }
 
 int cohort_par_recv(int src, void **buf, size_t *n, int *tag)
@@ -25,6 +31,8 @@ int cohort_par_recv(int src, void **buf, size_t *n, int *tag)
     (void)src, (void)buf, (void)n, (void)tag;
     return -1;
 }
+
+void cohort_par_nap(void) {}
 
 void cohort_par_abort(int code) { exit(code); }
 
