@@ -76,3 +76,17 @@ add_dependencies(test_json_names bct-diagnose ca-hcp prescribed)
 add_test(NAME fit_json_names COMMAND test_json_names $<TARGET_FILE:bct-diagnose>
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/json_names)
 set_tests_properties(fit_json_names PROPERTIES LABELS "fit" TIMEOUT 120)
+
+# bct diagnose --cohort: three patients and a bad series, serially and on 2
+# MPI ranks (mpirun in a private network namespace, bct-mpi-local): verdicts,
+# the bad file named, the outputs byte-identical. Open MPI's own allocations
+# at exit are not ours to suppress: nosan.
+if(BCT_MPI)
+  add_test(NAME fit_cohort COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cohort.sh ${BCT_BIN_DIR}
+    ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cohort mpi)
+  set_tests_properties(fit_cohort PROPERTIES LABELS "fit;nosan" TIMEOUT 300)
+endif()
+# the serial cohort alone, also in the sanitizer build
+add_test(NAME fit_cohort_serial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cohort.sh ${BCT_BIN_DIR}
+  ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cohort_serial serial)
+set_tests_properties(fit_cohort_serial PROPERTIES LABELS "fit" TIMEOUT 300)
