@@ -16,6 +16,7 @@
 #   mpirun -n 64 --hostfile hosts build/bin/bct-diagnose-mpi --config C --cohort DIR --out OUT
 #   srun -n 64 build/bin/bct-diagnose-mpi --config C --cohort DIR --out OUT
 set -euo pipefail
+case ${1:-} in -h|--help) sed -n '2,18p' "$0"; exit 0;; esac
 if [ $# -lt 2 ] || ! [[ $1 =~ ^[1-9][0-9]*$ ]]; then
   echo "usage: bct-mpi-local N PROGRAM [ARGS...]  (N ranks, private network namespace)" >&2
   exit 2

@@ -42,7 +42,8 @@ static const char *usage =
     "  -c is --config, -d --data, -o --json, -s --set; --opt=value works too; --version\n"
     "example:\n"
     "  bct diagnose --config examples/diagnose.ini --data examples/thesis_table_4_1.csv \\\n"
-    "               --until 13 --json out/thesis.json\n";
+    "               --until 13 --json out/thesis.json\n"
+    "  bct diagnose --config examples/diagnose.ini --cohort patients/ --out out/cohort --ranks 2\n";
 
 /* PATH with its .json suffix replaced by suffix. Caller frees. */
 static char *beside(const char *json, const char *suffix)
