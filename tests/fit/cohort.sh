@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # cohort.sh BINDIR CONFIG WORKDIR [serial|mpi] - bct diagnose --cohort (issue
-# 16): three synthetic patients (nothing hidden, a lag, a seroma; bct synth,
-# 30^3) and one bad series diagnosed serially and, with `mpi`, on 2 MPI ranks
-# (--ranks 2: bct-mpi-local, a private network namespace with loopback only).
+# 16): three synthetic patients (nothing hidden, a lag, a seroma in HDF5;
+# bct synth, 30^3) and one bad series diagnosed serially and, with `mpi`, on
+# 2 MPI ranks (--ranks 2: bct-mpi-local, a private network namespace with
+# loopback only).
 # Asserts each patient's verdict, the bad file named on stderr and in
 # cohort.json with the others' results written (exit code 3), and every
 # output byte-identical between the serial and the 2-rank run (timing.tsv
@@ -12,9 +13,9 @@ bin=$1 config=$2 work=$3 mode=${4:-mpi}
 rm -rf "$work" && mkdir -p "$work/coh" && cd "$work" || exit 1
 fails=0
 fail() { echo "FAIL: $*" >&2; fails=$((fails + 1)); }
-for e in none lag seroma; do
-  "$bin/bct" synth --config "$config" --effect $e --days 0,7,14,28,42,56 --noise volume=0.03 \
-    --noise diam=0.5 --noise centroid=0.3 --seed 11 --lattice 30 --out coh/p_$e.csv > /dev/null ||
+for e in none:csv lag:csv seroma:h5; do # a cohort may mix CSV and HDF5
+  "$bin/bct" synth --config "$config" --effect ${e%:*} --days 0,7,14,28,42,56 --noise volume=0.03 \
+    --noise diam=0.5 --noise centroid=0.3 --seed 11 --lattice 30 --out coh/p_${e%:*}.${e#*:} > /dev/null ||
     fail "bct synth --effect $e"
 done
 printf 'day,volume_cm3\n0,60\n7,nan\n14,30\n' > coh/bad.csv

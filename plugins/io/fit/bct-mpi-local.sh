@@ -9,7 +9,9 @@
 # pml ob1 (no UCX/OFI probing), btl_tcp_if_include and oob_tcp_if_include
 # lo (the launcher's out-of-band channel on loopback). --oversubscribe: N may
 # exceed the cores (this 2-core machine). As root (CI) Open MPI refuses to
-# start without --allow-run-as-root.
+# start without --allow-run-as-root. -q: no "the job has been aborted" notice
+# when rank 0 exits with 3 (a bad series; every result was written); a
+# crashed rank still prints its backtrace and mpirun its signal's code.
 #
 # On a cluster this script is not used: run the same program under the
 # site's launcher, which knows the hosts and the network, e.g.
@@ -32,6 +34,6 @@ ip link set lo up
 n=$1; shift
 root=()
 [ "$(id -u)" = 0 ] && root=(--allow-run-as-root)
-exec mpirun "${root[@]}" -n "$n" --oversubscribe --bind-to none \
+exec mpirun -q "${root[@]}" -n "$n" --oversubscribe --bind-to none \
   --mca pml ob1 --mca btl self,vader --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo \
   "$@"
