@@ -287,6 +287,14 @@ static void number_or_dash(FILE *f, double v)
     isfinite(v) ? fprintf(f, "\t%.6g", v) : fputs("\t-", f);
 }
 
+/* The first n bytes of s as one TSV cell: a tab or newline (a file name
+ * may hold them) becomes a space. cohort.json keeps the exact text. */
+static void cell(FILE *f, const char *s, size_t n)
+{
+    for (size_t k = 0; k < n && s[k]; k++)
+        fputc(s[k] == '\t' || s[k] == '\n' || s[k] == '\r' ? ' ' : s[k], f);
+}
+
 /* cohort.tsv (and the same table on stdout): one row a patient. */
 static void write_table(FILE *f, const cohort_opts *o, char **names, const result *res, int n)
 {
@@ -294,12 +302,13 @@ static void write_table(FILE *f, const cohort_opts *o, char **names, const resul
           "\tunit\tnot_named\terror\n", f);
     for (int i = 0; i < n; i++) {
         const result *r = &res[i];
-        fprintf(f, "%.*s\t%s/%s\t%s", (int)stem_len(names[i]), names[i], o->dir, names[i],
-                r->ok ? r->selected : "ERROR");
+        cell(f, names[i], stem_len(names[i])), fputc('\t', f);
+        cell(f, o->dir, SIZE_MAX), fputc('/', f), cell(f, names[i], SIZE_MAX);
+        fprintf(f, "\t%s", r->ok ? r->selected : "ERROR");
         number_or_dash(f, r->confidence), number_or_dash(f, r->ic_delta);
         number_or_dash(f, r->rmse_base), number_or_dash(f, r->rmse_ext);
-        fprintf(f, "\t%s\t%s\t%s\n", r->unit ? r->unit : "-", r->refused ? r->refused : "-",
-                r->error ? r->error : "-");
+        fprintf(f, "\t%s\t%s\t", r->unit ? r->unit : "-", r->refused ? r->refused : "-");
+        cell(f, r->error ? r->error : "-", SIZE_MAX), fputc('\n', f);
     }
 }
 
@@ -361,9 +370,11 @@ static int write_summary(const cohort_opts *o, char **names, const result *res, 
     if (t) {
         double busy = 0;
         fprintf(t, "# wall %.3f s on %d rank(s)\npatient\trank\tseconds\n", wall, size);
-        for (int i = 0; i < n; i++)
-            fprintf(t, "%.*s\t%u\t%.3f\n", (int)stem_len(names[i]), names[i], res[i].rank, res[i].seconds),
-                busy += res[i].seconds;
+        for (int i = 0; i < n; i++) {
+            cell(t, names[i], stem_len(names[i]));
+            fprintf(t, "\t%u\t%.3f\n", res[i].rank, res[i].seconds);
+            busy += res[i].seconds;
+        }
         fprintf(t, "# sum of the patients' wall times %.3f s\n", busy);
         rc |= fclose(t) ? -1 : 0;
     }
