@@ -83,6 +83,7 @@ static int cli_count(const char *s, int *v)
     return 0;
 }
 
+/* --ranks N: main's, not a diagnosis option (the callbacks' data is diag_opts). */
 static int ranks = 1;
 
 static gboolean diagnose_option(const gchar *name, const gchar *value, gpointer data, GError **error)
