@@ -210,6 +210,9 @@ int main(int argc, char **argv)
     int rank = 0, size = 1;
     if (cohort_par_init(&argc, &argv, &rank, &size))
         return 1;
+    /* Rank 0 prints the help and the cohort's table; N copies of them help nobody. */
+    if (rank > 0 && !freopen("/dev/null", "w", stdout))
+        return 1;
     int rc = diagnose_main(argc, argv, rank, size);
     cohort_par_finish();
     return rc;
