@@ -2,11 +2,12 @@
  * patient's series in DIR, each with its own result, and one summary
  * naming every patient's verdict (issue 16, "Speed and scale").
  *
- * Work unit: one patient's whole diagnosis. Patient i (files sorted by
- * name) runs on rank i mod size with the same options and seeds whatever
- * the rank count, so every result is bit-identical to the serial run's
- * (the cohort test compares the bytes). Rank 0 writes every file: the
- * others send theirs (cohort_par.h).
+ * Work unit: one patient's whole diagnosis. Patients (files sorted by
+ * name) are handed out by rank 0 to whichever rank is free (self-
+ * scheduling), each with the same options and seeds whatever rank runs it,
+ * so every result is bit-identical to the serial run's for any rank count
+ * and order (the cohort test compares the bytes). Rank 0 writes every
+ * file: the others send theirs (cohort_par.h).
  *
  * OUT/<stem>.json, OUT/<stem>.png, OUT/<stem>-extended.ini per patient (as
  * bct diagnose writes them; the JSON's `seconds` is null: run time is not a
