@@ -72,6 +72,15 @@ add_test(NAME fit_from_surgery COMMAND test_fit_from_surgery ${CMAKE_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/from_surgery)
 set_tests_properties(fit_from_surgery PROPERTIES LABELS "fit" TIMEOUT 60)
 
+# an ensemble's seeds on 1 and 2 threads give bit-identical curves, for
+# the reduced and the coupled model
+add_executable(test_fit_threads test_threads.c)
+target_link_libraries(test_fit_threads PRIVATE bctfit)
+add_dependencies(test_fit_threads ca-hcp prescribed neohookean tgf-implicit)
+add_test(NAME fit_threads COMMAND test_fit_threads ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_SOURCE_DIR}/examples/default.ini)
+set_tests_properties(fit_threads PROPERTIES LABELS "fit" TIMEOUT 300)
+
 # bct fit / bct diagnose refuse what they cannot fit: exit code 1, file named
 add_test(NAME fit_cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors.sh ${BCT_BIN_DIR}
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cli_errors)

@@ -34,6 +34,10 @@ ip link set lo up
 n=$1; shift
 root=()
 [ "$(id -u)" = 0 ] && root=(--allow-run-as-root)
-exec mpirun -q "${root[@]}" -n "$n" --oversubscribe --bind-to none \
+# Each rank runs its ensembles' seeds on OpenMP threads (plugins/io/fit/
+# model.c): the cores shared out among the ranks, unless the user says.
+cores=$(nproc 2>/dev/null || echo 1)
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-$(( cores / n > 0 ? cores / n : 1 ))}
+exec mpirun -q "${root[@]}" -n "$n" --oversubscribe --bind-to none -x OMP_NUM_THREADS \
   --mca pml ob1 --mca btl self,vader --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo \
   "$@"

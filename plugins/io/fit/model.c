@@ -7,6 +7,9 @@
 #include <string.h>
 #include <time.h>
 
+#include <glib.h>
+#include <omp.h>
+
 #include "config.h"
 #include "inproc.h"
 #include "kinetics.h"
@@ -250,10 +253,30 @@ static int rows_push(run_rows *r, const bct_cavity *cav)
     return 0;
 }
 
+static int copy_rows(run_rows *dst, const run_rows *src)
+{
+    dst->o = malloc((size_t)(src->n ? src->n : 1) * sizeof *dst->o);
+    if (!dst->o)
+        return -1;
+    memcpy(dst->o, src->o, (size_t)src->n * sizeof *dst->o);
+    dst->n = dst->cap = src->n;
+    return 0;
+}
+
+/* Loading a config and creating or destroying a run load plugins with
+ * libltdl, which keeps global state (lt_dlerror, its handle list) and is
+ * not thread-safe; bct_plugin_search_path has a static buffer. So the
+ * seeds of an ensemble, run on threads, take this lock for those calls
+ * only: the steps themselves touch nothing shared (every plugin instance
+ * owns its state, its GSL generator and its CHOLMOD workspace). */
+static GMutex load_lock;
+
 /* One run of the config c: its cavity at every step until it ends. */
 static int run_one(const bct_config *c, run_rows *r, bct_error *err)
 {
+    g_mutex_lock(&load_lock);
     bct_inproc *ip = bct_inproc_create(c, err);
+    g_mutex_unlock(&load_lock);
     if (!ip)
         return -1;
     bct_inproc_result res;
@@ -275,19 +298,80 @@ static int run_one(const bct_config *c, run_rows *r, bct_error *err)
         if (res.ended)
             break;
     }
+    g_mutex_lock(&load_lock);
     bct_inproc_destroy(ip);
+    g_mutex_unlock(&load_lock);
     return rc;
 }
 
-static int copy_rows(run_rows *dst, const run_rows *src)
+/* Seed k of the ensemble (run.seed = seed0 + k): the config with the
+ * overrides all[0 .. nv-1] and its own seed, run into r. Thread-safe. */
+static int run_seed(const fit_setup *s, char *const *all, int nv, int k, run_rows *r, bct_error *err)
 {
-    dst->o = malloc((size_t)(src->n ? src->n : 1) * sizeof *dst->o);
-    if (!dst->o)
-        return -1;
-    memcpy(dst->o, src->o, (size_t)src->n * sizeof *dst->o);
-    dst->n = dst->cap = src->n;
-    return 0;
+    const char **ov = malloc((size_t)(nv + 1) * sizeof *ov);
+    char seed[64];
+    if (!ov)
+        return bct_error_set(err, "fit: out of memory");
+    memcpy(ov, all, (size_t)nv * sizeof *ov);
+    snprintf(seed, sizeof seed, "run.seed=%d", k + (s->seed0 > 0 ? s->seed0 : 1));
+    ov[nv] = seed;
+    g_mutex_lock(&load_lock);
+    bct_config *c = bct_config_load(s->config, NULL, ov, nv + 1, err);
+    g_mutex_unlock(&load_lock);
+    int rc = !c || run_one(c, r, err);
+    g_mutex_lock(&load_lock);
+    bct_config_destroy(c);
+    g_mutex_unlock(&load_lock);
+    free(ov);
+    return rc ? -1 : 0;
 }
+
+/* Threads for an ensemble of S seeds: s->threads, or OpenMP's default
+ * (OMP_NUM_THREADS, else the cores), at most S. */
+static int ensemble_threads(const fit_setup *s, int S)
+{
+    int t = s->threads > 0 ? s->threads : omp_get_max_threads();
+    return t < 1 ? 1 : t > S ? S : t;
+}
+
+/* Runs seeds 0..S-1 into runs[], on threads (each seed is independent, so
+ * the curves do not depend on the thread count: fit_threads); a
+ * deterministic family runs seed 0 once and copies it. The first failing
+ * seed's error goes to err. */
+static int run_seeds(const fit_setup *s, const fit_family *fam, char *const *all, int nv, int S, run_rows *runs,
+                     bct_error *err)
+{
+    int n = fam->deterministic ? 1 : S, rc = 0;
+    bct_error *errs = calloc((size_t)n, sizeof *errs);
+    int *rcs = calloc((size_t)n, sizeof *rcs);
+    if (!errs || !rcs) {
+        free(errs), free(rcs);
+        return bct_error_set(err, "fit: out of memory");
+    }
+    int T = ensemble_threads(s, n);
+    /* OpenBLAS (Debian's libblas, under CHOLMOD and LAPACK in the FE
+     * plugin) starts threads of its own: two seeds each factorising on two
+     * BLAS threads oversubscribe two cores (a 20^3 coupled ensemble took
+     * 7.0 s on 2 seed threads against 2.1 s on 1; 1.34 s with BLAS on one
+     * thread). OpenBLAS reads this when the plugin first loads it; a
+     * user's own setting wins. */
+    if (T > 1)
+        setenv("OPENBLAS_NUM_THREADS", "1", 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(T)
+    for (int k = 0; k < n; k++)
+        rcs[k] = run_seed(s, all, nv, k, &runs[k], &errs[k]);
+    for (int k = 0; k < n && !rc; k++)
+        if (rcs[k]) {
+            *err = errs[k];
+            rc = -1;
+        }
+    for (int k = n; k < S && !rc; k++) /* the same curve for every seed: spread 0 */
+        if ((rc = copy_rows(&runs[k], &runs[0])))
+            bct_error_set(err, "fit: out of memory");
+    free(errs), free(rcs);
+    return rc;
+}
+
 
 static int accumulate(fit_curve *out, run_rows *runs, int S, const fit_setup *s, bct_error *err)
 {
@@ -338,20 +422,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
         return bct_error_set(err, "fit: out of memory");
     }
     const fit_family *fam = s->family ? s->family : fit_family_of(s->config, s->over, s->nover, err);
-    char seed[64];
-    all[nv] = seed;
-    rc = !fam;
-    for (int k = 0; k < S && !rc; k++) {
-        if (k > 0 && fam->deterministic) { /* the same curve for every seed: spread 0 */
-            if ((rc = copy_rows(&runs[k], &runs[0])))
-                bct_error_set(err, "fit: out of memory");
-            continue;
-        }
-        snprintf(seed, sizeof seed, "run.seed=%d", k + (s->seed0 > 0 ? s->seed0 : 1));
-        bct_config *c = bct_config_load(s->config, NULL, (const char *const *)all, nv + 1, err);
-        rc = !c || run_one(c, &runs[k], err);
-        bct_config_destroy(c);
-    }
+    rc = !fam || run_seeds(s, fam, all, nv, S, runs, err);
     if (!rc)
         rc = accumulate(out, runs, S, s, err);
     for (int k = 0; k < S; k++)

@@ -46,6 +46,8 @@ typedef struct fit_setup {
                                    initial cavity and the initial volume is fitted (fit.h) */
     double volume_error;        /* > 0: the volumes' measurement sd as a fraction of the value,
                                    given (a published error) instead of estimated */
+    int   threads;              /* threads an ensemble's seeds run on (0 = OpenMP's default:
+                                   OMP_NUM_THREADS, else the cores); the curves do not depend on it */
 } fit_setup;
 
 typedef struct fit_curve {
