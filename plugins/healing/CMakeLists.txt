@@ -6,7 +6,7 @@ add_library(healing_mech_obj OBJECT mechanisms.c)
 target_include_directories(healing_mech_obj PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(healing_mech_obj PUBLIC bctnum bctplugin PkgConfig::GSL)
 
-set(CA_HCP_SOURCES ca_plugin.c ca_stages.c ca_band.c ca_reference.c ca_kinetics.c)
+set(CA_HCP_SOURCES ca_plugin.c ca_stages.c ca_band.c ca_reference.c)
 # The diffusion rows vectorise at -O3 (same arithmetic order, no fast-math).
 set_source_files_properties(ca_band.c PROPERTIES COMPILE_OPTIONS "-O3")
 add_library(ca_hcp_obj OBJECT ${CA_HCP_SOURCES})

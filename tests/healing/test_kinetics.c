@@ -1,4 +1,4 @@
-/* test_kinetics.c - ca-hcp's physical kinetics (plugins/healing/ca_kinetics.h):
+/* test_kinetics.c - ca-hcp's physical kinetics (plugins/common/ca_kinetics.h):
  * the conversion's numbers and scalings, the errors at its limits, and the
  * convergence claim: at the same physical rates, the 20 mm wound's volume
  * curve on the 30^3 lattice (r = 1 mm) agrees with the 60^3 one (r = 0.5 mm)

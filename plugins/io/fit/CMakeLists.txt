@@ -9,7 +9,7 @@ target_link_libraries(bctdata PUBLIC bctplugin ${HDF5_HL_LIBRARIES} ${HDF5_C_LIB
 
 add_library(bctfit STATIC model.c fit.c synth.c cli.c diagnose.c diagnose_out.c kinetics.c)
 target_include_directories(bctfit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-# kinetics.c reads ca-hcp's physical rates (plugins/healing/ca_kinetics.h)
+# kinetics.c reads ca-hcp's physical rates (plugins/common/ca_kinetics.h)
 # OpenMP: an ensemble's seeds run on threads (model.c; the curves do not
 # depend on the thread count: fit_threads)
 find_package(OpenMP REQUIRED COMPONENTS C)

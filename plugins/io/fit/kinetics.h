@@ -1,5 +1,5 @@
 /* kinetics.h - the fitting layer's view of ca-hcp's physical kinetics
- * ([healing] kinetics = physical, plugins/healing/ca_kinetics.h): whether a
+ * ([healing] kinetics = physical, plugins/common/ca_kinetics.h): whether a
  * config uses it, and the physical rates a fitted time scale stands for.
  *
  * The model runs in steps (dt_days = 1, model.h), and ca-hcp converts the
