@@ -45,10 +45,13 @@ void cli_setup_entries(fit_setup *s, char ***sets, GOptionEntry *e)
         {"lattice", 0, 0, G_OPTION_ARG_INT, &s->lattice, NULL, NULL},
         {"seeds", 0, 0, G_OPTION_ARG_INT, &s->seeds, NULL, NULL},
         {"first-seed", 0, 0, G_OPTION_ARG_INT, &s->seed0, NULL, NULL},
+        {"mech-voxel-mm", 0, 0, G_OPTION_ARG_DOUBLE, &s->mech_voxel_mm, NULL, NULL},
     };
     memcpy(e, setup, sizeof setup);
     if (!s->seed0)
         s->seed0 = 1; /* what 0 means (model.h), so that a given 0 is refused */
+    if (!s->mech_voxel_mm)
+        s->mech_voxel_mm = FIT_MECH_VOXEL_MM; /* a given 0: the config's own mesh */
 }
 
 static int int_in(const bct_cli *cli, const char *opt, int v, int lo, int hi, int zero_ok)
@@ -62,8 +65,12 @@ int cli_setup_finish(const bct_cli *cli, fit_setup *s, char **sets)
 {
     s->over = (const char *const *)sets;
     s->nover = sets ? (int)g_strv_length(sets) : 0;
-    return int_in(cli, "--lattice", s->lattice, 8, 1000, 1) || int_in(cli, "--seeds", s->seeds, 1, 1000, 0) ||
-                   int_in(cli, "--first-seed", s->seed0, 1, 1000000000, 0)
-               ? BCT_CLI_USAGE
-               : 0;
+    if (int_in(cli, "--lattice", s->lattice, 8, 1000, 1) || int_in(cli, "--seeds", s->seeds, 1, 1000, 0) ||
+        int_in(cli, "--first-seed", s->seed0, 1, 1000000000, 0))
+        return BCT_CLI_USAGE;
+    if (s->mech_voxel_mm != 0 && !(s->mech_voxel_mm >= 0.5 && s->mech_voxel_mm <= 50)) {
+        bct_cli_error(cli, "--mech-voxel-mm %g: mm in 0.5..50, or 0 for the config's mesh", s->mech_voxel_mm);
+        return BCT_CLI_USAGE;
+    }
+    return 0;
 }

@@ -12,10 +12,10 @@ int cli_number(const char *s, double *v);
 
 struct fit_setup;
 /* The options of the model setup shared by bct fit and bct diagnose, as
- * e[0 .. CLI_SETUP_NOPTS-1]: --config/-c and --lattice, --seeds, --first-seed
- * into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
+ * e[0 .. CLI_SETUP_NOPTS-1]: --config/-c and --lattice, --seeds, --first-seed,
+ * --mech-voxel-mm (default FIT_MECH_VOXEL_MM; 0 = the config's mesh) into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
  * it means, so that --first-seed 0 is refused. */
-#define CLI_SETUP_NOPTS 5
+#define CLI_SETUP_NOPTS 6
 void cli_setup_entries(struct fit_setup *s, char ***sets, GOptionEntry *e);
 /* After parsing: checks the ranges of s's numbers and points s at the --set
  * list sets (owned by cli_opts). 0, or BCT_CLI_USAGE after a message. */

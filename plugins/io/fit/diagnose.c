@@ -15,6 +15,39 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+static double cpu_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* A cost meter around one candidate's work (search, re-run): wall, CPU
+ * (all threads: the FE solver's OpenMP included) and model runs. */
+typedef struct cost_mark {
+    double wall, cpu;
+    long runs;
+} cost_mark;
+
+static cost_mark cost_start(void)
+{
+    return (cost_mark){now_s(), cpu_s(), fit_model_runs()};
+}
+
+static void cost_add(diag_score *s, cost_mark m)
+{
+    s->seconds += now_s() - m.wall;
+    s->cpu_seconds += cpu_s() - m.cpu;
+    s->runs += fit_model_runs() - m.runs;
+}
+
+/* Progress and the cost of cause c on stderr, as each finishes. */
+static void cost_print(const diag_score *s, int c, const char *what)
+{
+    fprintf(stderr, "diagnose: %-12s %s: %ld model runs (%d ensembles), %.1f s wall, %.1f s CPU\n", cause_name[c],
+            what, s->runs, s->r.evaluations, s->seconds, s->cpu_seconds);
+}
+
 /* Which causes apply to these data and this config. */
 static int applies(const diag_report *rep, const diag_opts *o, int c)
 {
@@ -240,8 +273,11 @@ static int validate_promising(diag_report *rep, bct_error *err)
         double a = aicc(&rep->p, &rep->s[next].r);
         if (a > best + VALIDATE_MARGIN)
             return 0; /* the rest are worse still */
+        cost_mark m = cost_start();
         if (fit_validate(&rep->p, &rep->s[next].r, err))
             return -1;
+        cost_add(&rep->s[next], m);
+        cost_print(&rep->s[next], next, "re-run on fresh seeds");
         a = aicc(&rep->p, &rep->s[next].r);
         best = isnan(best) || a < best ? a : best;
     }
@@ -262,11 +298,19 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         rep->p.validate_seeds = o->validate_seeds;
     rep->p.single_pass = o->single_pass;
     rep->main_obs = rep->p.use[OBS_VOLUME] ? OBS_VOLUME : OBS_DX;
-    if (fit_problem_train_until(&rep->p, o->until, err))
+    if (fit_problem_train_until(&rep->p, o->until, err) || fit_model_info_get(&o->setup, &rep->model, err))
         return -1;
+    if (rep->model.coupled)
+        fprintf(stderr, "diagnose: coupled model: mechanics %s on a %.3g mm mesh (config: %.3g mm), solved every %ld "
+                        "steps, tgf %s, healing %s\n", rep->model.mechanics, rep->model.voxel_mm,
+                rep->model.config_voxel_mm, rep->model.every, rep->model.tgf[0] ? rep->model.tgf : "none",
+                rep->model.healing);
     diag_score *b = &rep->s[CAUSE_NONE];
+    cost_mark m = cost_start();
     if (fit_cause(&rep->p, CAUSE_NONE, NULL, &b->r, err))
         return -1;
+    cost_add(b, m);
+    cost_print(b, CAUSE_NONE, "fitted and re-run");
     b->tried = 1;
     fit_estimate_noise(&rep->p, &b->r);
     fit_problem search = rep->p;
@@ -274,8 +318,11 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     for (int c = 1; c < CAUSE_N; c++) {
         if (!applies(rep, o, c))
             continue;
+        m = cost_start();
         if (fit_cause(&search, c, &b->r, &rep->s[c].r, err))
             return -1;
+        cost_add(&rep->s[c], m);
+        cost_print(&rep->s[c], c, "searched");
         rep->s[c].tried = 1;
     }
     if (rep->p.validate_seeds > 0 && validate_promising(rep, err))

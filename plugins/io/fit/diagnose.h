@@ -35,6 +35,8 @@ typedef struct diag_score {
     int    n_heldout;
     double aicc, weight;
     fit_profile prof;           /* causes other than the baseline */
+    double seconds, cpu_seconds;/* cost: wall and process CPU time of its search and re-run */
+    long   runs;                /* cost: model runs (one seed each) of its search and re-run */
 } diag_score;
 
 typedef struct diag_pattern {
@@ -58,6 +60,7 @@ typedef struct diag_report {
     const char *why_none;       /* why `refused`, best by AICc, was not named (NULL: named, or none better) */
     int    refused;
     double seconds;
+    fit_model_info model;       /* what was run: coupled FE model or not, mesh, period */
 } diag_report;
 
 typedef struct diag_opts {

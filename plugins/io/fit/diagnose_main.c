@@ -24,6 +24,7 @@ static const char *usage =
     "               (without it: leave-one-out)\n"
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
+    "  --mech-voxel-mm MM  FE mechanics mesh of a coupled config (default 10; 0 = the config's)\n"
     "  --json OUT   default diagnose.json; PNG and extended config beside it\n"
     "  -c is --config, -d --data, -o --json, -s --set; --opt=value works too; --version\n"
     "example:\n"

@@ -56,6 +56,12 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     bct_json_number(b, "weight", s->weight);
     bct_json_int(b, "ensembles", s->r.evaluations);
     bct_json_bool(b, "validated", s->r.validated);
+    json_builder_set_member_name(b, "cost");
+    json_builder_begin_object(b);
+    bct_json_number(b, "wall_s", s->seconds);
+    bct_json_number(b, "cpu_s", s->cpu_seconds);
+    bct_json_int(b, "model_runs", s->runs);
+    json_builder_end_object(b);
     if (c != CAUSE_NONE) {
         json_builder_set_member_name(b, "profile");
         json_builder_begin_object(b);
@@ -123,6 +129,21 @@ static void json_gain(JsonBuilder *b, const diag_report *rep)
     json_builder_end_object(b);
 }
 
+/* What was run: the coupled FE model (its mesh and period) or not. */
+static void json_model(JsonBuilder *b, const fit_model_info *m)
+{
+    json_builder_set_member_name(b, "model");
+    json_builder_begin_object(b);
+    bct_json_bool(b, "coupled", m->coupled);
+    bct_json_string(b, "healing", m->healing);
+    bct_json_string(b, "tgf", m->tgf);
+    bct_json_string(b, "mechanics", m->mechanics);
+    bct_json_number(b, "mechanics_voxel_mm", m->voxel_mm);
+    bct_json_number(b, "config_voxel_mm", m->config_voxel_mm);
+    bct_json_int(b, "mechanics_every_steps", m->every);
+    json_builder_end_object(b);
+}
+
 int diag_write_json(const diag_report *rep, const char *path, const char *extended, const char *png,
                     bct_error *err)
 {
@@ -132,6 +153,7 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     bct_json_number(b, "until", rep->until);
     bct_json_string(b, "heldout", isnan(rep->until) ? "leave-one-out" : "after until");
     bct_json_string(b, "ic_name", "AICc");
+    json_model(b, &rep->model);
     json_builder_set_member_name(b, "baseline");
     json_score(b, rep, CAUSE_NONE);
     json_residuals(b, rep);
@@ -206,8 +228,8 @@ void diag_print(const diag_report *rep, FILE *out)
             "centroid drift (%+.2g, %+.2g, %+.2g) mm\n",
             p->sign_runs, p->n_resid, p->trend_per_day, p->anisotropy_mm, p->centroid_drift_mm[0],
             p->centroid_drift_mm[1], p->centroid_drift_mm[2]);
-    fprintf(out, "\n  %-13s %-34s %10s %10s %8s %8s %7s\n", "cause", "parameter", "heldout", "max", "z", "AICc",
-            "weight");
+    fprintf(out, "\n  %-13s %-34s %10s %10s %8s %8s %7s %6s %8s\n", "cause", "parameter", "heldout", "max", "z", "AICc",
+            "weight", "runs", "wall s");
     for (int c = 0; c < CAUSE_N; c++) {
         const diag_score *s = &rep->s[c];
         if (!s->tried)
@@ -218,8 +240,8 @@ void diag_print(const diag_report *rep, FILE *out)
         else
             snprintf(par, sizeof par, "%s = %.3g +- %.2g", fit_cause_key(rep->p.setup.family, c, 1),
                      s->r.theta, s->r.theta_se);
-        fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f\n", cause_name[c], par, s->heldout_rmse[q],
-                s->heldout_max[q], s->heldout_z, s->aicc, s->weight);
+        fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f %6ld %8.1f\n", cause_name[c], par,
+                s->heldout_rmse[q], s->heldout_max[q], s->heldout_z, s->aicc, s->weight, s->runs, s->seconds);
     }
     print_profiles(rep, out);
     if (isnan(rep->confidence))
@@ -239,7 +261,14 @@ void diag_print(const diag_report *rep, FILE *out)
     fprintf(out, "gain: held-out RMSE %.4g -> %.4g %s (seed spread %.2g / %.2g), max %.4g -> %.4g\n",
             rep->s[0].heldout_rmse[q], rep->s[sel].heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
             rep->s[sel].heldout_rmse_sd, rep->s[0].heldout_max[q], rep->s[sel].heldout_max[q]);
-    fprintf(out, "(%.1f s)\n", rep->seconds);
+    long runs = 0;
+    for (int c = 0; c < CAUSE_N; c++)
+        runs += rep->s[c].runs;
+    fprintf(out, "(%.1f s, %ld model runs", rep->seconds, runs);
+    if (rep->model.coupled)
+        fprintf(out, "; coupled model: %s on a %.3g mm mesh, solved every %ld steps, tgf %s", rep->model.mechanics,
+                rep->model.voxel_mm, rep->model.every, rep->model.tgf[0] ? rep->model.tgf : "none");
+    fprintf(out, ")\n");
 }
 
 /* ---- figure: the main column against days (data, baseline, extended) and

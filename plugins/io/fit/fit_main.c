@@ -10,7 +10,7 @@
 
 static const char *usage =
     "usage: bct fit --config C --data D [--cause NAME] [--until DAY] [--set section.key=value ...]\n"
-    "               [--lattice N] [--seeds S] [--first-seed K] [--curve OUT.csv]\n"
+    "               [--lattice N] [--seeds S] [--first-seed K] [--mech-voxel-mm MM] [--curve OUT.csv]\n"
     "Weighted least squares of the model (config C, rescaled to the first visit's\n"
     "cavity on an N^3 fitting lattice, averaged over S seeds with common random\n"
     "numbers) to the data: dt_days, and with --cause the mechanism's parameter\n"
@@ -18,6 +18,7 @@ static const char *usage =
     "estimates with standard errors, the residuals and the fitted curve. The weights'\n"
     "noise scale is estimated from the baseline's residuals (sd_ columns ignored).\n"
     "  --until DAY   fit the visits up to DAY only (the thesis: --until 13)\n"
+    "  --mech-voxel-mm MM  FE mechanics mesh of a coupled config (default 10; 0 = the config's)\n"
     "  --curve OUT   the fitted curve (day, model mean, seed sd) as CSV; for a\n"
     "                figure: bct run the config with the printed --set values, then\n"
     "                bct plot RECORD --data D\n"

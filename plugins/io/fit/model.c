@@ -134,6 +134,67 @@ double fit_model_site_radius(const fit_setup *s, bct_error *err)
     return fit_geometry(s, &N, &r, &l, &f, err) ? -1 : r;
 }
 
+/* The last value a user override gives key ("section.key"), NULL if none. */
+static const char *user_value(const fit_setup *s, const char *key)
+{
+    const char *v = NULL;
+    size_t n = strlen(key);
+    for (int i = 0; i < s->nover; i++)
+        if (!strncmp(s->over[i], key, n) && s->over[i][n] == '=')
+            v = s->over[i] + n + 1;
+    return v;
+}
+
+static int is_fe(const char *plugin)
+{
+    return plugin && (!strcmp(plugin, "neohookean") || !strcmp(plugin, "linear-elastic"));
+}
+
+static void copy_name(char *dst, size_t n, const bct_config *c, int role)
+{
+    const char *p = c->role[role].present && c->role[role].plugin ? c->role[role].plugin : "";
+    snprintf(dst, n, "%s", p);
+}
+
+int fit_model_info_get(const fit_setup *s, fit_model_info *info, bct_error *err)
+{
+    memset(info, 0, sizeof *info);
+    info->voxel_mm = info->config_voxel_mm = NAN;
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
+    if (!c)
+        return -1;
+    copy_name(info->mechanics, sizeof info->mechanics, c, BCT_ROLE_MECHANICS);
+    copy_name(info->tgf, sizeof info->tgf, c, BCT_ROLE_TGF);
+    copy_name(info->healing, sizeof info->healing, c, BCT_ROLE_HEALING);
+    info->every = c->role[BCT_ROLE_MECHANICS].present ? c->role[BCT_ROLE_MECHANICS].every : 0;
+    info->coupled = is_fe(info->mechanics);
+    int rc = 0;
+    if (info->coupled) {
+        bct_params *p = bct_config_params(c, BCT_ROLE_MECHANICS);
+        rc = p ? bct_params_double(p, "voxel_mm", 5, 0.5, 50, &info->config_voxel_mm, err) : 0;
+        bct_params_destroy(p);
+        info->voxel_mm = s->mech_voxel_mm > 0 && !user_value(s, "mechanics.voxel_mm") ? s->mech_voxel_mm
+                                                                                     : info->config_voxel_mm;
+    }
+    bct_config_destroy(c);
+    return rc;
+}
+
+/* The coupled model's reduction for the fit: the FE mesh at
+ * s->mech_voxel_mm unless the user set mechanics.voxel_mm. The FE mesh is
+ * in mm and independent of the lattice, so only its cost and accuracy
+ * change (README, "The coupled model"). Returns the override or NULL (no
+ * FE mechanics, or nothing to change); caller frees. */
+static char *mechanics_override(const fit_setup *s, bct_error *err)
+{
+    if (!(s->mech_voxel_mm > 0) || user_value(s, "mechanics.voxel_mm"))
+        return NULL;
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
+    int fe = c && is_fe(c->role[BCT_ROLE_MECHANICS].present ? c->role[BCT_ROLE_MECHANICS].plugin : NULL);
+    bct_config_destroy(c);
+    return fe ? fmt("mechanics.%s=%.17g", "voxel_mm", s->mech_voxel_mm) : NULL;
+}
+
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
 {
     int N;
@@ -163,6 +224,9 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
     if (fam->layer_mm)
         v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
+    char *mech = mechanics_override(s, err);
+    if (mech)
+        v[m++] = mech;
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
     v[m++] = strdup(buf);
     v[m++] = strdup("run.max_days=0");
@@ -225,9 +289,17 @@ static int rows_push(run_rows *r, const bct_cavity *cav)
     return 0;
 }
 
+static long runs_made;
+
+long fit_model_runs(void)
+{
+    return runs_made;
+}
+
 /* One run of the config c: its cavity at every step until it ends. */
 static int run_one(const bct_config *c, run_rows *r, bct_error *err)
 {
+    runs_made++;
     bct_inproc *ip = bct_inproc_create(c, err);
     if (!ip)
         return -1;

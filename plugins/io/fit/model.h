@@ -42,7 +42,33 @@ typedef struct fit_setup {
     double axes_mm[3];          /* its ellipsoid semi-axes, all 0 = the sphere of r0_mm */
     double v0_cm3;              /* its volume */
     const fit_family *family;   /* the healing model's (NULL: looked up from config) */
+    double mech_voxel_mm;       /* FE mechanics (neohookean, linear-elastic) voxel edge on the
+                                   fitting lattice, mm; 0 = the config's (a --set
+                                   mechanics.voxel_mm wins). bct fit/diagnose default:
+                                   FIT_MECH_VOXEL_MM */
 } fit_setup;
+
+/* The FE mesh the fitting tools put under the coupled model unless told
+ * otherwise (--mech-voxel-mm): 10 mm instead of the config's 5 mm cuts the
+ * mesh from 50 301 to 7 206 DOFs; what it costs the volume curve is measured
+ * in plugins/io/fit/README.md ("The coupled model"). */
+#define FIT_MECH_VOXEL_MM 10.0
+
+/* What the fitting layer runs: whether the config is the coupled model (an
+ * FE mechanics role), its plugins, the mechanics voxel edge and period. */
+typedef struct fit_model_info {
+    int    coupled;             /* 1: FE mechanics (neohookean or linear-elastic) */
+    char   mechanics[64], tgf[64], healing[64]; /* plugin names, "" = no such role */
+    double voxel_mm;            /* the FE voxel edge the fit runs with (NaN without FE) */
+    double config_voxel_mm;     /* the config's own (NaN without FE) */
+    long   every;               /* mechanics solved every this many CA steps (0 = no role) */
+} fit_model_info;
+
+/* Fills *info for setup s (the config with the user's overrides). -1 with err. */
+int fit_model_info_get(const fit_setup *s, fit_model_info *info, bct_error *err);
+/* Model runs (one seed, one bct_inproc run) this process has made so far:
+ * the cost counter of bct diagnose's per-candidate report. */
+long fit_model_runs(void);
 
 typedef struct fit_curve {
     int     n;                  /* steps 0..n-1 */
