@@ -76,3 +76,16 @@ add_dependencies(test_json_names bct-diagnose ca-hcp prescribed)
 add_test(NAME fit_json_names COMMAND test_json_names $<TARGET_FILE:bct-diagnose>
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/json_names)
 set_tests_properties(fit_json_names PROPERTIES LABELS "fit" TIMEOUT 120)
+
+# bct diagnose on the coupled FE + TGF + CA model (examples/default.ini), tiny
+# design (20^3, 15 mm mesh, 2 seeds, lag and strain): completes, says it ran
+# the coupled mechanics, reports its cost per candidate, names none on the
+# coupled model's own null series; alpha1 acts through the FE field (41 s CPU;
+# 426 s wall at load 7-9 on 2 cores: slow)
+add_executable(test_fit_coupled test_coupled.c)
+target_link_libraries(test_fit_coupled PRIVATE bctfit)
+add_dependencies(test_fit_coupled ca-hcp neohookean tgf-implicit)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/coupled)
+add_test(NAME fit_coupled COMMAND test_fit_coupled ${CMAKE_SOURCE_DIR}/examples/default.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/coupled)
+set_tests_properties(fit_coupled PROPERTIES LABELS "fit;slow" TIMEOUT 900)

@@ -277,7 +277,7 @@ static int validate_promising(diag_report *rep, bct_error *err)
         if (fit_validate(&rep->p, &rep->s[next].r, err))
             return -1;
         cost_add(&rep->s[next], m);
-        cost_print(&rep->s[next], next, "re-run on fresh seeds");
+        cost_print(&rep->s[next], next, "searched and re-run on fresh seeds, in all");
         a = aicc(&rep->p, &rep->s[next].r);
         best = isnan(best) || a < best ? a : best;
     }

@@ -180,19 +180,43 @@ int fit_model_info_get(const fit_setup *s, fit_model_info *info, bct_error *err)
     return rc;
 }
 
-/* The coupled model's reduction for the fit: the FE mesh at
- * s->mech_voxel_mm unless the user set mechanics.voxel_mm. The FE mesh is
- * in mm and independent of the lattice, so only its cost and accuracy
- * change (README, "The coupled model"). Returns the override or NULL (no
- * FE mechanics, or nothing to change); caller frees. */
-static char *mechanics_override(const fit_setup *s, bct_error *err)
+static int config_is_fe(const fit_setup *s)
 {
-    if (!(s->mech_voxel_mm > 0) || user_value(s, "mechanics.voxel_mm"))
-        return NULL;
-    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
+    bct_error err = {0};
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, &err);
     int fe = c && is_fe(c->role[BCT_ROLE_MECHANICS].present ? c->role[BCT_ROLE_MECHANICS].plugin : NULL);
     bct_config_destroy(c);
-    return fe ? fmt("mechanics.%s=%.17g", "voxel_mm", s->mech_voxel_mm) : NULL;
+    return fe;
+}
+
+/* The coupled model's mesh for the fit: the FE voxel at s->mech_voxel_mm
+ * unless the user set mechanics.voxel_mm. The mesh is in mm and independent
+ * of the lattice, so only its cost and accuracy change (README, "The
+ * coupled model"). Part of the fitted model (the extended config keeps it).
+ * NULL: no FE mechanics, or nothing to change; caller frees. */
+static char *mechanics_mesh(const fit_setup *s)
+{
+    if (!(s->mech_voxel_mm > 0) || user_value(s, "mechanics.voxel_mm") || !config_is_fe(s))
+        return NULL;
+    return fmt("mechanics.%s=%.17g", "voxel_mm", s->mech_voxel_mm);
+}
+
+/* What a fitting run of the coupled model need not compute, appended to v
+ * (room for 2): the outcome (its pre-op gravity solve) and the run-on to
+ * the next mechanics step after closure; the fit reads the cavity only.
+ * Not part of the model: the volume curve stays what it was
+ * (bench_fit_coupled, max difference 0 on seeds 1-2), and the extended
+ * config keeps the config's values. Returns the number appended. */
+static int mechanics_run_only(const fit_setup *s, char **v)
+{
+    int m = 0;
+    if (!config_is_fe(s))
+        return 0;
+    if (!user_value(s, "mechanics.outcome"))
+        v[m++] = strdup("mechanics.outcome=no");
+    if (!user_value(s, "run.end_on_mechanics"))
+        v[m++] = strdup("run.end_on_mechanics=no");
+    return m;
 }
 
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
@@ -202,7 +226,7 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     const fit_family *fam;
     if (fit_geometry(s, &N, &r, &layer_mm, &fam, err))
         return NULL;
-    int m = 0, cap = s->nover + nextra + 16;
+    int m = 0, cap = s->nover + nextra + 20;
     char **v = calloc((size_t)cap, sizeof *v);
     if (!v)
         return NULL;
@@ -224,9 +248,9 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
     if (fam->layer_mm)
         v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
-    char *mech = mechanics_override(s, err);
-    if (mech)
-        v[m++] = mech;
+    char *mesh = mechanics_mesh(s);
+    if (mesh)
+        v[m++] = mesh;
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
     v[m++] = strdup(buf);
     v[m++] = strdup("run.max_days=0");
@@ -377,7 +401,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
     char **v = fit_model_overrides(s, extra, nextra, &nv, err);
     if (!v)
         return -1;
-    char **all = realloc(v, (size_t)(nv + 1) * sizeof *v);
+    char **all = realloc(v, (size_t)(nv + 3) * sizeof *v);
     run_rows *runs = calloc((size_t)S, sizeof *runs);
     if (!all || !runs) {
         fit_strv_free(all ? all : v, nv);
@@ -385,6 +409,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
         return bct_error_set(err, "fit: out of memory");
     }
     const fit_family *fam = s->family ? s->family : fit_family_of(s->config, s->over, s->nover, err);
+    nv += mechanics_run_only(s, all + nv);
     char seed[64];
     all[nv] = seed;
     rc = !fam;
