@@ -50,17 +50,19 @@ import json, os, sys
 out, names = sys.argv[1], sys.argv[2:]
 def fmt(x, f="%.3g"):
     return "-" if x is None else f % x
-print("| data | model | named | refused (why) | AICc margin | held-out RMSE baseline -> named | runs | CPU s | wall s |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("| data | model | named | refused (why) | AICc margin | held-out RMSE baseline -> named | failed (left out) | runs | CPU s | wall s |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for d in names:
     for m in ("reduced", "coupled"):
         p = os.path.join(out, "%s_%s.json" % (m, d))
         if not os.path.exists(p):
-            print("| %s | %s | (not run) | | | | | | |" % (d, m)); continue
+            print("| %s | %s | (not run) | | | | | | | |" % (d, m)); continue
         j = json.load(open(p))
         cands = j["candidates"]
-        runs = j["baseline"]["cost"]["model_runs"] + sum(c["cost"]["model_runs"] for c in cands)
-        cpu = j["baseline"]["cost"]["cpu_s"] + sum(c["cost"]["cpu_s"] for c in cands)
+        failed = j.get("failed", [])
+        costs = [j["baseline"]["cost"]] + [c["cost"] for c in cands] + [f["cost"] for f in failed]
+        runs = sum(c["model_runs"] for c in costs)
+        cpu = sum(c["cpu_s"] for c in costs)
         why = j["not_named"] or j["not_named_weakest"]
         if j["not_named"]:
             why += " (" + j["not_named_because"].split(":")[0].replace("its ", "") + ")"
@@ -68,7 +70,8 @@ for d in names:
             why += " (weakest tried)"
         g = j["gain"]
         unit = g["unit"]
-        print("| %s | %s | %s | %s | %s | %s -> %s %s | %d | %.0f | %.0f |" % (
+        print("| %s | %s | %s | %s | %s | %s -> %s %s | %s | %d | %.0f | %.0f |" % (
             d, m, j["selected"], why or "-", fmt(j["ic_delta"], "%+.1f"), fmt(g["heldout_rmse_baseline"]),
-            fmt(g["heldout_rmse_extended"]), unit, runs, cpu, j["seconds"]))
+            fmt(g["heldout_rmse_extended"]), unit, ", ".join(f["cause"] for f in failed) or "-", runs, cpu,
+            j["seconds"]))
 PY

@@ -319,8 +319,18 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         if (!applies(rep, o, c))
             continue;
         m = cost_start();
-        if (fit_cause(&search, c, &b->r, &rep->s[c].r, err))
-            return -1;
+        if (fit_cause(&search, c, &b->r, &rep->s[c].r, err)) {
+            /* A candidate's model can fail where the baseline's runs: in the
+             * coupled model a long lag keeps the cavity open while the seroma
+             * fluid resorbs, and the FE solve of the cavity pulled shut fails
+             * (Newton). That candidate is left out, said so, and the others
+             * are still diagnosed; a failing baseline stops the diagnosis. */
+            cost_add(&rep->s[c], m);
+            snprintf(rep->s[c].failed, sizeof rep->s[c].failed, "%s", err->msg);
+            err->msg[0] = 0, err->code = 0;
+            fprintf(stderr, "diagnose: %-12s FAILED, left out: %s\n", cause_name[c], rep->s[c].failed);
+            continue;
+        }
         cost_add(&rep->s[c], m);
         cost_print(&rep->s[c], c, "searched");
         rep->s[c].tried = 1;

@@ -37,6 +37,7 @@ typedef struct diag_score {
     fit_profile prof;           /* causes other than the baseline */
     double seconds, cpu_seconds;/* cost: wall and process CPU time of its search and re-run */
     long   runs;                /* cost: model runs (one seed each) of its search and re-run */
+    char   failed[1024];        /* a candidate whose model run failed (its error); "" = none */
 } diag_score;
 
 typedef struct diag_pattern {

@@ -164,6 +164,22 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
         if (rep->s[c].tried)
             json_score(b, rep, c);
     json_builder_end_array(b);
+    json_builder_set_member_name(b, "failed");
+    json_builder_begin_array(b);
+    for (int c = 1; c < CAUSE_N; c++)
+        if (rep->s[c].failed[0]) {
+            json_builder_begin_object(b);
+            bct_json_string(b, "cause", cause_name[c]);
+            bct_json_string(b, "error", rep->s[c].failed);
+            json_builder_set_member_name(b, "cost");
+            json_builder_begin_object(b);
+            bct_json_number(b, "wall_s", rep->s[c].seconds);
+            bct_json_number(b, "cpu_s", rep->s[c].cpu_seconds);
+            bct_json_int(b, "model_runs", rep->s[c].runs);
+            json_builder_end_object(b);
+            json_builder_end_object(b);
+        }
+    json_builder_end_array(b);
     bct_json_string(b, "selected", cause_name[rep->selected]);
     bct_json_number(b, "confidence", rep->confidence);
     bct_json_number(b, "ic_delta", rep->delta_ic);
@@ -243,6 +259,10 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f %6ld %8.1f\n", cause_name[c], par,
                 s->heldout_rmse[q], s->heldout_max[q], s->heldout_z, s->aicc, s->weight, s->runs, s->seconds);
     }
+    for (int c = 1; c < CAUSE_N; c++)
+        if (rep->s[c].failed[0])
+            fprintf(out, "  %-13s not diagnosed: its model run failed (%s); %ld model runs, %.1f s wall\n",
+                    cause_name[c], rep->s[c].failed, rep->s[c].runs, rep->s[c].seconds);
     print_profiles(rep, out);
     if (isnan(rep->confidence))
         fprintf(out, "\nselected: none - the fitted visits cannot pay for a parameter (AICc needs n > k + 1): "
