@@ -10,7 +10,8 @@
 # A diagnosis whose JSON is already in OUT is not re-run (delete it to redo).
 # SEEDS (default 4) and VOXEL (the coupled model's --mech-voxel-mm, default
 # 10) set the ensemble and the mesh; DATA a subset of the series (several
-# instances with disjoint DATA may run at once; run once more to print all).
+# instances with disjoint DATA may run at once; TABLE_ONLY=1 prints what OUT
+# holds and runs nothing).
 # Never fails on time; exits 1 when a tool fails.
 #   bench/diagnose_coupled.sh [BUILD [OUT]]     (default build, /tmp/diagnose_coupled)
 #   SEEDS=2 VOXEL=15 bench/diagnose_coupled.sh build /tmp/dc   (the README's table)
@@ -26,10 +27,12 @@ synth() { # NAME CONFIG EFFECT [args]
   [ -s "$OUT/$name.csv" ] || nice "$B/bct-synth" --config "$cfg" --effect "$eff" "${design[@]}" "$@" \
     --out "$OUT/$name.csv" >&2
 }
+[ -n "${TABLE_ONLY:-}" ] || {
 synth reduced_none examples/diagnose.ini none
 synth reduced_lag examples/diagnose.ini lag
 synth coupled_none examples/default.ini none --lattice 30
 cp examples/thesis_table_4_1.csv "$OUT/thesis.csv"
+}
 
 diagnose() { # MODEL CONFIG DATA
   local j="$OUT/$1_$3.json"
@@ -41,6 +44,7 @@ diagnose() { # MODEL CONFIG DATA
     --mech-voxel-mm "${VOXEL:-10}" > "$OUT/$1_$3.out" 2> "$OUT/$1_$3.err"
 }
 for d in ${DATA:-thesis reduced_none reduced_lag coupled_none}; do
+  [ -n "${TABLE_ONLY:-}" ] && break # print what is in OUT, run nothing
   diagnose reduced examples/diagnose.ini "$d"
   diagnose coupled examples/default.ini "$d"
 done
