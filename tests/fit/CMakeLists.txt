@@ -108,3 +108,15 @@ endif()
 add_test(NAME fit_cohort_serial COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cohort.sh ${BCT_BIN_DIR}
   ${CMAKE_SOURCE_DIR}/examples/diagnose.ini ${CMAKE_CURRENT_BINARY_DIR}/cohort_serial serial)
 set_tests_properties(fit_cohort_serial PROPERTIES LABELS "fit" TIMEOUT 300)
+# bct diagnose on the coupled FE + TGF + CA model (examples/default.ini), tiny
+# design (20^3, 15 mm mesh, 2 seeds, lag and strain): completes, says it ran
+# the coupled mechanics, reports its cost per candidate, names none on the
+# coupled model's own null series; alpha1 acts through the FE field (41 s CPU;
+# 426 s wall at load 7-9 on 2 cores: slow)
+add_executable(test_fit_coupled test_coupled.c)
+target_link_libraries(test_fit_coupled PRIVATE bctfit)
+add_dependencies(test_fit_coupled ca-hcp neohookean tgf-implicit)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/coupled)
+add_test(NAME fit_coupled COMMAND test_fit_coupled ${CMAKE_SOURCE_DIR}/examples/default.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/coupled)
+set_tests_properties(fit_coupled PROPERTIES LABELS "fit;slow" TIMEOUT 900)

@@ -13,9 +13,10 @@ int cli_number(const char *s, double *v);
 struct fit_setup;
 /* The options of the model setup shared by bct fit and bct diagnose, as
  * e[0 .. CLI_SETUP_NOPTS-1]: --config/-c and --lattice, --seeds, --first-seed,
- * --from-surgery, --volume-error into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
+ * --from-surgery, --volume-error, --mech-voxel-mm (default FIT_MECH_VOXEL_MM; 0 = the
+ * config's mesh) into s, --set/-s (repeatable) into *sets. An s->seed0 of 0 becomes 1, what
  * it means, so that --first-seed 0 is refused. */
-#define CLI_SETUP_NOPTS 7
+#define CLI_SETUP_NOPTS 8
 /* The --help lines of --from-surgery and --volume-error, which bct fit
  * and bct diagnose share (a string literal, for their usage texts). */
 #define CLI_SURGERY_HELP \

@@ -35,6 +35,9 @@ typedef struct diag_score {
     int    n_heldout;
     double aicc, weight;
     fit_profile prof;           /* causes other than the baseline */
+    double seconds, cpu_seconds;/* cost: wall and process CPU time of its search and re-run */
+    long   runs;                /* cost: model runs (one seed each) of its search and re-run */
+    char   failed[1024];        /* a candidate whose model run failed (its error); "" = none */
 } diag_score;
 
 typedef struct diag_pattern {
@@ -59,6 +62,7 @@ typedef struct diag_report {
     int    refused;
     double seconds;
     int    strict_loo;          /* diag_opts' */
+    fit_model_info model;       /* what was run: coupled FE model or not, mesh, period */
 } diag_report;
 
 typedef struct diag_opts {

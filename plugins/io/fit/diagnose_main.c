@@ -33,6 +33,7 @@ static const char *usage =
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
     CLI_SURGERY_HELP
+    "  --mech-voxel-mm MM  FE mechanics mesh of a coupled config (default 10; 0 = the config's)\n"
     "  --json OUT   default diagnose.json; PNG and extended config beside it\n"
     "  --grid G --refine R --validate-seeds V  the search's size (default 7, 8, 4 x seeds)\n"
     "cohort (issue 16): one diagnosis per series (*.csv, *.h5, *.hdf5) in DIR, each\n"

@@ -155,6 +155,91 @@ double fit_model_site_radius(const fit_setup *s, bct_error *err)
     return fit_geometry(s, &N, &r, &l, &f, err) ? -1 : r;
 }
 
+/* The last value a user override gives key ("section.key"), NULL if none. */
+static const char *user_value(const fit_setup *s, const char *key)
+{
+    const char *v = NULL;
+    size_t n = strlen(key);
+    for (int i = 0; i < s->nover; i++)
+        if (!strncmp(s->over[i], key, n) && s->over[i][n] == '=')
+            v = s->over[i] + n + 1;
+    return v;
+}
+
+static int is_fe(const char *plugin)
+{
+    return plugin && (!strcmp(plugin, "neohookean") || !strcmp(plugin, "linear-elastic"));
+}
+
+static void copy_name(char *dst, size_t n, const bct_config *c, int role)
+{
+    const char *p = c->role[role].present && c->role[role].plugin ? c->role[role].plugin : "";
+    snprintf(dst, n, "%s", p);
+}
+
+int fit_model_info_get(const fit_setup *s, fit_model_info *info, bct_error *err)
+{
+    memset(info, 0, sizeof *info);
+    info->voxel_mm = info->config_voxel_mm = NAN;
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, err);
+    if (!c)
+        return -1;
+    copy_name(info->mechanics, sizeof info->mechanics, c, BCT_ROLE_MECHANICS);
+    copy_name(info->tgf, sizeof info->tgf, c, BCT_ROLE_TGF);
+    copy_name(info->healing, sizeof info->healing, c, BCT_ROLE_HEALING);
+    info->every = c->role[BCT_ROLE_MECHANICS].present ? c->role[BCT_ROLE_MECHANICS].every : 0;
+    info->coupled = is_fe(info->mechanics);
+    int rc = 0;
+    if (info->coupled) {
+        bct_params *p = bct_config_params(c, BCT_ROLE_MECHANICS);
+        rc = p ? bct_params_double(p, "voxel_mm", 5, 0.5, 50, &info->config_voxel_mm, err) : 0;
+        bct_params_destroy(p);
+        info->voxel_mm = s->mech_voxel_mm > 0 && !user_value(s, "mechanics.voxel_mm") ? s->mech_voxel_mm
+                                                                                     : info->config_voxel_mm;
+    }
+    bct_config_destroy(c);
+    return rc;
+}
+
+static int config_is_fe(const fit_setup *s)
+{
+    bct_error err = {0};
+    bct_config *c = bct_config_load(s->config, NULL, s->over, s->nover, &err);
+    int fe = c && is_fe(c->role[BCT_ROLE_MECHANICS].present ? c->role[BCT_ROLE_MECHANICS].plugin : NULL);
+    bct_config_destroy(c);
+    return fe;
+}
+
+/* The coupled model's mesh for the fit: the FE voxel at s->mech_voxel_mm
+ * unless the user set mechanics.voxel_mm. The mesh is in mm and independent
+ * of the lattice, so only its cost and accuracy change (README, "The
+ * coupled model"). Part of the fitted model (the extended config keeps it).
+ * NULL: no FE mechanics, or nothing to change; caller frees. */
+static char *mechanics_mesh(const fit_setup *s)
+{
+    if (!(s->mech_voxel_mm > 0) || user_value(s, "mechanics.voxel_mm") || !config_is_fe(s))
+        return NULL;
+    return fmt("mechanics.%s=%.17g", "voxel_mm", s->mech_voxel_mm);
+}
+
+/* What a fitting run of the coupled model need not compute, appended to v
+ * (room for 2): the outcome (its pre-op gravity solve) and the run-on to
+ * the next mechanics step after closure; the fit reads the cavity only.
+ * Not part of the model: the volume curve stays what it was
+ * (bench_fit_coupled, max difference 0 on seeds 1-2), and the extended
+ * config keeps the config's values. Returns the number appended. */
+static int mechanics_run_only(const fit_setup *s, char **v)
+{
+    int m = 0;
+    if (!config_is_fe(s))
+        return 0;
+    if (!user_value(s, "mechanics.outcome"))
+        v[m++] = strdup("mechanics.outcome=no");
+    if (!user_value(s, "run.end_on_mechanics"))
+        v[m++] = strdup("run.end_on_mechanics=no");
+    return m;
+}
+
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err)
 {
     int N;
@@ -162,7 +247,7 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
     const fit_family *fam;
     if (fit_geometry(s, &N, &r, &layer_mm, &fam, err))
         return NULL;
-    int m = 0, cap = s->nover + nextra + 16;
+    int m = 0, cap = s->nover + nextra + 20;
     char **v = calloc((size_t)cap, sizeof *v);
     if (!v)
         return NULL;
@@ -191,6 +276,9 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
         v[m++] = fmt("healing.%s=%.17g", "kinetics_dt_days", kdt);
     if (fam->layer_mm)
         v[m++] = fmt("healing.%s=%.17g", "active_layer_mm", layer_mm + 1e-9);
+    char *mesh = mechanics_mesh(s);
+    if (mesh)
+        v[m++] = mesh;
     snprintf(buf, sizeof buf, "run.max_steps=%d", s->max_steps > 0 ? s->max_steps : 400);
     v[m++] = strdup(buf);
     v[m++] = strdup("run.max_days=0");
@@ -271,10 +359,20 @@ static int copy_rows(run_rows *dst, const run_rows *src)
  * owns its state, its GSL generator and its CHOLMOD workspace). */
 static GMutex load_lock;
 
+/* Model runs made by this process (fit_model_runs), counted atomically:
+ * seeds run on threads. */
+static gint runs_made;
+
+long fit_model_runs(void)
+{
+    return g_atomic_int_get(&runs_made);
+}
+
 /* One run of the config c: its cavity at every step until it ends. */
 static int run_one(const bct_config *c, run_rows *r, bct_error *err)
 {
     g_mutex_lock(&load_lock);
+    g_atomic_int_inc(&runs_made);
     bct_inproc *ip = bct_inproc_create(c, err);
     g_mutex_unlock(&load_lock);
     if (!ip)
@@ -414,7 +512,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
     char **v = fit_model_overrides(s, extra, nextra, &nv, err);
     if (!v)
         return -1;
-    char **all = realloc(v, (size_t)(nv + 1) * sizeof *v);
+    char **all = realloc(v, (size_t)(nv + 3) * sizeof *v);
     run_rows *runs = calloc((size_t)S, sizeof *runs);
     if (!all || !runs) {
         fit_strv_free(all ? all : v, nv);
@@ -422,6 +520,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
         return bct_error_set(err, "fit: out of memory");
     }
     const fit_family *fam = s->family ? s->family : fit_family_of(s->config, s->over, s->nover, err);
+    nv += mechanics_run_only(s, all + nv);
     rc = !fam || run_seeds(s, fam, all, nv, S, runs, err);
     if (!rc)
         rc = accumulate(out, runs, S, s, err);
