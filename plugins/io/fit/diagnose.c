@@ -8,11 +8,12 @@
 #include <string.h>
 #include <time.h>
 
+#include <glib.h>
+
+/* Wall-clock seconds (GLib's monotonic clock). */
 static double now_s(void)
 {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    return (double)g_get_monotonic_time() / 1e6;
 }
 
 static double cpu_s(void)

@@ -14,11 +14,10 @@
 #include "inproc.h"
 #include "kinetics.h"
 
+/* Wall-clock seconds (GLib's monotonic clock). */
 static double now_s(void)
 {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+    return (double)g_get_monotonic_time() / 1e6;
 }
 
 void fit_setup_from_data(fit_setup *s, const bct_data *d)
