@@ -349,6 +349,24 @@ static int32_t await_restart(scheduler *s, int k, int32_t n)
     return -1;
 }
 
+/* The step every process rolls back to after a restart: the restarted
+ * peer's newest checkpoint, but never one of step n, the step in progress.
+ * Its checkpoint can exist (a component writes it while computing step n and
+ * may die right after), but step n is not finished, so the logger has not
+ * recorded it, and a roll-back to it would leave that row out of the record.
+ * The checkpoint before it is kept on every role (bct_checkpoint_write keeps
+ * two). -1 with abort_reason when no finished step has a checkpoint. */
+static int32_t rollback_step(scheduler *s, int k, int32_t newest, int32_t n)
+{
+    int32_t every = s->cfg->checkpoint_every, c = newest < n ? newest : n - 1;
+    if (every > 0)
+        c -= c % every;
+    if (c < 0)
+        snprintf(s->abort_reason, sizeof s->abort_reason, "component '%s' died during step %d, before any "
+                 "finished step had a checkpoint", s->peers[k].name, n);
+    return c;
+}
+
 /* What the bus did during the run, from every process' last heartbeat. */
 static void traffic_summary(const scheduler *s)
 {
@@ -400,6 +418,8 @@ static int run(scheduler *s)
         int rc = run_step(s, n, BCT_STEP_T_BEGIN);
         while (rc > 0) {             /* a component died; restart = yes */
             int32_t c = await_restart(s, rc - 1, n);
+            if (c >= 0)
+                c = rollback_step(s, rc - 1, c, n);
             rc = c < 0 ? -1 : run_step(s, c, BCT_STEP_T_RESTORE);
             if (rc == 0) {
                 fprintf(stderr, "bct-scheduler: every process rolled back to step %d; going on\n", c);

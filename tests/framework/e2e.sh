@@ -401,18 +401,28 @@ restart)
   dump() { h5dump -A 0 -d /cavity/ijk -d /cavity/offsets -d /series/volume_mm3 -d /series/step "$1" | tail -n +2 | md5sum; }
   opts="--set healing.shrink=3 --set run.max_steps=30 --set run.checkpoint_every=5 --set healing.sleep_ms=60"
   "$bin/bct" run base.ini --run-id ref $opts > out.txt 2>&1 || fail "reference run: $(tail -2 out.txt)"
-  for victim in healing mechanics; do
-    "$bin/bct" run base.ini --run-id kill-$victim $opts --set run.restart=yes > out-$victim.txt 2>&1 &
+  # The third case kills mechanics the moment its checkpoint of step 10 is on
+  # disk: step 10 is then most often unfinished and unrecorded, so the run
+  # must roll back to step 5, not to the checkpoint of the step in progress
+  # (which once left step 10 out of the record).
+  for victim in healing mechanics mechanics@10; do
+    role=${victim%@*} id=kill-${victim/@/-at}
+    if [ "$role" = "$victim" ]; then ck=000005 pause=0.3; else ck=000010 pause=0; fi
+    "$bin/bct" run base.ini --run-id $id $opts --set run.restart=yes > out-$victim.txt 2>&1 &
     lpid=$!
-    wait_for_file kill-$victim.ckpt/$victim-000005.h5
-    sleep 0.3
-    vpid=$(pgrep -f "run-id kill-$victim --role $victim")
+    wait_for_file $id.ckpt/$role-$ck.h5
+    sleep $pause
+    vpid=$(pgrep -f "run-id $id --role $role")
     kill -9 $vpid
     wait $lpid; rc=$?
     expect "$victim killed, run with restart = yes completes (rc=$rc): $(tail -3 out-$victim.txt | tr '\n' ' ')" test $rc = 0
-    expect "$victim: the launcher restarted it" grep -q "$victim (pid $vpid) died (signal 9); restarting it" out-$victim.txt
+    expect "$victim: the launcher restarted it" grep -q "$role (pid $vpid) died (signal 9); restarting it" out-$victim.txt
     expect "$victim: every process rolled back" grep -q "every process rolled back to step" out-$victim.txt
-    expect "$victim: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump kill-$victim.h5)"
+    during=$(sed -n "s/.*was restarted .* during step \([0-9]*\)$/\1/p" out-$victim.txt)
+    back=$(sed -n "s/.*every process rolled back to step \([0-9]*\);.*/\1/p" out-$victim.txt)
+    expect "$victim: rolled back to a finished step ($back), before the one in progress ($during)" \
+      test -n "$during" -a -n "$back" -a "${back:-0}" -lt "${during:-0}"
+    expect "$victim: cavities bit-identical to the uninterrupted run" test "$(dump ref.h5)" = "$(dump $id.h5)"
   done
   "$bin/bct" run base.ini --run-id norestart $opts > out.txt 2>&1 &
   lpid=$!
