@@ -94,6 +94,7 @@ static void usage_main(FILE *f)
         "  synth           a synthetic measured series with a hidden effect\n"
         "  fit             calibrate the healing model to a measured series\n"
         "  diagnose        name the mechanism a measured series says the model lacks\n"
+        "                  (--cohort DIR: many patients' series, on MPI ranks)\n"
         "  surface         compare MODEL SCAN: a surface scan registered to the model's skin;\n"
         "                  synth, diagnose: synthetic scans, the cause of the misfit\n"
         "  help [COMMAND]  this text, or COMMAND's usage\n"
