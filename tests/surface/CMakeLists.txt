@@ -16,7 +16,7 @@ add_executable(test_surface_diag test_surface_diag.c)
 target_include_directories(test_surface_diag PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(test_surface_diag PRIVATE bctsurface PkgConfig::GSL PkgConfig::GLIB)
 add_dependencies(test_surface_diag neohookean)
-foreach(case icp none stiffness skin posture unloaded)
+foreach(case icp none stiffness skin posture unloaded skinsoft)
   add_test(NAME surface_fe_${case} COMMAND test_surface_diag ${CMAKE_CURRENT_SOURCE_DIR}/small.ini
            ${CMAKE_CURRENT_BINARY_DIR}/work_diag ${case})
   if(case STREQUAL "icp")

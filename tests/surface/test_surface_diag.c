@@ -4,7 +4,9 @@
  *              25 mm: ICP recovers the transform within 1 deg and 1 mm;
  *   none, stiffness, skin, posture, unloaded
  *              a scan with that hidden cause, 1 mm noise, misplaced by 10 deg
- *              and 20 mm: diagnose names it and recovers its parameter.
+ *              and 20 mm: diagnose names it and recovers its parameter;
+ *   skinsoft   a softer skin (x0.5) at 1.5 mm noise: named, or the report
+ *              says that stiffness and skin are not told apart.
  * Run as: test_surface_diag CONFIG WORKDIR CASE. */
 #include <glib.h>
 #include <math.h>
@@ -159,16 +161,53 @@ static int test_cause(const char *config, const char *work, int cause)
     return 0;
 }
 
+/* A softer skin (x0.5, 1.5 mm noise, seed 101 of bench_surface_diag) deepens
+ * the sag as softer fat and gland do. There the skin fitted 0.46 with the
+ * best AICc and held-out RMS but uneven fold gains (t 1.19), and stiffness
+ * (t 2.17) was named without a word about the skin. Either the skin is
+ * named, or the report says the two are not told apart: never a silent
+ * wrong answer. */
+static int test_skin_or_rival(const char *config, const char *work)
+{
+    surface_synth_opts o;
+    surface_synth_defaults(&o);
+    o.config = config, o.cause = SURF_CAUSE_SKIN, o.noise_mm = 1.5, o.seed = 101, o.scale = 0.5;
+    bct_error err = {0};
+    bct_cloud *scan = surface_synth(&o, NULL, NULL, &err);
+    CHECK(scan, "%s", err.msg);
+    if (!scan)
+        return 1;
+    char path[4096];
+    snprintf(path, sizeof path, "%s/scan_skinsoft.ply", work);
+    CHECK(bct_cloud_write_ply(path, scan, NULL, 1, "test", &err) == 0, "%s", err.msg);
+    bct_cloud_destroy(scan);
+    surf_opts so;
+    surface_diagnose_defaults(&so);
+    so.config = config, so.scan = path;
+    so.candidates = 1u << SURF_CAUSE_STIFFNESS | 1u << SURF_CAUSE_SKIN;
+    surf_report rep;
+    CHECK(surface_diagnose_run(&so, &rep, &err) == 0, "%s", err.msg);
+    surface_diagnose_print(&rep, stdout);
+    CHECK(rep.selected == SURF_CAUSE_SKIN || (rep.selected == SURF_CAUSE_STIFFNESS && rep.apart[SURF_CAUSE_SKIN]),
+          "hidden skin x0.5: named %s, skin %s", surface_cause_name[rep.selected],
+          rep.apart[SURF_CAUSE_SKIN] ? "not told apart" : "not reported as a rival");
+    CHECK(rep.c[SURF_CAUSE_SKIN].tried && fabs(exp(rep.c[SURF_CAUSE_SKIN].theta) / 0.5 - 1) < 0.2,
+          "skin scale %.4f for 0.5 (tolerance 20%%)", exp(rep.c[SURF_CAUSE_SKIN].theta));
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 4) {
-        fprintf(stderr, "usage: test_surface_diag CONFIG WORKDIR icp|none|stiffness|skin|posture|unloaded\n");
+        fprintf(stderr, "usage: test_surface_diag CONFIG WORKDIR icp|none|stiffness|skin|posture|unloaded|skinsoft\n");
         return 2;
     }
     g_mkdir_with_parents(argv[2], 0755);
     int c = surface_cause_index(argv[3]);
     if (!strcmp(argv[3], "icp"))
         test_icp(argv[1]);
+    else if (!strcmp(argv[3], "skinsoft"))
+        test_skin_or_rival(argv[1], argv[2]);
     else if (c >= 0)
         test_cause(argv[1], argv[2], c);
     else

@@ -43,9 +43,14 @@ void surface_diagnose_print(const surf_report *rep, FILE *out)
     fprintf(out, "; RMS %.3f -> %.3f mm, held out %.3f -> %.3f mm\n", b->rms_mm, s->rms_mm, b->held_rms_mm,
             s->held_rms_mm);
     for (int k = 1; k < SURF_CAUSE_N; k++)
-        if (rep->apart[k])
+        if (rep->apart[k] && rep->c[k].passes)
             fprintf(out, "%s and %s are not told apart by the held-out sectors (both pass)\n",
                     surface_cause_name[rep->selected], surface_cause_name[k]);
+        else if (rep->apart[k])
+            fprintf(out, "%s and %s are not told apart: %s fits better in AICc (%+.1f against %+.1f) but its "
+                    "held-out gain over the baseline is uneven across the sectors (t %.2f < 2)\n",
+                    surface_cause_name[rep->selected], surface_cause_name[k], surface_cause_name[k],
+                    rep->c[k].aicc - b->aicc, s->aicc - b->aicc, rep->c[k].gain_t);
     fprintf(out, "noise estimate (RMS distance of the named model): %.3f mm; %.1f s in all\n", rep->noise_mm,
             rep->seconds);
 }

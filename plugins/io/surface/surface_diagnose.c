@@ -528,11 +528,17 @@ static void select_cause(surf_report *rep)
             wsum += rep->c[k].weight = exp(-(rep->c[k].aicc - amin) / 2);
     for (int k = 0; k < SURF_CAUSE_N; k++)
         rep->c[k].weight = rep->c[k].tried ? rep->c[k].weight / wsum : NAN;
-    /* Not told apart: another passing candidate whose held-out errors the
-     * folds do not separate from the named one's (|t| < 2). */
-    for (int k = 1; k < SURF_CAUSE_N && rep->selected; k++)
-        rep->apart[k] = k != rep->selected && rep->c[k].passes &&
-                        fabs(paired_t(rep->c[k].fold_held, rep->c[rep->selected].fold_held)) < 2;
+    /* Not told apart: a rival whose held-out errors the folds do not
+     * separate from the named one's (|t| < 2). A rival passes too, or fits
+     * better in AICc without passing: on a skin x0.5 scan the skin fitted
+     * 0.46 with the best AICc and held-out RMS, yet its fold gains over the
+     * baseline were too uneven (t 1.19) and stiffness was named. */
+    const surf_cand *named = &rep->c[rep->selected];
+    for (int k = 1; k < SURF_CAUSE_N && rep->selected; k++) {
+        const surf_cand *c = &rep->c[k];
+        int rival = c->passes || (c->tried && c->aicc < named->aicc);
+        rep->apart[k] = k != rep->selected && rival && fabs(paired_t(c->fold_held, named->fold_held)) < 2;
+    }
     rep->noise_mm = rep->c[rep->selected].rms_mm;
 }
 
