@@ -95,6 +95,22 @@ static int test_icp(const char *config)
     return icp_case(config, 0, 1, 1) | icp_case(config, 1.5, 2, 2);
 }
 
+/* Makes the scan o describes and writes it to WORK/scan_NAME.ply, whose
+ * path goes to path; 0, or 1 after a failed check. */
+static int write_scan(const surface_synth_opts *o, const char *work, const char *name, char *path, size_t n)
+{
+    bct_error err = {0};
+    bct_cloud *scan = surface_synth(o, NULL, NULL, &err);
+    CHECK(scan, "%s", err.msg);
+    if (!scan)
+        return 1;
+    snprintf(path, n, "%s/scan_%s.ply", work, name);
+    int rc = bct_cloud_write_ply(path, scan, NULL, 1, "test", &err);
+    CHECK(rc == 0, "%s", err.msg);
+    bct_cloud_destroy(scan);
+    return rc != 0;
+}
+
 /* Hidden cause, its parameter; the named cause and the estimate. */
 static int test_cause(const char *config, const char *work, int cause)
 {
@@ -105,14 +121,9 @@ static int test_cause(const char *config, const char *work, int cause)
      * voxels (the layer's modulus scaled by 2/8) stands above 1 mm noise. */
     o.scale = cause == SURF_CAUSE_SKIN ? 2.0 : 0.5, o.posture = cause == SURF_CAUSE_UNLOADED ? "prone" : "supine";
     bct_error err = {0};
-    bct_cloud *scan = surface_synth(&o, NULL, NULL, &err);
-    CHECK(scan, "%s", err.msg);
-    if (!scan)
-        return 1;
     char path[4096];
-    snprintf(path, sizeof path, "%s/scan_%s.ply", work, surface_cause_name[cause]);
-    CHECK(bct_cloud_write_ply(path, scan, NULL, 1, "test", &err) == 0, "%s", err.msg);
-    bct_cloud_destroy(scan);
+    if (write_scan(&o, work, surface_cause_name[cause], path, sizeof path))
+        return 1;
     surf_opts so;
     surface_diagnose_defaults(&so);
     so.config = config, so.scan = path;
@@ -173,14 +184,9 @@ static int test_skin_or_rival(const char *config, const char *work)
     surface_synth_defaults(&o);
     o.config = config, o.cause = SURF_CAUSE_SKIN, o.noise_mm = 1.5, o.seed = 101, o.scale = 0.5;
     bct_error err = {0};
-    bct_cloud *scan = surface_synth(&o, NULL, NULL, &err);
-    CHECK(scan, "%s", err.msg);
-    if (!scan)
-        return 1;
     char path[4096];
-    snprintf(path, sizeof path, "%s/scan_skinsoft.ply", work);
-    CHECK(bct_cloud_write_ply(path, scan, NULL, 1, "test", &err) == 0, "%s", err.msg);
-    bct_cloud_destroy(scan);
+    if (write_scan(&o, work, "skinsoft", path, sizeof path))
+        return 1;
     surf_opts so;
     surface_diagnose_defaults(&so);
     so.config = config, so.scan = path;
