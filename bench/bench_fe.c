@@ -9,7 +9,9 @@
  *        bench_fe limits | gravity V [auto|direct|mg] [key=value] |
  *        agree V | scale [mg|direct] | why V | block V [direct|mg] [file] |
  *        labels V FILE (the phantom as an HDF5 label file):
- *        mechanics at scale (fe_scale.c). */
+ *        mechanics at scale (fe_scale.c).
+ *        bench_fe coupled INI RECORD.h5 [section.key=value ...]: the
+ *        mechanics of a coupled run replayed from its record (fe_coupled.c). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,6 +19,7 @@
 
 #include "cavity.h"
 #include "fe_plugin.h"
+#include "fe_coupled.h"
 #include "fe_scale.h"
 
 /* The healing side's default domain: 60^3 sites of radius 0.5 mm, wound
@@ -255,13 +258,21 @@ int main(int argc, char **argv)
     setvbuf(stdout, NULL, _IOLBF, 0); /* figures appear as they are measured */
     if (argc > 1 && scale_modes(argc, argv) == 0)
         return 0;
+    if (argc > 3 && !strcmp(argv[1], "coupled"))
+        return fe_coupled_replay(argv[2], argv[3], (const char *const *)argv + 4, argc - 4);
     if (argc > 1 && !strcmp(argv[1], "resolve")) {
         coupled(argc > 2 ? argv[2] : "3.6", 1);
         return 0;
     }
     if (argc > 1 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h"))) {
         printf("usage: bench_fe [fine_voxel_mm (3.6)] [default_voxel_mm (5)]\n"
-               "       bench_fe resolve [voxel_mm (3.6)]   gravity solve and one healing re-solve only\n");
+               "       bench_fe resolve [voxel_mm (3.6)]   gravity solve and one healing re-solve only\n"
+               "       bench_fe coupled INI RECORD.h5 [section.key=value ...]\n"
+               "                the mechanics of a coupled run (bct run --in-process INI wrote RECORD.h5)\n"
+               "                replayed from the record's cavities: per mechanics step wall (s), Newton and\n"
+               "                CG iterations, multigrid setups, assembly and line search (s), cavity volume\n"
+               "                (mm^3) against the record's\n"
+               "       bench_fe limits | gravity | agree | scale | why | block | labels: mechanics at scale\n");
         return 0;
     }
     const char *fine = argc > 1 ? argv[1] : "3.6", *def = argc > 2 ? argv[2] : "5";

@@ -132,6 +132,9 @@ static void visit_sites(const fe_model *M, const fe_map *mp, const uint8_t *empt
 {
     const bct_hcp *h = &mp->hcp;
     double mx = 0;
+    /* Sites on their own (the visitors only read the model); a maximum
+     * does not depend on the order. */
+#pragma omp parallel for schedule(static) reduction(max : mx) if ((long)h->n > FE_THREADS_FROM)
     for (int k = 0; k < h->nz; k++)
         for (int j = 0; j < h->ny; j++)
             for (int i = 0; i < h->nx; i++) {

@@ -80,6 +80,26 @@ void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
     }
 }
 
+/* Row q0 .. q1 of a single-precision matrix times x. Four partial sums:
+ * with one, every entry waited for the addition before it (4 cycles of
+ * latency an entry: the product ran at about 1 ns an entry, not bound by
+ * memory traffic, README "Mechanics at scale"); the order is fixed, so the
+ * bits do not depend on the threads. */
+static inline double row_dot_f(const float *v, const int32_t *j, const double *x, int64_t q0, int64_t q1)
+{
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int64_t q = q0;
+    for (; q + 4 <= q1; q += 4) {
+        s0 += (double)v[q] * x[j[q]];
+        s1 += (double)v[q + 1] * x[j[q + 1]];
+        s2 += (double)v[q + 2] * x[j[q + 2]];
+        s3 += (double)v[q + 3] * x[j[q + 3]];
+    }
+    for (; q < q1; q++)
+        s0 += (double)v[q] * x[j[q]];
+    return (s0 + s1) + (s2 + s3);
+}
+
 /* y = A x with the single-precision values: the V-cycle is a
  * preconditioner, and its products move 8 bytes an entry instead of 12. */
 static void csr_multiply_f(const fe_csr *A, const double *x, double *y)
@@ -89,12 +109,8 @@ static void csr_multiply_f(const fe_csr *A, const double *x, double *y)
     const float *v = A->xf;
     long n = (long)A->n;
 #pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
-    for (long i = 0; i < n; i++) {
-        double s = 0;
-        for (int64_t q = p[i]; q < p[i + 1]; q++)
-            s += (double)v[q] * x[j[q]];
-        y[i] = s;
-    }
+    for (long i = 0; i < n; i++)
+        y[i] = row_dot_f(v, j, x, p[i], p[i + 1]);
 }
 
 /* A->xf = A->x rounded to single precision (allocated on first use). */

@@ -396,9 +396,13 @@ static void sample_elements(fe_plugin_state *st, double *mx)
 static int publish(fe_plugin_state *st, bct_outputs *out, bct_error *err)
 {
     double mx, ref;
-    for (size_t e = 0; e < st->mesh->ne; e++) {
+    long ne = (long)st->mesh->ne;
+    /* Each element's E on its own (two eigen-decompositions: 0.17 s a step
+     * at 5 mm on one thread, more than the sampling and the outcome). */
+#pragma omp parallel for schedule(static) if (ne > FE_THREADS_FROM)
+    for (long e = 0; e < ne; e++) {
         st->tissue[e] = st->M->active[e] && !st->M->fluid[e];
-        st->E[e] = st->tissue[e] ? fe_model_element_energy(st->M, e) : 0;
+        st->E[e] = st->tissue[e] ? fe_model_element_energy(st->M, (size_t)e) : 0;
     }
     if (st->sampling == FE_SAMPLE_ELEMENT && st->norm == FE_NORM_STEP) {
         fe_sample_lattice(st->M, &st->map, st->E, st->empty, st->values, &mx); /* as before, bit for bit */

@@ -94,7 +94,8 @@ void fe_sparse_set_near(fe_sparse *S, const uint8_t *near);
 
 /* The values of the near block changed a lot (elements came back or went):
  * the next fe_sparse_solve_reuse corrects the preconditioner's near block to
- * the current values before its CG. */
+ * the current values before its CG, and the next multigrid solve builds a
+ * new hierarchy. */
 void fe_sparse_mark_changed(fe_sparse *S);
 
 /* Lattice coordinates of the nodes (3 per node, voxel-corner indices),
