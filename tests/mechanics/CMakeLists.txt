@@ -20,7 +20,7 @@ endforeach()
 # Mechanics at scale: threaded assembly bit for bit, multigrid against CHOLMOD.
 add_executable(test_fe_scale test_fe_scale.c)
 target_link_libraries(test_fe_scale PRIVATE fetestutil)
-foreach(case threads mg_uniaxial mg_patch mg_column mg_phantom)
+foreach(case threads mg_uniaxial mg_patch mg_column mg_phantom mg_resolve)
   add_test(NAME mechanics_scale_${case} COMMAND test_fe_scale ${case})
   set_tests_properties(mechanics_scale_${case} PROPERTIES LABELS "mechanics")
 endforeach()

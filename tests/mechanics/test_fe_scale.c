@@ -2,7 +2,8 @@
  * and residual of one thread bit for bit, and the multigrid path (CG with
  * the voxel-hierarchy multigrid) agrees with CHOLMOD within the Newton
  * tolerance on the analytic cases (uniaxial stretch, patch test, column
- * under self-weight) and on a coarse phantom. Run as: test_fe_scale <case>. */
+ * under self-weight) and on a coarse phantom, also in a re-solve after the
+ * cavity changed (mg_resolve). Run as: test_fe_scale <case>. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
@@ -260,10 +261,59 @@ static int test_mg_phantom(void)
     return 0;
 }
 
+/* A re-solve on the multigrid path after part of a cavity healed (radius
+ * 12 -> 9 mm in the 6 mm phantom): it builds a new hierarchy for the
+ * changed tangent (the old one's Galerkin operators still have the old
+ * cavity: in the default coupled run CG then took 44-87 iterations for the
+ * first system instead of 6-10), and it lands where a solve from zero of
+ * the healed mesh lands, within the Newton tolerance. */
+static int resolve_model(double radius_mm, fe_mesh **m, fe_model **M)
+{
+    static const double c[3] = {10e-3, 25e-3, -10e-3};
+    bct_error err = {0};
+    *M = phantom_model(6, FE_SOLVER_MG, m);
+    memset((*M)->active, 1, (*m)->ne);
+    CHECK(fe_cavity_sphere(*M, c, 1e-3 * radius_mm, &err) > 0, "cavity: %s", err.msg);
+    return 0;
+}
+
+static int test_mg_resolve(void)
+{
+    fe_mesh *m, *m2;
+    fe_model *M, *F;
+    bct_error err = {0};
+    static const double c[3] = {10e-3, 25e-3, -10e-3};
+    if (resolve_model(12, &m, &M) || resolve_model(9, &m2, &F))
+        return 1;
+    CHECK(fe_model_solve(M, 2, 1, &err) == 0, "solve with the 12 mm cavity: %s", err.msg);
+    fe_sparse_stats s0 = *fe_sparse_get_stats(M->K);
+    memset(M->active, 1, m->ne);
+    CHECK(fe_cavity_sphere(M, c, 9e-3, &err) > 0, "cavity: %s", err.msg);
+    CHECK(fe_model_solve(M, 2, 0, &err) == 0, "re-solve with the 9 mm cavity: %s", err.msg);
+    const fe_sparse_stats *s1 = fe_sparse_get_stats(M->K);
+    int setups = s1->mg_setups - s0.mg_setups, solves = s1->mg_solves - s0.mg_solves;
+    int iters = s1->mg_iters - s0.mg_iters;
+    CHECK(fe_model_solve(F, 2, 1, &err) == 0, "solve from zero with the 9 mm cavity: %s", err.msg);
+    double umax, d = max_diff(M->u, F->u, 3 * m->nn, &umax);
+    printf("mg_resolve: %zu DOFs, re-solve 12 -> 9 mm: %d Newton iterations, %d multigrid setups, %d CG solves, %d "
+           "iterations (%.1f a solve); against the solve from zero of the healed mesh %.2e mm of %.2f mm\n",
+           3 * m->nn, M->log.iters[0], setups, solves, iters, solves ? (double)iters / solves : 0, 1e3 * d,
+           1e3 * umax);
+    check_mg_used(M, "mg_resolve");
+    /* Measured: 5.2 CG iterations a solve; on the old cavity's hierarchy 43.5
+     * (until the rate test threw it away after the first solve). */
+    CHECK(setups >= 1 && iters <= 15 * solves, "the re-solve used the hierarchy of the old cavity (%d setups, %d "
+          "CG iterations in %d solves)", setups, iters, solves);
+    CHECK(d < 1e-4 * 1e-3, "re-solve and solve from zero disagree by %g mm", 1e3 * d);
+    fe_model_destroy(M), fe_model_destroy(F);
+    fe_mesh_destroy(m), fe_mesh_destroy(m2);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"threads", test_threads},     {"mg_uniaxial", test_mg_uniaxial},
                                          {"mg_patch", test_mg_patch},   {"mg_column", test_mg_column},
-                                         {"mg_phantom", test_mg_phantom}};
+                                         {"mg_phantom", test_mg_phantom}, {"mg_resolve", test_mg_resolve}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
