@@ -576,8 +576,11 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
          * iterations for the gravity solve, with 12 / 12 / 14 Newton steps,
          * and 49 / 38 / 32 for the re-solve, with 5 Newton steps each. */
         double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
+        /* The multiplier needs a good b.x1. Replaying the default coupled
+         * run's mechanics (bench_fe coupled), caps of 1e-3 / 3e-3 / 1e-2 took
+         * 525 / 466 / 443 CG iterations with 40 / 40 / 42 Newton iterations. */
         if (con)
-            eta = fmin(eta, 1e-3); /* the multiplier needs a good b.x1 */
+            eta = fmin(eta, 3e-3);
         int rc = linear_solve(M, M->R, M->du, eta, 0, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];

@@ -69,6 +69,7 @@ struct fe_sparse {
     int64_t *full_map;          /* full entry -> entry of A */
     fe_mg   *mg;
     int      mg_valid;          /* hierarchy of some earlier values */
+    int      full_current;      /* full holds A's values (none assembled since the copy) */
     double   mg_rate0;          /* log of CG's residual reduction per iteration right after the setup */
     double   relres;            /* relative residual of the last CG */
     int      truncated;         /* the last CG stopped at negative curvature */
@@ -231,6 +232,7 @@ void fe_sparse_destroy(fe_sparse *S)
 
 void fe_sparse_zero(fe_sparse *S)
 {
+    S->full_current = 0;
     memset(S->A->x, 0, (size_t)S->cstart[S->nn] * sizeof(double));
 }
 
@@ -275,6 +277,7 @@ static int diag_pos(const fe_sparse *S, size_t dof)
 
 void fe_sparse_add_diag(fe_sparse *S, size_t dof, double v)
 {
+    S->full_current = 0;
     ((double *)S->A->x)[diag_pos(S, dof)] += v;
 }
 
@@ -761,11 +764,16 @@ static int mg_prepare(fe_sparse *S)
 {
     if (!S->full.p && full_pattern(S, &S->full, &S->full_map))
         return -1;
+    /* The seroma's bordered step solves twice with one tangent: the second
+     * solve needs neither the copy nor the refresh. */
+    if (S->full_current && S->mg_valid)
+        return 0;
     const double *Ax = S->A->x;
     long nf = (long)S->full.p[S->n];
 #pragma omp parallel for schedule(static) if (nf > 200000)
     for (long k = 0; k < nf; k++)
         S->full.x[k] = Ax[S->full_map[k]];
+    S->full_current = 1;
     if (S->mg_valid) {
         fe_mg_refresh(S->mg); /* its finest level smooths with the current values */
         return 0;
