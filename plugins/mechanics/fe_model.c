@@ -463,7 +463,8 @@ static double line_search(fe_model *M, double t, int near)
     int found = 0;
     for (size_t i = 0; i < n; i++)
         slope += M->R[i] * M->du[i];
-    double E0 = potential(M, M->u, t);
+    /* Near convergence (and for the seroma) only inversions count: no E0. */
+    double E0 = near ? 0 : potential(M, M->u, t);
     for (int k = 0; k < 30; k++, alpha *= 0.5) {
         for (size_t i = 0; i < n; i++)
             M->ut[i] = M->u[i] + alpha * M->du[i];
