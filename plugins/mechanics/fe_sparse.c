@@ -801,10 +801,20 @@ static int mg_prepare(fe_sparse *S)
     return rc;
 }
 
+/* A setup costs about as much as 10 CG iterations (0.1 s against 11 ms at
+ * 50k DOFs): a solve that took no more than that keeps the hierarchy
+ * whatever its rate. Rates are not comparable between tolerances (CG's
+ * first iterations reduce the residual fastest): in the default coupled
+ * run a 9-iteration solve to 1.2e-3 after a 4-iteration one to 3e-3 failed
+ * the rate test, and a setup was bought for the 2-iteration solve after it. */
+#define MG_REBUILD_ITERS 10
+
 /* CG with the multigrid to tol. The hierarchy of earlier values is kept
  * while CG converges at least 0.6 times as fast per iteration (in log of the
- * residual) as right after its setup; slower, the next solve sets it up
- * anew. Returns 0, or -1 when CG fails with a fresh hierarchy. */
+ * residual) as right after its setup, or needs at most MG_REBUILD_ITERS
+ * iterations; otherwise the next solve sets it up anew (and so does the
+ * first after fe_sparse_mark_changed). Returns 0, or -1 when CG fails with
+ * a fresh hierarchy. */
 static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int warm)
 {
     for (int attempt = 0; attempt < 2; attempt++) {
@@ -822,7 +832,7 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int war
             double rate = log(S->relres) / it;
             if (fresh || S->mg_rate0 == 0)
                 S->mg_rate0 = rate;
-            else if (rate > 0.6 * S->mg_rate0)
+            else if (rate > 0.6 * S->mg_rate0 && it > MG_REBUILD_ITERS)
                 S->mg_valid = 0;
         }
         if (it >= 0) {
