@@ -463,7 +463,8 @@ static double line_search(fe_model *M, double t, int near)
     int found = 0;
     for (size_t i = 0; i < n; i++)
         slope += M->R[i] * M->du[i];
-    double E0 = potential(M, M->u, t);
+    /* Near convergence (and for the seroma) only inversions count: no E0. */
+    double E0 = near ? 0 : potential(M, M->u, t);
     for (int k = 0; k < 30; k++, alpha *= 0.5) {
         for (size_t i = 0; i < n; i++)
             M->ut[i] = M->u[i] + alpha * M->du[i];
@@ -576,8 +577,11 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
          * iterations for the gravity solve, with 12 / 12 / 14 Newton steps,
          * and 49 / 38 / 32 for the re-solve, with 5 Newton steps each. */
         double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
+        /* The multiplier needs a good b.x1. Replaying the default coupled
+         * run's mechanics (bench_fe coupled), caps of 1e-3 / 3e-3 / 1e-2 took
+         * 525 / 466 / 443 CG iterations with 40 / 40 / 42 Newton iterations. */
         if (con)
-            eta = fmin(eta, 1e-3); /* the multiplier needs a good b.x1 */
+            eta = fmin(eta, 3e-3);
         int rc = linear_solve(M, M->R, M->du, eta, 0, err);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];

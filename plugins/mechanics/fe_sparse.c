@@ -69,6 +69,7 @@ struct fe_sparse {
     int64_t *full_map;          /* full entry -> entry of A */
     fe_mg   *mg;
     int      mg_valid;          /* hierarchy of some earlier values */
+    int      full_current;      /* full holds A's values (none assembled since the copy) */
     double   mg_rate0;          /* log of CG's residual reduction per iteration right after the setup */
     double   relres;            /* relative residual of the last CG */
     int      truncated;         /* the last CG stopped at negative curvature */
@@ -231,6 +232,7 @@ void fe_sparse_destroy(fe_sparse *S)
 
 void fe_sparse_zero(fe_sparse *S)
 {
+    S->full_current = 0;
     memset(S->A->x, 0, (size_t)S->cstart[S->nn] * sizeof(double));
 }
 
@@ -275,6 +277,7 @@ static int diag_pos(const fe_sparse *S, size_t dof)
 
 void fe_sparse_add_diag(fe_sparse *S, size_t dof, double v)
 {
+    S->full_current = 0;
     ((double *)S->A->x)[diag_pos(S, dof)] += v;
 }
 
@@ -511,6 +514,12 @@ void fe_sparse_set_near(fe_sparse *S, const uint8_t *near)
 void fe_sparse_mark_changed(fe_sparse *S)
 {
     S->nb.stale = 1;
+    /* The multigrid's coarse operators are Galerkin products of the old
+     * values: after the cavity changed, CG on the old hierarchy took 44-87
+     * iterations for the first system of the default coupled run's steps
+     * 40-60 (against 6-10 on a new one) before its rate test threw it away;
+     * a setup costs about 10 iterations. */
+    S->mg_valid = 0;
 }
 
 /* 0 solved, 1 not positive definite, -1 failure. */
@@ -755,11 +764,16 @@ static int mg_prepare(fe_sparse *S)
 {
     if (!S->full.p && full_pattern(S, &S->full, &S->full_map))
         return -1;
+    /* The seroma's bordered step solves twice with one tangent: the second
+     * solve needs neither the copy nor the refresh. */
+    if (S->full_current && S->mg_valid)
+        return 0;
     const double *Ax = S->A->x;
     long nf = (long)S->full.p[S->n];
 #pragma omp parallel for schedule(static) if (nf > 200000)
     for (long k = 0; k < nf; k++)
         S->full.x[k] = Ax[S->full_map[k]];
+    S->full_current = 1;
     if (S->mg_valid) {
         fe_mg_refresh(S->mg); /* its finest level smooths with the current values */
         return 0;
@@ -787,10 +801,20 @@ static int mg_prepare(fe_sparse *S)
     return rc;
 }
 
+/* A setup costs about as much as 10 CG iterations (0.1 s against 11 ms at
+ * 50k DOFs): a solve that took no more than that keeps the hierarchy
+ * whatever its rate. Rates are not comparable between tolerances (CG's
+ * first iterations reduce the residual fastest): in the default coupled
+ * run a 9-iteration solve to 1.2e-3 after a 4-iteration one to 3e-3 failed
+ * the rate test, and a setup was bought for the 2-iteration solve after it. */
+#define MG_REBUILD_ITERS 10
+
 /* CG with the multigrid to tol. The hierarchy of earlier values is kept
  * while CG converges at least 0.6 times as fast per iteration (in log of the
- * residual) as right after its setup; slower, the next solve sets it up
- * anew. Returns 0, or -1 when CG fails with a fresh hierarchy. */
+ * residual) as right after its setup, or needs at most MG_REBUILD_ITERS
+ * iterations; otherwise the next solve sets it up anew (and so does the
+ * first after fe_sparse_mark_changed). Returns 0, or -1 when CG fails with
+ * a fresh hierarchy. */
 static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int warm)
 {
     for (int attempt = 0; attempt < 2; attempt++) {
@@ -808,7 +832,7 @@ static int mg_path(fe_sparse *S, const double *b, double *x, double tol, int war
             double rate = log(S->relres) / it;
             if (fresh || S->mg_rate0 == 0)
                 S->mg_rate0 = rate;
-            else if (rate > 0.6 * S->mg_rate0)
+            else if (rate > 0.6 * S->mg_rate0 && it > MG_REBUILD_ITERS)
                 S->mg_valid = 0;
         }
         if (it >= 0) {
