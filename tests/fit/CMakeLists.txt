@@ -120,3 +120,13 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/coupled)
 add_test(NAME fit_coupled COMMAND test_fit_coupled ${CMAKE_SOURCE_DIR}/examples/default.ini
   ${CMAKE_CURRENT_BINARY_DIR}/coupled)
 set_tests_properties(fit_coupled PROPERTIES LABELS "fit;slow" TIMEOUT 900)
+
+# the fit's clock: a model reading day-valued keys (a seroma resorbed in
+# days) runs at the fitted step length; the reduced CA is found clock-free
+add_executable(test_fit_clock test_clock.c)
+target_link_libraries(test_fit_clock PRIVATE bctfit)
+add_dependencies(test_fit_clock ca-hcp prescribed)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/clock)
+add_test(NAME fit_clock COMMAND test_fit_clock ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/clock)
+set_tests_properties(fit_clock PROPERTIES LABELS "fit" TIMEOUT 120)

@@ -34,6 +34,12 @@ int cause_index(const char *name)
     return -1;
 }
 
+void fit_set_clock(fit_problem *p, double dt_ref)
+{
+    p->dt_ref = dt_ref;
+    p->setup.step_days = p->setup.family && p->setup.family->per_step ? dt_ref : 1;
+}
+
 /* The fixed-day facts of the config's [healing]: contraction onset and the
  * radiotherapy window (the mechanisms' own keys, read with their defaults). */
 static int fixed_days(fit_problem *p, bct_error *err)
@@ -46,6 +52,7 @@ static int fixed_days(fit_problem *p, bct_error *err)
                    bct_params_double(h, "rt_start_days", 0, 0, 1e4, &p->rt_start_days, err) ||
                    bct_params_double(h, "rt_end_days", 0, 0, 1e4, &p->rt_end_days, err));
     p->has_strain = c->role[BCT_ROLE_MECHANICS].present;
+    fit_set_clock(p, c->domain.dt_days > 0 ? c->domain.dt_days : 1); /* the first guess of dt */
     bct_params_destroy(h);
     bct_config_destroy(c);
     return rc ? -1 : 0;
@@ -407,23 +414,28 @@ static void search_range(search *s, const fit_result *b)
 }
 
 /* The [healing] overrides of a cause at model parameter x (model units:
- * the model runs with dt_days = 1, so days are steps). */
+ * steps, mm/step), for a run whose steps are p->setup.step_days long
+ * (the clock, fit_set_clock): a model time is x steps of it. The fixed-day
+ * events are days at the clock dt_ref: unchanged when the run's steps are
+ * the clock (a per-step family), in steps of dt_ref when the run keeps
+ * dt_days = 1. */
 static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4][128])
 {
-    double dr = p->dt_ref > 0 ? p->dt_ref : 1;
+    double dr = p->dt_ref > 0 ? p->dt_ref : 1, run = p->setup.step_days > 0 ? p->setup.step_days : 1;
+    double ev = run / dr; /* event days -> the run's days */
     switch (cause) {
-    case CAUSE_LAG: snprintf(buf[0], 128, "healing.t_lag_days=%.17g", x); return 1;
-    case CAUSE_DECAY: snprintf(buf[0], 128, "healing.tau_days=%.17g", x); return 1;
+    case CAUSE_LAG: snprintf(buf[0], 128, "healing.t_lag_days=%.17g", x * run); return 1;
+    case CAUSE_DECAY: snprintf(buf[0], 128, "healing.tau_days=%.17g", x * run); return 1;
     case CAUSE_CONTRACTION:
-        snprintf(buf[0], 128, "healing.contraction_mm_per_day=%.17g", x);
-        snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days / dr);
+        snprintf(buf[0], 128, "healing.contraction_mm_per_day=%.17g", x / run);
+        snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days * ev);
         return 2;
     case CAUSE_SEROMA: snprintf(buf[0], 128, "healing.seroma_mm3=%.17g", x); return 1;
     case CAUSE_STRAIN: snprintf(buf[0], 128, "%s=%.17g", p->setup.family->strain_key, x); return 1;
     case CAUSE_RADIOTHERAPY:
         snprintf(buf[0], 128, "healing.rt_factor=%.17g", x);
-        snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days / dr);
-        snprintf(buf[2], 128, "healing.rt_end_days=%.17g", p->rt_end_days / dr);
+        snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days * ev);
+        snprintf(buf[2], 128, "healing.rt_end_days=%.17g", p->rt_end_days * ev);
         return 3;
     default: return 0;
     }
@@ -544,7 +556,8 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     fit_setup s = p->setup;
     s.seed0 = 100001, s.seeds = p->validate_seeds;
     fit_problem q = *p;
-    q.dt_ref = r->dt;
+    fit_set_clock(&q, r->dt);
+    s.step_days = q.setup.step_days;
     char buf[4][128];
     const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
     int n = r->cause == CAUSE_NONE || r->cause == CAUSE_US_BIAS ? 0 : cause_overrides(&q, r->cause, r->theta_model, buf);
@@ -584,17 +597,58 @@ static double pre_event_dt(const fit_problem *p, int cause, const fit_result *b)
     return enough ? dt : b->dt;
 }
 
-/* The search for a fixed-day cause, repeated until the fitted dt agrees
- * with the dt the events were placed with (within 3%, at most 4 passes).
- * The next guess is the geometric mean of the last guess and its fitted dt:
- * the plain fitted dt made a contraction case alternate 0.72 <-> 0.59. */
+/* The clock's passes: a fit whose model reads its clock (fixed-day events,
+ * the day-valued keys of a coupled model) is repeated until the fitted dt
+ * agrees with the clock it ran at, within 3%, at most 4 passes in all.
+ * The next clock is the geometric mean of the last and its fitted dt (the
+ * plain fitted dt made a contraction case alternate 0.72 <-> 0.59). */
+static int clock_agrees(double dt_ref, double dt)
+{
+    return fabs(dt / dt_ref - 1) <= 0.03;
+}
+
+static double next_clock(double dt_ref, double dt)
+{
+    return sqrt(dt_ref * dt);
+}
+
+enum { CLOCK_PASSES = 4 };
+
+/* The baseline (or us_bias) at the clock p->dt_ref, then its passes. A
+ * pass whose curve is the last one's bit for bit means that the model
+ * reads no clock (the reduced model): the passes stop and r->clock_free
+ * says so, so that the causes skip theirs. */
+static int baseline_passes(fit_problem *q, int cause, fit_result *r, bct_error *err)
+{
+    int wb = cause == CAUSE_US_BIAS;
+    for (int k = 0; k < CLOCK_PASSES; k++) {
+        fit_curve c;
+        if (k > 0)
+            fit_set_clock(q, next_clock(q->dt_ref, r->dt));
+        if (fit_model_run(&q->setup, NULL, 0, &c, err))
+            return -1;
+        r->evaluations++;
+        int same = k > 0 && c.n == r->curve.n && !memcmp(c.mean, r->curve.mean, (size_t)c.n * sizeof *c.mean);
+        fit_curve_free(&r->curve);
+        r->curve = c;
+        r->chi2 = profile_time(q, q->train, &r->curve, wb, &r->dt, &r->bias, &r->nres);
+        if (same) {
+            r->clock_free = 1;
+            break;
+        }
+        if (q->single_pass || clock_agrees(q->dt_ref, r->dt))
+            break;
+    }
+    return 0;
+}
+
 static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
-    for (int k = 1; k < 4 && fabs(r->dt / q->dt_ref - 1) > 0.03; k++) {
+    for (int k = 1; k < CLOCK_PASSES && !clock_agrees(q->dt_ref, r->dt); k++) {
         fit_result r2;
         memset(&r2, 0, sizeof r2);
         r2.cause = cause, r2.bias = 1, r2.k = 2 + q->setup.from_surgery;
-        q->dt_ref = sqrt(q->dt_ref * r->dt);
+        fit_set_clock(q, next_clock(q->dt_ref, r->dt));
         if (search_cause(q, cause, b, &r2, err)) {
             fit_result_free(r);
             return -1;
@@ -632,24 +686,32 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         return bct_error_set(err, "cause %s cannot be fitted with --from-surgery: %s", cause_name[cause],
                              cause == CAUSE_US_BIAS ? "a bias on every volume is the fitted initial volume"
                                                     : "it needs the cavity's size in mm at surgery, unknown");
+    fit_problem q = *p;
     if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
-        if (fit_model_run(&p->setup, NULL, 0, &r->curve, err))
+        if (b) /* us_bias: at the baseline's clock, whose passes told whether the model reads one */
+            fit_set_clock(&q, b->dt), q.single_pass |= b->clock_free;
+        if (baseline_passes(&q, cause, r, err)) {
+            fit_result_free(r);
             return -1;
+        }
+        r->clock_free |= b && b->clock_free;
         if (keep_tried(r, &r->curve, 0)) {
             fit_result_free(r);
             return bct_error_set(err, "fit: out of memory");
         }
-        r->evaluations = 1;
-        r->chi2 = profile_time(p, p->train, &r->curve, cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
         r->theta = r->theta_model = r->bias;
     } else {
-        fit_problem q = *p;
         int fixed = cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY;
-        q.dt_ref = fixed ? pre_event_dt(p, cause, b) : b->dt;
+        fit_set_clock(&q, fixed ? pre_event_dt(p, cause, b) : b->dt);
         if (search_cause(&q, cause, b, r, err))
             return -1;
-        if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
+        r->clock_free = b->clock_free;
+        /* a model that reads its clock (a coupled one's seroma, TGF and
+         * scar; any model's fixed-day events) is re-searched at the fitted
+         * dt until the two agree */
+        if ((fixed || !b->clock_free) && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
             return -1;
+        r->clock_free = b->clock_free;
     }
     if (p->validate_seeds > 0)
         return fit_validate(p, r, err);
@@ -923,8 +985,9 @@ char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n)
     v[m++] = strdup(buf[3]);
     if (r->cause != CAUSE_NONE && r->cause != CAUSE_US_BIAS) {
         fit_problem q = *p;
-        q.dt_ref = 1; /* fixed-day events: written in days */
-        int k = cause_overrides(&q, r->cause, r->theta, buf);
+        fit_set_clock(&q, r->dt); /* written in days: the fit's model units at its dt */
+        q.setup.step_days = r->dt;
+        int k = cause_overrides(&q, r->cause, r->theta_model, buf);
         for (int i = 0; i < k; i++)
             v[m++] = strdup(buf[i]);
     }

@@ -43,7 +43,9 @@ typedef struct fit_problem {
     double r_fit;               /* site radius of the fitting lattice, mm */
     int    has_strain;          /* the config has a mechanics role (a strain field) */
     int    any_method;          /* some visit gives its method (else us_bias: every visit after the first) */
-    double dt_ref;              /* days per step used to place fixed-day events */
+    double dt_ref;              /* the clock: days per step the model runs with (fit_setup.step_days,
+                                   its day-valued keys then physical days) and fixed-day events are
+                                   placed with; the config's dt_days until a fit sets it */
     int    grid, refine;        /* parameter search: grid points, golden steps */
     int    single_pass;         /* 1: fixed-day events placed with the baseline's dt only (faster; default: until the fitted dt agrees) */
     int    validate_seeds;      /* fresh ensemble the result is re-run on (0 = none; default 4S) */
@@ -72,6 +74,8 @@ typedef struct fit_result {
     double aic;                 /* chi2 + 2k */
     int    evaluations;         /* ensembles run */
     int    validated;           /* chi2 and curve from the fresh validation seed set */
+    int    clock_free;          /* 1: the baseline's curve in steps did not change with the clock:
+                                   the model reads no day-valued key (no clock passes needed) */
     fit_curve curve;            /* the best ensemble (owned) */
     /* Every ensemble the search ran (owned), at model parameter tried_x[k]:
      * the leave-one-out refits the parameter over them without the
@@ -101,6 +105,13 @@ void fit_problem_free(fit_problem *p);
  * err naming the file when nothing is left to fit: fewer than two visits,
  * none by until, or none with a value the fit uses. */
 int  fit_problem_train_until(fit_problem *p, double until, bct_error *err);
+
+/* Sets the clock: p->dt_ref = dt_ref days per step, and the run's step
+ * length (p->setup.step_days) to it for a per-step healing family (1 for
+ * levelset, whose rates the fitted dt scales). Every day-valued key of the
+ * model (domain.seroma_tau_days, TGF's per-day rates, the mechanics' scar
+ * days, the mechanisms' days) is then read in physical days. */
+void fit_set_clock(fit_problem *p, double dt_ref);
 
 /* Fits cause (CAUSE_NONE = the baseline) given the baseline's result b
  * (NULL for the baseline itself). Caller frees r->curve (fit_result_free). */

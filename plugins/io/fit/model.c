@@ -61,14 +61,14 @@ static char *fmt(const char *f, const char *k, double x)
  * levelset: beta1_mm_per_day, the strain part of the front speed (its
  * beta0 is 0.37 mm/day); the same range relative to the constant part. */
 static const fit_family families[] = {
-    {"ca-hcp", "healing.alpha1", 0.005, 0.9, "healing.alpha1=0.1", 1, 0},
-    {"levelset", "healing.beta1_mm_per_day", 0.037, 6.7, "healing.beta1_mm_per_day=0.74", 0, 1},
+    {"ca-hcp", "healing.alpha1", 0.005, 0.9, "healing.alpha1=0.1", 1, 0, 1},
+    {"levelset", "healing.beta1_mm_per_day", 0.037, 6.7, "healing.beta1_mm_per_day=0.74", 0, 1, 0},
 };
 /* ca-hcp with kinetics = physical (kinetics.h): the strain part as a rate,
  * per day of the config's time scale (alpha1 = rate x the config's dt, the
  * same range as alpha1 at dt = 0.5 d). */
 static const fit_family physical_family = {
-    "ca-hcp", "healing.mitosis_strain_per_day", 0.01, 1.8, "healing.mitosis_strain_per_day=0.2", 1, 0};
+    "ca-hcp", "healing.mitosis_strain_per_day", 0.01, 1.8, "healing.mitosis_strain_per_day=0.2", 1, 0, 1};
 
 static const fit_family *family_named(const char *plugin)
 {
@@ -265,7 +265,8 @@ char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nex
         for (int a = 0; a < 3; a++)
             v[m++] = fmt("domain.%s=%.17g", key[a], s->axes_mm[a]);
     }
-    v[m++] = fmt("domain.%s=%.17g", "dt_days", 1.0);
+    /* the step length the run's day-valued keys are read with (model.h) */
+    v[m++] = fmt("domain.%s=%.17g", "dt_days", s->step_days > 0 ? s->step_days : 1.0);
     double kdt = fit_kinetics_step_days(s->config, s->over, s->nover, err);
     if (kdt < 0) {
         fit_strv_free(v, m);

@@ -3,9 +3,13 @@
  * initial cavity, run in-process (bus/core/inproc.h) for an ensemble of seeds
  * (common random numbers: seeds 1..S every time), averaged per CA step.
  *
- * Time: the model runs with dt_days = 1, so its curve is indexed by CA step;
- * the fit maps step n to day d0 + n*dt with dt fitted (mechanism times given
- * to the model are in steps, converted by the caller). */
+ * Time: the curve is indexed by CA step; the fit maps step n to day
+ * d0 + n*dt with dt fitted. The run's own step length (domain.dt_days) is
+ * fit_setup.step_days: the fitter keeps it at its estimate of dt, so that
+ * every day-valued key of the model (the seroma's resorption, TGF's rates,
+ * the scar's maturation and contraction, the mechanisms' days) means
+ * physical days (fit.h, "clock"). The CA's own rates are per step, so its
+ * curve in steps does not depend on it. */
 #ifndef BCT_FIT_MODEL_H
 #define BCT_FIT_MODEL_H
 
@@ -24,6 +28,10 @@ typedef struct fit_family {
     const char *strain_effect;  /* bct synth's default strain effect */
     int layer_mm;               /* 1: rescale healing.active_layer_mm */
     int deterministic;          /* 1: no random draw; one run stands for every seed */
+    int per_step;               /* 1: the healing model's rates are per CA step (ca-hcp), so the
+                                   run's step length can be the fitted one (step_days); 0: its
+                                   rates are per day (levelset), the fitted dt is their scale and
+                                   the run keeps dt_days = 1 */
 } fit_family;
 
 /* The family of the config's healing plugin; NULL with err naming the
@@ -48,6 +56,8 @@ typedef struct fit_setup {
                                    given (a published error) instead of estimated */
     int   threads;              /* threads an ensemble's seeds run on (0 = OpenMP's default:
                                    OMP_NUM_THREADS, else the cores); the curves do not depend on it */
+    double step_days;           /* domain.dt_days of the run: days per CA step (0 = 1). fit.c
+                                   sets it to its guess of the fitted dt (fit_problem.dt_ref) */
     double mech_voxel_mm;       /* FE mechanics (neohookean, linear-elastic) voxel edge on the
                                    fitting lattice, mm; 0 = the config's (a --set
                                    mechanics.voxel_mm wins). bct fit/diagnose default:
@@ -88,7 +98,7 @@ typedef struct fit_curve {
 
 /* The overrides that put the config on the fitting lattice around the
  * measured cavity (domain size, site radius, wound radius, layer width in
- * the config's lattice steps, dt_days = 1) followed by extra. Caller frees
+ * the config's lattice steps, dt_days = s->step_days or 1) followed by extra. Caller frees
  * with fit_strv_free. */
 char **fit_model_overrides(const fit_setup *s, const char *const *extra, int nextra, int *n, bct_error *err);
 void fit_strv_free(char **v, int n);
