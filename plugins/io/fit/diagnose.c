@@ -391,6 +391,9 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         }
         cost_add(&rep->s[c], m);
         cost_print(&rep->s[c], c, "searched");
+        if (rep->s[c].r.infeasible)
+            fprintf(stderr, "diagnose: %-12s %d ensembles infeasible, searched over the rest: %s\n", cause_name[c],
+                    rep->s[c].r.infeasible, rep->s[c].r.infeasible_msg);
         rep->s[c].tried = 1;
     }
     if (rep->p.validate_seeds > 0 && validate_promising(rep, err))

@@ -61,6 +61,9 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     bct_json_number(b, "weight", s->weight);
     bct_json_int(b, "ensembles", s->r.evaluations);
     bct_json_bool(b, "validated", s->r.validated);
+    bct_json_int(b, "infeasible_ensembles", s->r.infeasible); /* the model failed there: chi^2 = inf */
+    if (s->r.infeasible)
+        bct_json_string(b, "infeasible_error", s->r.infeasible_msg);
     json_builder_set_member_name(b, "cost");
     json_builder_begin_object(b);
     bct_json_number(b, "wall_s", s->seconds);
@@ -277,6 +280,10 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f %6ld %8.1f\n", cause_name[c], par,
                 s->heldout_rmse[q], s->heldout_max[q], s->heldout_z, s->aicc, s->weight, s->runs, s->seconds);
     }
+    for (int c = 1; c < CAUSE_N; c++)
+        if (rep->s[c].tried && rep->s[c].r.infeasible)
+            fprintf(out, "  %-13s searched where its model runs: %d ensembles failed and count as infeasible (%s)\n",
+                    cause_name[c], rep->s[c].r.infeasible, rep->s[c].r.infeasible_msg);
     for (int c = 1; c < CAUSE_N; c++)
         if (rep->s[c].failed[0])
             fprintf(out, "  %-13s not diagnosed: its model run failed (%s); %ld model runs, %.1f s wall\n",

@@ -393,8 +393,17 @@ typedef struct search {
     double best_chi2, best_dt, best_x;
     int evaluations;
     bct_error *err;
-    int failed;
+    int failed;                 /* out of memory: the search stops */
+    int infeasible;             /* ensembles whose model run failed (chi^2 = inf there) */
+    char infeasible_msg[512];   /* the first one's error */
 } search;
+
+/* The neutral end of a cause's range is its high end (a long tau, an
+ * rt_factor near 1); else the low end. */
+static int weak_is_hi(int cause)
+{
+    return cause == CAUSE_DECAY || cause == CAUSE_RADIOTHERAPY;
+}
 
 static void search_range(search *s, const fit_result *b)
 {
@@ -452,7 +461,13 @@ static double search_obj(double x, void *ctx)
     int n = cause_overrides(s->p, s->cause, mx, buf);
     fit_curve c;
     if (fit_model_run(&s->p->setup, extra, n, &c, s->err)) {
-        s->failed = 1;
+        /* The model itself fails at this parameter (the coupled model's FE
+         * Newton under a long lag or a short decay, with the seroma fluid
+         * resorbing): infeasible, chi^2 = inf, and the search goes on over
+         * the rest of the range; the result says so (fit_result.infeasible). */
+        if (!s->infeasible++)
+            snprintf(s->infeasible_msg, sizeof s->infeasible_msg, "%.500s", s->err->msg);
+        s->err->msg[0] = 0, s->err->code = 0;
         return INFINITY;
     }
     s->evaluations++;
@@ -501,13 +516,23 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     double *f = malloc(sizeof(double) * (size_t)G), h = (s.hi - s.lo) / (G - 1), fmin;
     if (!f)
         return bct_error_set(err, "fit: out of memory");
-    for (int g = 0; g < G; g++)
-        if ((f[g] = search_obj(s.lo + h * g, &s)) < f[ib])
+    /* The grid from the neutral end outwards; past the first point where
+     * the model fails the effect is only stronger, so the rest is taken as
+     * infeasible unrun (a failing coupled run is the dearest: fail fast). */
+    int hi_first = weak_is_hi(cause), stop = 0;
+    for (int k = 0; k < G; k++) {
+        int g = hi_first ? G - 1 - k : k, before = s.infeasible;
+        f[g] = stop ? INFINITY : search_obj(s.lo + h * g, &s);
+        stop |= s.infeasible > before;
+        if (f[g] < f[ib])
             ib = g;
+    }
     double x = s.lo + h * ib;
-    if (!s.failed && ib > 0 && ib < G - 1)
+    if (!s.failed && ib > 0 && ib < G - 1 && isfinite(f[ib]) && isfinite(f[ib - 1]) && isfinite(f[ib + 1]))
         minimise_1d(search_obj, &s, x - h, x, x + h, p->refine, &fmin);
     free(f);
+    if (!s.failed && !(s.best_chi2 < INFINITY)) /* nowhere feasible: the candidate fails */
+        s.failed = 1, bct_error_set(err, "%s", s.infeasible_msg[0] ? s.infeasible_msg : "fit: no feasible point");
     if (s.failed) {
         fit_curve_free(&s.best);
         fit_result_free(r);
@@ -526,12 +551,12 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     double fa = xa >= s.lo ? search_obj(xa, &s2) : NAN, fb = xb <= s.hi ? search_obj(xb, &s2) : NAN;
     fit_curve_free(&s2.best);
     r->evaluations += s2.evaluations - s.evaluations;
+    r->infeasible = s2.infeasible;
+    snprintf(r->infeasible_msg, sizeof r->infeasible_msg, "%s", s2.infeasible ? s2.infeasible_msg : "");
     int dof = r->nres - 2;
     double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
-    double se = isnan(fa) || isnan(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
-    /* the neutral end: a long tau, an rt_factor near 1; else the small end */
-    int weak_hi = cause == CAUSE_DECAY || cause == CAUSE_RADIOTHERAPY;
-    r->weakest = weak_hi ? xb > s.hi : xa < s.lo;
+    double se = !isfinite(fa) || !isfinite(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
+    r->weakest = weak_is_hi(cause) ? xb > s.hi : xa < s.lo;
     /* back to physical units (log-scale variables: relative) */
     r->theta_se = s.logscale ? r->theta * se : to_physical(cause, se, r->dt);
     return 0;
@@ -938,7 +963,7 @@ void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *p
         profile_bias(p, r, pr);
         return;
     }
-    int n = r->ntried, kb = -1, kw = -1, weak_hi = r->cause == CAUSE_DECAY || r->cause == CAUSE_RADIOTHERAPY;
+    int n = r->ntried, kb = -1, kw = -1, weak_hi = weak_is_hi(r->cause);
     double *c2 = malloc(sizeof(double) * (size_t)(n ? n : 1)), *dt = malloc(sizeof(double) * (size_t)(n ? n : 1));
     if (!c2 || !dt || n < 2) {
         free(c2), free(dt);

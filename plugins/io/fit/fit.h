@@ -74,6 +74,9 @@ typedef struct fit_result {
     double aic;                 /* chi2 + 2k */
     int    evaluations;         /* ensembles run */
     int    validated;           /* chi2 and curve from the fresh validation seed set */
+    int    infeasible;          /* search ensembles whose model run failed (taken as chi^2 = inf:
+                                   the parameter is outside what the model can run) */
+    char   infeasible_msg[512]; /* the first such run's error; "" = none */
     int    clock_free;          /* 1: the baseline's curve in steps did not change with the clock:
                                    the model reads no day-valued key (no clock passes needed) */
     fit_curve curve;            /* the best ensemble (owned) */
