@@ -639,30 +639,44 @@ static double next_clock(double dt_ref, double dt)
 
 enum { CLOCK_PASSES = 4 };
 
-/* The baseline (or us_bias) at the clock p->dt_ref, then its passes. A
- * pass whose curve is the last one's bit for bit means that the model
- * reads no clock (the reduced model): the passes stop and r->clock_free
- * says so, so that the causes skip theirs. */
-static int baseline_passes(fit_problem *q, int cause, fit_result *r, bct_error *err)
+/* The clock's passes of a result at its parameter (the baseline, us_bias,
+ * or a cause at r->theta_model), one ensemble each: run at the clock
+ * q->dt_ref, profile dt, move the clock, until they agree. From pass k0
+ * (0: run the first one too; 1: r already holds the run at q->dt_ref). A
+ * pass whose curve is the last one's bit for bit means that the model reads
+ * no clock (the reduced model): the passes stop and r->clock_free says so,
+ * so that the causes skip theirs. A cause's pass whose model run fails
+ * (the FE at another clock) ends the passes and keeps the last result. */
+static int clock_passes(fit_problem *q, int cause, fit_result *r, int k0, bct_error *err)
 {
-    int wb = cause == CAUSE_US_BIAS;
-    for (int k = 0; k < CLOCK_PASSES; k++) {
-        fit_curve c;
-        if (k > 0)
+    int wb = cause == CAUSE_US_BIAS, mech = cause != CAUSE_NONE && !wb;
+    for (int k = k0; k < CLOCK_PASSES; k++) {
+        if (k > 0) {
+            if (q->single_pass || clock_agrees(q->dt_ref, r->dt))
+                break;
             fit_set_clock(q, next_clock(q->dt_ref, r->dt));
-        if (fit_model_run(&q->setup, NULL, 0, &c, err))
-            return -1;
+        }
+        char buf[4][128];
+        const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+        int n = mech ? cause_overrides(q, cause, r->theta_model, buf) : 0;
+        fit_curve c;
+        if (fit_model_run(&q->setup, extra, n, &c, err)) {
+            if (!mech || k == 0)
+                return -1;
+            err->msg[0] = 0, err->code = 0;
+            break;
+        }
         r->evaluations++;
         int same = k > 0 && c.n == r->curve.n && !memcmp(c.mean, r->curve.mean, (size_t)c.n * sizeof *c.mean);
         fit_curve_free(&r->curve);
         r->curve = c;
         r->chi2 = profile_time(q, q->train, &r->curve, wb, &r->dt, &r->bias, &r->nres);
-        if (same) {
+        if (mech)
+            r->theta = to_physical(cause, r->theta_model, r->dt);
+        if (same && !mech) {
             r->clock_free = 1;
             break;
         }
-        if (q->single_pass || clock_agrees(q->dt_ref, r->dt))
-            break;
     }
     return 0;
 }
@@ -715,7 +729,7 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
     if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
         if (b) /* us_bias: at the baseline's clock, whose passes told whether the model reads one */
             fit_set_clock(&q, b->dt), q.single_pass |= b->clock_free;
-        if (baseline_passes(&q, cause, r, err)) {
+        if (clock_passes(&q, cause, r, 0, err)) {
             fit_result_free(r);
             return -1;
         }
@@ -730,11 +744,15 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         fit_set_clock(&q, fixed ? pre_event_dt(p, cause, b) : b->dt);
         if (search_cause(&q, cause, b, r, err))
             return -1;
-        r->clock_free = b->clock_free;
-        /* a model that reads its clock (a coupled one's seroma, TGF and
-         * scar; any model's fixed-day events) is re-searched at the fitted
-         * dt until the two agree */
-        if ((fixed || !b->clock_free) && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
+        /* Fixed-day events are re-searched at the fitted dt until the two
+         * agree (an event placed 60% off fits worse than a rival cause);
+         * in a model that reads its clock otherwise (a coupled one's
+         * seroma, TGF and scar) the best parameter is re-run at it: the
+         * re-search passes made the coupled lag 18 ensembles instead of 7,
+         * and its fresh-seed re-run is at its own fitted dt anyway. */
+        if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
+            return -1;
+        if (!fixed && !b->clock_free && clock_passes(&q, cause, r, 1, err))
             return -1;
         r->clock_free = b->clock_free;
     }
