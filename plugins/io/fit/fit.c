@@ -747,9 +747,10 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         /* Fixed-day events are re-searched at the fitted dt until the two
          * agree (an event placed 60% off fits worse than a rival cause);
          * in a model that reads its clock otherwise (a coupled one's
-         * seroma, TGF and scar) the best parameter is re-run at it: the
-         * re-search passes made the coupled lag 18 ensembles instead of 7,
-         * and its fresh-seed re-run is at its own fitted dt anyway. */
+         * seroma, TGF and scar) the best parameter is re-run at it, one
+         * ensemble a pass: re-searching would repeat a search of up to 17
+         * ensembles (a coupled lag search is 280 s of CPU at 10 mm, 4
+         * seeds), and its fresh-seed re-run is at its own fitted dt anyway. */
         if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
             return -1;
         if (!fixed && !b->clock_free && clock_passes(&q, cause, r, 1, err))
