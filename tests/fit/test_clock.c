@@ -100,6 +100,8 @@ int main(int argc, char **argv)
     CHECK(fabs(p.setup.step_days - 0.5) < 1e-12, "the problem's own clock stays the config's, got %g",
           p.setup.step_days);
     CHECK(!b.clock_free, "seroma: the model reads its clock, but clock_free = 1");
+    CHECK(fabs(b.dt / b.clock - 1) <= 0.03, "seroma: the curve ran at %g d/step, the fitted dt is %g: not within 3%%",
+          b.clock, b.dt);
     CHECK(b.evaluations >= 1 && b.evaluations <= 4, "seroma: %d passes, want 1-4", b.evaluations);
     fit_result_free(&b);
     fit_problem_free(&p);

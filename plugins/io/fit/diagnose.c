@@ -369,6 +369,13 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
         return -1;
     cost_add(b, m);
     cost_print(b, CAUSE_NONE, "fitted and re-run");
+    /* The clock passes end within 3% when the data's timing is one the
+     * model can make; a model whose day-valued keys (a seroma resorbing in
+     * days) set the curve against the data's does not settle: said so. */
+    if (!b->r.clock_free && b->r.clock > 0 && fabs(b->r.dt / b->r.clock - 1) > 0.03)
+        fprintf(stderr, "diagnose: note: the baseline's clock did not settle: it ran at %.4g d/step and fits "
+                        "%.4g (the model's day-valued keys, e.g. its seroma's resorption, set a timing the data do "
+                        "not follow)\n", b->r.clock, b->r.dt);
     b->tried = 1;
     fit_estimate_noise(&rep->p, &b->r);
     fit_problem search = rep->p;

@@ -61,6 +61,8 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
     bct_json_number(b, "weight", s->weight);
     bct_json_int(b, "ensembles", s->r.evaluations);
     bct_json_bool(b, "validated", s->r.validated);
+    bct_json_number(b, "clock_days", s->r.clock); /* days per step its curve ran at */
+    bct_json_bool(b, "clock_free", s->r.clock_free);
     bct_json_int(b, "infeasible_ensembles", s->r.infeasible); /* the model failed there: chi^2 = inf */
     if (s->r.infeasible)
         bct_json_string(b, "infeasible_error", s->r.infeasible_msg);

@@ -539,6 +539,7 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
         return -1;
     }
     r->curve = s.best;
+    r->clock = p->dt_ref;
     r->chi2 = profile_time(p, p->train, &r->curve, 0, &r->dt, &r->bias, &r->nres);
     double mx = s.logscale ? exp(s.best_x) : s.best_x;
     r->theta_model = mx;
@@ -592,6 +593,7 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     fit_curve_free(&r->curve);
     r->curve = c;
     r->evaluations++;
+    r->clock = q.dt_ref;
     r->chi2 = profile_time(p, p->train, &r->curve, r->cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
     if (r->cause == CAUSE_US_BIAS)
         r->theta = r->theta_model = r->bias;
@@ -667,6 +669,7 @@ static int clock_passes(fit_problem *q, int cause, fit_result *r, int k0, bct_er
             break;
         }
         r->evaluations++;
+        r->clock = q->dt_ref;
         int same = k > 0 && c.n == r->curve.n && !memcmp(c.mean, r->curve.mean, (size_t)c.n * sizeof *c.mean);
         fit_curve_free(&r->curve);
         r->curve = c;

@@ -77,6 +77,7 @@ typedef struct fit_result {
     int    infeasible;          /* search ensembles whose model run failed (taken as chi^2 = inf:
                                    the parameter is outside what the model can run) */
     char   infeasible_msg[512]; /* the first such run's error; "" = none */
+    double clock;               /* the step length (days) its curve ran at (the last pass's) */
     int    clock_free;          /* 1: the baseline's curve in steps did not change with the clock:
                                    the model reads no day-valued key (no clock passes needed) */
     fit_curve curve;            /* the best ensemble (owned) */
