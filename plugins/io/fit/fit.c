@@ -690,10 +690,19 @@ static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_
         fit_result r2;
         memset(&r2, 0, sizeof r2);
         r2.cause = cause, r2.bias = 1, r2.k = 2 + q->setup.from_surgery;
+        double last = q->dt_ref;
         fit_set_clock(q, next_clock(q->dt_ref, r->dt));
         if (search_cause(q, cause, b, &r2, err)) {
-            fit_result_free(r);
-            return -1;
+            /* nowhere feasible at the new clock (the coupled FE): the last
+             * pass stands, its clock recorded in r->clock; out of memory
+             * still stops */
+            if (strstr(err->msg, "out of memory")) {
+                fit_result_free(r);
+                return -1;
+            }
+            err->msg[0] = 0, err->code = 0;
+            fit_set_clock(q, last);
+            return 0;
         }
         r2.evaluations += r->evaluations;
         fit_result_free(r);
