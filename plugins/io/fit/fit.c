@@ -512,7 +512,7 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     search s = {.p = p, .cause = cause, .best_chi2 = INFINITY, .err = err, .keep = r};
     s.nb = b->curve.n > 1 ? b->curve.n - 1 : 1;
     search_range(&s, b);
-    int G = p->grid > 2 ? p->grid : 3, ib = 0;
+    int G = p->grid > 2 ? p->grid : 3, ib = -1;
     double *f = malloc(sizeof(double) * (size_t)G), h = (s.hi - s.lo) / (G - 1), fmin;
     if (!f)
         return bct_error_set(err, "fit: out of memory");
@@ -524,7 +524,7 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
         int g = hi_first ? G - 1 - k : k, before = s.infeasible;
         f[g] = stop ? INFINITY : search_obj(s.lo + h * g, &s);
         stop |= s.infeasible > before;
-        if (f[g] < f[ib])
+        if (ib < 0 || f[g] < f[ib] || (f[g] == f[ib] && g < ib)) /* ties: the lower point, as before */
             ib = g;
     }
     double x = s.lo + h * ib;
