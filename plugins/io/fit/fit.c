@@ -34,6 +34,12 @@ int cause_index(const char *name)
     return -1;
 }
 
+void fit_set_clock(fit_problem *p, double dt_ref)
+{
+    p->dt_ref = dt_ref;
+    p->setup.step_days = p->setup.family && p->setup.family->per_step ? dt_ref : 1;
+}
+
 /* The fixed-day facts of the config's [healing]: contraction onset and the
  * radiotherapy window (the mechanisms' own keys, read with their defaults). */
 static int fixed_days(fit_problem *p, bct_error *err)
@@ -46,6 +52,7 @@ static int fixed_days(fit_problem *p, bct_error *err)
                    bct_params_double(h, "rt_start_days", 0, 0, 1e4, &p->rt_start_days, err) ||
                    bct_params_double(h, "rt_end_days", 0, 0, 1e4, &p->rt_end_days, err));
     p->has_strain = c->role[BCT_ROLE_MECHANICS].present;
+    fit_set_clock(p, c->domain.dt_days > 0 ? c->domain.dt_days : 1); /* the first guess of dt */
     bct_params_destroy(h);
     bct_config_destroy(c);
     return rc ? -1 : 0;
@@ -386,8 +393,17 @@ typedef struct search {
     double best_chi2, best_dt, best_x;
     int evaluations;
     bct_error *err;
-    int failed;
+    int failed;                 /* out of memory: the search stops */
+    int infeasible;             /* ensembles whose model run failed (chi^2 = inf there) */
+    char infeasible_msg[512];   /* the first one's error */
 } search;
+
+/* The neutral end of a cause's range is its high end (a long tau, an
+ * rt_factor near 1); else the low end. */
+static int weak_is_hi(int cause)
+{
+    return cause == CAUSE_DECAY || cause == CAUSE_RADIOTHERAPY;
+}
 
 static void search_range(search *s, const fit_result *b)
 {
@@ -407,23 +423,28 @@ static void search_range(search *s, const fit_result *b)
 }
 
 /* The [healing] overrides of a cause at model parameter x (model units:
- * the model runs with dt_days = 1, so days are steps). */
+ * steps, mm/step), for a run whose steps are p->setup.step_days long
+ * (the clock, fit_set_clock): a model time is x steps of it. The fixed-day
+ * events are days at the clock dt_ref: unchanged when the run's steps are
+ * the clock (a per-step family), in steps of dt_ref when the run keeps
+ * dt_days = 1. */
 static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4][128])
 {
-    double dr = p->dt_ref > 0 ? p->dt_ref : 1;
+    double dr = p->dt_ref > 0 ? p->dt_ref : 1, run = p->setup.step_days > 0 ? p->setup.step_days : 1;
+    double ev = run / dr; /* event days -> the run's days */
     switch (cause) {
-    case CAUSE_LAG: snprintf(buf[0], 128, "healing.t_lag_days=%.17g", x); return 1;
-    case CAUSE_DECAY: snprintf(buf[0], 128, "healing.tau_days=%.17g", x); return 1;
+    case CAUSE_LAG: snprintf(buf[0], 128, "healing.t_lag_days=%.17g", x * run); return 1;
+    case CAUSE_DECAY: snprintf(buf[0], 128, "healing.tau_days=%.17g", x * run); return 1;
     case CAUSE_CONTRACTION:
-        snprintf(buf[0], 128, "healing.contraction_mm_per_day=%.17g", x);
-        snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days / dr);
+        snprintf(buf[0], 128, "healing.contraction_mm_per_day=%.17g", x / run);
+        snprintf(buf[1], 128, "healing.t_c_days=%.17g", p->t_c_days * ev);
         return 2;
     case CAUSE_SEROMA: snprintf(buf[0], 128, "healing.seroma_mm3=%.17g", x); return 1;
     case CAUSE_STRAIN: snprintf(buf[0], 128, "%s=%.17g", p->setup.family->strain_key, x); return 1;
     case CAUSE_RADIOTHERAPY:
         snprintf(buf[0], 128, "healing.rt_factor=%.17g", x);
-        snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days / dr);
-        snprintf(buf[2], 128, "healing.rt_end_days=%.17g", p->rt_end_days / dr);
+        snprintf(buf[1], 128, "healing.rt_start_days=%.17g", p->rt_start_days * ev);
+        snprintf(buf[2], 128, "healing.rt_end_days=%.17g", p->rt_end_days * ev);
         return 3;
     default: return 0;
     }
@@ -440,7 +461,13 @@ static double search_obj(double x, void *ctx)
     int n = cause_overrides(s->p, s->cause, mx, buf);
     fit_curve c;
     if (fit_model_run(&s->p->setup, extra, n, &c, s->err)) {
-        s->failed = 1;
+        /* The model itself fails at this parameter (the coupled model's FE
+         * Newton under a long lag or a short decay, with the seroma fluid
+         * resorbing): infeasible, chi^2 = inf, and the search goes on over
+         * the rest of the range; the result says so (fit_result.infeasible). */
+        if (!s->infeasible++)
+            snprintf(s->infeasible_msg, sizeof s->infeasible_msg, "%.500s", s->err->msg);
+        s->err->msg[0] = 0, s->err->code = 0;
         return INFINITY;
     }
     s->evaluations++;
@@ -485,23 +512,34 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     search s = {.p = p, .cause = cause, .best_chi2 = INFINITY, .err = err, .keep = r};
     s.nb = b->curve.n > 1 ? b->curve.n - 1 : 1;
     search_range(&s, b);
-    int G = p->grid > 2 ? p->grid : 3, ib = 0;
+    int G = p->grid > 2 ? p->grid : 3, ib = -1;
     double *f = malloc(sizeof(double) * (size_t)G), h = (s.hi - s.lo) / (G - 1), fmin;
     if (!f)
         return bct_error_set(err, "fit: out of memory");
-    for (int g = 0; g < G; g++)
-        if ((f[g] = search_obj(s.lo + h * g, &s)) < f[ib])
+    /* The grid from the neutral end outwards; past the first point where
+     * the model fails the effect is only stronger, so the rest is taken as
+     * infeasible unrun (a failing coupled run is the dearest: fail fast). */
+    int hi_first = weak_is_hi(cause), stop = 0;
+    for (int k = 0; k < G; k++) {
+        int g = hi_first ? G - 1 - k : k, before = s.infeasible;
+        f[g] = stop ? INFINITY : search_obj(s.lo + h * g, &s);
+        stop |= s.infeasible > before;
+        if (ib < 0 || f[g] < f[ib] || (f[g] == f[ib] && g < ib)) /* ties: the lower point, as before */
             ib = g;
+    }
     double x = s.lo + h * ib;
-    if (!s.failed && ib > 0 && ib < G - 1)
+    if (!s.failed && ib > 0 && ib < G - 1 && isfinite(f[ib]) && isfinite(f[ib - 1]) && isfinite(f[ib + 1]))
         minimise_1d(search_obj, &s, x - h, x, x + h, p->refine, &fmin);
     free(f);
+    if (!s.failed && !(s.best_chi2 < INFINITY)) /* nowhere feasible: the candidate fails */
+        s.failed = 1, bct_error_set(err, "%s", s.infeasible_msg[0] ? s.infeasible_msg : "fit: no feasible point");
     if (s.failed) {
         fit_curve_free(&s.best);
         fit_result_free(r);
         return -1;
     }
     r->curve = s.best;
+    r->clock = p->dt_ref;
     r->chi2 = profile_time(p, p->train, &r->curve, 0, &r->dt, &r->bias, &r->nres);
     double mx = s.logscale ? exp(s.best_x) : s.best_x;
     r->theta_model = mx;
@@ -514,12 +552,12 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     double fa = xa >= s.lo ? search_obj(xa, &s2) : NAN, fb = xb <= s.hi ? search_obj(xb, &s2) : NAN;
     fit_curve_free(&s2.best);
     r->evaluations += s2.evaluations - s.evaluations;
+    r->infeasible = s2.infeasible;
+    snprintf(r->infeasible_msg, sizeof r->infeasible_msg, "%s", s2.infeasible ? s2.infeasible_msg : "");
     int dof = r->nres - 2;
     double scale = dof > 0 && r->chi2 / dof > 1 ? sqrt(r->chi2 / dof) : 1;
-    double se = isnan(fa) || isnan(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
-    /* the neutral end: a long tau, an rt_factor near 1; else the small end */
-    int weak_hi = cause == CAUSE_DECAY || cause == CAUSE_RADIOTHERAPY;
-    r->weakest = weak_hi ? xb > s.hi : xa < s.lo;
+    double se = !isfinite(fa) || !isfinite(fb) ? INFINITY : curvature_se(r->chi2, fa, fb, hh, scale);
+    r->weakest = weak_is_hi(cause) ? xb > s.hi : xa < s.lo;
     /* back to physical units (log-scale variables: relative) */
     r->theta_se = s.logscale ? r->theta * se : to_physical(cause, se, r->dt);
     return 0;
@@ -544,7 +582,8 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     fit_setup s = p->setup;
     s.seed0 = 100001, s.seeds = p->validate_seeds;
     fit_problem q = *p;
-    q.dt_ref = r->dt;
+    fit_set_clock(&q, r->dt);
+    s.step_days = q.setup.step_days;
     char buf[4][128];
     const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
     int n = r->cause == CAUSE_NONE || r->cause == CAUSE_US_BIAS ? 0 : cause_overrides(&q, r->cause, r->theta_model, buf);
@@ -554,6 +593,7 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     fit_curve_free(&r->curve);
     r->curve = c;
     r->evaluations++;
+    r->clock = q.dt_ref;
     r->chi2 = profile_time(p, p->train, &r->curve, r->cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
     if (r->cause == CAUSE_US_BIAS)
         r->theta = r->theta_model = r->bias;
@@ -584,20 +624,85 @@ static double pre_event_dt(const fit_problem *p, int cause, const fit_result *b)
     return enough ? dt : b->dt;
 }
 
-/* The search for a fixed-day cause, repeated until the fitted dt agrees
- * with the dt the events were placed with (within 3%, at most 4 passes).
- * The next guess is the geometric mean of the last guess and its fitted dt:
- * the plain fitted dt made a contraction case alternate 0.72 <-> 0.59. */
+/* The clock's passes: a fit whose model reads its clock (fixed-day events,
+ * the day-valued keys of a coupled model) is repeated until the fitted dt
+ * agrees with the clock it ran at, within 3%, at most 4 passes in all.
+ * The next clock is the geometric mean of the last and its fitted dt (the
+ * plain fitted dt made a contraction case alternate 0.72 <-> 0.59). */
+static int clock_agrees(double dt_ref, double dt)
+{
+    return fabs(dt / dt_ref - 1) <= 0.03;
+}
+
+static double next_clock(double dt_ref, double dt)
+{
+    return sqrt(dt_ref * dt);
+}
+
+enum { CLOCK_PASSES = 4 };
+
+/* The clock's passes of a result at its parameter (the baseline, us_bias,
+ * or a cause at r->theta_model), one ensemble each: run at the clock
+ * q->dt_ref, profile dt, move the clock, until they agree. From pass k0
+ * (0: run the first one too; 1: r already holds the run at q->dt_ref). A
+ * pass whose curve is the last one's bit for bit means that the model reads
+ * no clock (the reduced model): the passes stop and r->clock_free says so,
+ * so that the causes skip theirs. A cause's pass whose model run fails
+ * (the FE at another clock) ends the passes and keeps the last result. */
+static int clock_passes(fit_problem *q, int cause, fit_result *r, int k0, bct_error *err)
+{
+    int wb = cause == CAUSE_US_BIAS, mech = cause != CAUSE_NONE && !wb;
+    for (int k = k0; k < CLOCK_PASSES; k++) {
+        if (k > 0) {
+            if (q->single_pass || clock_agrees(q->dt_ref, r->dt))
+                break;
+            fit_set_clock(q, next_clock(q->dt_ref, r->dt));
+        }
+        char buf[4][128];
+        const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+        int n = mech ? cause_overrides(q, cause, r->theta_model, buf) : 0;
+        fit_curve c;
+        if (fit_model_run(&q->setup, extra, n, &c, err)) {
+            if (!mech || k == 0)
+                return -1;
+            err->msg[0] = 0, err->code = 0;
+            break;
+        }
+        r->evaluations++;
+        r->clock = q->dt_ref;
+        int same = k > 0 && c.n == r->curve.n && !memcmp(c.mean, r->curve.mean, (size_t)c.n * sizeof *c.mean);
+        fit_curve_free(&r->curve);
+        r->curve = c;
+        r->chi2 = profile_time(q, q->train, &r->curve, wb, &r->dt, &r->bias, &r->nres);
+        if (mech)
+            r->theta = to_physical(cause, r->theta_model, r->dt);
+        if (same && !mech) {
+            r->clock_free = 1;
+            break;
+        }
+    }
+    return 0;
+}
+
 static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_result *r, bct_error *err)
 {
-    for (int k = 1; k < 4 && fabs(r->dt / q->dt_ref - 1) > 0.03; k++) {
+    for (int k = 1; k < CLOCK_PASSES && !clock_agrees(q->dt_ref, r->dt); k++) {
         fit_result r2;
         memset(&r2, 0, sizeof r2);
         r2.cause = cause, r2.bias = 1, r2.k = 2 + q->setup.from_surgery;
-        q->dt_ref = sqrt(q->dt_ref * r->dt);
+        double last = q->dt_ref;
+        fit_set_clock(q, next_clock(q->dt_ref, r->dt));
         if (search_cause(q, cause, b, &r2, err)) {
-            fit_result_free(r);
-            return -1;
+            /* nowhere feasible at the new clock (the coupled FE): the last
+             * pass stands, its clock recorded in r->clock; out of memory
+             * still stops */
+            if (strstr(err->msg, "out of memory")) {
+                fit_result_free(r);
+                return -1;
+            }
+            err->msg[0] = 0, err->code = 0;
+            fit_set_clock(q, last);
+            return 0;
         }
         r2.evaluations += r->evaluations;
         fit_result_free(r);
@@ -632,24 +737,37 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
         return bct_error_set(err, "cause %s cannot be fitted with --from-surgery: %s", cause_name[cause],
                              cause == CAUSE_US_BIAS ? "a bias on every volume is the fitted initial volume"
                                                     : "it needs the cavity's size in mm at surgery, unknown");
+    fit_problem q = *p;
     if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS) {
-        if (fit_model_run(&p->setup, NULL, 0, &r->curve, err))
+        if (b) /* us_bias: at the baseline's clock, whose passes told whether the model reads one */
+            fit_set_clock(&q, b->dt), q.single_pass |= b->clock_free;
+        if (clock_passes(&q, cause, r, 0, err)) {
+            fit_result_free(r);
             return -1;
+        }
+        r->clock_free |= b && b->clock_free;
         if (keep_tried(r, &r->curve, 0)) {
             fit_result_free(r);
             return bct_error_set(err, "fit: out of memory");
         }
-        r->evaluations = 1;
-        r->chi2 = profile_time(p, p->train, &r->curve, cause == CAUSE_US_BIAS, &r->dt, &r->bias, &r->nres);
         r->theta = r->theta_model = r->bias;
     } else {
-        fit_problem q = *p;
         int fixed = cause == CAUSE_CONTRACTION || cause == CAUSE_RADIOTHERAPY;
-        q.dt_ref = fixed ? pre_event_dt(p, cause, b) : b->dt;
+        fit_set_clock(&q, fixed ? pre_event_dt(p, cause, b) : b->dt);
         if (search_cause(&q, cause, b, r, err))
             return -1;
+        /* Fixed-day events are re-searched at the fitted dt until the two
+         * agree (an event placed 60% off fits worse than a rival cause);
+         * in a model that reads its clock otherwise (a coupled one's
+         * seroma, TGF and scar) the best parameter is re-run at it, one
+         * ensemble a pass: re-searching would repeat a search of up to 17
+         * ensembles (a coupled lag search is 280 s of CPU at 10 mm, 4
+         * seeds), and its fresh-seed re-run is at its own fitted dt anyway. */
         if (fixed && !p->single_pass && fixed_day_passes(&q, cause, b, r, err))
             return -1;
+        if (!fixed && !b->clock_free && clock_passes(&q, cause, r, 1, err))
+            return -1;
+        r->clock_free = b->clock_free;
     }
     if (p->validate_seeds > 0)
         return fit_validate(p, r, err);
@@ -876,7 +994,7 @@ void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *p
         profile_bias(p, r, pr);
         return;
     }
-    int n = r->ntried, kb = -1, kw = -1, weak_hi = r->cause == CAUSE_DECAY || r->cause == CAUSE_RADIOTHERAPY;
+    int n = r->ntried, kb = -1, kw = -1, weak_hi = weak_is_hi(r->cause);
     double *c2 = malloc(sizeof(double) * (size_t)(n ? n : 1)), *dt = malloc(sizeof(double) * (size_t)(n ? n : 1));
     if (!c2 || !dt || n < 2) {
         free(c2), free(dt);
@@ -923,8 +1041,9 @@ char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n)
     v[m++] = strdup(buf[3]);
     if (r->cause != CAUSE_NONE && r->cause != CAUSE_US_BIAS) {
         fit_problem q = *p;
-        q.dt_ref = 1; /* fixed-day events: written in days */
-        int k = cause_overrides(&q, r->cause, r->theta, buf);
+        fit_set_clock(&q, r->dt); /* written in days: the fit's model units at its dt */
+        q.setup.step_days = r->dt;
+        int k = cause_overrides(&q, r->cause, r->theta_model, buf);
         for (int i = 0; i < k; i++)
             v[m++] = strdup(buf[i]);
     }
