@@ -69,7 +69,9 @@ struct fe_sparse {
     int64_t *full_map;          /* full entry -> entry of A */
     fe_mg   *mg;
     int      mg_valid;          /* hierarchy of some earlier values */
-    int      full_current;      /* full holds A's values (none assembled since the copy) */
+    int      full_current;      /* full holds A's values (none assembled since the copy); cleared by
+                                   fe_sparse_zero, with which every assembly starts (add_element_part
+                                   runs on threads and leaves it alone), and by add_diag */
     double   mg_rate0;          /* log of CG's residual reduction per iteration right after the setup */
     double   relres;            /* relative residual of the last CG */
     int      truncated;         /* the last CG stopped at negative curvature */
