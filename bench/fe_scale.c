@@ -165,8 +165,10 @@ static void phases(const fe_model *M, double wall)
            M->log.t_total, M->log.load_steps, newton);
     for (int s = 0; s < M->log.load_steps && s < FE_MAX_LOG; s++)
         printf("%s%d", s ? " + " : "", M->log.iters[s]);
-    printf(")\n  assembly %.2f s (%.2f s per assembly, %d assemblies), line search %.2f s\n", M->log.t_assemble,
-           M->log.t_assemble / (newton + M->log.load_steps), newton + M->log.load_steps, M->log.t_line);
+    int nass = M->log.n_tangent + M->log.n_residual;
+    printf(")\n  assembly %.2f s (%.2f s per assembly, %d assemblies: %d with the tangent, %d of the residual only), "
+           "line search %.2f s\n", M->log.t_assemble, M->log.t_assemble / (nass ? nass : 1), nass, M->log.n_tangent,
+           M->log.n_residual, M->log.t_line);
     if (ss->factorisations) {
         double rate = ss->flops * ss->factorisations / ss->t_factor / 1e9;
         printf("  CHOLMOD: symbolic %.2f s; %d numeric factorisations %.2f s (%.1f GFLOP/s = %.0f%% of DGEMM; L %.3g "

@@ -17,11 +17,6 @@ void dgemv_(const char *trans, const int *m, const int *n, const double *alpha, 
             const double *x, const int *incx, const double *beta, double *y, const int *incy);
 
 #define MG_MAX_LEVELS 16
-/* Loops shorter than this run on one thread: under load, a parallel region
- * on a few thousand rows costs more in waiting for the other thread than it
- * saves (mechanics_scale_mg_uniaxial, 2187 DOFs: 14 s wall for 5 s of CPU).
- * The results do not depend on it (rows are independent, sums in blocks). */
-#define MG_THREADS_FROM 20000
 /* The coarsest level is solved densely once it has at most 1000 unknowns
  * (8 MB, read twice per V-cycle: at 1833 unknowns, 27 MB, the dense solve
  * cost as much as a product with the 128k-DOF tangent). */
@@ -65,19 +60,31 @@ void fe_csr_free(fe_csr *A)
     memset(A, 0, sizeof *A);
 }
 
+/* Row q0 .. q1 of A times x, four partial sums (why: row_dot_f). */
+static inline double row_dot(const double *v, const int32_t *j, const double *x, int64_t q0, int64_t q1)
+{
+    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+    int64_t q = q0;
+    for (; q + 4 <= q1; q += 4) {
+        s0 += v[q] * x[j[q]];
+        s1 += v[q + 1] * x[j[q + 1]];
+        s2 += v[q + 2] * x[j[q + 2]];
+        s3 += v[q + 3] * x[j[q + 3]];
+    }
+    for (; q < q1; q++)
+        s0 += v[q] * x[j[q]];
+    return (s0 + s1) + (s2 + s3);
+}
+
 void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
 {
     const int64_t *p = A->p;
     const int32_t *j = A->j;
     const double *v = A->x;
     long n = (long)A->n;
-#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
-    for (long i = 0; i < n; i++) {
-        double s = 0;
-        for (int64_t q = p[i]; q < p[i + 1]; q++)
-            s += v[q] * x[j[q]];
-        y[i] = s;
-    }
+#pragma omp parallel for schedule(static) if (n > FE_MG_THREADS_FROM)
+    for (long i = 0; i < n; i++)
+        y[i] = row_dot(v, j, x, p[i], p[i + 1]);
 }
 
 /* Row q0 .. q1 of a single-precision matrix times x. Four partial sums:
@@ -100,17 +107,20 @@ static inline double row_dot_f(const float *v, const int32_t *j, const double *x
     return (s0 + s1) + (s2 + s3);
 }
 
-/* y = A x with the single-precision values: the V-cycle is a
+/* y = A x, or y = b - A x when b (one pass: the bits of the product and a
+ * subtraction), with the single-precision values: the V-cycle is a
  * preconditioner, and its products move 8 bytes an entry instead of 12. */
-static void csr_multiply_f(const fe_csr *A, const double *x, double *y)
+static void csr_apply_f(const fe_csr *A, const double *b, const double *x, double *y)
 {
     const int64_t *p = A->p;
     const int32_t *j = A->j;
     const float *v = A->xf;
     long n = (long)A->n;
-#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
-    for (long i = 0; i < n; i++)
-        y[i] = row_dot_f(v, j, x, p[i], p[i + 1]);
+#pragma omp parallel for schedule(static) if (n > FE_MG_THREADS_FROM)
+    for (long i = 0; i < n; i++) {
+        double s = row_dot_f(v, j, x, p[i], p[i + 1]);
+        y[i] = b ? b[i] - s : s;
+    }
 }
 
 /* A->xf = A->x rounded to single precision (allocated on first use). */
@@ -119,7 +129,7 @@ static int csr_single(fe_csr *A)
     long nz = (long)A->p[A->n];
     if (!A->xf && !(A->xf = malloc((size_t)(nz ? nz : 1) * sizeof *A->xf)))
         return -1;
-#pragma omp parallel for schedule(static) if (nz > MG_THREADS_FROM)
+#pragma omp parallel for schedule(static) if (nz > FE_MG_THREADS_FROM)
     for (long q = 0; q < nz; q++)
         A->xf[q] = (float)A->x[q];
     return 0;
@@ -169,7 +179,7 @@ static int matmul_pass(const fe_csr *A, const fe_csr *B, fe_csr *C, int fill)
 {
     long n = (long)A->n;
     int fail = 0;
-#pragma omp parallel reduction(| : fail) if (n > MG_THREADS_FROM)
+#pragma omp parallel reduction(| : fail) if (n > FE_MG_THREADS_FROM)
     {
         int64_t *mark = malloc(B->ncol * sizeof *mark);
         fail = !mark;
@@ -242,7 +252,7 @@ static double dot(const double *a, const double *b, size_t n)
             s += a[i] * b[i];
         return s;
     }
-#pragma omp parallel for schedule(static) if (n > MG_THREADS_FROM)
+#pragma omp parallel for schedule(static) if (n > FE_MG_THREADS_FROM)
     for (long k = 0; k < nb; k++) {
         size_t i1 = (size_t)(k + 1) * MG_BLOCK < n ? (size_t)(k + 1) * MG_BLOCK : n;
         double t = 0;
@@ -650,22 +660,23 @@ static void chebyshev(mg_level *l, int zero)
     double b_ = l->lmax, a_ = b_ / MG_CHEB_RATIO, theta = 0.5 * (b_ + a_), delta = 0.5 * (b_ - a_);
     double sigma = theta / delta, rho = 1 / sigma;
     double *x = l->x, *r = l->t, *d = l->d;
+    const double *b = l->b, *dinv = l->dinv;
+    long nl = (long)n;
     for (int k = 0; k < MG_CHEB_DEGREE; k++) {
-        if (zero && k == 0)
-            memcpy(r, l->b, n * sizeof *r);
-        else {
-            csr_multiply_f(&l->A, x, r);
-            for (size_t i = 0; i < n; i++)
-                r[i] = l->b[i] - r[i];
-        }
+        /* The first residual is b itself when x = 0. */
+        const double *rk = zero && k == 0 ? b : r;
+        if (rk == r)
+            csr_apply_f(&l->A, b, x, r);
         if (k == 0) {
-            for (size_t i = 0; i < n; i++)
-                d[i] = l->dinv[i] * r[i] / theta, x[i] = (zero ? 0 : x[i]) + d[i];
+#pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
+            for (long i = 0; i < nl; i++)
+                d[i] = dinv[i] * rk[i] / theta, x[i] = (zero ? 0 : x[i]) + d[i];
             continue;
         }
         double rho1 = 1 / (2 * sigma - rho);
-        for (size_t i = 0; i < n; i++)
-            d[i] = rho1 * rho * d[i] + 2 * rho1 / delta * l->dinv[i] * r[i], x[i] += d[i];
+#pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
+        for (long i = 0; i < nl; i++)
+            d[i] = rho1 * rho * d[i] + 2 * rho1 / delta * dinv[i] * r[i], x[i] += d[i];
         rho = rho1;
     }
 }
@@ -682,14 +693,15 @@ static void vcycle(fe_mg *G, int k)
     }
     mg_level *c = &G->L[k + 1];
     chebyshev(l, 1);
-    csr_multiply_f(&l->A, l->x, l->t);
-    for (size_t i = 0; i < n; i++)
-        l->t[i] = l->b[i] - l->t[i];
-    csr_multiply_f(&l->R, l->t, c->b);
+    csr_apply_f(&l->A, l->b, l->x, l->t);
+    csr_apply_f(&l->R, NULL, l->t, c->b);
     vcycle(G, k + 1);
-    csr_multiply_f(&l->P, c->x, l->t);
-    for (size_t i = 0; i < n; i++)
-        l->x[i] += l->t[i];
+    csr_apply_f(&l->P, NULL, c->x, l->t);
+    double *x = l->x, *t = l->t;
+    long nl = (long)n;
+#pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
+    for (long i = 0; i < nl; i++)
+        x[i] += t[i];
     chebyshev(l, 0);
 }
 

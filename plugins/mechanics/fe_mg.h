@@ -26,6 +26,12 @@ typedef struct fe_csr {
     float   *xf;        /* the values in single precision (the V-cycle's), or NULL */
 } fe_csr;
 
+/* Loops shorter than this run on one thread: under load, a parallel region
+ * on a few thousand rows costs more in waiting for the other thread than it
+ * saves (mechanics_scale_mg_uniaxial, 2187 DOFs: 14 s wall for 5 s of CPU).
+ * The results do not depend on it (rows are independent, sums in blocks). */
+#define FE_MG_THREADS_FROM 20000
+
 /* y = A x, rows split across threads. */
 void fe_csr_multiply(const fe_csr *A, const double *x, double *y);
 void fe_csr_free(fe_csr *A);

@@ -331,25 +331,36 @@ static void update_active_nodes(fe_model *M, int extend)
         M->mask[i] = M->bc[i] || !M->node_on[i / 3];
 }
 
-/* Force (and tangent when Ke) of element e at u into fe, Ke: -1 inverted. */
-static int element_force(const fe_model *M, const double *u, size_t e, double *fe, double *Ke)
+/* Force (and tangent when Ke) of element e at u into fe, Ke, and when
+ * energy its strain energy (fe_tet_energy_p, the bits potential() gets):
+ * -1 inverted. */
+static int element_force(const fe_model *M, const double *u, size_t e, double *fe, double *Ke, double *energy)
 {
     double mu, lam, rho, ue[12];
+    int law = M->fluid[e] ? FE_NEOHOOKEAN : M->o.law;
+    const double(*dN)[3] = (const double(*)[3])(M->dN + 12 * e);
     fe_model_material(M, e, &mu, &lam, &rho);
     gather(M, u, e, ue);
-    return fe_tet_force_p(M->fluid[e] ? FE_NEOHOOKEAN : M->o.law, mu, lam, pressure(M, e),
-                          (const double(*)[3])(M->dN + 12 * e), M->V0[e], ue, fe, Ke, NULL);
+    if (fe_tet_force_p(law, mu, lam, pressure(M, e), dN, M->V0[e], ue, fe, Ke, NULL))
+        return -1;
+    if (energy) {
+        *energy = 0;
+        return fe_tet_energy_p(law, mu, lam, pressure(M, e), dN, M->V0[e], ue, energy);
+    }
+    return 0;
 }
 
-/* Element forces and tangents of the batch e0 .. e0 + nb in parallel (each
- * element's numbers do not depend on the thread); 1 when one is inverted. */
-static int batch_forces(fe_model *M, size_t e0, long nb, int with_K)
+/* Element forces and tangents (and energies into ebuf when with_E) of the
+ * batch e0 .. e0 + nb in parallel (each element's numbers do not depend on
+ * the thread); 1 when one is inverted. */
+static int batch_forces(fe_model *M, size_t e0, long nb, int with_K, int with_E)
 {
     int bad = 0;
 #pragma omp parallel for schedule(static) reduction(| : bad) if (M->mesh->ne > FE_THREADS_FROM)
     for (long k = 0; k < nb; k++)
         if (M->active[e0 + (size_t)k])
-            bad |= element_force(M, M->u, e0 + (size_t)k, M->fbuf + 12 * k, with_K ? M->kbuf + 144 * k : NULL) != 0;
+            bad |= element_force(M, M->u, e0 + (size_t)k, M->fbuf + 12 * k, with_K ? M->kbuf + 144 * k : NULL,
+                                 with_E ? M->ebuf + k : NULL) != 0;
     return bad;
 }
 
@@ -378,24 +389,33 @@ static void batch_scatter(fe_model *M, size_t e0, long nb, int with_K)
     }
 }
 
-/* R = f_int(u) - t f_ext with masked dofs zeroed, and K when with_K. The
+static double minus_external_work(double E, const fe_model *M, const double *u, double t);
+
+/* R = f_int(u) - t f_ext with masked dofs zeroed, and K when with_K; when
+ * E, the total potential at u too, bit for bit potential()'s (the line
+ * search's start energy, here from elements already in the cache). The
  * masked dofs get a unit-scaled identity so the system stays regular.
  * Returns -1 when an element is inverted. Batches of FE_BATCH elements,
  * computed and added by all threads (batch_forces, batch_scatter). */
-static int assemble(fe_model *M, double t, int with_K)
+static int assemble(fe_model *M, double t, int with_K, double *E)
 {
     const fe_mesh *m = M->mesh;
-    double t0 = now();
+    double t0 = now(), Esum = 0;
     for (size_t i = 0; i < 3 * m->nn; i++)
         M->R[i] = -t * M->fext[i];
     if (with_K)
         fe_sparse_zero(M->K);
     for (size_t e0 = 0; e0 < m->ne; e0 += FE_BATCH) {
         long nb = (long)(m->ne - e0 < FE_BATCH ? m->ne - e0 : FE_BATCH);
-        if (batch_forces(M, e0, nb, with_K))
+        if (batch_forces(M, e0, nb, with_K, E != NULL))
             return -1;
+        for (long k = 0; E && k < nb; k++)
+            if (M->active[e0 + (size_t)k])
+                Esum += M->ebuf[k];
         batch_scatter(M, e0, nb, with_K);
     }
+    if (E)
+        *E = minus_external_work(Esum, M, M->u, t);
     double dsum = 0;
     size_t nfree = 0;
     for (size_t i = 0; i < 3 * m->nn; i++)
@@ -408,6 +428,10 @@ static int assemble(fe_model *M, double t, int with_K)
             if (M->mask[i])
                 fe_sparse_add_diag(M->K, i, nfree ? dsum / nfree : 1.0);
     M->log.t_assemble += now() - t0;
+    if (with_K)
+        M->log.n_tangent++;
+    else
+        M->log.n_residual++;
     return 0;
 }
 
@@ -415,7 +439,7 @@ int fe_model_assemble(fe_model *M, double t)
 {
     update_active_nodes(M, 0);
     external_force(M);
-    return assemble(M, t, 1);
+    return assemble(M, t, 1, NULL);
 }
 
 /* Total potential energy at u: sum V0 W - t f_ext . u; +inf when inverted.
@@ -446,7 +470,13 @@ static double potential(fe_model *M, const double *u, double t)
             if (M->active[e0 + (size_t)k])
                 E += M->ebuf[k];
     }
-    for (size_t i = 0; i < 3 * m->nn; i++)
+    return minus_external_work(E, M, u, t);
+}
+
+/* E - t f_ext . u over the free dofs, subtracted in dof order. */
+static double minus_external_work(double E, const fe_model *M, const double *u, double t)
+{
+    for (size_t i = 0; i < 3 * M->mesh->nn; i++)
         if (!M->mask[i])
             E -= t * M->fext[i] * u[i];
     return E;
@@ -456,15 +486,15 @@ static double potential(fe_model *M, const double *u, double t)
 /* Backtracking along du: Armijo on the potential; near convergence, where
  * the energy change drowns in rounding, the full step is taken unless it
  * inverts an element. Returns the step length, 0 if none works. */
-static double line_search(fe_model *M, double t, int near)
+static double line_search(fe_model *M, double t, int near, double E0)
 {
     size_t n = 3 * M->mesh->nn;
     double slope = 0, alpha = 1.0, t0 = now();
     int found = 0;
     for (size_t i = 0; i < n; i++)
         slope += M->R[i] * M->du[i];
-    /* Near convergence (and for the seroma) only inversions count: no E0. */
-    double E0 = near ? 0 : potential(M, M->u, t);
+    /* Near convergence (and for the seroma) only inversions count: E0
+     * (the potential at u, from the assembly) is not used. */
     for (int k = 0; k < 30; k++, alpha *= 0.5) {
         for (size_t i = 0; i < n; i++)
             M->ut[i] = M->u[i] + alpha * M->du[i];
@@ -540,13 +570,18 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
 {
     size_t n = 3 * M->mesh->nn;
     int con = b != NULL;
-    double ref = t * norm2(M->fext, n), r0 = 0, c = 0, dp = 0;
+    double ref = t * norm2(M->fext, n), r0 = 0, c = 0, dp = 0, E0 = 0;
     for (size_t i = 0; i < n; i++)
         if (M->bc[i])
             M->u[i] = t * M->u_bc[i];
     M->log.n_res = 0;
+    /* The last linear solve was aimed at the Newton tolerance (eta below):
+     * the residual is expected to pass, and the tangent is assembled only
+     * if it does not (every converged solve saves the tangent of its last
+     * assembly: one of three in a coupled step's re-solve). */
+    int expect_done = 0;
     for (int it = 0; it <= M->o.max_newton; it++) {
-        if (assemble(M, t, 1))
+        if (assemble(M, t, !expect_done, con ? NULL : &E0))
             return bct_error_set(err, "mechanics: an element is inverted at the start of Newton iteration %d of load step %d",
                                  it, step);
         double r = norm2(M->R, n);
@@ -564,6 +599,8 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
             M->log.iters[step < FE_MAX_LOG ? step : FE_MAX_LOG - 1] = it;
             return 0;
         }
+        if (expect_done && assemble(M, t, 1, con ? NULL : &E0)) /* the same u: R and E0 again, and K */
+            return bct_error_set(err, "mechanics: an element is inverted in Newton iteration %d of load step %d", it, step);
         for (size_t i = 0; i < n; i++)
             M->R[i] = -M->R[i];
         /* Inexact Newton: the linear tolerance shrinks with the residual, so
@@ -576,7 +613,9 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
          * bench_fe (3.6 mm) caps of 1e-3 / 1e-2 / 1e-1 took 95 / 70 / 99 CG
          * iterations for the gravity solve, with 12 / 12 / 14 Newton steps,
          * and 49 / 38 / 32 for the re-solve, with 5 Newton steps each. */
-        double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), fmin(0.1, 0.5 * target / r));
+        double eta_final = fmin(0.1, 0.5 * target / r);
+        double eta = fmax(fmin(eta_max, fmax(1e-12, r / fmax(ref, r0))), eta_final);
+        expect_done = eta == eta_final;
         /* The multiplier needs a good b.x1. Replaying the default coupled
          * run's mechanics (bench_fe coupled), caps of 1e-3 / 3e-3 / 1e-2 took
          * 525 / 466 / 443 CG iterations with 40 / 40 / 42 Newton iterations. */
@@ -591,7 +630,7 @@ static int newton_iterate(fe_model *M, double *b, double t, double tol, double e
             return -1;
         /* With the constraint the potential at fixed p is no merit function:
          * only inversions shorten the step. */
-        double alpha = line_search(M, t, con || r < 1e-4 * fmax(ref, r0));
+        double alpha = line_search(M, t, con || r < 1e-4 * fmax(ref, r0), E0);
         if (alpha == 0)
             return bct_error_set(err, "mechanics: line search found no admissible step (every trial inverts an element) "
                                  "in load step %d, iteration %d", step, it);
@@ -671,6 +710,7 @@ int fe_model_solve(fe_model *M, int load_steps, int from_zero, bct_error *err)
     if (load_steps < 1)
         load_steps = 1;
     M->log.t_assemble = M->log.t_line = 0;
+    M->log.n_tangent = M->log.n_residual = 0;
     update_active_nodes(M, !from_zero);
     fe_model_give_birth(M);
     external_force(M);
@@ -711,7 +751,7 @@ double fe_model_residual_norm(fe_model *M)
 {
     update_active_nodes(M, 0);
     external_force(M);
-    if (assemble(M, 1.0, 0))
+    if (assemble(M, 1.0, 0, NULL))
         return INFINITY;
     return norm2(M->R, 3 * M->mesh->nn);
 }

@@ -37,6 +37,7 @@ typedef struct fe_solve_log {
     int    n_res;                     /* residual norms of the last load step */
     double res[FE_MAX_LOG];
     double t_assemble, t_line, t_total; /* s: assembly, line search (its energies), all */
+    int    n_tangent, n_residual;     /* assemblies with the tangent, of the residual only */
 } fe_solve_log;
 
 typedef struct fe_model {

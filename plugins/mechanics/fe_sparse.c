@@ -731,7 +731,9 @@ static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int
         if (!(pq > 0))
             return -1;
         double a = rz / pq;
-        for (size_t i = 0; i < n; i++)
+        long nl = (long)n;
+#pragma omp parallel for schedule(static) if (mg && nl > FE_MG_THREADS_FROM)
+        for (long i = 0; i < nl; i++)
             x[i] += a * p[i], r[i] -= a * q[i];
         S->relres = sqrt(pcg_dot(mg, r, r, n)) / bn;
         if (S->relres <= tol)
@@ -739,7 +741,8 @@ static int pcg(fe_sparse *S, int mg, const double *b, double *x, double tol, int
         if (precondition(S, mg, r, z))
             return -1;
         double rz1 = pcg_dot(mg, r, z, n);
-        for (size_t i = 0; i < n; i++)
+#pragma omp parallel for schedule(static) if (mg && nl > FE_MG_THREADS_FROM)
+        for (long i = 0; i < nl; i++)
             p[i] = z[i] + rz1 / rz * p[i];
         rz = rz1;
     }
