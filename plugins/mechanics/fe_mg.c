@@ -60,31 +60,24 @@ void fe_csr_free(fe_csr *A)
     memset(A, 0, sizeof *A);
 }
 
-/* Row q0 .. q1 of A times x, four partial sums (why: row_dot_f). */
-static inline double row_dot(const double *v, const int32_t *j, const double *x, int64_t q0, int64_t q1)
-{
-    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-    int64_t q = q0;
-    for (; q + 4 <= q1; q += 4) {
-        s0 += v[q] * x[j[q]];
-        s1 += v[q + 1] * x[j[q + 1]];
-        s2 += v[q + 2] * x[j[q + 2]];
-        s3 += v[q + 3] * x[j[q + 3]];
-    }
-    for (; q < q1; q++)
-        s0 += v[q] * x[j[q]];
-    return (s0 + s1) + (s2 + s3);
-}
-
 void fe_csr_multiply(const fe_csr *A, const double *x, double *y)
 {
     const int64_t *p = A->p;
     const int32_t *j = A->j;
     const double *v = A->x;
     long n = (long)A->n;
+    /* One sum a row, not row_dot_f's four: the CG's iterates, and so a
+     * coupled run's healing, keep the bits they had (a default run's
+     * record of 40 steps is bit for bit the one before). With four sums a
+     * 5 mm fitting ensemble (bench_fit_coupled, 4 seeds) took another path,
+     * on which the FE Newton failed; the code before did not fail there. */
 #pragma omp parallel for schedule(static) if (n > FE_MG_THREADS_FROM)
-    for (long i = 0; i < n; i++)
-        y[i] = row_dot(v, j, x, p[i], p[i + 1]);
+    for (long i = 0; i < n; i++) {
+        double s = 0;
+        for (int64_t q = p[i]; q < p[i + 1]; q++)
+            s += v[q] * x[j[q]];
+        y[i] = s;
+    }
 }
 
 /* Row q0 .. q1 of a single-precision matrix times x. Four partial sums:
