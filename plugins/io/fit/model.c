@@ -222,11 +222,16 @@ static char *mechanics_mesh(const fit_setup *s)
 }
 
 /* What a fitting run of the coupled model need not compute, appended to v
- * (room for 2): the outcome (its pre-op gravity solve) and the run-on to
+ * (room for 3): the outcome (its pre-op gravity solve) and the run-on to
  * the next mechanics step after closure; the fit reads the cavity only.
- * Not part of the model: the volume curve stays what it was
- * (bench_fit_coupled, max difference 0 on seeds 1-2), and the extended
- * config keeps the config's values. Returns the number appended. */
+ * And how it solves: the multigrid, which `solver = auto` picks only from
+ * 40k DOFs (the tests' CHOLMOD records), on the fitting mesh too (10 mm,
+ * 7k DOFs): CHOLMOD's triangular solves on an earlier factor were half of
+ * a fitting run's CPU, and the multigrid cut the ensemble's CPU by 38%
+ * (bench_fit_coupled, 4 seeds: 6.9 -> 4.3 s). Not part of the model: the
+ * volume curve stays what it was (bench_fit_coupled, max difference 0 on
+ * seeds 1-4, to the 4 decimals printed), and the extended config keeps
+ * the config's values. Returns the number appended. */
 static int mechanics_run_only(const fit_setup *s, char **v)
 {
     int m = 0;
@@ -236,6 +241,8 @@ static int mechanics_run_only(const fit_setup *s, char **v)
         v[m++] = strdup("mechanics.outcome=no");
     if (!user_value(s, "run.end_on_mechanics"))
         v[m++] = strdup("run.end_on_mechanics=no");
+    if (!user_value(s, "mechanics.solver"))
+        v[m++] = strdup("mechanics.solver=mg");
     return m;
 }
 
@@ -512,7 +519,7 @@ int fit_model_run(const fit_setup *s, const char *const *extra, int nextra, fit_
     char **v = fit_model_overrides(s, extra, nextra, &nv, err);
     if (!v)
         return -1;
-    char **all = realloc(v, (size_t)(nv + 3) * sizeof *v);
+    char **all = realloc(v, (size_t)(nv + 4) * sizeof *v); /* + mechanics_run_only */
     run_rows *runs = calloc((size_t)S, sizeof *runs);
     if (!all || !runs) {
         fit_strv_free(all ? all : v, nv);
