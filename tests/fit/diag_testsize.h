@@ -12,5 +12,9 @@
  * report. Fills *rep (caller frees with diag_report_free, also on error);
  * -1 with the error printed. */
 int diag_testsize_run(const char *config, const char *path, int validate_seeds, int verbose, diag_report *rep);
+/* The same with the tool's grid (7 points: the test size's 5 put no
+ * seroma floor between 14% and 50% of V0) and, with no_pairs, without the
+ * second step (two effects at once): the selection before it. */
+int diag_testsize_run_pairs(const char *config, const char *path, int no_pairs, int verbose, diag_report *rep);
 
 #endif

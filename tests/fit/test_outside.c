@@ -20,6 +20,8 @@
  * nothing of the noise: the file has no sd_ column.
  *
  *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR ci
+ *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR pair [old]
+ *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR series GEN EFFECT DESIGN LEVEL SEED OUT.csv
  *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR table [GEN...]
  *   test_fit_outside CONFIG LEVELSET_CONFIG TMPDIR case GEN EFFECT DESIGN LEVEL SEED
  * ci: null data from both generators give `none` at every noise level (the
@@ -42,11 +44,14 @@ enum { E_NONE, E_LAG, E_SEROMA, E_BIAS, E_BOTH, E_N };
 static const char *const effect_name[E_N] = {"none", "lag", "seroma", "us_bias", "lag+seroma"};
 enum { VOL = 1 << OBS_VOLUME, DIAM = 1 << OBS_DX | 1 << OBS_DY | 1 << OBS_DZ };
 
-typedef struct design { const char *name; double days[4]; int ndays, columns; } design;
+typedef struct design { const char *name; double days[6]; int ndays, columns; } design;
 static const design designs[] = {{"vol4", {0, 9, 23, 47}, 4, VOL},
                                  {"diam4", {0, 11, 26, 52}, 4, DIAM},
-                                 {"vol3", {0, 13, 43}, 3, VOL}};
-enum { N_DESIGNS = 3 };
+                                 {"vol3", {0, 13, 43}, 3, VOL},
+                                 {"diam6", {0, 6, 15, 27, 41, 58}, 6, DIAM},
+                                 {"vol6", {0, 6, 15, 27, 41, 58}, 6, VOL},
+                                 {"both6", {0, 6, 15, 27, 41, 58}, 6, VOL | DIAM}};
+enum { N_DESIGNS = 6 };
 
 typedef struct level { const char *name; double rel; int outlier; } level;
 static const level levels[] = {{"low", 0.03, 0}, {"moderate", 0.08, 0}, {"clinic", 0.15, 0}, {"outlier", 0.08, 1}};
@@ -121,49 +126,69 @@ static void add_noise(bct_data *d, const level *lv, long seed)
     gsl_rng_free(rng);
 }
 
-/* Which named causes count as finding effect e (the dominant one, or
- * either of two; us_bias only where volumes are measured). */
-static int found(int e, int sel)
+/* Which answers count as finding effect e: sel the named cause (a pair's
+ * dominant one), second a pair's other cause (CAUSE_NONE: no pair). One
+ * effect: that cause alone; two: the dominant one, or both. */
+static int found(int e, int sel, int second)
 {
+    int one = second == CAUSE_NONE;
     switch (e) {
     case E_NONE: return sel == CAUSE_NONE;
-    case E_LAG: return sel == CAUSE_LAG;
-    case E_SEROMA: return sel == CAUSE_SEROMA;
-    case E_BIAS: return sel == CAUSE_US_BIAS;
-    default: return sel == CAUSE_LAG || sel == CAUSE_SEROMA;
+    case E_LAG: return one && sel == CAUSE_LAG;
+    case E_SEROMA: return one && sel == CAUSE_SEROMA;
+    case E_BIAS: return one && sel == CAUSE_US_BIAS;
+    default:
+        return (sel == CAUSE_LAG && (one || second == CAUSE_SEROMA)) ||
+               (sel == CAUSE_SEROMA && (one || second == CAUSE_LAG));
     }
+}
+
+/* The answer of a report as found() takes it: the pair's second cause. */
+static int second_of(const diag_report *rep)
+{
+    return rep->pair_named ? rep->pair.r.cause : CAUSE_NONE;
 }
 
 static int verbose;
 
-/* One case: generate, diagnose blind on the 30^3 fitting lattice with the
- * test-sized search of test_hidden.c; returns the named cause (-1: error). */
-static int run_case(const char *config, const char *lsconfig, const char *tmp, int gen, int e, const design *ds,
-                    const level *lv, long seed)
+/* Writes the series of one case (generator gen, effect e, design ds,
+ * noise lv and seed) to path; -1 with the error printed. */
+static int write_series(const char *lsconfig, const char *path, int gen, int e, const design *ds, const level *lv,
+                        long seed)
 {
     bct_error err = {0};
-    char path[1024];
-    snprintf(path, sizeof path, "%s/series.csv", tmp);
     bct_data *d = gen ? make_levelset(lsconfig, e, ds, seed) : make_analytic(e, ds);
     if (!d)
         return -1;
     add_noise(d, lv, seed);
-    if (bct_data_write_csv(d, path, "cavity series", &err)) {
+    int rc = bct_data_write_csv(d, path, "cavity series", &err);
+    if (rc)
         fprintf(stderr, "%s\n", err.msg);
-        bct_data_destroy(d);
-        return -1;
-    }
     bct_data_destroy(d);
+    return rc ? -1 : 0;
+}
+
+/* One case: generate, diagnose blind on the 30^3 fitting lattice with the
+ * test-sized search of test_hidden.c; returns the named cause (-1: error),
+ * a pair's second cause in *second. */
+static int run_case(const char *config, const char *lsconfig, const char *tmp, int gen, int e, const design *ds,
+                    const level *lv, long seed, int *second)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/series.csv", tmp);
+    if (write_series(lsconfig, path, gen, e, ds, lv, seed))
+        return -1;
     diag_report rep;
     if (diag_testsize_run(config, path, 16, verbose, &rep)) {
         diag_report_free(&rep);
         return -1;
     }
     int sel = rep.selected, q = rep.main_obs;
-    printf("| %s | %s | %s | %s | %ld | %s | %s | %.3g | %.3g -> %.3g %s | %.0f s |\n", gen ? "levelset" : "analytic",
-           effect_name[e], ds->name, lv->name, seed, cause_name[sel],
-           rep.why_none ? cause_name[rep.refused] : "-", rep.p.kappa[q], rep.s[0].heldout_rmse[q],
-           rep.s[sel].heldout_rmse[q], obs_unit[q], rep.seconds);
+    *second = second_of(&rep);
+    printf("| %s | %s | %s | %s | %ld | %s | %s | %.3g | %.3g | %.3g -> %.3g %s | %.0f s |\n",
+           gen ? "levelset" : "analytic", effect_name[e], ds->name, lv->name, seed, diag_answer_name(&rep),
+           rep.why_none ? cause_name[rep.refused] : rep.pair_why_not ? rep.pair_name : "-", rep.p.kappa[q],
+           rep.delta_ic, rep.s[0].heldout_rmse[q], diag_answer(&rep)->heldout_rmse[q], obs_unit[q], rep.seconds);
     fflush(stdout);
     diag_report_free(&rep);
     return sel;
@@ -171,8 +196,8 @@ static int run_case(const char *config, const char *lsconfig, const char *tmp, i
 
 static void header(void)
 {
-    printf("| generator | hidden | design | noise | seed | named | refused | kappa | held-out RMSE baseline -> named | time |\n"
-           "|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| generator | hidden | design | noise | seed | named | refused | kappa | Delta AICc | held-out RMSE baseline -> "
+           "named | time |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
 }
 
 static int design_of(const char *s)
@@ -205,14 +230,50 @@ static int ci(const char *config, const char *ls, const char *tmp)
     int fails = 0;
     header();
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-        int sel = run_case(config, ls, tmp, cases[k].gen, cases[k].e, &designs[cases[k].design],
-                           &levels[cases[k].level], 31);
-        if (sel < 0 || !found(cases[k].e, sel)) {
+        int second, sel = run_case(config, ls, tmp, cases[k].gen, cases[k].e, &designs[cases[k].design],
+                                   &levels[cases[k].level], 31, &second);
+        if (sel < 0 || !found(cases[k].e, sel, second)) {
             printf("FAILED: %s expected, %s named\n", effect_name[cases[k].e], sel < 0 ? "error" : cause_name[sel]);
             fails++;
         }
     }
     printf(fails ? "fit outside: %d case(s) failed\n" : "fit outside: all cases passed\n", fails);
+    return fails ? 1 : 0;
+}
+
+/* Two effects at once (ctest fit_outside_pair): the analytic law with a
+ * lag and a seroma, 6 visits on clinic days with volume and diameters, 3%
+ * log-normal noise, must name the dominant effect or both; the same design
+ * with nothing hidden must give `none`. The tool's grid (7), 2 seeds.
+ * no_pairs (`pair old`): the selection without the second step, which
+ * must make this fail (it names none: measured, README). */
+static int pair_test(const char *config, const char *ls, const char *tmp, int no_pairs)
+{
+    static const int effects[] = {E_BOTH, E_NONE};
+    const design *ds = &designs[5];
+    int fails = 0;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/pair.csv", tmp);
+    header();
+    for (int k = 0; k < 2; k++) {
+        diag_report rep = {0};
+        int e = effects[k], sel = -1, second = CAUSE_NONE;
+        if (!write_series(ls, path, 0, e, ds, &levels[0], 31) && !diag_testsize_run_pairs(config, path, no_pairs, 0, &rep)) {
+            sel = rep.selected, second = second_of(&rep);
+            printf("| analytic | %s | %s | low | 31 | %s | %s | %.3g | %.3g | %.3g -> %.3g %s | %.0f s |\n",
+                   effect_name[e], ds->name, diag_answer_name(&rep), rep.pair_why_not ? rep.pair_name : "-",
+                   rep.p.kappa[rep.main_obs], rep.delta_ic, rep.s[0].heldout_rmse[rep.main_obs],
+                   diag_answer(&rep)->heldout_rmse[rep.main_obs], obs_unit[rep.main_obs], rep.seconds);
+            if (rep.pair_why_not)
+                printf("  pair %s not named: %s\n", rep.pair_name, rep.pair_why_not);
+        }
+        diag_report_free(&rep);
+        if (sel < 0 || !found(e, sel, second)) {
+            printf("FAILED: %s expected, %s named\n", effect_name[e], sel < 0 ? "error" : cause_name[sel]);
+            fails++;
+        }
+    }
+    printf(fails ? "fit outside pair: %d case(s) failed\n" : "fit outside pair: all cases passed\n", fails);
     return fails ? 1 : 0;
 }
 
@@ -233,7 +294,7 @@ static void table(const char *config, const char *ls, const char *tmp, int ngen,
         static const int tlv[] = {0, 2, 3};
         for (int e = 0; on && e < E_N; e++)
             for (int j = 0; j < 3 && e != E_BIAS; j++) {
-                int sel = run_case(config, ls, tmp, g, e, &designs[1], &levels[tlv[j]], 31);
+                int second, sel = run_case(config, ls, tmp, g, e, &designs[1], &levels[tlv[j]], 31, &second);
                 if (sel >= 0)
                     count[g][e][sel]++;
             }
@@ -259,9 +320,20 @@ int main(int argc, char **argv)
                                "EFFECT DESIGN LEVEL SEED\n"), 2;
     if (!strcmp(argv[4], "ci"))
         return ci(argv[1], argv[2], argv[3]);
+    if (!strcmp(argv[4], "pair"))
+        return pair_test(argv[1], argv[2], argv[3], argc > 5 && !strcmp(argv[5], "old"));
     if (!strcmp(argv[4], "table")) {
         table(argv[1], argv[2], argv[3], argc - 5, argv + 5);
         return 0;
+    }
+    if (!strcmp(argv[4], "series") && argc >= 11) { /* the case's series only, to argv[10] */
+        int e = -1, ds = design_of(argv[7]), lv = level_of(argv[8]);
+        for (int k = 0; k < E_N; k++)
+            e = !strcmp(argv[6], effect_name[k]) ? k : e;
+        if (e < 0 || ds < 0 || lv < 0)
+            return fprintf(stderr, "test_fit_outside: unknown effect, design or level\n"), 2;
+        return write_series(argv[2], argv[10], !strcmp(argv[5], "levelset"), e, &designs[ds], &levels[lv],
+                            atol(argv[9])) ? 1 : 0;
     }
     if (!strcmp(argv[4], "case") && argc >= 10) {
         int e = -1, ds = design_of(argv[7]), lv = level_of(argv[8]);
@@ -271,9 +343,9 @@ int main(int argc, char **argv)
             return fprintf(stderr, "test_fit_outside: unknown effect, design or level\n"), 2;
         verbose = 1;
         header();
-        int sel = run_case(argv[1], argv[2], argv[3], !strcmp(argv[5], "levelset"), e, &designs[ds], &levels[lv],
-                           atol(argv[9]));
-        return sel < 0 ? 1 : found(e, sel) ? 0 : 1;
+        int second, sel = run_case(argv[1], argv[2], argv[3], !strcmp(argv[5], "levelset"), e, &designs[ds],
+                                   &levels[lv], atol(argv[9]), &second);
+        return sel < 0 ? 1 : found(e, sel, second) ? 0 : 1;
     }
     return fprintf(stderr, "test_fit_outside: unknown mode %s\n", argv[4]), 2;
 }

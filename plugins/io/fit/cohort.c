@@ -257,11 +257,11 @@ static void run_patient(const cohort_opts *o, int i, const char *name, const cha
     } else {
         int q = rep.main_obs;
         r->ok = 1;
-        r->selected = g_strdup(cause_name[rep.selected]);
+        r->selected = g_strdup(diag_answer_name(&rep));
         r->refused = rep.why_none ? g_strdup(cause_name[rep.refused]) : NULL;
         r->unit = g_strdup(obs_unit[q]);
         r->confidence = rep.confidence, r->ic_delta = rep.delta_ic;
-        r->rmse_base = rep.s[CAUSE_NONE].heldout_rmse[q], r->rmse_ext = rep.s[rep.selected].heldout_rmse[q];
+        r->rmse_base = rep.s[CAUSE_NONE].heldout_rmse[q], r->rmse_ext = diag_answer(&rep)->heldout_rmse[q];
     }
     diag_report_free(&rep);
     r->seconds = now_s() - t0;

@@ -122,13 +122,15 @@ static double seed_spread(const diag_report *rep, const fit_result *r, const uns
     return S > 1 ? sqrt(fmax(0, m2 - m * m) * S / (S - 1)) : 0;
 }
 
-/* Held-out scores: the visits after `until`, or leave-one-out. */
 /* Cause c fitted from scratch on the visits of mask only: the noise
  * estimated on the fold's baseline, then the cause's whole search (its
  * grid, golden steps and fixed-day passes placed by these visits alone).
- * *q is the fold's problem (its weights), *out the fold's result; the
- * caller frees out. Costs one diagnosis of cause c. */
-static int fold_fit(const diag_report *rep, int c, unsigned char *mask, fit_problem *q, fit_result *out,
+ * A pair (with: its dominant cause, else CAUSE_NONE) refits the dominant
+ * cause in the fold first and searches c beside the fold's estimate, as
+ * diag_pairs does on all visits. *q is the fold's problem (its weights),
+ * *out the fold's result; the caller frees out. Costs one diagnosis of
+ * cause c (and of with). */
+static int fold_fit(const diag_report *rep, int c, int with, unsigned char *mask, fit_problem *q, fit_result *out,
                     bct_error *err)
 {
     *q = rep->p; /* shares the data and setup; its own weights and mask */
@@ -141,15 +143,24 @@ static int fold_fit(const diag_report *rep, int c, unsigned char *mask, fit_prob
         *out = b;
         return 0;
     }
+    if (with != CAUSE_NONE) {
+        fit_result a;
+        int rc = fit_cause(q, with, &b, &a, err);
+        fit_result_free(&b);
+        if (rc)
+            return -1;
+        b = a;
+        q->with_cause = with, q->with_x = a.theta_model;
+    }
     int rc = fit_cause(q, c, &b, out, err);
     fit_result_free(&b);
     return rc;
 }
 
-/* Strict leave-one-out of cause c: every fitted number refitted without
- * the left-out visit (fold_fit), which is scored with the fold's own
- * weights. */
-static int strict_loo(diag_report *rep, int c, heldout_acc *a, unsigned char *held, unsigned char *mask,
+/* Strict leave-one-out of cause c (beside with, a pair's dominant cause,
+ * or CAUSE_NONE): every fitted number refitted without the left-out visit
+ * (fold_fit), which is scored with the fold's own weights. */
+static int strict_loo(diag_report *rep, int c, int with, heldout_acc *a, unsigned char *held, unsigned char *mask,
                       bct_error *err)
 {
     const bct_data *d = rep->d;
@@ -160,7 +171,7 @@ static int strict_loo(diag_report *rep, int c, heldout_acc *a, unsigned char *he
         mask[j] = 0;
         fit_problem q;
         fit_result r;
-        if (fold_fit(rep, c, mask, &q, &r, err))
+        if (fold_fit(rep, c, with, mask, &q, &r, err))
             return -1;
         acc_add(a, &q, &r, j);
         held[j] = 1;
@@ -169,9 +180,11 @@ static int strict_loo(diag_report *rep, int c, heldout_acc *a, unsigned char *he
     return 0;
 }
 
-static int score_heldout(diag_report *rep, int c, bct_error *err)
+/* Held-out scores of s (a cause's, or a pair's: with its dominant cause,
+ * else CAUSE_NONE): the visits after `until`, or leave-one-out. */
+static int score_heldout(diag_report *rep, diag_score *s, int with, bct_error *err)
 {
-    diag_score *s = &rep->s[c];
+    int c = s->r.cause;
     const bct_data *d = rep->d;
     heldout_acc a = {0};
     unsigned char *held = calloc(d->n, 1), *mask = malloc(d->n);
@@ -185,7 +198,7 @@ static int score_heldout(diag_report *rep, int c, bct_error *err)
                 acc_add(&a, &rep->p, &s->r, i);
         s->heldout_rmse_sd = seed_spread(rep, &s->r, held);
     } else if (rep->strict_loo) {
-        if (strict_loo(rep, c, &a, held, mask, err)) {
+        if (strict_loo(rep, c, with, &a, held, mask, err)) {
             free(held), free(mask);
             return -1;
         }
@@ -307,6 +320,169 @@ static void select_cause(diag_report *rep, double min_delta)
     rep->confidence = rep->s[rep->selected].weight;
 }
 
+/* ---- two effects at once: a pair (the dominant cause and a second one) ---- */
+
+/* Cause c can be a pair's dominant cause: a mechanism (us_bias is the
+ * measurement's scale, fitted in closed form without a model run),
+ * searched, with a defined AICc, and not at the weakest effect tried. */
+static int pairable(const diag_report *rep, int c)
+{
+    const diag_score *s = &rep->s[c];
+    return c != CAUSE_NONE && c != CAUSE_US_BIAS && s->tried && !s->r.weakest && !isnan(s->aicc);
+}
+
+/* The dominant cause of a pair: the best pairable cause by AICc, when its
+ * AICc is below the baseline's (named, refused by a rule, or short of the
+ * margin: with both effects present each single cause explains only part
+ * of the misfit). Not "every cause whose chi^2 drops": one more parameter
+ * nearly always lowers chi^2, and the pairs would then be searched on
+ * every null series (one search per mechanism; on the coupled model
+ * minutes each). CAUSE_NONE: no pair is tried. */
+static int pair_dominant(const diag_report *rep)
+{
+    int a = CAUSE_NONE;
+    for (int c = 1; c < CAUSE_N; c++)
+        if (pairable(rep, c) && (a == CAUSE_NONE || rep->s[c].aicc < rep->s[a].aicc))
+            a = c;
+    return a != CAUSE_NONE && rep->s[a].aicc < rep->s[CAUSE_NONE].aicc ? a : CAUSE_NONE;
+}
+
+/* Cause c searched beside the dominant cause a held at its estimate (the
+ * same grid + golden search as a single cause, one more parameter counted)
+ * and re-run on the fresh seed set. Every other mechanism is a second
+ * cause, also one whose search alone ended at its weakest effect: beside
+ * a seroma's floor the CA's lag alone fits worse than none (the floor
+ * holds the late visits the lag would delay; measured, README), so the
+ * second effect is often invisible alone. 1: its model failed (said so,
+ * left out). */
+static int fit_pair(diag_report *rep, const fit_problem *search, int a, int c, diag_score *out, bct_error *err)
+{
+    fit_problem q = *search;
+    q.with_cause = a, q.with_x = rep->s[a].r.theta_model;
+    memset(out, 0, sizeof *out);
+    cost_mark m = cost_start();
+    if (fit_cause(&q, c, &rep->s[a].r, &out->r, err) ||
+        (rep->p.validate_seeds > 0 && fit_validate(&rep->p, &out->r, err))) {
+        fprintf(stderr, "diagnose: %s+%s FAILED, left out: %s\n", cause_name[a], cause_name[c], err->msg);
+        err->msg[0] = 0, err->code = 0;
+        return 1;
+    }
+    cost_add(out, m);
+    out->tried = 1;
+    out->aicc = aicc(&rep->p, &out->r);
+    fprintf(stderr, "diagnose: %s+%s searched and re-run: %ld model runs (%d ensembles), %.1f s wall, AICc %.2f\n",
+            cause_name[a], cause_name[c], out->runs, out->r.evaluations, out->seconds, out->aicc);
+    return 0;
+}
+
+/* The pair's scores like a single cause's: its second cause's profile (a
+ * held), then the held-out error. Leave-one-out refits both parameters:
+ * over the second cause's search beside a and a's own search (a cross
+ * through the estimate); strict: both searches rerun in every fold. */
+static int score_pair(diag_report *rep, bct_error *err)
+{
+    diag_score *s = &rep->pair;
+    fit_profile_param(&rep->p, &s->r, &s->prof); /* before the cross is merged: tried_x are c's */
+    if (fit_result_add_tried(&s->r, &rep->s[s->r.with_cause].r))
+        return bct_error_set(err, "diagnose: out of memory");
+    return score_heldout(rep, s, s->r.with_cause, err);
+}
+
+/* Fits every pair of the dominant cause (pair_dominant) and another
+ * mechanism that applies, keeps the best by AICc in rep->pair and scores
+ * it. The cost is one search per other mechanism (reported per pair). */
+static int diag_pairs(diag_report *rep, const diag_opts *o, const fit_problem *search, bct_error *err)
+{
+    int a = pair_dominant(rep);
+    for (int c = 1; a != CAUSE_NONE && c < CAUSE_N; c++) {
+        if (c == a || c == CAUSE_US_BIAS || !applies(rep, o, c) || rep->s[c].failed[0])
+            continue;
+        diag_score s;
+        if (fit_pair(rep, search, a, c, &s, err))
+            continue;
+        rep->pairs_tried++;
+        rep->pair.runs += s.runs, rep->pair.seconds += s.seconds, rep->pair.cpu_seconds += s.cpu_seconds;
+        s.runs = rep->pair.runs, s.seconds = rep->pair.seconds, s.cpu_seconds = rep->pair.cpu_seconds;
+        if (!rep->pair.tried || s.aicc < rep->pair.aicc) {
+            fit_result_free(&rep->pair.r);
+            rep->pair = s; /* its cost: every pair's */
+        } else {
+            fit_result_free(&s.r);
+        }
+    }
+    return rep->pair.tried ? score_pair(rep, err) : 0;
+}
+
+/* Why the pair is not named (NULL: it is). The single causes' rules, with
+ * the dominant cause alone as the model it extends: it must beat that
+ * cause's AICc by the margin (its extra parameter earned) and the
+ * baseline's; predict the held-out visits better than the baseline and
+ * not worse than the dominant cause alone; its second cause's profile must
+ * exclude the weakest effect tried (the dominant one held); and its Akaike
+ * weight among the baseline, the single causes and the pair must reach
+ * 0.9. */
+static const char *why_not_pair(const diag_report *rep, double min_delta)
+{
+    const diag_score *s = &rep->pair, *b = &rep->s[CAUSE_NONE], *a = &rep->s[s->r.with_cause];
+    int q = rep->main_obs;
+    if (isnan(s->aicc))
+        return "the fitted visits cannot pay for its three parameters (AICc needs n > k + 1)";
+    if (!(a->aicc - s->aicc > min_delta))
+        return "it does not beat its dominant cause alone by the AICc margin (its second parameter is not earned)";
+    if (!(b->aicc - s->aicc > min_delta))
+        return "it does not beat the baseline by the AICc margin";
+    if (s->r.weakest)
+        return "its second cause is at the weakest effect tried";
+    if (s->heldout_rmse[q] >= b->heldout_rmse[q] || s->heldout_z >= b->heldout_z)
+        return "its held-out error is not below the baseline's";
+    if (s->heldout_rmse[q] > a->heldout_rmse[q])
+        return "its held-out error is above its dominant cause's alone";
+    if (!(s->prof.delta_weakest > 3.84))
+        return "its second cause's profile does not exclude the weakest effect tried (Delta chi^2 <= 3.84)";
+    if (!(s->weight >= 0.9))
+        return "the data do not single it out (Akaike weight below 0.9)";
+    return NULL;
+}
+
+/* The pair's Akaike weight among the baseline, the single causes and the
+ * pair (the single causes' own weights stay among themselves: a pair that
+ * is not named changes nothing of step 5's answer), then whether it is the
+ * answer. */
+static void select_pair(diag_report *rep, double min_delta)
+{
+    diag_score *p = &rep->pair;
+    if (!p->tried)
+        return;
+    double best = p->aicc, wsum = 0;
+    for (int c = 0; c < CAUSE_N; c++)
+        if (rep->s[c].tried && rep->s[c].aicc < best)
+            best = rep->s[c].aicc;
+    for (int c = 0; c < CAUSE_N; c++)
+        if (rep->s[c].tried && !isnan(rep->s[c].aicc))
+            wsum += exp(-(rep->s[c].aicc - best) / 2);
+    p->weight = isnan(p->aicc) ? NAN : exp(-(p->aicc - best) / 2) / (wsum + exp(-(p->aicc - best) / 2));
+    snprintf(rep->pair_name, sizeof rep->pair_name, "%s+%s", cause_name[p->r.with_cause], cause_name[p->r.cause]);
+    rep->pair_why_not = isnan(rep->s[CAUSE_NONE].aicc) ? "the baseline's AICc is undefined"
+                                                       : why_not_pair(rep, min_delta);
+    if (rep->pair_why_not)
+        return;
+    rep->pair_named = 1;
+    rep->selected = p->r.with_cause;
+    rep->confidence = p->weight;
+    rep->delta_ic = rep->s[CAUSE_NONE].aicc - p->aicc;
+    rep->why_none = NULL, rep->refused = CAUSE_NONE; /* the dominant cause's own refusal: the pair answers it */
+}
+
+const diag_score *diag_answer(const diag_report *rep)
+{
+    return rep->pair_named ? &rep->pair : &rep->s[rep->selected];
+}
+
+const char *diag_answer_name(const diag_report *rep)
+{
+    return rep->pair_named ? rep->pair_name : cause_name[rep->selected];
+}
+
 /* The fresh-seed validation (fit_validate) of the candidates, best search
  * AICc first. A candidate whose search AICc (biased low: the best of ~12
  * ensembles) is worse than the best validated one, baseline included, by
@@ -408,13 +584,17 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     for (int c = 0; c < CAUSE_N; c++)
         if (rep->s[c].tried) {
             rep->s[c].aicc = aicc(&rep->p, &rep->s[c].r);
-            if (score_heldout(rep, c, err))
+            if (score_heldout(rep, &rep->s[c], CAUSE_NONE, err))
                 return -1;
             if (c != CAUSE_NONE)
                 fit_profile_param(&rep->p, &rep->s[c].r, &rep->s[c].prof);
         }
     residual_pattern(rep);
-    select_cause(rep, o->min_delta > 0 ? o->min_delta : 4);
+    double min_delta = o->min_delta > 0 ? o->min_delta : 4;
+    select_cause(rep, min_delta);
+    if (!o->no_pairs && diag_pairs(rep, o, &search, err))
+        return -1;
+    select_pair(rep, min_delta);
     rep->seconds = now_s() - t0;
     return 0;
 }
@@ -423,6 +603,7 @@ void diag_report_free(diag_report *rep)
 {
     for (int c = 0; c < CAUSE_N; c++)
         fit_result_free(&rep->s[c].r);
+    fit_result_free(&rep->pair.r);
     fit_problem_free(&rep->p);
     bct_data_destroy(rep->d);
     memset(rep, 0, sizeof *rep);

@@ -18,7 +18,12 @@
  *    held-out visits better (RMSE of the main column and standardised) AND
  *    its profile excludes the weakest effect tried (Delta chi^2 > 3.84);
  *    otherwise `none`, with the reason (why_none).
- *    Confidence: the Akaike weight of the answer among baseline + candidates. */
+ *    Confidence: the Akaike weight of the answer among baseline + candidates;
+ * 6. two effects at once (diag_pairs): the best cause held at its estimate
+ *    while each other cause that also improves the fit is searched beside
+ *    it; a pair is named ("lag+seroma", the dominant one first) when it
+ *    earns its extra parameter by the same rules against the best single
+ *    cause; otherwise step 5's answer stands. */
 #ifndef BCT_FIT_DIAGNOSE_H
 #define BCT_FIT_DIAGNOSE_H
 
@@ -63,6 +68,14 @@ typedef struct diag_report {
     double seconds;
     int    strict_loo;          /* diag_opts' */
     fit_model_info model;       /* what was run: coupled FE model or not, mesh, period */
+    /* Two effects at once: the best pair fitted (pair.r.with_cause the
+     * dominant cause held fixed, pair.r.cause the second one searched);
+     * pair.tried = 0: no pair was fitted. */
+    diag_score pair;
+    int    pairs_tried;         /* pairs fitted (the best is kept in pair) */
+    int    pair_named;          /* 1: the answer is the pair (selected = its dominant cause) */
+    const char *pair_why_not;   /* why the pair was not named (NULL: named, or none fitted) */
+    char   pair_name[32];       /* "lag+seroma" */
 } diag_report;
 
 typedef struct diag_opts {
@@ -76,11 +89,18 @@ typedef struct diag_opts {
     int    single_pass;         /* see fit_problem */
     int    strict_loo;          /* 1: leave-one-out reruns every search without the left-out
                                    visit (noise, dt, the parameter; x visits the cost) */
+    int    no_pairs;            /* 1: no second step (two effects at once, diag_pairs) */
 } diag_opts;
 
 /* Runs the whole diagnosis. Caller frees with diag_report_free. */
 int  diag_run(const diag_opts *o, diag_report *rep, bct_error *err);
 void diag_report_free(diag_report *rep);
+/* The answer's scores: the pair's when a pair is named, else the selected
+ * cause's (the baseline's for none). Points into rep. */
+const diag_score *diag_answer(const diag_report *rep);
+/* The answer's name: "none", a cause or a pair ("lag+seroma"). Points into
+ * rep or static storage. */
+const char *diag_answer_name(const diag_report *rep);
 
 /* Outputs: JSON (issue 8's schema), the human-readable table, the residual
  * PNG, the extended config (runnable: `bct run PATH`). */

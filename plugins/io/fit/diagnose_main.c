@@ -17,7 +17,7 @@
 static const char *usage =
     "usage: bct diagnose --config C --data D [--json OUT] [--until DAY] [--set section.key=value ...]\n"
     "                    [--lattice N] [--seeds S] [--png P] [--extended X.ini] [--only cause,...]\n"
-    "                    [--strict-loo] [--from-surgery] [--volume-error F]\n"
+    "                    [--strict-loo] [--no-pairs] [--from-surgery] [--volume-error F]\n"
     "       bct diagnose --config C --cohort DIR [--out OUTDIR] [--ranks N] [the options above]\n"
     "Fits the baseline (dt_days), shows its residuals and their pattern, fits every\n"
     "candidate mechanism (lag decay contraction seroma strain radiotherapy us_bias),\n"
@@ -30,6 +30,9 @@ static const char *usage =
     "  --strict-loo leave-one-out reruns every search without the left-out visit\n"
     "               (noise, dt, the parameter: x visits the cost); default: the\n"
     "               parameter refitted over the search's own ensembles\n"
+    "  --no-pairs   no second step: by default, when two causes each improve the\n"
+    "               fit, the best is held and the other searched beside it, and\n"
+    "               the pair (\"lag+seroma\") is named if it earns its parameter\n"
     "  --lattice N  fitting lattice N^3 (default 30; 0 = the config's)\n"
     "  --seeds S    ensemble size, common random numbers (default 4)\n"
     CLI_SURGERY_HELP
@@ -152,7 +155,7 @@ static int diagnose_main(int argc, char **argv, int rank, int size)
     const char *png = NULL, *ext = NULL, *cohort = NULL, *out = "cohort-diagnosis";
     diag_opts o = {.setup = {.lattice = 30, .seeds = 4}, .until = NAN};
     char **sets = NULL, **ops;
-    GOptionEntry entries[CLI_SETUP_NOPTS + 14] = {
+    GOptionEntry entries[CLI_SETUP_NOPTS + 15] = {
         {"data", 'd', 0, G_OPTION_ARG_FILENAME, &o.data, NULL, NULL},
         {"json", 'o', 0, G_OPTION_ARG_FILENAME, &json, NULL, NULL},
         {"png", 0, 0, G_OPTION_ARG_FILENAME, &png, NULL, NULL},
@@ -160,6 +163,7 @@ static int diagnose_main(int argc, char **argv, int rank, int size)
         {"until", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
         {"only", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
         {"strict-loo", 0, 0, G_OPTION_ARG_NONE, &o.strict_loo, NULL, NULL},
+        {"no-pairs", 0, 0, G_OPTION_ARG_NONE, &o.no_pairs, NULL, NULL},
         {"cohort", 0, 0, G_OPTION_ARG_FILENAME, &cohort, NULL, NULL},
         {"out", 0, 0, G_OPTION_ARG_FILENAME, &out, NULL, NULL},
         {"ranks", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
@@ -167,7 +171,7 @@ static int diagnose_main(int argc, char **argv, int rank, int size)
         {"refine", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
         {"validate-seeds", 0, 0, G_OPTION_ARG_CALLBACK, diagnose_option, NULL, NULL},
     };
-    cli_setup_entries(&o.setup, &sets, entries + 13);
+    cli_setup_entries(&o.setup, &sets, entries + 14);
     bct_cli cli = {.name = T, .usage_text = usage, .entries = entries, .data = &o};
     int nops, rc = bct_cli_parse(&cli, argc - 1, argv + 1, &nops, &ops);
     if (rc >= 0)

@@ -24,13 +24,13 @@ static const char *identifiable(const fit_profile *pr)
     return "not identifiable from these data";
 }
 
-/* One candidate's (or the baseline's) scores as a JSON object. */
-static void json_score(JsonBuilder *b, const diag_report *rep, int c)
+/* One candidate's, the baseline's or a pair's scores as a JSON object
+ * (name: the cause, or "lag+seroma"). */
+static void json_score(JsonBuilder *b, const diag_report *rep, const diag_score *s, const char *name)
 {
-    const diag_score *s = &rep->s[c];
-    int q = rep->main_obs;
+    int q = rep->main_obs, c = s->r.cause;
     json_builder_begin_object(b);
-    bct_json_string(b, "cause", cause_name[c]);
+    bct_json_string(b, "cause", name);
     bct_json_bool(b, "weakest_tried", s->r.weakest);
     json_builder_set_member_name(b, "params");
     json_builder_begin_object(b);
@@ -48,6 +48,8 @@ static void json_score(JsonBuilder *b, const diag_report *rep, int c)
         bct_json_number(b, k, s->r.theta);
         bct_json_number(b, se, s->r.theta_se);
     }
+    if (s->r.with_cause != CAUSE_NONE) /* a pair's dominant cause, held at its own estimate (its se: its row's) */
+        bct_json_number(b, fit_cause_key(rep->p.setup.family, s->r.with_cause, 1), s->r.with_theta);
     json_builder_end_object(b);
     bct_json_number(b, "heldout_rmse", s->heldout_rmse[q]);
     bct_json_number(b, "heldout_max", s->heldout_max[q]);
@@ -97,7 +99,7 @@ static void json_residuals(JsonBuilder *b, const diag_report *rep)
         bct_json_number(b, "day", rep->d->day[i]);
         bct_json_number(b, "measured", rep->d->y[i][q]);
         bct_json_number(b, "baseline", fit_predict(&rep->p, &rep->s[CAUSE_NONE].r, i, q));
-        bct_json_number(b, "extended", fit_predict(&rep->p, &rep->s[rep->selected].r, i, q));
+        bct_json_number(b, "extended", fit_predict(&rep->p, &diag_answer(rep)->r, i, q));
         bct_json_bool(b, "fitted", rep->p.train[i]);
         json_builder_end_object(b);
     }
@@ -121,10 +123,24 @@ static void json_pattern(JsonBuilder *b, const diag_pattern *p)
     json_builder_end_object(b);
 }
 
+/* Two effects at once: the best pair fitted (null when none was), and
+ * why it was not named. */
+static void json_pair(JsonBuilder *b, const diag_report *rep)
+{
+    json_builder_set_member_name(b, "pair");
+    if (!rep->pair.tried) {
+        json_builder_add_null_value(b);
+        return;
+    }
+    json_score(b, rep, &rep->pair, rep->pair_name);
+    bct_json_int(b, "pairs_tried", rep->pairs_tried);
+    bct_json_string(b, "pair_not_named_because", rep->pair_why_not ? rep->pair_why_not : "");
+}
+
 /* What the selected extension gains over the baseline. */
 static void json_gain(JsonBuilder *b, const diag_report *rep)
 {
-    const diag_score *base = &rep->s[CAUSE_NONE], *ext = &rep->s[rep->selected];
+    const diag_score *base = &rep->s[CAUSE_NONE], *ext = diag_answer(rep);
     int q = rep->main_obs;
     json_builder_set_member_name(b, "gain");
     json_builder_begin_object(b);
@@ -167,15 +183,16 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
     bct_json_string(b, "ic_name", "AICc");
     json_model(b, &rep->model);
     json_builder_set_member_name(b, "baseline");
-    json_score(b, rep, CAUSE_NONE);
+    json_score(b, rep, &rep->s[CAUSE_NONE], cause_name[CAUSE_NONE]);
     json_residuals(b, rep);
     json_pattern(b, &rep->pattern);
     json_builder_set_member_name(b, "candidates");
     json_builder_begin_array(b);
     for (int c = 1; c < CAUSE_N; c++)
         if (rep->s[c].tried)
-            json_score(b, rep, c);
+            json_score(b, rep, &rep->s[c], cause_name[c]);
     json_builder_end_array(b);
+    json_pair(b, rep);
     json_builder_set_member_name(b, "failed");
     json_builder_begin_array(b);
     for (int c = 1; c < CAUSE_N; c++)
@@ -192,7 +209,14 @@ int diag_write_json(const diag_report *rep, const char *path, const char *extend
             json_builder_end_object(b);
         }
     json_builder_end_array(b);
-    bct_json_string(b, "selected", cause_name[rep->selected]);
+    bct_json_string(b, "selected", diag_answer_name(rep));
+    json_builder_set_member_name(b, "selected_causes"); /* [] for none, one cause, or a pair's two */
+    json_builder_begin_array(b);
+    if (rep->selected != CAUSE_NONE)
+        json_builder_add_string_value(b, cause_name[rep->selected]);
+    if (rep->pair_named)
+        json_builder_add_string_value(b, cause_name[rep->pair.r.cause]);
+    json_builder_end_array(b);
     bct_json_number(b, "confidence", rep->confidence);
     bct_json_number(b, "ic_delta", rep->delta_ic);
     bct_json_string(b, "not_named_weakest", rep->weakest != CAUSE_NONE ? cause_name[rep->weakest] : "");
@@ -234,10 +258,29 @@ static void print_profiles(const diag_report *rep, FILE *out)
     }
 }
 
+/* The best pair's row of the table (its weight: among the baseline, the
+ * single causes and the pair) and its second cause's profile. */
+static void print_pair(const diag_report *rep, FILE *out)
+{
+    const diag_score *s = &rep->pair;
+    if (!s->tried)
+        return;
+    char par[160];
+    int q = rep->main_obs;
+    snprintf(par, sizeof par, "%s = %.3g, %s = %.3g +- %.2g", fit_cause_key(rep->p.setup.family, s->r.with_cause, 1),
+             s->r.with_theta, fit_cause_key(rep->p.setup.family, s->r.cause, 1), s->r.theta, s->r.theta_se);
+    fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f %6ld %8.1f\n", rep->pair_name, par, s->heldout_rmse[q],
+            s->heldout_max[q], s->heldout_z, s->aicc, s->weight, s->runs, s->seconds);
+    fprintf(out, "  (two effects at once: %d pair(s) fitted, %s held at its estimate and the second cause searched "
+                 "beside it; Delta chi^2 of %s at its weakest effect %.3g)\n",
+            rep->pairs_tried, cause_name[s->r.with_cause], cause_name[s->r.cause], s->prof.delta_weakest);
+}
+
 void diag_print(const diag_report *rep, FILE *out)
 {
     const bct_data *d = rep->d;
     int q = rep->main_obs, sel = rep->selected;
+    const diag_score *ans = diag_answer(rep);
     fprintf(out, "data: %s (%zu visits), fitted on %s, held out: %s\n", d->file, d->n,
             isnan(rep->until) ? "all visits" : "visits up to the until day",
             !isnan(rep->until) ? "the visits after it"
@@ -246,12 +289,12 @@ void diag_print(const diag_report *rep, FILE *out)
     fprintf(out, "\nbaseline (dt = %.4g +- %.2g days per step) against %s [%s]:\n", rep->s[0].r.dt,
             rep->s[0].r.dt_se, obs_column[q], obs_unit[q]);
     fprintf(out, "  %6s %10s %10s %9s %7s %10s  %s\n", "day", "measured", "baseline", "residual", "z",
-            sel ? cause_name[sel] : "", "");
+            sel ? diag_answer_name(rep) : "", "");
     for (size_t i = 0; i < d->n; i++) {
         double y = d->y[i][q], m = fit_predict(&rep->p, &rep->s[0].r, i, q);
         fprintf(out, "  %6g %10.4g %10.4g %+9.3g %+7.2f", d->day[i], y, m, y - m, (y - m) / fit_sigma_total(&rep->p, &rep->s[0].r, i, q));
         if (sel)
-            fprintf(out, " %10.4g", fit_predict(&rep->p, &rep->s[sel].r, i, q));
+            fprintf(out, " %10.4g", fit_predict(&rep->p, &ans->r, i, q));
         fprintf(out, "  %s\n", i < rep->p.first ? "(initial cavity)" : rep->p.train[i] ? "fitted" : "held out");
     }
     double th = fit_half_volume_days(&rep->s[0].r);
@@ -282,6 +325,7 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "  %-13s %-34s %10.4g %10.4g %8.3g %8.2f %7.3f %6ld %8.1f\n", cause_name[c], par,
                 s->heldout_rmse[q], s->heldout_max[q], s->heldout_z, s->aicc, s->weight, s->runs, s->seconds);
     }
+    print_pair(rep, out);
     for (int c = 1; c < CAUSE_N; c++)
         if (rep->s[c].tried && rep->s[c].r.infeasible)
             fprintf(out, "  %-13s searched where its model runs: %d ensembles failed and count as infeasible (%s)\n",
@@ -295,8 +339,12 @@ void diag_print(const diag_report *rep, FILE *out)
         fprintf(out, "\nselected: none - the fitted visits cannot pay for a parameter (AICc needs n > k + 1): "
                      "the data cannot decide between the causes\n");
     else
-        fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", cause_name[sel],
-                rep->confidence, rep->s[0].aicc - rep->s[sel].aicc);
+        fprintf(out, "\nselected: %s (confidence %.2f, AICc %+.2f against the baseline)\n", diag_answer_name(rep),
+                rep->confidence, rep->s[0].aicc - ans->aicc);
+    if (rep->pair_why_not)
+        fprintf(out, "not named: %s, the best pair (AICc %+.2f against the baseline, %+.2f against %s alone), but %s\n",
+                rep->pair_name, rep->s[0].aicc - rep->pair.aicc, rep->s[rep->pair.r.with_cause].aicc - rep->pair.aicc,
+                cause_name[rep->pair.r.with_cause], rep->pair_why_not);
     if (rep->why_none)
         fprintf(out, "not named: %s, best by AICc (%+.2f), but %s\n", cause_name[rep->refused], rep->delta_ic,
                 rep->why_none);
@@ -306,9 +354,9 @@ void diag_print(const diag_report *rep, FILE *out)
                 cause_name[rep->weakest], fit_cause_key(rep->p.setup.family, rep->weakest, 1),
                 rep->s[rep->weakest].r.theta);
     fprintf(out, "gain: held-out RMSE %.4g -> %.4g %s (seed spread %.2g / %.2g), max %.4g -> %.4g\n",
-            rep->s[0].heldout_rmse[q], rep->s[sel].heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
-            rep->s[sel].heldout_rmse_sd, rep->s[0].heldout_max[q], rep->s[sel].heldout_max[q]);
-    long runs = 0;
+            rep->s[0].heldout_rmse[q], ans->heldout_rmse[q], obs_unit[q], rep->s[0].heldout_rmse_sd,
+            ans->heldout_rmse_sd, rep->s[0].heldout_max[q], ans->heldout_max[q]);
+    long runs = rep->pair.runs;
     for (int c = 0; c < CAUSE_N; c++)
         runs += rep->s[c].runs;
     fprintf(out, "(%.1f s, %ld model runs", rep->seconds, runs);
@@ -373,17 +421,17 @@ int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
     for (size_t i = 0; i < d->n; i++)
         top.ymax = fmax(top.ymax, d->y[i][q] * 1.15);
     for (int m = 0; q == OBS_VOLUME && rep->p.setup.from_surgery && m < 2; m++) /* the fitted V0s */
-        top.ymax = fmax(top.ymax, 1.05 * fit_initial_volume(&rep->p, &rep->s[m ? sel : 0].r));
+        top.ymax = fmax(top.ymax, 1.05 * fit_initial_volume(&rep->p, m ? &diag_answer(rep)->r : &rep->s[0].r));
     top.ymax = top.ymax > 0 ? top.ymax : 1;
     char label[160];
     snprintf(label, sizeof label, "%s [%s] vs day: data (dots), baseline (blue), %s (red)", obs_column[q],
-             obs_unit[q], sel ? cause_name[sel] : "no extension");
+             obs_unit[q], sel ? diag_answer_name(rep) : "no extension");
     axes(cr, &top, label);
     cairo_set_source_rgb(cr, 0.1, 0.3, 0.9);
     curve(cr, &top, rep, &rep->s[0].r);
     if (sel) {
         cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
-        curve(cr, &top, rep, &rep->s[sel].r);
+        curve(cr, &top, rep, &diag_answer(rep)->r);
     }
     frame bot = {70, 430, 660, 150, top.xmax, -4, 4};
     axes(cr, &bot, "standardised residuals (measured - model)/sd; open = held out");
@@ -397,7 +445,7 @@ int diag_write_png(const diag_report *rep, const char *path, bct_error *err)
         cairo_arc(cr, fx(&top, d->day[i]), fy(&top, d->y[i][q]), 4, 0, 2 * M_PI);
         cairo_fill(cr);
         for (int m = 0; m < (sel ? 2 : 1); m++) {
-            const fit_result *r = &rep->s[m ? sel : 0].r;
+            const fit_result *r = m ? &diag_answer(rep)->r : &rep->s[0].r;
             double z = (d->y[i][q] - fit_predict(&rep->p, r, i, q)) / fit_sigma_total(&rep->p, r, i, q);
             z = fmax(-4, fmin(4, z));
             m ? cairo_set_source_rgb(cr, 0.85, 0.1, 0.1) : cairo_set_source_rgb(cr, 0.1, 0.3, 0.9);
@@ -415,10 +463,13 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
 {
     int nl, nr;
     fit_setup s = rep->p.setup;
+    /* the selected cause of a named pair: the pair's result, both keys */
+    const fit_result *r = cause == rep->selected ? &diag_answer(rep)->r : &rep->s[cause].r;
+    const char *name = cause == rep->selected ? diag_answer_name(rep) : cause_name[cause];
     if (s.from_surgery)
-        fit_setup_scale_volume(&s, rep->s[cause].r.bias); /* the cavity at surgery */
+        fit_setup_scale_volume(&s, r->bias); /* the cavity at surgery */
     char **lat = fit_model_overrides(&s, NULL, 0, &nl, err);
-    char **res = fit_result_overrides(&rep->p, &rep->s[cause].r, &nr);
+    char **res = fit_result_overrides(&rep->p, r, &nr);
     const char **all = lat && res ? malloc((size_t)(nl + nr + 1) * sizeof *all) : NULL;
     int rc = -1;
     if (all) {
@@ -439,7 +490,7 @@ int diag_write_config(const diag_report *rep, int cause, const char *path, bct_e
             fprintf(f, "# %s - written by bct diagnose from %s and %s: %s%s on the fitting lattice,\n"
                        "# %s, dt_days fitted%s.\n",
                     epath, econf, edata, cause ? "the model extended by " : "the baseline",
-                    cause ? cause_name[cause] : "",
+                    cause ? name : "",
                     rep->p.setup.from_surgery ? "the fitted initial cavity at surgery" : "the measured initial cavity",
                     cause == CAUSE_US_BIAS ? " (us_bias is a measurement model: no key here)" : "");
             fputs(text, f);

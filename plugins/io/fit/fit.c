@@ -153,6 +153,14 @@ static int keep_tried(fit_result *r, const fit_curve *c, double x)
     return 0;
 }
 
+int fit_result_add_tried(fit_result *dst, const fit_result *src)
+{
+    for (int k = 0; k < src->ntried; k++)
+        if (keep_tried(dst, &src->tried[k], src->tried_x[k]))
+            return -1;
+    return 0;
+}
+
 /* The shape of the measurement uncertainty (how it grows with the value):
  * ultrasound volumes ~10% + 0.1 cm^3, diameters 1 mm + 5%, centroids 1 mm.
  * Only the shape is assumed; its scale kappa is estimated from the data
@@ -428,7 +436,7 @@ static void search_range(search *s, const fit_result *b)
  * events are days at the clock dt_ref: unchanged when the run's steps are
  * the clock (a per-step family), in steps of dt_ref when the run keeps
  * dt_days = 1. */
-static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4][128])
+static int one_cause_overrides(const fit_problem *p, int cause, double x, char buf[][128])
 {
     double dr = p->dt_ref > 0 ? p->dt_ref : 1, run = p->setup.step_days > 0 ? p->setup.step_days : 1;
     double ev = run / dr; /* event days -> the run's days */
@@ -450,13 +458,32 @@ static int cause_overrides(const fit_problem *p, int cause, double x, char buf[4
     }
 }
 
+/* cause's overrides at x followed by those of the cause held fixed beside
+ * it (p->with_cause at p->with_x: a pair, diagnose.c), in the same model
+ * units: both mean the same steps whatever the clock. buf: FIT_OVERRIDES. */
+static int cause_overrides(const fit_problem *p, int cause, double x, char buf[FIT_OVERRIDES][128])
+{
+    int n = one_cause_overrides(p, cause, x, buf);
+    if (p->with_cause != CAUSE_NONE && p->with_cause != cause)
+        n += one_cause_overrides(p, p->with_cause, p->with_x, buf + n);
+    return n;
+}
+
+/* The override strings of buf as the array fit_model_run takes. */
+static void override_ptrs(char buf[FIT_OVERRIDES][128], const char *extra[FIT_OVERRIDES])
+{
+    for (int k = 0; k < FIT_OVERRIDES; k++)
+        extra[k] = buf[k];
+}
+
 static double search_obj(double x, void *ctx)
 {
     search *s = ctx;
     if (s->failed)
         return INFINITY;
-    char buf[4][128];
-    const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+    char buf[FIT_OVERRIDES][128];
+    const char *extra[FIT_OVERRIDES];
+    override_ptrs(buf, extra);
     double mx = s->logscale ? exp(x) : x, dt, bias;
     int n = cause_overrides(s->p, s->cause, mx, buf);
     fit_curve c;
@@ -583,9 +610,11 @@ static int validate(const fit_problem *p, fit_result *r, bct_error *err)
     s.seed0 = 100001, s.seeds = p->validate_seeds;
     fit_problem q = *p;
     fit_set_clock(&q, r->dt);
+    q.with_cause = r->with_cause, q.with_x = r->with_theta_model; /* a pair's fixed cause */
     s.step_days = q.setup.step_days;
-    char buf[4][128];
-    const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+    char buf[FIT_OVERRIDES][128];
+    const char *extra[FIT_OVERRIDES];
+    override_ptrs(buf, extra);
     int n = r->cause == CAUSE_NONE || r->cause == CAUSE_US_BIAS ? 0 : cause_overrides(&q, r->cause, r->theta_model, buf);
     fit_curve c;
     if (fit_model_run(&s, extra, n, &c, err))
@@ -658,8 +687,9 @@ static int clock_passes(fit_problem *q, int cause, fit_result *r, int k0, bct_er
                 break;
             fit_set_clock(q, next_clock(q->dt_ref, r->dt));
         }
-        char buf[4][128];
-        const char *extra[4] = {buf[0], buf[1], buf[2], buf[3]};
+        char buf[FIT_OVERRIDES][128];
+        const char *extra[FIT_OVERRIDES];
+        override_ptrs(buf, extra);
         int n = mech ? cause_overrides(q, cause, r->theta_model, buf) : 0;
         fit_curve c;
         if (fit_model_run(&q->setup, extra, n, &c, err)) {
@@ -716,6 +746,7 @@ static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_
 static void finish(const fit_problem *p, fit_result *r)
 {
     r->aic = r->chi2 + 2 * r->k;
+    r->with_theta = r->with_cause != CAUSE_NONE ? to_physical(r->with_cause, r->with_theta_model, r->dt) : NAN;
     r->dt_se = dt_se(p, r);
     if (r->cause == CAUSE_US_BIAS) {
         /* bias uncertainty: curvature of chi^2 in b at the fitted dt */
@@ -733,6 +764,12 @@ int fit_cause(const fit_problem *p, int cause, const fit_result *b, fit_result *
 {
     memset(r, 0, sizeof *r);
     r->cause = cause, r->bias = 1, r->k = (cause == CAUSE_NONE ? 1 : 2) + p->setup.from_surgery;
+    if (p->with_cause != CAUSE_NONE) { /* a pair: the fixed cause's parameter counts too */
+        if (cause == CAUSE_NONE || cause == CAUSE_US_BIAS || cause == p->with_cause)
+            return bct_error_set(err, "fit: a pair is two mechanisms (not %s with %s)", cause_name[cause],
+                                 cause_name[p->with_cause]);
+        r->with_cause = p->with_cause, r->with_theta_model = p->with_x, r->k++;
+    }
     if (!fit_cause_fits_from_surgery(p, cause))
         return bct_error_set(err, "cause %s cannot be fitted with --from-surgery: %s", cause_name[cause],
                              cause == CAUSE_US_BIAS ? "a bias on every volume is the fitted initial volume"
@@ -1032,17 +1069,18 @@ void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *p
 
 char **fit_result_overrides(const fit_problem *p, const fit_result *r, int *n)
 {
-    char buf[4][128];
-    char **v = calloc(6, sizeof *v);
+    char buf[FIT_OVERRIDES][128];
+    char **v = calloc(FIT_OVERRIDES + 2, sizeof *v);
     int m = 0;
     if (!v)
         return NULL;
-    snprintf(buf[3], 128, "domain.dt_days=%.6g", r->dt);
-    v[m++] = strdup(buf[3]);
+    snprintf(buf[0], 128, "domain.dt_days=%.6g", r->dt);
+    v[m++] = strdup(buf[0]);
     if (r->cause != CAUSE_NONE && r->cause != CAUSE_US_BIAS) {
         fit_problem q = *p;
         fit_set_clock(&q, r->dt); /* written in days: the fit's model units at its dt */
         q.setup.step_days = r->dt;
+        q.with_cause = r->with_cause, q.with_x = r->with_theta_model; /* a pair: both causes' keys */
         int k = cause_overrides(&q, r->cause, r->theta_model, buf);
         for (int i = 0; i < k; i++)
             v[m++] = strdup(buf[i]);

@@ -29,6 +29,10 @@ extern const char *const cause_key[CAUSE_N];
 const char *fit_cause_key(const fit_family *f, int cause, int strip);
 int cause_index(const char *name);
 
+/* The most config overrides one result's run takes: a cause's (up to
+ * three: radiotherapy's factor and window) and a pair's second cause. */
+enum { FIT_OVERRIDES = 8 };
+
 typedef struct fit_problem {
     const bct_data *d;
     fit_setup setup;
@@ -54,6 +58,11 @@ typedef struct fit_problem {
      * residuals; the file's sd_ columns are never used (a generator wrote
      * them in every synthetic series). */
     double kappa[OBS_N];
+    /* A second mechanism held at model parameter with_x in every run of
+     * this problem while `cause` is searched (a pair: diagnose.c's second
+     * step). CAUSE_NONE (the default) = none; not us_bias. */
+    int    with_cause;
+    double with_x;
     int    noise_dof[OBS_N];    /* degrees of freedom behind kappa[q] (0 = the prior) */
     int    noise_pooled[OBS_N]; /* 1: too few values in q's group, the pooled estimate */
     int    sd_ignored;          /* the file gives sd_ columns, which the fit ignores */
@@ -61,6 +70,8 @@ typedef struct fit_problem {
 
 typedef struct fit_result {
     int    cause;
+    int    with_cause;          /* a pair: the mechanism held fixed beside cause (CAUSE_NONE = none) */
+    double with_theta, with_theta_model; /* its parameter, physical (cause_key) and model units */
     double dt, dt_se;           /* days per CA step (fitting lattice) */
     double theta, theta_se;     /* the cause's parameter, physical units (cause_key) */
     double theta_model;         /* the same in model units */
@@ -172,6 +183,10 @@ void fit_rescore(const fit_problem *p, fit_result *r);
  * r's tried ensembles, each with its dt (and bias) profiled. *out shares r's
  * curves (do not free it). */
 void fit_refit_all(const fit_problem *p, const unsigned char *mask, const fit_result *r, fit_result *out);
+/* Appends copies of src's tried ensembles to dst's (dst owns them): a
+ * pair's leave-one-out then refits over both causes' searches. Its tried_x
+ * then mix two causes' units: profile dst before. -1 out of memory. */
+int fit_result_add_tried(fit_result *dst, const fit_result *src);
 /* The profile of r's parameter (a cause other than the baseline). */
 void fit_profile_param(const fit_problem *p, const fit_result *r, fit_profile *pr);
 /* What weights a residual: the measurement uncertainty, the model's own
