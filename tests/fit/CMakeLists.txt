@@ -39,6 +39,13 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/outside)
 add_test(NAME fit_outside COMMAND test_fit_outside ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
   ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini ${CMAKE_CURRENT_BINARY_DIR}/outside ci)
 set_tests_properties(fit_outside PROPERTIES LABELS "fit;slow" TIMEOUT 900)
+# two effects at once (lag + seroma from the level set, 6 visits, volume and
+# diameters): the dominant effect or both named, pairs fitted beside it, and
+# `none` with nothing hidden (`pair old`, without the second step, fails)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/outside_pair)
+add_test(NAME fit_outside_pair COMMAND test_fit_outside ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_SOURCE_DIR}/examples/diagnose-levelset.ini ${CMAKE_CURRENT_BINARY_DIR}/outside_pair pair)
+set_tests_properties(fit_outside_pair PROPERTIES LABELS "fit;slow" TIMEOUT 900)
 
 add_executable(test_fit_lattice_scale test_lattice_scale.c)
 target_link_libraries(test_fit_lattice_scale PRIVATE bctfit)

@@ -14,7 +14,8 @@
  *  - `levelset`: the level-set healing model (plugins/healing/levelset*.c)
  *    through bct synth without noise, effects lag 7 d, seroma 12% of V0, both.
  * Designs of 3-4 visits on irregular clinic days, volume only or diameters
- * only (a sphere's diameter from the analytic volume); log-normal noise
+ * only (a sphere's diameter from the analytic volume), and of 6 visits
+ * (days 0, 6, 15, 27, 41, 58: diam6, vol6, both6 = volume and diameters); log-normal noise
  * (relative sd 3%, 8%, 15%) and an outlier level (8% and one visit after
  * the first x 1.6 in volume, x 1.6^(1/3) in diameters). The fitter is told
  * nothing of the noise: the file has no sd_ column.
@@ -241,12 +242,13 @@ static int ci(const char *config, const char *ls, const char *tmp)
     return fails ? 1 : 0;
 }
 
-/* Two effects at once (ctest fit_outside_pair): the analytic law with a
- * lag and a seroma, 6 visits on clinic days with volume and diameters, 3%
- * log-normal noise, must name the dominant effect or both; the same design
- * with nothing hidden must give `none`. The tool's grid (7), 2 seeds.
- * no_pairs (`pair old`): the selection without the second step, which
- * must make this fail (it names none: measured, README). */
+/* Two effects at once (ctest fit_outside_pair): the level-set model with a
+ * 7-day lag and a seroma of 12% of V0, 6 visits on clinic days with volume
+ * and diameters, 3% log-normal noise, must name the dominant effect or
+ * both, and the second step must have fitted pairs and said why it named
+ * no pair when it did not; the same design with nothing hidden must give
+ * `none`. The tool's grid (7), 2 seeds. `pair old` runs the selection
+ * without the second step (--no-pairs), which fails the pair check. */
 static int pair_test(const char *config, const char *ls, const char *tmp, int no_pairs)
 {
     static const int effects[] = {E_BOTH, E_NONE};
@@ -258,14 +260,19 @@ static int pair_test(const char *config, const char *ls, const char *tmp, int no
     for (int k = 0; k < 2; k++) {
         diag_report rep = {0};
         int e = effects[k], sel = -1, second = CAUSE_NONE;
-        if (!write_series(ls, path, 0, e, ds, &levels[0], 31) && !diag_testsize_run_pairs(config, path, no_pairs, 0, &rep)) {
+        if (!write_series(ls, path, 1, e, ds, &levels[0], 31) && !diag_testsize_run_pairs(config, path, no_pairs, 0, &rep)) {
             sel = rep.selected, second = second_of(&rep);
-            printf("| analytic | %s | %s | low | 31 | %s | %s | %.3g | %.3g | %.3g -> %.3g %s | %.0f s |\n",
+            printf("| levelset | %s | %s | low | 31 | %s | %s | %.3g | %.3g | %.3g -> %.3g %s | %.0f s |\n",
                    effect_name[e], ds->name, diag_answer_name(&rep), rep.pair_why_not ? rep.pair_name : "-",
                    rep.p.kappa[rep.main_obs], rep.delta_ic, rep.s[0].heldout_rmse[rep.main_obs],
                    diag_answer(&rep)->heldout_rmse[rep.main_obs], obs_unit[rep.main_obs], rep.seconds);
             if (rep.pair_why_not)
                 printf("  pair %s not named: %s\n", rep.pair_name, rep.pair_why_not);
+            /* two effects: the second step ran (pairs beside the dominant cause) and gave its reason */
+            if (e == E_BOTH && !(rep.pairs_tried > 0 && (rep.pair_named || rep.pair_why_not))) {
+                printf("FAILED: no pair was fitted beside %s\n", cause_name[sel]);
+                fails++;
+            }
         }
         diag_report_free(&rep);
         if (sel < 0 || !found(e, sel, second)) {
