@@ -118,6 +118,10 @@ int main(int argc, char **argv)
         costs_ok &= s->runs >= (long)o.setup.seeds * s->r.evaluations && s->seconds > 0 && s->cpu_seconds > 0;
         runs += s->runs;
     }
+    if (rep.pair.tried) /* two effects at once: the pairs' cost, all in rep.pair */
+        printf("cost %-8s %3ld model runs, %.1f s wall, %.1f s CPU\n", rep.pair_name, rep.pair.runs,
+               rep.pair.seconds, rep.pair.cpu_seconds);
+    runs += rep.pair.runs;
     check(rep.s[CAUSE_STRAIN].tried && rep.s[CAUSE_LAG].tried, "strain and lag were tried");
     check(costs_ok, "every cause reports its cost (runs >= seeds x ensembles, seconds > 0)");
     check(runs == fit_model_runs() - runs0, "the costs add up to the model runs made");

@@ -719,7 +719,8 @@ static int fixed_day_passes(fit_problem *q, int cause, const fit_result *b, fit_
     for (int k = 1; k < CLOCK_PASSES && !clock_agrees(q->dt_ref, r->dt); k++) {
         fit_result r2;
         memset(&r2, 0, sizeof r2);
-        r2.cause = cause, r2.bias = 1, r2.k = 2 + q->setup.from_surgery;
+        r2.cause = cause, r2.bias = 1, r2.k = r->k; /* a pair's: its fixed cause kept */
+        r2.with_cause = r->with_cause, r2.with_theta_model = r->with_theta_model;
         double last = q->dt_ref;
         fit_set_clock(q, next_clock(q->dt_ref, r->dt));
         if (search_cause(q, cause, b, &r2, err)) {
