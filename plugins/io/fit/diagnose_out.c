@@ -123,16 +123,15 @@ static void json_pattern(JsonBuilder *b, const diag_pattern *p)
     json_builder_end_object(b);
 }
 
-/* Two effects at once: the best pair fitted (null when none was), and
- * why it was not named. */
+/* Two effects at once (top-level keys): the best pair fitted ("pair", null
+ * when none was), how many were fitted, and why it was not named. */
 static void json_pair(JsonBuilder *b, const diag_report *rep)
 {
     json_builder_set_member_name(b, "pair");
-    if (!rep->pair.tried) {
+    if (rep->pair.tried)
+        json_score(b, rep, &rep->pair, rep->pair_name);
+    else
         json_builder_add_null_value(b);
-        return;
-    }
-    json_score(b, rep, &rep->pair, rep->pair_name);
     bct_json_int(b, "pairs_tried", rep->pairs_tried);
     bct_json_string(b, "pair_not_named_because", rep->pair_why_not ? rep->pair_why_not : "");
 }
