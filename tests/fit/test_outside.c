@@ -242,11 +242,29 @@ static int ci(const char *config, const char *ls, const char *tmp)
     return fails ? 1 : 0;
 }
 
+/* 1 when the pair's config overrides (those of its extended config) set
+ * both causes' keys. */
+static int pair_keys_ok(const diag_report *rep)
+{
+    int n, found_a = 0, found_b = 0;
+    char **v = fit_result_overrides(&rep->p, &rep->pair.r, &n);
+    const char *ka = fit_cause_key(rep->p.setup.family, rep->pair.r.with_cause, 0),
+               *kb = fit_cause_key(rep->p.setup.family, rep->pair.r.cause, 0);
+    for (int i = 0; v && i < n; i++) {
+        printf("  pair override: %s\n", v[i]);
+        found_a |= !strncmp(v[i], ka, strlen(ka)) && v[i][strlen(ka)] == '=';
+        found_b |= !strncmp(v[i], kb, strlen(kb)) && v[i][strlen(kb)] == '=';
+    }
+    fit_strv_free(v, n);
+    return found_a && found_b;
+}
+
 /* Two effects at once (ctest fit_outside_pair): the level-set model with a
  * 7-day lag and a seroma of 12% of V0, 6 visits on clinic days with volume
  * and diameters, 3% log-normal noise, must name the dominant effect or
- * both, and the second step must have fitted pairs and said why it named
- * no pair when it did not; the same design with nothing hidden must give
+ * both, and the second step must have fitted pairs, said why it named
+ * no pair when it did not, and its pair's extended config must set both
+ * causes' keys; the same design with nothing hidden must give
  * `none`. The tool's grid (7), 2 seeds. `pair old` runs the selection
  * without the second step (--no-pairs), which fails the pair check. */
 static int pair_test(const char *config, const char *ls, const char *tmp, int no_pairs)
@@ -271,6 +289,9 @@ static int pair_test(const char *config, const char *ls, const char *tmp, int no
             /* two effects: the second step ran (pairs beside the dominant cause) and gave its reason */
             if (e == E_BOTH && !(rep.pairs_tried > 0 && (rep.pair_named || rep.pair_why_not))) {
                 printf("FAILED: no pair was fitted beside %s\n", cause_name[sel]);
+                fails++;
+            } else if (e == E_BOTH && !pair_keys_ok(&rep)) {
+                printf("FAILED: the pair's extended config lacks a cause's key\n");
                 fails++;
             }
         }
