@@ -332,19 +332,22 @@ static int pairable(const diag_report *rep, int c)
 }
 
 /* The dominant cause of a pair: the best pairable cause by AICc, when its
- * AICc is below the baseline's (named, refused by a rule, or short of the
- * margin: with both effects present each single cause explains only part
- * of the misfit). Not "every cause whose chi^2 drops": one more parameter
- * nearly always lowers chi^2, and the pairs would then be searched on
- * every null series (one search per mechanism; on the coupled model
- * minutes each). CAUSE_NONE: no pair is tried. */
-static int pair_dominant(const diag_report *rep)
+ * AICc is below the baseline's by the margin (named, or refused by a
+ * rule). Not "every cause whose chi^2 drops": one more parameter nearly
+ * always lowers chi^2, and the pairs would then be searched on every null
+ * series (one search per mechanism; on the coupled model minutes each).
+ * Not "below the baseline" either: that tried the pairs on null series
+ * whose best cause fell short of the margin, for no pair named in any
+ * measured case (README, two effects at once); the cost is that two
+ * effects each too weak to pass alone are not tried together.
+ * CAUSE_NONE: no pair is tried. */
+static int pair_dominant(const diag_report *rep, double min_delta)
 {
     int a = CAUSE_NONE;
     for (int c = 1; c < CAUSE_N; c++)
         if (pairable(rep, c) && (a == CAUSE_NONE || rep->s[c].aicc < rep->s[a].aicc))
             a = c;
-    return a != CAUSE_NONE && rep->s[a].aicc < rep->s[CAUSE_NONE].aicc ? a : CAUSE_NONE;
+    return a != CAUSE_NONE && rep->s[CAUSE_NONE].aicc - rep->s[a].aicc > min_delta ? a : CAUSE_NONE;
 }
 
 /* Cause c searched beside the dominant cause a held at its estimate (the
@@ -391,9 +394,10 @@ static int score_pair(diag_report *rep, bct_error *err)
 /* Fits every pair of the dominant cause (pair_dominant) and another
  * mechanism that applies, keeps the best by AICc in rep->pair and scores
  * it. The cost is one search per other mechanism (reported per pair). */
-static int diag_pairs(diag_report *rep, const diag_opts *o, const fit_problem *search, bct_error *err)
+static int diag_pairs(diag_report *rep, const diag_opts *o, const fit_problem *search, double min_delta,
+                      bct_error *err)
 {
-    int a = pair_dominant(rep);
+    int a = pair_dominant(rep, min_delta);
     for (int c = 1; a != CAUSE_NONE && c < CAUSE_N; c++) {
         if (c == a || c == CAUSE_US_BIAS || !applies(rep, o, c) || rep->s[c].failed[0])
             continue;
@@ -592,7 +596,7 @@ int diag_run(const diag_opts *o, diag_report *rep, bct_error *err)
     residual_pattern(rep);
     double min_delta = o->min_delta > 0 ? o->min_delta : 4;
     select_cause(rep, min_delta);
-    if (!o->no_pairs && diag_pairs(rep, o, &search, err))
+    if (!o->no_pairs && diag_pairs(rep, o, &search, min_delta, err))
         return -1;
     select_pair(rep, min_delta);
     rep->seconds = now_s() - t0;
