@@ -130,3 +130,13 @@ file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/clock)
 add_test(NAME fit_clock COMMAND test_fit_clock ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
   ${CMAKE_CURRENT_BINARY_DIR}/clock)
 set_tests_properties(fit_clock PROPERTIES LABELS "fit" TIMEOUT 120)
+
+# what a search costs in model runs: no ensemble run twice (Brent's bracket
+# is the grid's), a failing ensemble stops its later seeds
+add_executable(test_fit_search_runs test_search_runs.c)
+target_link_libraries(test_fit_search_runs PRIVATE bctfit)
+add_dependencies(test_fit_search_runs ca-hcp prescribed)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/search_runs)
+add_test(NAME fit_search_runs COMMAND test_fit_search_runs ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
+  ${CMAKE_CURRENT_BINARY_DIR}/search_runs)
+set_tests_properties(fit_search_runs PROPERTIES LABELS "fit" TIMEOUT 120)

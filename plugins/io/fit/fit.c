@@ -326,12 +326,12 @@ static double time_obj(double logdt, void *ctx)
     return chi2_at(t->p, t->mask, t->c, exp(logdt), t->with_bias, NULL, NULL);
 }
 
-/* Golden/Brent minimisation of f on [a, b] around the grid point m (GSL);
- * falls back to the grid point when GSL finds no interior minimum. */
-static double minimise_1d(double (*f)(double, void *), void *ctx, double a, double m, double b, int iters,
-                          double *fmin)
+/* Brent minimisation of f on [a, b] from the bracket m, with the values
+ * there already known (fa, fm, fb); falls back to m when GSL finds no
+ * interior minimum. */
+static double minimise_1d_from(double (*f)(double, void *), void *ctx, double a, double fa, double m, double fm,
+                               double b, double fb, int iters, double *fmin)
 {
-    double fa = f(a, ctx), fm = f(m, ctx), fb = f(b, ctx);
     *fmin = fm;
     if (!(fm < fa && fm < fb))
         return m;
@@ -351,6 +351,13 @@ static double minimise_1d(double (*f)(double, void *), void *ctx, double a, doub
     gsl_set_error_handler(old);
     gsl_min_fminimizer_free(s);
     return m;
+}
+
+/* The same, evaluating f at a, m and b first (a cheap f: the dt profile). */
+static double minimise_1d(double (*f)(double, void *), void *ctx, double a, double m, double b, int iters,
+                          double *fmin)
+{
+    return minimise_1d_from(f, ctx, a, f(a, ctx), m, f(m, ctx), b, f(b, ctx), iters, fmin);
 }
 
 /* The best dt (and bias) for one curve: a log grid over 0.01..50 days per
@@ -529,7 +536,9 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     }
     double x = s.lo + h * ib;
     if (!s.failed && ib > 0 && ib < G - 1 && isfinite(f[ib]) && isfinite(f[ib - 1]) && isfinite(f[ib + 1]))
-        minimise_1d(search_obj, &s, x - h, x, x + h, p->refine, &fmin);
+        /* the bracket's values are the grid's: each an ensemble already
+         * run (re-running them cost 3 ensembles a search, bit-identical) */
+        minimise_1d_from(search_obj, &s, x - h, f[ib - 1], x, f[ib], x + h, f[ib + 1], p->refine, &fmin);
     free(f);
     if (!s.failed && !(s.best_chi2 < INFINITY)) /* nowhere feasible: the candidate fails */
         s.failed = 1, bct_error_set(err, "%s", s.infeasible_msg[0] ? s.infeasible_msg : "fit: no feasible point");

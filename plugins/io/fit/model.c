@@ -368,9 +368,36 @@ long fit_model_runs(void)
     return g_atomic_int_get(&runs_made);
 }
 
-/* One run of the config c: its cavity at every step until it ends. */
-static int run_one(const bct_config *c, run_rows *r, bct_error *err)
+/* A failing ensemble is infeasible whatever its other seeds give (fit.c
+ * takes its chi^2 as inf), so once seed k has failed the seeds after it
+ * stop: the unstarted ones are not run, the running ones stop at their
+ * next step. The seeds before k go on: the error reported is the first
+ * failing seed's in seed order, and that seed is never stopped (only a
+ * seed after a failed one is), so the message does not depend on the
+ * threads or their timing. Which later seeds had started does: the count
+ * of runs made (fit_model_runs) of a failing ensemble is not fixed. */
+typedef struct seed_stop {
+    gint first_failed;          /* lowest failed seed index so far; S = none */
+} seed_stop;
+
+static int seed_stopped(seed_stop *st, int k)
 {
+    return g_atomic_int_get(&st->first_failed) < k;
+}
+
+static void seed_failed(seed_stop *st, int k)
+{
+    gint f;
+    while ((f = g_atomic_int_get(&st->first_failed)) > k && !g_atomic_int_compare_and_exchange(&st->first_failed, f, k))
+        ;
+}
+
+/* One run of the config c (seed k): its cavity at every step until it
+ * ends. 1 when stopped because an earlier seed failed (no error set). */
+static int run_one(const bct_config *c, int k, seed_stop *st, run_rows *r, bct_error *err)
+{
+    if (seed_stopped(st, k))
+        return 1;
     g_mutex_lock(&load_lock);
     g_atomic_int_inc(&runs_made);
     bct_inproc *ip = bct_inproc_create(c, err);
@@ -395,6 +422,10 @@ static int run_one(const bct_config *c, run_rows *r, bct_error *err)
         }
         if (res.ended)
             break;
+        if (seed_stopped(st, k)) {
+            rc = 1;
+            break;
+        }
     }
     g_mutex_lock(&load_lock);
     bct_inproc_destroy(ip);
@@ -403,25 +434,31 @@ static int run_one(const bct_config *c, run_rows *r, bct_error *err)
 }
 
 /* Seed k of the ensemble (run.seed = seed0 + k): the config with the
- * overrides all[0 .. nv-1] and its own seed, run into r. Thread-safe. */
-static int run_seed(const fit_setup *s, char *const *all, int nv, int k, run_rows *r, bct_error *err)
+ * overrides all[0 .. nv-1] and its own seed, run into r. Thread-safe.
+ * -1 failed (err set, and st told), 1 stopped (an earlier seed failed). */
+static int run_seed(const fit_setup *s, char *const *all, int nv, int k, seed_stop *st, run_rows *r,
+                    bct_error *err)
 {
     const char **ov = malloc((size_t)(nv + 1) * sizeof *ov);
     char seed[64];
-    if (!ov)
+    if (!ov) {
+        seed_failed(st, k);
         return bct_error_set(err, "fit: out of memory");
+    }
     memcpy(ov, all, (size_t)nv * sizeof *ov);
     snprintf(seed, sizeof seed, "run.seed=%d", k + (s->seed0 > 0 ? s->seed0 : 1));
     ov[nv] = seed;
     g_mutex_lock(&load_lock);
     bct_config *c = bct_config_load(s->config, NULL, ov, nv + 1, err);
     g_mutex_unlock(&load_lock);
-    int rc = !c || run_one(c, r, err);
+    int rc = c ? run_one(c, k, st, r, err) : -1;
     g_mutex_lock(&load_lock);
     bct_config_destroy(c);
     g_mutex_unlock(&load_lock);
     free(ov);
-    return rc ? -1 : 0;
+    if (rc < 0)
+        seed_failed(st, k);
+    return rc;
 }
 
 /* Threads for an ensemble of S seeds: s->threads, or OpenMP's default
@@ -455,11 +492,12 @@ static int run_seeds(const fit_setup *s, const fit_family *fam, char *const *all
      * user's own setting wins. */
     if (T > 1)
         setenv("OPENBLAS_NUM_THREADS", "1", 0);
+    seed_stop st = {n};
 #pragma omp parallel for schedule(dynamic, 1) num_threads(T)
     for (int k = 0; k < n; k++)
-        rcs[k] = run_seed(s, all, nv, k, &runs[k], &errs[k]);
+        rcs[k] = run_seed(s, all, nv, k, &st, &runs[k], &errs[k]);
     for (int k = 0; k < n && !rc; k++)
-        if (rcs[k]) {
+        if (rcs[k] < 0) {
             *err = errs[k];
             rc = -1;
         }
