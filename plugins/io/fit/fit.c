@@ -335,10 +335,10 @@ static double time_obj(double logdt, void *ctx)
 }
 
 /* Brent minimisation of f on [a, b] from the bracket m, with the values
- * there already known (fa, fm, fb), until the bracket is narrower than tol
- * or after iters steps; falls back to m when GSL finds no interior minimum. */
+ * there already known (fa, fm, fb); falls back to m when GSL finds no
+ * interior minimum. */
 static double minimise_1d_from(double (*f)(double, void *), void *ctx, double a, double fa, double m, double fm,
-                               double b, double fb, int iters, double tol, double *fmin)
+                               double b, double fb, int iters, double *fmin)
 {
     *fmin = fm;
     if (!(fm < fa && fm < fb))
@@ -350,7 +350,7 @@ static double minimise_1d_from(double (*f)(double, void *), void *ctx, double a,
         for (int k = 0; k < iters; k++) {
             if (gsl_min_fminimizer_iterate(s) != GSL_SUCCESS)
                 break;
-            if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(s), gsl_min_fminimizer_x_upper(s), tol, 0) ==
+            if (gsl_min_test_interval(gsl_min_fminimizer_x_lower(s), gsl_min_fminimizer_x_upper(s), 1e-4, 0) ==
                 GSL_SUCCESS)
                 break;
         }
@@ -365,7 +365,7 @@ static double minimise_1d_from(double (*f)(double, void *), void *ctx, double a,
 static double minimise_1d(double (*f)(double, void *), void *ctx, double a, double m, double b, int iters,
                           double *fmin)
 {
-    return minimise_1d_from(f, ctx, a, f(a, ctx), m, f(m, ctx), b, f(b, ctx), iters, 1e-4, fmin);
+    return minimise_1d_from(f, ctx, a, f(a, ctx), m, f(m, ctx), b, f(b, ctx), iters, fmin);
 }
 
 /* The best dt (and bias) for one curve: a log grid over 0.01..50 days per
@@ -564,11 +564,8 @@ static int search_cause(const fit_problem *p, int cause, const fit_result *b, fi
     double x = s.lo + h * ib;
     if (!s.failed && ib > 0 && ib < G - 1 && isfinite(f[ib]) && isfinite(f[ib - 1]) && isfinite(f[ib + 1]))
         /* the bracket's values are the grid's: each an ensemble already
-         * run (re-running them cost 3 ensembles a search, bit-identical).
-         * Refined until the bracket is h/8 wide: the parameter's error is
-         * read at +-h/4 (below), and each step is a noisy ensemble (the old
-         * 1e-4 of the search variable ran all 8 steps). */
-        minimise_1d_from(search_obj, &s, x - h, f[ib - 1], x, f[ib], x + h, f[ib + 1], p->refine, h / 8, &fmin);
+         * run (re-running them cost 3 ensembles a search, bit-identical) */
+        minimise_1d_from(search_obj, &s, x - h, f[ib - 1], x, f[ib], x + h, f[ib + 1], p->refine, &fmin);
     free(f);
     if (!s.failed && !(s.best_chi2 < INFINITY)) /* nowhere feasible: the candidate fails */
         s.failed = 1, bct_error_set(err, "%s", s.infeasible_msg[0] ? s.infeasible_msg : "fit: no feasible point");
