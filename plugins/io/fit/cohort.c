@@ -231,6 +231,7 @@ static int write_outputs(diag_report *rep, const cohort_opts *o, const char *ste
     rep->seconds = NAN;
     for (int c = 0; c < CAUSE_N; c++)
         rep->s[c].seconds = rep->s[c].cpu_seconds = NAN;
+    rep->pair.seconds = rep->pair.cpu_seconds = NAN;
     int rc = diag_write_config(rep, rep->selected, t[0], err) || diag_write_png(rep, t[1], err) ||
              diag_write_json(rep, t[2], f[0], f[1], err);
     for (int k = 0; k < 3 && !rc; k++)
