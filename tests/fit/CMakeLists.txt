@@ -30,8 +30,9 @@ add_dependencies(test_fit_hidden levelset)
 
 # outside the model family: an analytic law and the level-set model make
 # the data (3-4 visits, volume or diameters only, log-normal noise and an
-# outlier), the CA diagnoses them: `none` on null data at every noise level,
-# a strong seroma named
+# outlier; 6 visits with both), the CA diagnoses them: `none` on null data at
+# every noise level, the analytic bi-exponential's slower late phase named
+# as decay or radiotherapy
 add_executable(test_fit_outside test_outside.c diag_testsize.c)
 target_link_libraries(test_fit_outside PRIVATE bctfit)
 add_dependencies(test_fit_outside ca-hcp prescribed levelset)

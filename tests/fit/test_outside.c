@@ -2,15 +2,20 @@
  * family (issue 16, part 4), diagnosed blind with the CA.
  *
  * Two generators, neither of them the fitter's forward model:
- *  - `analytic`: a law written for this test, V(t) = V0 (a e^(-t/tau1) +
- *    (1 - a) e^(-t/tau2)), a = 0.5, tau1 = 12 d, tau2 = 40 d (an assumption:
- *    shaped near the thesis' table 4.1, 53% left at day 13, 18% at day 43),
- *    with the effect applied to the law: lag (V = V0 until 10 d, then the
- *    law of t - 10 d), seroma (V = max(law, Vf), Vf = 30% of V0, reached
- *    near day 27: only the last of 4 visits sees it; an asymptote
- *    Vf + (V0 - Vf) law/V0 with Vf = 15% was tried first and is never
- *    reached by day 52, so it only looked like a slower late phase),
- *    us_bias (every volume after the first x 0.7), both lag and seroma;
+ *  - `analytic`: a law written for this test. Its null is a wound wall that
+ *    advances at a constant speed and closes the sphere at T = 60 d (an
+ *    assumption: the default coupled run closes at day 60), V(t) = V0 (1 -
+ *    t/T)^3. The effect is applied to the law: lag (V = V0 until 10 d, then
+ *    the law of t - 10 d), seroma (V = max(law, Vf), Vf = 30% of V0, reached
+ *    near day 20), us_bias (every volume after the first x 0.7), both lag and
+ *    seroma, and `slow`: the bi-exponential V0 (a e^(-t/tau1) + (1 - a)
+ *    e^(-t/tau2)), a = 0.5, tau1 = 12 d, tau2 = 40 d, shaped near the
+ *    thesis' table 4.1 (53% left at day 13, 18% at day 43). That law was
+ *    this generator's null until it named `radiotherapy` on 6 visits: 12%
+ *    of V0 is left at day 58, where both healing models (and the front
+ *    law) have closed, so against bct's models it is a slower late phase,
+ *    not a null. Found means decay or radiotherapy, the two slow-late causes;
+ *    which of them cannot be told (README);
  *  - `levelset`: the level-set healing model (plugins/healing/levelset*.c)
  *    through bct synth without noise, effects lag 7 d, seroma 12% of V0, both.
  * Designs of 3-4 visits on irregular clinic days, volume only or diameters
@@ -41,8 +46,8 @@
 #include "diag_testsize.h"
 #include "synth.h"
 
-enum { E_NONE, E_LAG, E_SEROMA, E_BIAS, E_BOTH, E_N };
-static const char *const effect_name[E_N] = {"none", "lag", "seroma", "us_bias", "lag+seroma"};
+enum { E_NONE, E_LAG, E_SEROMA, E_BIAS, E_BOTH, E_SLOW, E_N };
+static const char *const effect_name[E_N] = {"none", "lag", "seroma", "us_bias", "lag+seroma", "slow"};
 enum { VOL = 1 << OBS_VOLUME, DIAM = 1 << OBS_DX | 1 << OBS_DY | 1 << OBS_DZ };
 
 typedef struct design { const char *name; double days[6]; int ndays, columns; } design;
@@ -60,12 +65,16 @@ enum { N_LEVELS = 4 };
 
 static const double V0 = 60; /* cm^3, the thesis' patient */
 
+static const double T_CLOSE = 60; /* d, the front law's closing day */
+
 /* The analytic law's volume at day t with effect e (cm^3, before the
- * measurement's bias). */
+ * measurement's bias): the front law, or the bi-exponential of `slow`. */
 static double analytic_volume(int e, double t)
 {
+    if (e == E_SLOW)
+        return V0 * (0.5 * exp(-t / 12) + 0.5 * exp(-t / 40));
     double lag = e == E_LAG || e == E_BOTH ? 10 : 0, tt = t > lag ? t - lag : 0;
-    double v = V0 * (0.5 * exp(-tt / 12) + 0.5 * exp(-tt / 40));
+    double v = tt < T_CLOSE ? V0 * pow(1 - tt / T_CLOSE, 3) : 0;
     if (e == E_SEROMA || e == E_BOTH)
         v = fmax(v, 0.3 * V0);
     return v;
@@ -95,6 +104,10 @@ static bct_data *make_analytic(int e, const design *ds)
 static bct_data *make_levelset(const char *lsconfig, int e, const design *ds, long seed)
 {
     static const char *const seroma[] = {"healing.seroma_mm3=7200"};
+    if (e == E_SLOW) {
+        fprintf(stderr, "synth levelset: `slow` is the analytic law's effect only\n");
+        return NULL;
+    }
     int cause = e == E_LAG || e == E_BOTH ? CAUSE_LAG : e == E_SEROMA ? CAUSE_SEROMA
               : e == E_BIAS ? CAUSE_US_BIAS : CAUSE_NONE;
     synth_opts so = {.config = lsconfig, .effect = cause, .set = e == E_BOTH ? seroma : NULL,
@@ -138,6 +151,7 @@ static int found(int e, int sel, int second)
     case E_LAG: return one && sel == CAUSE_LAG;
     case E_SEROMA: return one && sel == CAUSE_SEROMA;
     case E_BIAS: return one && sel == CAUSE_US_BIAS;
+    case E_SLOW: return one && (sel == CAUSE_DECAY || sel == CAUSE_RADIOTHERAPY);
     default:
         return (sel == CAUSE_LAG && (one || second == CAUSE_SEROMA)) ||
                (sel == CAUSE_SEROMA && (one || second == CAUSE_LAG));
@@ -218,16 +232,19 @@ static int level_of(const char *s)
 }
 
 /* What CI asserts: `none` on null data at every noise level (both
- * generators; diameters, where AICc can pay for a parameter, and volumes).
- * No hidden effect is asserted found: on these 4-visit designs outside the
- * family none is (the table: the CA's curve shape misses the analytic law
- * and the level set by 2.5-15 mm held out with nothing hidden, as much as
- * the effects), and a test that required it would fail honestly. */
+ * generators; diameters, where AICc can pay for a parameter, and volumes;
+ * and the 6-visit design with volume and diameters, where the old
+ * bi-exponential null named radiotherapy), and the one effect that 6 visits
+ * find outside the family: the bi-exponential's slower late phase (`slow`)
+ * named as decay or radiotherapy. No other hidden effect is asserted found:
+ * on the 4-visit designs the CA's curve shape misses the generators by as
+ * much as the effects change the diameters, or names another cause (the
+ * table), and a test that required it would fail honestly. */
 static int ci(const char *config, const char *ls, const char *tmp)
 {
     static const struct { int gen, e, design, level; } cases[] = {
         {0, E_NONE, 1, 0}, {0, E_NONE, 1, 1}, {0, E_NONE, 1, 2}, {0, E_NONE, 1, 3},
-        {0, E_NONE, 0, 2}, {1, E_NONE, 1, 0}, {1, E_NONE, 0, 3}};
+        {0, E_NONE, 0, 2}, {0, E_NONE, 5, 0}, {0, E_SLOW, 5, 0}, {1, E_NONE, 1, 0}, {1, E_NONE, 0, 3}};
     int fails = 0;
     header();
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
@@ -321,7 +338,7 @@ static void table(const char *config, const char *ls, const char *tmp, int ngen,
          * (fit_outside asserts one); us_bias is invisible in diameters. */
         static const int tlv[] = {0, 2, 3};
         for (int e = 0; on && e < E_N; e++)
-            for (int j = 0; j < 3 && e != E_BIAS; j++) {
+            for (int j = 0; j < 3 && e != E_BIAS && !(g && e == E_SLOW); j++) {
                 int second, sel = run_case(config, ls, tmp, g, e, &designs[1], &levels[tlv[j]], 31, &second);
                 if (sel >= 0)
                     count[g][e][sel]++;
@@ -332,7 +349,7 @@ static void table(const char *config, const char *ls, const char *tmp, int ngen,
         for (int c = 0; c < CAUSE_N; c++)
             printf(" %s |", cause_name[c]);
         printf("\n");
-        for (int e = 0; e < E_N; e++) {
+        for (int e = 0; e < E_N - g; e++) { /* the level set has no `slow` (the last effect) */
             printf("| %s |", effect_name[e]);
             for (int c = 0; c < CAUSE_N; c++)
                 printf(" %d |", count[g][e][c]);
