@@ -163,7 +163,7 @@ int main(int argc, char **argv)
     printf("lattice %d^3 (%zu sites), %d steps, 2 float fields + cavity per step\n", n, d.h.n, steps);
     printf("create: %.1f ms; write+flush per step: %.2f ms (%.1f MB/s of raw field data)\n",
            1e3 * t_create, 1e3 * t_write / steps, raw / t_write);
-    printf("file: %.1f MB for %.1f MB of raw field data (deflate ratio %.2f)\n", st.st_size / 1e6,
+    printf("file: %.1f MB for %.1f MB of raw field data offered (raw / file %.2f; a field unchanged since its last row is not stored again)\n", st.st_size / 1e6,
            raw, raw / (st.st_size / 1e6));
     read_back(argv[1], steps - 1);
     free(d.e);

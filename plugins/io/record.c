@@ -174,7 +174,9 @@ static int create_fields(bct_record *r, const bct_record_meta *m)
     for (int f = 0; f < BCT_FIELDS && rc == 0; f++) {
         char name[64];
         const char *unit = m->field_units[f] ? m->field_units[f] : "1 (normalised to [0, 1])";
-        r->field[f] = rh5_create_ext(g, bct_record_field_names[f], H5T_NATIVE_FLOAT, 3, tail, 1, 4);
+        /* Not deflated: the TGF field compressed 1.31:1 for 2.5 s of zlib in a
+         * 20 s default run (plugins/io/README.md). */
+        r->field[f] = rh5_create_ext(g, bct_record_field_names[f], H5T_NATIVE_FLOAT, 3, tail, 1, 0);
         snprintf(name, sizeof name, "%s_step", bct_record_field_names[f]);
         r->field_step[f] = rh5_create_ext(g, name, H5T_NATIVE_INT32, 0, NULL, 256, 0);
         snprintf(name, sizeof name, "%s_max", bct_record_field_names[f]);

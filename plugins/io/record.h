@@ -15,7 +15,8 @@
  *                     diameters_mm (n x 3), cells, strain_max, closed,
  *                     wall_s_mechanics, wall_s_tgf, wall_s_healing
  *   /fields/<f>       f = strain_energy | tgf: float32 (steps, nz, ny, nx) over the
- *                     whole lattice, one deflated chunk per step; <f>_step (int32)
+ *                     whole lattice, one chunk per step (not compressed: it does
+ *                     not pay, plugins/io/README.md); <f>_step (int32)
  *                     and <f>_max (value before normalisation) index it
  *   /cavity/ijk       int32 (n x 3), all steps' empty wound sites concatenated;
  *                     /cavity/offsets (int64 start row), /cavity/counts, /cavity/steps
