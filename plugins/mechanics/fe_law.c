@@ -2,8 +2,6 @@
  * law: force, consistent tangent, energy, stress, strain, eq. 3.3-3.5. */
 #include "fe_law.h"
 
-#include <gsl/gsl_eigen.h>
-#include <gsl/gsl_matrix.h>
 #include <math.h>
 #include <string.h>
 
@@ -242,29 +240,32 @@ double fe_tet_volume(const double dN[4][3], double V0, const double u[12], doubl
     return V0 * J;
 }
 
-static void principal(const double A[3][3], double p[3])
-{
-    double a[9];
-    memcpy(a, A, sizeof a);
-    gsl_matrix_view m = gsl_matrix_view_array(a, 3, 3);
-    gsl_vector_view ev = gsl_vector_view_array(p, 3);
-    gsl_eigen_symm_workspace *w = gsl_eigen_symm_alloc(3);
-    gsl_eigen_symm(&m.matrix, &ev.vector, w);
-    gsl_eigen_symm_free(w);
-}
-
 double fe_effective(const double p[3], double factor)
 {
     double d12 = p[0] - p[1], d23 = p[1] - p[2], d31 = p[2] - p[0];
     return factor * sqrt(d12 * d12 + d23 * d23 + d31 * d31);
 }
 
+/* sqrt((p1 - p2)^2 + (p2 - p3)^2 + (p3 - p1)^2) over the principal values p
+ * of a symmetric A, from its deviator D = A - tr(A)/3 I: the principal
+ * values of D are p - tr(A)/3 and sum to 0, so the sum of the squared
+ * differences is 3 sum (p_i - tr(A)/3)^2 = 3 tr(D^2). No eigen-decomposition
+ * (that was 0.17 s a mechanics step at 5 mm). Taking tr(A^2) and tr(A)^2
+ * apart instead cancels: 5e-4 off where the deviator is 1e-6 of the mean. */
+static double spread(const double A[3][3])
+{
+    double m = (A[0][0] + A[1][1] + A[2][2]) / 3, q = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            double d = A[i][j] - (i == j ? m : 0);
+            q += d * d;
+        }
+    return sqrt(3 * q);
+}
+
 double fe_strain_energy(const double sigma[3][3], const double eps[3][3])
 {
-    double s[3], e[3];
-    principal(sigma, s);
-    principal(eps, e);
-    double s_eff = fe_effective(s, 1.0 / sqrt(2.0)); /* eq. 3.4 */
-    double e_eff = fe_effective(e, sqrt(2.0) / 3.0); /* eq. 3.5 */
-    return s_eff * e_eff;                            /* eq. 3.3 */
+    double s_eff = spread(sigma) / sqrt(2.0);      /* eq. 3.4 */
+    double e_eff = spread(eps) * sqrt(2.0) / 3.0;  /* eq. 3.5 */
+    return s_eff * e_eff;                          /* eq. 3.3 */
 }

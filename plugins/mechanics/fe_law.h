@@ -50,7 +50,10 @@ void fe_tet_stress_strain(int law, double mu, double lambda, const double dN[4][
 
 /* Eq. 3.3-3.5: E = s_eff * e_eff, von Mises forms of the principal values
  * (every difference squared: the thesis' cube in (s2 - s3) is a typo).
- * J/m^3 for stress in Pa. Principal values from gsl_eigen_symm. */
+ * J/m^3 for stress in Pa. fe_strain_energy takes the sums of squared
+ * differences from the tensors' invariants (the same number, no
+ * eigen-decomposition); fe_effective is the thesis' form on given principal
+ * values p, factor x sqrt(sum (p_i - p_j)^2), the tests' oracle. */
 double fe_strain_energy(const double sigma[3][3], const double eps[3][3]);
 double fe_effective(const double p[3], double factor);
 

@@ -397,8 +397,8 @@ static int publish(fe_plugin_state *st, bct_outputs *out, bct_error *err)
 {
     double mx, ref;
     long ne = (long)st->mesh->ne;
-    /* Each element's E on its own (two eigen-decompositions: 0.17 s a step
-     * at 5 mm on one thread, more than the sampling and the outcome). */
+    /* Each element's E on its own, on threads (it was 0.17 s a step at 5 mm
+     * on one thread while it took two eigen-decompositions, fe_law.c). */
 #pragma omp parallel for schedule(static) if (ne > FE_THREADS_FROM)
     for (long e = 0; e < ne; e++) {
         st->tissue[e] = st->M->active[e] && !st->M->fluid[e];

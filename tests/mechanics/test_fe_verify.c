@@ -2,6 +2,8 @@
  * uniaxial stretch (neo-Hookean stress), patch test on an irregular mesh,
  * self-weight column (linear elasticity), Newton's quadratic convergence,
  * rigid-rotation invariance, bad input. Run as: test_fe_verify <case>. */
+#include <gsl/gsl_eigen.h>
+#include <gsl/gsl_matrix.h>
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdlib.h>
@@ -267,6 +269,56 @@ static int test_rotation(void)
     return 0;
 }
 
+/* The thesis' form on the principal values (gsl_eigen_symm, fe_effective),
+ * which fe_strain_energy replaced by the tensors' deviators: the same E on
+ * 10 000 random symmetric tensor pairs, deviatoric parts from 1e-6 to 1e3 of
+ * the hydrostatic ones. Both forms lose about eps x (mean / deviator) in the
+ * differences of the principal values, so the bound is 1e-12 plus 1e-14 x
+ * that ratio of either tensor (measured worst: printed). */
+static void principal(const double A[3][3], double p[3])
+{
+    double a[9];
+    memcpy(a, A, sizeof a);
+    gsl_matrix_view m = gsl_matrix_view_array(a, 3, 3);
+    gsl_vector_view v = gsl_vector_view_array(p, 3);
+    gsl_eigen_symm_workspace *w = gsl_eigen_symm_alloc(3);
+    gsl_eigen_symm(&m.matrix, &v.vector, w);
+    gsl_eigen_symm_free(w);
+}
+
+/* A random symmetric tensor; returns (|mean| + deviator scale) / deviator scale. */
+static double random_symmetric(gsl_rng *rng, double A[3][3])
+{
+    double dev = pow(10, -6 + 9 * gsl_rng_uniform(rng)), hyd = gsl_rng_uniform(rng) - 0.5;
+    for (int i = 0; i < 3; i++)
+        for (int j = i; j < 3; j++)
+            A[i][j] = A[j][i] = dev * (gsl_rng_uniform(rng) - 0.5) + (i == j ? hyd : 0);
+    return (fabs(hyd) + dev) / dev;
+}
+
+static int energy_oracle(void)
+{
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 7);
+    double worst = 0, worst_of_bound = 0;
+    for (int k = 0; k < 10000; k++) {
+        double s[3][3], e[3][3], ps[3], pe[3];
+        double ratio = fmax(random_symmetric(rng, s), random_symmetric(rng, e));
+        principal(s, ps);
+        principal(e, pe);
+        double ref = fe_effective(ps, 1.0 / sqrt(2.0)) * fe_effective(pe, sqrt(2.0) / 3.0);
+        double rel = fabs(fe_strain_energy(s, e) - ref) / ref, bound = 1e-12 + 1e-14 * ratio;
+        worst = fmax(worst, rel);
+        worst_of_bound = fmax(worst_of_bound, rel / bound);
+    }
+    gsl_rng_free(rng);
+    printf("energy from deviators against principal values: worst relative difference %.2e, %.3f of its bound\n",
+           worst, worst_of_bound);
+    CHECK(worst_of_bound <= 1, "E from deviators differs from the principal values' beyond the bound (x %g)",
+          worst_of_bound);
+    return 0;
+}
+
 /* Eq. 3.3-3.5 on known tensors: uniaxial stress s and strain e give
  * s_eff = s and e_eff = 2/3 (e1 - e2) * ... ; hydrostatic states give 0. */
 static int test_energy_formula(void)
@@ -288,7 +340,7 @@ static int test_energy_formula(void)
                     sr[i][j] += R[i][k] * s[k][l] * R[j][l], er[i][j] += R[i][k] * e[k][l] * R[j][l];
         }
     CHECK(fabs(fe_strain_energy(sr, er) - 0.6) < 1e-12, "E not frame-independent");
-    return 0;
+    return energy_oracle();
 }
 
 static int test_bad_input(void)
