@@ -585,12 +585,15 @@ twins)
   expect "each run dropped the other's traffic" grep -Eq "[1-9][0-9]* rejected" out1.txt
   ;;
 diskfull)
-  # The logger's disk fills up (a 900 kB tmpfs): the run stops cleanly with a
+  # The logger's disk fills up (a 1400 kB tmpfs): the run stops cleanly with a
   # message naming the record, and the file holds the steps that were written.
+  # The record is 1.16 MB after step 0 (the field is stored raw) and 1.58 MB
+  # once the cavity closes at step 53: 10 steps fit (900 kB fitted while the
+  # field was deflated).
   [ "$(id -u)" = 0 ] || { echo "needs root for a tmpfs"; exit 0; }
   printf '[run]\nname = df\nmax_steps = 200\ncheckpoint_every = 0\n[domain]\nnx = 40\nny = 40\nnz = 40\nwound_radius_mm = 12\n[mechanics]\nplugin = prescribed\npattern = halfspace\n[healing]\nplugin = ca-hcp\n' > df.ini
   mkdir -p small
-  unshare -m sh -c "mount -t tmpfs -o size=900k tmpfs small && \"$bin/bct\" run df.ini --run-id full --output small > out.txt 2>&1; echo \$? > rc.txt; cp small/full.h5 . 2>/dev/null; true"
+  unshare -m sh -c "mount -t tmpfs -o size=1400k tmpfs small && \"$bin/bct\" run df.ini --run-id full --output small > out.txt 2>&1; echo \$? > rc.txt; cp small/full.h5 . 2>/dev/null; true"
   rc=$(cat rc.txt)
   expect "disk full: the run stops with exit 1 (rc=$rc)" test "$rc" = 1
   expect "disk full: the message names the logger and the record" grep -q "component 'logger' (pid [0-9]*) failed at step [0-9]*: .*full.h5" out.txt
