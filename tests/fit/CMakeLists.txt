@@ -1,6 +1,27 @@
 # tests/fit: the measured-data reader, the candidate mechanisms in ca-hcp,
 # the coarse fitting lattice against the full one, and the hidden-effect
 # tests (synth an effect, diagnose blind, find it).
+
+# One fit test of the common shape: test_fit_<name> built from SOURCES and
+# bctfit, after the plugins it loads (PLUGINS), run as ctest fit_<name> with
+# examples/<CONFIG> and a work directory of its own (<build>/tests/fit/<name>);
+# LABELS default "fit".
+function(bct_fit_test name)
+  cmake_parse_arguments(T "" "CONFIG;TIMEOUT" "SOURCES;PLUGINS;LABELS" ${ARGN})
+  if(NOT T_LABELS)
+    set(T_LABELS "fit")
+  endif()
+  add_executable(test_fit_${name} ${T_SOURCES})
+  target_link_libraries(test_fit_${name} PRIVATE bctfit)
+  if(T_PLUGINS)
+    add_dependencies(test_fit_${name} ${T_PLUGINS})
+  endif()
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  add_test(NAME fit_${name} COMMAND test_fit_${name} ${CMAKE_SOURCE_DIR}/examples/${T_CONFIG}
+    ${CMAKE_CURRENT_BINARY_DIR}/${name})
+  set_tests_properties(fit_${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
+endfunction()
+
 add_executable(test_fit_data test_data.c)
 target_link_libraries(test_fit_data PRIVATE bctfit)
 add_test(NAME fit_data COMMAND test_fit_data ${CMAKE_SOURCE_DIR}/examples/thesis_table_4_1.csv
@@ -56,29 +77,14 @@ set_tests_properties(fit_lattice_scale PROPERTIES LABELS "fit")
 
 # 10^5 visits read and fitted in linear time (the TIMEOUT catches quadratic
 # time: hours before, about a second now)
-add_executable(test_fit_data_scale test_data_scale.c exp_curve.c)
-target_link_libraries(test_fit_data_scale PRIVATE bctfit)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
-add_test(NAME fit_data_scale COMMAND test_fit_data_scale ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/data_scale)
-set_tests_properties(fit_data_scale PROPERTIES LABELS "fit" TIMEOUT 60)
+bct_fit_test(data_scale SOURCES test_data_scale.c exp_curve.c CONFIG diagnose.ini TIMEOUT 60)
 
 # the noise is estimated from the data, the file's sd_ column ignored
-add_executable(test_fit_noise test_noise.c exp_curve.c)
-target_link_libraries(test_fit_noise PRIVATE bctfit)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/noise)
-add_test(NAME fit_noise COMMAND test_fit_noise ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/noise)
-set_tests_properties(fit_noise PROPERTIES LABELS "fit" TIMEOUT 60)
+bct_fit_test(noise SOURCES test_noise.c exp_curve.c CONFIG diagnose.ini TIMEOUT 60)
 
 # a series that starts weeks after surgery: the initial volume is fitted
 # (--from-surgery), given noise (--volume-error), refusals named
-add_executable(test_fit_from_surgery test_from_surgery.c exp_curve.c)
-target_link_libraries(test_fit_from_surgery PRIVATE bctfit)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/from_surgery)
-add_test(NAME fit_from_surgery COMMAND test_fit_from_surgery ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/from_surgery)
-set_tests_properties(fit_from_surgery PROPERTIES LABELS "fit" TIMEOUT 60)
+bct_fit_test(from_surgery SOURCES test_from_surgery.c exp_curve.c CONFIG diagnose.ini TIMEOUT 60)
 
 # an ensemble's seeds on 1 and 2 threads give bit-identical curves, for
 # the reduced and the coupled model
@@ -121,30 +127,13 @@ set_tests_properties(fit_cohort_serial PROPERTIES LABELS "fit" TIMEOUT 300)
 # the coupled mechanics, reports its cost per candidate, names none on the
 # coupled model's own null series; alpha1 acts through the FE field (41 s CPU;
 # 426 s wall at load 7-9 on 2 cores: slow)
-add_executable(test_fit_coupled test_coupled.c)
-target_link_libraries(test_fit_coupled PRIVATE bctfit)
-add_dependencies(test_fit_coupled ca-hcp neohookean tgf-implicit)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/coupled)
-add_test(NAME fit_coupled COMMAND test_fit_coupled ${CMAKE_SOURCE_DIR}/examples/default.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/coupled)
-set_tests_properties(fit_coupled PROPERTIES LABELS "fit;slow" TIMEOUT 900)
+bct_fit_test(coupled SOURCES test_coupled.c PLUGINS ca-hcp neohookean tgf-implicit CONFIG default.ini
+  LABELS fit slow TIMEOUT 900)
 
 # the fit's clock: a model reading day-valued keys (a seroma resorbed in
 # days) runs at the fitted step length; the reduced CA is found clock-free
-add_executable(test_fit_clock test_clock.c)
-target_link_libraries(test_fit_clock PRIVATE bctfit)
-add_dependencies(test_fit_clock ca-hcp prescribed)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/clock)
-add_test(NAME fit_clock COMMAND test_fit_clock ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/clock)
-set_tests_properties(fit_clock PROPERTIES LABELS "fit" TIMEOUT 120)
+bct_fit_test(clock SOURCES test_clock.c PLUGINS ca-hcp prescribed CONFIG diagnose.ini TIMEOUT 120)
 
 # what a search costs in model runs: no ensemble run twice (Brent's bracket
 # is the grid's), a failing ensemble stops its later seeds
-add_executable(test_fit_search_runs test_search_runs.c)
-target_link_libraries(test_fit_search_runs PRIVATE bctfit)
-add_dependencies(test_fit_search_runs ca-hcp prescribed)
-file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/search_runs)
-add_test(NAME fit_search_runs COMMAND test_fit_search_runs ${CMAKE_SOURCE_DIR}/examples/diagnose.ini
-  ${CMAKE_CURRENT_BINARY_DIR}/search_runs)
-set_tests_properties(fit_search_runs PROPERTIES LABELS "fit" TIMEOUT 120)
+bct_fit_test(search_runs SOURCES test_search_runs.c PLUGINS ca-hcp prescribed CONFIG diagnose.ini TIMEOUT 120)

@@ -19,12 +19,12 @@
  *    its profile excludes the weakest effect tried (Delta chi^2 > 3.84);
  *    otherwise `none`, with the reason (why_none).
  *    Confidence: the Akaike weight of the answer among baseline + candidates;
- * 6. two effects at once (diag_pairs): when the best cause's AICc is below
- *    the baseline's, it is held at its estimate and every other mechanism
- *    is searched beside it; the best pair is named ("lag+seroma", the
- *    dominant one first) when it earns its extra parameter by the same
- *    rules against the best single cause (why_not_pair); otherwise step
- *    5's answer stands. */
+ * 6. two effects at once (diag_pairs): when the best cause's AICc beats
+ *    the baseline's by the margin, it is held at its estimate and every
+ *    other mechanism is searched beside it; the best pair is named
+ *    ("lag+seroma", the dominant one first) when it earns its extra
+ *    parameter by the same rules against the best single cause
+ *    (why_not_pair); otherwise step 5's answer stands. */
 #ifndef BCT_FIT_DIAGNOSE_H
 #define BCT_FIT_DIAGNOSE_H
 
