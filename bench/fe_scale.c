@@ -177,9 +177,11 @@ static void phases(const fe_model *M, double wall)
                ss->lnz, ss->flops, ss->t_solve, ss->pcg_solves, ss->pcg_iters, ss->cholmod_fallbacks);
     }
     if (ss->mg_setups)
-        printf("  multigrid: %d levels (coarsest %zu unknowns, operator complexity %.2f); %d setups %.2f s; %d CG "
+        printf("  multigrid: %d levels (coarsest %zu unknowns, operator complexity %.2f, %d of %d smoothed by 3 x 3 "
+               "node blocks); %d setups %.2f s; %d CG "
                "solves %.2f s, %d iterations (%.1f per solve); stopped at negative curvature %d; fallbacks to CHOLMOD %d\n",
-               ss->mg_levels, ss->mg_coarsest, ss->mg_complexity, ss->mg_setups, ss->t_mg_setup, ss->mg_solves,
+               ss->mg_levels, ss->mg_coarsest, ss->mg_complexity, ss->mg_blocked, ss->mg_levels - 1, ss->mg_setups,
+               ss->t_mg_setup, ss->mg_solves,
                ss->t_mg_solve, ss->mg_iters, ss->mg_solves ? (double)ss->mg_iters / ss->mg_solves : 0,
                ss->mg_truncated, ss->mg_fallbacks);
     mg_rates(M->K);

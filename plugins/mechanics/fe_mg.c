@@ -6,6 +6,10 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MG_HAVE_AVX 1
+#endif
 
 /* LAPACK (OpenBLAS in practice) for the coarsest level. */
 void dpotrf_(const char *uplo, const int *n, double *a, const int *lda, int *info);
@@ -27,9 +31,28 @@ void dgemv_(const char *trans, const int *m, const int *n, const double *alpha, 
 #define MG_CHEB_DEGREE 3
 #define MG_CHEB_RATIO 30.0
 
+/* A level's operator by 3 x 3 node blocks in single precision (the
+ * V-cycle's products): block row I holds unknowns 3I .. 3I + 2, one node's
+ * displacement, each stored block 9 floats row by row, zeros where A has no
+ * entry; column by column within a block (entry (r, c) at 3c + r), so a
+ * block times x is three columns of three rows, the rows in the lanes of
+ * one vector register. One index for 9 entries instead of one each, and x
+ * read as three consecutive values: 4.4 bytes an entry instead of 8 (the
+ * blocked format of PETSc's BAIJ matrices, for the same reason). v has one
+ * float past the last block (0): the vector load of a block's last column
+ * reads four. */
+typedef struct mg_bsr {
+    size_t   nb;          /* block rows */
+    int64_t *p;           /* nb + 1 */
+    int32_t *j;           /* block columns, sorted within a row */
+    float   *v;           /* 9 per block */
+    int      avx;         /* multiply with bsr_row_avx (the same bits as bsr_row) */
+} mg_bsr;
+
 typedef struct mg_level {
     fe_csr   A;           /* level 0: the caller's (borrowed arrays); coarser: owned */
     fe_csr   P, R;        /* prolongation from the next level to this one, and P' */
+    mg_bsr   B;           /* A by node blocks when its unknowns come in node triples, else B.p NULL */
     double  *dinv;        /* inverse diagonal */
     double   lmax;        /* upper bound of the spectrum of D^-1 A */
     int32_t *ijk;         /* 3 per unknown: lattice coordinates of its node on this level */
@@ -49,6 +72,7 @@ struct fe_mg {
                            * eigenvectors when it is indefinite (eig != NULL) */
     double    *eig;       /* 1 / |eigenvalue| of an indefinite coarsest operator */
     int        ndense;
+    int        kernel;    /* FE_MG_KERNEL_* */
     fe_mg_info info;
 };
 
@@ -126,6 +150,193 @@ static int csr_single(fe_csr *A)
     for (long q = 0; q < nz; q++)
         A->xf[q] = (float)A->x[q];
     return 0;
+}
+
+/* ---- 3 x 3 node blocks ------------------------------------------------- */
+
+/* Scratch for one thread's block rows: where[J] is the position of block
+ * column J in the row being built (valid when seen[J] holds that row). */
+typedef struct bsr_scratch {
+    int64_t *where;
+    int64_t *seen;
+} bsr_scratch;
+
+static int scratch_create(bsr_scratch *w, size_t nb)
+{
+    w->where = malloc((nb ? nb : 1) * sizeof *w->where);
+    w->seen = malloc((nb ? nb : 1) * sizeof *w->seen);
+    for (size_t J = 0; w->seen && J < nb; J++)
+        w->seen[J] = -1;
+    return w->where && w->seen ? 0 : -1;
+}
+
+static void scratch_destroy(bsr_scratch *w)
+{
+    free(w->where), free(w->seen);
+}
+
+/* Block row I of a level whose unknowns come in node triples (3I + c,
+ * c = 0, 1, 2): its distinct block columns J = column / 3, sorted (an
+ * insertion sort: a row has 15 of them on the finest level, a few dozen
+ * further down), into cols; returns their count. */
+static int64_t bsr_row_columns(const fe_csr *A, size_t I, int32_t *cols, bsr_scratch *w)
+{
+    int64_t m = 0;
+    for (size_t i = 3 * I; i < 3 * I + 3; i++)
+        for (int64_t q = A->p[i]; q < A->p[i + 1]; q++) {
+            int32_t J = A->j[q] / 3, k = (int32_t)m;
+            if (w->seen[J] == (int64_t)I)
+                continue;
+            w->seen[J] = (int64_t)I;
+            for (; k > 0 && cols[k - 1] > J; k--)
+                cols[k] = cols[k - 1];
+            cols[k] = J, m++;
+        }
+    return m;
+}
+
+/* Block row I's values from A's, rounded to single precision as
+ * csr_single rounds them, zeros where A has no entry. */
+static void bsr_row_values(const fe_csr *A, mg_bsr *B, size_t I, bsr_scratch *w)
+{
+    float *v = B->v + 9 * B->p[I];
+    for (int64_t t = B->p[I]; t < B->p[I + 1]; t++)
+        w->where[B->j[t]] = t - B->p[I];
+    memset(v, 0, 9 * (size_t)(B->p[I + 1] - B->p[I]) * sizeof *v);
+    for (int c = 0; c < 3; c++) {
+        size_t i = 3 * I + (size_t)c;
+        for (int64_t q = A->p[i]; q < A->p[i + 1]; q++)
+            v[9 * w->where[A->j[q] / 3] + 3 * (A->j[q] % 3) + c] = (float)A->x[q];
+    }
+}
+
+/* The longest row of A. */
+static int64_t csr_max_row(const fe_csr *A)
+{
+    int64_t m = 0;
+    for (size_t i = 0; i < A->n; i++)
+        if (A->p[i + 1] - A->p[i] > m)
+            m = A->p[i + 1] - A->p[i];
+    return m;
+}
+
+/* One pass over the block rows, on threads, each with its own scratch:
+ * 0 counts every row's blocks into B->p[I + 1], 1 fills the block columns
+ * and the values, 2 the values only. Returns 0, or -1 out of memory. */
+static int bsr_pass(mg_bsr *B, const fe_csr *A, int what)
+{
+    long nb = (long)B->nb;
+    int64_t width = 3 * csr_max_row(A) + 1;
+    int failed = 0;
+#pragma omp parallel if (3 * nb > FE_MG_THREADS_FROM) reduction(| : failed)
+    {
+        bsr_scratch w;
+        int32_t *cols = malloc((size_t)width * sizeof *cols);
+        failed = scratch_create(&w, B->nb) || !cols;
+#pragma omp for schedule(static)
+        for (long I = 0; I < nb; I++) {
+            if (failed)
+                continue;
+            if (what == 0)
+                B->p[I + 1] = bsr_row_columns(A, (size_t)I, cols, &w);
+            if (what == 1)
+                memcpy(B->j + B->p[I], cols, (size_t)bsr_row_columns(A, (size_t)I, cols, &w) * sizeof *cols);
+            if (what >= 1)
+                bsr_row_values(A, B, (size_t)I, &w);
+        }
+        scratch_destroy(&w), free(cols);
+    }
+    return failed ? -1 : 0;
+}
+
+/* B = A by node blocks (pattern and values). A level's unknowns must come
+ * in node triples (level_blocked). Returns 0, or -1 out of memory. */
+static int bsr_build(mg_bsr *B, const fe_csr *A)
+{
+    B->nb = A->n / 3;
+    B->p = calloc(B->nb + 1, sizeof *B->p);
+    if (!B->p || bsr_pass(B, A, 0))
+        return -1;
+    for (size_t I = 0; I < B->nb; I++)
+        B->p[I + 1] += B->p[I];
+    size_t nbk = B->p[B->nb] ? (size_t)B->p[B->nb] : 1;
+    B->j = malloc(nbk * sizeof *B->j), B->v = malloc((9 * nbk + 1) * sizeof *B->v);
+    if (!B->j || !B->v)
+        return -1;
+    B->v[9 * nbk] = 0;
+    return bsr_pass(B, A, 1);
+}
+
+/* B's values from A's (A refilled with the same pattern). */
+static int bsr_refill(mg_bsr *B, const fe_csr *A)
+{
+    return bsr_pass(B, A, 2);
+}
+
+static void bsr_free(mg_bsr *B)
+{
+    free(B->p), free(B->j), free(B->v);
+    memset(B, 0, sizeof *B);
+}
+
+/* Block row I of y = A x (or b - A x): for each of its blocks, column c
+ * times x_c added to sum c (the three rows in turn), then y = (sum 0 +
+ * sum 1) + sum 2. Three sums, each taking a block's column in one go, so no
+ * sum waits for the one before it entry by entry. */
+static void bsr_row(const mg_bsr *B, long I, const double *b, const double *x, double *y)
+{
+    double s[3][3] = {{0}};
+    for (int64_t t = B->p[I]; t < B->p[I + 1]; t++) {
+        const float *a = B->v + 9 * t;
+        const double *xj = x + 3 * (size_t)B->j[t];
+        for (int c = 0; c < 3; c++)
+            for (int r = 0; r < 3; r++)
+                s[c][r] += (double)a[3 * c + r] * xj[c];
+    }
+    for (int r = 0; r < 3; r++) {
+        double v = (s[0][r] + s[1][r]) + s[2][r];
+        y[3 * I + r] = b ? b[3 * I + r] - v : v;
+    }
+}
+
+#ifdef MG_HAVE_AVX
+/* bsr_row with the rows in the lanes of AVX registers (the fourth lane
+ * reads the next column's first entry and is dropped): the same
+ * operations in the same order, lane by lane, so the same bits as
+ * bsr_row, on any machine. No FMA for that reason. */
+__attribute__((target("avx"))) static void bsr_row_avx(const mg_bsr *B, long I, const double *b, const double *x,
+                                                      double *y)
+{
+    __m256d s0 = _mm256_setzero_pd(), s1 = s0, s2 = s0;
+    for (int64_t t = B->p[I]; t < B->p[I + 1]; t++) {
+        const float *a = B->v + 9 * t;
+        const double *xj = x + 3 * (size_t)B->j[t];
+        s0 = _mm256_add_pd(s0, _mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(a)), _mm256_broadcast_sd(xj)));
+        s1 = _mm256_add_pd(s1, _mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(a + 3)), _mm256_broadcast_sd(xj + 1)));
+        s2 = _mm256_add_pd(s2, _mm256_mul_pd(_mm256_cvtps_pd(_mm_loadu_ps(a + 6)), _mm256_broadcast_sd(xj + 2)));
+    }
+    double v[4];
+    _mm256_storeu_pd(v, _mm256_add_pd(_mm256_add_pd(s0, s1), s2));
+    for (int r = 0; r < 3; r++)
+        y[3 * I + r] = b ? b[3 * I + r] - v[r] : v[r];
+}
+#endif
+
+/* y = A x, or y = b - A x when b, by node blocks, a block row a thread. */
+static void bsr_apply(const mg_bsr *B, const double *b, const double *x, double *y)
+{
+    long nb = (long)B->nb;
+#ifdef MG_HAVE_AVX
+    if (B->avx) {
+#pragma omp parallel for schedule(static) if (3 * nb > FE_MG_THREADS_FROM)
+        for (long I = 0; I < nb; I++)
+            bsr_row_avx(B, I, b, x, y);
+        return;
+    }
+#endif
+#pragma omp parallel for schedule(static) if (3 * nb > FE_MG_THREADS_FROM)
+    for (long I = 0; I < nb; I++)
+        bsr_row(B, I, b, x, y);
 }
 
 /* One row of C = A B (Gustavson): columns in order of first appearance,
@@ -282,6 +493,7 @@ fe_mg *fe_mg_create(size_t nn, const int32_t *ijk)
 
 static void level_free(mg_level *l, int own_A)
 {
+    bsr_free(&l->B);
     if (own_A)
         fe_csr_free(&l->A);
     else
@@ -593,6 +805,48 @@ static int coarsen(fe_mg *G, int k, const uint8_t *mask)
     return rc;
 }
 
+/* Whether level l's unknowns come in node triples: 3m + c is component c
+ * of one node. Level 0's always do; a coarser one does unless a node kept
+ * only some of its components (a mask by component). */
+static int level_blocked(const mg_level *l)
+{
+    if (l->A.n % 3)
+        return 0;
+    for (size_t q = 0; q < l->A.n; q++)
+        if (l->comp[q] != (int8_t)(q % 3) || memcmp(l->ijk + 3 * q, l->ijk + 3 * (q - q % 3), 3 * sizeof *l->ijk))
+            return 0;
+    return 1;
+}
+
+/* Level l's single-precision operator: by node blocks where it has them
+ * and the kernel is not FE_MG_KERNEL_ROWS. */
+static int level_single(mg_level *l, int kernel)
+{
+    int avx = 0;
+#ifdef MG_HAVE_AVX
+    avx = kernel == FE_MG_KERNEL_AUTO && __builtin_cpu_supports("avx");
+#endif
+    bsr_free(&l->B);
+    /* Without AVX the blocks in plain C are slower than the rows
+     * (mg_blocks: 0.0057 s against 0.0035 s a V-cycle at 24k DOFs). */
+    if (kernel == FE_MG_KERNEL_ROWS || (kernel == FE_MG_KERNEL_AUTO && !avx) || !level_blocked(l))
+        return csr_single(&l->A);
+    free(l->A.xf), l->A.xf = NULL;
+    if (bsr_build(&l->B, &l->A))
+        return -1;
+    l->B.avx = avx;
+    return 0;
+}
+
+/* y = A x, or y = b - A x when b, on level l in single precision. */
+static void level_apply(const mg_level *l, const double *b, const double *x, double *y)
+{
+    if (l->B.p)
+        bsr_apply(&l->B, b, x, y);
+    else
+        csr_apply_f(&l->A, b, x, y);
+}
+
 /* Level 0's ghosts: its fixed unknowns. */
 static int fine_ghosts(mg_level *l, const uint8_t *fixed)
 {
@@ -622,6 +876,7 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask, const uint8_t *f
     G->L[0].A = *A;
     G->L[0].A.xf = NULL;
     G->nlev = 1;
+    G->info.blocked_levels = 0;
     double nnz0 = (double)A->p[A->n], nnz = nnz0;
     for (;;) {
         int k = G->nlev - 1;
@@ -638,8 +893,9 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask, const uint8_t *f
     }
     for (int k = 0; k < G->nlev - 1; k++) {
         estimate_lmax(&G->L[k]);
-        if (csr_single(&G->L[k].A) || csr_single(&G->L[k].P) || csr_single(&G->L[k].R))
+        if (level_single(&G->L[k], G->kernel) || csr_single(&G->L[k].P) || csr_single(&G->L[k].R))
             return -1;
+        G->info.blocked_levels += G->L[k].B.p != NULL;
     }
     G->info.levels = G->nlev, G->info.complexity = nnz / nnz0;
     return dense_setup(G, &G->L[G->nlev - 1]);
@@ -659,7 +915,7 @@ static void chebyshev(mg_level *l, int zero)
         /* The first residual is b itself when x = 0. */
         const double *rk = zero && k == 0 ? b : r;
         if (rk == r)
-            csr_apply_f(&l->A, b, x, r);
+            level_apply(l, b, x, r);
         if (k == 0) {
 #pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
             for (long i = 0; i < nl; i++)
@@ -686,7 +942,7 @@ static void vcycle(fe_mg *G, int k)
     }
     mg_level *c = &G->L[k + 1];
     chebyshev(l, 1);
-    csr_apply_f(&l->A, l->b, l->x, l->t);
+    level_apply(l, l->b, l->x, l->t);
     csr_apply_f(&l->R, NULL, l->t, c->b);
     vcycle(G, k + 1);
     csr_apply_f(&l->P, NULL, c->x, l->t);
@@ -700,7 +956,11 @@ static void vcycle(fe_mg *G, int k)
 
 void fe_mg_refresh(fe_mg *G)
 {
-    if (G->nlev > 1)
+    /* Out of memory leaves the last values: still a preconditioner, CG
+     * converges on it, only more slowly. */
+    if (G->nlev > 1 && G->L[0].B.p)
+        (void)bsr_refill(&G->L[0].B, &G->L[0].A);
+    else if (G->nlev > 1)
         csr_single(&G->L[0].A);
 }
 
@@ -710,6 +970,18 @@ void fe_mg_apply(fe_mg *G, const double *r, double *z)
     memcpy(l->b, r, l->A.n * sizeof *r);
     vcycle(G, 0);
     memcpy(z, l->x, l->A.n * sizeof *z);
+}
+
+int fe_mg_set_kernel(fe_mg *G, int kernel)
+{
+    G->kernel = kernel;
+    G->info.blocked_levels = 0;
+    for (int k = 0; k < G->nlev - 1; k++) {
+        if (level_single(&G->L[k], kernel))
+            return -1;
+        G->info.blocked_levels += G->L[k].B.p != NULL;
+    }
+    return 0;
 }
 
 const fe_mg_info *fe_mg_get_info(const fe_mg *G)

@@ -43,6 +43,7 @@ typedef struct fe_mg_info {
     size_t n[16];         /* unknowns per level */
     size_t nnz[16];       /* stored entries per level */
     double complexity;    /* sum of nnz over the levels / nnz of the finest */
+    int    blocked_levels; /* smoothed levels multiplied by 3 x 3 node blocks */
 } fe_mg_info;
 
 /* The hierarchy for unknowns 3 node + c with lattice coordinates ijk (3 per
@@ -67,6 +68,17 @@ void fe_mg_refresh(fe_mg *G);
 void fe_mg_apply(fe_mg *G, const double *r, double *z);
 
 const fe_mg_info *fe_mg_get_info(const fe_mg *G);
+
+/* How the V-cycle multiplies (single precision, sums in double). AUTO (the
+ * default): by 3 x 3 node blocks with AVX where the CPU has it and a
+ * level's unknowns come in node triples, else by rows; BLOCKS: the blocks in plain
+ * C, the same bits (the AVX kernel does the same operations lane by lane);
+ * ROWS: compressed rows, one index an entry (the products before the
+ * blocks). For tests and benchmarks; set after fe_mg_setup, it applies to
+ * the hierarchy set up and to later setups. Returns 0, or -1 out of
+ * memory. */
+enum { FE_MG_KERNEL_AUTO = 0, FE_MG_KERNEL_BLOCKS = 1, FE_MG_KERNEL_ROWS = 2 };
+int fe_mg_set_kernel(fe_mg *G, int kernel);
 
 /* a . b summed in fixed blocks of 4096 terms, so the same for any number
  * of threads. */

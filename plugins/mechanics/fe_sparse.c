@@ -801,6 +801,7 @@ static int mg_prepare(fe_sparse *S)
     const fe_mg_info *in = fe_mg_get_info(S->mg);
     S->st.mg_setups++, S->st.t_mg_setup += now() - t;
     S->st.mg_levels = in->levels, S->st.mg_complexity = in->complexity, S->st.mg_coarsest = in->n[in->levels - 1];
+    S->st.mg_blocked = in->blocked_levels;
     S->mg_valid = rc == 0;
     S->mg_rate0 = 0;
     return rc;

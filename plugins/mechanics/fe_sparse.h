@@ -38,6 +38,7 @@ typedef struct fe_sparse_stats {
     int    mg_levels;
     double mg_complexity;   /* stored entries of all levels / of the finest */
     size_t mg_coarsest;     /* unknowns of the coarsest (dense) level */
+    int    mg_blocked;      /* smoothed levels multiplied by 3 x 3 node blocks (fe_mg_set_kernel) */
 } fe_sparse_stats;
 
 /* Pattern of 3 unknowns per node for all ne tetrahedra (4 nodes each; the

@@ -17,10 +17,11 @@ foreach(case phantom random sparse)
   set_tests_properties(mechanics_mesh_${case} PROPERTIES LABELS "mechanics")
 endforeach()
 
-# Mechanics at scale: threaded assembly bit for bit, multigrid against CHOLMOD.
+# Mechanics at scale: threaded assembly bit for bit, multigrid against CHOLMOD, the V-cycle's
+# node-block products against its compressed rows.
 add_executable(test_fe_scale test_fe_scale.c)
 target_link_libraries(test_fe_scale PRIVATE fetestutil)
-foreach(case threads mg_uniaxial mg_patch mg_column mg_phantom mg_resolve)
+foreach(case threads mg_uniaxial mg_patch mg_column mg_phantom mg_resolve mg_blocks)
   add_test(NAME mechanics_scale_${case} COMMAND test_fe_scale ${case})
   set_tests_properties(mechanics_scale_${case} PROPERTIES LABELS "mechanics")
 endforeach()

@@ -3,13 +3,17 @@
  * the voxel-hierarchy multigrid) agrees with CHOLMOD within the Newton
  * tolerance on the analytic cases (uniaxial stretch, patch test, column
  * under self-weight) and on a coarse phantom, also in a re-solve after the
- * cavity changed (mg_resolve). Run as: test_fe_scale <case>. */
+ * cavity changed (mg_resolve). The V-cycle's products by 3 x 3 node
+ * blocks: the AVX kernel gives the plain kernel's bits, and both the
+ * compressed rows' V-cycle within rounding (mg_blocks). Run as:
+ * test_fe_scale <case>. */
 #include <math.h>
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cavity.h"
+#include "fe_mg.h"
 #include "fe_plugin.h"
 #include "fe_testutil.h"
 
@@ -310,10 +314,68 @@ static int test_mg_resolve(void)
     return 0;
 }
 
+/* One V-cycle of G applied to r with the given kernel, into z; its wall
+ * seconds. */
+static double vcycle_with(fe_mg *G, int kernel, const double *r, double *z)
+{
+    if (fe_mg_set_kernel(G, kernel))
+        return -1;
+    double t = omp_get_wtime();
+    fe_mg_apply(G, r, z);
+    return omp_get_wtime() - t;
+}
+
+/* The 4 mm phantom's hierarchy after a gravity solve (at its last
+ * tangent): one V-cycle on a fixed residual with the three kernels. A
+ * block entry in the wrong row or column moves the result by O(1); the
+ * summation order (three column sums a block row against four partial
+ * sums a row) by rounding only. */
+static int test_mg_blocks(void)
+{
+    fe_mesh *m;
+    fe_model *M = phantom_model(4, FE_SOLVER_MG, &m);
+    bct_error err = {0};
+    CHECK(fe_model_solve(M, 1, 1, &err) == 0, "%s", err.msg);
+    fe_mg *G = fe_sparse_mg(M->K);
+    CHECK(G != NULL, "no multigrid hierarchy after a multigrid solve");
+    size_t n = fe_sparse_full(M->K)->n;
+    double *r = malloc(n * sizeof *r), *z[3];
+    for (size_t i = 0; i < n; i++)
+        r[i] = sin(0.37 * (double)i) + 0.5 * cos(0.011 * (double)i);
+    double t[3];
+    for (int k = 0; k < 3; k++) {
+        z[k] = malloc(n * sizeof(double));
+        t[k] = vcycle_with(G, k, r, z[k]);
+        CHECK(t[k] >= 0, "kernel %d: out of memory", k);
+        if (k == FE_MG_KERNEL_AUTO) {
+            const fe_mg_info *in = fe_mg_get_info(G);
+            CHECK(!__builtin_cpu_supports("avx") || in->blocked_levels == in->levels - 1, "%d of %d smoothed levels by node blocks",
+                  in->blocked_levels, in->levels - 1);
+        }
+    }
+    double zmax, d = max_diff(z[FE_MG_KERNEL_AUTO], z[FE_MG_KERNEL_ROWS], n, &zmax);
+    int same = memcmp(z[FE_MG_KERNEL_AUTO], z[FE_MG_KERNEL_BLOCKS], n * sizeof(double)) == 0;
+    printf("mg_blocks: %zu DOFs, %d levels; one V-cycle %.4f s by blocks (AVX where the CPU has it), %.4f s by "
+           "blocks in plain C, %.4f s by rows; AVX against plain C %s; blocks against rows largest difference "
+           "%.2e of %.2e\n", n, fe_mg_get_info(G)->levels, t[0], t[1], t[2], same ? "bit-identical" : "DIFFER",
+           d, zmax);
+    CHECK(same, "the AVX kernel differs from the plain one");
+    /* Measured: 7e-16 of the largest entry. */
+    CHECK(d <= 1e-10 * zmax && zmax > 0, "blocks and rows differ by %g of %g", d, zmax);
+    CHECK(fe_mg_set_kernel(G, FE_MG_KERNEL_AUTO) == 0, "out of memory");
+    for (int k = 0; k < 3; k++)
+        free(z[k]);
+    free(r);
+    fe_model_destroy(M);
+    fe_mesh_destroy(m);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     static const fe_test_case cases[] = {{"threads", test_threads},     {"mg_uniaxial", test_mg_uniaxial},
                                          {"mg_patch", test_mg_patch},   {"mg_column", test_mg_column},
-                                         {"mg_phantom", test_mg_phantom}, {"mg_resolve", test_mg_resolve}};
+                                         {"mg_phantom", test_mg_phantom}, {"mg_resolve", test_mg_resolve},
+                                         {"mg_blocks", test_mg_blocks}};
     return fe_test_main(argc, argv, cases, sizeof cases / sizeof cases[0]);
 }
