@@ -683,17 +683,63 @@ static int level_vectors(mg_level *l)
     return 0;
 }
 
+/* Whether level l's unknowns come in node triples: 3m + c is component c
+ * of one node. Level 0's always do; a coarser one does unless a node kept
+ * only some of its components (a mask by component). */
+static int level_blocked(const mg_level *l)
+{
+    if (l->A.n % 3)
+        return 0;
+    for (size_t q = 0; q < l->A.n; q++)
+        if (l->comp[q] != (int8_t)(q % 3) || memcmp(l->ijk + 3 * q, l->ijk + 3 * (q - q % 3), 3 * sizeof *l->ijk))
+            return 0;
+    return 1;
+}
+
+/* Level l's single-precision operator: by node blocks where it has them
+ * and the kernel is not FE_MG_KERNEL_ROWS. */
+static int level_single(mg_level *l, int kernel)
+{
+    int avx = 0;
+#ifdef MG_HAVE_AVX
+    avx = kernel == FE_MG_KERNEL_AUTO && __builtin_cpu_supports("avx");
+#endif
+    bsr_free(&l->B);
+    /* Without AVX the blocks in plain C are slower than the rows
+     * (mg_blocks: 0.0057 s against 0.0035 s a V-cycle at 24k DOFs). */
+    if (kernel == FE_MG_KERNEL_ROWS || (kernel == FE_MG_KERNEL_AUTO && !avx) || !level_blocked(l))
+        return csr_single(&l->A);
+    free(l->A.xf), l->A.xf = NULL;
+    if (bsr_build(&l->B, &l->A))
+        return -1;
+    l->B.avx = avx;
+    return 0;
+}
+
+/* y = A x, or y = b - A x when b, on level l in single precision. */
+static void level_apply(const mg_level *l, const double *b, const double *x, double *y)
+{
+    if (l->B.p)
+        bsr_apply(&l->B, b, x, y);
+    else
+        csr_apply_f(&l->A, b, x, y);
+}
+
 /* The largest eigenvalue of D^-1 A: 30 power iterations from a
  * pseudo-random start (a fixed sequence, so deterministic; a smooth start
  * has too little of the top of the spectrum, and the estimate fell short
  * on finer meshes: Chebyshev then amplifies what lies above it, and CG on
  * the 126k-DOF block took 134 iterations a solve instead of 4), the Rayleigh
  * quotient in the D inner product raised by 20%, and never above the
- * Gershgorin bound max_i sum_j |a_ij| / a_ii. */
+ * Gershgorin bound max_i sum_j |a_ij| / a_ii. The products are the
+ * V-cycle's own (single precision: level_single first), the sums in fixed
+ * blocks: 30 products in double on one thread's vector loops were a
+ * quarter of a setup. */
 static void estimate_lmax(mg_level *l)
 {
     size_t n = l->A.n;
-    double *v = l->t, *w = l->d, lam = 1, gersh = 0;
+    long nl = (long)n;
+    double *v = l->t, *w = l->d, *dv = l->x, lam = 1, gersh = 0;
     uint64_t r = 88172645463325252ULL;
     for (size_t i = 0; i < n; i++) {
         r ^= r << 13, r ^= r >> 7, r ^= r << 17; /* xorshift64 */
@@ -703,19 +749,18 @@ static void estimate_lmax(mg_level *l)
             row += fabs(l->A.x[q]);
         gersh = fmax(gersh, row * l->dinv[i]);
     }
+    const double *dinv = l->dinv;
     for (int it = 0; it < 30; it++) {
-        fe_csr_multiply(&l->A, v, w);
-        for (size_t i = 0; i < n; i++)
-            w[i] *= l->dinv[i];
-        double num = 0, den = 0;
-        for (size_t i = 0; i < n; i++) { /* D-weighted: v' A v / v' D v */
-            double dg = l->dinv[i] > 0 ? 1.0 / l->dinv[i] : 0;
-            num += dg * v[i] * w[i], den += dg * v[i] * v[i];
-        }
+        level_apply(l, NULL, v, w);
+#pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
+        for (long i = 0; i < nl; i++)
+            w[i] *= dinv[i], dv[i] = dinv[i] > 0 ? v[i] / dinv[i] : 0;
+        double num = dot(dv, w, n), den = dot(dv, v, n); /* D-weighted: v' A v / v' D v */
         lam = den > 0 ? num / den : 1;
         double nw = sqrt(dot(w, w, n));
-        for (size_t i = 0; i < n && nw > 0; i++)
-            v[i] = w[i] / nw;
+#pragma omp parallel for schedule(static) if (nl > FE_MG_THREADS_FROM)
+        for (long i = 0; i < nl; i++)
+            v[i] = nw > 0 ? w[i] / nw : v[i];
     }
     l->lmax = fmin(1.2 * lam, gersh > 0 ? gersh : 1.2 * lam);
 }
@@ -805,48 +850,6 @@ static int coarsen(fe_mg *G, int k, const uint8_t *mask)
     return rc;
 }
 
-/* Whether level l's unknowns come in node triples: 3m + c is component c
- * of one node. Level 0's always do; a coarser one does unless a node kept
- * only some of its components (a mask by component). */
-static int level_blocked(const mg_level *l)
-{
-    if (l->A.n % 3)
-        return 0;
-    for (size_t q = 0; q < l->A.n; q++)
-        if (l->comp[q] != (int8_t)(q % 3) || memcmp(l->ijk + 3 * q, l->ijk + 3 * (q - q % 3), 3 * sizeof *l->ijk))
-            return 0;
-    return 1;
-}
-
-/* Level l's single-precision operator: by node blocks where it has them
- * and the kernel is not FE_MG_KERNEL_ROWS. */
-static int level_single(mg_level *l, int kernel)
-{
-    int avx = 0;
-#ifdef MG_HAVE_AVX
-    avx = kernel == FE_MG_KERNEL_AUTO && __builtin_cpu_supports("avx");
-#endif
-    bsr_free(&l->B);
-    /* Without AVX the blocks in plain C are slower than the rows
-     * (mg_blocks: 0.0057 s against 0.0035 s a V-cycle at 24k DOFs). */
-    if (kernel == FE_MG_KERNEL_ROWS || (kernel == FE_MG_KERNEL_AUTO && !avx) || !level_blocked(l))
-        return csr_single(&l->A);
-    free(l->A.xf), l->A.xf = NULL;
-    if (bsr_build(&l->B, &l->A))
-        return -1;
-    l->B.avx = avx;
-    return 0;
-}
-
-/* y = A x, or y = b - A x when b, on level l in single precision. */
-static void level_apply(const mg_level *l, const double *b, const double *x, double *y)
-{
-    if (l->B.p)
-        bsr_apply(&l->B, b, x, y);
-    else
-        csr_apply_f(&l->A, b, x, y);
-}
-
 /* Level 0's ghosts: its fixed unknowns. */
 static int fine_ghosts(mg_level *l, const uint8_t *fixed)
 {
@@ -892,9 +895,9 @@ int fe_mg_setup(fe_mg *G, const fe_csr *A, const uint8_t *mask, const uint8_t *f
         nnz += (double)G->L[k + 1].A.p[G->L[k + 1].A.n];
     }
     for (int k = 0; k < G->nlev - 1; k++) {
-        estimate_lmax(&G->L[k]);
         if (level_single(&G->L[k], G->kernel) || csr_single(&G->L[k].P) || csr_single(&G->L[k].R))
             return -1;
+        estimate_lmax(&G->L[k]);
         G->info.blocked_levels += G->L[k].B.p != NULL;
     }
     G->info.levels = G->nlev, G->info.complexity = nnz / nnz0;
