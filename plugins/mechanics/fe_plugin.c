@@ -72,11 +72,13 @@ static int read_solver_kind(bct_params *p, int *kind, bct_error *err)
  * (linear_solver) below. Measured (README, Mechanics at scale): at 50k DOFs
  * (the default 5 mm phantom) the whole default coupled run took 49.5 s with
  * the multigrid against 94.8 s with CHOLMOD (step 0: 7.4 against 33.7 s), at
- * 128k the gravity solve 19.8 against 73.3 s, same answer to 1e-9 mm. Below
- * 40k, the tests' meshes (8 mm: 13k DOFs, 6 mm: 29k) keep CHOLMOD and its
- * near-block re-solve, whose records they pin. Printed, so a run says what
- * it used. */
-#define FE_MG_AUTO_DOFS 40000
+ * 128k the gravity solve 19.8 against 73.3 s, same answer to 1e-9 mm. With
+ * the V-cycle by node blocks (2026-12-25) the multigrid also won every
+ * smaller phantom measured: the default coupled run at 6, 7, 8 and 10 mm
+ * (29.8k to 7.2k DOFs) 8.9 / 7.8 / 5.7 / 5.9 s against 16.0 / 13.6 / 9.2 /
+ * 6.7 s, the gravity solve at 12 mm (4386 DOFs) 0.17 against 0.27 s. Below
+ * that, not measured: CHOLMOD. Printed, so a run says what it used. */
+#define FE_MG_AUTO_DOFS 4000
 
 static void choose_solver(fe_model_opts *o, int kind, size_t dofs)
 {

@@ -31,8 +31,10 @@ case $case_ in
 oldrule)
   old="--set mechanics.birth=reference --set mechanics.scar=no --set mechanics.contraction=0"
   old="$old --set mechanics.strain_sampling=element --set mechanics.strain_normalisation=step"
+  # CHOLMOD, as when the md5 was measured (auto takes the multigrid from 4000 DOFs now).
   "$bin/bct" run "$examples/default.ini" --in-process --set domain.seroma_fill=0 --set mechanics.voxel_mm=8 \
-    --set run.max_steps=25 $old --run-id old --output . > out.txt 2>&1 || fail "run: $(tail -3 out.txt)"
+    --set mechanics.solver=direct --set run.max_steps=25 $old --run-id old --output . > out.txt 2>&1 ||
+    fail "run: $(tail -3 out.txt)"
   # The data only (-A 0): the record's attributes now hold CF units and
   # dimension scales (file addresses). f11a2512... is the data of the record
   # whose whole dump was 139b22ff..., the md5 of commit 67d1086's record.

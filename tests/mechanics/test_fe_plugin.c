@@ -147,8 +147,10 @@ static void step_cavity(fe_plugin_state *st, int step, const bct_cavity *c, bct_
  * field normalised every step): then a re-solve must land where a solve
  * from zero of the same element set does. Born-deformed tissue remembers
  * its history, so there the two differ by design. */
+/* CHOLMOD: the re-solve below is its near-block correction (auto takes the
+ * multigrid from 4000 DOFs). */
 static const char *const as_if_always_there[] = {"voxel_mm=8", "birth=reference", "scar=no", "contraction=0",
-                                                 "strain_normalisation=step"};
+                                                 "strain_normalisation=step", "solver=direct"};
 
 /* The re-solve against a solve from zero of the same element set: the same
  * nodes, nodal displacements within 1e-4 mm (a hundred-thousandth of the
@@ -158,7 +160,7 @@ static void check_fresh(const fe_plugin_state *re, const bct_domain *d, const bc
 {
     fe_plugin_state *st;
     bct_error err = {0};
-    CHECK(make(FE_NEOHOOKEAN, d, as_if_always_there, 5, &st, &err) == 0, "%s", err.msg);
+    CHECK(make(FE_NEOHOOKEAN, d, as_if_always_there, 6, &st, &err) == 0, "%s", err.msg);
     bct_outputs fresh;
     int nf;
     step_cavity(st, 0, c, &fresh, &nf);
@@ -184,7 +186,7 @@ static int test_resolve(void)
     bct_domain d = fe_test_domain();
     fe_plugin_state *st;
     bct_error err = {0};
-    CHECK(make(FE_NEOHOOKEAN, &d, as_if_always_there, 5, &st, &err) == 0, "%s", err.msg);
+    CHECK(make(FE_NEOHOOKEAN, &d, as_if_always_there, 6, &st, &err) == 0, "%s", err.msg);
     sphere_cavity first, healed, moved;
     make_cavity(&d, 20, 0, &first);
     make_cavity(&d, 17, 0, &healed);
