@@ -33,8 +33,8 @@ void dgemv_(const char *trans, const int *m, const int *n, const double *alpha, 
 
 /* A level's operator by 3 x 3 node blocks in single precision (the
  * V-cycle's products): block row I holds unknowns 3I .. 3I + 2, one node's
- * displacement, each stored block 9 floats row by row, zeros where A has no
- * entry; column by column within a block (entry (r, c) at 3c + r), so a
+ * displacement, each stored block 9 floats, zeros where A has no entry,
+ * column by column within a block (entry (r, c) at 3c + r), so a
  * block times x is three columns of three rows, the rows in the lanes of
  * one vector register. One index for 9 entries instead of one each, and x
  * read as three consecutive values: 4.4 bytes an entry instead of 8 (the

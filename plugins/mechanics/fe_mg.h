@@ -4,7 +4,8 @@
  * component (which reproduces the rigid-body modes exactly, being linear in
  * x), and the coarse operators are Galerkin products P' A P, so the skin,
  * the cavity and the Dirichlet nodes are seen by every level through A
- * itself. Chebyshev smoothing (point Jacobi), a dense Cholesky on the
+ * itself. Chebyshev smoothing (point Jacobi; its products in single
+ * precision by 3 x 3 node blocks, see fe_mg_set_kernel), a dense Cholesky on the
  * coarsest level (|eigen|-decomposition where that is indefinite). One
  * V-cycle is symmetric (positive definite where the tangent is): a CG
  * preconditioner. Deterministic for any number of threads (rows are
