@@ -358,6 +358,17 @@ static int check_path(const char *path, bct_error *err)
     return 0;
 }
 
+/* The first read of a growing record can meet the writer's flush of a step
+ * as a refresh can (io_live in a loaded CI run: "cannot read /series"), so
+ * it is tried again the same way (bct_record_reader_refresh). */
+static int load_first(bct_record_reader *rd, bct_error *err)
+{
+    int rc = load_all(rd, err);
+    if (rc == 0 || rd->complete)
+        return rc;
+    return bct_record_reader_refresh(rd, err);
+}
+
 bct_record_reader *bct_record_open(const char *path, bct_error *err)
 {
     rh5_quiet();
@@ -370,7 +381,7 @@ bct_record_reader *bct_record_open(const char *path, bct_error *err)
         return NULL;
     }
     if (open_file(rd, err) < 0 || read_meta(rd, err) < 0 || open_datasets(rd, err) < 0 ||
-        load_all(rd, err) < 0) {
+        load_first(rd, err) < 0) {
         bct_record_reader_close(rd);
         return NULL;
     }

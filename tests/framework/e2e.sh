@@ -558,9 +558,12 @@ loss)
     expect "30% loss: completes in $thirty_s s with the same cavities as without loss" \
       test "$(dump clean.h5)" = "$(dump thirty.h5)"
     # the scheduler's own wall time (no process start-up): 0.54 s at 0%, 5.1 s at
-    # 30% with 50 ms BEGIN repeats and 30 ms requests; 15 s with 0.25 s and 100 ms
-    expect "30% loss: scheduler wall $(wall out-30.txt) s within 15x the 0% run's $(wall out-zero.txt) s + 2 s" \
-      test "$(echo "$(wall out-30.txt) < 15 * $(wall out-zero.txt) + 2" | bc)" = 1
+    # 30% with 50 ms BEGIN repeats and 30 ms requests; 15 s with 0.25 s and 100 ms.
+    # The losses' cost is added time, not a multiple: a CI run loaded by the
+    # mechanics tests took 6.36 s against 0.27 s at 0% (+ 2 s failed it); the
+    # 100 ms / 0.25 s code (14.65 s against 0.39 s) still fails + 4 s.
+    expect "30% loss: scheduler wall $(wall out-30.txt) s within 15x the 0% run's $(wall out-zero.txt) s + 4 s" \
+      test "$(echo "$(wall out-30.txt) < 15 * $(wall out-zero.txt) + 4" | bc)" = 1
   else
     expect "30% loss: stops with exit 1 naming the missing input (rc=$rc, $thirty_s s)" sh -c \
       "test $rc = 1 && grep -Eq 'still missing after [0-9]+ resend requests' out-30.txt"
