@@ -155,19 +155,20 @@ static int csr_single(fe_csr *A)
 /* ---- 3 x 3 node blocks ------------------------------------------------- */
 
 /* Scratch for one thread's block rows: where[J] is the position of block
- * column J in the row being built (valid when seen[J] holds that row). */
+ * column J in the row being built; seen[J] the last row that met J (only
+ * to build the pattern: NULL for a refill of the values). */
 typedef struct bsr_scratch {
     int64_t *where;
     int64_t *seen;
 } bsr_scratch;
 
-static int scratch_create(bsr_scratch *w, size_t nb)
+static int scratch_create(bsr_scratch *w, size_t nb, int pattern)
 {
     w->where = malloc((nb ? nb : 1) * sizeof *w->where);
-    w->seen = malloc((nb ? nb : 1) * sizeof *w->seen);
+    w->seen = pattern ? malloc((nb ? nb : 1) * sizeof *w->seen) : NULL;
     for (size_t J = 0; w->seen && J < nb; J++)
         w->seen[J] = -1;
-    return w->where && w->seen ? 0 : -1;
+    return w->where && (w->seen || !pattern) ? 0 : -1;
 }
 
 static void scratch_destroy(bsr_scratch *w)
@@ -232,7 +233,7 @@ static int bsr_pass(mg_bsr *B, const fe_csr *A, int what)
     {
         bsr_scratch w;
         int32_t *cols = malloc((size_t)width * sizeof *cols);
-        failed = scratch_create(&w, B->nb) || !cols;
+        failed = scratch_create(&w, B->nb, what < 2) || !cols;
 #pragma omp for schedule(static)
         for (long I = 0; I < nb; I++) {
             if (failed)
